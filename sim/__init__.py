@@ -1,0 +1,1 @@
+"""sim: the physical side of epso-sim: MuJoCo scenes, controllers, trials, recordings."""
