@@ -1,0 +1,66 @@
+"""The hook through which a running trial reports what happens (recorders, progress, tests).
+
+The trial loop calls these methods with numpy arrays it already has, so an observer costs
+no extra MuJoCo queries. ``sim.recording`` implements it for rerun; ``NullObserver`` does nothing.
+All arrays are per robot in scenario order; positions are world metres, quaternions are
+MuJoCo's (w, x, y, z).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+
+class TrialObserver(Protocol):
+    """What a trial tells the outside world, in the order it happens."""
+
+    def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
+        """Once, after planning and scene building: static geometry and the planned paths.
+
+        ``scenario`` is an ``epso.scenario.Scenario``; ``plans`` the planner's result
+        (``epso.planners.Plan``) or None when planning failed.
+        """
+
+    def on_step(
+        self,
+        step: int,
+        sim_time: float,
+        positions: np.ndarray,
+        quaternions: np.ndarray,
+        metrics: dict[str, np.ndarray],
+    ) -> None:
+        """Every logged physics step: positions (R, 3), quaternions wxyz (R, 4), and named
+        per-robot scalars (R,) such as speed, tracking_error, clearance, wheel_speed_left/right."""
+
+    def on_rays(
+        self, step: int, sim_time: float, origins: np.ndarray, directions: np.ndarray, distances: np.ndarray
+    ) -> None:
+        """Every control tick: ray origins and unit directions (R, K, 3) and distances (R, K),
+        where a distance < 0 means nothing within range."""
+
+    def on_event(self, step: int, sim_time: float, text: str, level: str = "INFO") -> None:
+        """Something happened: goal reached, avoidance on/off, contact, status."""
+
+    def on_finish(self, result: Any) -> None:
+        """Once, always (also after an exception): the TrialResult, or None if the trial raised."""
+
+
+class NullObserver:
+    """An observer that ignores everything (the default)."""
+
+    def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
+        pass
+
+    def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
+        pass
+
+    def on_rays(self, step, sim_time, origins, directions, distances) -> None:  # noqa: ANN001
+        pass
+
+    def on_event(self, step: int, sim_time: float, text: str, level: str = "INFO") -> None:
+        pass
+
+    def on_finish(self, result: Any) -> None:
+        pass
