@@ -1,0 +1,149 @@
+"""What a trial measured, from buffers the trial loop fills: pure numpy, no MuJoCo.
+
+The loop records, per control tick, every robot's position and cross-track error into
+preallocated arrays (``TrialBuffers``), counts touch events as rising edges of per-step
+contact flags (``TouchCounter``) and integrates wheel power; at the end ``robot_metrics``
+turns them into the per-robot numbers of the result contract.
+
+Conventions: clearance and separation are measured from robot centres (as the plan's
+``min_clearance_m``), so a clearance below the robot radius means the body overlaps a
+shelf and a separation below twice the radius means two bodies overlap.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from epso.metrics import turn_points
+
+EXECUTED_TURN_STEP_M = 1.0
+"""Executed paths are resampled at this arc length before counting turn points."""
+
+
+@dataclass
+class TrialBuffers:
+    """Preallocated per-tick records for R robots and at most ``capacity`` ticks."""
+
+    positions: np.ndarray  # (T, R, 2)
+    cross_track: np.ndarray  # (T, R)
+    count: int = 0
+
+    @classmethod
+    def allocate(cls, capacity: int, n_robots: int) -> TrialBuffers:
+        return cls(np.zeros((capacity, n_robots, 2)), np.zeros((capacity, n_robots)))
+
+    def record(self, positions: np.ndarray, cross_track: np.ndarray) -> None:
+        """Store one tick (no allocation); silently keeps the last row when full."""
+        i = min(self.count, len(self.positions) - 1)
+        self.positions[i] = positions
+        self.cross_track[i] = cross_track
+        self.count = i + 1
+
+    def trajectory(self) -> np.ndarray:
+        """(T, R, 2) positions recorded so far (a view)."""
+        return self.positions[: self.count]
+
+
+class TouchCounter:
+    """Counts distinct touch events: a contact flag going from off to on (R, C) counts once."""
+
+    def __init__(self, n_robots: int, n_kinds: int) -> None:
+        self.previous = np.zeros((n_robots, n_kinds), bool)
+        self.events = np.zeros((n_robots, n_kinds), int)
+
+    def update(self, touching: np.ndarray) -> np.ndarray:
+        """Feed this step's flags; returns the mask (R, C) of touches that just began."""
+        began = touching & ~self.previous
+        self.events += began
+        self.previous = touching.copy()
+        return began
+
+
+def resample_arc(path: np.ndarray, step: float) -> np.ndarray:
+    """Points every ``step`` metres of arc length along a polyline (plus its end point)."""
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(p) < 2:
+        return p.copy()
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    if s[-1] <= 0:
+        return p[:1].copy()
+    s_new = np.arange(0.0, s[-1], step)
+    if s[-1] - s_new[-1] > 1e-9:
+        s_new = np.append(s_new, s[-1])
+    return np.column_stack([np.interp(s_new, s, p[:, 0]), np.interp(s_new, s, p[:, 1])])
+
+
+def executed_lengths(traj: np.ndarray) -> np.ndarray:
+    """Length (R,) driven along the recorded trajectory (T, R, 2)."""
+    if len(traj) < 2:
+        return np.zeros(traj.shape[1])
+    return np.linalg.norm(np.diff(traj, axis=0), axis=2).sum(axis=0)
+
+
+def executed_turn_points(traj: np.ndarray, threshold_deg: float = 5.0) -> np.ndarray:
+    """Turn points (R,) of each executed path, thesis rule, after resampling at 1 m of arc."""
+    return np.array(
+        [turn_points(resample_arc(traj[:, r], EXECUTED_TURN_STEP_M), threshold_deg) for r in range(traj.shape[1])],
+        dtype=int,
+    )
+
+
+def tracking_errors(cross_track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """RMS and max (R,) of the cross-track distance series (T, R)."""
+    if len(cross_track) == 0:
+        z = np.zeros(cross_track.shape[1])
+        return z, z
+    return np.sqrt(np.mean(cross_track**2, axis=0)), cross_track.max(axis=0)
+
+
+def min_separations(traj: np.ndarray) -> np.ndarray:
+    """Smallest centre-to-centre distance (R,) from each robot to any other over the run (inf alone)."""
+    T, R, _ = traj.shape
+    if R < 2 or T == 0:
+        return np.full(R, np.inf)
+    d = np.linalg.norm(traj[:, :, None, :] - traj[:, None, :, :], axis=3)
+    d[:, np.arange(R), np.arange(R)] = np.inf
+    return d.min(axis=(0, 2))
+
+
+def min_clearances(traj: np.ndarray, field: object) -> np.ndarray:
+    """Smallest clearance (R,) of each robot centre to shelves and walls; ``field`` answers
+    ``signed_distance(points)`` (a Scenario), negative values clipped to 0."""
+    T, R, _ = traj.shape
+    if T == 0:
+        return np.full(R, np.inf)
+    sd = field.signed_distance(traj.reshape(-1, 2)).reshape(T, R)  # type: ignore[attr-defined]
+    return np.maximum(sd, 0.0).min(axis=0)
+
+
+def wheel_energy(torque: np.ndarray, wheel_speed: np.ndarray, dt: float) -> np.ndarray:
+    """Energy increment |τ·ω|·dt summed over each robot's wheels: torque, speed (R, W)."""
+    return np.abs(torque * wheel_speed).sum(axis=1) * dt
+
+
+@dataclass(frozen=True)
+class RobotMetrics:
+    """Measured per-robot numbers (SI), before they are written into the result JSON."""
+
+    executed_length_m: np.ndarray
+    turn_points_executed: np.ndarray
+    tracking_error_rms_m: np.ndarray
+    tracking_error_max_m: np.ndarray
+    min_clearance_m: np.ndarray
+    min_robot_separation_m: np.ndarray
+
+
+def robot_metrics(buffers: TrialBuffers, field: object) -> RobotMetrics:
+    """All trajectory-derived metrics at once."""
+    traj = buffers.trajectory()
+    rms, mx = tracking_errors(buffers.cross_track[: buffers.count])
+    return RobotMetrics(
+        executed_length_m=executed_lengths(traj),
+        turn_points_executed=executed_turn_points(traj),
+        tracking_error_rms_m=rms,
+        tracking_error_max_m=mx,
+        min_clearance_m=min_clearances(traj, field),
+        min_robot_separation_m=min_separations(traj),
+    )
