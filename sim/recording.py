@@ -668,9 +668,9 @@ class TrialRecorder:
                 )
         self.steps_recorded += n
         self._last_flushed = (int(buf.steps[n - 1]), float(buf.times[n - 1]))
-        buf.n = 0
-        for column in buf.metrics.values():
-            column.fill(np.nan)
+        # rerun may still read the sent arrays (zero-copy) after send_columns returns:
+        # never overwrite them; the next block gets fresh arrays.
+        self._steps = None
 
     def _flush_rays(self) -> None:
         """Send the buffered ray ticks: per robot one Arrows3D batch (hits only) per tick."""
@@ -689,7 +689,7 @@ class TrialRecorder:
             )
             rec.send_columns(f"/world/{name}/rays", indexes=times, columns=columns)
         self.ray_ticks_recorded += n
-        buf.n = 0
+        self._rays = None  # fresh arrays next time, as for steps
 
 
 def check_recording_path(path: str | Path) -> Path:

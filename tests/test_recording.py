@@ -1,0 +1,491 @@
+"""Rerun recordings: written through the TrialObserver hooks, read back from real .rrd files.
+
+Unit tests feed the recorder synthetic trial data (robots moving along straight lines) and
+read the file back with ``rerun.chunk.RrdReader``; every finished file must pass
+``rerun rrd verify``. End-to-end tests record real trials (see the bottom of the file).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pyarrow as pa
+import pytest
+from rerun.chunk import RrdReader
+
+from epso.errors import InputError
+from epso.scenario import Box, Circle, load_scenario, scenario_from_dict
+from sim.recording import (
+    APPLICATION_ID,
+    PARTIAL_SUFFIX,
+    TrialRecorder,
+    record_plan,
+    trial_recording_id,
+)
+
+RERUN = Path(sys.executable).with_name("rerun")
+METRICS = ("speed", "tracking_error", "clearance", "wheel_speed_left", "wheel_speed_right")
+DT = 0.002
+
+
+# --------------------------------------------------------------------------- reading files
+
+
+def verify(path: Path) -> subprocess.CompletedProcess:
+    """``rerun rrd verify PATH`` (the CLI check users run)."""
+    return subprocess.run([str(RERUN), "rrd", "verify", str(path)], capture_output=True, text=True, timeout=60)
+
+
+def chunks(path: Path) -> dict[str, list]:
+    """Every chunk of the file's recording store, by entity path."""
+    out: dict[str, list] = {}
+    for chunk in RrdReader(path).store().stream():
+        out.setdefault(chunk.entity_path, []).append(chunk)
+    return out
+
+
+def _values(array: pa.Array) -> np.ndarray:
+    """Flatten a (list of) (fixed-size list of) numbers column to a numpy array."""
+    while pa.types.is_list(array.type) or pa.types.is_fixed_size_list(array.type):
+        array = array.flatten()
+    return np.asarray(array.to_numpy(zero_copy_only=False))
+
+
+def column(path: Path, entity: str, component: str, width: int = 1, *, static: bool | None = None):
+    """(index steps, values (n, width)) of ``component`` on ``entity``, sorted by step.
+
+    For static chunks the step array is empty."""
+    steps, values = [], []
+    for chunk in chunks(path).get(entity, []):
+        if static is not None and chunk.is_static != static:
+            continue
+        batch = chunk.to_record_batch()
+        if component not in batch.schema.names:
+            continue
+        values.append(_values(batch.column(component)).reshape(-1, width))
+        if "step" in batch.schema.names:
+            steps.append(np.asarray(batch.column("step").to_numpy()))
+    if not values:
+        return np.empty(0, dtype=int), np.empty((0, width))
+    vals = np.concatenate(values)
+    if steps:
+        st = np.concatenate(steps)
+        order = np.argsort(st, kind="stable")
+        return st[order], vals[order] if len(vals) == len(st) else vals
+    return np.empty(0, dtype=int), vals
+
+
+def rows_per_step(path: Path, entity: str, component: str) -> np.ndarray:
+    """Number of instances of ``component`` in each row (e.g. arrows per control tick)."""
+    counts = []
+    for chunk in chunks(path).get(entity, []):
+        batch = chunk.to_record_batch()
+        if chunk.is_static or component not in batch.schema.names:
+            continue
+        counts.append(np.asarray(batch.column(component).value_lengths().to_numpy()))
+    return np.concatenate(counts) if counts else np.empty(0, dtype=int)
+
+
+def texts(path: Path) -> list[str]:
+    """The /events TextLog texts in step order."""
+    _, vals = column(path, "/events", "TextLog:text")
+    return [str(v) for v in vals.ravel()]
+
+
+def properties(path: Path, name: str) -> dict:
+    """The last value of each field of recording property ``name``."""
+    out: dict = {}
+    for chunk in chunks(path).get(f"/__properties/{name}", []):
+        batch = chunk.to_record_batch()
+        for field in batch.schema.names:
+            if field.startswith("rerun."):
+                continue
+            value = _values(batch.column(field))
+            if len(value):
+                out[field] = value[-1].item() if hasattr(value[-1], "item") else value[-1]
+    return out
+
+
+# --------------------------------------------------------------------------- synthetic trials
+
+
+def fake_plan(scenario, planner: str = "epso", seed: int = 3) -> SimpleNamespace:
+    """A plan-shaped value: straight waypoints start -> goal, a denser tracked path, convergence."""
+    robots = []
+    for i, r in enumerate(scenario.robots):
+        mid = (np.asarray(r.start) + np.asarray(r.goal)) / 2 + [0.0, 1.0]
+        robots.append(
+            SimpleNamespace(
+                name=r.name,
+                waypoints=np.array([r.start, mid, r.goal]),
+                path=np.linspace(r.start, r.goal, 25),
+                convergence=[10.0 + i, 6.0 + i, 5.0 + i, 4.5 + i],
+            )
+        )
+    return SimpleNamespace(scenario=scenario.name, planner=planner, seed=seed, robots=robots)
+
+
+def yaw_quaternions(yaw: np.ndarray) -> np.ndarray:
+    """MuJoCo (w, x, y, z) quaternions of rotations about z."""
+    return np.column_stack([np.cos(yaw / 2), np.zeros_like(yaw), np.zeros_like(yaw), np.sin(yaw / 2)])
+
+
+def synthetic_step(scenario, k: int, n: int):
+    """Robots at fraction k/(n-1) of the straight line start -> goal, heading along it."""
+    starts = np.array([r.start for r in scenario.robots])
+    goals = np.array([r.goal for r in scenario.robots])
+    a = k / max(n - 1, 1)
+    xy = starts + a * (goals - starts)
+    pos = np.column_stack([xy, np.full(len(xy), 0.1)])
+    yaw = np.arctan2(goals[:, 1] - starts[:, 1], goals[:, 0] - starts[:, 0]) + 0.001 * k
+    metrics = {
+        "speed": np.full(len(xy), 1.0 + 0.001 * k),
+        "tracking_error": np.arange(len(xy)) * 0.01 + 0.0001 * k,
+        "clearance": scenario.clearance(xy),
+        "wheel_speed_left": np.full(len(xy), 9.0),
+        "wheel_speed_right": np.full(len(xy), 11.0),
+    }
+    return pos, yaw_quaternions(yaw), metrics
+
+
+def synthetic_rays(pos: np.ndarray, k: int, n_rays: int = 15):
+    """Rays fanned around +x; robot i sees (k + i) % 4 hits at 2.5 m, the rest nothing."""
+    r = len(pos)
+    angles = np.linspace(-math.pi / 2, math.pi / 2, n_rays)
+    dirs = np.broadcast_to(np.column_stack([np.cos(angles), np.sin(angles), np.zeros(n_rays)]), (r, n_rays, 3))
+    origins = np.repeat(pos[:, None, :], n_rays, axis=1)
+    dist = np.full((r, n_rays), -1.0)
+    for i in range(r):
+        dist[i, : (k + i) % 4] = 2.5
+    return origins, np.ascontiguousarray(dirs), dist
+
+
+def run_synthetic(
+    recorder: TrialRecorder,
+    scenario,
+    n_steps: int,
+    *,
+    plan=None,
+    ray_every: int = 10,
+    fail_at: int | None = None,
+) -> dict:
+    """Drive a recorder like the trial loop does; returns a result-JSON-like dict."""
+    plan = plan if plan is not None else fake_plan(scenario)
+    recorder.on_start(scenario, plan, {"planner": plan.planner, "seed": plan.seed, "dynamics": "kinematic"})
+    result = None
+    try:
+        for k in range(n_steps):
+            if fail_at is not None and k == fail_at:
+                raise RuntimeError(f"controller blew up at step {k}")
+            pos, quat, metrics = synthetic_step(scenario, k, n_steps)
+            recorder.on_step(k, k * DT, pos, quat, metrics)
+            if k % ray_every == 0:
+                recorder.on_rays(k, k * DT, *synthetic_rays(pos, k // ray_every))
+            if k == n_steps // 2:
+                recorder.on_event(k, k * DT, "robot1: avoidance on", "WARN")
+        result = {
+            "status": "success",
+            "sim_steps": n_steps,
+            "sim_time_s": (n_steps - 1) * DT,
+            "robots": [
+                {"name": r.name, "final_position": [float(r.goal[0]), float(r.goal[1])]} for r in scenario.robots
+            ],
+        }
+        return result
+    finally:
+        recorder.on_finish(result)
+
+
+@pytest.fixture(scope="module")
+def env1():
+    return load_scenario("thesis-env1")
+
+
+@pytest.fixture(scope="module")
+def recorded(env1, tmp_path_factory):
+    """One synthetic 1000-step trial of thesis-env1, flushed every 128 steps."""
+    path = tmp_path_factory.mktemp("rec") / "trial.rrd"
+    with TrialRecorder(path, flush_every=128) as rec:
+        result = run_synthetic(rec, env1, 1000)
+    return path, result, rec
+
+
+# --------------------------------------------------------------------------- unit tests
+
+
+def test_file_is_finalised_verifies_and_has_one_recording(recorded):
+    path, _, _ = recorded
+    assert path.exists() and not path.with_name(path.name + PARTIAL_SUFFIX).exists()
+    proc = verify(path)
+    assert proc.returncode == 0, proc.stderr
+    (entry,) = RrdReader(path).recordings()
+    assert entry.application_id == APPLICATION_ID
+    assert entry.recording_id == trial_recording_id("thesis-env1", "epso", 3) == "thesis-env1-epso-seed3"
+    assert len(RrdReader(path).blueprints()) == 1
+
+
+def test_shelf_boxes_match_scenario(recorded, env1):
+    path, _, _ = recorded
+    _, centers = column(path, "/world/shelves", "Boxes3D:centers", 3)
+    _, half = column(path, "/world/shelves", "Boxes3D:half_sizes", 3)
+    boxes = [o for o in env1.obstacles if isinstance(o, Box)]
+    assert len(centers) == len(boxes) == 8
+    np.testing.assert_allclose(centers[:, :2] - half[:, :2], [b.min for b in boxes], atol=1e-4)
+    np.testing.assert_allclose(centers[:, :2] + half[:, :2], [b.max for b in boxes], atol=1e-4)
+    np.testing.assert_allclose(2 * half[:, 2], [b.height for b in boxes], atol=1e-4)
+    np.testing.assert_allclose(centers[:, 2] - half[:, 2], 0.0, atol=1e-5)  # standing on the floor
+    _, walls = column(path, "/world/walls", "Boxes3D:half_sizes", 3)
+    assert len(walls) == 4
+    _, floor = column(path, "/world/floor", "Boxes3D:half_sizes", 3)
+    np.testing.assert_allclose(2 * floor[0, :2], [100.0, 100.0])
+
+
+def test_round_shelves_are_cylinders(tmp_path):
+    scenario = scenario_from_dict(
+        {
+            "name": "round-test",
+            "world": {"width": 30, "height": 20},
+            "obstacles": [
+                {"kind": "circle", "name": "round", "center": [15, 10], "radius": 3.0, "height": 1.5},
+                {"kind": "box", "name": "shelf", "min": [5, 2], "max": [7, 8]},
+            ],
+            "robots": [{"name": "robot1", "start": [3, 10], "goal": [27, 10]}],
+        }
+    )
+    path = tmp_path / "round.rrd"
+    with TrialRecorder(path) as rec:
+        run_synthetic(rec, scenario, 50)
+    (circle,) = [o for o in scenario.obstacles if isinstance(o, Circle)]
+    _, centers = column(path, "/world/shelves", "Cylinders3D:centers", 3)
+    _, radii = column(path, "/world/shelves", "Cylinders3D:radii")
+    _, lengths = column(path, "/world/shelves", "Cylinders3D:lengths")
+    np.testing.assert_allclose(centers, [[15.0, 10.0, 0.75]])
+    np.testing.assert_allclose(radii.ravel(), [3.0])
+    np.testing.assert_allclose(lengths.ravel(), [1.5])
+    _, box_centers = column(path, "/world/shelves", "Boxes3D:centers", 3)
+    np.testing.assert_allclose(box_centers, [[6.0, 5.0, 1.0]])
+    assert verify(path).returncode == 0
+
+
+def test_pose_rows_equal_steps_and_last_pose_is_final(recorded, env1):
+    path, result, rec = recorded
+    assert rec.steps_recorded == 1000
+    for i, robot in enumerate(env1.robots):
+        steps, xyz = column(path, f"/world/{robot.name}/pose", "Transform3D:translation", 3)
+        assert len(steps) == len(xyz) == 1000
+        np.testing.assert_array_equal(steps, np.arange(1000))
+        np.testing.assert_allclose(xyz[-1, :2], result["robots"][i]["final_position"], atol=1e-4)
+        np.testing.assert_allclose(xyz[0, :2], robot.start, atol=1e-4)
+        trail_steps, trail = column(path, f"/world/{robot.name}/trail", "Points3D:positions", 3)
+        np.testing.assert_array_equal(trail_steps, steps)
+        np.testing.assert_allclose(trail, xyz)
+
+
+def test_quaternions_are_converted_to_xyzw(recorded, env1):
+    path, _, _ = recorded
+    _, q = column(path, "/world/robot1/pose", "Transform3D:quaternion", 4)
+    _, wxyz, _ = synthetic_step(env1, 999, 1000)
+    np.testing.assert_allclose(q[-1], wxyz[0][[1, 2, 3, 0]], atol=1e-6)
+    assert abs(q[-1, 3]) > 0.1 and abs(q[-1, 2]) > 0.1  # yaw only: x = y = 0, z and w non-zero
+    np.testing.assert_allclose(q[:, :2], 0.0, atol=1e-7)
+
+
+def test_pose_data_is_sent_every_flush_not_held_to_the_end(recorded):
+    path, _, _ = recorded
+    pose_chunks = [c for c in chunks(path)["/world/robot1/pose"] if not c.is_static]
+    assert sum(c.num_rows for c in pose_chunks) == 1000
+    assert len(pose_chunks) == math.ceil(1000 / 128)  # one send per full buffer + the rest
+    assert max(c.num_rows for c in pose_chunks) <= 128
+
+
+def test_metric_series_for_every_robot(recorded, env1):
+    path, _, _ = recorded
+    for metric in METRICS:
+        for i, robot in enumerate(env1.robots):
+            steps, values = column(path, f"/metrics/{metric}/{robot.name}", "Scalars:scalars")
+            assert len(steps) == 1000, (metric, robot.name)
+            _, _, expected = synthetic_step(env1, 999, 1000)
+            assert values[-1, 0] == pytest.approx(expected[metric][i], abs=1e-9)
+            _, names = column(path, f"/metrics/{metric}/{robot.name}", "SeriesLines:names", static=True)
+            assert str(names.ravel()[0]) == robot.name
+
+
+def test_rays_hold_only_hits_per_control_tick(recorded, env1):
+    path, _, _ = recorded
+    ticks = 100  # 1000 steps, rays every 10
+    for i, robot in enumerate(env1.robots):
+        steps, origins = column(path, f"/world/{robot.name}/rays", "Arrows3D:origins", 3)
+        counts = rows_per_step(path, f"/world/{robot.name}/rays", "Arrows3D:vectors")
+        np.testing.assert_array_equal(counts, [(k + i) % 4 for k in range(ticks)])
+        _, vectors = column(path, f"/world/{robot.name}/rays", "Arrows3D:vectors", 3)
+        assert len(vectors) == len(origins) == counts.sum()
+        np.testing.assert_allclose(np.linalg.norm(vectors, axis=1), 2.5, atol=1e-5)
+
+
+def test_events_and_final_status(recorded):
+    path, _, _ = recorded
+    log = texts(path)
+    assert "robot1: avoidance on" in log
+    assert log[-1] == "status: success"
+    steps, _ = column(path, "/events", "TextLog:text")
+    assert steps[-1] == 999  # the status is logged at the last recorded step
+
+
+def test_properties_hold_parameters_and_final_status(recorded):
+    path, _, _ = recorded
+    trial = properties(path, "trial")
+    assert trial["scenario"] == "thesis-env1" and trial["planner"] == "epso" and trial["seed"] == 3
+    assert json.loads(trial["parameters"])["dynamics"] == "kinematic"
+    result = properties(path, "result")
+    assert result["status"] == "success"
+    assert result["steps_recorded"] == 1000
+    assert json.loads(result["robots"])[0]["final_position"] == [10.0, 10.0]
+
+
+def test_plan_paths_goals_and_convergence(recorded, env1):
+    path, _, _ = recorded
+    plan = fake_plan(env1)
+    for i, robot in enumerate(env1.robots):
+        _, planned = column(path, f"/world/{robot.name}/planned", "LineStrips3D:strips", 3)
+        np.testing.assert_allclose(planned[:, :2], plan.robots[i].waypoints, atol=1e-4)
+        _, smoothed = column(path, f"/world/{robot.name}/smoothed", "LineStrips3D:strips", 3)
+        np.testing.assert_allclose(smoothed[:, :2], plan.robots[i].path, atol=1e-4)
+        _, goal = column(path, f"/world/{robot.name}/goal", "Points3D:positions", 3)
+        np.testing.assert_allclose(goal[0, :2], robot.goal)
+        fit = [c for c in chunks(path)[f"/plan/{robot.name}/gbest_fitness"] if not c.is_static]
+        (chunk,) = fit
+        assert chunk.timeline_names == ["pso_step"]
+        batch = chunk.to_record_batch()
+        np.testing.assert_array_equal(batch.column("pso_step").to_numpy(), [0, 1, 2, 3])
+        np.testing.assert_allclose(_values(batch.column("Scalars:scalars")), plan.robots[i].convergence)
+
+
+def test_keep_every_decimates_but_keeps_the_last_step(env1, tmp_path):
+    path = tmp_path / "dec.rrd"
+    with TrialRecorder(path, keep_every=7, flush_every=16) as rec:
+        result = run_synthetic(rec, env1, 100)
+    steps, xyz = column(path, "/world/robot2/pose", "Transform3D:translation", 3)
+    np.testing.assert_array_equal(steps, [*range(0, 100, 7), 99])
+    np.testing.assert_allclose(xyz[-1, :2], result["robots"][1]["final_position"], atol=1e-4)
+    assert rec.steps_recorded == len(steps) == 16
+    assert verify(path).returncode == 0
+
+
+def test_exception_mid_trial_leaves_a_verifying_file_with_steps_so_far(env1, tmp_path):
+    path = tmp_path / "crash" / "trial.rrd"
+    with pytest.raises(RuntimeError, match="blew up at step 300"):
+        with TrialRecorder(path, flush_every=64) as rec:
+            run_synthetic(rec, env1, 1000, fail_at=300)
+    assert path.exists() and not path.with_name(path.name + PARTIAL_SUFFIX).exists()
+    assert verify(path).returncode == 0
+    steps, _ = column(path, "/world/robot3/pose", "Transform3D:translation", 3)
+    np.testing.assert_array_equal(steps, np.arange(300))
+    assert properties(path, "result")["status"] == "error"
+    assert texts(path)[-1].startswith("status: error")
+
+
+def test_context_manager_alone_records_the_exception_message(env1, tmp_path):
+    """Without on_finish (a caller that forgot it), leaving the block still finalises."""
+    path = tmp_path / "ctx.rrd"
+    with pytest.raises(ValueError):
+        with TrialRecorder(path) as rec:
+            rec.on_start(env1, None, {"planner": "mpso", "seed": 1})
+            pos, quat, metrics = synthetic_step(env1, 0, 10)
+            rec.on_step(0, 0.0, pos, quat, metrics)
+            raise ValueError("bad value 7")
+    assert verify(path).returncode == 0
+    result = properties(path, "result")
+    assert result["status"] == "error" and "bad value 7" in result["message"]
+    assert RrdReader(path).recordings()[0].recording_id == "thesis-env1-mpso-seed1"
+
+
+def test_killed_process_leaves_only_a_partial_file_that_fails_verify(tmp_path):
+    path = tmp_path / "killed.rrd"
+    script = textwrap.dedent(
+        f"""
+        import os, signal, sys
+        sys.path.insert(0, {str(Path(__file__).parent)!r})
+        from test_recording import run_synthetic, synthetic_step, fake_plan
+        from epso.scenario import load_scenario
+        from sim.recording import TrialRecorder
+        s = load_scenario("thesis-env1")
+        rec = TrialRecorder({str(path)!r}, flush_every=50)
+        rec.on_start(s, fake_plan(s), {{"planner": "epso", "seed": 3}})
+        for k in range(120):
+            rec.on_step(k, k * 0.002, *synthetic_step(s, k, 120))
+        rec.stream.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
+        """
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    partial = path.with_name(path.name + PARTIAL_SUFFIX)
+    assert not path.exists()
+    assert partial.exists() and partial.stat().st_size > 0
+    bad = verify(partial)
+    assert bad.returncode != 0 and "footer" in (bad.stdout + bad.stderr).lower()
+
+
+def test_rerecording_replaces_the_old_file(env1, tmp_path):
+    path = tmp_path / "again.rrd"
+    for n in (30, 20):
+        with TrialRecorder(path) as rec:
+            run_synthetic(rec, env1, n)
+    steps, _ = column(path, "/world/robot1/pose", "Transform3D:translation", 3)
+    assert len(steps) == 20
+
+
+def test_record_plan_writes_only_the_plan(env1, tmp_path):
+    plan = fake_plan(env1, planner="mpso", seed=5)
+    path = record_plan(plan, "thesis-env1", tmp_path / "plans" / "plan.rrd")
+    assert path == tmp_path / "plans" / "plan.rrd"
+    assert verify(path).returncode == 0
+    entities = chunks(path)
+    assert RrdReader(path).recordings()[0].recording_id == "thesis-env1-mpso-seed5-plan"
+    assert not any(e.endswith("/pose") or e.startswith("/metrics") for e in entities)
+    for robot in env1.robots:
+        assert {f"/world/{robot.name}/planned", f"/world/{robot.name}/smoothed", f"/world/{robot.name}/goal"} <= set(
+            entities
+        )
+        assert f"/plan/{robot.name}/gbest_fitness" in entities
+    assert properties(path, "plan")["planner"] == "mpso"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"path": "trial.txt"}, "must end in .rrd"),
+        ({"keep_every": 0}, "keep_every"),
+        ({"flush_every": 0}, "flush_every"),
+        ({"flush_every": 10**9}, "flush_every"),
+    ],
+)
+def test_bad_settings_are_input_errors(tmp_path, kwargs, message):
+    kwargs = {"path": tmp_path / "x.rrd", **kwargs}
+    with pytest.raises(InputError, match=message):
+        TrialRecorder(kwargs.pop("path"), **kwargs)
+
+
+def test_unknown_metric_names_are_recorded_too(env1, tmp_path):
+    path = tmp_path / "extra.rrd"
+    with TrialRecorder(path) as rec:
+        rec.on_start(env1, None, {"planner": "epso", "seed": 0})
+        for k in range(5):
+            pos, quat, metrics = synthetic_step(env1, k, 5)
+            rec.on_step(k, k * DT, pos, quat, {**metrics, "energy": np.full(3, float(k))})
+        rec.on_finish({"status": "timeout"})
+    steps, values = column(path, "/metrics/energy/robot3", "Scalars:scalars")
+    np.testing.assert_array_equal(steps, np.arange(5))
+    np.testing.assert_allclose(values.ravel(), np.arange(5.0))
+    assert properties(path, "result")["status"] == "timeout"
+    assert texts(path)[-1] == "status: timeout"
+    assert os.path.getsize(path) > 0
