@@ -1,0 +1,361 @@
+"""The MuJoCo scene of a scenario, built in code with MjSpec, and the name map trials need.
+
+``build_scene(scenario)`` makes a floor sized to the world, the walls, one geom per obstacle
+(box -> box, circle -> cylinder, class ``shelf``), two cameras (``top``: orthographic, framing
+the whole world; ``perspective``) and one robot (models/diffdrive.xml via ``sim.robot``)
+per scenario robot, attached with the prefix ``<name>/`` at its start, facing its heading.
+
+``Scene.index`` (a ``SceneIndex``) holds numpy int arrays in scenario robot order, so a trial
+loop reads every robot at once by fancy indexing::
+
+    scene = build_scene(load_scenario("thesis-env1"))
+    m, d, ix = scene.model, scene.make_data(), scene.index
+    d.ctrl[ix.actuator] = ix.geometry.wheel_speeds(v, omega)   # (R, 2) left, right
+    mujoco.mj_step(m, d)
+    poses = ix.poses(d)                # (R, 3) x, y, yaw
+    rays = ix.ray_distances(d)         # (R, K); -1 = nothing within range
+    who = ix.geom_robot[d.contact.geom[:d.ncon]]   # robot of each contact geom, -1 if none
+    kind = ix.geom_kind[d.contact.geom[:d.ncon]]   # GEOM_FLOOR / WALL / SHELF / ROBOT
+
+The model compiles as written to MJCF (``Scene.to_xml``) that stock MuJoCo loads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from epso.errors import InputError
+from epso.scenario import Box, Circle, Scenario, load_scenario
+from sim.robot import (
+    RobotGeometry,
+    planar_poses,
+    planar_twists,
+    ray_distances,
+    ray_frames,
+    ray_layout,
+    ray_name,
+    robot_geometry,
+    robot_spec,
+    yaw_quat,
+)
+
+DEFAULT_TIMESTEP = 0.002
+MAX_TIMESTEP = 0.005
+"""Largest step the robot is tested stable at (implicitfast, elliptic cones)."""
+OFFSCREEN_SIZE = (1920, 1440)
+"""Offscreen framebuffer (width, height) compiled into the model: the largest snapshot."""
+FLOOR_TILE_M = 5.0
+
+SHELF_RGBA = (0.86, 0.55, 0.18, 1.0)
+WALL_RGBA = (0.45, 0.47, 0.52, 1.0)
+FLOOR_RGB = ((0.80, 0.81, 0.82), (0.74, 0.75, 0.77))
+ROBOT_RGBA = (
+    (0.12, 0.40, 0.85, 1.0),
+    (0.84, 0.15, 0.16, 1.0),
+    (0.10, 0.62, 0.25, 1.0),
+    (0.58, 0.40, 0.74, 1.0),
+    (0.09, 0.75, 0.81, 1.0),
+    (0.89, 0.47, 0.76, 1.0),
+    (0.35, 0.35, 0.35, 1.0),
+    (0.74, 0.74, 0.13, 1.0),
+)
+"""Robot colours by scenario order (cycled); none is close to the shelf colour."""
+
+GEOM_OTHER, GEOM_FLOOR, GEOM_WALL, GEOM_SHELF, GEOM_ROBOT = range(5)
+
+
+def robot_rgba(i: int) -> tuple[float, float, float, float]:
+    """Colour of robot i (scenario order), shared by the model and path overlays."""
+    return ROBOT_RGBA[i % len(ROBOT_RGBA)]
+
+
+@dataclass(frozen=True, eq=False)
+class SceneIndex:
+    """Where each robot and obstacle lives in the compiled model. Arrays are in scenario robot order.
+
+    Per robot r (R robots, K rays each; ``[:, 0]`` is left, ``[:, 1]`` right):
+    ``body[r]`` root body id; ``qpos_adr[r]``/``qvel_adr[r]`` free-joint addresses (7 / 6 wide);
+    ``wheel_joint``, ``wheel_qpos_adr``, ``wheel_dof_adr``, ``actuator`` (R, 2);
+    ``robot_geoms[r]`` geom ids of robot r; ``ray_rows`` (R, K) sensordata rows and ``ray_site``
+    (R, K) site ids of its rays; ``ray_sector``/``ray_angle`` (K,) sector and robot-frame angle.
+    Static: ``shelf_geoms`` (in scenario.obstacles order), ``wall_geoms``, ``floor_geom``.
+    Per geom: ``geom_robot`` (ngeom,) owning robot or -1; ``geom_kind`` (ngeom,) GEOM_* code.
+    """
+
+    robot_names: tuple[str, ...]
+    body: np.ndarray
+    qpos_adr: np.ndarray
+    qvel_adr: np.ndarray
+    wheel_joint: np.ndarray
+    wheel_qpos_adr: np.ndarray
+    wheel_dof_adr: np.ndarray
+    actuator: np.ndarray
+    robot_geoms: tuple[np.ndarray, ...]
+    ray_rows: np.ndarray
+    ray_site: np.ndarray
+    ray_sector: np.ndarray
+    ray_angle: np.ndarray
+    shelf_geoms: np.ndarray
+    wall_geoms: np.ndarray
+    floor_geom: int
+    geom_robot: np.ndarray
+    geom_kind: np.ndarray
+    geometry: RobotGeometry
+
+    @property
+    def n_robots(self) -> int:
+        return len(self.robot_names)
+
+    @property
+    def ray_range(self) -> float:
+        return self.geometry.ray_range
+
+    def poses(self, data: mujoco.MjData) -> np.ndarray:
+        """(R, 3) x, y, yaw of every robot."""
+        return planar_poses(data.qpos, self.qpos_adr)
+
+    def twists(self, data: mujoco.MjData) -> np.ndarray:
+        """(R, 2) forward speed and yaw rate of every robot."""
+        return planar_twists(data.qpos, data.qvel, self.qpos_adr, self.qvel_adr)
+
+    def wheel_rates(self, data: mujoco.MjData) -> np.ndarray:
+        """(R, 2) measured wheel rates (rad/s), left and right."""
+        return data.qvel[self.wheel_dof_adr]
+
+    def set_wheel_speeds(self, data: mujoco.MjData, wheels: np.ndarray) -> None:
+        """Command wheel rates (R, 2) in rad/s, clipped to the actuators' ctrlrange."""
+        limit = self.geometry.max_wheel_speed
+        data.ctrl[self.actuator] = np.clip(wheels, -limit, limit)
+
+    def ray_distances(self, data: mujoco.MjData) -> np.ndarray:
+        """(R, K) rangefinder readings in metres from the chassis rim; -1 = nothing within range."""
+        return ray_distances(data.sensordata, self.ray_rows, self.ray_range)
+
+    def ray_frames(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """Ray origins and unit directions, (R, K, 3) each, after mj_forward/mj_step."""
+        return ray_frames(data.site_xpos, data.site_xmat, self.ray_site)
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A compiled scene: the spec it came from, the model, and the name map."""
+
+    scenario: Scenario
+    spec: mujoco.MjSpec
+    model: mujoco.MjModel
+    index: SceneIndex
+
+    def make_data(self) -> mujoco.MjData:
+        """Fresh MjData with every robot at its start pose, kinematics and sensors computed."""
+        data = mujoco.MjData(self.model)
+        mujoco.mj_forward(self.model, data)
+        return data
+
+    def to_xml(self) -> str:
+        """MJCF of the whole scene that stock MuJoCo loads without project code."""
+        return self.spec.to_xml()
+
+
+def build_scene(
+    scenario: Scenario | str,
+    *,
+    with_rays: bool = True,
+    timestep: float = DEFAULT_TIMESTEP,
+) -> Scene:
+    """Build and compile the scene of ``scenario`` (a Scenario, path or built-in name)."""
+    scenario = load_scenario(scenario)
+    if not 0 < timestep <= MAX_TIMESTEP:
+        raise InputError(f"timestep: must be in (0, {MAX_TIMESTEP}] s for a stable robot (got {timestep})")
+    spec = _base_spec(scenario, timestep)
+    _add_floor(spec, scenario)
+    wall_names = _add_obstacles(spec, scenario.walls, "wall", WALL_RGBA)
+    shelf_names = _add_obstacles(spec, scenario.obstacles, "shelf", SHELF_RGBA)
+    _add_cameras(spec, scenario)
+    for i, r in enumerate(scenario.robots):
+        child = robot_spec(scenario.robot, with_rays=with_rays, rgba=robot_rgba(i))
+        child.option.timestep = timestep  # the scene's options rule; equal values do not conflict
+        frame = spec.worldbody.add_frame(pos=[r.start[0], r.start[1], 0.0], quat=yaw_quat(r.heading))
+        spec.attach(child, frame=frame, prefix=f"{r.name}/")
+    model = spec.compile()
+    index = _index(scenario, model, shelf_names, wall_names, with_rays)
+    return Scene(scenario=scenario, spec=spec, model=model, index=index)
+
+
+def _base_spec(scenario: Scenario, timestep: float) -> mujoco.MjSpec:
+    """Empty spec with the physics options, visual settings and statistics of the scene."""
+    spec = mujoco.MjSpec()
+    spec.modelname = scenario.name
+    spec.compiler.degree = False
+    spec.option.timestep = timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = 10.0
+    vis = spec.visual
+    vis.global_.offwidth, vis.global_.offheight = OFFSCREEN_SIZE
+    vis.quality.shadowsize = 0
+    vis.map.zfar = 50.0
+    vis.headlight.ambient = [0.35, 0.35, 0.35]
+    vis.headlight.diffuse = [0.55, 0.55, 0.55]
+    vis.headlight.specular = [0.05, 0.05, 0.05]
+    w, h = scenario.world.width, scenario.world.height
+    spec.stat.center = [0.5 * w, 0.5 * h, 0.0]
+    spec.stat.extent = max(w, h)
+    return spec
+
+
+def _add_floor(spec: mujoco.MjSpec, scenario: Scenario) -> None:
+    """A plane exactly covering the world, with a faint checker of FLOOR_TILE_M squares."""
+    w, h = scenario.world.width, scenario.world.height
+    spec.add_texture(
+        name="floor",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=list(FLOOR_RGB[0]),
+        rgb2=list(FLOOR_RGB[1]),
+        width=64,
+        height=64,
+    )
+    mat = spec.add_material(name="floor", texuniform=True, texrepeat=[0.5 / FLOOR_TILE_M] * 2)
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "floor"
+    spec.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0.5 * w, 0.5 * h, FLOOR_TILE_M],
+        pos=[0.5 * w, 0.5 * h, 0.0],
+        material="floor",
+    )
+    spec.worldbody.add_light(name="sun", pos=[0.5 * w, 0.5 * h, 50.0], dir=[0.3, 0.2, -1.0],
+                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+                             diffuse=[0.45, 0.45, 0.45], castshadow=False)
+
+
+def _add_obstacles(
+    spec: mujoco.MjSpec, obstacles: tuple, classname: str, rgba: tuple[float, ...]
+) -> list[str]:
+    """One static geom per obstacle in a default class ``classname``; returns the geom names in order."""
+    default = spec.add_default(classname, spec.default)
+    default.geom.rgba = list(rgba)
+    default.geom.friction = [0.6, 0.005, 0.0001]
+    names: list[str] = []
+    for i, o in enumerate(obstacles):
+        name = o.name if o.name not in names and not spec.geom(o.name) else f"{o.name}-{i}"
+        if isinstance(o, Box):
+            hx, hy = 0.5 * (o.max[0] - o.min[0]), 0.5 * (o.max[1] - o.min[1])
+            spec.worldbody.add_geom(
+                name=name, default=default, type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[hx, hy, 0.5 * o.height],
+                pos=[o.min[0] + hx, o.min[1] + hy, 0.5 * o.height],
+            )
+        elif isinstance(o, Circle):
+            spec.worldbody.add_geom(
+                name=name, default=default, type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                size=[o.radius, 0.5 * o.height, 0.0],
+                pos=[o.center[0], o.center[1], 0.5 * o.height],
+            )
+        else:  # pragma: no cover - the scenario schema admits only boxes and circles
+            raise TypeError(f"unknown obstacle {o!r}")
+        names.append(name)
+    return names
+
+
+def top_camera_fovy(scenario: Scenario, aspect: float, margin: float = 1.02) -> float:
+    """Vertical extent (m) of the orthographic top camera that shows the whole world at ``aspect`` (w/h)."""
+    w, h = scenario.world.width, scenario.world.height
+    return margin * max(h, w / aspect)
+
+
+def _add_cameras(spec: mujoco.MjSpec, scenario: Scenario) -> None:
+    """``top``: orthographic, straight down, image up = world +y. ``perspective``: from the south-west."""
+    w, h = scenario.world.width, scenario.world.height
+    size = max(w, h)
+    spec.worldbody.add_camera(
+        name="top",
+        pos=[0.5 * w, 0.5 * h, 2.0 * size],
+        quat=[1.0, 0.0, 0.0, 0.0],
+        proj=mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC,
+        fovy=top_camera_fovy(scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]),
+    )
+    target = np.array([0.5 * w, 0.45 * h, 0.0])
+    eye = np.array([0.5 * w - 0.15 * size, -0.45 * size, 0.75 * size])
+    spec.worldbody.add_camera(name="perspective", pos=eye.tolist(), quat=_look_at(eye, target), fovy=45.0)
+
+
+def _look_at(eye: np.ndarray, target: np.ndarray) -> list[float]:
+    """Camera quaternion looking from ``eye`` at ``target`` with world z up (camera looks along -z)."""
+    back = eye - target
+    back /= np.linalg.norm(back)
+    right = np.cross([0.0, 0.0, 1.0], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    mat = np.column_stack([right, up, back]).ravel()
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, mat)
+    return quat.tolist()
+
+
+def _id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
+    i = mujoco.mj_name2id(model, obj, name)
+    if i < 0:
+        raise KeyError(f"{name} not in the compiled scene")
+    return i
+
+
+def _index(
+    scenario: Scenario,
+    model: mujoco.MjModel,
+    shelf_names: list[str],
+    wall_names: list[str],
+    with_rays: bool,
+) -> SceneIndex:
+    """Resolve names to ids once, into arrays."""
+    J, B, G, A, S, SE = (mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_GEOM,
+                         mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_SITE, mujoco.mjtObj.mjOBJ_SENSOR)
+    names = tuple(r.name for r in scenario.robots)
+    layout = ray_layout(scenario.robot)
+    n_rays = layout.n_rays if with_rays else 0
+    body = np.array([_id(model, B, f"{n}/base") for n in names])
+    root = np.array([_id(model, J, f"{n}/root") for n in names])
+    wheels = np.array([[_id(model, J, f"{n}/{s}_wheel") for s in ("left", "right")] for n in names])
+    actuator = np.array([[_id(model, A, f"{n}/{s}_wheel") for s in ("left", "right")] for n in names])
+    sensors = np.array([[_id(model, SE, f"{n}/{ray_name(k)}") for k in range(n_rays)] for n in names],
+                       dtype=int).reshape(len(names), n_rays)
+    sites = np.array([[_id(model, S, f"{n}/{ray_name(k)}") for k in range(n_rays)] for n in names],
+                     dtype=int).reshape(len(names), n_rays)
+
+    geom_robot = np.full(model.ngeom, -1, dtype=int)
+    root_of_geom = model.body_rootid[model.geom_bodyid]
+    for r, b in enumerate(body):
+        geom_robot[root_of_geom == b] = r
+    shelves = np.array([_id(model, G, n) for n in shelf_names], dtype=int)
+    walls = np.array([_id(model, G, n) for n in wall_names], dtype=int)
+    floor = _id(model, G, "floor")
+    kind = np.full(model.ngeom, GEOM_OTHER, dtype=np.int8)
+    kind[geom_robot >= 0] = GEOM_ROBOT
+    kind[shelves] = GEOM_SHELF
+    kind[walls] = GEOM_WALL
+    kind[floor] = GEOM_FLOOR
+    return SceneIndex(
+        robot_names=names,
+        body=body,
+        qpos_adr=model.jnt_qposadr[root].copy(),
+        qvel_adr=model.jnt_dofadr[root].copy(),
+        wheel_joint=wheels,
+        wheel_qpos_adr=model.jnt_qposadr[wheels],
+        wheel_dof_adr=model.jnt_dofadr[wheels],
+        actuator=actuator,
+        robot_geoms=tuple(np.flatnonzero(geom_robot == r) for r in range(len(names))),
+        ray_rows=model.sensor_adr[sensors] if n_rays else sensors,
+        ray_site=sites,
+        ray_sector=layout.sectors[:n_rays].copy(),
+        ray_angle=layout.angles[:n_rays].copy(),
+        shelf_geoms=shelves,
+        wall_geoms=walls,
+        floor_geom=floor,
+        geom_robot=geom_robot,
+        geom_kind=kind,
+        geometry=robot_geometry(scenario.robot),
+    )
+

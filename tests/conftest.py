@@ -1,0 +1,26 @@
+"""Shared pytest setup: headless rendering backend and the ``--update-goldens`` switch."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+# MuJoCo picks its GL backend when it is first imported: choose EGL before any test imports it.
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--update-goldens",
+        action="store_true",
+        default=False,
+        help="rewrite the reference images in tests/golden/ from the current renders",
+    )
+
+
+@pytest.fixture
+def update_goldens(request: pytest.FixtureRequest) -> bool:
+    """True when the run was asked to rewrite golden images (never done otherwise)."""
+    return bool(request.config.getoption("--update-goldens"))
