@@ -1,0 +1,413 @@
+"""The thesis' waypoint-by-waypoint particle swarm (MPSO, sections 3.2-3.3.2 and 4.3), vectorised.
+
+Outer loop: one waypoint per step, at most ``max_waypoints`` steps, until every robot is
+within ``goal_tolerance_m`` of its goal. Inner loop: a short PSO run (eq. 3.1-3.2) whose
+particles start uniformly in a disc of ``search_radius_m`` around the robot's current
+waypoint and stay in it; the best particle becomes the next waypoint.
+
+Choices where the thesis is unclear (and why):
+
+* Robots are searched per robot, all robots' swarms in one array (R, P, 2). Eq. 3.6's
+  fitness is a sum of independent per-robot terms (no robot-robot term: the thesis leaves
+  robot encounters to the reactive avoidance at run time), so minimising each robot's term
+  in its own swarm minimises the sum; a joint particle would only couple unrelated robots'
+  random draws. The recorded convergence is per robot; its sum over robots is the thesis'
+  "total global best fitness" (Figures 4.12/4.18).
+* The schedules of eq. 3.3-3.5 run over the inner iterations of each waypoint's PSO run:
+  each run is a complete PSO search (explore, then exploit). Running them over the outer
+  loop would make late waypoints search with w = 0.4 however many are still needed.
+  ``constant_coefficients`` uses w_start, c1_start, c2_start throughout (Table 4.3).
+* Fitness F = lambda_goal * distance-to-goal (eq. 3.6-3.7) + an obstacle term from the
+  clearance of the straight segment from the current waypoint to the particle:
+  ``lambda_obstacle * max(0, radius + margin + obstacle_influence_m - clearance)`` (a soft
+  push away from shelves), plus a penalty of 1e3 if the segment lacks the clearance margin
+  and 1e6 if the inflated robot would touch an obstacle. Penalties are ordered, so a
+  waypoint with margin always beats one without, which beats one that collides.
+* A repulsion from the robot's own earlier waypoints, ``lambda_revisit * sum(max(0, 1 -
+  d / revisit_radius_m))``, is our addition: with eq. 3.6 alone a greedy swarm parks in any
+  pocket facing the goal (thesis-env2's shelf 5 holds robot 1 forever), while the thesis'
+  MPSO detoured there (Table 4.9: 124 m). It lets a robot climb out of shallow pockets but
+  not out of a deep trap within ``max_waypoints`` (tests/test_planners.py's U-shelf).
+  It is not part of the recorded convergence.
+* The best particle is accepted as the next waypoint only if its segment is free for the
+  inflated robot (with the margin where some particle achieved it); otherwise the robot
+  stays where it is for that step (and the step still counts towards ``max_waypoints``).
+* When a robot gets within the goal tolerance and ``snap_goal`` is on, the goal itself is
+  appended if the segment to it is free: the path then ends at the goal.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+import numpy as np
+
+from epso.errors import ParameterError
+from epso.occupancy import OccupancyGrid
+
+PENALTY_MARGIN = 1.0e3
+"""Fitness added when a segment lacks the clearance margin (but the robot fits)."""
+PENALTY_COLLISION = 1.0e6
+"""Fitness added when the inflated robot would touch an obstacle along the segment."""
+
+
+@dataclass(frozen=True)
+class PsoParams:
+    """Every planner parameter, with the thesis' defaults (Table 4.4) where it gives one."""
+
+    swarm_size: int = 80
+    max_waypoints: int = 30
+    inner_iterations: int = 10
+    w_start: float = 0.95
+    w_end: float = 0.4
+    c1_start: float = 2.0
+    c1_end: float = 0.5
+    c2_start: float = 0.5
+    c2_end: float = 2.0
+    constant_coefficients: bool = False
+    search_radius_m: float = 5.0
+    velocity_limit: float = 0.5
+    """Largest particle speed per iteration, as a fraction of the search radius."""
+    goal_tolerance_m: float = 0.5
+    lambda_goal: float = 1.0
+    lambda_obstacle: float = 2.0
+    obstacle_influence_m: float = 1.0
+    lambda_revisit: float = 1.0
+    """Repulsion from the robot's own earlier waypoints (our addition; 0 gives pure eq. 3.6-3.7)."""
+    revisit_radius_m: float = 2.5
+    clearance_margin_m: float = 0.2
+    """Extra clearance beyond the robot radius a waypoint segment must keep where space allows."""
+    snap_goal: bool = True
+    geodesic: bool = False
+    """Fitness distance: geodesic around inflated obstacles (epso-safe) instead of Euclidean."""
+    smoothing: str = "none"
+    """'none' (mpso: the waypoint polyline), 'global-bezier' (epso), 'corners' (epso-safe)."""
+    bezier_points: int = 100
+    turn_threshold_deg: float = 5.0
+    cusp_threshold_deg: float = 60.0
+    resolution_m: float = 0.1
+    geodesic_resolution_m: float = 0.25
+    corner_cut_m: float = 3.0
+    path_step_m: float = 1.0
+    shortcut: bool = True
+    """epso-safe: prune waypoints by line of sight (with the margin) before rounding corners."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict of every parameter (for the plan JSON)."""
+        return asdict(self)
+
+    def with_overrides(self, overrides: Mapping[str, Any], prefix: str = "") -> PsoParams:
+        """A copy with ``overrides`` applied after validation; errors name ``prefix + key``."""
+        return replace(self, **validate_overrides(overrides, prefix))
+
+
+_RANGES: dict[str, tuple[float, float]] = {
+    "swarm_size": (1, 10_000),
+    "max_waypoints": (1, 10_000),
+    "inner_iterations": (1, 1_000),
+    "w_start": (0.0, 2.0),
+    "w_end": (0.0, 2.0),
+    "c1_start": (0.0, 4.0),
+    "c1_end": (0.0, 4.0),
+    "c2_start": (0.0, 4.0),
+    "c2_end": (0.0, 4.0),
+    "search_radius_m": (0.1, 100.0),
+    "velocity_limit": (0.01, 10.0),
+    "goal_tolerance_m": (0.01, 50.0),
+    "lambda_goal": (0.0, 1e6),
+    "lambda_obstacle": (0.0, 1e6),
+    "obstacle_influence_m": (0.0, 100.0),
+    "lambda_revisit": (0.0, 1e6),
+    "revisit_radius_m": (0.01, 100.0),
+    "clearance_margin_m": (0.0, 10.0),
+    "bezier_points": (2, 100_000),
+    "turn_threshold_deg": (0.0, 180.0),
+    "cusp_threshold_deg": (0.0, 180.0),
+    "resolution_m": (0.01, 5.0),
+    "geodesic_resolution_m": (0.02, 10.0),
+    "corner_cut_m": (0.0, 100.0),
+    "path_step_m": (0.01, 100.0),
+}
+_CHOICES: dict[str, tuple[str, ...]] = {"smoothing": ("none", "global-bezier", "corners")}
+PARAMETER_NAMES: tuple[str, ...] = tuple(f.name for f in fields(PsoParams))
+
+
+def validate_overrides(overrides: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Check names, types and ranges of parameter overrides; return them coerced to the field types.
+
+    Raises ParameterError naming ``prefix + name`` and the bad value (e.g. ``planner.swarm_size``).
+    """
+    types = {f.name: f.type for f in fields(PsoParams)}
+    out: dict[str, Any] = {}
+    for key, value in overrides.items():
+        where = f"{prefix}{key}"
+        if key not in types:
+            known = ", ".join(PARAMETER_NAMES)
+            raise ParameterError(f"{where}: unknown planner parameter (got {value!r}; known: {known})")
+        out[key] = _coerce(where, types[key], key, value)
+    return out
+
+
+def _coerce(where: str, kind: str, key: str, value: Any) -> Any:
+    """One value checked against its field's type, range or choices."""
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ParameterError(f"{where}: must be true or false (got {value!r})")
+        return value
+    if kind == "str":
+        if value not in _CHOICES.get(key, ()):
+            raise ParameterError(f"{where}: must be one of {', '.join(_CHOICES[key])} (got {value!r})")
+        return value
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ParameterError(f"{where}: must be a number (got {value!r})")
+    if kind == "int":
+        if isinstance(value, float) and not value.is_integer():
+            raise ParameterError(f"{where}: must be a whole number (got {value!r})")
+        value = int(value)
+    else:
+        value = float(value)
+        if not math.isfinite(value):
+            raise ParameterError(f"{where}: must be finite (got {value!r})")
+    lo, hi = _RANGES[key]
+    if not lo <= value <= hi:
+        raise ParameterError(f"{where}: must be between {lo:g} and {hi:g} (got {value!r})")
+    return value
+
+
+def coefficient_schedule(p: PsoParams) -> np.ndarray:
+    """(inner_iterations, 3) array of w, c1, c2 per inner iteration k = 1..K (eq. 3.3-3.5)."""
+    k = np.arange(1, p.inner_iterations + 1) / p.inner_iterations
+    if p.constant_coefficients:
+        k = np.zeros_like(k)
+    start = np.array([p.w_start, p.c1_start, p.c2_start])
+    end = np.array([p.w_end, p.c1_end, p.c2_end])
+    return start[None] - (start - end)[None] * k[:, None]
+
+
+# --------------------------------------------------------------------------- fitness
+
+DistanceFn = Callable[[np.ndarray], np.ndarray]
+"""Distance-to-goal of candidate points (R, P, 2) -> (R, P), one goal per robot row."""
+
+
+def euclidean_distance(goals: np.ndarray) -> DistanceFn:
+    """Eq. 3.6's straight-line distance from candidates to each robot's goal."""
+    g = np.asarray(goals, dtype=float)
+
+    def distance(points: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(points - g[:, None, :], axis=-1)
+
+    return distance
+
+
+def segment_clearance(grid: OccupancyGrid, origins: np.ndarray, points: np.ndarray, max_len: float) -> np.ndarray:
+    """Smallest clearance (R, P) along the segments origins[r] -> points[r, p], sampled at ≤ half a cell.
+
+    The number of samples is fixed by ``max_len`` (candidates stay within the search disc),
+    so the whole swarm is one array lookup.
+    """
+    n = max(int(np.ceil(max_len / (0.5 * grid.resolution))), 1) + 1
+    t = np.linspace(0.0, 1.0, n)
+    o = origins[:, None, None, :]
+    samples = o + t[None, None, :, None] * (points[:, :, None, :] - o)
+    d = grid.signed_distance(samples.reshape(-1, 2)).reshape(samples.shape[:-1])
+    return d.min(axis=-1)
+
+
+@dataclass(frozen=True)
+class Fitness:
+    """F of the module docstring for one outer step: robots at ``origins`` choosing their next waypoint."""
+
+    grid: OccupancyGrid
+    distance: DistanceFn
+    origins: np.ndarray
+    radius: float
+    params: PsoParams
+    visited: np.ndarray | None = None
+    """(R, K, 2) earlier waypoints per robot (padded far away), for the revisit repulsion."""
+
+    def components(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(fitness without penalties, segment clearance), both (R, P)."""
+        p = self.params
+        clear = segment_clearance(self.grid, self.origins, points, p.search_radius_m)
+        wanted = self.radius + p.clearance_margin_m + p.obstacle_influence_m
+        base = p.lambda_goal * self.distance(points) + p.lambda_obstacle * np.maximum(wanted - clear, 0.0)
+        return base, clear
+
+    def revisit(self, points: np.ndarray) -> np.ndarray:
+        """Repulsion (R, P) from earlier waypoints (0 without any or with lambda_revisit 0)."""
+        p = self.params
+        if self.visited is None or p.lambda_revisit == 0 or self.visited.shape[1] == 0:
+            return np.zeros(points.shape[:2])
+        d = np.linalg.norm(points[:, :, None, :] - self.visited[:, None, :, :], axis=-1)
+        return p.lambda_revisit * np.maximum(1.0 - d / p.revisit_radius_m, 0.0).sum(axis=-1)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        base, clear = self.components(points)
+        base = base + self.revisit(points)
+        penalty = np.where(clear > self.radius + self.params.clearance_margin_m, 0.0, PENALTY_MARGIN)
+        penalty = np.where(clear > self.radius, penalty, PENALTY_COLLISION)
+        return base + penalty
+
+
+# --------------------------------------------------------------------------- swarm
+
+
+@dataclass(frozen=True)
+class SwarmResult:
+    """Best position and fitness per robot from one inner PSO run, and the work done."""
+
+    best: np.ndarray
+    best_fitness: np.ndarray
+    evaluations: int
+
+
+def swarm_search(
+    rng: np.random.Generator,
+    centers: np.ndarray,
+    fitness: Callable[[np.ndarray], np.ndarray],
+    params: PsoParams,
+    bounds: tuple[float, float],
+    seeds: np.ndarray | None = None,
+) -> SwarmResult:
+    """One inner PSO run for all robots at once: particles (R, P, 2) in discs around ``centers``.
+
+    ``seeds`` (R, 2), when given, replaces particle 0 of each swarm (epso-safe puts the
+    geodesic path's farthest visible point there, so the run can only do better than it).
+    """
+    c = np.asarray(centers, dtype=float)
+    n_r, n_p, radius = len(c), params.swarm_size, params.search_radius_m
+    ang = rng.uniform(0.0, 2 * np.pi, (n_r, n_p))
+    rad = radius * np.sqrt(rng.uniform(0.0, 1.0, (n_r, n_p)))
+    x = c[:, None, :] + rad[..., None] * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+    if seeds is not None:
+        x[:, 0, :] = seeds
+    x = _project(x, c, radius, bounds)
+    v = np.zeros_like(x)
+    f = fitness(x)
+    pbest, pbest_f = x.copy(), f.copy()
+    g = np.argmin(pbest_f, axis=1)
+    rows = np.arange(n_r)
+    vmax = params.velocity_limit * radius
+    for w, c1, c2 in coefficient_schedule(params):
+        r1 = rng.random(x.shape)
+        r2 = rng.random(x.shape)
+        gbest = pbest[rows, g][:, None, :]
+        v = w * v + c1 * r1 * (pbest - x) + c2 * r2 * (gbest - x)
+        speed = np.linalg.norm(v, axis=-1, keepdims=True)
+        v = np.where(speed > vmax, v * (vmax / np.maximum(speed, 1e-12)), v)
+        x = _project(x + v, c, radius, bounds)
+        f = fitness(x)
+        better = f < pbest_f
+        pbest[better] = x[better]
+        pbest_f[better] = f[better]
+        g = np.argmin(pbest_f, axis=1)
+    evaluations = n_r * n_p * (params.inner_iterations + 1)
+    return SwarmResult(pbest[rows, g].copy(), pbest_f[rows, g].copy(), evaluations)
+
+
+def _project(x: np.ndarray, centers: np.ndarray, radius: float, bounds: tuple[float, float]) -> np.ndarray:
+    """Pull particles back into their search disc and the world rectangle."""
+    d = x - centers[:, None, :]
+    r = np.linalg.norm(d, axis=-1, keepdims=True)
+    x = np.where(r > radius, centers[:, None, :] + d * (radius / np.maximum(r, 1e-12)), x)
+    return np.clip(x, 0.0, np.asarray(bounds))
+
+
+# --------------------------------------------------------------------------- outer loop
+
+
+@dataclass(frozen=True)
+class WaypointPlan:
+    """The swarm's output: waypoints per robot (start first), per-step best fitness, reach flags."""
+
+    waypoints: tuple[np.ndarray, ...]
+    convergence: np.ndarray
+    """(steps, R): each robot's best fitness after each outer step."""
+    reached: np.ndarray
+    evaluations: int
+
+
+SeedFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""Given current positions (R, 2) and the active mask (R,), seed particles (R, 2) for the swarm."""
+
+
+def plan_waypoints(
+    rng: np.random.Generator,
+    grid: OccupancyGrid,
+    starts: np.ndarray,
+    goals: np.ndarray,
+    radius: float,
+    params: PsoParams,
+    distance: DistanceFn | None = None,
+    seed_fn: SeedFn | None = None,
+) -> WaypointPlan:
+    """The MPSO outer loop (module docstring) for all robots; ``distance`` defaults to Euclidean."""
+    starts = np.asarray(starts, dtype=float).reshape(-1, 2)
+    goals = np.asarray(goals, dtype=float).reshape(-1, 2)
+    dist_fn = distance or euclidean_distance(goals)
+    bounds = (grid.width, grid.height)
+    pos = starts.copy()
+    paths: list[list[np.ndarray]] = [[s.copy()] for s in starts]
+    reached = np.linalg.norm(pos - goals, axis=1) <= params.goal_tolerance_m
+    history: list[np.ndarray] = []
+    evaluations = 0
+    for _ in range(params.max_waypoints):
+        if reached.all():
+            break
+        active = np.flatnonzero(~reached)
+        visited = _padded([paths[r] for r in active])
+        fit = Fitness(grid, _subset(dist_fn, active, len(goals)), pos[active], radius, params, visited)
+        seeds = seed_fn(pos, ~reached)[active] if seed_fn is not None else None
+        result = swarm_search(rng, pos[active], fit, params, bounds, seeds)
+        evaluations += result.evaluations
+        _, clear = fit.components(result.best[:, None, :])
+        for k, r in enumerate(active):
+            if clear[k, 0] > radius and result.best_fitness[k] < PENALTY_COLLISION:
+                pos[r] = result.best[k]
+                paths[r].append(pos[r].copy())
+        newly = (np.linalg.norm(pos - goals, axis=1) <= params.goal_tolerance_m) & ~reached
+        for r in np.flatnonzero(newly):
+            if params.snap_goal and not np.allclose(pos[r], goals[r]):
+                if grid.segment_free(pos[r], goals[r], radius)[0]:
+                    pos[r] = goals[r].copy()
+                    paths[r].append(pos[r].copy())
+        reached |= newly
+        history.append(_step_fitness(grid, dist_fn, pos, radius, params))
+    conv = np.array(history).reshape(-1, len(starts))
+    return WaypointPlan(tuple(np.array(p) for p in paths), conv, reached, evaluations)
+
+
+def _padded(paths: list[list[np.ndarray]]) -> np.ndarray:
+    """Earlier waypoints (R, K, 2), shorter lists padded with points far outside any map."""
+    k = max(len(p) for p in paths)
+    out = np.full((len(paths), k, 2), 1.0e9)
+    for r, p in enumerate(paths):
+        out[r, : len(p)] = p
+    return out
+
+
+def _subset(dist_fn: DistanceFn, active: np.ndarray, n_robots: int) -> DistanceFn:
+    """The distance function restricted to the active robots' rows."""
+    if len(active) == n_robots:
+        return dist_fn
+
+    def distance(points: np.ndarray) -> np.ndarray:
+        full = np.zeros((n_robots, *points.shape[1:]))
+        full[active] = points
+        return dist_fn(full)[active]
+
+    return distance
+
+
+def _step_fitness(
+    grid: OccupancyGrid, dist_fn: DistanceFn, pos: np.ndarray, radius: float, params: PsoParams
+) -> np.ndarray:
+    """Each robot's fitness (without penalties) at its current waypoint: what the figures plot."""
+    d = dist_fn(pos[:, None, :])[:, 0]
+    clear = grid.signed_distance(pos)
+    wanted = radius + params.clearance_margin_m + params.obstacle_influence_m
+    return params.lambda_goal * d + params.lambda_obstacle * np.maximum(wanted - clear, 0.0)
