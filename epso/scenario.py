@@ -419,6 +419,9 @@ def _check_semantics(s: Scenario, where: str) -> None:
             f"{where}: robot.sectors: sectors x sector_deg exceeds 360 degrees "
             f"(got {s.robot.sectors} x {s.robot.sector_deg})"
         )
+    from epso.planners import validate_planner_block  # local: planners imports this module
+
+    validate_planner_block(s.planner, where)
 
 
 def _check_obstacle(o: Obstacle, i: int, w: World, where: str) -> None:
