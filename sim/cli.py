@@ -64,9 +64,60 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _add_plan(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "plan",
+        help="plan paths with mpso, epso or epso-safe",
+        description="Plan every robot's path; print a summary, or the plan JSON with --json.",
+    )
+    p.add_argument("scenario", help="scenario YAML path or built-in name")
+    p.add_argument("--planner", required=True, help="mpso, epso or epso-safe")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print the plan JSON (DESIGN.md) on stdout")
+    p.add_argument("--plot", metavar="OUT.png", help="write a figure: map, waypoints, path, turn points")
+    p.add_argument(
+        "--param", action="append", default=[], metavar="KEY=VALUE", help="override a planner parameter (repeatable)"
+    )
+    p.set_defaults(func=_cmd_plan)
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    import yaml
+
+    from epso.planners import plan
+    from epso.scenario import load_scenario
+
+    overrides = {}
+    for item in args.param:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise InputError(f"--param: expected KEY=VALUE (got {item!r})")
+        overrides[key.strip()] = yaml.safe_load(value)
+    s = load_scenario(args.scenario)
+    result = plan(s, args.planner, args.seed, **overrides)
+    if args.plot:
+        from epso.plan_figure import plot_plan
+
+        plot_plan(result, s, args.plot)
+    if args.json:
+        print(result.to_json())
+        return EXIT_OK
+    print(f"{result.scenario} {result.planner} seed {result.seed}: planned in {result.planning_time_s:.2f} s")
+    print(f"{'robot':<10} {'reached':>7} {'free':>5} {'length_m':>9} {'turns':>5} {'waypts':>6} {'min_clear_m':>11}")
+    for r in result.robots:
+        print(
+            f"{r.name:<10} {str(r.reached_goal):>7} {str(r.collision_free):>5} {r.length_m:>9.2f} "
+            f"{r.turn_points:>5} {len(r.waypoints):>6} {r.min_clearance_m:>11.2f}"
+        )
+    if args.plot:
+        print(f"figure: {args.plot}")
+    return EXIT_OK
+
+
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_scenarios,
     _add_validate,
+    _add_plan,
 ]
 
 
