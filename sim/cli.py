@@ -75,6 +75,7 @@ def _add_plan(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the plan JSON (DESIGN.md) on stdout")
     p.add_argument("--plot", metavar="OUT.png", help="write a figure: map, waypoints, path, turn points")
+    p.add_argument("--record", metavar="PLAN.rrd", help="write a rerun recording of the plan (open: rerun PLAN.rrd)")
     p.add_argument(
         "--param", action="append", default=[], metavar="KEY=VALUE", help="override a planner parameter (repeatable)"
     )
@@ -93,12 +94,20 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         if not sep or not key:
             raise InputError(f"--param: expected KEY=VALUE (got {item!r})")
         overrides[key.strip()] = yaml.safe_load(value)
+    if args.record:
+        from sim.recording import check_recording_path
+
+        check_recording_path(args.record)  # fail before planning, not after
     s = load_scenario(args.scenario)
     result = plan(s, args.planner, args.seed, **overrides)
     if args.plot:
         from epso.plan_figure import plot_plan
 
         plot_plan(result, s, args.plot)
+    if args.record:
+        from sim.recording import record_plan
+
+        record_plan(result, s, args.record)
     if args.json:
         print(result.to_json())
         return EXIT_OK
@@ -111,6 +120,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         )
     if args.plot:
         print(f"figure: {args.plot}")
+    if args.record:
+        print(f"recording: {args.record}")
     return EXIT_OK
 
 

@@ -304,6 +304,12 @@ def _property_values(values: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _named(values: Mapping[str, Any], key: str, kind: type) -> Any:
+    """``values[key]`` if it is a ``kind`` (trial parameters nest some names), else None."""
+    value = values.get(key)
+    return value if isinstance(value, kind) and not isinstance(value, bool) else None
+
+
 def _result_dict(result: Any) -> dict[str, Any]:
     """The TrialResult as the result-JSON dict, whatever form the trial returns it in."""
     if result is None:
@@ -441,6 +447,7 @@ class TrialRecorder:
         self._pending: tuple[int, float, np.ndarray, np.ndarray, dict[str, np.ndarray]] | None = None
         self._metric_names: list[str] = []
         self._last_flushed: tuple[int, float] = (0, 0.0)
+        self._status_logged = False
         self._closed = False
 
     # ------------------------------------------------------------------ stream
@@ -471,16 +478,21 @@ class TrialRecorder:
         self._scenario = scenario
         self._robots = [_entity_name(r.name) for r in scenario.robots]
         params = dict(parameters or {})
-        planner = params.get("planner", getattr(plans, "planner", "unknown"))
-        seed = params.get("seed", getattr(plans, "seed", 0))
-        rid = self.recording_id or trial_recording_id(scenario.name, str(planner), int(seed))
+        planner = getattr(plans, "planner", None) or _named(params, "planner", str) or "unknown"
+        seed = getattr(plans, "seed", None)
+        seed = int(seed) if seed is not None else _named(params, "seed", int) or 0
+        rid = self.recording_id or trial_recording_id(scenario.name, str(planner), seed)
         self.recording_id = rid
         rec = self._rec or self._open(rid, scenario)
         rec.send_recording_name(f"{scenario.name} {planner} seed {seed}")
-        trial = {"scenario": scenario.name, "planner": planner, "seed": seed}
-        trial.update({k: v for k, v in params.items() if k not in trial})
-        trial["parameters"] = params
+        trial: dict[str, Any] = {"scenario": scenario.name, "planner": planner, "seed": seed}
+        dynamics = _named(params, "dynamics", str) or _named(params.get("trial") or {}, "dynamics", str)
+        if dynamics:
+            trial["dynamics"] = dynamics
         trial["keep_every"] = self.keep_every
+        for key, value in params.items():
+            trial.setdefault(key if key not in trial else f"{key}_parameters", value)
+        trial["parameters"] = params
         rec.send_property("trial", rr.AnyValues(**_property_values(trial)))
         rec.send_property("result", rr.AnyValues(status="running"))
         log_scene(rec, scenario)
@@ -556,6 +568,8 @@ class TrialRecorder:
     def on_event(self, step: int, sim_time: float, text: str, level: str = "INFO") -> None:
         """Log an event at once on /events (events are rare; steps are not)."""
         rec = self._rec or self._open(self.recording_id or "epso-sim-trial", None)
+        if str(text).startswith("status:"):
+            self._status_logged = True
         self._log_event(rec, step, sim_time, text, level)
 
     def on_finish(self, result: Any) -> None:
@@ -563,6 +577,8 @@ class TrialRecorder:
         if self._closed:
             return
         info = _result_dict(result)
+        if getattr(result, "message", None) and "message" not in info:
+            info["message"] = result.message
         if result is None:
             info = {"status": "error", "message": "the trial raised before returning a result"}
         self._finish(info)
@@ -606,9 +622,10 @@ class TrialRecorder:
         if robots:
             summary["robots"] = robots
         rec.send_property("result", rr.AnyValues(**_property_values(summary)))
-        level = "INFO" if status == "success" else ("ERROR" if status == "error" else "WARN")
-        text = f"status: {status}" + (f" ({info['message']})" if info.get("message") else "")
-        self._log_event(rec, last_step, last_time, text, level)
+        if not self._status_logged or status == "error":
+            level = "INFO" if status == "success" else ("ERROR" if status == "error" else "WARN")
+            text = f"status: {status}" + (f" ({info['message']})" if info.get("message") else "")
+            self._log_event(rec, last_step, last_time, text, level)
         self.close()
 
     def _last_time(self) -> tuple[int, float]:
