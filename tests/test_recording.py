@@ -102,17 +102,22 @@ def texts(path: Path) -> list[str]:
 
 
 def properties(path: Path, name: str) -> dict:
-    """The last value of each field of recording property ``name``."""
-    out: dict = {}
+    """The current value of each field of recording property ``name``: static data is
+    last-write-wins by row id (chunk order in the file is not write order)."""
+    latest: dict = {}
     for chunk in chunks(path).get(f"/__properties/{name}", []):
         batch = chunk.to_record_batch()
+        row_ids = batch.column("rerun.controls.RowId").to_pylist()
         for field in batch.schema.names:
             if field.startswith("rerun."):
                 continue
-            value = _values(batch.column(field))
-            if len(value):
-                out[field] = value[-1].item() if hasattr(value[-1], "item") else value[-1]
-    return out
+            for row_id, value in zip(row_ids, batch.column(field).to_pylist(), strict=True):
+                if value is None or (isinstance(value, list) and not value):
+                    continue
+                value = value[-1] if isinstance(value, list) else value
+                if field not in latest or row_id > latest[field][0]:
+                    latest[field] = (row_id, value)
+    return {field: value for field, (_, value) in latest.items()}
 
 
 # --------------------------------------------------------------------------- synthetic trials
@@ -489,3 +494,146 @@ def test_unknown_metric_names_are_recorded_too(env1, tmp_path):
     assert properties(path, "result")["status"] == "timeout"
     assert texts(path)[-1] == "status: timeout"
     assert os.path.getsize(path) > 0
+
+
+# --------------------------------------------------------------------------- real trials
+
+
+class CountingObserver:
+    """Forwards every hook to a recorder and counts the steps and ray ticks the trial logged."""
+
+    def __init__(self, inner: TrialRecorder) -> None:
+        self.inner = inner
+        self.steps: list[int] = []
+        self.last_positions: np.ndarray | None = None
+        self.ray_ticks = 0
+
+    def on_start(self, scenario, plans, parameters) -> None:  # noqa: ANN001
+        self.inner.on_start(scenario, plans, parameters)
+
+    def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
+        self.steps.append(step)
+        self.last_positions = np.array(positions)
+        self.inner.on_step(step, sim_time, positions, quaternions, metrics)
+
+    def on_rays(self, step, sim_time, origins, directions, distances) -> None:  # noqa: ANN001
+        self.ray_ticks += 1
+        self.inner.on_rays(step, sim_time, origins, directions, distances)
+
+    def on_event(self, step, sim_time, text, level="INFO") -> None:  # noqa: ANN001
+        self.inner.on_event(step, sim_time, text, level)
+
+    def on_finish(self, result) -> None:  # noqa: ANN001
+        self.inner.on_finish(result)
+
+
+@pytest.fixture(scope="module")
+def real_trial(env1, tmp_path_factory):
+    """A MuJoCo trial of thesis-env1 (epso, seed 1) recorded, with result.json beside it."""
+    from sim.trial import run_trial, write_result
+
+    out = tmp_path_factory.mktemp("trial")
+    with TrialRecorder(out / "trial.rrd") as recorder:
+        counter = CountingObserver(recorder)
+        result = run_trial(env1, "epso", 1, observer=counter, time_limit=40.0)
+    write_result(result, out / "result.json")
+    return out / "trial.rrd", json.loads((out / "result.json").read_text()), result, counter
+
+
+def test_real_trial_file_verifies_and_is_named_after_the_trial(real_trial):
+    path, result_json, _, _ = real_trial
+    assert verify(path).returncode == 0
+    assert RrdReader(path).recordings()[0].recording_id == "thesis-env1-epso-seed1"
+    result = properties(path, "result")
+    assert result["status"] == result_json["status"]
+    assert result["sim_steps"] == result_json["sim_steps"]
+    trial = properties(path, "trial")
+    assert trial["dynamics"] == "mujoco"
+    assert json.loads(trial["parameters"])["trial"]["time_limit_s"] == 40.0
+
+
+def test_real_trial_shelves_match_scenario(real_trial, env1):
+    path, _, _, _ = real_trial
+    _, centers = column(path, "/world/shelves", "Boxes3D:centers", 3)
+    _, half = column(path, "/world/shelves", "Boxes3D:half_sizes", 3)
+    expected = np.array([(*b.min, *b.max) for b in env1.obstacles if isinstance(b, Box)])
+    got = np.column_stack([centers[:, :2] - half[:, :2], centers[:, :2] + half[:, :2]])
+    np.testing.assert_allclose(got, expected, atol=1e-4)
+
+
+def test_real_trial_poses_count_and_final_position(real_trial, env1):
+    path, result_json, result, counter = real_trial
+    assert len(counter.steps) > 100
+    for i, robot in enumerate(env1.robots):
+        steps, xyz = column(path, f"/world/{robot.name}/pose", "Transform3D:translation", 3)
+        assert len(steps) == len(counter.steps), robot.name
+        np.testing.assert_array_equal(steps, counter.steps)
+        final = result_json["robots"][i]["final_position"]
+        np.testing.assert_allclose(xyz[-1, :2], final, atol=1e-4)
+        # the whole recorded track is the trial's own trajectory (one row per control tick)
+        np.testing.assert_allclose(xyz[:, :2], result.trajectory[: len(steps), i], atol=1e-4)
+        _, q = column(path, f"/world/{robot.name}/pose", "Transform3D:quaternion", 4)
+        np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-5)
+
+
+def test_real_trial_metric_series_for_every_robot(real_trial, env1):
+    path, _, _, counter = real_trial
+    for metric in METRICS:
+        for robot in env1.robots:
+            steps, values = column(path, f"/metrics/{metric}/{robot.name}", "Scalars:scalars")
+            assert len(steps) == len(counter.steps), (metric, robot.name)
+            assert np.isfinite(values).all(), (metric, robot.name)
+    _, speed = column(path, "/metrics/speed/robot1", "Scalars:scalars")
+    assert 0.5 < np.median(speed) < 1.6  # cruising near 1 m/s
+
+
+def test_real_trial_rays_events_and_single_status(real_trial, env1):
+    path, result_json, _, counter = real_trial
+    for robot in env1.robots:
+        steps, _ = column(path, f"/world/{robot.name}/rays", "Arrows3D:origins", 3)
+        counts = rows_per_step(path, f"/world/{robot.name}/rays", "Arrows3D:vectors")
+        assert len(counts) == counter.ray_ticks
+        _, vectors = column(path, f"/world/{robot.name}/rays", "Arrows3D:vectors", 3)
+        length = np.linalg.norm(vectors, axis=1)
+        assert (length > 0).all() and (length <= env1.robot.ray_range + 1e-4).all()
+    log = texts(path)
+    status_lines = [t for t in log if t.startswith("status:")]
+    assert len(status_lines) == 1 and status_lines[0].startswith(f"status: {result_json['status']}")
+
+
+def test_trial_interrupted_by_an_exception_keeps_the_steps_so_far(env1, tmp_path):
+    from sim.trial import run_trial
+
+    def explode(sim_time: float, wheels: np.ndarray) -> None:
+        if sim_time >= 3.0:
+            raise RuntimeError("motor driver fault")
+
+    path = tmp_path / "crashed" / "trial.rrd"
+    recorder = TrialRecorder(path, flush_every=32)
+    counter = CountingObserver(recorder)
+    with pytest.raises(RuntimeError, match="motor driver fault"):
+        run_trial(env1, "epso", 1, observer=counter, control_hook=explode)
+    assert path.exists() and not path.with_name(path.name + PARTIAL_SUFFIX).exists()
+    proc = verify(path)
+    assert proc.returncode == 0, proc.stderr
+    assert len(counter.steps) >= 100  # 3 s at 50 Hz, more than a few flushes of 32
+    for robot in env1.robots:
+        steps, xyz = column(path, f"/world/{robot.name}/pose", "Transform3D:translation", 3)
+        np.testing.assert_array_equal(steps, counter.steps)
+    np.testing.assert_allclose(xyz[-1], counter.last_positions[-1], atol=1e-4)
+    assert properties(path, "result")["status"] == "error"
+    assert texts(path)[-1].startswith("status: error")
+
+
+def test_plan_cli_record(tmp_path):
+    from sim.cli import main
+
+    path = tmp_path / "plan.rrd"
+    assert main(["plan", "thesis-env1", "--planner", "mpso", "--seed", "2", "--record", str(path)]) == 0
+    assert verify(path).returncode == 0
+    entities = chunks(path)
+    for name in ("robot1", "robot2", "robot3"):
+        _, strip = column(path, f"/world/{name}/planned", "LineStrips3D:strips", 3)
+        assert len(strip) >= 2
+        assert f"/plan/{name}/gbest_fitness" in entities
+    assert main(["plan", "thesis-env1", "--planner", "mpso", "--record", str(tmp_path / "plan.txt")]) == 2
