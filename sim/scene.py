@@ -210,6 +210,15 @@ def _add_floor(spec: mujoco.MjSpec, scenario: Scenario) -> None:
     """A plane exactly covering the world, with a faint checker of FLOOR_TILE_M squares."""
     w, h = scenario.world.width, scenario.world.height
     spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=[0.62, 0.72, 0.86],
+        rgb2=[0.95, 0.96, 0.98],
+        width=64,
+        height=384,
+    )
+    spec.add_texture(
         name="floor",
         type=mujoco.mjtTexture.mjTEXTURE_2D,
         builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
@@ -278,8 +287,8 @@ def _add_cameras(spec: mujoco.MjSpec, scenario: Scenario) -> None:
         proj=mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC,
         fovy=top_camera_fovy(scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]),
     )
-    target = np.array([0.5 * w, 0.45 * h, 0.0])
-    eye = np.array([0.5 * w - 0.15 * size, -0.45 * size, 0.75 * size])
+    target = np.array([0.5 * w, 0.47 * h, 0.0])
+    eye = np.array([0.5 * w - 0.12 * size, -0.42 * size, 0.72 * size])
     spec.worldbody.add_camera(name="perspective", pos=eye.tolist(), quat=_look_at(eye, target), fovy=45.0)
 
 
