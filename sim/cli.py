@@ -125,10 +125,92 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _add_scene(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "scene",
+        help="write the scenario's MuJoCo scene as MJCF",
+        description="Write MJCF that stock MuJoCo loads (python -m mujoco.viewer --mjcf scene.xml).",
+    )
+    p.add_argument("scenario", help="scenario YAML path or built-in name")
+    p.add_argument("-o", "--out", required=True, metavar="SCENE.xml", help="output file ('-' for stdout)")
+    p.add_argument("--no-rays", action="store_true", help="leave out the rangefinders")
+    p.add_argument("--timestep", type=float, default=None, help="physics step in s (default 0.002, at most 0.005)")
+    p.set_defaults(func=_cmd_scene)
+
+
+def _cmd_scene(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from sim.scene import DEFAULT_TIMESTEP, build_scene
+
+    scene = build_scene(args.scenario, with_rays=not args.no_rays, timestep=args.timestep or DEFAULT_TIMESTEP)
+    xml = scene.to_xml()
+    if args.out == "-":
+        sys.stdout.write(xml)
+        return EXIT_OK
+    out = Path(args.out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(xml, encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{out}: cannot write ({exc.strerror})") from None
+    m = scene.model
+    print(f"wrote {out}: {m.nbody} bodies, {m.ngeom} geoms, {len(scene.index.robot_names)} robots, "
+          f"{m.nsensor} rangefinders, timestep {m.opt.timestep:g} s")
+    print(f"view it: python -m mujoco.viewer --mjcf {out}")
+    return EXIT_OK
+
+
+def _add_render(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "render",
+        help="offscreen PNG snapshot of the scene",
+        description="Render the scene offscreen to PNG (headless: MUJOCO_GL=egl unless a display is set). "
+        "With --planner the planned paths and goals are drawn into the scene.",
+    )
+    p.add_argument("scenario", help="scenario YAML path or built-in name")
+    p.add_argument("-o", "--out", required=True, metavar="SNAP.png", help="output PNG")
+    p.add_argument("--camera", choices=("top", "perspective"), default="top",
+                   help="top: orthographic, whole world; perspective: from the south-west (default top)")
+    p.add_argument("--width", type=int, default=1280, help="pixels (default 1280)")
+    p.add_argument("--height", type=int, default=960, help="pixels (default 960)")
+    p.add_argument("--planner", help="overlay this planner's paths (mpso, epso, epso-safe)")
+    p.add_argument("--seed", type=int, default=None, help="planner seed (default 0; needs --planner)")
+    p.add_argument("--time", type=float, default=None, metavar="T",
+                   help="simulate T s with every wheel held still first (no controller: the robots "
+                   "stand at their starts); default: render the start poses")
+    p.set_defaults(func=_cmd_render)
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from epso.scenario import load_scenario
+    from sim.render import render_snapshot
+
+    if args.seed is not None and not args.planner:
+        raise InputError("--seed: needs --planner (the seed is the planner's)")
+    s = load_scenario(args.scenario)
+    paths = None
+    if args.planner:
+        from epso.planners import plan
+
+        result = plan(s, args.planner, 0 if args.seed is None else args.seed)
+        paths = {r.name: r.path for r in result.robots}
+    try:
+        out = render_snapshot(s, args.out, camera=args.camera, width=args.width, height=args.height,
+                              paths=paths, time=args.time)
+    except OSError as exc:
+        raise InputError(f"{args.out}: cannot write ({exc.strerror})") from None
+    what = f", paths of {args.planner} seed {args.seed or 0}" if paths else ""
+    print(f"wrote {out}: {args.width}x{args.height}, {args.camera} camera{what}")
+    return EXIT_OK
+
+
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_scenarios,
     _add_validate,
     _add_plan,
+    _add_scene,
+    _add_render,
 ]
 
 

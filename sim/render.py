@@ -39,8 +39,8 @@ PATH_WIDTH_FRACTION = 0.004
 MIN_PATH_PX = 3.0
 """Top view: paths are at least this many pixels wide, so small snapshots still show them."""
 GOAL_RADIUS_FRACTION = 0.012
-ROBOT_MARK_FRACTION = 0.012
-"""Top view: radius of the translucent disc marking each robot, as a fraction of the world side."""
+"""Radius of goal targets and (top view) robot marks, as a fraction of the larger world side."""
+MIN_MARK_PX = 4.0
 
 
 def render_image(
@@ -78,8 +78,8 @@ def render_image(
     with mujoco.Renderer(model, height=height, width=width, max_geom=model.ngeom + n_extra + 100) as renderer:
         renderer.update_scene(data, camera=camera)
         poses = scene.index.poses(data)
-        min_width = MIN_PATH_PX * model.cam_fovy[cam_id] / height if camera == "top" else 0.0
-        _draw_overlay(renderer.scene, scene.scenario, poses, path_arrays, show_goals, camera == "top", min_width)
+        px = model.cam_fovy[cam_id] / height if camera == "top" else 0.0  # metres per pixel
+        _draw_overlay(renderer.scene, scene.scenario, poses, path_arrays, show_goals, camera == "top", px)
         return renderer.render().copy()
 
 
@@ -95,10 +95,10 @@ def render_snapshot(
     time: float | None = None,
 ) -> Path:
     """Render one view (see ``render_image``) and write it to ``out_png``; returns the path."""
-    image = render_image(scenario, camera=camera, width=width, height=height, paths=paths, goals=goals, time=time)
     out = Path(out_png)
     if out.suffix.lower() != ".png":
         raise InputError(f"{out}: output must be a .png file")
+    image = render_image(scenario, camera=camera, width=width, height=height, paths=paths, goals=goals, time=time)
     out.parent.mkdir(parents=True, exist_ok=True)
     save_png(image, out)
     return out
@@ -171,11 +171,12 @@ def _draw_overlay(
     paths: dict[str, np.ndarray],
     goals: bool,
     top: bool,
-    min_width: float = 0.0,
+    metres_per_px: float = 0.0,
 ) -> None:
     """Paths as capsule chains, goals as target discs and (top view) robot position marks, in robot colours."""
     size = max(scenario.world.width, scenario.world.height)
-    width = max(PATH_WIDTH_FRACTION * size, min_width)
+    width = max(PATH_WIDTH_FRACTION * size, MIN_PATH_PX * metres_per_px)
+    mark = max(GOAL_RADIUS_FRACTION * size, 1.5 * scenario.robot.radius, MIN_MARK_PX * metres_per_px)
     tallest = max((o.height for o in scenario.all_obstacles), default=0.0)
     z = tallest + 0.05 if top else 0.5 * width  # top view: drawn above shelves, so cut corners show
     for i, r in enumerate(scenario.robots):
@@ -190,18 +191,18 @@ def _draw_overlay(
                 mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.zeros(9), rgba)
                 mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.5 * width, a, b)
         if goals:  # a target: robot-coloured disc with a white centre
-            radius = GOAL_RADIUS_FRACTION * size
+            radius = mark
             base = z + 0.02 if top else 0.02
             _disc(scn, r.goal, base, radius, rgba)
             _disc(scn, r.goal, base + 0.02, 0.45 * radius, np.array([1.0, 1.0, 1.0, 1.0], dtype=np.float32))
         if top:  # robots are a few pixels wide from above: mark where each one is
             xy = poses[i, :2]
-            _disc(scn, xy, z + 0.01, ROBOT_MARK_FRACTION * size, rgba * np.array([1, 1, 1, 0.45], dtype=np.float32))
+            _disc(scn, xy, z + 0.01, mark, rgba * np.array([1, 1, 1, 0.45], dtype=np.float32))
 
 
 def _disc(scn: mujoco.MjvScene, xy, z: float, radius: float, rgba: np.ndarray) -> None:
     """A flat, 2 cm thick disc of ``radius`` centred at (x, y, z)."""
     g = _add_geom(scn)
     pos = np.array([xy[0], xy[1], z])
-    mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([radius, radius, 0.01]), pos,
+    mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([radius, 0.01, 0.0]), pos,
                         np.eye(3).ravel(), rgba)

@@ -288,7 +288,7 @@ def _add_cameras(spec: mujoco.MjSpec, scenario: Scenario) -> None:
         fovy=top_camera_fovy(scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]),
     )
     target = np.array([0.5 * w, 0.47 * h, 0.0])
-    eye = np.array([0.5 * w - 0.12 * size, -0.42 * size, 0.72 * size])
+    eye = np.array([0.5 * w - 0.06 * size, -0.46 * size, 0.78 * size])
     spec.worldbody.add_camera(name="perspective", pos=eye.tolist(), quat=_look_at(eye, target), fovy=45.0)
 
 

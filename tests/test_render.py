@@ -160,3 +160,32 @@ def test_render_snapshot_writes_a_png_and_can_simulate_standing_still(env1, tmp_
 def test_bad_render_requests_are_input_errors(env1, kwargs: dict, field: str) -> None:
     with pytest.raises(InputError, match=field):
         render_image(env1, **kwargs)
+
+
+SMALL = """\
+name: small
+world: {width: 20, height: 20}
+obstacles:
+  - {kind: box, name: rack, min: [8, 5], max: [12, 15]}
+robots:
+  - {name: a, start: [3, 10], goal: [17, 10]}
+"""
+
+
+def test_cli_render_overlays_the_planners_paths(tmp_path, capsys) -> None:
+    from sim.cli import main
+
+    scenario = tmp_path / "small.yaml"
+    scenario.write_text(SMALL)
+    plain, planned = tmp_path / "plain.png", tmp_path / "planned.png"
+    size = ["--width", "120", "--height", "120"]
+    assert main(["render", str(scenario), "-o", str(plain), *size]) == 0
+    assert main(["render", str(scenario), "-o", str(planned), *size, "--planner", "mpso", "--seed", "0"]) == 0
+    assert "paths of mpso seed 0" in capsys.readouterr().out
+    a, b = load_png(plain), load_png(planned)
+    assert a.shape == b.shape == (120, 120, 3)
+    blue = robot_rgba(0)
+    assert _close_to(b, blue).sum() > _close_to(a, blue).sum() + 50  # the path and goal were drawn
+    assert main(["render", str(scenario), "-o", str(plain), "--seed", "1"]) == 2  # a seed needs a planner
+    assert main(["render", str(scenario), "-o", str(tmp_path / "x.jpg")]) == 2
+    assert main(["render", str(scenario), "-o", str(plain), "--camera", "side"]) == 2

@@ -173,3 +173,18 @@ def test_exported_mjcf_loads_in_stock_mujoco_and_simulates_the_same(name: str, t
     np.testing.assert_allclose(a.qpos, b.qpos, atol=2e-3)
     ix = scene.index  # the same name map reads the stock model's data
     np.testing.assert_allclose(ix.ray_distances(a), ix.ray_distances(b), atol=1e-2)
+
+
+def test_cli_scene_writes_mjcf_that_stock_mujoco_loads(tmp_path, capsys) -> None:
+    from sim.cli import main
+
+    out = tmp_path / "scene.xml"
+    assert main(["scene", "thesis-env2", "-o", str(out)]) == 0
+    assert "python -m mujoco.viewer --mjcf" in capsys.readouterr().out
+    stock = mujoco.MjModel.from_xml_path(str(out))
+    assert stock.nsensor == 3 * 15 and stock.nu == 6
+    assert main(["scene", "thesis-env2", "-o", str(out), "--no-rays", "--timestep", "0.004"]) == 0
+    stock = mujoco.MjModel.from_xml_path(str(out))
+    assert stock.nsensor == 0 and stock.opt.timestep == 0.004
+    assert main(["scene", "thesis-env2", "-o", str(out), "--timestep", "0.05"]) == 2
+    assert main(["scene", "no-such-map", "-o", str(out)]) == 2
