@@ -22,7 +22,7 @@ Modes:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -61,19 +61,24 @@ class AvoidanceParams:
     escape_speed: float = 0.5
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RayGeometry:
     """The fan in the robot frame: ray angles (K,), their sector (K,), and the rim radius."""
 
     angles: np.ndarray
     sectors: np.ndarray
     mount_radius: float
+    cos: np.ndarray = field(init=False)
+    sin: np.ndarray = field(init=False)
+    front: np.ndarray = field(init=False)
+    """Mask (K,) of the middle sector's rays (the one straight ahead)."""
 
-    @property
-    def front(self) -> np.ndarray:
-        """Mask (K,) of the middle sector's rays (the one straight ahead)."""
-        n = int(self.sectors.max()) + 1
-        return self.sectors == n // 2
+    def __post_init__(self) -> None:
+        a = np.asarray(self.angles, dtype=float)
+        object.__setattr__(self, "cos", np.cos(a))
+        object.__setattr__(self, "sin", np.sin(a))
+        n = int(np.max(self.sectors)) + 1 if len(self.sectors) else 1
+        object.__setattr__(self, "front", np.asarray(self.sectors) == n // 2)
 
 
 @dataclass(frozen=True)
@@ -106,36 +111,41 @@ def initial_avoidance(n_robots: int) -> AvoidanceState:
     )
 
 
-def hit_points(distances: np.ndarray, rays: RayGeometry) -> tuple[np.ndarray, np.ndarray]:
-    """Hit points in each robot's frame (R, K, 2) and a mask (R, K) of rays that hit something."""
+def hit_points(distances: np.ndarray, rays: RayGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hit points in each robot's frame, x (R, K) ahead and y (R, K) to the left, and the mask
+    of rays that hit; rays that hit nothing are put 1e6 m away so no distance test selects them."""
     hit = distances >= 0
-    reach = np.where(hit, rays.mount_radius + distances, np.inf)
-    local = np.stack([reach * np.cos(rays.angles), reach * np.sin(rays.angles)], axis=-1)
-    return local, hit
+    reach = np.where(hit, distances + rays.mount_radius, 1e6)
+    return reach * rays.cos, reach * rays.sin, hit
 
 
 def classify_hits(
-    local: np.ndarray, hit: np.ndarray, poses: np.ndarray, robot_radius: float
+    lx: np.ndarray, ly: np.ndarray, hit: np.ndarray, poses: np.ndarray, robot_radius: float
 ) -> np.ndarray:
     """Index of the robot each ray hit (R, K), -1 for a static obstacle or no hit."""
     R = len(poses)
-    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-    lx = np.where(hit, local[..., 0], 0.0)
-    ly = np.where(hit, local[..., 1], 0.0)
-    wx = poses[:, 0, None] + c[:, None] * lx - s[:, None] * ly
-    wy = poses[:, 1, None] + s[:, None] * lx + c[:, None] * ly
-    d = np.hypot(wx[..., None] - poses[None, None, :, 0], wy[..., None] - poses[None, None, :, 1])
-    d[np.arange(R), :, np.arange(R)] = np.inf  # never oneself
-    near = np.argmin(d, axis=2)
-    dmin = np.take_along_axis(d, near[..., None], axis=2)[..., 0]
-    return np.where(hit & (dmin < robot_radius + 0.15), near, -1)
+    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
+    wx = poses[:, 0:1] + c * lx - s * ly
+    wy = poses[:, 1:2] + s * lx + c * ly
+    dx = wx[..., None] - poses[:, 0]
+    dy = wy[..., None] - poses[:, 1]
+    d2 = dx * dx + dy * dy + _self_mask(R)
+    near = d2.argmin(axis=2)
+    dmin = np.take_along_axis(d2, near[..., None], axis=2)[..., 0]
+    return np.where(hit & (dmin < (robot_radius + 0.15) ** 2), near, -1)
 
 
-def corridor_gap(local: np.ndarray, hit: np.ndarray, half_width: float, radius: float) -> np.ndarray:
+def _self_mask(R: int) -> np.ndarray:
+    """(R, 1, R) with +inf where a robot would match itself."""
+    m = np.zeros((R, 1, R))
+    m[np.arange(R), 0, np.arange(R)] = np.inf
+    return m
+
+
+def corridor_gap(lx: np.ndarray, ly: np.ndarray, half_width: float, radius: float) -> np.ndarray:
     """Free distance (R,) ahead of the robot's front inside a corridor of ``half_width``."""
-    inside = hit & (local[..., 0] > 0) & (np.abs(local[..., 1]) < half_width)
-    ahead = np.where(inside, local[..., 0] - radius, np.inf)
-    return ahead.min(axis=1)
+    inside = (lx > 0) & (np.abs(ly) < half_width)
+    return np.where(inside, lx, np.inf).min(axis=1) - radius
 
 
 def avoid_step(
@@ -160,17 +170,18 @@ def avoid_step(
     if params.mode not in MODES:
         raise ValueError(f"unknown avoidance mode {params.mode!r}")
     done = np.zeros(len(v), bool) if done is None else done
-    local, hit = hit_points(distances, rays)
+    lx, ly, hit = hit_points(distances, rays)
     if params.mode == "thesis":
-        return _thesis(params, state, rays, local, hit, v, omega, dt, rng, done)
-    return _yield(params, state, rays, local, hit, poses, v, omega, dt, done)
+        return _thesis(params, state, rays, lx, ly, hit, v, omega, dt, rng, done)
+    return _yield(params, state, rays, lx, ly, hit, poses, v, omega, dt, done)
 
 
 def _yield(
     p: AvoidanceParams,
     st: AvoidanceState,
     rays: RayGeometry,
-    local: np.ndarray,
+    lx: np.ndarray,
+    ly: np.ndarray,
     hit: np.ndarray,
     poses: np.ndarray,
     v: np.ndarray,
@@ -179,54 +190,61 @@ def _yield(
     done: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, AvoidanceState]:
     R = len(v)
-    who = classify_hits(local, hit, poses, p.robot_radius)
+    idle = not st.yielding.any() and not st.offset.any()
+    # safety stop and slow-down for anything in the footprint corridor
+    g = corridor_gap(lx, ly, p.robot_radius - 0.05, p.robot_radius)
+    stopped = (g < p.stop_gap) & ~done
+    scale = np.minimum(np.maximum((g - p.stop_gap) * (1.0 / max(p.slow_gap - p.stop_gap, 1e-6)), 0.1), 1.0)
+    # other robots: only worth classifying hits when one is within sensing distance
+    reach = rays.mount_radius + p.yield_range + p.robot_radius + 0.15
+    dxy = poses[:, None, :2] - poses[None, :, :2]
+    sep2 = (dxy * dxy).sum(axis=2) + np.diag(np.full(R, np.inf))
+    if idle and not (sep2 < reach * reach).any():
+        v_out = np.where(stopped, 0.0, np.minimum(v, v * scale))
+        omega_out = np.where(v > 1e-6, omega * v_out / np.maximum(v, 1e-6), omega)
+        if stopped.any() or st.stopped.any():
+            st = replace(st, stopped=stopped)
+        return v_out, omega_out, st
+
     idx = np.arange(R)
+    who = classify_hits(lx, ly, hit, poses, p.robot_radius)
     wide = 2.0 * p.robot_radius + 0.4
-    ahead = hit & (local[..., 0] > 0) & (np.abs(local[..., 1]) < wide)
-    gap = np.where(ahead, local[..., 0] - p.robot_radius, np.inf)
+    gap = lx - p.robot_radius
     # a robot seen ahead that has priority (lower index) and is within yield range
-    higher = (who >= 0) & (who < idx[:, None]) & ahead & (gap < p.yield_range)
+    higher = (who >= 0) & (who < idx[:, None]) & (lx > 0) & (np.abs(ly) < wide) & (gap < p.yield_range)
     seen = higher.any(axis=1) & ~done
     gap_r = np.where(higher, gap, np.inf)
-    k_near = np.argmin(gap_r, axis=1)
-    partner_seen = np.where(seen, who[idx, k_near], -1)
+    k_near = gap_r.argmin(axis=1)
     partner_gap = gap_r[idx, k_near]
+    partner_seen = np.where(seen, who[idx, k_near], -1)
 
     hold = np.where(seen, p.hold_time, np.maximum(st.hold - dt, 0.0))
     yielding = seen | (st.yielding & (hold > 0))
     partner = np.where(seen, partner_seen, np.where(yielding, st.partner, -1))
 
     # the partner's relative heading: head-on when it faces us
-    pj = np.clip(partner, 0, R - 1)
-    rel_heading = np.cos(poses[pj, 2] - poses[:, 2])
-    head_on = yielding & (partner >= 0) & (rel_heading < -0.5)
+    pj = np.maximum(partner, 0)
+    head_on = yielding & (partner >= 0) & (np.cos(poses[pj, 2] - poses[:, 2]) < -0.5)
 
     # side: chosen once when the step-aside starts, towards the side with more room
-    right = hit & (local[..., 1] < 0)
-    left = hit & (local[..., 1] > 0)
-    room_r = np.where(right, np.hypot(local[..., 0], local[..., 1]), np.inf).min(axis=1)
-    room_l = np.where(left, np.hypot(local[..., 0], local[..., 1]), np.inf).min(axis=1)
+    dist = np.sqrt(lx * lx + ly * ly)
+    room_r = np.where(ly < 0, dist, np.inf).min(axis=1)
+    room_l = np.where(ly > 0, dist, np.inf).min(axis=1)
     fresh = head_on & (st.side == 0)
     side = np.where(fresh, np.where(room_l > room_r + 0.5, 1.0, -1.0), st.side)
     side = np.where(yielding, side, 0.0)
     target_off = np.where(head_on, side * p.yield_offset, 0.0)
     step = p.offset_rate * dt
-    offset = st.offset + np.clip(target_off - st.offset, -step, step)
+    offset = st.offset + np.minimum(np.maximum(target_off - st.offset, -step), step)
 
     v_out = v.copy()
-    creep = head_on & (~np.isfinite(partner_gap) | (partner_gap > p.stop_gap))
+    creep = head_on & (partner_gap > p.stop_gap)
     v_out = np.where(creep, np.minimum(v_out, p.creep_speed), v_out)
     cross = yielding & ~head_on
-    slow = np.clip((partner_gap - p.wait_gap) / max(p.yield_range - p.wait_gap, 1e-6), 0.0, 1.0)
+    slow = np.minimum(np.maximum((partner_gap - p.wait_gap) / max(p.yield_range - p.wait_gap, 1e-6), 0.0), 1.0)
     slow = np.where(np.isfinite(partner_gap), slow, 1.0)
     v_out = np.where(cross, v_out * slow, v_out)
-
-    # safety stop and slow-down for anything in the footprint corridor
-    g = corridor_gap(local, hit, p.robot_radius - 0.05, p.robot_radius)
-    scale = np.clip((g - p.stop_gap) / max(p.slow_gap - p.stop_gap, 1e-6), 0.0, 1.0)
-    stopped = (g < p.stop_gap) & ~done
-    v_out = np.minimum(v_out, np.maximum(v_out * scale, np.where(stopped, 0.0, 0.1)))
-    v_out = np.where(stopped, 0.0, v_out)
+    v_out = np.where(stopped, 0.0, np.minimum(v_out, v * scale))
     omega_out = np.where(v > 1e-6, omega * v_out / np.maximum(v, 1e-6), omega)
     # a yielder blocked head-on turns in place towards its side (a disc turns without touching)
     omega_out = np.where(stopped & head_on, side * p.turn_rate, omega_out)
@@ -241,7 +259,8 @@ def _thesis(
     p: AvoidanceParams,
     st: AvoidanceState,
     rays: RayGeometry,
-    local: np.ndarray,
+    lx: np.ndarray,
+    ly: np.ndarray,
     hit: np.ndarray,
     v: np.ndarray,
     omega: np.ndarray,
@@ -250,8 +269,9 @@ def _thesis(
     done: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, AvoidanceState]:
     R = len(v)
-    front = rays.front[None, :] & hit
-    dist = np.where(front, np.hypot(local[..., 0], local[..., 1]) - rays.mount_radius, np.inf)
+    if not hit.any() and not (st.phase != TRACK).any():
+        return v, omega, st
+    dist = np.where(rays.front & hit, np.sqrt(lx * lx + ly * ly) - rays.mount_radius, np.inf)
     front_min = dist.min(axis=1)
     blocked = (front_min < p.thesis_range) & ~done
     clear = front_min >= p.thesis_clear
@@ -261,8 +281,9 @@ def _thesis(
     escape_left = st.escape_left.copy()
     # start turning: from tracking or escaping whenever the front is blocked
     start = blocked & (phase != TURN)
-    draws = rng.choice(np.array([-1.0, 1.0]), size=R)
-    turn_dir = np.where(start, draws, turn_dir)
+    if start.any():
+        draws = rng.choice(np.array([-1.0, 1.0]), size=R)
+        turn_dir = np.where(start, draws, turn_dir)
     phase = np.where(start, TURN, phase)
     # done turning: front clear -> drive straight on
     finish = (phase == TURN) & clear & ~start

@@ -15,6 +15,7 @@ the tracker jump to its later part.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -48,15 +49,20 @@ class PursuitParams:
     """Yaw rate (rad/s) of the in-place rotation, reduced near the target angle."""
     max_accel: float = 1.0
     max_decel: float = 2.0
-    window_back: float = 0.5
+    window_back: float = 0.3
     """The nearest-point search looks this far behind the last progress ..."""
-    window_ahead: float = 3.0
+    window_ahead: float = 1.5
     """... and this far ahead of it (arc length, metres)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PathSet:
-    """Paths of R robots resampled at step ``ds``, padded with their last point to a common length."""
+    """Paths of R robots resampled at step ``ds``, padded with their last point to a common length.
+
+    ``table`` (R, N, 8) holds, per point i: x, y, the segment to point i+1 (dx, dy, squared
+    length, floored at 1e-12), the arc length at i and the unit tangent (tx, ty), so one
+    gather fetches everything the tracker needs for a window of points.
+    """
 
     points: np.ndarray  # (R, N, 2)
     tangents: np.ndarray  # (R, N, 2) unit direction of travel at each point
@@ -64,15 +70,14 @@ class PathSet:
     length: np.ndarray  # (R,) total length
     last: np.ndarray  # (R,) index of the last real point
     ds: float
+    table: np.ndarray  # (R, N, 8)
+    end: np.ndarray  # (R, 2) path end points
+    columns: np.ndarray  # (8, R*N): the table's fields, each contiguous, for fast gathers
+    row_base: np.ndarray  # (R,) offset of robot r's first point in a column
 
     @property
     def n_robots(self) -> int:
         return int(self.points.shape[0])
-
-    @property
-    def end(self) -> np.ndarray:
-        """(R, 2) path end points."""
-        return self.points[np.arange(self.n_robots), self.last]
 
 
 @dataclass(frozen=True)
@@ -113,7 +118,7 @@ def resample_uniform(path: np.ndarray, ds: float) -> np.ndarray:
     return np.column_stack([np.interp(s_new, s, p[:, 0]), np.interp(s_new, s, p[:, 1])])
 
 
-def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.05) -> PathSet:
+def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
     """Resample each (N_i, 2) path at ``ds`` and pack them; a one-point path is a zero-length path."""
     res = [resample_uniform(p, ds) for p in paths]
     n_max = max(max(len(r) for r in res), 2)
@@ -137,7 +142,15 @@ def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.05) -> PathSet:
             tan[i, n - 1 :] = d[-1]
         else:
             tan[i, :, 0] = 1.0
-    return PathSet(pts, tan, arc, arc[np.arange(R), last].copy(), last, float(ds))
+    seg = np.zeros((R, n_max, 2))
+    seg[:, :-1] = pts[:, 1:] - pts[:, :-1]
+    table = np.concatenate(
+        [pts, seg, np.maximum((seg**2).sum(axis=2), 1e-12)[..., None], arc[..., None], tan], axis=2
+    )
+    ends = pts[np.arange(R), last].copy()
+    columns = np.ascontiguousarray(table.reshape(-1, 8).T)
+    return PathSet(pts, tan, arc, arc[np.arange(R), last].copy(), last, float(ds), table, ends, columns,
+                   np.arange(R) * n_max)
 
 
 def initial_state(paths: PathSet) -> ControllerState:
@@ -151,40 +164,40 @@ def track_progress(
 ) -> tuple[np.ndarray, np.ndarray]:
     """New progress (R,) and cross-track distance (R,): nearest path point in a window around
     the last progress; progress never goes back and advances at most ``max_advance`` per call."""
-    R = paths.n_robots
     ds = paths.ds
-    back = int(np.ceil(params.window_back / ds))
-    width = back + int(np.ceil(params.window_ahead / ds)) + 1
-    start = np.floor(progress / ds).astype(int) - back
-    idx = np.clip(start[:, None] + np.arange(width)[None, :], 0, paths.last[:, None])
-    nxt = np.minimum(idx + 1, paths.last[:, None])
-    rows = np.arange(R)[:, None]
-    a = paths.points[rows, idx]
-    ab = paths.points[rows, nxt] - a
-    ap = pos[:, None, :] - a
-    ab2 = np.einsum("rwk,rwk->rw", ab, ab)
-    t = np.clip(np.einsum("rwk,rwk->rw", ap, ab) / np.maximum(ab2, 1e-12), 0.0, 1.0)
-    diff = ap - t[..., None] * ab
-    d2 = np.einsum("rwk,rwk->rw", diff, diff)
-    k = np.argmin(d2, axis=1)
-    r1 = np.arange(R)
-    s_near = paths.arc[r1, idx[r1, k]] + t[r1, k] * np.sqrt(ab2[r1, k])
-    new = np.clip(s_near, progress, progress + max_advance)
-    return np.minimum(new, paths.length), np.sqrt(d2[r1, k])
+    back = math.ceil(params.window_back / ds)
+    width = back + math.ceil(params.window_ahead / ds) + 1
+    start = (progress * (1.0 / ds)).astype(int) - back
+    idx = np.minimum(np.maximum(start[:, None] + np.arange(width), 0), paths.last[:, None])
+    flat = (idx + paths.row_base[:, None]).ravel()
+    cols = paths.columns
+    shape = idx.shape
+    ax, ay = cols[0].take(flat).reshape(shape), cols[1].take(flat).reshape(shape)
+    bx, by = cols[2].take(flat).reshape(shape), cols[3].take(flat).reshape(shape)
+    ab2 = cols[4].take(flat).reshape(shape)
+    apx = pos[:, 0, None] - ax
+    apy = pos[:, 1, None] - ay
+    t = np.minimum(np.maximum((apx * bx + apy * by) / ab2, 0.0), 1.0)
+    ex = apx - t * bx
+    ey = apy - t * by
+    d2 = ex * ex + ey * ey
+    k = d2.argmin(axis=1)
+    r = np.arange(len(progress))
+    best = flat.reshape(shape)[r, k]
+    seg2 = cols[4][best]
+    s_near = cols[5][best] + t[r, k] * np.sqrt(seg2) * (seg2 > 1e-11)
+    new = np.minimum(np.maximum(s_near, progress), progress + max_advance)
+    return np.minimum(new, paths.length), np.sqrt(d2[r, k])
 
 
 def point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Point (R, 2) and unit tangent (R, 2) at arc length s (R,) along each path."""
-    R = paths.n_robots
-    s = np.clip(s, 0.0, paths.length)
-    f = s / paths.ds
-    i0 = np.minimum(np.floor(f).astype(int), paths.last)
-    i1 = np.minimum(i0 + 1, paths.last)
-    r = np.arange(R)
-    seg = paths.arc[r, i1] - paths.arc[r, i0]
-    t = np.where(seg > 1e-12, (s - paths.arc[r, i0]) / np.maximum(seg, 1e-12), 0.0)
-    p = paths.points[r, i0] + t[:, None] * (paths.points[r, i1] - paths.points[r, i0])
-    return p, paths.tangents[r, i0]
+    s = np.minimum(np.maximum(s, 0.0), paths.length)
+    i0 = np.minimum((s * (1.0 / paths.ds)).astype(int), paths.last)
+    row = paths.table[np.arange(len(s)), i0]  # (R, 8)
+    seg2 = row[:, 4]
+    frac = np.where(seg2 > 1e-11, (s - row[:, 5]) / np.sqrt(seg2), 0.0)
+    return row[:, 0:2] + frac[:, None] * row[:, 2:4], row[:, 6:8]
 
 
 def pursuit_step(
@@ -199,51 +212,55 @@ def pursuit_step(
     """One control tick for all robots: pose (R, 3) = x, y, yaw; speed (R,) measured forward
     speed. ``lateral_offset`` (R,) shifts the look-ahead point to the left of the path
     (negative: right), which is how avoidance steps aside without editing the path."""
-    pos = pose[:, :2]
-    yaw = pose[:, 2]
-    max_adv = 2.0 * params.max_speed * dt + paths.ds
-    progress, cross = track_progress(paths, pos, state.progress, params, max_adv)
+    p = params
+    x, y, yaw = pose[:, 0], pose[:, 1], pose[:, 2]
+    max_adv = 2.0 * p.max_speed * dt + paths.ds
+    progress, cross = track_progress(paths, pose, state.progress, p, max_adv)
 
-    lookahead = np.clip(params.lookahead_time * np.abs(speed), params.lookahead_min, params.lookahead_max)
+    lookahead = np.minimum(np.maximum(p.lookahead_time * np.abs(speed), p.lookahead_min), p.lookahead_max)
     target, tangent = point_at(paths, progress + lookahead)
-    if lateral_offset is not None:
-        target = target + lateral_offset[:, None] * np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    if lateral_offset is not None and lateral_offset.any():
+        target = target + lateral_offset[:, None] * (tangent[:, ::-1] * _LEFT)
     c, s = np.cos(yaw), np.sin(yaw)
-    dx, dy = target[:, 0] - pos[:, 0], target[:, 1] - pos[:, 1]
+    dx, dy = target[:, 0] - x, target[:, 1] - y
     xr = c * dx + s * dy
-    yr = -s * dx + c * dy
+    yr = c * dy - s * dx
     alpha = np.arctan2(yr, xr)
-    dist2 = np.maximum(xr * xr + yr * yr, (0.5 * params.lookahead_min) ** 2)
+    dist2 = np.maximum(xr * xr + yr * yr, (0.5 * p.lookahead_min) ** 2)
     kappa = 2.0 * yr / dist2  # = 2 sin(alpha) / L_d
 
-    end = paths.end
-    d_end = np.hypot(end[:, 0] - pos[:, 0], end[:, 1] - pos[:, 1])
+    ex, ey = paths.end[:, 0] - x, paths.end[:, 1] - y
+    d_end = np.sqrt(ex * ex + ey * ey)
     remaining = paths.length - progress
-    arrived = state.arrived | (d_end < params.goal_tolerance) | (
-        (remaining < paths.ds) & (d_end < 2.0 * params.goal_tolerance)
+    arrived = state.arrived | (d_end < p.goal_tolerance) | (
+        (remaining < paths.ds) & (d_end < 2.0 * p.goal_tolerance)
     )
 
     abs_a = np.abs(alpha)
-    near_end = d_end < 2.0 * params.goal_tolerance
-    enter = (abs_a > params.rotate_enter_rad) & ~near_end
-    rotating = np.where(state.rotating, abs_a > params.rotate_exit_rad, enter) & ~arrived
+    enter = (abs_a > p.rotate_enter_rad) & (d_end >= 2.0 * p.goal_tolerance)
+    rotating = np.where(state.rotating, abs_a > p.rotate_exit_rad, enter) & ~arrived
 
-    radius = 1.0 / np.maximum(np.abs(kappa), 1e-9)
-    v = params.cruise_speed * np.minimum(1.0, radius / params.min_turn_radius)
-    v = np.maximum(v, params.regulated_min_speed)
-    ramp = np.maximum(remaining, d_end)
-    v_app = np.maximum(params.cruise_speed * ramp / params.approach_distance, params.min_approach_speed)
+    # curvature regulation: v = cruise * min(1, r / r_min) with r = 1 / |kappa|
+    v = p.cruise_speed * np.minimum(1.0, 1.0 / (np.abs(kappa) * p.min_turn_radius + 1e-12))
+    v = np.maximum(v, p.regulated_min_speed)
+    v_app = np.maximum(np.maximum(remaining, d_end) * (p.cruise_speed / p.approach_distance), p.min_approach_speed)
     v = np.minimum(v, v_app)
-    v = np.where(rotating | arrived, 0.0, v)
-    v = np.clip(v, state.v_cmd - params.max_decel * dt, state.v_cmd + params.max_accel * dt)
-    v = np.where(arrived, 0.0, np.maximum(v, 0.0))
+    halt = rotating | arrived
+    v[halt] = 0.0
+    v = np.minimum(np.maximum(v, state.v_cmd - p.max_decel * dt), state.v_cmd + p.max_accel * dt)
+    v = np.maximum(v, 0.0)
+    v[arrived] = 0.0
 
-    w_rot = np.sign(alpha) * np.minimum(params.rotate_speed, np.maximum(0.3, 2.0 * abs_a))
+    w_rot = np.sign(alpha) * np.minimum(p.rotate_speed, np.maximum(0.3, 2.0 * abs_a))
     omega = np.where(rotating, w_rot, v * kappa)
-    omega = np.where(arrived, 0.0, omega)
+    omega[arrived] = 0.0
 
     cmd = Command(v, omega, cross, target, alpha, remaining)
     return cmd, ControllerState(progress, rotating, arrived, v)
+
+
+_LEFT = np.array([-1.0, 1.0])
+"""(ty, tx) * _LEFT = (-ty, tx): the left normal of a unit tangent."""
 
 
 def wheel_speeds(
