@@ -204,17 +204,27 @@ def euclidean_distance(goals: np.ndarray) -> DistanceFn:
 
 
 def segment_clearance(grid: OccupancyGrid, origins: np.ndarray, points: np.ndarray, max_len: float) -> np.ndarray:
-    """Smallest clearance (R, P) along the segments origins[r] -> points[r, p], sampled at ≤ half a cell.
+    """A lower bound (R, P) on the clearance along segments origins[r] -> points[r, p].
 
-    The number of samples is fixed by ``max_len`` (candidates stay within the search disc),
-    so the whole swarm is one array lookup.
+    Samples every segment at ≤ one cell (the sample count is fixed by ``max_len``, as
+    candidates stay in the search disc, so the whole swarm is one array operation) and
+    reads the cell value of the distance field. Since a distance field changes by at most
+    1 m per metre, the true minimum is at least the sampled one minus half a sample step
+    minus half a cell diagonal; that is subtracted, so a segment judged free is free.
     """
-    n = max(int(np.ceil(max_len / (0.5 * grid.resolution))), 1) + 1
+    res = grid.resolution
+    n = max(int(np.ceil(max_len / res)), 1) + 1
     t = np.linspace(0.0, 1.0, n)
-    o = origins[:, None, None, :]
-    samples = o + t[None, None, :, None] * (points[:, :, None, :] - o)
-    d = grid.signed_distance(samples.reshape(-1, 2)).reshape(samples.shape[:-1])
-    return d.min(axis=-1)
+    ny, nx = grid.distance.shape
+    ox = origins[:, 0][:, None, None]
+    oy = origins[:, 1][:, None, None]
+    sx = ox + t * (points[..., 0:1] - ox)
+    sy = oy + t * (points[..., 1:2] - oy)
+    col = np.clip((sx * (1.0 / res)).astype(np.intp), 0, nx - 1)
+    row = np.clip((sy * (1.0 / res)).astype(np.intp), 0, ny - 1)
+    d = grid.distance.ravel()[row * nx + col].min(axis=-1)
+    step = max_len / (n - 1)
+    return d - 0.5 * step - 0.5 * res * np.sqrt(2.0)
 
 
 @dataclass(frozen=True)

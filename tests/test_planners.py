@@ -227,3 +227,22 @@ def test_thesis_envs_table_and_invariants(thesis_plans):
                     assert r.length_m >= straight - 0.5 - 1e-9  # tolerance: may end 0.5 m short
                 np.testing.assert_allclose(rs.path[[0, -1]], [spec.start, spec.goal])
                 assert rs.min_clearance_m > scenarios[env].robot.radius + 0.2
+
+
+def test_swarm_segment_clearance_is_a_lower_bound_of_the_exact_one():
+    """The swarm's fast lookup may be pessimistic, never optimistic: 'free' means free."""
+    from epso.pso import segment_clearance
+
+    s = load_scenario("thesis-env2")
+    grid = map_cache(s, 0.1).grid
+    rng = np.random.default_rng(7)
+    origins = rng.uniform(2, 98, (40, 2))
+    ang = rng.uniform(0, 2 * np.pi, (40, 30))
+    rad = 5.0 * np.sqrt(rng.uniform(0, 1, (40, 30)))
+    points = origins[:, None] + rad[..., None] * np.stack([np.cos(ang), np.sin(ang)], -1)
+    fast = segment_clearance(grid, origins, points, 5.0)
+    t = np.linspace(0, 1, 400)
+    seg = origins[:, None, None] + t[:, None] * (points[:, :, None] - origins[:, None, None])
+    exact = s.signed_distance(seg.reshape(-1, 2)).reshape(seg.shape[:-1]).min(-1)
+    assert np.all(fast <= exact + 1e-9)
+    assert np.median(exact - fast) < 0.2  # and not uselessly pessimistic

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from epso import metrics
@@ -63,18 +63,21 @@ def test_bezier_cuts_corners_and_that_is_kept():
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(st.floats(0, 50), st.floats(0, 50)), min_size=3, max_size=12))
-def test_round_corners_keeps_ends_and_is_g1(points):
-    w = np.array(points, dtype=float)
-    seg = np.linalg.norm(np.diff(w, axis=0), axis=1)
-    assume(seg.min() > 1.0)
-    angles = metrics.turning_angles(w)
-    assume(np.all(angles < math.radians(150)))
-    smooth = round_corners(w, lambda c: True, max_cut=3.0, step=0.05)
+@given(
+    st.lists(st.tuples(st.floats(1.0, 10.0), st.floats(-140.0, 140.0)), min_size=2, max_size=12),
+    st.tuples(st.floats(0, 50), st.floats(0, 50)),
+)
+def test_round_corners_keeps_ends_and_is_g1(legs, origin):
+    heading, pts = 0.0, [np.array(origin, dtype=float)]
+    for length, turn in legs:  # a walk: leg lengths 1-10 m, turns up to 140 degrees
+        heading += math.radians(turn)
+        pts.append(pts[-1] + length * np.array([math.cos(heading), math.sin(heading)]))
+    w = np.array(pts)
+    smooth = round_corners(w, lambda c: True, max_cut=3.0, step=0.01)
     np.testing.assert_allclose(smooth[0], w[0], atol=1e-9)
     np.testing.assert_allclose(smooth[-1], w[-1], atol=1e-9)
-    # G1: sampled finely, no sample turns by more than a few degrees (corners become curves).
-    assert np.degrees(metrics.turning_angles(smooth)).max() < 10.0
+    # G1: sampled at 1 cm, no sample turns by more than a few degrees (no corner is left).
+    assert np.degrees(metrics.turning_angles(smooth)).max() < 5.0
     assert metrics.path_length(smooth) <= metrics.path_length(w) + 1e-6
 
 
