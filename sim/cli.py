@@ -205,12 +205,126 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _add_trial(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "trial",
+        help="run planned paths under MuJoCo physics and measure what happened",
+        description="Plan, then drive every robot along its path with pure pursuit and rangefinder "
+        "avoidance under MuJoCo contact dynamics (or the kinematic twin). Writes DIR/result.json "
+        "(DIR/<planner>/result.json for a comma list of planners). Exit 1 if a trial does not succeed.",
+    )
+    p.add_argument("scenario", help="scenario YAML path or built-in name")
+    p.add_argument("--planner", required=True, help="mpso, epso, epso-safe, or a comma list of them")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--out", metavar="DIR", help="write DIR/result.json (default: print only)")
+    p.add_argument("--dynamics", choices=("mujoco", "kinematic"), default="mujoco",
+                   help="mujoco (default) or the ideal unicycle twin")
+    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="sim seconds (default: 3 x the longest path at cruise speed)")
+    p.add_argument("--avoidance", choices=("yield", "thesis", "none"), default="yield",
+                   help="yield (default): lower priority waits; thesis: random turn (thesis 3.3.2)")
+    p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
+    p.add_argument(
+        "--param", action="append", default=[], metavar="KEY=VALUE", help="override a planner parameter (repeatable)"
+    )
+    p.set_defaults(func=_cmd_trial)
+
+
+def _cmd_trial(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    import yaml
+
+    from epso.planners import planner_spec
+    from epso.scenario import load_scenario
+    from sim.trial import results_table, run_trial, write_result
+
+    planners = [name.strip() for name in args.planner.split(",") if name.strip()]
+    if not planners or len(set(planners)) != len(planners):
+        raise InputError(f"--planner: expected one or more distinct planner names (got {args.planner!r})")
+    for name in planners:
+        planner_spec(name)
+    overrides = {}
+    for item in args.param:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise InputError(f"--param: expected KEY=VALUE (got {item!r})")
+        overrides[key.strip()] = yaml.safe_load(value)
+    records = _trial_record_paths(args.record, planners)
+    s = load_scenario(args.scenario)
+    results = []
+    for name in planners:
+        observer = None
+        if records:
+            from sim.recording import TrialRecorder
+
+            observer = TrialRecorder(records[name])
+        with _trial_progress(f"{name} seed {args.seed}") as progress:
+            result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
+                               avoidance=args.avoidance, observer=observer, progress=progress, **overrides)
+        results.append(result)
+        if args.out:
+            out = Path(args.out) / name / "result.json" if len(planners) > 1 else Path(args.out) / "result.json"
+            try:
+                write_result(result, out)
+            except OSError as exc:
+                raise InputError(f"{out}: cannot write ({exc.strerror})") from None
+    print(results_table(results))
+    if args.out:
+        print(f"results: {args.out}")
+    for name, path in (records or {}).items():
+        print(f"recording ({name}): {path}")
+    failed = [r for r in results if r.status != "success"]
+    for r in failed:
+        print(f"trial failed: {r.planner}: {r.status} ({r.message})", file=sys.stderr)
+    return EXIT_FAILURE if failed else EXIT_OK
+
+
+def _trial_record_paths(record: str | None, planners: list[str]) -> dict[str, str] | None:
+    """One .rrd per planner: PATH itself for one planner, PATH with -<planner> before .rrd for several."""
+    if not record:
+        return None
+    try:
+        from sim.recording import TrialRecorder, check_recording_path  # noqa: F401
+    except ImportError:
+        raise InputError("--record: recording is not available in this build (sim.recording missing)") from None
+    check_recording_path(record)
+    if len(planners) == 1:
+        return {planners[0]: record}
+    stem = record[: -len(".rrd")]
+    return {name: f"{stem}-{name}.rrd" for name in planners}
+
+
+def _trial_progress(label: str):  # noqa: ANN202
+    """A context giving a progress(sim_time, limit) callback: a tqdm bar on a TTY stderr, else None."""
+    import contextlib
+
+    if not sys.stderr.isatty():
+        return contextlib.nullcontext(None)
+
+    @contextlib.contextmanager
+    def bar():  # noqa: ANN202
+        from tqdm import tqdm
+
+        with tqdm(total=None, unit="sim-s", desc=label, file=sys.stderr, leave=False,
+                  bar_format="{desc}: {n:.0f}/{total:.0f} sim-s |{bar}| {elapsed}") as t:
+            def progress(sim_time: float, limit: float) -> None:
+                t.total = limit
+                t.n = min(sim_time, limit)
+                t.refresh()
+
+            yield progress
+
+    return bar()
+
+
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_scenarios,
     _add_validate,
     _add_plan,
     _add_scene,
     _add_render,
+    _add_trial,
 ]
 
 
