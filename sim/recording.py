@@ -368,26 +368,28 @@ class _StepBuffer:
 
 
 class _RayBuffer:
-    """Preallocated per-tick rays (R, K): origins, vectors to the hit, and the hit mask."""
+    """Preallocated per-tick rays (R, K): origins, unit directions and distances (< 0: no hit).
+
+    Same-dtype copies only (a few microseconds a tick); hits and vectors are worked out for
+    the whole block at flush time."""
 
     def __init__(self, capacity: int, n_robots: int, n_rays: int) -> None:
         self.capacity = capacity
         self.shape = (n_robots, n_rays)
         self.steps = np.empty(capacity, dtype=np.int64)
         self.times = np.empty(capacity, dtype=np.float64)
-        self.origins = np.empty((capacity, n_robots, n_rays, 3), dtype=np.float32)
-        self.vectors = np.empty((capacity, n_robots, n_rays, 3), dtype=np.float32)
-        self.hits = np.empty((capacity, n_robots, n_rays), dtype=bool)
+        self.origins = np.empty((capacity, n_robots, n_rays, 3), dtype=np.float64)
+        self.directions = np.empty((capacity, n_robots, n_rays, 3), dtype=np.float64)
+        self.distances = np.empty((capacity, n_robots, n_rays), dtype=np.float64)
         self.n = 0
 
     def add(self, step: int, sim_time: float, origins: Any, directions: Any, distances: Any) -> None:
         n = self.n
-        d = np.asarray(distances, dtype=np.float64)
         self.steps[n] = step
         self.times[n] = sim_time
         self.origins[n] = origins
-        np.multiply(directions, np.maximum(d, 0.0)[..., None], out=self.vectors[n], casting="unsafe")
-        np.greater_equal(d, 0.0, out=self.hits[n])
+        self.directions[n] = directions
+        self.distances[n] = distances
         self.n = n + 1
 
 
@@ -699,10 +701,13 @@ class TrialRecorder:
             rr.TimeColumn("step", sequence=buf.steps[:n]),
             rr.TimeColumn("sim_time", duration=buf.times[:n]),
         ]
+        dist = buf.distances[:n]
+        hits = dist >= 0.0
+        vectors = buf.directions[:n] * dist[..., None]
         for i, name in enumerate(self._robots[: buf.shape[0]]):
-            hits = buf.hits[:n, i]
-            columns = rr.Arrows3D.columns(origins=buf.origins[:n, i][hits], vectors=buf.vectors[:n, i][hits]).partition(
-                hits.sum(axis=1)
+            hit = hits[:, i]
+            columns = rr.Arrows3D.columns(origins=buf.origins[:n, i][hit], vectors=vectors[:, i][hit]).partition(
+                hit.sum(axis=1)
             )
             rec.send_columns(f"/world/{name}/rays", indexes=times, columns=columns)
         self.ray_ticks_recorded += n
