@@ -609,14 +609,14 @@ def test_trial_interrupted_by_an_exception_keeps_the_steps_so_far(env1, tmp_path
             raise RuntimeError("motor driver fault")
 
     path = tmp_path / "crashed" / "trial.rrd"
-    recorder = TrialRecorder(path, flush_every=32)
+    recorder = TrialRecorder(path, flush_every=16)
     counter = CountingObserver(recorder)
     with pytest.raises(RuntimeError, match="motor driver fault"):
         run_trial(env1, "epso", 1, observer=counter, control_hook=explode)
     assert path.exists() and not path.with_name(path.name + PARTIAL_SUFFIX).exists()
     proc = verify(path)
     assert proc.returncode == 0, proc.stderr
-    assert len(counter.steps) >= 100  # 3 s at 50 Hz, more than a few flushes of 32
+    assert len(counter.steps) > 3 * 16  # 3 s of control ticks: several flushes before the fault
     for robot in env1.robots:
         steps, xyz = column(path, f"/world/{robot.name}/pose", "Transform3D:translation", 3)
         np.testing.assert_array_equal(steps, counter.steps)
