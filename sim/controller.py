@@ -232,7 +232,8 @@ def pursuit_step(
     ex, ey = paths.end[:, 0] - x, paths.end[:, 1] - y
     d_end = np.sqrt(ex * ex + ey * ey)
     remaining = paths.length - progress
-    arrived = state.arrived | (d_end < p.goal_tolerance) | (
+    # near the end in space and along the path (a closed loop starts at its own end point)
+    arrived = state.arrived | ((d_end < p.goal_tolerance) & (remaining < p.lookahead_max + p.goal_tolerance)) | (
         (remaining < paths.ds) & (d_end < 2.0 * p.goal_tolerance)
     )
 
