@@ -52,13 +52,16 @@ def render_image(
     paths: Mapping[str, np.ndarray] | None = None,
     goals: bool | None = None,
     time: float | None = None,
+    data: mujoco.MjData | None = None,
 ) -> np.ndarray:
     """Render one view of the scenario's scene to an (height, width, 3) uint8 image.
 
     ``paths`` maps robot name -> (N, 2) world path to draw in that robot's colour; ``goals``
     draws each robot's goal disc (default: when paths are given). ``time`` > 0 first simulates
     that many seconds with every wheel held still (no controller: the robots stand where they
-    start), otherwise the robots are shown at their start poses.
+    start), otherwise the robots are shown at their start poses. Pass a ``Scene`` and its
+    ``data`` to render a running simulation's current state instead (``time`` must be unset).
+    Rendering sets the model's offscreen size and top-camera extent to fit the image.
     """
     scene = scenario if isinstance(scenario, Scene) else build_scene(load_scenario(scenario), with_rays=False)
     _check_view(camera, width, height, time)
@@ -68,9 +71,12 @@ def render_image(
     cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
     if camera == "top":
         model.cam_fovy[cam_id] = top_camera_fovy(scene.scenario, width / height)
-    data = scene.make_data()
-    if time:
-        for _ in range(round(time / model.opt.timestep)):
+    if data is not None:
+        if not isinstance(scenario, Scene) or time:
+            raise InputError("data: pass it with the Scene it belongs to, and without time")
+    else:
+        data = scene.make_data()
+        for _ in range(round((time or 0.0) / model.opt.timestep)):
             mujoco.mj_step(model, data)
     path_arrays = _check_paths(scene.scenario, paths or {})
     show_goals = bool(paths) if goals is None else goals

@@ -189,3 +189,20 @@ def test_cli_render_overlays_the_planners_paths(tmp_path, capsys) -> None:
     assert main(["render", str(scenario), "-o", str(plain), "--seed", "1"]) == 2  # a seed needs a planner
     assert main(["render", str(scenario), "-o", str(tmp_path / "x.jpg")]) == 2
     assert main(["render", str(scenario), "-o", str(plain), "--camera", "side"]) == 2
+
+
+def test_render_shows_a_running_simulations_state(env1) -> None:
+    import mujoco
+
+    scene = build_scene(env1, with_rays=False)
+    data = scene.make_data()
+    adr = scene.index.qpos_adr[0]
+    data.qpos[adr : adr + 2] = [50.0, 90.0]  # move robot1 to the top middle
+    mujoco.mj_forward(scene.model, data)
+    img = render_image(scene, camera="top", width=200, height=200, data=data)
+    col, row = top_view_pixels(env1, np.array([[50.0, 90.0]]), 200, 200)[0].astype(int)
+    assert _close_to(img[row - 2 : row + 3, col - 2 : col + 3], robot_rgba(0), tol=110).any()
+    start_col, start_row = top_view_pixels(env1, np.array([env1.robots[0].start]), 200, 200)[0].astype(int)
+    assert not _close_to(img[start_row - 1 : start_row + 2, start_col - 1 : start_col + 2], robot_rgba(0), tol=110).any()
+    with pytest.raises(InputError, match="data"):
+        render_image(scene, data=data, time=1.0)
