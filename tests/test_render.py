@@ -202,7 +202,7 @@ def test_render_shows_a_running_simulations_state(env1) -> None:
     img = render_image(scene, camera="top", width=200, height=200, data=data)
     col, row = top_view_pixels(env1, np.array([[50.0, 90.0]]), 200, 200)[0].astype(int)
     assert _close_to(img[row - 2 : row + 3, col - 2 : col + 3], robot_rgba(0), tol=110).any()
-    start_col, start_row = top_view_pixels(env1, np.array([env1.robots[0].start]), 200, 200)[0].astype(int)
-    assert not _close_to(img[start_row - 1 : start_row + 2, start_col - 1 : start_col + 2], robot_rgba(0), tol=110).any()
+    sc, sr = top_view_pixels(env1, np.array([env1.robots[0].start]), 200, 200)[0].astype(int)
+    assert not _close_to(img[sr - 1 : sr + 2, sc - 1 : sc + 2], robot_rgba(0), tol=110).any()
     with pytest.raises(InputError, match="data"):
         render_image(scene, data=data, time=1.0)
