@@ -1,5 +1,8 @@
 """Geodesic distance-to-goal fields: shortest-path distance around inflated obstacles.
 
+Values are metres along the path, weighted up near obstacles (CENTRE_WEIGHT), so they
+rank candidates by "how far is the goal the way a careful robot would go".
+
 epso-safe's fitness uses this instead of the straight-line distance of eq. 3.6, so a
 swarm never prefers a point behind a wall because it is closer "as the crow flies" (the
 U-shaped-shelf trap). The field is Dijkstra on an 8-connected raster of the free space
@@ -17,6 +20,12 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from epso.occupancy import OccupancyGrid
+
+CENTRE_WEIGHT = 2.0
+"""Extra cost per metre, at zero spare clearance, of cells near obstacles (falls to 0 at
+CENTRE_RANGE_M spare): shortest paths then run down the middle of passages instead of
+grazing shelf corners, so the geodesic seed of epso-safe can reach far through a gap."""
+CENTRE_RANGE_M = 1.0
 
 UNREACHABLE = 1.0e6
 """Field value (metres) of cells with no free path to the goal: finite, so swarms still rank them."""
@@ -115,18 +124,21 @@ def free_space(grid: OccupancyGrid, clearance: float, resolution: float) -> Free
     ys = (np.arange(ny) + 0.5) * resolution
     gx, gy = np.meshgrid(xs, ys)
     centres = np.stack([gx.ravel(), gy.ravel()], axis=1)
-    free = (grid.signed_distance(centres) > clearance).reshape(ny, nx)
+    clear = grid.signed_distance(centres).reshape(ny, nx)
+    free = clear > clearance
+    spare = np.clip((clear - clearance) / CENTRE_RANGE_M, 0.0, 1.0)
+    cost = 1.0 + CENTRE_WEIGHT * (1.0 - spare)
     if free.any():
         gap, (ir, ic) = ndimage.distance_transform_edt(~free, sampling=resolution, return_indices=True)
         nearest = (ir * nx + ic).ravel()
     else:
         gap = np.zeros(free.shape)
         nearest = np.arange(free.size)
-    return FreeSpaceGraph(resolution, clearance, free, nearest, gap.ravel(), _grid_graph(free, resolution))
+    return FreeSpaceGraph(resolution, clearance, free, nearest, gap.ravel(), _grid_graph(free, cost, resolution))
 
 
-def _grid_graph(free: np.ndarray, res: float) -> object:
-    """Sparse 8-connected graph over free cells (undirected edges stored once)."""
+def _grid_graph(free: np.ndarray, cost: np.ndarray, res: float) -> object:
+    """Sparse 8-connected graph over free cells (undirected edges stored once), length x mean cell cost."""
     ny, nx = free.shape
     idx = np.arange(free.size).reshape(ny, nx)
     rows, cols, weights = [], [], []
@@ -143,7 +155,8 @@ def _grid_graph(free: np.ndarray, res: float) -> object:
         b = idx[r1, c1][both]
         rows.append(a)
         cols.append(b)
-        weights.append(np.full(len(a), res * np.hypot(dr, dc)))
+        mean_cost = 0.5 * (cost[r0, c0][both] + cost[r1, c1][both])
+        weights.append(res * np.hypot(dr, dc) * mean_cost)
     r = np.concatenate(rows)
     c = np.concatenate(cols)
     w = np.concatenate(weights)

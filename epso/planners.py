@@ -29,7 +29,7 @@ from epso import metrics
 from epso.errors import ParameterError, ScenarioError
 from epso.geodesic import FreeSpaceGraph, GeodesicField, free_space, geodesic_field
 from epso.occupancy import OccupancyGrid, build_grid
-from epso.pso import PsoParams, WaypointPlan, plan_waypoints, validate_overrides
+from epso.pso import PsoParams, WaypointPlan, plan_waypoints, segment_clearance, validate_overrides
 from epso.scenario import Scenario, load_scenario
 from epso.smoothing import global_bezier, round_corners, shortcut
 
@@ -305,8 +305,9 @@ def _geodesic_seeds(fields_: list[GeodesicField], grid: OccupancyGrid, radius: f
             chain = chain[np.linalg.norm(chain - pos[r], axis=1) <= p.search_radius_m]
             if len(chain) == 0:
                 continue
+            clear = segment_clearance(grid, pos[r : r + 1], chain[None], p.search_radius_m)[0]
             for need in (radius + p.clearance_margin_m, radius):
-                ok = np.flatnonzero(grid.segment_free(np.repeat(pos[r : r + 1], len(chain), 0), chain, need))
+                ok = np.flatnonzero(clear > need)
                 if len(ok):
                     out[r] = chain[ok.max()]
                     break

@@ -20,9 +20,11 @@ Choices where the thesis is unclear (and why):
 * Fitness F = lambda_goal * distance-to-goal (eq. 3.6-3.7) + an obstacle term from the
   clearance of the straight segment from the current waypoint to the particle:
   ``lambda_obstacle * max(0, radius + margin + obstacle_influence_m - clearance)`` (a soft
-  push away from shelves), plus a penalty of 1e3 if the segment lacks the clearance margin
-  and 1e6 if the inflated robot would touch an obstacle. Penalties are ordered, so a
-  waypoint with margin always beats one without, which beats one that collides.
+  push away from shelves), plus ``lambda_margin`` (10) per metre the segment falls short of
+  the clearance margin, and 1e6 if the inflated robot would touch an obstacle. Cutting
+  closer to a shelf saves at most one metre of distance per metre of shortfall, so with
+  a weight of 10 the margin is kept wherever space allows, yet a passage narrower than
+  the margin (but wide enough for the robot) is still taken.
 * A repulsion from the robot's own earlier waypoints, ``lambda_revisit * sum(max(0, 1 -
   d / revisit_radius_m))``, is our addition: with eq. 3.6 alone a greedy swarm parks in any
   pocket facing the goal (thesis-env2's shelf 5 holds robot 1 forever), while the thesis'
@@ -48,8 +50,6 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.occupancy import OccupancyGrid
 
-PENALTY_MARGIN = 1.0e3
-"""Fitness added when a segment lacks the clearance margin (but the robot fits)."""
 PENALTY_COLLISION = 1.0e6
 """Fitness added when the inflated robot would touch an obstacle along the segment."""
 
@@ -80,6 +80,8 @@ class PsoParams:
     revisit_radius_m: float = 2.5
     clearance_margin_m: float = 0.2
     """Extra clearance beyond the robot radius a waypoint segment must keep where space allows."""
+    lambda_margin: float = 10.0
+    """Fitness per metre a segment falls short of the clearance margin."""
     snap_goal: bool = True
     geodesic: bool = False
     """Fitness distance: geodesic around inflated obstacles (epso-safe) instead of Euclidean."""
@@ -123,6 +125,7 @@ _RANGES: dict[str, tuple[float, float]] = {
     "lambda_revisit": (0.0, 1e6),
     "revisit_radius_m": (0.01, 100.0),
     "clearance_margin_m": (0.0, 10.0),
+    "lambda_margin": (0.0, 1e6),
     "bezier_points": (2, 100_000),
     "turn_threshold_deg": (0.0, 180.0),
     "cusp_threshold_deg": (0.0, 180.0),
@@ -258,7 +261,8 @@ class Fitness:
     def __call__(self, points: np.ndarray) -> np.ndarray:
         base, clear = self.components(points)
         base = base + self.revisit(points)
-        penalty = np.where(clear > self.radius + self.params.clearance_margin_m, 0.0, PENALTY_MARGIN)
+        shortfall = np.maximum(self.radius + self.params.clearance_margin_m - clear, 0.0)
+        penalty = self.params.lambda_margin * shortfall
         penalty = np.where(clear > self.radius, penalty, PENALTY_COLLISION)
         return base + penalty
 

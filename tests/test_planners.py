@@ -60,6 +60,39 @@ def test_epso_safe_geodesic_field_sees_the_wall(trap):
     assert field(np.array([trap.robots[0].goal]))[0] == pytest.approx(0.0, abs=1e-9)
 
 
+def _wall_scene(gap: float | None):
+    """A wall across a 30 m room, with an opening of ``gap`` metres at y = 15 (None: closed)."""
+    obstacles = [{"kind": "box", "min": [14, 0], "max": [16, 30]}]
+    if gap is not None:
+        obstacles = [
+            {"kind": "box", "min": [14, 0], "max": [16, 15 - gap / 2]},
+            {"kind": "box", "min": [14, 15 + gap / 2], "max": [16, 30]},
+        ]
+    return scenario_from_dict(
+        {
+            "name": "wall-gap",
+            "world": {"width": 30, "height": 30},
+            "obstacles": obstacles,
+            "robots": [{"name": "r", "start": [5, 25], "goal": [25, 5]}],
+        }
+    )
+
+
+@pytest.mark.parametrize("gap", [1.1, 1.6, 2.5])
+def test_epso_safe_takes_a_gap_just_wider_than_the_robot(gap):
+    """Robot diameter 0.7 m: a 1.1 m opening is tight (no room for the 0.3 m margin) but passable."""
+    s = _wall_scene(gap)
+    r = plan(s, "epso-safe", 0).robots[0]
+    assert r.reached_goal and r.collision_free
+    assert r.min_clearance_m > s.robot.radius
+    assert r.min_clearance_m >= min(gap / 2, s.robot.radius + 0.3) - 0.15
+
+
+def test_epso_safe_reports_an_unreachable_goal_honestly():
+    r = plan(_wall_scene(None), "epso-safe", 0, max_waypoints=20).robots[0]
+    assert not r.reached_goal and r.collision_free
+
+
 # --------------------------------------------------------------------------- determinism
 
 
