@@ -250,7 +250,9 @@ def _add_obstacles(
     default.geom.friction = [0.6, 0.005, 0.0001]
     names: list[str] = []
     for i, o in enumerate(obstacles):
-        name = o.name if o.name not in names and not spec.geom(o.name) else f"{o.name}-{i}"
+        name = o.name.replace("/", "_")  # "/" is the robots' prefix separator
+        if name in names or spec.geom(name):
+            name = f"{name}-{i}"  # scenario obstacle names need not be unique
         if isinstance(o, Box):
             hx, hy = 0.5 * (o.max[0] - o.min[0]), 0.5 * (o.max[1] - o.min[1])
             spec.worldbody.add_geom(

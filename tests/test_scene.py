@@ -188,3 +188,18 @@ def test_cli_scene_writes_mjcf_that_stock_mujoco_loads(tmp_path, capsys) -> None
     assert stock.nsensor == 0 and stock.opt.timestep == 0.004
     assert main(["scene", "thesis-env2", "-o", str(out), "--timestep", "0.05"]) == 2
     assert main(["scene", "no-such-map", "-o", str(out)]) == 2
+
+
+def test_awkward_obstacle_names_still_give_one_shelf_geom_each() -> None:
+    s = scenario_from_dict({
+        "name": "names", "world": {"width": 20, "height": 20},
+        "obstacles": [{"kind": "box", "name": "robot1/base", "min": [8, 5], "max": [9, 6]},
+                      {"kind": "box", "name": "robot1/base", "min": [8, 8], "max": [9, 9]},
+                      {"kind": "circle", "name": "floor", "center": [15, 15], "radius": 1}],
+        "robots": [{"name": "robot1", "start": [3, 3], "goal": [17, 3]}],
+    })
+    scene = build_scene(s)
+    ix = scene.index
+    assert [scene.model.geom(g).name for g in ix.shelf_geoms] == ["robot1_base", "robot1_base-1", "floor-2"]
+    assert (ix.geom_kind[ix.shelf_geoms] == GEOM_SHELF).all() and ix.geom_kind[ix.floor_geom] == GEOM_FLOOR
+    assert scene.model.geom(ix.floor_geom).name == "floor"
