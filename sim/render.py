@@ -81,12 +81,39 @@ def render_image(
     path_arrays = _check_paths(scene.scenario, paths or {})
     show_goals = bool(paths) if goals is None else goals
     n_extra = sum(min(len(p), MAX_PATH_SEGMENTS + 1) for p in path_arrays.values()) + 3 * len(scene.scenario.robots)
-    with mujoco.Renderer(model, height=height, width=width, max_geom=model.ngeom + n_extra + 100) as renderer:
-        renderer.update_scene(data, camera=camera)
-        poses = scene.index.poses(data)
+    gl = _gl_context_class()(width, height)
+    gl.make_current()
+    ctx = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+    try:
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, ctx)
+        scn = mujoco.MjvScene(model, maxgeom=model.ngeom + n_extra + 100)
+        cam = mujoco.MjvCamera()
+        cam.type, cam.fixedcamid = mujoco.mjtCamera.mjCAMERA_FIXED, cam_id
+        mujoco.mjv_updateScene(model, data, mujoco.MjvOption(), None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
         px = model.cam_fovy[cam_id] / height if camera == "top" else 0.0  # metres per pixel
-        _draw_overlay(renderer.scene, scene.scenario, poses, path_arrays, show_goals, camera == "top", px)
-        return renderer.render().copy()
+        _draw_overlay(scn, scene.scenario, scene.index.poses(data), path_arrays, show_goals, camera == "top", px)
+        rect = mujoco.MjrRect(0, 0, width, height)
+        mujoco.mjr_render(rect, scn, ctx)
+        image = np.empty((height, width, 3), dtype=np.uint8)
+        mujoco.mjr_readPixels(image, None, rect, ctx)
+    finally:
+        ctx.free()
+        gl.free()
+    return np.flipud(image).copy()
+
+
+def _gl_context_class() -> type:
+    """MuJoCo's chosen GL context class, or EGL when it chose GLFW and there is no display.
+
+    MuJoCo fixes its backend at first import; a script that imported mujoco before ``sim``
+    on a headless machine would otherwise get a GLFW context that cannot open.
+    """
+    chosen = getattr(mujoco, "GLContext", None)
+    if chosen is None or (not os.environ.get("DISPLAY") and chosen.__module__.endswith("glfw")):
+        from mujoco.egl import GLContext
+
+        return GLContext
+    return chosen
 
 
 def render_snapshot(

@@ -206,3 +206,19 @@ def test_render_shows_a_running_simulations_state(env1) -> None:
     assert not _close_to(img[sr - 1 : sr + 2, sc - 1 : sc + 2], robot_rgba(0), tol=110).any()
     with pytest.raises(InputError, match="data"):
         render_image(scene, data=data, time=1.0)
+
+
+def test_renders_headless_even_when_mujoco_was_imported_first(tmp_path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM")}
+    code = (
+        "import mujoco\n"  # picks GLFW: no MUJOCO_GL yet
+        "from sim.render import render_snapshot\n"
+        f"render_snapshot('thesis-env1', {str(tmp_path / 'x.png')!r}, width=64, height=48)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert load_png(tmp_path / "x.png").shape == (48, 64, 3)
