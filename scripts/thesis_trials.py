@@ -1,0 +1,92 @@
+"""Every thesis map x seed x planner, under MuJoCo and on the kinematic twin: the closing-note table.
+
+    python scripts/thesis_trials.py [--envs thesis-env1,thesis-env2,thesis-env3] [--seeds 0,1,2]
+        [--planners mpso,epso,epso-safe] [--avoidance yield] [--json out.json]
+
+Prints one line per trial (status, contacts, wall time, twin-vs-physics gap) and a summary:
+status counts per planner, shelf contacts, mean wall time per trial and sim-s per wall-s,
+and per map the mean relative gap between twin and physics in executed length and time to
+goal (robots that reached their goal in both).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from collections import Counter, defaultdict
+
+from epso.planners import plan as make_plan
+from epso.scenario import load_scenario
+from sim.trial import run_trial
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", default="thesis-env1,thesis-env2,thesis-env3")
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--planners", default="mpso,epso,epso-safe")
+    ap.add_argument("--avoidance", default="yield")
+    ap.add_argument("--json", help="also write all rows to this file")
+    args = ap.parse_args(argv)
+    rows = []
+    for env in args.envs.split(","):
+        s = load_scenario(env)
+        for planner in args.planners.split(","):
+            for seed in (int(x) for x in args.seeds.split(",")):
+                p = make_plan(s, planner, seed)
+                phys = run_trial(s, planner, seed, plan=p, avoidance=args.avoidance)
+                twin = run_trial(s, planner, seed, plan=p, avoidance=args.avoidance, dynamics="kinematic")
+                gaps_l, gaps_t = [], []
+                for a, b in zip(phys.robots, twin.robots, strict=True):
+                    if a.reached and b.reached:
+                        gaps_l.append(abs(b.executed_length_m - a.executed_length_m) / a.executed_length_m)
+                        gaps_t.append(abs(b.time_to_goal_s - a.time_to_goal_s) / a.time_to_goal_s)
+                row = {
+                    "env": env, "planner": planner, "seed": seed, "status": phys.status, "message": phys.message,
+                    "twin_status": twin.status,
+                    "shelf_contacts": sum(r.shelf_contacts for r in phys.robots),
+                    "robot_contacts": sum(r.robot_contacts for r in phys.robots),
+                    "reached": sum(r.reached for r in phys.robots),
+                    "wall_s": phys.wall_time_s, "sim_s": phys.sim_time_s, "loop_s": phys.loop_wall_s,
+                    "plan_s": phys.planning_time_s,
+                    "gap_length": max(gaps_l) if gaps_l else None, "gap_time": max(gaps_t) if gaps_t else None,
+                    "mean_gap_length": statistics.mean(gaps_l) if gaps_l else None,
+                    "mean_gap_time": statistics.mean(gaps_t) if gaps_t else None,
+                }
+                rows.append(row)
+                gl = "-" if row["gap_length"] is None else f"{100 * row['gap_length']:.1f}%"
+                gt = "-" if row["gap_time"] is None else f"{100 * row['gap_time']:.1f}%"
+                print(f"{env} {planner:<9} seed {seed}: {phys.status:<9} twin {twin.status:<9} reached "
+                      f"{row['reached']}/{len(phys.robots)} shelf {row['shelf_contacts']} robot "
+                      f"{row['robot_contacts']} wall {phys.wall_time_s:5.2f} s (plan {phys.planning_time_s:.2f}) "
+                      f"sim {phys.sim_time_s:6.1f} s; twin gap max length {gl} time {gt}  {phys.message}",
+                      flush=True)
+    print("\nsummary")
+    by_planner = defaultdict(list)
+    for r in rows:
+        by_planner[r["planner"]].append(r)
+    for planner, rs in by_planner.items():
+        counts = Counter(r["status"] for r in rs)
+        twin_counts = Counter(r["twin_status"] for r in rs)
+        print(f"  {planner:<9} physics {dict(counts)}; twin {dict(twin_counts)}; shelf contacts "
+              f"{sum(r['shelf_contacts'] for r in rs)}; mean wall {statistics.mean(r['wall_s'] for r in rs):.2f} s "
+              f"per trial, {sum(r['sim_s'] for r in rs) / sum(r['wall_s'] for r in rs):.1f} sim-s/wall-s "
+              f"({sum(r['sim_s'] for r in rs) / sum(r['loop_s'] for r in rs):.1f} in the loop)")
+    for env in args.envs.split(","):
+        rs = [r for r in rows if r["env"] == env and r["mean_gap_length"] is not None]
+        if rs:
+            print(f"  {env}: twin vs physics, mean over reached robots: length "
+                  f"{100 * statistics.mean(r['mean_gap_length'] for r in rs):.2f}% (max "
+                  f"{100 * max(r['gap_length'] for r in rs):.2f}%), time "
+                  f"{100 * statistics.mean(r['mean_gap_time'] for r in rs):.2f}% (max "
+                  f"{100 * max(r['gap_time'] for r in rs):.2f}%)")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump(rows, f, indent=2)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
