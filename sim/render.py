@@ -6,28 +6,25 @@
 Paths and goals are added as scene geoms (capsules via ``mjv_connector``, goal discs), so the
 overlay is part of the rendered 3D image, occluded and lit like the rest.
 
-Headless: MuJoCo picks its GL backend when first imported; ``sim/__init__`` (and this module,
-if imported first) set ``MUJOCO_GL=egl`` when no ``DISPLAY`` is present and the user has not
-chosen a backend. EGL renders on the CPU with Mesa (llvmpipe).
+Headless: MuJoCo picks its GL backend when first imported; ``sim/__init__`` sets
+``MUJOCO_GL=egl`` when no ``DISPLAY`` is present and the user has not chosen a backend, and
+``_gl_context_class`` still picks EGL if mujoco was imported earlier and chose GLFW. EGL
+renders on the CPU with Mesa (llvmpipe).
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
+from pathlib import Path
 
-if not os.environ.get("DISPLAY"):
-    os.environ.setdefault("MUJOCO_GL", "egl")
+import mujoco
+import numpy as np
+from PIL import Image
 
-from collections.abc import Mapping  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-from PIL import Image  # noqa: E402
-
-from epso.errors import InputError  # noqa: E402
-from epso.scenario import Scenario, load_scenario  # noqa: E402
-from sim.scene import Scene, build_scene, robot_rgba, top_camera_fovy  # noqa: E402
+from epso.errors import InputError
+from epso.scenario import Scenario, load_scenario
+from sim.scene import Scene, build_scene, robot_rgba, top_camera_fovy
 
 CAMERAS = ("top", "perspective")
 DEFAULT_SIZE = (1280, 960)
