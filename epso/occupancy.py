@@ -13,7 +13,7 @@ import numpy as np
 from scipy import ndimage
 
 from epso.errors import ParameterError
-from epso.scenario import Scenario
+from epso.scenario import Box, Scenario
 
 MAX_CELLS = 40_000_000
 """Raster size limit (cells); a finer resolution on a big world is refused, not swapped to death."""
@@ -132,14 +132,30 @@ def _cell_centers(shape: tuple[int, int], res: float) -> np.ndarray:
 
 
 def rasterize(scenario: Scenario, resolution: float = 0.1) -> np.ndarray:
-    """Boolean raster (ny, nx): a cell is occupied when its centre lies in raw geometry."""
-    shape = _grid_shape(scenario, resolution)
-    centers = _cell_centers(shape, resolution).reshape(-1, 2)
-    occ = np.zeros(len(centers), dtype=bool)
-    chunk = 1_000_000
-    for k in range(0, len(centers), chunk):
-        occ[k : k + chunk] = scenario.is_occupied(centers[k : k + chunk])
-    return occ.reshape(shape)
+    """Boolean raster (ny, nx): a cell is occupied when its centre lies in raw geometry.
+
+    Painted primitive by primitive over each one's bounding window, with the same closed
+    inequalities as ``Scenario.is_occupied``, so the two agree exactly at cell centres.
+    """
+    ny, nx = _grid_shape(scenario, resolution)
+    xs = (np.arange(nx) + 0.5) * resolution
+    ys = (np.arange(ny) + 0.5) * resolution
+    occ = np.zeros((ny, nx), dtype=bool)
+    for o in scenario.all_obstacles:
+        if isinstance(o, Box):
+            cols = np.flatnonzero((xs >= o.min[0]) & (xs <= o.max[0]))
+            rows = np.flatnonzero((ys >= o.min[1]) & (ys <= o.max[1]))
+            if len(cols) and len(rows):
+                occ[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1] = True
+        else:
+            (cx, cy), r = o.center, o.radius
+            cols = np.flatnonzero((xs >= cx - r) & (xs <= cx + r))
+            rows = np.flatnonzero((ys >= cy - r) & (ys <= cy + r))
+            if len(cols) and len(rows):
+                gx, gy = np.meshgrid(xs[cols], ys[rows])
+                disc = np.hypot(gx - cx, gy - cy) - r <= 0.0
+                occ[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1] |= disc
+    return occ
 
 
 def build_grid(scenario: Scenario, resolution: float = 0.1) -> OccupancyGrid:

@@ -82,6 +82,8 @@ def test_clearance_matches_brute_force(boxes: list, circles: list, seed: int) ->
     approx = grid.clearance(pts)
     assert np.abs(approx - truth).max() <= 0.1 + 1e-9  # one cell
     assert (s.is_occupied(pts) == (truth == 0)).all()
+    centres = grid.cell_centers().reshape(-1, 2)
+    assert (grid.occupied.ravel() == s.is_occupied(centres)).all()  # raster painting == exact test
 
 
 def test_grid_raster_and_inflation_on_env1() -> None:
