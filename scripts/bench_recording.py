@@ -8,7 +8,7 @@ makes the relative overhead stricter), interleaved so machine load hits each var
     record    run_trial(..., observer=TrialRecorder(tmp/trial.rrd)), including finalising
 
 Usage: python scripts/bench_recording.py [--scenario thesis-env1] [--planner epso] [--seed 1]
-       [--repeats 5] [--dynamics mujoco|kinematic] [--keep-every 1] [--json]
+       [--repeats 5] [--dynamics mujoco|kinematic] [--keep-every 1] [--time-limit S] [--json]
 """
 
 from __future__ import annotations
@@ -57,17 +57,26 @@ class _HookTimer:
         self._call("on_finish", *args)
 
 
-def _timed_trial(scenario, plan, dynamics: str, observer) -> tuple[float, float, object]:  # noqa: ANN001
+def _timed_trial(scenario, plan, dynamics: str, observer, time_limit=None) -> tuple[float, float, object]:  # noqa: ANN001
     """Wall and process CPU seconds (all threads: rerun encodes and writes on its own) of one
     trial; the recorder finalises in on_finish, inside the timing."""
     c0, t0 = os.times(), time.perf_counter()
-    result = run_trial(scenario, plan.planner, plan.seed, plan=plan, dynamics=dynamics, observer=observer)
+    result = run_trial(
+        scenario, plan.planner, plan.seed, plan=plan, dynamics=dynamics, observer=observer, time_limit=time_limit
+    )
     wall, c1 = time.perf_counter() - t0, os.times()
     return wall, (c1.user - c0.user) + (c1.system - c0.system), result
 
 
 def bench(
-    scenario_name: str, planner: str, seed: int, repeats: int, dynamics: str, keep_every: int, flush_every: int
+    scenario_name: str,
+    planner: str,
+    seed: int,
+    repeats: int,
+    dynamics: str,
+    keep_every: int,
+    flush_every: int,
+    time_limit: float | None = None,
 ) -> dict:
     """Median wall times of the three variants, the overhead ratios and the recording's size."""
     scenario = load_scenario(scenario_name)
@@ -77,17 +86,17 @@ def bench(
     in_hooks: list[float] = []
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "trial.rrd"
-        _timed_trial(scenario, plan, dynamics, None)  # warm-up: imports, scene compile caches
+        _timed_trial(scenario, plan, dynamics, None, time_limit)  # warm-up: imports, scene compile caches
         for _ in range(repeats):
-            t, c, result = _timed_trial(scenario, plan, dynamics, None)
+            t, c, result = _timed_trial(scenario, plan, dynamics, None, time_limit)
             times["none"].append(t)
             cpu["none"].append(c)
-            t, c, _ = _timed_trial(scenario, plan, dynamics, NullObserver())
+            t, c, _ = _timed_trial(scenario, plan, dynamics, NullObserver(), time_limit)
             times["null"].append(t)
             cpu["null"].append(c)
             recorder = TrialRecorder(path, keep_every=keep_every, flush_every=flush_every)
             timer = _HookTimer(recorder)
-            t, c, _ = _timed_trial(scenario, plan, dynamics, timer)
+            t, c, _ = _timed_trial(scenario, plan, dynamics, timer, time_limit)
             times["record"].append(t)
             cpu["record"].append(c)
             in_hooks.append(timer.seconds / t)
@@ -131,6 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--dynamics", default="mujoco", choices=("mujoco", "kinematic"))
     p.add_argument("--keep-every", type=int, default=1)
     p.add_argument("--flush-every", type=int, default=DEFAULT_FLUSH_EVERY)
+    p.add_argument("--time-limit", type=float, default=None, help="trial time limit in s (default: the trial's)")
     p.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = p.parse_args(argv)
     r = bench(args.scenario, args.planner, args.seed, args.repeats, args.dynamics, args.keep_every, args.flush_every)

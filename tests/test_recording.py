@@ -637,3 +637,33 @@ def test_plan_cli_record(tmp_path):
         assert len(strip) >= 2
         assert f"/plan/{name}/gbest_fitness" in entities
     assert main(["plan", "thesis-env1", "--planner", "mpso", "--record", str(tmp_path / "plan.txt")]) == 2
+
+
+def test_trial_cli_record_matches_result_json(tmp_path):
+    """epso-sim trial --out DIR --record DIR/trial.rrd: the file agrees with DIR/result.json."""
+    from sim.cli import main
+
+    out = tmp_path / "run"
+    code = main(
+        ["trial", "thesis-env1", "--planner", "epso", "--seed", "1", "--time-limit", "20",
+         "--out", str(out), "--record", str(out / "trial.rrd")]
+    )  # fmt: skip
+    assert code in (0, 1)  # 1: the trial did not succeed (a 20 s limit ends it early), still recorded
+    path = out / "trial.rrd"
+    assert verify(path).returncode == 0
+    result = json.loads((out / "result.json").read_text())
+    trial = result["parameters"]["trial"]
+    substeps = round(1.0 / (trial["control_rate_hz"] * trial["timestep_s"]))
+    scenario = load_scenario("thesis-env1")
+    _, centers = column(path, "/world/shelves", "Boxes3D:centers", 3)
+    assert len(centers) == sum(isinstance(o, Box) for o in scenario.obstacles)
+    for robot in result["robots"]:
+        steps, xyz = column(path, f"/world/{robot['name']}/pose", "Transform3D:translation", 3)
+        # one pose per control tick, from step 0 to the last physics step
+        np.testing.assert_array_equal(steps, np.arange(0, result["sim_steps"] + 1, substeps))
+        np.testing.assert_allclose(xyz[-1, :2], robot["final_position"], atol=1e-4)
+        for metric in METRICS:
+            m_steps, _ = column(path, f"/metrics/{metric}/{robot['name']}", "Scalars:scalars")
+            assert len(m_steps) == len(steps)
+    assert properties(path, "result")["status"] == result["status"]
+    assert RrdReader(path).recordings()[0].recording_id == "thesis-env1-epso-seed1"
