@@ -238,6 +238,35 @@ def test_file_is_finalised_verifies_and_has_one_recording(recorded):
     assert len(RrdReader(path).blueprints()) == 1
 
 
+def test_default_blueprint_top_down_world_beside_metrics_and_events(recorded):
+    path, _, _ = recorded
+    reader = RrdReader(path)
+    (blueprint,) = reader.blueprints()
+    assert blueprint.application_id == APPLICATION_ID
+    views, fields = {}, {}
+    for chunk in reader.store(store=blueprint).stream():
+        batch = chunk.to_record_batch()
+        names = [k for k in batch.schema.names if not k.startswith("rerun.") and k not in ("blueprint", "log_time")]
+        cols = {k: batch.column(k).to_pylist()[-1] for k in names}
+        fields[chunk.entity_path] = cols
+        if "ViewBlueprint:class_identifier" in cols:
+            views[cols["ViewBlueprint:space_origin"][0]] = (
+                chunk.entity_path,
+                cols["ViewBlueprint:class_identifier"][0],
+            )
+    world_view, kind = views["/world"]
+    assert kind == "3D"
+    eye = fields[f"{world_view}/EyeControls3D"]
+    np.testing.assert_allclose(eye["EyeControls3D:look_target"][0], [50.0, 50.0, 0.0])
+    np.testing.assert_allclose(eye["EyeControls3D:position"][0][:2], [50.0, 50.0])  # straight above the centre
+    (trail,) = fields[f"{world_view}/VisibleTimeRanges"]["VisibleTimeRanges:ranges"]
+    assert trail["timeline"] == "sim_time" and trail["range"]["start"] == -10_000_000_000  # last 10 s
+    for metric in METRICS:
+        assert views[f"/metrics/{metric}"][1] == "TimeSeries"
+    assert views["/events"][1] == "TextLog"
+    assert views["/plan"][1] == "TimeSeries"
+
+
 def test_shelf_boxes_match_scenario(recorded, env1):
     path, _, _ = recorded
     _, centers = column(path, "/world/shelves", "Boxes3D:centers", 3)
