@@ -4,7 +4,8 @@
   Frame: the body origin is the midpoint of the wheel axle, at wheel-centre height; x is forward,
   y to the left, z up. Two driven wheels on hinges (axis y) with velocity actuators, one passive
   frictionless caster at the front, the centre of mass ahead of the axle so the robot rests on
-  all three contacts.
+  these three contacts; a rear anti-tip caster 1 cm above the floor catches the robot if hard
+  acceleration pitches it back (it never touches on the default robot).
 
   The numbers below are the defaults of the scenario's `robot:` block (epso.scenario.RobotConfig:
   radius 0.35 m, wheel radius 0.1 m, track 0.5 m, mass 40 kg, max speed 1.5 m/s). sim/robot.py
@@ -54,6 +55,7 @@
       <inertial pos="0.08 0 0.09" mass="36" diaginertia="1.37 1.37 2.205"/>
       <geom name="chassis" class="chassis" size="0.35 0.15" pos="0 0 0.09"/>
       <geom name="caster" class="caster" pos="0.25 0 -0.06"/>
+      <geom name="rear_caster" class="caster" pos="-0.25 0 -0.05"/>
       <geom name="heading_marker" class="marker" size="0.08 0.03 0.005" pos="0.22 0 0.24"/>
       <body name="left_wheel" pos="0 0.25 0">
         <joint name="left_wheel" class="wheel"/>

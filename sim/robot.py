@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from epso.errors import ScenarioError
 from epso.paths import MODELS_DIR
 from epso.scenario import RobotConfig
 
@@ -36,8 +37,14 @@ CASTER_RADIUS_FRACTION = 0.4
 CASTER_X_FRACTION = 5.0 / 7.0
 COM_X_FRACTION = 0.32
 """CoM ahead of the axle as a fraction of the caster's x: keeps weight on the caster."""
+ANTI_TIP_GAP = 0.01
+"""Height of the rear anti-tip caster above the floor (m): touches only when pitched back."""
 MAX_ACCEL = 3.0
 """Forward acceleration (m/s^2) at the wheel torque limit: sets forcerange from mass."""
+MIN_RADIUS = 0.15
+MIN_TRACK = 0.2
+MAX_WHEEL_TO_RADIUS = 0.75
+"""The envelope in which the model is tested not to tip under random full-range wheel commands."""
 SERVO_TIME_CONSTANT = 0.01
 """Velocity-servo time constant (s) at the robot's rolling inertia: sets kv."""
 ARMATURE = 0.01
@@ -95,7 +102,11 @@ class RayLayout:
 
 
 def robot_geometry(config: RobotConfig) -> RobotGeometry:
-    """Derive every model dimension and limit from the scenario's robot block."""
+    """Derive every model dimension and limit from the scenario's robot block.
+
+    ScenarioError for a block outside the envelope the model is tested in (such a robot tips).
+    """
+    check_buildable(config)
     r = config.wheel_radius
     ray_height = max(MIN_RAY_HEIGHT, 2.0 * r + 0.05)
     max_torque = MAX_ACCEL * config.mass * r / 2.0
@@ -115,6 +126,24 @@ def robot_geometry(config: RobotConfig) -> RobotGeometry:
         caster_radius=CASTER_RADIUS_FRACTION * r,
         caster_x=CASTER_X_FRACTION * config.radius,
     )
+
+
+def check_buildable(config: RobotConfig) -> None:
+    """Reject robot blocks the MuJoCo model cannot stand on (tested envelope; see MIN_RADIUS)."""
+    if config.radius < MIN_RADIUS:
+        raise ScenarioError(
+            f"robot.radius: the MuJoCo robot model needs at least {MIN_RADIUS} m (got {config.radius})"
+        )
+    if config.track < MIN_TRACK:
+        raise ScenarioError(
+            f"robot.track: the MuJoCo robot model needs at least {MIN_TRACK} m or it tips in turns "
+            f"(got {config.track})"
+        )
+    if config.wheel_radius > MAX_WHEEL_TO_RADIUS * config.radius:
+        raise ScenarioError(
+            f"robot.wheel_radius: at most {MAX_WHEEL_TO_RADIUS} x radius = "
+            f"{MAX_WHEEL_TO_RADIUS * config.radius:g} m, or the robot tips (got {config.wheel_radius})"
+        )
 
 
 def ray_layout(config: RobotConfig) -> RayLayout:
@@ -172,6 +201,9 @@ def _apply_geometry(spec: mujoco.MjSpec, geo: RobotGeometry) -> None:
     caster = spec.geom("caster")
     caster.size = [geo.caster_radius, 0.0, 0.0]
     caster.pos = [geo.caster_x, 0.0, geo.caster_radius - r]
+    rear = spec.geom("rear_caster")
+    rear.size = [geo.caster_radius, 0.0, 0.0]
+    rear.pos = [-geo.caster_x, 0.0, geo.caster_radius - r + ANTI_TIP_GAP]
     marker = spec.geom("heading_marker")
     marker.pos = [0.63 * geo.radius, 0.0, geo.chassis_top - r]
 

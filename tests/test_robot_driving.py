@@ -14,10 +14,10 @@ from sim.scene import MAX_TIMESTEP, build_scene
 
 
 def _bare(robot: dict | None = None, obstacles: list | None = None, heading: float = 0.0,
-          walls: bool = False, start=(10.0, 10.0)):
+          walls: bool = False, start=(10.0, 10.0), size=(40, 20)):
     return scenario_from_dict({
         "name": "bare",
-        "world": {"width": 40, "height": 20, "walls": walls},
+        "world": {"width": size[0], "height": size[1], "walls": walls},
         "obstacles": obstacles or [],
         "robots": [{"name": "r", "start": list(start), "goal": [30, 10], "heading_deg": heading}],
         "robot": robot or {},
@@ -161,3 +161,41 @@ def test_wheel_speed_inversion_round_trips() -> None:
     np.testing.assert_allclose(back_v, v)
     np.testing.assert_allclose(back_w, w)
     np.testing.assert_allclose(wheels[0], [10.0, 10.0])
+
+
+@pytest.mark.parametrize(
+    "robot",
+    [
+        {"radius": 0.15, "wheel_radius": 0.1, "track": 0.2, "mass": 2.0},
+        {"radius": 0.15, "wheel_radius": 0.03, "track": 3.0, "mass": 500.0},
+        {"radius": 0.2, "wheel_radius": 0.15, "track": 0.25, "mass": 40.0},
+        {"radius": 0.6, "wheel_radius": 0.3, "track": 0.8, "mass": 500.0},
+        {"radius": 2.0, "wheel_radius": 0.5, "track": 3.0, "mass": 2000.0, "max_speed": 10.0},
+    ],
+    ids=["small-light", "tiny-wheels-wide", "big-wheels", "large-heavy", "largest"],
+)
+def test_robots_across_the_envelope_stay_upright_under_random_commands(robot: dict) -> None:
+    scene = build_scene(_bare(robot, start=(30.0, 30.0), size=(60, 60)), timestep=MAX_TIMESTEP)
+    m, d = scene.model, scene.make_data()
+    rng = np.random.default_rng(3)
+    lo, hi = m.actuator_ctrlrange.T
+    worst = 0.0
+    for i in range(round(3.0 / m.opt.timestep)):
+        if i % 20 == 0:
+            d.ctrl[:] = rng.uniform(lo, hi)
+        mujoco.mj_step(m, d)
+        q = d.qpos[3:7]
+        worst = max(worst, 2 * math.asin(min(1.0, math.hypot(q[1], q[2]))))
+    assert worst < math.radians(10.0) and _no_warnings(d)
+
+
+@pytest.mark.parametrize(
+    "robot, field",
+    [({"radius": 0.1}, "robot.radius"), ({"track": 0.15}, "robot.track"),
+     ({"radius": 0.2, "wheel_radius": 0.2}, "robot.wheel_radius")],
+)
+def test_robot_blocks_outside_the_tested_envelope_are_rejected(robot: dict, field: str) -> None:
+    from epso.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match=field):
+        build_scene(_bare(robot))
