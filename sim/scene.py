@@ -46,7 +46,8 @@ DEFAULT_TIMESTEP = 0.002
 MAX_TIMESTEP = 0.005
 """Largest step the robot is tested stable at (implicitfast, elliptic cones)."""
 OFFSCREEN_SIZE = (1920, 1440)
-"""Offscreen framebuffer (width, height) compiled into the model: the largest snapshot."""
+"""Offscreen framebuffer (width, height) written into the model (and its MJCF); sim.render
+enlarges the compiled model's buffer for bigger snapshots."""
 FLOOR_TILE_M = 5.0
 
 SHELF_RGBA = (0.86, 0.55, 0.18, 1.0)
@@ -165,7 +166,12 @@ def build_scene(
     with_rays: bool = True,
     timestep: float = DEFAULT_TIMESTEP,
 ) -> Scene:
-    """Build and compile the scene of ``scenario`` (a Scenario, path or built-in name)."""
+    """Build and compile the scene of ``scenario`` (a Scenario, path or built-in name).
+
+    ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
+    ``timestep`` must lie in (0, MAX_TIMESTEP] (InputError otherwise). A robot block outside
+    the model's tested envelope raises ScenarioError (see ``sim.robot.check_buildable``).
+    """
     scenario = load_scenario(scenario)
     if not 0 < timestep <= MAX_TIMESTEP:
         raise InputError(f"timestep: must be in (0, {MAX_TIMESTEP}] s for a stable robot (got {timestep})")
