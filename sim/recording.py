@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
+import sys
 import weakref
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -582,7 +583,9 @@ class TrialRecorder:
         if getattr(result, "message", None) and "message" not in info:
             info["message"] = result.message
         if result is None:
-            info = {"status": "error", "message": "the trial raised before returning a result"}
+            exc = sys.exc_info()[1]  # the trial calls on_finish in a ``finally``: the exception in flight
+            message = f"{type(exc).__name__}: {exc}" if exc is not None else "the trial returned no result"
+            info = {"status": "error", "message": message}
         self._finish(info)
 
     # ------------------------------------------------------------------ context manager

@@ -423,7 +423,8 @@ def test_exception_mid_trial_leaves_a_verifying_file_with_steps_so_far(env1, tmp
     assert verify(path).returncode == 0
     steps, _ = column(path, "/world/robot3/pose", "Transform3D:translation", 3)
     np.testing.assert_array_equal(steps, np.arange(300))
-    assert properties(path, "result")["status"] == "error"
+    result = properties(path, "result")
+    assert result["status"] == "error" and result["message"] == "RuntimeError: controller blew up at step 300"
     assert texts(path)[-1].startswith("status: error")
 
 
@@ -650,8 +651,9 @@ def test_trial_interrupted_by_an_exception_keeps_the_steps_so_far(env1, tmp_path
         steps, xyz = column(path, f"/world/{robot.name}/pose", "Transform3D:translation", 3)
         np.testing.assert_array_equal(steps, counter.steps)
     np.testing.assert_allclose(xyz[-1], counter.last_positions[-1], atol=1e-4)
-    assert properties(path, "result")["status"] == "error"
-    assert texts(path)[-1].startswith("status: error")
+    result = properties(path, "result")
+    assert result["status"] == "error" and result["message"] == "RuntimeError: motor driver fault"
+    assert texts(path)[-1] == "status: error (RuntimeError: motor driver fault)"
 
 
 def test_plan_cli_record(tmp_path):
