@@ -171,7 +171,7 @@ def _add_render(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenario", help="scenario YAML path or built-in name")
     p.add_argument("-o", "--out", required=True, metavar="SNAP.png", help="output PNG")
     p.add_argument("--camera", choices=("top", "perspective"), default="top",
-                   help="top: orthographic, whole world; perspective: from the south-west (default top)")
+                   help="top: orthographic, whole world; perspective: from above the south wall (default top)")
     p.add_argument("--width", type=int, default=1280, help="pixels (default 1280)")
     p.add_argument("--height", type=int, default=960, help="pixels (default 960)")
     p.add_argument("--planner", help="overlay this planner's paths (mpso, epso, epso-safe)")

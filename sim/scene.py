@@ -285,7 +285,7 @@ def top_camera_fovy(scenario: Scenario, aspect: float, margin: float = 1.02) -> 
 
 
 def _add_cameras(spec: mujoco.MjSpec, scenario: Scenario) -> None:
-    """``top``: orthographic, straight down, image up = world +y. ``perspective``: from the south-west."""
+    """``top``: orthographic, straight down, image up = world +y. ``perspective``: from above the south wall."""
     w, h = scenario.world.width, scenario.world.height
     size = max(w, h)
     spec.worldbody.add_camera(
