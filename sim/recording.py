@@ -36,6 +36,8 @@ RAY_WINDOW_S = 0.1
 """The 3D view shows rays of the last RAY_WINDOW_S only (one or two control ticks)."""
 METRICS = ("speed", "tracking_error", "clearance", "wheel_speed_left", "wheel_speed_right")
 """Metric names shown in the default blueprint (others are recorded too)."""
+MAX_BUFFERED_RAYS = 100_000
+"""Rays buffered before a send (~5.6 MB), whatever the number of robots and rays per robot."""
 PARTIAL_SUFFIX = ".partial"
 FLOOR_THICKNESS = 0.05
 PATH_Z = 0.05
@@ -563,7 +565,8 @@ class TrialRecorder:
             self._flush_rays()
             buf = None
         if buf is None:
-            buf = self._rays = _RayBuffer(max(1, self.flush_every // 4), *shape)
+            ticks = min(self.flush_every // 4, MAX_BUFFERED_RAYS // max(1, shape[0] * shape[1]))
+            buf = self._rays = _RayBuffer(max(1, ticks), *shape)
         buf.add(step, sim_time, origins, directions, distances)
         if buf.n >= buf.capacity:
             self._flush_rays()

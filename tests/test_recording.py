@@ -356,6 +356,8 @@ def test_metric_series_for_every_robot(recorded, env1):
 def test_rays_hold_only_hits_per_control_tick(recorded, env1):
     path, _, _ = recorded
     ticks = 100  # 1000 steps, rays every 10
+    ray_chunks = [c for c in chunks(path)["/world/robot1/rays"] if not c.is_static]
+    assert len(ray_chunks) == math.ceil(ticks / (128 // 4))  # sent every flush_every/4 ticks, not held
     for i, robot in enumerate(env1.robots):
         steps, origins = column(path, f"/world/{robot.name}/rays", "Arrows3D:origins", 3)
         counts = rows_per_step(path, f"/world/{robot.name}/rays", "Arrows3D:vectors")
