@@ -69,9 +69,9 @@ class RobotEntryModel(_Strict):
 class RobotConfigModel(_Strict):
     """Overrides of the robot model; defaults describe the warehouse AMR of models/diffdrive.xml."""
 
-    radius: float = Field(default=0.35, gt=0.05, le=2.0)
+    radius: float = Field(default=0.35, ge=0.15, le=2.0)  # smaller robots tip in MuJoCo
     wheel_radius: float = Field(default=0.1, gt=0.01, le=0.5)
-    track: float = Field(default=0.5, gt=0.05, le=3.0)
+    track: float = Field(default=0.5, ge=0.2, le=3.0)  # narrower tips in turns
     mass: float = Field(default=40.0, gt=0.1, le=2000.0)
     cruise_speed: float = Field(default=1.0, gt=0, le=5.0)
     max_speed: float = Field(default=1.5, gt=0, le=10.0)
@@ -413,6 +413,11 @@ def _check_semantics(s: Scenario, where: str) -> None:
     if s.robot.max_speed < s.robot.cruise_speed:
         raise ScenarioError(
             f"{where}: robot.max_speed: below cruise_speed {s.robot.cruise_speed} (got {s.robot.max_speed})"
+        )
+    if s.robot.wheel_radius > 0.75 * s.robot.radius:
+        raise ScenarioError(
+            f"{where}: robot.wheel_radius: at most 0.75 x radius = {0.75 * s.robot.radius:g} m, "
+            f"or the robot tips (got {s.robot.wheel_radius})"
         )
     if s.robot.sectors * s.robot.sector_deg > 360:
         raise ScenarioError(

@@ -58,7 +58,7 @@ def make(boxes: list, circles: list):
             "obstacles": obstacles,
             # A robot somewhere free; placement checks are not what is tested here.
             "robots": [{"name": "r", "start": [0.5, 0.5], "goal": [W - 0.5, H - 0.5]}],
-            "robot": {"radius": 0.1},
+            "robot": {"radius": 0.15},
         }
     )
 
