@@ -53,6 +53,10 @@ class AvoidanceParams:
     """Crossing or following: wait when the other robot is closer than this."""
     hold_time: float = 1.0
     """Keep yielding this long after the other robot was last seen ahead."""
+    conflict_horizon: float = 5.0
+    """Yield when the closest approach at the intended velocities comes within this time (s) ..."""
+    backoff_speed: float = 0.2
+    """... and back off at this speed when the other robot's safety stop is because of us."""
     thesis_range: float = 1.5
     thesis_clear: float = 2.0
     """Thesis mode: turn until the front sector reads nothing closer than this."""
@@ -195,11 +199,11 @@ def _yield(
     g = corridor_gap(lx, ly, p.robot_radius - 0.05, p.robot_radius)
     stopped = (g < p.stop_gap) & ~done
     scale = np.minimum(np.maximum((g - p.stop_gap) * (1.0 / max(p.slow_gap - p.stop_gap, 1e-6)), 0.1), 1.0)
-    # other robots: only worth classifying hits when one is within sensing distance
-    reach = rays.mount_radius + p.yield_range + p.robot_radius + 0.15
-    dxy = poses[:, None, :2] - poses[None, :, :2]
-    sep2 = (dxy * dxy).sum(axis=2) + np.diag(np.full(R, np.inf))
-    if idle and not (sep2 < reach * reach).any():
+    # other robots: only worth a closer look when one is within sensing distance
+    reach = rays.mount_radius + p.yield_range + p.robot_radius
+    rel = poses[None, :, :2] - poses[:, None, :2]  # rel[i, j] = p_j - p_i
+    dist2 = (rel * rel).sum(axis=2) + np.diag(np.full(R, np.inf))
+    if idle and not (dist2 < reach * reach).any():
         v_out = np.where(stopped, 0.0, np.minimum(v, v * scale))
         omega_out = np.where(v > 1e-6, omega * v_out / np.maximum(v, 1e-6), omega)
         if stopped.any() or st.stopped.any():
@@ -207,29 +211,48 @@ def _yield(
         return v_out, omega_out, st
 
     idx = np.arange(R)
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    # j in i's frame: ahead (x > 0) and how far to the side
+    xj = c[:, None] * rel[..., 0] + s[:, None] * rel[..., 1]
+    yj = c[:, None] * rel[..., 1] - s[:, None] * rel[..., 0]
+    dist = np.sqrt(dist2)
+    # seen: a ray hit on j, or j so close that its body must block the fan
     who = classify_hits(lx, ly, hit, poses, p.robot_radius)
+    seen = (who[:, :, None] == idx[None, None, :]).any(axis=1) | (dist < 2.0 * p.robot_radius + 1.0)
+    # closest approach if both keep their intended speeds and headings (fleet-shared intent)
+    vel = np.column_stack([v * c, v * s])
+    dv = vel[None, :, :] - vel[:, None, :]
+    dv2 = (dv * dv).sum(axis=2)
+    tcpa = np.where(dv2 > 1e-9, -(rel * dv).sum(axis=2) / np.maximum(dv2, 1e-9), np.inf)
+    miss = rel + np.minimum(np.maximum(tcpa, 0.0), 1e3)[..., None] * dv
+    dcpa = np.sqrt((miss * miss).sum(axis=2))
+    clear_pass = 2.0 * p.robot_radius + 0.5
+    conflict = (tcpa > 0) & (tcpa < p.conflict_horizon) & (dcpa < clear_pass)
     wide = 2.0 * p.robot_radius + 0.4
-    gap = lx - p.robot_radius
-    # a robot seen ahead that has priority (lower index) and is within yield range
-    higher = (who >= 0) & (who < idx[:, None]) & (lx > 0) & (np.abs(ly) < wide) & (gap < p.yield_range)
-    seen = higher.any(axis=1) & ~done
-    gap_r = np.where(higher, gap, np.inf)
-    k_near = gap_r.argmin(axis=1)
-    partner_gap = gap_r[idx, k_near]
-    partner_seen = np.where(seen, who[idx, k_near], -1)
+    in_line = np.abs(yj) < wide
+    higher = (idx[None, :] < idx[:, None]) & seen & (xj > 0) & (dist < reach) & (conflict | in_line)
+    higher &= ~done[:, None] & ~done[None, :]
+    trigger = higher.any(axis=1)
+    gap_to = np.where(higher, dist - 2.0 * p.robot_radius, np.inf)
+    k_near = gap_to.argmin(axis=1)
+    partner_gap = gap_to[idx, k_near]
 
-    hold = np.where(seen, p.hold_time, np.maximum(st.hold - dt, 0.0))
-    yielding = seen | (st.yielding & (hold > 0))
-    partner = np.where(seen, partner_seen, np.where(yielding, st.partner, -1))
-
-    # the partner's relative heading: head-on when it faces us
+    hold = np.where(trigger, p.hold_time, np.maximum(st.hold - dt, 0.0))
+    yielding = trigger | (st.yielding & (hold > 0))
+    partner = np.where(trigger, k_near, np.where(yielding, st.partner, -1))
     pj = np.maximum(partner, 0)
-    head_on = yielding & (partner >= 0) & (np.cos(poses[pj, 2] - poses[:, 2]) < -0.5)
+    has = yielding & (partner >= 0)
+    if not trigger.all():  # the partner's gap also while only holding
+        partner_gap = np.where(trigger, partner_gap, np.where(has, dist[idx, pj] - 2.0 * p.robot_radius, np.inf))
+
+    # head-on: the partner faces us and comes down our line -> step aside; else wait for it
+    head_on = has & (np.cos(poses[pj, 2] - poses[:, 2]) < -0.5) & (np.abs(yj[idx, pj]) < wide)
+    head_on |= has & (st.offset != 0) & (np.cos(poses[pj, 2] - poses[:, 2]) < -0.5)
 
     # side: chosen once when the step-aside starts, towards the side with more room
-    dist = np.sqrt(lx * lx + ly * ly)
-    room_r = np.where(ly < 0, dist, np.inf).min(axis=1)
-    room_l = np.where(ly > 0, dist, np.inf).min(axis=1)
+    ray_d = np.sqrt(lx * lx + ly * ly)
+    room_r = np.where(ly < 0, ray_d, np.inf).min(axis=1)
+    room_l = np.where(ly > 0, ray_d, np.inf).min(axis=1)
     fresh = head_on & (st.side == 0)
     side = np.where(fresh, np.where(room_l > room_r + 0.5, 1.0, -1.0), st.side)
     side = np.where(yielding, side, 0.0)
@@ -238,16 +261,22 @@ def _yield(
     offset = st.offset + np.minimum(np.maximum(target_off - st.offset, -step), step)
 
     v_out = v.copy()
-    creep = head_on & (partner_gap > p.stop_gap)
-    v_out = np.where(creep, np.minimum(v_out, p.creep_speed), v_out)
-    cross = yielding & ~head_on
+    v_out = np.where(head_on, np.minimum(v_out, p.creep_speed), v_out)
+    wait = yielding & ~head_on
     slow = np.minimum(np.maximum((partner_gap - p.wait_gap) / max(p.yield_range - p.wait_gap, 1e-6), 0.0), 1.0)
-    slow = np.where(np.isfinite(partner_gap), slow, 1.0)
-    v_out = np.where(cross, v_out * slow, v_out)
+    waiting_conflict = wait & conflict[idx, pj]
+    v_out = np.where(waiting_conflict, 0.0, np.where(wait, v_out * slow, v_out))
     v_out = np.where(stopped, 0.0, np.minimum(v_out, v * scale))
     omega_out = np.where(v > 1e-6, omega * v_out / np.maximum(v, 1e-6), omega)
     # a yielder blocked head-on turns in place towards its side (a disc turns without touching)
     omega_out = np.where(stopped & head_on, side * p.turn_rate, omega_out)
+    # deadlock breaker: the partner is halted by its safety stop with us in its way -> back off
+    # our position in the partner's frame (x ahead of it)
+    xi = c[pj] * -rel[idx, pj, 0] + s[pj] * -rel[idx, pj, 1]
+    yi = c[pj] * -rel[idx, pj, 1] - s[pj] * -rel[idx, pj, 0]
+    blocking = has & st.stopped[pj] & (xi > 0) & (np.abs(yi) < wide) & (xi < 2.0 * p.robot_radius + p.slow_gap)
+    v_out = np.where(blocking & ~head_on, -p.backoff_speed, v_out)
+    omega_out = np.where(blocking & ~head_on, 0.0, omega_out)
 
     new = AvoidanceState(
         yielding, partner, hold, side, offset, st.phase, st.turn_dir, st.escape_left, stopped

@@ -135,13 +135,31 @@ def test_head_on_lower_priority_steps_aside_and_creeps_higher_keeps_going():
 
 def test_crossing_lower_priority_slows_then_waits_while_the_other_passes():
     p = AvoidanceParams()
-    # robot 0 crosses ahead of robot 1, left to right in robot 1's view; 2.7 m away: slow down
-    v, w, st = step(p, initial_avoidance(2), [[2.7, 0.3, -np.pi / 2], [0, 0, 0]], [1.0, 1.0])
-    assert st.yielding[1] and 0.0 < v[1] < 0.5
-    assert v[0] == pytest.approx(1.0)
-    # 1.8 m away (a gap below wait_gap): wait
-    v, w, st = step(p, st, [[1.8, 0.3, -np.pi / 2], [0, 0, 0]], [1.0, 1.0])
+    # robot 0 crosses ahead of robot 1, left to right in robot 1's view, on a collision course
+    # (closest approach 0.7 m in 1.5 s at both robots' intended 1 m/s): robot 1 waits
+    v, w, st = step(p, initial_avoidance(2), [[2.0, 1.0, -np.pi / 2], [0, 0, 0]], [1.0, 1.0])
     assert st.yielding[1] and v[1] == 0.0 and w[1] == 0.0
+    assert v[0] == pytest.approx(1.0) and not st.yielding[0]
+    # a crossing that clears by far (closest approach 1.8 m, not in our lane) needs no yielding
+    v, w, st = step(p, initial_avoidance(2), [[4.0, 1.5, -np.pi / 2], [0, 0, 0]], [1.0, 1.0])
+    assert not st.yielding[1] and v[1] == pytest.approx(1.0)
+
+
+def test_following_slows_with_the_gap():
+    p = AvoidanceParams()
+    v, w, st = step(p, initial_avoidance(2), [[3.2, 0.0, 0.0], [0, 0, 0]], [1.0, 1.0])
+    gap = 3.2 - 2 * RADIUS
+    assert st.yielding[1] and v[1] == pytest.approx((gap - p.wait_gap) / (p.yield_range - p.wait_gap))
+
+
+def test_yielder_backs_off_when_it_blocks_the_other_robots_safety_stop():
+    p = AvoidanceParams()
+    # robot 1 sits 0.2 m in front of robot 0 (which is stopped because of it), crosswise
+    poses = [[0.0, 0.0, 0.0], [0.35 + 0.2 + 0.35, 0.0, 2 * np.pi / 3]]
+    v, w, st = step(p, initial_avoidance(2), poses, [1.0, 1.0])
+    assert st.stopped[0] and v[0] == 0.0
+    v, w, st = step(p, st, poses, [1.0, 1.0])
+    assert v[1] == pytest.approx(-p.backoff_speed)
 
 
 def test_thesis_mode_turns_randomly_until_free_then_escapes_and_rejoins():
