@@ -725,7 +725,7 @@ def results_table(results: Sequence[TrialResult]) -> str:
             (f"{name} turns plan/driven", [f"{x.turn_points_planned}/{x.turn_points_executed}" for x in rs]),
             (f"{name} track rms/max (m)", [
                 f"{x.tracking_error_rms_m:.2f}/{x.tracking_error_max_m:.2f}" for x in rs]),
-            (f"{name} min clear (m)", [f"{x.min_clearance_m:.2f}" for x in rs]),
+            (f"{name} min clear/sep (m)", [f"{x.min_clearance_m:.2f}/{x.min_robot_separation_m:.2f}" for x in rs]),
             (f"{name} contacts shelf/robot", [f"{x.shelf_contacts}/{x.robot_contacts}" for x in rs]),
             (f"{name} energy (J)", [f"{x.energy_j:.0f}" for x in rs]),
         ]
