@@ -254,7 +254,10 @@ def _yield(
     room_r = np.where(ly < 0, ray_d, np.inf).min(axis=1)
     room_l = np.where(ly > 0, ray_d, np.inf).min(axis=1)
     fresh = head_on & (st.side == 0)
-    side = np.where(fresh, np.where(room_l > room_r + 0.5, 1.0, -1.0), st.side)
+    # away from where the partner passes; straight down our line: towards the freer side
+    y_partner = yj[idx, pj]
+    by_room = np.where(room_l > room_r + 0.5, 1.0, -1.0)
+    side = np.where(fresh, np.where(np.abs(y_partner) > 0.2, -np.sign(y_partner), by_room), st.side)
     side = np.where(yielding, side, 0.0)
     target_off = np.where(head_on, side * p.yield_offset, 0.0)
     step = p.offset_rate * dt
@@ -275,6 +278,14 @@ def _yield(
     xi = c[pj] * -rel[idx, pj, 0] + s[pj] * -rel[idx, pj, 1]
     yi = c[pj] * -rel[idx, pj, 1] - s[pj] * -rel[idx, pj, 0]
     blocking = has & st.stopped[pj] & (xi > 0) & (np.abs(yi) < wide) & (xi < 2.0 * p.robot_radius + p.slow_gap)
+    # ... or, standing still, we would be passed closer than touching distance: back off too
+    vj = vel[pj]
+    vj2 = (vj * vj).sum(axis=1)
+    r_ij = rel[idx, pj]
+    t_pass = np.where(vj2 > 1e-9, -(r_ij * vj).sum(axis=1) / np.maximum(vj2, 1e-9), -1.0)
+    m_pass = r_ij + np.maximum(t_pass, 0.0)[:, None] * vj
+    close_pass = (t_pass > 0) & (np.sqrt((m_pass * m_pass).sum(axis=1)) < 2.0 * p.robot_radius + 0.25)
+    blocking |= has & close_pass & (partner_gap < p.wait_gap + 1.0)
     v_out = np.where(blocking & ~head_on, -p.backoff_speed, v_out)
     omega_out = np.where(blocking & ~head_on, 0.0, omega_out)
 

@@ -195,3 +195,12 @@ def test_thesis_turn_direction_comes_from_the_trial_rng():
     _, _, a = step(p, initial_avoidance(1), [[0, 0, 0]], [1.0], shelf, np.random.default_rng(5))
     _, _, b = step(p, initial_avoidance(1), [[0, 0, 0]], [1.0], shelf, np.random.default_rng(5))
     assert a.turn_dir[0] == b.turn_dir[0]
+
+
+def test_head_on_step_aside_goes_away_from_where_the_other_robot_passes():
+    p = AvoidanceParams()
+    # robot 0 comes down robot 1's line, 0.4 m to robot 1's left (robot 1 faces -x)
+    _, _, st = step(p, initial_avoidance(2), [[0, 5, 0], [3.0, 5.4, np.pi]], [1.0, 1.0])
+    assert st.yielding[1] and st.side[1] == -1.0  # so robot 1 steps to its right
+    _, _, st = step(p, initial_avoidance(2), [[0, 5.4, 0], [3.0, 5.0, np.pi]], [1.0, 1.0])
+    assert st.side[1] == 1.0

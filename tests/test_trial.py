@@ -87,6 +87,18 @@ def test_head_on_swap_finishes_without_robot_contact_in_yield_mode():
     assert b.time_to_goal_s > a.time_to_goal_s
 
 
+def test_x_crossing_at_an_obtuse_angle_finishes_without_robot_contact():
+    # the thesis maps' robot1/robot2 meeting: 136 degrees between headings, same arrival time
+    cross = {"name": "cross", "world": {"width": 30, "height": 18},
+             "robots": [{"name": "a", "start": [27, 14], "goal": [3, 4]},
+                        {"name": "b", "start": [3, 14], "goal": [27, 4]}]}
+    paths = [np.array([[27, 14], [3, 4]], float), np.array([[3, 14], [27, 4]], float)]
+    for dynamics in ("mujoco", "kinematic"):
+        r = run_trial(scenario_from_dict(cross), "straight", 0, paths=paths, dynamics=dynamics)
+        assert r.status == "success", (dynamics, r.message)
+        assert min(x.min_robot_separation_m for x in r.robots) > 2 * 0.35 + 0.1
+
+
 def test_head_on_swap_without_avoidance_collides():
     paths = [np.array([[3, 5], [17, 5]], float), np.array([[17, 5], [3, 5]], float)]
     r = run_trial(scenario_from_dict(SWAP), "straight", 0, paths=paths, avoidance="none", stuck_time_s=3)
