@@ -174,10 +174,41 @@ def avoid_step(
     if params.mode not in MODES:
         raise ValueError(f"unknown avoidance mode {params.mode!r}")
     done = np.zeros(len(v), bool) if done is None else done
+    if params.mode == "yield" and _nothing_near(params, state, rays, distances, poses):
+        return v, omega, state
     lx, ly, hit = hit_points(distances, rays)
     if params.mode == "thesis":
         return _thesis(params, state, rays, lx, ly, hit, v, omega, dt, rng, done)
     return _yield(params, state, rays, lx, ly, hit, poses, v, omega, dt, done)
+
+
+def _nothing_near(
+    p: AvoidanceParams, st: AvoidanceState, rays: RayGeometry, distances: np.ndarray, poses: np.ndarray
+) -> bool:
+    """Yield mode has nothing to do: not yielding, no ray reading within the slow-down
+    distance, and no two robots within sensing distance (the common case, kept cheap)."""
+    if st.yielding.any() or st.offset.any() or st.stopped.any():
+        return False
+    if ((distances >= 0) & (distances < p.slow_gap + p.robot_radius)).any():
+        return False
+    R = len(poses)
+    if R < 2:
+        return True
+    reach = rays.mount_radius + p.yield_range + p.robot_radius
+    z = poses[:, 0] + 1j * poses[:, 1]
+    d = np.abs(z[:, None] - z[None, :])
+    return bool((d[_upper(R)] >= reach).all())
+
+
+def _upper(R: int) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the pairs i < j."""
+    key = _UPPER.get(R)
+    if key is None:
+        key = _UPPER[R] = np.triu_indices(R, 1)
+    return key
+
+
+_UPPER: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def _yield(

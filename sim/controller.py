@@ -74,10 +74,16 @@ class PathSet:
     end: np.ndarray  # (R, 2) path end points
     columns: np.ndarray  # (8, R*N): the table's fields, each contiguous, for fast gathers
     row_base: np.ndarray  # (R,) offset of robot r's first point in a column
+    z: np.ndarray  # (R*N,) complex points x + iy (fewer numpy calls per tick than x and y apart)
+    dz: np.ndarray  # (R*N,) complex segment to the next point
+    tz: np.ndarray  # (R*N,) complex unit tangent
+    end_z: np.ndarray  # (R,) complex path end points
+    rows: np.ndarray  # arange(R)
 
     @property
     def n_robots(self) -> int:
         return int(self.points.shape[0])
+
 
 
 @dataclass(frozen=True)
@@ -149,8 +155,11 @@ def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
     )
     ends = pts[np.arange(R), last].copy()
     columns = np.ascontiguousarray(table.reshape(-1, 8).T)
+    z = columns[0] + 1j * columns[1]
+    dz = columns[2] + 1j * columns[3]
+    tz = columns[6] + 1j * columns[7]
     return PathSet(pts, tan, arc, arc[np.arange(R), last].copy(), last, float(ds), table, ends, columns,
-                   np.arange(R) * n_max)
+                   np.arange(R) * n_max, z, dz, tz, ends[:, 0] + 1j * ends[:, 1], np.arange(R))
 
 
 def initial_state(paths: PathSet) -> ControllerState:
@@ -164,40 +173,59 @@ def track_progress(
 ) -> tuple[np.ndarray, np.ndarray]:
     """New progress (R,) and cross-track distance (R,): nearest path point in a window around
     the last progress; progress never goes back and advances at most ``max_advance`` per call."""
+    return _track(paths, pos[:, 0] + 1j * pos[:, 1], progress, params, max_advance)
+
+
+def _window(paths: PathSet, params: PursuitParams) -> np.ndarray:
+    """Offsets (W,) of the search window in points, cached per path set and window size."""
     ds = paths.ds
     back = math.ceil(params.window_back / ds)
     width = back + math.ceil(params.window_ahead / ds) + 1
-    start = (progress * (1.0 / ds)).astype(int) - back
-    idx = np.minimum(np.maximum(start[:, None] + np.arange(width), 0), paths.last[:, None])
-    flat = (idx + paths.row_base[:, None]).ravel()
-    cols = paths.columns
-    shape = idx.shape
-    ax, ay = cols[0].take(flat).reshape(shape), cols[1].take(flat).reshape(shape)
-    bx, by = cols[2].take(flat).reshape(shape), cols[3].take(flat).reshape(shape)
-    ab2 = cols[4].take(flat).reshape(shape)
-    apx = pos[:, 0, None] - ax
-    apy = pos[:, 1, None] - ay
-    t = np.minimum(np.maximum((apx * bx + apy * by) / ab2, 0.0), 1.0)
-    ex = apx - t * bx
-    ey = apy - t * by
-    d2 = ex * ex + ey * ey
-    k = d2.argmin(axis=1)
-    r = np.arange(len(progress))
-    best = flat.reshape(shape)[r, k]
-    seg2 = cols[4][best]
-    s_near = cols[5][best] + t[r, k] * np.sqrt(seg2) * (seg2 > 1e-11)
+    key = (back, width)
+    cache = _WINDOWS.get(key)
+    if cache is None:
+        cache = _WINDOWS[key] = np.arange(width) - back
+    return cache
+
+
+_WINDOWS: dict[tuple[int, int], np.ndarray] = {}
+
+
+def _track(
+    paths: PathSet, pz: np.ndarray, progress: np.ndarray, params: PursuitParams, max_advance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """track_progress with the positions as complex numbers (R,)."""
+    offsets = _window(paths, params)
+    start = (progress * (1.0 / paths.ds)).astype(int)
+    idx = np.minimum(np.maximum(start[:, None] + offsets, 0), paths.last[:, None]) + paths.row_base[:, None]
+    a = paths.z.take(idx)
+    ab = paths.dz.take(idx)
+    ab2 = paths.columns[4].take(idx)
+    ap = pz[:, None] - a
+    t = np.minimum(np.maximum((ap * ab.conj()).real / ab2, 0.0), 1.0)
+    err = np.abs(ap - t * ab)
+    k = err.argmin(axis=1)
+    r = paths.rows
+    best = idx[r, k]
+    seg2 = ab2[r, k]
+    s_near = paths.columns[5][best] + t[r, k] * np.sqrt(seg2) * (seg2 > 1e-11)
     new = np.minimum(np.maximum(s_near, progress), progress + max_advance)
-    return np.minimum(new, paths.length), np.sqrt(d2[r, k])
+    return np.minimum(new, paths.length), err[r, k]
 
 
 def point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Point (R, 2) and unit tangent (R, 2) at arc length s (R,) along each path."""
+    z, tz = _point_at(paths, s)
+    return np.column_stack([z.real, z.imag]), np.column_stack([tz.real, tz.imag])
+
+
+def _point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """point_at as complex numbers (R,)."""
     s = np.minimum(np.maximum(s, 0.0), paths.length)
-    i0 = np.minimum((s * (1.0 / paths.ds)).astype(int), paths.last)
-    row = paths.table[np.arange(len(s)), i0]  # (R, 8)
-    seg2 = row[:, 4]
-    frac = np.where(seg2 > 1e-11, (s - row[:, 5]) / np.sqrt(seg2), 0.0)
-    return row[:, 0:2] + frac[:, None] * row[:, 2:4], row[:, 6:8]
+    i = np.minimum((s * (1.0 / paths.ds)).astype(int), paths.last) + paths.row_base
+    seg2 = paths.columns[4].take(i)
+    frac = (s - paths.columns[5].take(i)) / np.sqrt(seg2) * (seg2 > 1e-11)
+    return paths.z.take(i) + frac * paths.dz.take(i), paths.tz.take(i)
 
 
 def pursuit_step(
@@ -213,55 +241,46 @@ def pursuit_step(
     speed. ``lateral_offset`` (R,) shifts the look-ahead point to the left of the path
     (negative: right), which is how avoidance steps aside without editing the path."""
     p = params
-    x, y, yaw = pose[:, 0], pose[:, 1], pose[:, 2]
+    pz = pose[:, 0] + 1j * pose[:, 1]
+    heading = np.exp(1j * pose[:, 2])
     max_adv = 2.0 * p.max_speed * dt + paths.ds
-    progress, cross = track_progress(paths, pose, state.progress, p, max_adv)
+    progress, cross = _track(paths, pz, state.progress, p, max_adv)
 
     lookahead = np.minimum(np.maximum(p.lookahead_time * np.abs(speed), p.lookahead_min), p.lookahead_max)
-    target, tangent = point_at(paths, progress + lookahead)
+    target, tangent = _point_at(paths, progress + lookahead)
     if lateral_offset is not None and lateral_offset.any():
-        target = target + lateral_offset[:, None] * (tangent[:, ::-1] * _LEFT)
-    c, s = np.cos(yaw), np.sin(yaw)
-    dx, dy = target[:, 0] - x, target[:, 1] - y
-    xr = c * dx + s * dy
-    yr = c * dy - s * dx
-    alpha = np.arctan2(yr, xr)
-    dist2 = np.maximum(xr * xr + yr * yr, (0.5 * p.lookahead_min) ** 2)
-    kappa = 2.0 * yr / dist2  # = 2 sin(alpha) / L_d
+        target = target + lateral_offset * (1j * tangent)
+    local = (target - pz) * heading.conj()  # the look-ahead point in the robot frame
+    xr, yr = local.real, local.imag
+    alpha = np.angle(local)
+    kappa = 2.0 * yr / np.maximum(xr * xr + yr * yr, (0.5 * p.lookahead_min) ** 2)  # 2 sin(alpha) / L_d
 
-    ex, ey = paths.end[:, 0] - x, paths.end[:, 1] - y
-    d_end = np.sqrt(ex * ex + ey * ey)
+    d_end = np.abs(paths.end_z - pz)
     remaining = paths.length - progress
+    tol = p.goal_tolerance
     # near the end in space and along the path (a closed loop starts at its own end point)
-    arrived = state.arrived | ((d_end < p.goal_tolerance) & (remaining < p.lookahead_max + p.goal_tolerance)) | (
-        (remaining < paths.ds) & (d_end < 2.0 * p.goal_tolerance)
+    arrived = state.arrived | ((d_end < tol) & (remaining < p.lookahead_max + tol)) | (
+        (remaining < paths.ds) & (d_end < 2.0 * tol)
     )
 
     abs_a = np.abs(alpha)
-    enter = (abs_a > p.rotate_enter_rad) & (d_end >= 2.0 * p.goal_tolerance)
+    enter = (abs_a > p.rotate_enter_rad) & (d_end >= 2.0 * tol)
     rotating = np.where(state.rotating, abs_a > p.rotate_exit_rad, enter) & ~arrived
+    moving = ~(rotating | arrived)
 
-    # curvature regulation: v = cruise * min(1, r / r_min) with r = 1 / |kappa|
-    v = p.cruise_speed * np.minimum(1.0, 1.0 / (np.abs(kappa) * p.min_turn_radius + 1e-12))
-    v = np.maximum(v, p.regulated_min_speed)
-    v_app = np.maximum(np.maximum(remaining, d_end) * (p.cruise_speed / p.approach_distance), p.min_approach_speed)
-    v = np.minimum(v, v_app)
-    halt = rotating | arrived
-    v[halt] = 0.0
-    v = np.minimum(np.maximum(v, state.v_cmd - p.max_decel * dt), state.v_cmd + p.max_accel * dt)
-    v = np.maximum(v, 0.0)
-    v[arrived] = 0.0
+    # curvature regulation: v = cruise * min(1, r / r_min) with r = 1 / |kappa|, at least the minimum
+    v = np.maximum(p.cruise_speed / np.maximum(np.abs(kappa) * p.min_turn_radius, 1.0), p.regulated_min_speed)
+    v = np.minimum(v, np.maximum(np.maximum(remaining, d_end) * (p.cruise_speed / p.approach_distance),
+                                 p.min_approach_speed))
+    v *= moving
+    v = np.maximum(np.minimum(np.maximum(v, state.v_cmd - p.max_decel * dt), state.v_cmd + p.max_accel * dt), 0.0)
+    v *= ~arrived
 
     w_rot = np.sign(alpha) * np.minimum(p.rotate_speed, np.maximum(0.3, 2.0 * abs_a))
-    omega = np.where(rotating, w_rot, v * kappa)
-    omega[arrived] = 0.0
+    omega = (v * kappa) * moving + w_rot * rotating
 
-    cmd = Command(v, omega, cross, target, alpha, remaining)
+    cmd = Command(v, omega, cross, np.column_stack([target.real, target.imag]), alpha, remaining)
     return cmd, ControllerState(progress, rotating, arrived, v)
-
-
-_LEFT = np.array([-1.0, 1.0])
-"""(ty, tx) * _LEFT = (-ty, tx): the left normal of a unit tangent."""
 
 
 def wheel_speeds(

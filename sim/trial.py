@@ -460,9 +460,10 @@ class _Loop:
         w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
         yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         vel = d.qvel[self.vidx]
-        c, s = np.cos(yaw), np.sin(yaw)
-        pose = np.column_stack([q[:, 0], q[:, 1], yaw])
-        return pose, vel[:, 0] * c + vel[:, 1] * s, q
+        pose = np.empty((self.R, 3))
+        pose[:, :2] = q[:, :2]
+        pose[:, 2] = yaw
+        return pose, vel[:, 0] * np.cos(yaw) + vel[:, 1] * np.sin(yaw), q
 
     def ray_readings(self) -> np.ndarray:
         dist = self.d.sensordata[self.ix.ray_rows]
@@ -610,7 +611,7 @@ class _Loop:
                 break
             rays = self.ray_readings()
             cmd, ctrl = pursuit_step(pp, paths, ctrl, pose, speed, dt, av.offset)
-            was_active = av.active
+            was_active = av.active if obs is not None else None
             v, w, av = avoid_step(ap, av, self.rays, rays, pose, cmd.v, cmd.omega, dt, self.rng, ctrl.arrived)
             wheels = wheel_speeds(v, w, geo.wheel_radius, geo.track, geo.max_wheel_speed)
             wheels[self.stuck] = 0.0
@@ -618,8 +619,9 @@ class _Loop:
                 self.hook(self.sim_time, wheels)
             self.buffers.record(pose[:, :2], cmd.cross_track)
             # goal, progress, events
-            now_reached = ctrl.arrived & ~self.reached & (
-                np.hypot(*(pose[:, :2] - self.goals).T) <= s.goal_tolerance_m)
+            now_reached = ctrl.arrived & ~self.reached
+            if now_reached.any():
+                now_reached &= np.hypot(*(pose[:, :2] - self.goals).T) <= s.goal_tolerance_m
             if now_reached.any():
                 self.reached |= now_reached
                 self.time_to_goal[now_reached] = self.sim_time
@@ -644,8 +646,10 @@ class _Loop:
                 progress(self.sim_time, limit)
                 next_report += 1.0
             # end conditions: every robot arrived or given up as stuck (it then stands still)
-            newly_stuck = ~ctrl.arrived & ~self.stuck & (self.sim_time - last_progress_t > s.stuck_time_s)
-            if newly_stuck.any():
+            newly_stuck = None
+            if self.sim_time - last_progress_t.min() > s.stuck_time_s:
+                newly_stuck = ~ctrl.arrived & ~self.stuck & (self.sim_time - last_progress_t > s.stuck_time_s)
+            if newly_stuck is not None and newly_stuck.any():
                 self.stuck |= newly_stuck
                 for i in np.flatnonzero(newly_stuck):
                     if not stuck_msg:
