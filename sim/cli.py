@@ -306,14 +306,20 @@ def _trial_progress(label: str):  # noqa: ANN202
     def bar():  # noqa: ANN202
         from tqdm import tqdm
 
-        with tqdm(total=None, unit="sim-s", desc=label, file=sys.stderr, leave=False,
-                  bar_format="{desc}: {n:.0f}/{total:.0f} sim-s |{bar}| {elapsed}") as t:
-            def progress(sim_time: float, limit: float) -> None:
-                t.total = limit
-                t.n = min(sim_time, limit)
-                t.refresh()
+        holder: list = []
 
+        def progress(sim_time: float, limit: float) -> None:
+            if not holder:
+                holder.append(tqdm(total=limit, unit="sim-s", desc=label, file=sys.stderr, leave=False,
+                                   bar_format="{desc}: {n:.0f}/{total:.0f} sim-s |{bar}| {elapsed}"))
+            holder[0].n = min(sim_time, limit)
+            holder[0].refresh()
+
+        try:
             yield progress
+        finally:
+            if holder:
+                holder[0].close()
 
     return bar()
 
