@@ -305,3 +305,17 @@ def test_cli_trial_record_writes_a_recording(easy_file, tmp_path):
                  "--record", str(rrd), "--dynamics", "kinematic"])
     assert code == 0
     assert rrd.is_file() and rrd.stat().st_size > 1000
+
+
+def test_cli_trial_shows_a_progress_bar_on_a_tty_stderr(easy_file, monkeypatch, capsys):
+    import io
+    import sys
+
+    class TtyErr(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    err = TtyErr()
+    monkeypatch.setattr(sys, "stderr", err)
+    assert main(["trial", str(easy_file), "--planner", "epso-safe", "--dynamics", "kinematic"]) == 0
+    assert "sim-s" in err.getvalue() and "epso-safe seed 0" in err.getvalue()
