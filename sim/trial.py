@@ -406,9 +406,7 @@ class _Loop:
         self.rng = np.random.default_rng([int(seed), 5])
         capacity = int(math.ceil(settings.time_limit_s / dt)) + 2
         self.buffers = TrialBuffers.allocate(capacity, R)
-        self.touches = TouchCounter(R, 2)
-        self.touch_release_s = 0.1
-        self.last_touch = np.full((R, 2), -np.inf)
+        self.touches = TouchCounter(R, 2, release_s=0.1)
         self.energy = np.zeros(m.nu)
         self.power = np.zeros((substeps, m.nu))
         self.energy_twin = np.zeros(R)
@@ -522,11 +520,8 @@ class _Loop:
         return flags
 
     def touch(self, flags: np.ndarray, t: float) -> np.ndarray:
-        """Debounced touch events: a touch that resumes within ``touch_release_s`` is the same event."""
-        began = flags & (t - self.last_touch > self.touch_release_s)
-        self.touches.events += began
-        self.last_touch = np.where(flags, t, self.last_touch)
-        return began
+        """Debounced touch events that began at sim time ``t``."""
+        return self.touches.update(flags, t)
 
     # ------------------------------------------------------------------ stepping
 

@@ -1,9 +1,9 @@
 """What a trial measured, from buffers the trial loop fills: pure numpy, no MuJoCo.
 
 The loop records, per control tick, every robot's position and cross-track error into
-preallocated arrays (``TrialBuffers``), counts touch events as rising edges of per-step
-contact flags (``TouchCounter``) and integrates wheel power; at the end ``robot_metrics``
-turns them into the per-robot numbers of the result contract.
+preallocated arrays (``TrialBuffers``) and counts touch events as rising edges of per-step
+contact flags (``TouchCounter``); at the end ``robot_metrics`` turns them into the
+per-robot numbers of the result contract.
 
 Conventions: clearance and separation are measured from robot centres (as the plan's
 ``min_clearance_m``), so a clearance below the robot radius means the body overlaps a
@@ -47,17 +47,19 @@ class TrialBuffers:
 
 
 class TouchCounter:
-    """Counts distinct touch events: a contact flag going from off to on (R, C) counts once."""
+    """Counts distinct touch events per robot and kind (R, C): a contact flag going on counts
+    once; a touch that resumes within ``release_s`` of the last contact is the same event."""
 
-    def __init__(self, n_robots: int, n_kinds: int) -> None:
-        self.previous = np.zeros((n_robots, n_kinds), bool)
+    def __init__(self, n_robots: int, n_kinds: int, release_s: float = 0.1) -> None:
+        self.release_s = release_s
+        self.last_touch = np.full((n_robots, n_kinds), -np.inf)
         self.events = np.zeros((n_robots, n_kinds), int)
 
-    def update(self, touching: np.ndarray) -> np.ndarray:
-        """Feed this step's flags; returns the mask (R, C) of touches that just began."""
-        began = touching & ~self.previous
+    def update(self, touching: np.ndarray, t: float) -> np.ndarray:
+        """Feed the flags at sim time ``t``; returns the mask (R, C) of touches that just began."""
+        began = touching & (t - self.last_touch > self.release_s)
         self.events += began
-        self.previous = touching.copy()
+        self.last_touch = np.where(touching, t, self.last_touch)
         return began
 
 
@@ -116,11 +118,6 @@ def min_clearances(traj: np.ndarray, field: object) -> np.ndarray:
         return np.full(R, np.inf)
     sd = field.signed_distance(traj.reshape(-1, 2)).reshape(T, R)  # type: ignore[attr-defined]
     return np.maximum(sd, 0.0).min(axis=0)
-
-
-def wheel_energy(torque: np.ndarray, wheel_speed: np.ndarray, dt: float) -> np.ndarray:
-    """Energy increment |τ·ω|·dt summed over each robot's wheels: torque, speed (R, W)."""
-    return np.abs(torque * wheel_speed).sum(axis=1) * dt
 
 
 @dataclass(frozen=True)

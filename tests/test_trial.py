@@ -319,3 +319,14 @@ def test_cli_trial_shows_a_progress_bar_on_a_tty_stderr(easy_file, monkeypatch, 
     monkeypatch.setattr(sys, "stderr", err)
     assert main(["trial", str(easy_file), "--planner", "epso-safe", "--dynamics", "kinematic"]) == 0
     assert "sim-s" in err.getvalue() and "epso-safe seed 0" in err.getvalue()
+
+
+def test_touch_counter_counts_distinct_events_with_debounce():
+    from sim.trial_metrics import TouchCounter
+
+    tc = TouchCounter(1, 2, release_s=0.1)
+    on, off = np.array([[True, False]]), np.array([[False, False]])
+    for t, flags in [(0.00, on), (0.002, on), (0.004, off), (0.05, on), (0.30, off), (0.50, on)]:
+        tc.update(flags, t)
+    # one touch at 0, resumed within 0.1 s (same event), released, a new touch at 0.5 s
+    assert tc.events.tolist() == [[2, 0]]
