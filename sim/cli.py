@@ -275,8 +275,10 @@ def _cmd_trial(args: argparse.Namespace) -> int:
     for name, path in (records or {}).items():
         print(f"recording ({name}): {path}")
     failed = [r for r in results if r.status != "success"]
+    if failed and len(results) > 1:
+        print(f"{len(results) - len(failed)} of {len(results)} trials succeeded", file=sys.stderr)
     for r in failed:
-        print(f"trial failed: {r.planner}: {r.status} ({r.message})", file=sys.stderr)
+        print(f"trial did not succeed: {r.planner} ended {r.status}: {r.message}", file=sys.stderr)
     return EXIT_FAILURE if failed else EXIT_OK
 
 
