@@ -6,46 +6,32 @@ Every robot drives straight at cruise speed (wheels under load, floor contacts a
 two variants are timed interleaved in one process and the median of the repeats is reported,
 so background load on a shared machine affects both alike; rates per CPU second (this
 process's own time) are also given, as they are steadier than wall time on a busy machine.
+The measuring lives in sim.bench (also run by ``epso-sim bench``); this prints it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 
-import mujoco
-import numpy as np
-
-from epso.scenario import load_scenario
-from sim.scene import DEFAULT_TIMESTEP, build_scene
-
-SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+from sim.bench import bench_physics
+from sim.scene import DEFAULT_TIMESTEP
 
 
-def _rate(scene, steps: int, ray_every: int = 1) -> tuple[float, float]:
-    """Steps per wall-clock and per CPU second over ``steps`` steps from the start pose at cruise speed.
-
-    ``ray_every`` > 1 computes the sensors only on every ``ray_every``-th step (the others run
-    with mjDSBL_SENSOR set, which keeps the last readings): rays at a control rate.
-    """
-    m, d, ix = scene.model, scene.make_data(), scene.index
-    n = ix.n_robots
-    ix.set_wheel_speeds(d, ix.geometry.wheel_speeds(np.full(n, scene.scenario.robot.cruise_speed), np.zeros(n)))
-    for _ in range(200):  # leave the start transient out of the timing
-        mujoco.mj_step(m, d)
-    flags = int(m.opt.disableflags)
-    t0, c0 = time.perf_counter(), time.process_time()
-    if ray_every == 1:
-        for _ in range(steps):
-            mujoco.mj_step(m, d)
-    else:
-        for i in range(steps):
-            m.opt.disableflags = flags if i % ray_every == 0 else flags | SENSOR_OFF
-            mujoco.mj_step(m, d)
-        m.opt.disableflags = flags
-    return steps / (time.perf_counter() - t0), steps / (time.process_time() - c0)
+def _rounded(out: dict) -> dict:
+    """The figures at the precision this script has always printed."""
+    out = {k: v for k, v in out.items() if k not in ("steps", "repeats")}
+    for k, r in out.items():
+        if isinstance(r, dict):
+            out[k] = {
+                "rangefinders": r["rangefinders"],
+                "steps_per_s": round(r["steps_per_s"]),
+                "sim_s_per_wall_s": round(r["sim_s_per_wall_s"], 1),
+                "steps_per_cpu_s": round(r["steps_per_cpu_s"]),
+                "us_per_step_cpu": round(r["us_per_step_cpu"], 1),
+            }
+    out["rays_cost_fraction"] = round(out["rays_cost_fraction"], 3)
+    return out
 
 
 def main() -> None:
@@ -57,38 +43,13 @@ def main() -> None:
     ap.add_argument("--ray-every", type=int, default=10, help="steps per ray update in the third variant")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    s = load_scenario(args.scenario)
-    rays = build_scene(s, with_rays=True, timestep=args.timestep)
-    scenes = {
-        "with_rays": rays,
-        "without_rays": build_scene(s, with_rays=False, timestep=args.timestep),
-        f"rays_every_{args.ray_every}": rays,
-    }
-    every = {k: (args.ray_every if k.startswith("rays_every") else 1) for k in scenes}
-    rates: dict[str, list[tuple[float, float]]] = {k: [] for k in scenes}
-    for _ in range(args.repeats):
-        for k, scene in scenes.items():
-            rates[k].append(_rate(scene, args.steps, every[k]))
-    out = {"scenario": s.name, "timestep_s": args.timestep, "robots": len(s.robots), "mujoco": mujoco.__version__}
-    for k, scene in scenes.items():
-        med = statistics.median(w for w, _ in rates[k])
-        cpu = statistics.median(c for _, c in rates[k])
-        out[k] = {
-            "rangefinders": int(scene.model.nsensor),
-            "steps_per_s": round(med),
-            "sim_s_per_wall_s": round(med * args.timestep, 1),
-            "steps_per_cpu_s": round(cpu),
-            "us_per_step_cpu": round(1e6 / cpu, 1),
-        }
-    out["rays_cost_fraction"] = round(
-        1 - out["with_rays"]["steps_per_cpu_s"] / out["without_rays"]["steps_per_cpu_s"], 3
-    )
+    out = _rounded(bench_physics(args.scenario, args.steps, args.repeats, args.timestep, args.ray_every))
     if args.json:
         print(json.dumps(out, indent=2))
         return
-    print(f"{s.name}: {len(s.robots)} robots, timestep {args.timestep:g} s, mujoco {mujoco.__version__}, "
+    print(f"{out['scenario']}: {out['robots']} robots, timestep {args.timestep:g} s, mujoco {out['mujoco']}, "
           f"median of {args.repeats} x {args.steps} steps")
-    for k in scenes:
+    for k in ("with_rays", "without_rays", f"rays_every_{args.ray_every}"):
         r = out[k]
         print(f"  {k:<14} {r['rangefinders']:>3} rangefinders: {r['steps_per_s']:>8} steps/s  "
               f"{r['sim_s_per_wall_s']:>7} sim-s/wall-s  (CPU time: {r['steps_per_cpu_s']:>6} steps/s, "

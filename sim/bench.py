@@ -1,0 +1,271 @@
+"""Speed figures for this machine, each against a baseline measured in the same process.
+
+Two-core machines shared with other work are noisy, so no figure here is an absolute
+promise: every one comes with an in-process baseline and their ratio, and the goals are
+set on ratios. Four parts, also run alone by ``scripts/bench_*.py``:
+
+* planning: the vectorised swarm against a per-particle Python loop of the same update
+  (same random numbers, so the loop must find the same best waypoints), ``plan()`` time
+  per planner and fitness evaluations per second;
+* physics: raw ``mj_step`` rate of a scene with and without the rangefinders;
+* trial: the trial loop's physics steps per second against raw ``mj_step`` on the same
+  model, wall time per trial and sim-seconds per wall-second;
+* recording: trial wall time with and without the rerun recorder, and the file size.
+
+``run_bench(settings)`` runs all four and returns the JSON-ready report of ``epso-sim bench``.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from epso.planners import PLANNERS, map_cache, plan, resolve_params
+from epso.pso import Fitness, PsoParams, _project, coefficient_schedule, euclidean_distance, swarm_search
+from epso.scenario import load_scenario
+
+Tick = Callable[[], None]
+"""Called once per finished repeat (progress bars)."""
+
+SCENARIO = "thesis-env1"
+SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+
+
+def _tick(tick: Tick | None) -> None:
+    if tick is not None:
+        tick()
+
+
+# --------------------------------------------------------------------------- planning
+
+
+def bench_plans(repeats: int, scenario: str = SCENARIO, tick: Tick | None = None) -> dict[str, dict[str, float]]:
+    """Seconds per plan() for each planner (map cache warm), over seeds 0..repeats-1."""
+    s = load_scenario(scenario)
+    t0 = time.perf_counter()
+    map_cache(s, PsoParams().resolution_m)
+    cold = time.perf_counter() - t0
+    out: dict[str, dict[str, float]] = {"_grid_build": {"seconds": cold}}
+    for name in PLANNERS:
+        plan(s, name, 0)  # warm geodesic fields too
+        times, evals = [], []
+        for seed in range(repeats):
+            t = time.perf_counter()
+            p = plan(s, name, seed)
+            times.append(time.perf_counter() - t)
+            evals.append(p.evaluations)
+            _tick(tick)
+        out[name] = {
+            "mean_s": float(np.mean(times)),
+            "min_s": float(np.min(times)),
+            "evaluations": float(np.mean(evals)),
+            "evals_per_s": float(np.sum(evals) / np.sum(times)),
+        }
+    return out
+
+
+class _RecordingRng:
+    """Wraps a Generator and keeps every array it hands out, so the loop can replay them."""
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        self.draws: list[np.ndarray] = []
+
+    def uniform(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN201
+        a = self.rng.uniform(*args, **kwargs)
+        self.draws.append(a)
+        return a
+
+    def random(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN201
+        a = self.rng.random(*args, **kwargs)
+        self.draws.append(a)
+        return a
+
+
+def loop_swarm(draws: list[np.ndarray], centers: np.ndarray, fitness: Fitness, params: PsoParams, bounds):  # noqa: ANN001, ANN201
+    """The same PSO update written particle by particle (the naive implementation), replaying ``draws``."""
+    n_r, n_p, radius = len(centers), params.swarm_size, params.search_radius_m
+    ang, rad = draws[0], radius * np.sqrt(draws[1])
+    vmax = params.velocity_limit * radius
+    best_pos, best_fit = [], []
+    for r in range(n_r):
+        sub = Fitness(fitness.grid, _row(fitness.distance, r, n_r), centers[r : r + 1], fitness.radius, params)
+        x = [None] * n_p
+        v = [np.zeros(2) for _ in range(n_p)]
+        pb, pbf = [None] * n_p, [0.0] * n_p
+        for i in range(n_p):
+            p = centers[r] + rad[r, i] * np.array([np.cos(ang[r, i]), np.sin(ang[r, i])])
+            x[i] = _project(p[None, None], centers[r : r + 1], radius, bounds)[0, 0]
+            pb[i], pbf[i] = x[i].copy(), float(sub(x[i][None, None])[0, 0])
+        g = int(np.argmin(pbf))
+        for k, (w, c1, c2) in enumerate(coefficient_schedule(params)):
+            r1, r2 = draws[2 + 2 * k][r], draws[3 + 2 * k][r]
+            gbest = pb[g].copy()
+            for i in range(n_p):
+                v[i] = w * v[i] + c1 * r1[i] * (pb[i] - x[i]) + c2 * r2[i] * (gbest - x[i])
+                speed = np.linalg.norm(v[i])
+                if speed > vmax:
+                    v[i] = v[i] * (vmax / speed)
+                x[i] = _project((x[i] + v[i])[None, None], centers[r : r + 1], radius, bounds)[0, 0]
+                f = float(sub(x[i][None, None])[0, 0])
+                if f < pbf[i]:
+                    pb[i], pbf[i] = x[i].copy(), f
+            g = int(np.argmin(pbf))
+        best_pos.append(pb[g])
+        best_fit.append(pbf[g])
+    return np.array(best_pos), np.array(best_fit)
+
+
+def _row(distance, r: int, n_r: int):  # noqa: ANN001, ANN202
+    """Distance function of robot r alone, from the all-robot one."""
+
+    def one(points: np.ndarray) -> np.ndarray:
+        full = np.zeros((n_r, *points.shape[1:]))
+        full[r] = points[0]
+        return distance(full)[r : r + 1]
+
+    return one
+
+
+def bench_swarm(
+    repeats: int, scenario: str = SCENARIO, loop_repeats: int = 1, tick: Tick | None = None
+) -> dict[str, float]:
+    """Fitness evaluations per second: vectorised swarm_search vs the per-particle loop (medians)."""
+    s = load_scenario(scenario)
+    params = resolve_params(s, "mpso")
+    grid = map_cache(s, params.resolution_m).grid
+    centers = np.array([r.start for r in s.robots], dtype=float)
+    goals = np.array([r.goal for r in s.robots], dtype=float)
+    radius = s.robot.radius + 0.5 * params.resolution_m
+    fit = Fitness(grid, euclidean_distance(goals), centers, radius, params)
+    bounds = (grid.width, grid.height)
+    evals = len(centers) * params.swarm_size * (params.inner_iterations + 1)
+
+    vec_times = []
+    for seed in range(repeats):
+        t = time.perf_counter()
+        swarm_search(np.random.default_rng(seed), centers, fit, params, bounds)
+        vec_times.append(time.perf_counter() - t)
+    _tick(tick)
+    rec = _RecordingRng(np.random.default_rng(0))
+    vec = swarm_search(rec, centers, fit, params, bounds)  # type: ignore[arg-type]
+    loop_times = []
+    for _ in range(max(1, loop_repeats)):
+        t = time.perf_counter()
+        loop_pos, loop_fit = loop_swarm(rec.draws, centers, fit, params, bounds)
+        loop_times.append(time.perf_counter() - t)
+        _tick(tick)
+    vec_time, loop_time = float(np.median(vec_times)), float(np.median(loop_times))
+    return {
+        "evaluations_per_search": evals,
+        "vectorised_s": vec_time,
+        "loop_s": loop_time,
+        "vectorised_evals_per_s": evals / vec_time,
+        "loop_evals_per_s": evals / loop_time,
+        "speedup": loop_time / vec_time,
+        "same_result_max_diff_m": float(np.abs(loop_pos - vec.best).max()),
+        "same_fitness_max_diff": float(np.abs(loop_fit - vec.best_fitness).max()),
+    }
+
+
+# --------------------------------------------------------------------------- physics
+
+
+@dataclass(frozen=True)
+class StepRate:
+    """mj_step calls per wall-clock second and per CPU second of this process."""
+
+    wall: float
+    cpu: float
+
+
+def step_rate(scene: Any, steps: int, ray_every: int = 1) -> StepRate:
+    """Raw mj_step rate over ``steps`` steps from the start pose, every robot driving straight at cruise speed.
+
+    ``ray_every`` > 1 computes the sensors only on every ``ray_every``-th step (the others run
+    with mjDSBL_SENSOR set, which keeps the last readings): rays at a control rate, as the
+    trial loop does. ``ray_every`` = 0 never computes them (physics only).
+    """
+    m, d, ix = scene.model, scene.make_data(), scene.index
+    n = ix.n_robots
+    ix.set_wheel_speeds(d, ix.geometry.wheel_speeds(np.full(n, scene.scenario.robot.cruise_speed), np.zeros(n)))
+    flags = int(m.opt.disableflags)
+    if ray_every == 0:
+        m.opt.disableflags = flags | SENSOR_OFF
+    try:
+        for _ in range(200):  # leave the start transient out of the timing
+            mujoco.mj_step(m, d)
+        t0, c0 = time.perf_counter(), time.process_time()
+        if ray_every <= 1:
+            for _ in range(steps):
+                mujoco.mj_step(m, d)
+        else:
+            for i in range(steps):
+                m.opt.disableflags = flags if i % ray_every == 0 else flags | SENSOR_OFF
+                mujoco.mj_step(m, d)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    finally:
+        m.opt.disableflags = flags
+    return StepRate(steps / wall, steps / max(cpu, 1e-9))
+
+
+def bench_physics(
+    scenario: str = SCENARIO,
+    steps: int = 2000,
+    repeats: int = 15,
+    timestep: float | None = None,
+    ray_every: int = 10,
+    tick: Tick | None = None,
+) -> dict[str, Any]:
+    """Median raw mj_step rates with rangefinders, without them, and with rays every ``ray_every`` steps.
+
+    The variants are timed interleaved so background load affects them alike; rates per CPU
+    second are steadier than wall time on a busy machine and are what the ratios use.
+    """
+    from sim.scene import DEFAULT_TIMESTEP, build_scene
+
+    timestep = DEFAULT_TIMESTEP if timestep is None else timestep
+    s = load_scenario(scenario)
+    rays = build_scene(s, with_rays=True, timestep=timestep)
+    scenes = {
+        "with_rays": rays,
+        "without_rays": build_scene(s, with_rays=False, timestep=timestep),
+        f"rays_every_{ray_every}": rays,
+    }
+    every = {k: (ray_every if k.startswith("rays_every") else 1) for k in scenes}
+    rates: dict[str, list[StepRate]] = {k: [] for k in scenes}
+    for _ in range(repeats):
+        for k, scene in scenes.items():
+            rates[k].append(step_rate(scene, steps, every[k]))
+        _tick(tick)
+    out: dict[str, Any] = {
+        "scenario": s.name, "timestep_s": timestep, "robots": len(s.robots), "mujoco": mujoco.__version__,
+        "steps": steps, "repeats": repeats,
+    }
+    for k, scene in scenes.items():
+        med = statistics.median(r.wall for r in rates[k])
+        cpu = statistics.median(r.cpu for r in rates[k])
+        out[k] = {
+            "rangefinders": int(scene.model.nsensor),
+            "steps_per_s": med,
+            "sim_s_per_wall_s": med * timestep,
+            "steps_per_cpu_s": cpu,
+            "us_per_step_cpu": 1e6 / cpu,
+        }
+    out["rays_cost_fraction"] = 1 - out["with_rays"]["steps_per_cpu_s"] / out["without_rays"]["steps_per_cpu_s"]
+    return out
+
+
+def _cpu_count() -> int:
+    """CPUs this process may run on (the affinity mask where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
