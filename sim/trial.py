@@ -46,6 +46,8 @@ from sim.trial_metrics import TouchCounter, TrialBuffers, robot_metrics
 SCHEMA = 1
 STATUSES = ("success", "collision", "timeout", "stuck", "unstable", "plan_failed")
 DYNAMICS = ("mujoco", "kinematic")
+MAX_TIME_LIMIT_S = 36_000.0
+"""Longest trial accepted (10 sim-hours): buffers are preallocated for the whole limit."""
 STATIC, ROBOT = 0, 1
 """Columns of the touch flags: shelf or wall, another robot."""
 _PHYSICS_WARNINGS = (
@@ -221,8 +223,10 @@ def _settings(
         raise ParameterError(f"dynamics: must be one of {', '.join(DYNAMICS)} (got {dynamics!r})")
     if avoidance not in MODES:
         raise ParameterError(f"avoidance: must be one of {', '.join(MODES)} (got {avoidance!r})")
-    if time_limit is not None and not (math.isfinite(time_limit) and time_limit > 0):
-        raise ParameterError(f"time_limit: must be a positive number of seconds (got {time_limit!r})")
+    if time_limit is not None and not (math.isfinite(time_limit) and 0 < time_limit <= MAX_TIME_LIMIT_S):
+        raise ParameterError(
+            f"time_limit: must be a positive number of seconds up to {MAX_TIME_LIMIT_S:g} (got {time_limit!r})"
+        )
     if not (1.0 <= rate <= 500.0):
         raise ParameterError(f"control_rate_hz: must be between 1 and 500 (got {rate!r})")
     if not stuck > 0:
@@ -322,7 +326,7 @@ def _run(
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
     if limit is None:
-        limit = max(10.0, 3.0 * max(path_length(p) for p in tracks.paths) / cruise)
+        limit = min(MAX_TIME_LIMIT_S, max(10.0, 3.0 * max(path_length(p) for p in tracks.paths) / cruise))
     settings = replace(settings, time_limit_s=float(limit), goal_tolerance_m=float(
         tracks.planner_parameters.get("goal_tolerance_m", settings.goal_tolerance_m)))
     pp = pursuit or PursuitParams(cruise_speed=cruise, max_speed=robot_cfg.max_speed)
