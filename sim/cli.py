@@ -251,6 +251,8 @@ def _cmd_trial(args: argparse.Namespace) -> int:
             raise InputError(f"--param: expected KEY=VALUE (got {item!r})")
         overrides[key.strip()] = yaml.safe_load(value)
     records = _trial_record_paths(args.record, planners)
+    if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise InputError(f"--out: {args.out} exists and is not a directory")
     s = load_scenario(args.scenario)
     results = []
     for name in planners:
