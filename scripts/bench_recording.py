@@ -12,6 +12,8 @@ Besides wall-time medians (noisy on a shared machine) it reports the recorder's 
 measured directly: seconds inside its hooks (on_start .. on_finish, which finalises the
 file) plus the CPU of rerun's background threads (process CPU minus main-thread CPU).
 
+The measuring lives in sim.bench (also run by ``epso-sim bench``); this prints it.
+
 Usage: python scripts/bench_recording.py [--scenario thesis-env1] [--planner epso] [--seed 1]
        [--repeats 7] [--dynamics mujoco|kinematic] [--keep-every 1] [--time-limit S] [--json]
 """
@@ -20,124 +22,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import statistics
 import sys
-import tempfile
-import time
-from pathlib import Path
-from typing import Any
 
-from epso.planners import plan as make_plan
-from epso.scenario import load_scenario
-from sim.observer import NullObserver
-from sim.recording import DEFAULT_FLUSH_EVERY, TrialRecorder
-from sim.trial import run_trial
-
-VARIANTS = ("none", "null", "record")
-
-
-class _HookTimer:
-    """Forwards every observer hook to a recorder and adds up the wall seconds spent inside them."""
-
-    def __init__(self, inner: TrialRecorder) -> None:
-        self.inner = inner
-        self.seconds = 0.0
-
-    def _call(self, name: str, *args: Any) -> None:
-        t0 = time.perf_counter()
-        getattr(self.inner, name)(*args)
-        self.seconds += time.perf_counter() - t0
-
-    def on_start(self, *args: Any) -> None:
-        self._call("on_start", *args)
-
-    def on_step(self, *args: Any) -> None:
-        self._call("on_step", *args)
-
-    def on_rays(self, *args: Any) -> None:
-        self._call("on_rays", *args)
-
-    def on_event(self, *args: Any) -> None:
-        self._call("on_event", *args)
-
-    def on_finish(self, *args: Any) -> None:
-        self._call("on_finish", *args)
-
-
-def _timed_trial(scenario: Any, plan: Any, dynamics: str, observer: Any, time_limit: float | None) -> dict:
-    """Wall, process CPU (all threads) and main-thread CPU seconds of one trial."""
-    c0, m0, t0 = os.times(), time.thread_time(), time.perf_counter()
-    result = run_trial(
-        scenario, plan.planner, plan.seed, plan=plan, dynamics=dynamics, observer=observer, time_limit=time_limit
-    )
-    wall, m1, c1 = time.perf_counter() - t0, time.thread_time(), os.times()
-    cpu = (c1.user - c0.user) + (c1.system - c0.system)
-    return {"wall": wall, "cpu": cpu, "main_cpu": m1 - m0, "result": result}
-
-
-def bench(
-    scenario_name: str,
-    planner: str,
-    seed: int,
-    repeats: int,
-    dynamics: str = "mujoco",
-    keep_every: int = 1,
-    flush_every: int = DEFAULT_FLUSH_EVERY,
-    time_limit: float | None = None,
-) -> dict:
-    """Median figures of the three variants, overhead ratios, the recorder's own cost and file size."""
-    scenario = load_scenario(scenario_name)
-    plan = make_plan(scenario, planner, seed)
-    runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
-    own: list[float] = []
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "trial.rrd"
-        _timed_trial(scenario, plan, dynamics, None, time_limit)  # warm-up: imports, caches
-        for k in range(repeats):
-            for variant in VARIANTS[k % 3 :] + VARIANTS[: k % 3]:
-                timer = None
-                observer: Any = None
-                if variant == "null":
-                    observer = NullObserver()
-                elif variant == "record":
-                    recorder = TrialRecorder(path, keep_every=keep_every, flush_every=flush_every)
-                    observer = timer = _HookTimer(recorder)
-                run = _timed_trial(scenario, plan, dynamics, observer, time_limit)
-                runs[variant].append(run)
-                if timer is not None:
-                    own.append((timer.seconds + max(run["cpu"] - run["main_cpu"], 0.0)) / run["wall"])
-        size = path.stat().st_size
-        steps = recorder.steps_recorded
-    result = runs["none"][-1]["result"]
-    med = {v: {m: statistics.median(r[m] for r in runs[v]) for m in ("wall", "cpu", "main_cpu")} for v in VARIANTS}
-    best = {v: min(r["wall"] for r in runs[v]) for v in VARIANTS}
-    paired = [r["wall"] / n["wall"] - 1.0 for r, n in zip(runs["record"], runs["none"], strict=True)]
-    return {
-        "scenario": scenario_name,
-        "planner": planner,
-        "seed": seed,
-        "dynamics": dynamics,
-        "status": result.status,
-        "sim_time_s": result.sim_time_s,
-        "sim_steps": result.sim_steps,
-        "recorded_steps": steps,
-        "keep_every": keep_every,
-        "flush_every": flush_every,
-        "repeats": repeats,
-        "wall_s": {v: round(med[v]["wall"], 4) for v in VARIANTS},
-        "wall_s_min": {v: round(best[v], 4) for v in VARIANTS},
-        "wall_s_all": {v: [round(r["wall"], 4) for r in runs[v]] for v in VARIANTS},
-        "cpu_s": {v: round(med[v]["cpu"], 4) for v in VARIANTS},
-        "overhead_record_vs_none": round(med["record"]["wall"] / med["none"]["wall"] - 1.0, 4),
-        "overhead_record_vs_null": round(med["record"]["wall"] / med["null"]["wall"] - 1.0, 4),
-        "overhead_null_vs_none": round(med["null"]["wall"] / med["none"]["wall"] - 1.0, 4),
-        "overhead_min_record_vs_none": round(best["record"] / best["none"] - 1.0, 4),
-        "paired_overhead_record_vs_none": round(statistics.median(paired), 4),
-        "recorder_own_share_of_wall": round(statistics.median(own), 4),
-        "file_bytes": size,
-        "bytes_per_recorded_step": round(size / max(steps, 1), 1),
-    }
+from sim.bench import bench_recording as bench
+from sim.recording import DEFAULT_FLUSH_EVERY
 
 
 def _print(r: dict) -> None:

@@ -269,3 +269,212 @@ def _cpu_count() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+# --------------------------------------------------------------------------- trial loop
+
+
+@dataclass(frozen=True)
+class TrialRepeat:
+    """One trial and the raw mj_step rates of the same model measured around it (rates per CPU second)."""
+
+    status: str
+    control_rate_hz: float
+    substeps: int
+    sim_steps: int
+    sim_time_s: float
+    loop_steps_per_cpu_s: float
+    raw_sensors_per_cpu_s: float
+    """Rangefinders on every step: the model as built."""
+    raw_control_rate_per_cpu_s: float
+    """Rangefinders on the last step of each control tick: the work the trial loop asks of MuJoCo."""
+    raw_physics_per_cpu_s: float
+    """Sensors off: the physics-only floor."""
+    raw_control_rate_per_wall_s: float
+    wall_s: float
+    """Planning + scene building + stepping loop, wall-clock."""
+    planning_s: float
+    loop_wall_s: float
+
+
+def trial_repeat(
+    scenario: Any, plan_: Any, scene: Any, raw_steps: int, dynamics: str = "mujoco", **trial_args: Any
+) -> TrialRepeat:
+    """Run ``plan_`` once with sim.trial.run_trial, timing raw mj_step on ``scene`` (the same model) around it."""
+    from sim.trial import run_trial
+
+    raw_s = step_rate(scene, raw_steps, 1)
+    t0 = time.perf_counter()
+    result = run_trial(scenario, plan_.planner, plan_.seed, plan=plan_, dynamics=dynamics, **trial_args)
+    wall = time.perf_counter() - t0 + plan_.planning_time_s
+    hz = float(result.parameters["trial"]["control_rate_hz"])
+    substeps = max(1, int(round(1.0 / (hz * scene.model.opt.timestep))))
+    raw_c = step_rate(scene, raw_steps, substeps)
+    raw_p = step_rate(scene, raw_steps, 0)
+    return TrialRepeat(
+        status=result.status, control_rate_hz=hz, substeps=substeps, sim_steps=result.sim_steps,
+        sim_time_s=result.sim_time_s, loop_steps_per_cpu_s=result.sim_steps / max(result.loop_cpu_s, 1e-9),
+        raw_sensors_per_cpu_s=raw_s.cpu, raw_control_rate_per_cpu_s=raw_c.cpu, raw_physics_per_cpu_s=raw_p.cpu,
+        raw_control_rate_per_wall_s=raw_c.wall, wall_s=wall, planning_s=plan_.planning_time_s,
+        loop_wall_s=result.loop_wall_s,
+    )
+
+
+def trial_medians(rows: list[TrialRepeat]) -> dict[str, Any]:
+    """Field-wise medians of the repeats (status and step counts from the last one)."""
+    last = rows[-1]
+    out: dict[str, Any] = {"status": last.status, "control_rate_hz": last.control_rate_hz,
+                           "substeps": last.substeps, "sim_steps": last.sim_steps, "repeats": len(rows)}
+    for name in TrialRepeat.__dataclass_fields__:
+        if name not in out:
+            out[name] = statistics.median(getattr(r, name) for r in rows)
+    return out
+
+
+def bench_trial(
+    scenario: str = SCENARIO,
+    planner: str = "epso-safe",
+    seed: int = 0,
+    repeats: int = 3,
+    raw_steps: int = 20000,
+    time_limit: float | None = None,
+    tick: Tick | None = None,
+) -> dict[str, Any]:
+    """Medians of ``repeats`` trials of one plan against raw mj_step on the same compiled model."""
+    from sim.scene import build_scene
+
+    s = load_scenario(scenario)
+    p = plan(s, planner, seed)
+    scene = build_scene(s)
+    rows = []
+    for _ in range(repeats):
+        rows.append(trial_repeat(s, p, scene, raw_steps, time_limit=time_limit))
+        _tick(tick)
+    out = trial_medians(rows)
+    out.update(scenario=s.name, planner=planner, seed=seed, raw_steps=raw_steps, time_limit_s=time_limit)
+    return out
+
+
+# --------------------------------------------------------------------------- recording
+
+VARIANTS = ("none", "null", "record")
+
+
+class _HookTimer:
+    """Forwards every observer hook to a recorder and adds up the wall seconds spent inside them."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.seconds = 0.0
+
+    def _call(self, name: str, *args: Any) -> None:
+        t0 = time.perf_counter()
+        getattr(self.inner, name)(*args)
+        self.seconds += time.perf_counter() - t0
+
+    def on_start(self, *args: Any) -> None:
+        self._call("on_start", *args)
+
+    def on_step(self, *args: Any) -> None:
+        self._call("on_step", *args)
+
+    def on_rays(self, *args: Any) -> None:
+        self._call("on_rays", *args)
+
+    def on_event(self, *args: Any) -> None:
+        self._call("on_event", *args)
+
+    def on_finish(self, *args: Any) -> None:
+        self._call("on_finish", *args)
+
+
+def _timed_trial(scenario: Any, plan_: Any, dynamics: str, observer: Any, time_limit: float | None) -> dict:
+    """Wall, process CPU (all threads) and main-thread CPU seconds of one trial."""
+    from sim.trial import run_trial
+
+    c0, m0, t0 = os.times(), time.thread_time(), time.perf_counter()
+    result = run_trial(
+        scenario, plan_.planner, plan_.seed, plan=plan_, dynamics=dynamics, observer=observer, time_limit=time_limit
+    )
+    wall, m1, c1 = time.perf_counter() - t0, time.thread_time(), os.times()
+    cpu = (c1.user - c0.user) + (c1.system - c0.system)
+    return {"wall": wall, "cpu": cpu, "main_cpu": m1 - m0, "result": result}
+
+
+def bench_recording(
+    scenario_name: str = SCENARIO,
+    planner: str = "epso",
+    seed: int = 1,
+    repeats: int = 7,
+    dynamics: str = "mujoco",
+    keep_every: int = 1,
+    flush_every: int | None = None,
+    time_limit: float | None = None,
+    tick: Tick | None = None,
+) -> dict:
+    """Median figures of the three variants, overhead ratios, the recorder's own cost and file size.
+
+    Variants (one pre-computed plan, planning left out, which makes the relative overhead
+    stricter), in rotating order each repeat: ``none`` (no observer), ``null`` (NullObserver:
+    the loop's own observer work), ``record`` (TrialRecorder, what ``--record`` does).
+    """
+    import tempfile
+    from pathlib import Path
+
+    from sim.observer import NullObserver
+    from sim.recording import DEFAULT_FLUSH_EVERY, TrialRecorder
+
+    flush_every = DEFAULT_FLUSH_EVERY if flush_every is None else flush_every
+    scenario = load_scenario(scenario_name)
+    plan_ = plan(scenario, planner, seed)
+    runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
+    own: list[float] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "trial.rrd"
+        _timed_trial(scenario, plan_, dynamics, None, time_limit)  # warm-up: imports, caches
+        for k in range(repeats):
+            for variant in VARIANTS[k % 3 :] + VARIANTS[: k % 3]:
+                timer = None
+                observer: Any = None
+                if variant == "null":
+                    observer = NullObserver()
+                elif variant == "record":
+                    recorder = TrialRecorder(path, keep_every=keep_every, flush_every=flush_every)
+                    observer = timer = _HookTimer(recorder)
+                run = _timed_trial(scenario, plan_, dynamics, observer, time_limit)
+                runs[variant].append(run)
+                if timer is not None:
+                    own.append((timer.seconds + max(run["cpu"] - run["main_cpu"], 0.0)) / run["wall"])
+            _tick(tick)
+        size = path.stat().st_size
+        steps = recorder.steps_recorded
+    result = runs["none"][-1]["result"]
+    med = {v: {m: statistics.median(r[m] for r in runs[v]) for m in ("wall", "cpu", "main_cpu")} for v in VARIANTS}
+    best = {v: min(r["wall"] for r in runs[v]) for v in VARIANTS}
+    paired = [r["wall"] / n["wall"] - 1.0 for r, n in zip(runs["record"], runs["none"], strict=True)]
+    return {
+        "scenario": scenario_name,
+        "planner": planner,
+        "seed": seed,
+        "dynamics": dynamics,
+        "status": result.status,
+        "sim_time_s": result.sim_time_s,
+        "sim_steps": result.sim_steps,
+        "robots": len(scenario.robots),
+        "recorded_steps": steps,
+        "keep_every": keep_every,
+        "flush_every": flush_every,
+        "repeats": repeats,
+        "wall_s": {v: round(med[v]["wall"], 4) for v in VARIANTS},
+        "wall_s_min": {v: round(best[v], 4) for v in VARIANTS},
+        "wall_s_all": {v: [round(r["wall"], 4) for r in runs[v]] for v in VARIANTS},
+        "cpu_s": {v: round(med[v]["cpu"], 4) for v in VARIANTS},
+        "overhead_record_vs_none": round(med["record"]["wall"] / med["none"]["wall"] - 1.0, 4),
+        "overhead_record_vs_null": round(med["record"]["wall"] / med["null"]["wall"] - 1.0, 4),
+        "overhead_null_vs_none": round(med["null"]["wall"] / med["none"]["wall"] - 1.0, 4),
+        "overhead_min_record_vs_none": round(best["record"] / best["none"] - 1.0, 4),
+        "paired_overhead_record_vs_none": round(statistics.median(paired), 4),
+        "recorder_own_share_of_wall": round(statistics.median(own), 4),
+        "file_bytes": size,
+        "bytes_per_recorded_step": round(size / max(steps, 1), 1),
+    }
