@@ -478,3 +478,235 @@ def bench_recording(
         "file_bytes": size,
         "bytes_per_recorded_step": round(size / max(steps, 1), 1),
     }
+
+
+# --------------------------------------------------------------------------- the whole bench
+
+SCHEMA = 1
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """How long each part runs: repeats, step counts and trial time limits (None: the trial's own)."""
+
+    scenario: str = SCENARIO
+    plan_repeats: int = 5
+    loop_repeats: int = 3
+    step_steps: int = 2000
+    step_repeats: int = 15
+    ray_every: int = 20
+    """Third physics variant: rays every 20 steps, the trial loop's 25 Hz at 2 ms steps."""
+    trial_planner: str = "epso-safe"
+    trial_seed: int = 0
+    trial_repeats: int = 3
+    raw_steps: int = 20000
+    trial_time_limit: float | None = None
+    record_planner: str = "epso"
+    record_seed: int = 1
+    record_repeats: int = 4
+    record_time_limit: float | None = None
+
+    def ticks(self) -> int:
+        """Progress ticks run_bench makes with these settings."""
+        plans = len(PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
+        return plans + self.step_repeats + self.trial_repeats + self.record_repeats
+
+
+QUICK = BenchSettings(
+    plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
+    trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
+)
+"""About 10 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One printed figure: a measured value, the in-process baseline it is judged against, and value / baseline."""
+
+    name: str
+    value: float
+    unit: str
+    baseline: float
+    baseline_name: str
+    ratio: float
+    goal: str = ""
+    """'>= X' or '<= X' on the ratio; empty when the figure has no goal."""
+    met: bool | None = None
+
+
+def figure(
+    name: str, value: float, unit: str, baseline: float, baseline_name: str,
+    at_least: float | None = None, at_most: float | None = None,
+) -> Figure:
+    """A Figure with its ratio and, when a goal bound is given, whether the ratio meets it."""
+    ratio = float(value) / float(baseline)
+    goal, met = "", None
+    if at_least is not None:
+        goal, met = f">= {at_least:g}", ratio >= at_least
+    elif at_most is not None:
+        goal, met = f"<= {at_most:g}", ratio <= at_most
+    return Figure(name, float(value), unit, float(baseline), baseline_name, ratio, goal, met)
+
+
+def planning_figures(plans: dict[str, dict[str, float]], swarm: dict[str, float]) -> list[Figure]:
+    """Vectorised vs per-particle loop (goal >= 50x), plan time per planner vs mpso, evals/s vs the loop."""
+    loop = swarm["loop_evals_per_s"]
+    out = [figure("swarm search", swarm["vectorised_evals_per_s"], "evals/s", loop, "per-particle loop",
+                  at_least=50.0)]
+    for name in PLANNERS:
+        out.append(figure(f"plan time {name}", plans[name]["mean_s"], "s", plans["mpso"]["mean_s"], "mpso"))
+    for name in PLANNERS:
+        out.append(figure(f"fitness evals {name}", plans[name]["evals_per_s"], "evals/s", loop, "per-particle loop"))
+    return out
+
+
+def physics_figures(phys: dict[str, Any]) -> list[Figure]:
+    """mj_step rates (per CPU second) with rangefinders, against the same scene without them."""
+    base = phys["without_rays"]["steps_per_cpu_s"]
+    every = next(k for k in phys if k.startswith("rays_every_"))
+    n = every.removeprefix("rays_every_")
+    return [
+        figure("mj_step, rays every step", phys["with_rays"]["steps_per_cpu_s"], "steps/s", base, "no rangefinders"),
+        figure(f"mj_step, rays every {n} steps", phys[every]["steps_per_cpu_s"], "steps/s", base, "no rangefinders"),
+    ]
+
+
+def trial_figures(t: dict[str, Any]) -> list[Figure]:
+    """Loop rate vs raw mj_step of the same model (goal >= 0.8 against rays at the control rate), wall time."""
+    loop, n = t["loop_steps_per_cpu_s"], t["substeps"]
+    raw_wall = t["raw_control_rate_per_wall_s"]
+    timestep = t["sim_time_s"] / t["sim_steps"]
+    return [
+        figure("trial loop", loop, "steps/s", t["raw_control_rate_per_cpu_s"], f"raw mj_step, rays every {n}",
+               at_least=0.8),
+        figure("trial loop", loop, "steps/s", t["raw_sensors_per_cpu_s"], "raw mj_step, rays every step"),
+        figure("trial loop", loop, "steps/s", t["raw_physics_per_cpu_s"], "raw mj_step, no sensors"),
+        figure("wall time per trial", t["wall_s"], "s", t["sim_steps"] / raw_wall, "raw mj_step, same steps"),
+        figure("sim time per wall time", t["sim_time_s"] / t["wall_s"], "sim-s/s", raw_wall * timestep,
+               "raw mj_step"),
+    ]
+
+
+PAYLOAD_FLOATS = 12
+"""Per robot and recorded step: position (3), quaternion (4) and five metrics: the file-size baseline
+(the bare per-step data as float32; rays, static geometry, the blueprint and the format come on top)."""
+
+
+def recording_figures(r: dict[str, Any]) -> list[Figure]:
+    """Recorded trial's wall time vs no recorder (goal <= 1.1), file size vs the raw float32 per-step payload."""
+    payload = r["recorded_steps"] * r["robots"] * PAYLOAD_FLOATS * 4
+    return [
+        figure("trial wall, recording", r["wall_s"]["record"], "s", r["wall_s"]["none"], "no recorder",
+               at_most=1.1),
+        figure("trial wall, NullObserver", r["wall_s"]["null"], "s", r["wall_s"]["none"], "no observer"),
+        figure("file size", r["file_bytes"], "B", max(payload, 1), "float32 pose+metrics"),
+    ]
+
+
+def machine_info() -> dict[str, Any]:
+    """What the figures depend on besides the code: CPUs and library versions."""
+    import platform
+
+    import rerun
+
+    return {
+        "cpu_count": _cpu_count(), "cpu_count_os": os.cpu_count(), "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(), "python": platform.python_version(),
+        "mujoco": mujoco.__version__, "numpy": np.__version__, "rerun": getattr(rerun, "__version__", "?"),
+    }
+
+
+def _section(figures: list[Figure], seconds: float, **details: Any) -> dict[str, Any]:
+    from dataclasses import asdict
+
+    return {"figures": [asdict(f) for f in figures], "seconds": seconds, **details}
+
+
+def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dict[str, Any]:
+    """All four parts; the JSON object of ``epso-sim bench --json``.
+
+    ``bar`` (a tqdm bar or anything with ``update(n)`` and ``set_description(str)``) is told
+    about every finished repeat; its total is ``settings.ticks()``.
+    """
+    c = settings
+    tick = None if bar is None else (lambda: bar.update(1))
+
+    def start(name: str) -> float:
+        if bar is not None:
+            bar.set_description(name)
+        return time.perf_counter()
+
+    t = start("planning")
+    plans = bench_plans(c.plan_repeats, c.scenario, tick)
+    swarm = bench_swarm(c.plan_repeats, c.scenario, c.loop_repeats, tick)
+    planning = _section(planning_figures(plans, swarm), time.perf_counter() - t, plans=plans, swarm=swarm)
+    t = start("physics")
+    phys = bench_physics(c.scenario, c.step_steps, c.step_repeats, ray_every=c.ray_every, tick=tick)
+    physics = _section(physics_figures(phys), time.perf_counter() - t, **phys)
+    t = start("trial")
+    tr = bench_trial(c.scenario, c.trial_planner, c.trial_seed, c.trial_repeats, c.raw_steps, c.trial_time_limit,
+                     tick)
+    trial = _section(trial_figures(tr), time.perf_counter() - t, **tr)
+    t = start("recording")
+    rec = bench_recording(c.scenario, c.record_planner, c.record_seed, c.record_repeats,
+                          time_limit=c.record_time_limit, tick=tick)
+    recording = _section(recording_figures(rec), time.perf_counter() - t, **rec)
+    return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
+            "physics": physics, "trial": trial, "recording": recording}
+
+
+def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
+    from dataclasses import asdict
+
+    return asdict(settings)
+
+
+SECTIONS = ("planning", "physics", "trial", "recording")
+
+
+def format_report(report: dict[str, Any]) -> str:
+    """The readable table of ``epso-sim bench``: every figure, its baseline, the ratio and its goal."""
+    m = report["machine"]
+    lines = [
+        f"epso-sim bench on {m['cpu_count']} CPUs, python {m['python']}, mujoco {m['mujoco']}, numpy {m['numpy']}; "
+        f"scenario {report['settings']['scenario']}; ratios = value / baseline, both measured in this process",
+        "",
+        f"{'figure':<30} {'value':>12} {'unit':<8} {'baseline':>12}  {'(baseline)':<30} {'ratio':>8} "
+        f"{'goal':>7}  met",
+    ]
+    for name in SECTIONS:
+        sec = report[name]
+        lines.append(f"{name} ({sec['seconds']:.1f} s)")
+        for f in sec["figures"]:
+            met = "" if f["met"] is None else ("met" if f["met"] else "NOT MET")
+            lines.append(
+                f"  {f['name']:<28} {_num(f['value']):>12} {f['unit']:<8} {_num(f['baseline']):>12}  "
+                f"{f['baseline_name']:<30} {f['ratio']:>8.3g} {f['goal']:>7}  {met}"
+            )
+        lines.extend(_notes(name, sec))
+    return "\n".join(lines)
+
+
+def _num(x: float) -> str:
+    """A figure at a readable precision: thousands separators for big numbers, 3 significant digits else."""
+    return f"{x:,.0f}" if abs(x) >= 1000 else f"{x:.3g}"
+
+
+def _notes(name: str, sec: dict[str, Any]) -> list[str]:
+    """One or two lines under a section with what its figures rest on."""
+    if name == "planning":
+        s = sec["swarm"]
+        return [f"  same best waypoints as the loop: max diff {s['same_result_max_diff_m']:.1e} m, "
+                f"fitness {s['same_fitness_max_diff']:.1e}; occupancy grid build "
+                f"{sec['plans']['_grid_build']['seconds']:.2f} s (once per process)"]
+    if name == "physics":
+        return [f"  {sec['robots']} robots, {sec['with_rays']['rangefinders']} rangefinders, timestep "
+                f"{sec['timestep_s']:g} s; median of {sec['repeats']} x {sec['steps']} steps, rates per CPU second"]
+    if name == "trial":
+        return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
+                f"{sec['sim_steps']} steps at {sec['control_rate_hz']:g} Hz control; median of {sec['repeats']}; "
+                f"rates per CPU second"]
+    return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
+            f"{sec['recorded_steps']} recorded steps; median of {sec['repeats']}; recorder's own cost "
+            f"{100 * sec['recorder_own_share_of_wall']:.1f} % of wall; paired overhead "
+            f"{100 * sec['paired_overhead_record_vs_none']:+.1f} %"]

@@ -328,6 +328,36 @@ def _trial_progress(label: str):  # noqa: ANN202
     return bar()
 
 
+def _add_bench(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "bench",
+        help="speed figures for this machine",
+        description="Measure planning, mj_step, trial-loop and recording speed, each against a baseline run in "
+        "this process, with the ratio and its goal (about 30-60 s; --quick about 10 s).",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    p.add_argument("--quick", action="store_true", help="fewer repeats and shorter trials (about 10 s)")
+    p.set_defaults(func=_cmd_bench)
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import contextlib
+    import json
+
+    from sim.bench import QUICK, BenchSettings, format_report, run_bench
+
+    settings = QUICK if args.quick else BenchSettings()
+    bar = contextlib.nullcontext(None)
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=settings.ticks(), file=sys.stderr, leave=False, unit="run")
+    with bar as progress:
+        report = run_bench(settings, bar=progress)
+    print(json.dumps(report, indent=2) if args.json else format_report(report))
+    return EXIT_OK
+
+
 COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_scenarios,
     _add_validate,
@@ -335,6 +365,7 @@ COMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     _add_scene,
     _add_render,
     _add_trial,
+    _add_bench,
 ]
 
 
