@@ -1,0 +1,194 @@
+"""epso-sim bench: the JSON report's structure and sanity (not speed goals: tests check correctness).
+
+One ``epso-sim bench --quick --json`` run (about 10 s) feeds every test: rates positive and
+finite, every ratio computed from the printed value and baseline, the per-particle loop
+found the same best waypoints as the vectorised swarm, and the table shows the goals.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from sim.bench import SECTIONS, format_report
+from sim.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class _TtyErr(io.StringIO):
+    """A stderr that says it is a terminal, so the command shows its progress bar."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.fixture(scope="module")
+def run() -> tuple[dict, str]:
+    """The parsed JSON of one quick bench run through sim.cli.main, and what it wrote on stderr."""
+    out, err = io.StringIO(), _TtyErr()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["bench", "--quick", "--json"])
+    assert code == 0
+    return json.loads(out.getvalue()), err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def report(run: tuple[dict, str]) -> dict:
+    return run[0]
+
+
+def _positive(x: float) -> bool:
+    return isinstance(x, int | float) and math.isfinite(x) and x > 0
+
+
+def test_schema_and_machine(report: dict) -> None:
+    assert report["schema"] == 1
+    assert set(SECTIONS) <= set(report)
+    m = report["machine"]
+    assert m["cpu_count"] >= 1
+    assert m["mujoco"] == mujoco.__version__
+    assert m["numpy"] == np.__version__
+    assert m["python"] == ".".join(map(str, sys.version_info[:3]))
+    assert report["settings"]["plan_repeats"] == 3  # --quick
+
+
+def test_every_figure_has_a_baseline_and_a_consistent_ratio(report: dict) -> None:
+    for name in SECTIONS:
+        figures = report[name]["figures"]
+        assert figures, name
+        for f in figures:
+            assert _positive(f["value"]) and _positive(f["baseline"]), f
+            assert f["baseline_name"], f
+            assert f["ratio"] == pytest.approx(f["value"] / f["baseline"], rel=1e-12), f
+            if f["goal"]:
+                op, bound = f["goal"].split()
+                assert f["met"] == (f["ratio"] >= float(bound) if op == ">=" else f["ratio"] <= float(bound)), f
+            else:
+                assert f["met"] is None
+
+
+def test_goals_are_the_issue_s(report: dict) -> None:
+    goals = {(s, f["name"]): f["goal"] for s in SECTIONS for f in report[s]["figures"] if f["goal"]}
+    assert goals == {
+        ("planning", "swarm search"): ">= 50",
+        ("trial", "trial loop"): ">= 0.8",
+        ("recording", "trial wall, recording"): "<= 1.1",
+    }
+
+
+def test_planning_loop_baseline_is_the_same_search(report: dict) -> None:
+    p = report["planning"]
+    sw = p["swarm"]
+    assert sw["same_result_max_diff_m"] < 1e-9
+    assert sw["same_fitness_max_diff"] < 1e-9
+    assert sw["evaluations_per_search"] == 3 * 80 * 11  # robots x swarm size x (inner iterations + 1)
+    assert sw["vectorised_evals_per_s"] == pytest.approx(sw["evaluations_per_search"] / sw["vectorised_s"])
+    assert sw["loop_evals_per_s"] == pytest.approx(sw["evaluations_per_search"] / sw["loop_s"])
+    assert sw["speedup"] == pytest.approx(sw["vectorised_evals_per_s"] / sw["loop_evals_per_s"])
+    speed = next(f for f in p["figures"] if f["name"] == "swarm search")
+    assert speed["value"] == sw["vectorised_evals_per_s"] and speed["baseline"] == sw["loop_evals_per_s"]
+    for planner in ("mpso", "epso", "epso-safe"):
+        r = p["plans"][planner]
+        assert 0 < r["min_s"] <= r["mean_s"] and r["evaluations"] > 0
+        assert r["evals_per_s"] == pytest.approx(r["evaluations"] / r["mean_s"])
+    mpso = next(f for f in p["figures"] if f["name"] == "plan time mpso")
+    assert mpso["ratio"] == 1.0
+
+
+def test_physics_rates_with_and_without_rangefinders(report: dict) -> None:
+    ph = report["physics"]
+    assert ph["with_rays"]["rangefinders"] == 3 * 15 and ph["without_rays"]["rangefinders"] == 0
+    for key in ("with_rays", "without_rays", "rays_every_20"):
+        r = ph[key]
+        assert _positive(r["steps_per_s"]) and _positive(r["steps_per_cpu_s"])
+        assert r["sim_s_per_wall_s"] == pytest.approx(r["steps_per_s"] * ph["timestep_s"])
+        assert r["us_per_step_cpu"] == pytest.approx(1e6 / r["steps_per_cpu_s"])
+    cost = 1 - ph["with_rays"]["steps_per_cpu_s"] / ph["without_rays"]["steps_per_cpu_s"]
+    assert ph["rays_cost_fraction"] == pytest.approx(cost)
+    values = {f["name"]: f["value"] for f in ph["figures"]}
+    assert values["mj_step, rays every step"] == ph["with_rays"]["steps_per_cpu_s"]
+
+
+def test_trial_loop_against_raw_steps_of_the_same_model(report: dict) -> None:
+    t = report["trial"]
+    assert t["substeps"] == 20 and t["control_rate_hz"] == pytest.approx(25.0)
+    assert t["sim_steps"] > 0 and t["sim_time_s"] == pytest.approx(t["sim_steps"] * 0.002)
+    assert t["sim_time_s"] <= report["settings"]["trial_time_limit"] + 0.1
+    for key in ("loop_steps_per_cpu_s", "raw_sensors_per_cpu_s", "raw_control_rate_per_cpu_s",
+                "raw_physics_per_cpu_s", "raw_control_rate_per_wall_s", "wall_s", "loop_wall_s"):
+        assert _positive(t[key]), key
+    assert t["loop_wall_s"] < t["wall_s"]
+    by_base = {f["baseline_name"]: f for f in t["figures"]}
+    goal = by_base["raw mj_step, rays every 20"]
+    assert goal["value"] == t["loop_steps_per_cpu_s"] and goal["baseline"] == t["raw_control_rate_per_cpu_s"]
+    assert by_base["raw mj_step, same steps"]["baseline"] == pytest.approx(
+        t["sim_steps"] / t["raw_control_rate_per_wall_s"])
+
+
+def test_recording_overhead_and_file(report: dict) -> None:
+    r = report["recording"]
+    w = r["wall_s"]
+    assert all(_positive(w[v]) for v in ("none", "null", "record"))
+    assert r["overhead_record_vs_none"] == pytest.approx(w["record"] / w["none"] - 1, abs=2e-3)
+    assert r["file_bytes"] > 10_000 and r["recorded_steps"] > 0
+    assert r["bytes_per_recorded_step"] == pytest.approx(r["file_bytes"] / r["recorded_steps"], abs=0.1)
+    assert 0 < r["recorder_own_share_of_wall"] < 1
+    assert len(r["wall_s_all"]["record"]) == r["repeats"] == 3
+
+
+def test_progress_on_a_tty_stderr_and_nothing_else(run: tuple[dict, str]) -> None:
+    err = run[1]
+    assert "recording" in err and "run" in err  # tqdm's description and unit
+    assert "Traceback" not in err
+
+
+def test_table_shows_every_figure_with_its_goal(report: dict) -> None:
+    text = format_report(report)
+    for name in SECTIONS:
+        assert f"{name} (" in text
+        for f in report[name]["figures"]:
+            assert f["name"] in text and f["baseline_name"] in text
+    assert text.count(" met") + text.count("NOT MET") >= 3
+    assert ">= 50" in text and ">= 0.8" in text and "<= 1.1" in text
+
+
+def test_epso_does_not_import_mujoco() -> None:
+    code = (
+        "import sys, epso.planners, epso.pso, epso.scenario, epso.occupancy\n"
+        "sys.exit(1 if 'mujoco' in sys.modules or 'rerun' in sys.modules else 0)"
+    )
+    assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode == 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "script, args, key",
+    [
+        ("bench_planning.py", ["--repeats", "1", "--json"], "swarm"),
+        ("bench_step.py", ["--steps", "300", "--repeats", "1", "--json"], "rays_cost_fraction"),
+        ("bench_recording.py", ["--repeats", "1", "--time-limit", "3", "--json"], "file_bytes"),
+    ],
+)
+def test_scripts_still_print_their_json(script: str, args: list[str], key: str) -> None:
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *args], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert key in json.loads(proc.stdout)
+
+
+@pytest.mark.slow
+def test_bench_trial_script_prints_medians() -> None:
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_trial.py"), "--repeats", "1",
+                           "--raw-steps", "500"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "median: loop" in proc.stdout and "rays at the control rate" in proc.stdout
