@@ -681,7 +681,7 @@ def format_report(report: dict[str, Any]) -> str:
             met = "" if f["met"] is None else ("met" if f["met"] else "NOT MET")
             lines.append(
                 f"  {f['name']:<28} {_num(f['value']):>12} {f['unit']:<8} {_num(f['baseline']):>12}  "
-                f"{f['baseline_name']:<30} {f['ratio']:>8.3g} {f['goal']:>7}  {met}"
+                f"{f['baseline_name']:<30} {_ratio(f['ratio']):>8} {f['goal']:>7}  {met}"
             )
         lines.extend(_notes(name, sec))
     return "\n".join(lines)
@@ -690,6 +690,11 @@ def format_report(report: dict[str, Any]) -> str:
 def _num(x: float) -> str:
     """A figure at a readable precision: thousands separators for big numbers, 3 significant digits else."""
     return f"{x:,.0f}" if abs(x) >= 1000 else f"{x:.3g}"
+
+
+def _ratio(x: float) -> str:
+    """Ratios to three decimals below 10 (so 1.104 does not print as a goal-meeting 1.1), fewer above."""
+    return f"{x:.0f}" if x >= 100 else f"{x:.1f}" if x >= 10 else f"{x:.3f}"
 
 
 def _notes(name: str, sec: dict[str, Any]) -> list[str]:
