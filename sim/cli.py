@@ -29,6 +29,13 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------- commands
 
 
+def _scenario_command(sub: argparse._SubParsersAction, name: str, **kwargs: str) -> argparse.ArgumentParser:
+    """A subcommand whose first argument is a scenario (a YAML path or a built-in name)."""
+    p = sub.add_parser(name, **kwargs)
+    p.add_argument("scenario", help="scenario YAML path or built-in name")
+    return p
+
+
 def _add_scenarios(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("scenarios", help="list built-in scenarios", description="List built-in scenarios.")
     p.set_defaults(func=_cmd_scenarios)
@@ -46,12 +53,12 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
 
 
 def _add_validate(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
+    p = _scenario_command(
+        sub,
         "validate",
         help="check a scenario file, exit 0 or 2",
         description="Load and check a scenario (a path or a built-in name); print a summary.",
     )
-    p.add_argument("scenario", help="scenario YAML path or built-in name")
     p.set_defaults(func=_cmd_validate)
 
 
@@ -65,12 +72,12 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _add_plan(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
+    p = _scenario_command(
+        sub,
         "plan",
         help="plan paths with mpso, epso or epso-safe",
         description="Plan every robot's path; print a summary, or the plan JSON with --json.",
     )
-    p.add_argument("scenario", help="scenario YAML path or built-in name")
     p.add_argument("--planner", required=True, help="mpso, epso or epso-safe")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the plan JSON (DESIGN.md) on stdout")
@@ -126,12 +133,12 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _add_scene(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
+    p = _scenario_command(
+        sub,
         "scene",
         help="write the scenario's MuJoCo scene as MJCF",
         description="Write MJCF that stock MuJoCo loads (python -m mujoco.viewer --mjcf scene.xml).",
     )
-    p.add_argument("scenario", help="scenario YAML path or built-in name")
     p.add_argument("-o", "--out", required=True, metavar="SCENE.xml", help="output file ('-' for stdout)")
     p.add_argument("--no-rays", action="store_true", help="leave out the rangefinders")
     p.add_argument("--timestep", type=float, default=None, help="physics step in s (default 0.002, at most 0.005)")
@@ -162,13 +169,13 @@ def _cmd_scene(args: argparse.Namespace) -> int:
 
 
 def _add_render(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
+    p = _scenario_command(
+        sub,
         "render",
         help="offscreen PNG snapshot of the scene",
         description="Render the scene offscreen to PNG (headless: MUJOCO_GL=egl unless a display is set). "
         "With --planner the planned paths and goals are drawn into the scene.",
     )
-    p.add_argument("scenario", help="scenario YAML path or built-in name")
     p.add_argument("-o", "--out", required=True, metavar="SNAP.png", help="output PNG")
     p.add_argument("--camera", choices=("top", "perspective"), default="top",
                    help="top: orthographic, whole world; perspective: from above the south wall (default top)")
@@ -206,14 +213,14 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _add_trial(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
+    p = _scenario_command(
+        sub,
         "trial",
         help="run planned paths under MuJoCo physics and measure what happened",
         description="Plan, then drive every robot along its path with pure pursuit and rangefinder "
         "avoidance under MuJoCo contact dynamics (or the kinematic twin). Writes DIR/result.json "
         "(DIR/<planner>/result.json for a comma list of planners). Exit 1 if a trial does not succeed.",
     )
-    p.add_argument("scenario", help="scenario YAML path or built-in name")
     p.add_argument("--planner", required=True, help="mpso, epso, epso-safe, or a comma list of them")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--out", metavar="DIR", help="write DIR/result.json (default: print only)")
