@@ -166,6 +166,9 @@ def write_result(result: TrialResult, path: Path | str) -> Path:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(result.to_json())
             f.write("\n")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; results are for sharing
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
