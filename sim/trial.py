@@ -36,7 +36,7 @@ import numpy as np
 
 from epso.errors import ParameterError
 from epso.metrics import path_length
-from epso.scenario import Box, Circle, Scenario, box_signed_distance, circle_signed_distance, load_scenario
+from epso.scenario import Box, Circle, Scenario, circle_signed_distance, load_scenario
 from sim.avoidance import MODES, AvoidanceParams, RayGeometry, avoid_step, initial_avoidance
 from sim.controller import PursuitParams, initial_state, pack_paths, pursuit_step, wheel_speeds
 from sim.kinematic import quaternion_from_yaw, twist_work, unicycle_step
@@ -289,21 +289,33 @@ def _tracks(
 
 
 class _Static:
-    """Shelves and walls as arrays, for fast clearance of robot centres."""
+    """Shelves and walls as arrays, for fast clearance of robot centres.
+
+    Same arithmetic as epso.scenario.box_signed_distance / circle_signed_distance (so the
+    numbers are identical), with the box centres and half sizes computed once.
+    """
 
     def __init__(self, scenario: Scenario) -> None:
         obs = scenario.all_obstacles
         self.boxes = np.array([(*o.min, *o.max) for o in obs if isinstance(o, Box)], float).reshape(-1, 4)
         self.circles = np.array([(*o.center, o.radius) for o in obs if isinstance(o, Circle)], float).reshape(-1, 3)
+        self.center = 0.5 * (self.boxes[:, :2] + self.boxes[:, 2:])
+        self.half = 0.5 * (self.boxes[:, 2:] - self.boxes[:, :2])
 
     def signed_distance(self, pts: np.ndarray) -> np.ndarray:
+        """Signed distance (N,) of points (N, 2) to the nearest shelf or wall (inf if none)."""
         pts = np.asarray(pts, dtype=float).reshape(-1, 2)
-        d = np.full(len(pts), np.inf)
-        if len(self.boxes):
-            d = np.minimum(d, box_signed_distance(pts, self.boxes).min(axis=1))
+        d = self._boxes(pts) if len(self.boxes) else np.full(len(pts), np.inf)
         if len(self.circles):
             d = np.minimum(d, circle_signed_distance(pts, self.circles).min(axis=1))
         return d
+
+    def _boxes(self, pts: np.ndarray) -> np.ndarray:
+        """Distance (N,) to the nearest box: outside part sqrt(mx² + my²) plus inside part min(max(qx, qy), 0)."""
+        q = np.abs(pts[:, None, :] - self.center) - self.half
+        qx, qy = q[..., 0], q[..., 1]
+        mx, my = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
+        return (np.sqrt(mx * mx + my * my) + np.minimum(np.maximum(qx, qy), 0.0)).min(axis=1)
 
 
 def _run(
@@ -437,8 +449,10 @@ class _Loop:
         self.travel = 2.0 * ix.geometry.max_speed * dt
         self.near_margin = self.travel + 0.05
         self.bound = ix.geometry.radius
-        self.gap_static = np.full(R, -1.0)
-        self.gap_robot = np.full(R, np.inf if R < 2 else -1.0)
+        self.gap_static = -1.0
+        """Lower bound of the smallest gap of any robot to a shelf or wall (m, < 0: unknown)."""
+        self.gap_robot = math.inf if R < 2 else -1.0
+        """Lower bound of the smallest robot-robot gap."""
         self.eye_big = np.eye(R) * 1e9
         kinds = ix.geom_kind
         self.geom_static = (kinds == GEOM_SHELF) | (kinds == GEOM_WALL)
@@ -449,6 +463,23 @@ class _Loop:
         self.act_robot[act.ravel()] = np.repeat(np.arange(R), act.shape[1])
         # inertia about z of the whole robot, for the twin's ideal work
         self.inertia_z = float(m.body_subtreemass[ix.body[0]] * ix.geometry.radius**2 / 2.0)
+        self._views(m, d, ix)
+
+    def _views(self, m: mujoco.MjModel, d: mujoco.MjData, ix: Any) -> None:
+        """MjData arrays and flat indices the hot loop reads every tick (attribute access and
+        fancy indexing cost more than the work on three robots; ``take`` is cheap)."""
+        self.qpos, self.qvel, self.ctrl = d.qpos, d.qvel, d.ctrl
+        self.sensordata = d.sensordata
+        self.warn_number = d.warning.number
+        self.act_flat = ix.actuator.ravel()
+        self.wheel_dof = ix.wheel_dof_adr
+        self.ray_rows = ix.ray_rows
+        self.ray_range = ix.ray_range
+        self.site_xpos = d.site_xpos.reshape(-1)
+        self.site_xmat = d.site_xmat.reshape(-1)
+        self.ray_pos_idx = ix.ray_site[..., None] * 3 + np.arange(3)
+        self.ray_dir_idx = ix.ray_site[..., None] * 9 + np.array([2, 5, 8])
+        self.power_rows = list(self.power)
 
     # ------------------------------------------------------------------ readings
 
@@ -460,43 +491,51 @@ class _Loop:
             q[:, 2] = self.z0
             q[:, 3:] = quaternion_from_yaw(self.twin_pose[:, 2])
             return self.twin_pose.copy(), self.twin_v.copy(), q
-        d = self.d
-        q = d.qpos[self.qidx]
+        q = self.qpos.take(self.qidx)
         w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
         yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        vel = d.qvel[self.vidx]
+        vel = self.qvel.take(self.vidx)
         pose = np.empty((self.R, 3))
         pose[:, :2] = q[:, :2]
         pose[:, 2] = yaw
         return pose, vel[:, 0] * np.cos(yaw) + vel[:, 1] * np.sin(yaw), q
 
     def ray_readings(self) -> np.ndarray:
-        dist = self.d.sensordata[self.ix.ray_rows]
-        return np.where((dist < 0) | (dist > self.ix.ray_range), -1.0, dist)
+        """(R, K) rangefinder readings, -1 where nothing is within range."""
+        dist = self.sensordata.take(self.ray_rows)
+        return np.where((dist < 0) | (dist > self.ray_range), -1.0, dist)
+
+    def ray_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """Ray origins and unit directions (R, K, 3), as SceneIndex.ray_frames, by flat ``take``."""
+        return self.site_xpos.take(self.ray_pos_idx), self.site_xmat.take(self.ray_dir_idx)
 
     def energy_robot(self) -> np.ndarray:
         if self.kinematic:
             return self.energy_twin
         return np.bincount(self.act_robot, weights=self.energy, minlength=self.R)
 
-    def near_anything(self, pose: np.ndarray) -> bool:
+    def near_anything(self, pose: np.ndarray, clearance: np.ndarray | None = None) -> bool:
         """Could any robot touch a shelf, wall or robot before the next tick?
 
-        Keeps lower bounds of each robot's gap to static geometry and to the nearest robot,
-        shrunk each tick by the farthest a robot can travel; exact distances are computed
-        again only when a bound falls below the margin, so far from everything this is free.
+        Keeps lower bounds of the smallest gap of any robot to static geometry and to another
+        robot, shrunk each tick by the farthest a robot can travel; exact distances are
+        computed again only when a bound falls below the margin, so far from everything this
+        is nearly free. (A scalar bound: rounding is monotonic, so the minimum of per-robot
+        bounds shrunk alike equals the shrunk minimum.) ``clearance`` is this tick's
+        ``static.signed_distance`` of the robot centres if the caller already has it.
         """
         travel = self.travel
         self.gap_static -= travel
         self.gap_robot -= 2.0 * travel
         margin = self.near_margin
-        if (self.gap_static < margin).any():
-            self.gap_static = self.static.signed_distance(pose[:, :2]) - self.bound
-        if self.R > 1 and (self.gap_robot < margin).any():
+        if self.gap_static < margin:
+            sd = self.static.signed_distance(pose[:, :2]) if clearance is None else clearance
+            self.gap_static = float((sd - self.bound).min())
+        if self.gap_robot < margin and self.R > 1:
             diff = pose[:, None, :2] - pose[None, :, :2]
             sep = np.sqrt((diff**2).sum(axis=2)) + self.eye_big
-            self.gap_robot = sep.min(axis=1) - 2.0 * self.bound
-        return bool((self.gap_static < margin).any() or (self.gap_robot < margin).any())
+            self.gap_robot = float((sep.min(axis=1) - 2.0 * self.bound).min())
+        return self.gap_static < margin or self.gap_robot < margin
 
     def contact_flags(self) -> np.ndarray:
         """(R, 2) touching a shelf/wall, touching another robot, from MuJoCo's contact list."""
@@ -536,21 +575,44 @@ class _Loop:
         """Advance MuJoCo one tick; returns touch events that began, or None if none possible."""
         m, d, opt = self.m, self.d, self.m.opt
         af, av, power = d.actuator_force, d.actuator_velocity, self.power
-        h = m.opt.timestep
-        began_any = None
-        opt.disableflags = self.flags_nosensor
-        last = self.substeps - 1
-        for k in range(self.substeps):
-            if k == last:
-                opt.disableflags = self.flags
-            mujoco.mj_step(m, d)
-            np.multiply(af, av, out=power[k])
-            if near:
-                began = self.touch(self.contact_flags(), self.sim_time + (k + 1) * h)
-                began_any = began if began_any is None else (began_any | began)
+        h = opt.timestep
+        if not near:
+            self._substeps_far(m, d, opt, af, av)
+            began_any = None
+        else:
+            began_any = self._substeps_near(m, d, opt, af, av, h)
         self.energy += np.abs(power).sum(axis=0) * h
         self.steps += self.substeps
         self.sim_time = self.steps * h
+        return began_any
+
+    def _substeps_far(self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray) -> None:
+        """One tick of mj_step calls with nothing to touch: sensors on the last substep only,
+        actuator power τ·ω of every substep into its row of ``power``."""
+        step, multiply, rows = mujoco.mj_step, np.multiply, self.power_rows
+        opt.disableflags = self.flags_nosensor
+        for row in rows[:-1]:
+            step(m, d)
+            multiply(af, av, out=row)
+        opt.disableflags = self.flags
+        step(m, d)
+        multiply(af, av, out=rows[-1])
+
+    def _substeps_near(
+        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray, h: float
+    ) -> np.ndarray | None:
+        """As _substeps_far, also reading the contact list after every substep; returns the touch
+        events that began in the tick."""
+        began_any = None
+        opt.disableflags = self.flags_nosensor
+        last = self.substeps - 1
+        for k, row in enumerate(self.power_rows):
+            if k == last:
+                opt.disableflags = self.flags
+            mujoco.mj_step(m, d)
+            np.multiply(af, av, out=row)
+            began = self.touch(self.contact_flags(), self.sim_time + (k + 1) * h)
+            began_any = began if began_any is None else (began_any | began)
         return began_any
 
     def twin(self, wheels: np.ndarray) -> np.ndarray:
@@ -576,11 +638,11 @@ class _Loop:
         mujoco.mj_sensorPos(self.m, d)
 
     def unstable(self, pose: np.ndarray) -> str | None:
-        if not np.isfinite(pose).all():
+        if np.count_nonzero(np.isfinite(pose)) < pose.size:
             return "NaN in the robot state"
         if not self.kinematic:
-            n = self.d.warning.number[self.warn_ids]
-            if n.any():
+            n = self.warn_number.take(self.warn_ids)
+            if np.count_nonzero(n):
                 w = _PHYSICS_WARNINGS[int(np.flatnonzero(n)[0])]
                 return f"MuJoCo warning {w.name}"
         return None
@@ -594,8 +656,10 @@ class _Loop:
         s = self.settings
         R, dt, obs = self.R, self.dt, self.obs
         paths, pp, ap, geo = self.paths, self.pp, self.ap, self.ix.geometry
+        count = np.count_nonzero  # far cheaper than .any() / .all() on arrays of three
         ctrl = initial_state(paths)
         av = initial_avoidance(R)
+        active = av.active
         best = np.zeros(R)
         last_progress_t = np.zeros(R)
         if self.kinematic:
@@ -604,7 +668,6 @@ class _Loop:
         next_report = 0.0
         unstable_msg: str | None = None
         stuck_msg = ""
-        wheels_measured = np.zeros((R, 2))
         t0, c0 = time.perf_counter(), time.process_time()
         while True:
             pose, speed, q = self.pose_speed()
@@ -613,65 +676,43 @@ class _Loop:
                 break
             rays = self.ray_readings()
             cmd, ctrl = pursuit_step(pp, paths, ctrl, pose, speed, dt, av.offset)
-            was_active = av.active if obs is not None else None
             v, w, av = avoid_step(ap, av, self.rays, rays, pose, cmd.v, cmd.omega, dt, self.rng, ctrl.arrived)
             wheels = wheel_speeds(v, w, geo.wheel_radius, geo.track, geo.max_wheel_speed)
-            wheels[self.stuck] = 0.0
+            if count(self.stuck):
+                wheels[self.stuck] = 0.0
             if self.hook is not None:
                 self.hook(self.sim_time, wheels)
             self.buffers.record(pose[:, :2], cmd.cross_track)
             # goal, progress, events
             now_reached = ctrl.arrived & ~self.reached
-            if now_reached.any():
-                now_reached &= np.hypot(*(pose[:, :2] - self.goals).T) <= s.goal_tolerance_m
-            if now_reached.any():
-                self.reached |= now_reached
-                self.time_to_goal[now_reached] = self.sim_time
-                for i in np.flatnonzero(now_reached):
-                    self.event(f"{self.names[i]}: goal reached at {self.sim_time:.2f} s")
+            if count(now_reached):
+                self._goals(now_reached, pose)
             moved = ctrl.progress > best + s.progress_epsilon_m
-            best = np.where(moved, ctrl.progress, best)
-            last_progress_t = np.where(moved | ctrl.arrived, self.sim_time, last_progress_t)
+            np.copyto(best, ctrl.progress, where=moved)
+            last_progress_t[moved | ctrl.arrived] = self.sim_time
+            clearance = None
             if obs is not None:
-                changed = av.active != was_active
-                for i in np.flatnonzero(changed):
-                    self.event(f"{self.names[i]}: avoidance ({ap.mode}) {'on' if av.active[i] else 'off'}")
-                wheels_measured = self.d.qvel[self.ix.wheel_dof_adr] if not self.kinematic else wheels
-                clearance = self.static.signed_distance(pose[:, :2])
-                obs.on_step(self.steps, self.sim_time, q[:, :3], q[:, 3:7], {
-                    "speed": speed, "tracking_error": cmd.cross_track, "clearance": clearance,
-                    "wheel_speed_left": wheels_measured[:, 0], "wheel_speed_right": wheels_measured[:, 1],
-                })
-                origins, directions = self.ix.ray_frames(self.d)
-                obs.on_rays(self.steps, self.sim_time, origins, directions, rays)
+                active, clearance = self._observe(obs, av, active, pose, speed, q, cmd.cross_track, wheels, rays)
             if progress is not None and self.sim_time >= next_report:
                 progress(self.sim_time, limit)
                 next_report += 1.0
             # end conditions: every robot arrived or given up as stuck (it then stands still)
-            newly_stuck = None
             if self.sim_time - last_progress_t.min() > s.stuck_time_s:
-                newly_stuck = ~ctrl.arrived & ~self.stuck & (self.sim_time - last_progress_t > s.stuck_time_s)
-            if newly_stuck is not None and newly_stuck.any():
-                self.stuck |= newly_stuck
-                for i in np.flatnonzero(newly_stuck):
-                    if not stuck_msg:
-                        stuck_msg = f"{self.names[i]} made no progress for {s.stuck_time_s:g} s"
-                    self.event(f"{self.names[i]}: stuck (no progress for {s.stuck_time_s:g} s)", "WARN")
-            if (ctrl.arrived | self.stuck).all():
+                stuck_msg = self._stuck(ctrl.arrived, last_progress_t, stuck_msg)
+            if count(ctrl.arrived | self.stuck) == R:
                 break
             if self.sim_time >= limit - 1e-9:
                 break
             # act and step
             if not self.kinematic:
-                self.d.ctrl[self.ix.actuator] = wheels
-                near = self.near_anything(pose)
-                began = self.physics(near)
+                self.ctrl.put(self.act_flat, wheels)
+                began = self.physics(self.near_anything(pose, clearance))
             else:
-                if not np.isfinite(wheels).all():
+                if count(np.isfinite(wheels)) < wheels.size:
                     unstable_msg = "NaN in the wheel commands"
                     break
                 began = self.twin(wheels)
-            if began is not None and began.any() and obs is not None:
+            if began is not None and obs is not None and count(began):
                 for i, k in zip(*np.nonzero(began), strict=True):
                     what = "a shelf or wall" if k == STATIC else "another robot"
                     self.event(f"{self.names[i]}: contact with {what}", "WARN")
@@ -681,6 +722,52 @@ class _Loop:
         if progress is not None:
             progress(self.sim_time, limit)
         return self._status(unstable_msg, stuck_msg, ctrl.arrived)
+
+    def _goals(self, now_reached: np.ndarray, pose: np.ndarray) -> None:
+        """Robots that just stopped at their path end: reached if within the goal tolerance."""
+        now_reached &= np.hypot(*(pose[:, :2] - self.goals).T) <= self.settings.goal_tolerance_m
+        if np.count_nonzero(now_reached):
+            self.reached |= now_reached
+            self.time_to_goal[now_reached] = self.sim_time
+            for i in np.flatnonzero(now_reached):
+                self.event(f"{self.names[i]}: goal reached at {self.sim_time:.2f} s")
+
+    def _stuck(self, arrived: np.ndarray, last_progress_t: np.ndarray, stuck_msg: str) -> str:
+        """Give up on robots without progress for stuck_time_s (they stand still from now on);
+        returns the status message (the first robot given up names it)."""
+        limit = self.settings.stuck_time_s
+        newly_stuck = ~arrived & ~self.stuck & (self.sim_time - last_progress_t > limit)
+        if np.count_nonzero(newly_stuck):
+            self.stuck |= newly_stuck
+            for i in np.flatnonzero(newly_stuck):
+                if not stuck_msg:
+                    stuck_msg = f"{self.names[i]} made no progress for {limit:g} s"
+                self.event(f"{self.names[i]}: stuck (no progress for {limit:g} s)", "WARN")
+        return stuck_msg
+
+    def _observe(  # noqa: PLR0913
+        self, obs: Any, av: Any, was_active: np.ndarray, pose: np.ndarray, speed: np.ndarray, q: np.ndarray,
+        cross_track: np.ndarray, wheels: np.ndarray, rays: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Tell the observer about this tick (avoidance on/off events, step metrics, rays).
+
+        Returns the avoidance flags (the next tick compares against them) and the robots'
+        clearance, which near_anything reuses instead of computing it again.
+        """
+        active = av.active
+        changed = active != was_active
+        if np.count_nonzero(changed):
+            for i in np.flatnonzero(changed):
+                self.event(f"{self.names[i]}: avoidance ({self.ap.mode}) {'on' if active[i] else 'off'}")
+        measured = wheels if self.kinematic else self.qvel.take(self.wheel_dof)
+        clearance = self.static.signed_distance(pose[:, :2])
+        obs.on_step(self.steps, self.sim_time, q[:, :3], q[:, 3:7], {
+            "speed": speed, "tracking_error": cross_track, "clearance": clearance,
+            "wheel_speed_left": measured[:, 0], "wheel_speed_right": measured[:, 1],
+        })
+        origins, directions = self.ray_frames()
+        obs.on_rays(self.steps, self.sim_time, origins, directions, rays)
+        return active, clearance
 
     def _status(self, unstable_msg: str | None, stuck_msg: str, arrived: np.ndarray) -> tuple[str, str]:
         ev = self.touches.events
