@@ -187,17 +187,19 @@ def _nothing_near(
 ) -> bool:
     """Yield mode has nothing to do: not yielding, no ray reading within the slow-down
     distance, and no two robots within sensing distance (the common case, kept cheap)."""
-    if st.yielding.any() or st.offset.any() or st.stopped.any():
+    count = np.count_nonzero  # far cheaper than .any() / .all() on small arrays
+    if count(st.yielding) or count(st.offset) or count(st.stopped):
         return False
-    if ((distances >= 0) & (distances < p.slow_gap + p.robot_radius)).any():
+    if count((distances >= 0) & (distances < p.slow_gap + p.robot_radius)):
         return False
     R = len(poses)
     if R < 2:
         return True
     reach = rays.mount_radius + p.yield_range + p.robot_radius
     z = poses[:, 0] + 1j * poses[:, 1]
-    d = np.abs(z[:, None] - z[None, :])
-    return bool((d[_upper(R)] >= reach).all())
+    i, j = _upper(R)
+    far = np.abs(z.take(i) - z.take(j)) >= reach
+    return count(far) == far.size
 
 
 def _upper(R: int) -> tuple[np.ndarray, np.ndarray]:

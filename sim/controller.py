@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -79,6 +79,15 @@ class PathSet:
     tz: np.ndarray  # (R*N,) complex unit tangent
     end_z: np.ndarray  # (R,) complex path end points
     rows: np.ndarray  # arange(R)
+    row_end: np.ndarray  # (R,) flat index of robot r's last real point (row_base + last)
+    row_base_col: np.ndarray  # (R, 1) row_base as a column, for clamping (R, W) windows
+    row_end_col: np.ndarray  # (R, 1) row_end as a column
+    seg2: np.ndarray  # (R*N,) squared segment length to the next point (the table's column 4)
+    arc_flat: np.ndarray  # (R*N,) arc length at each point (column 5)
+    seg_len: np.ndarray  # (R*N,) segment length, 0 where the segment is degenerate (seg2 <= 1e-11)
+    seg_ok: np.ndarray  # (R*N,) 1.0 where the segment is not degenerate, else 0.0
+    windows: dict = field(default_factory=dict, repr=False)
+    """Search-window offsets per (window_back, window_ahead), filled by the tracker."""
 
     @property
     def n_robots(self) -> int:
@@ -158,8 +167,13 @@ def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
     z = columns[0] + 1j * columns[1]
     dz = columns[2] + 1j * columns[3]
     tz = columns[6] + 1j * columns[7]
+    seg2 = columns[4]
+    seg_ok = (seg2 > 1e-11).astype(float)
+    base = np.arange(R) * n_max
     return PathSet(pts, tan, arc, arc[np.arange(R), last].copy(), last, float(ds), table, ends, columns,
-                   np.arange(R) * n_max, z, dz, tz, ends[:, 0] + 1j * ends[:, 1], np.arange(R))
+                   base, z, dz, tz, ends[:, 0] + 1j * ends[:, 1], np.arange(R), base + last, base[:, None],
+                   (base + last)[:, None], seg2, columns[5],
+                   np.sqrt(seg2) * seg_ok, seg_ok)
 
 
 def initial_state(paths: PathSet) -> ControllerState:
@@ -176,41 +190,36 @@ def track_progress(
     return _track(paths, pos[:, 0] + 1j * pos[:, 1], progress, params, max_advance)
 
 
-def _window(paths: PathSet, params: PursuitParams) -> np.ndarray:
-    """Offsets (W,) of the search window in points, cached per path set and window size."""
-    ds = paths.ds
-    back = math.ceil(params.window_back / ds)
-    width = back + math.ceil(params.window_ahead / ds) + 1
-    key = (back, width)
-    cache = _WINDOWS.get(key)
+def _window(paths: PathSet, params: PursuitParams) -> tuple[np.ndarray, np.ndarray]:
+    """Offsets (W,) of the search window in points and each robot's row start in a flattened
+    (R, W) window, cached on the path set per window size."""
+    key = (params.window_back, params.window_ahead)
+    cache = paths.windows.get(key)
     if cache is None:
-        cache = _WINDOWS[key] = np.arange(width) - back
+        ds = paths.ds
+        back = math.ceil(params.window_back / ds)
+        width = back + math.ceil(params.window_ahead / ds) + 1
+        cache = paths.windows[key] = (np.arange(width) - back, paths.rows * width)
     return cache
-
-
-_WINDOWS: dict[tuple[int, int], np.ndarray] = {}
 
 
 def _track(
     paths: PathSet, pz: np.ndarray, progress: np.ndarray, params: PursuitParams, max_advance: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """track_progress with the positions as complex numbers (R,)."""
-    offsets = _window(paths, params)
-    start = (progress * (1.0 / paths.ds)).astype(int)
-    idx = np.minimum(np.maximum(start[:, None] + offsets, 0), paths.last[:, None]) + paths.row_base[:, None]
-    a = paths.z.take(idx)
+    offsets, window_rows = _window(paths, params)
+    # flat point indices (R, W) of the window, clamped to each robot's own points
+    start = (progress * (1.0 / paths.ds)).astype(int) + paths.row_base
+    idx = np.minimum(np.maximum(start[:, None] + offsets, paths.row_base_col), paths.row_end_col)
     ab = paths.dz.take(idx)
-    ab2 = paths.columns[4].take(idx)
-    ap = pz[:, None] - a
-    t = np.minimum(np.maximum((ap * ab.conj()).real / ab2, 0.0), 1.0)
+    ap = pz[:, None] - paths.z.take(idx)
+    t = np.minimum(np.maximum((ap * ab.conj()).real / paths.seg2.take(idx), 0.0), 1.0)
     err = np.abs(ap - t * ab)
-    k = err.argmin(axis=1)
-    r = paths.rows
-    best = idx[r, k]
-    seg2 = ab2[r, k]
-    s_near = paths.columns[5][best] + t[r, k] * np.sqrt(seg2) * (seg2 > 1e-11)
+    k = err.argmin(axis=1) + window_rows  # the nearest window point, as a flat index into (R, W)
+    best = idx.take(k)
+    s_near = paths.arc_flat.take(best) + t.take(k) * paths.seg_len.take(best)
     new = np.minimum(np.maximum(s_near, progress), progress + max_advance)
-    return np.minimum(new, paths.length), err[r, k]
+    return np.minimum(new, paths.length), err.take(k)
 
 
 def point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -222,9 +231,8 @@ def point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """point_at as complex numbers (R,)."""
     s = np.minimum(np.maximum(s, 0.0), paths.length)
-    i = np.minimum((s * (1.0 / paths.ds)).astype(int), paths.last) + paths.row_base
-    seg2 = paths.columns[4].take(i)
-    frac = (s - paths.columns[5].take(i)) / np.sqrt(seg2) * (seg2 > 1e-11)
+    i = np.minimum((s * (1.0 / paths.ds)).astype(int) + paths.row_base, paths.row_end)
+    frac = (s - paths.arc_flat.take(i)) / np.sqrt(paths.seg2.take(i)) * paths.seg_ok.take(i)
     return paths.z.take(i) + frac * paths.dz.take(i), paths.tz.take(i)
 
 
@@ -248,11 +256,11 @@ def pursuit_step(
 
     lookahead = np.minimum(np.maximum(p.lookahead_time * np.abs(speed), p.lookahead_min), p.lookahead_max)
     target, tangent = _point_at(paths, progress + lookahead)
-    if lateral_offset is not None and lateral_offset.any():
+    if lateral_offset is not None and np.count_nonzero(lateral_offset):
         target = target + lateral_offset * (1j * tangent)
     local = (target - pz) * heading.conj()  # the look-ahead point in the robot frame
     xr, yr = local.real, local.imag
-    alpha = np.angle(local)
+    alpha = np.arctan2(yr, xr)  # np.angle(local) without its wrapper
     kappa = 2.0 * yr / np.maximum(xr * xr + yr * yr, (0.5 * p.lookahead_min) ** 2)  # 2 sin(alpha) / L_d
 
     d_end = np.abs(paths.end_z - pz)
@@ -279,8 +287,21 @@ def pursuit_step(
     w_rot = np.sign(alpha) * np.minimum(p.rotate_speed, np.maximum(0.3, 2.0 * abs_a))
     omega = (v * kappa) * moving + w_rot * rotating
 
-    cmd = Command(v, omega, cross, np.column_stack([target.real, target.imag]), alpha, remaining)
+    cmd = Command(v, omega, cross, _xy(target), alpha, remaining)
     return cmd, ControllerState(progress, rotating, arrived, v)
+
+
+def _xy(z: np.ndarray) -> np.ndarray:
+    """Complex points (R,) as an (R, 2) float array of x, y (a view of a contiguous copy)."""
+    return np.ascontiguousarray(z).view(np.float64).reshape(-1, 2)
+
+
+def _columns(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """np.column_stack([left, right]) for (R,) arrays, without its generic overhead."""
+    out = np.empty((np.size(left), 2))
+    out[:, 0] = left
+    out[:, 1] = right
+    return out
 
 
 def wheel_speeds(
@@ -293,8 +314,11 @@ def wheel_speeds(
     right = (v + omega * half) / wheel_radius
     left = (v - omega * half) / wheel_radius
     peak = np.maximum(np.abs(left), np.abs(right))
-    scale = np.where(peak > max_wheel_speed, max_wheel_speed / np.maximum(peak, 1e-12), 1.0)
-    return np.column_stack([left * scale, right * scale])
+    over = peak > max_wheel_speed
+    if np.count_nonzero(over):  # else every scale is 1 and x * 1.0 == x: skip the multiply
+        scale = np.where(over, max_wheel_speed / np.maximum(peak, 1e-12), 1.0)
+        left, right = left * scale, right * scale
+    return _columns(left, right)
 
 
 def body_twist(wheels: np.ndarray, wheel_radius: float, track: float) -> tuple[np.ndarray, np.ndarray]:
