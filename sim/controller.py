@@ -85,7 +85,7 @@ class PathSet:
     seg2: np.ndarray  # (R*N,) squared segment length to the next point (the table's column 4)
     arc_flat: np.ndarray  # (R*N,) arc length at each point (column 5)
     seg_len: np.ndarray  # (R*N,) segment length, 0 where the segment is degenerate (seg2 <= 1e-11)
-    seg_ok: np.ndarray  # (R*N,) 1.0 where the segment is not degenerate, else 0.0
+    seg_div: np.ndarray  # (R*N,) segment length, inf where degenerate (x / inf == x * 0 for finite x)
     windows: dict = field(default_factory=dict, repr=False)
     """Search-window offsets per (window_back, window_ahead), filled by the tracker."""
 
@@ -173,7 +173,7 @@ def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
     return PathSet(pts, tan, arc, arc[np.arange(R), last].copy(), last, float(ds), table, ends, columns,
                    base, z, dz, tz, ends[:, 0] + 1j * ends[:, 1], np.arange(R), base + last, base[:, None],
                    (base + last)[:, None], seg2, columns[5],
-                   np.sqrt(seg2) * seg_ok, seg_ok)
+                   np.sqrt(seg2) * seg_ok, np.where(seg_ok > 0, np.sqrt(seg2), np.inf))
 
 
 def initial_state(paths: PathSet) -> ControllerState:
@@ -232,7 +232,7 @@ def _point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """point_at as complex numbers (R,)."""
     s = np.minimum(np.maximum(s, 0.0), paths.length)
     i = np.minimum((s * (1.0 / paths.ds)).astype(int) + paths.row_base, paths.row_end)
-    frac = (s - paths.arc_flat.take(i)) / np.sqrt(paths.seg2.take(i)) * paths.seg_ok.take(i)
+    frac = (s - paths.arc_flat.take(i)) / paths.seg_div.take(i)  # 0 on a degenerate segment
     return paths.z.take(i) + frac * paths.dz.take(i), paths.tz.take(i)
 
 
@@ -273,7 +273,10 @@ def pursuit_step(
 
     abs_a = np.abs(alpha)
     enter = (abs_a > p.rotate_enter_rad) & (d_end >= 2.0 * tol)
-    rotating = np.where(state.rotating, abs_a > p.rotate_exit_rad, enter) & ~arrived
+    if np.count_nonzero(state.rotating):
+        rotating = np.where(state.rotating, abs_a > p.rotate_exit_rad, enter) & ~arrived
+    else:
+        rotating = enter & ~arrived
     moving = ~(rotating | arrived)
 
     # curvature regulation: v = cruise * min(1, r / r_min) with r = 1 / |kappa|, at least the minimum
@@ -284,8 +287,10 @@ def pursuit_step(
     v = np.maximum(np.minimum(np.maximum(v, state.v_cmd - p.max_decel * dt), state.v_cmd + p.max_accel * dt), 0.0)
     v *= ~arrived
 
-    w_rot = np.sign(alpha) * np.minimum(p.rotate_speed, np.maximum(0.3, 2.0 * abs_a))
-    omega = (v * kappa) * moving + w_rot * rotating
+    omega = (v * kappa) * moving
+    if np.count_nonzero(rotating):  # else adding w_rot * 0 changes nothing
+        w_rot = np.sign(alpha) * np.minimum(p.rotate_speed, np.maximum(0.3, 2.0 * abs_a))
+        omega = omega + w_rot * rotating
 
     cmd = Command(v, omega, cross, _xy(target), alpha, remaining)
     return cmd, ControllerState(progress, rotating, arrived, v)

@@ -59,6 +59,9 @@ _PHYSICS_WARNINGS = (
     mujoco.mjtWarning.mjWARN_CNSTRFULL,
 )
 
+ENERGY_BATCH_TICKS = 25
+"""Ticks of per-substep actuator power buffered before they are summed into the energy."""
+
 ControlHook = Callable[[float, np.ndarray], None]
 """Called each tick with (sim_time, wheel commands (R, 2)); may edit the commands in place."""
 
@@ -427,7 +430,9 @@ class _Loop:
         self.buffers = TrialBuffers.allocate(capacity, R)
         self.touches = TouchCounter(R, 2, release_s=0.1)
         self.energy = np.zeros(m.nu)
-        self.power = np.zeros((substeps, m.nu))
+        self.power = np.zeros((ENERGY_BATCH_TICKS * substeps, m.nu))
+        """|τ·ω| of every substep of the last ticks, summed into ``energy`` every ENERGY_BATCH_TICKS."""
+        self.power_tick = 0
         self.energy_twin = np.zeros(R)
         self.reached = np.zeros(R, bool)
         self.stuck = np.zeros(R, bool)
@@ -479,7 +484,9 @@ class _Loop:
         self.site_xmat = d.site_xmat.reshape(-1)
         self.ray_pos_idx = ix.ray_site[..., None] * 3 + np.arange(3)
         self.ray_dir_idx = ix.ray_site[..., None] * 9 + np.array([2, 5, 8])
-        self.power_rows = list(self.power)
+        rows = list(self.power)
+        self.power_rows = [rows[i : i + self.substeps] for i in range(0, len(rows), self.substeps)]
+        """Per buffered tick, the rows its substeps write."""
 
     # ------------------------------------------------------------------ readings
 
@@ -574,22 +581,33 @@ class _Loop:
     def physics(self, near: bool) -> np.ndarray | None:
         """Advance MuJoCo one tick; returns touch events that began, or None if none possible."""
         m, d, opt = self.m, self.d, self.m.opt
-        af, av, power = d.actuator_force, d.actuator_velocity, self.power
+        af, av = d.actuator_force, d.actuator_velocity
         h = opt.timestep
+        rows = self.power_rows[self.power_tick]
         if not near:
-            self._substeps_far(m, d, opt, af, av)
+            self._substeps_far(m, d, opt, af, av, rows)
             began_any = None
         else:
-            began_any = self._substeps_near(m, d, opt, af, av, h)
-        self.energy += np.abs(power).sum(axis=0) * h
+            began_any = self._substeps_near(m, d, opt, af, av, h, rows)
+        self.power_tick += 1
+        if self.power_tick == ENERGY_BATCH_TICKS:
+            self.sum_energy()
         self.steps += self.substeps
         self.sim_time = self.steps * h
         return began_any
 
-    def _substeps_far(self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray) -> None:
+    def sum_energy(self) -> None:
+        """Add the buffered ticks' ∫|τ·ω|dt to ``energy`` and empty the buffer."""
+        n = self.power_tick * self.substeps
+        self.energy += np.abs(self.power[:n]).sum(axis=0) * self.m.opt.timestep
+        self.power_tick = 0
+
+    def _substeps_far(  # noqa: PLR0913
+        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray, rows: list[np.ndarray]
+    ) -> None:
         """One tick of mj_step calls with nothing to touch: sensors on the last substep only,
-        actuator power τ·ω of every substep into its row of ``power``."""
-        step, multiply, rows = mujoco.mj_step, np.multiply, self.power_rows
+        actuator power τ·ω of every substep into its row of ``rows``."""
+        step, multiply = mujoco.mj_step, np.multiply
         opt.disableflags = self.flags_nosensor
         for row in rows[:-1]:
             step(m, d)
@@ -598,15 +616,16 @@ class _Loop:
         step(m, d)
         multiply(af, av, out=rows[-1])
 
-    def _substeps_near(
-        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray, h: float
+    def _substeps_near(  # noqa: PLR0913
+        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray, h: float,
+        rows: list[np.ndarray],
     ) -> np.ndarray | None:
         """As _substeps_far, also reading the contact list after every substep; returns the touch
         events that began in the tick."""
         began_any = None
         opt.disableflags = self.flags_nosensor
         last = self.substeps - 1
-        for k, row in enumerate(self.power_rows):
+        for k, row in enumerate(rows):
             if k == last:
                 opt.disableflags = self.flags
             mujoco.mj_step(m, d)
@@ -716,6 +735,7 @@ class _Loop:
                 for i, k in zip(*np.nonzero(began), strict=True):
                     what = "a shelf or wall" if k == STATIC else "another robot"
                     self.event(f"{self.names[i]}: contact with {what}", "WARN")
+        self.sum_energy()
         self.loop_wall_s = time.perf_counter() - t0
         self.loop_cpu_s = time.process_time() - c0
         self.final_pose = pose
