@@ -266,10 +266,15 @@ def pursuit_step(
     d_end = np.abs(paths.end_z - pz)
     remaining = paths.length - progress
     tol = p.goal_tolerance
-    # near the end in space and along the path (a closed loop starts at its own end point)
-    arrived = state.arrived | ((d_end < tol) & (remaining < p.lookahead_max + tol)) | (
-        (remaining < paths.ds) & (d_end < 2.0 * tol)
-    )
+    # near the end in space and along the path (a closed loop starts at its own end point);
+    # while every robot is farther along its path than both bounds nothing can change
+    near_end = p.lookahead_max + tol
+    if np.count_nonzero(remaining < max(near_end, paths.ds)):
+        arrived = state.arrived | ((d_end < tol) & (remaining < near_end)) | (
+            (remaining < paths.ds) & (d_end < 2.0 * tol)
+        )
+    else:
+        arrived = state.arrived
 
     abs_a = np.abs(alpha)
     enter = (abs_a > p.rotate_enter_rad) & (d_end >= 2.0 * tol)
@@ -315,9 +320,9 @@ def wheel_speeds(
     """Wheel angular velocities (R, 2) = (left, right) in rad/s from the inverted eq. 3.9:
     ω_r,l = (v ± ω·D/2)/r. Both wheels are scaled by the same factor when one saturates,
     so the commanded curvature ω/v is kept."""
-    half = 0.5 * track
-    right = (v + omega * half) / wheel_radius
-    left = (v - omega * half) / wheel_radius
+    turn = omega * (0.5 * track)
+    right = (v + turn) / wheel_radius
+    left = (v - turn) / wheel_radius
     peak = np.maximum(np.abs(left), np.abs(right))
     over = peak > max_wheel_speed
     if np.count_nonzero(over):  # else every scale is 1 and x * 1.0 == x: skip the multiply

@@ -659,7 +659,7 @@ class _Loop:
     def unstable(self, pose: np.ndarray) -> str | None:
         if np.count_nonzero(np.isfinite(pose)) < pose.size:
             return "NaN in the robot state"
-        if not self.kinematic:
+        if not self.kinematic and np.count_nonzero(self.warn_number):  # any warning at all: which?
             n = self.warn_number.take(self.warn_ids)
             if np.count_nonzero(n):
                 w = _PHYSICS_WARNINGS[int(np.flatnonzero(n)[0])]
