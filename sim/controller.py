@@ -308,7 +308,7 @@ def _xy(z: np.ndarray) -> np.ndarray:
 
 def _columns(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """np.column_stack([left, right]) for (R,) arrays, without its generic overhead."""
-    out = np.empty((np.size(left), 2))
+    out = np.empty((left.size, 2))
     out[:, 0] = left
     out[:, 1] = right
     return out

@@ -716,8 +716,10 @@ class _Loop:
                 progress(self.sim_time, limit)
                 next_report += 1.0
             # end conditions: every robot arrived or given up as stuck (it then stands still)
-            if self.sim_time - last_progress_t.min() > s.stuck_time_s:
-                stuck_msg = self._stuck(ctrl.arrived, last_progress_t, stuck_msg)
+            # t - min(last) > limit, robot by robot (exact: t - x is monotonic in x), without the reduction
+            idle = self.sim_time - last_progress_t > s.stuck_time_s
+            if count(idle):
+                stuck_msg = self._stuck(ctrl.arrived, idle, stuck_msg)
             if count(ctrl.arrived | self.stuck) == R:
                 break
             if self.sim_time >= limit - 1e-9:
@@ -752,11 +754,11 @@ class _Loop:
             for i in np.flatnonzero(now_reached):
                 self.event(f"{self.names[i]}: goal reached at {self.sim_time:.2f} s")
 
-    def _stuck(self, arrived: np.ndarray, last_progress_t: np.ndarray, stuck_msg: str) -> str:
-        """Give up on robots without progress for stuck_time_s (they stand still from now on);
-        returns the status message (the first robot given up names it)."""
+    def _stuck(self, arrived: np.ndarray, idle: np.ndarray, stuck_msg: str) -> str:
+        """Give up on robots ``idle`` (no progress for stuck_time_s) that have not arrived (they
+        stand still from now on); returns the status message (the first robot given up names it)."""
         limit = self.settings.stuck_time_s
-        newly_stuck = ~arrived & ~self.stuck & (self.sim_time - last_progress_t > limit)
+        newly_stuck = ~arrived & ~self.stuck & idle
         if np.count_nonzero(newly_stuck):
             self.stuck |= newly_stuck
             for i in np.flatnonzero(newly_stuck):
