@@ -277,12 +277,14 @@ def pursuit_step(
         arrived = state.arrived
 
     abs_a = np.abs(alpha)
-    enter = (abs_a > p.rotate_enter_rad) & (d_end >= 2.0 * tol)
-    if np.count_nonzero(state.rotating):
+    turn = abs_a > p.rotate_enter_rad
+    if np.count_nonzero(state.rotating) or np.count_nonzero(turn):
+        enter = turn & (d_end >= 2.0 * tol)
         rotating = np.where(state.rotating, abs_a > p.rotate_exit_rad, enter) & ~arrived
-    else:
-        rotating = enter & ~arrived
-    moving = ~(rotating | arrived)
+        moving = ~(rotating | arrived)
+    else:  # nobody rotating nor about to start: the same masks with fewer calls
+        rotating = turn
+        moving = ~arrived
 
     # curvature regulation: v = cruise * min(1, r / r_min) with r = 1 / |kappa|, at least the minimum
     v = np.maximum(p.cruise_speed / np.maximum(np.abs(kappa) * p.min_turn_radius, 1.0), p.regulated_min_speed)
