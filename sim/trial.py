@@ -15,8 +15,11 @@ Speed: per control tick the loop reads all robots at once by fancy indexing, run
 vectorised controller, then steps MuJoCo ``substeps`` times. Rangefinders are evaluated
 only on the last substep of a tick (mjDSBL_SENSOR on the others: nothing reads them in
 between). The contact list is inspected every physics step only in ticks where some robot
-is close enough to a shelf, wall or robot to touch it within the tick; wheel energy
-∫|τ·ω|dt is integrated every physics step into a preallocated array.
+is close enough to a shelf, wall or robot to touch it within the tick; the actuator power
+|τ·ω| of every physics step goes into a preallocated buffer that is summed into the wheel
+energy ∫|τ·ω|dt every ENERGY_BATCH_TICKS ticks. With three robots a numpy call costs about
+as much as its work, so the hot loop counts calls: masks are tested with np.count_nonzero,
+arrays gathered with ``take``, and per-tick work that cannot change is skipped (docs/trials.md §Speed).
 """
 
 from __future__ import annotations
