@@ -1,0 +1,127 @@
+"""Argument helpers every command shares: exit codes, the scenario argument, ``--param``, seeds,
+planner lists and output-path checks (run before any planning or simulation).
+
+Written once here so each command module only declares what it needs. Imports only the standard
+library and ``epso.errors`` at module level (this module is loaded for ``--help``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Iterable
+from pathlib import Path
+
+from epso.errors import InputError, ParameterError
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130  # SIGINT (Ctrl-C): 128 + 2
+EXIT_TERMINATED = 143  # SIGTERM (batch schedulers): 128 + 15
+
+SEED_MAX = 2**63 - 1  # numpy takes any non-negative int; rerun stores the seed as an int64 property
+IMAGE_SUFFIXES = (".png",)  # the one image rule for `plan --plot` and `render`
+
+
+class InputParser(argparse.ArgumentParser):
+    """argparse that raises InputError instead of printing usage and exiting on bad arguments."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise InputError(f"{self.prog}: {message}")
+
+
+def add_scenario(p: argparse.ArgumentParser) -> None:
+    """The positional scenario argument: a YAML path or a built-in name."""
+    p.add_argument("scenario", help="scenario YAML path or built-in name")
+
+
+def add_params(p: argparse.ArgumentParser, what: str = "a planner parameter") -> None:
+    """A repeatable ``--param KEY=VALUE``; read it back with ``parse_params``."""
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE", help=f"override {what} (repeatable)")
+
+
+def parse_params(items: Iterable[str]) -> dict[str, object]:
+    """``KEY=VALUE`` strings to a dict; values are read as safe YAML scalars (``3``, ``0.5``, ``true``)."""
+    import yaml
+
+    overrides: dict[str, object] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"--param: expected KEY=VALUE (got {item!r})")
+        try:
+            overrides[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise InputError(f"--param: {key.strip()}: cannot read value {value!r}") from None
+    return overrides
+
+
+def seed_value(text: str) -> int:
+    """An argparse type: an integer seed in [0, SEED_MAX]."""
+    try:
+        seed = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer seed, got {text!r}") from None
+    if not 0 <= seed <= SEED_MAX:
+        raise argparse.ArgumentTypeError(f"seed must be in [0, 2**63 - 1], got {text}")
+    return seed
+
+
+def add_seed(p: argparse.ArgumentParser, default: int | None = 0, help: str | None = None) -> None:
+    """``--seed`` bounded to what numpy and rerun accept."""
+    p.add_argument("--seed", type=seed_value, default=default, help=help or f"random seed (default {default})")
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite float > 0 (``--timestep 0`` is refused, not defaulted)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
+    return value
+
+
+def planner_list(text: str, flag: str = "--planner") -> list[str]:
+    """A comma list of distinct, non-empty planner names (``mpso,,epso`` is refused)."""
+    names = [name.strip() for name in text.split(",")]
+    if not text.strip() or any(not n for n in names):
+        raise ParameterError(f"{flag}: empty planner name in {text!r}")
+    if len(set(names)) != len(names):
+        raise ParameterError(f"{flag}: planner named twice in {text!r}")
+    return names
+
+
+def check_output_file(path: str | Path, flag: str, suffixes: tuple[str, ...] | None = None) -> Path:
+    """Fail now, not after the work, if ``path`` cannot be written as a file (parent made if needed)."""
+    p = Path(path)
+    if suffixes and p.suffix.lower() not in suffixes:
+        raise InputError(f"{flag}: {p}: must end in {' or '.join(suffixes)}")
+    if p.is_dir():
+        raise InputError(f"{flag}: {p}: is a directory, expected a file path")
+    _check_writable_dir(p.parent, flag, p)
+    if p.exists() and not os.access(p, os.W_OK):
+        raise InputError(f"{flag}: {p}: cannot write (permission denied)")
+    return p
+
+
+def check_output_dir(path: str | Path, flag: str) -> Path:
+    """Fail now if ``path`` cannot be used as an output directory (made later if missing)."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{flag}: {p}: exists and is not a directory")
+    _check_writable_dir(p, flag, p)
+    return p
+
+
+def _check_writable_dir(d: Path, flag: str, shown: Path) -> None:
+    """The nearest existing ancestor of ``d`` must be a writable directory (so ``d`` can be made)."""
+    probe = d.absolute()
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise InputError(f"{flag}: {shown}: {probe} is not a directory")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise InputError(f"{flag}: {shown}: cannot write in {probe} (permission denied)")

@@ -1,0 +1,102 @@
+"""``epso-sim trial``: plan, drive the paths under physics, write result.json and recordings."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from epso.errors import InputError
+from sim.cli.args import EXIT_FAILURE, EXIT_OK, add_params, add_scenario, add_seed, parse_params
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``trial`` subcommand."""
+    p = sub.add_parser(
+        "trial",
+        help="run planned paths under MuJoCo physics and measure what happened",
+        description="Plan, then drive every robot along its path with pure pursuit and rangefinder "
+        "avoidance under MuJoCo contact dynamics (or the kinematic twin). Writes DIR/result.json "
+        "(DIR/<planner>/result.json for a comma list of planners). Exit 1 if a trial does not succeed.",
+    )
+    add_scenario(p)
+    p.add_argument("--planner", required=True, help="mpso, epso, epso-safe, or a comma list of them")
+    add_seed(p)
+    p.add_argument("--out", metavar="DIR", help="write DIR/result.json (default: print only)")
+    p.add_argument("--dynamics", choices=("mujoco", "kinematic"), default="mujoco",
+                   help="mujoco (default) or the ideal unicycle twin")
+    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="sim seconds (default: 3 x the longest path at cruise speed)")
+    p.add_argument("--avoidance", choices=("yield", "thesis", "none"), default="yield",
+                   help="yield (default): lower priority waits; thesis: random turn (thesis 3.3.2)")
+    p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
+    add_params(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run one trial per planner; print the table; exit 1 if any did not succeed."""
+    from pathlib import Path
+
+    from epso.planners import planner_spec
+    from epso.scenario import load_scenario
+    from sim.cli.progress import sim_time_bar
+    from sim.trial import results_table, run_trial, write_result
+
+    planners = [name.strip() for name in args.planner.split(",") if name.strip()]
+    if not planners or len(set(planners)) != len(planners):
+        raise InputError(f"--planner: expected one or more distinct planner names (got {args.planner!r})")
+    for name in planners:
+        planner_spec(name)
+    overrides = parse_params(args.param)
+    records = record_paths(args.record, planners)
+    if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
+        raise InputError(f"--out: {args.out} exists and is not a directory")
+    s = load_scenario(args.scenario)
+    results = []
+    for name in planners:
+        observer = None
+        if records:
+            from sim.recording import TrialRecorder
+
+            observer = TrialRecorder(records[name])
+        with sim_time_bar(f"{name} seed {args.seed}") as progress:
+            result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
+                               avoidance=args.avoidance, observer=observer, progress=progress, **overrides)
+        results.append(result)
+        if args.out:
+            out = Path(args.out) / name / "result.json" if len(planners) > 1 else Path(args.out) / "result.json"
+            try:
+                write_result(result, out)
+            except OSError as exc:
+                raise InputError(f"{out}: cannot write ({exc.strerror})") from None
+    print(results_table(results))
+    if args.out:
+        print(f"results: {args.out}")
+    for name, path in (records or {}).items():
+        print(f"recording ({name}): {path}")
+    return _report_failures(results)
+
+
+def _report_failures(results: list) -> int:
+    """Name every trial that did not succeed on stderr; the exit code (1 if any)."""
+    failed = [r for r in results if r.status != "success"]
+    if failed and len(results) > 1:
+        print(f"{len(results) - len(failed)} of {len(results)} trials succeeded", file=sys.stderr)
+    for r in failed:
+        print(f"trial did not succeed: {r.planner} ended {r.status}: {r.message}", file=sys.stderr)
+    return EXIT_FAILURE if failed else EXIT_OK
+
+
+def record_paths(record: str | None, planners: list[str]) -> dict[str, str] | None:
+    """One .rrd per planner: PATH itself for one planner, PATH with -<planner> before .rrd for several."""
+    if not record:
+        return None
+    try:
+        from sim.recording import check_recording_path
+    except ImportError:
+        raise InputError("--record: recording is not available in this build (sim.recording missing)") from None
+    check_recording_path(record)
+    if len(planners) == 1:
+        return {planners[0]: record}
+    stem = record[: -len(".rrd")]
+    return {name: f"{stem}-{name}.rrd" for name in planners}
