@@ -398,18 +398,11 @@ def _check_semantics(s: Scenario, where: str) -> None:
     for i, n in enumerate(names):
         if names.index(n) != i:
             raise ScenarioError(f"{where}: robots[{i}].name: duplicate robot name (got {n!r})")
-    radius = s.robot.radius
     for i, r in enumerate(s.robots):
         for key in ("start", "goal"):
-            p = getattr(r, key)
-            if not (0 <= p[0] <= w.width and 0 <= p[1] <= w.height):
-                raise ScenarioError(
-                    f"{where}: robots[{i}].{key}: outside the {w.width} x {w.height} m world (got {list(p)})"
-                )
-            clear = float(s.signed_distance([p])[0])
-            if clear <= radius:
-                what = "inside an obstacle" if clear <= 0 else f"within the robot radius {radius} m of an obstacle"
-                raise ScenarioError(f"{where}: robots[{i}].{key}: {what} (got {list(p)})")
+            _check_free_point(s, getattr(r, key), f"robots[{i}].{key}", where)
+    for key in ("start", "goal"):
+        _check_no_overlap(s, key, where)
     if s.robot.max_speed < s.robot.cruise_speed:
         raise ScenarioError(
             f"{where}: robot.max_speed: below cruise_speed {s.robot.cruise_speed} (got {s.robot.max_speed})"
@@ -427,6 +420,41 @@ def _check_semantics(s: Scenario, where: str) -> None:
     from epso.planners import validate_planner_block  # local: planners imports this module
 
     validate_planner_block(s.planner, where)
+
+
+def _check_free_point(s: Scenario, p: Vec2, field_name: str, where: str) -> None:
+    """A start or goal lies in the world and the robot's disc there touches no wall or obstacle."""
+    w, radius = s.world, s.robot.radius
+    if not (0 <= p[0] <= w.width and 0 <= p[1] <= w.height):
+        raise ScenarioError(f"{where}: {field_name}: outside the {w.width} x {w.height} m world (got {list(p)})")
+    pts = _as_points([p])
+    walls, _ = _primitive_arrays(s.walls)
+    if len(walls) and float(box_signed_distance(pts, walls).min()) <= radius:
+        t = w.wall_thickness
+        raise ScenarioError(
+            f"{where}: {field_name}: too close to the wall: walls lie inside the world ({t:g} m thick), so the "
+            f"robot centre needs more than {t + radius:g} m from the world edge (got {list(p)})"
+        )
+    clear = float(s.signed_distance(pts)[0])
+    if clear <= radius:
+        what = "inside an obstacle" if clear <= 0 else f"within the robot radius {radius} m of an obstacle"
+        raise ScenarioError(f"{where}: {field_name}: {what} (got {list(p)})")
+
+
+def _check_no_overlap(s: Scenario, key: str, where: str) -> None:
+    """No two robots' discs overlap at their starts (key="start") or at their goals (key="goal")."""
+    pts = np.array([getattr(r, key) for r in s.robots], dtype=float)
+    gap = 2 * s.robot.radius
+    for j in range(1, len(pts)):
+        d = np.linalg.norm(pts[:j] - pts[j], axis=1)
+        close = np.flatnonzero(d < gap)
+        if len(close):
+            i = int(close[0])
+            a, b = s.robots[i], s.robots[j]
+            raise ScenarioError(
+                f"{where}: robots[{j}].{key}: {b.name}'s {key} overlaps {a.name}'s {key}: {d[i]:.2f} m apart, "
+                f"two robots of radius {s.robot.radius:g} m need at least {gap:g} m (got {list(getattr(b, key))})"
+            )
 
 
 def _check_obstacle(o: Obstacle, i: int, w: World, where: str) -> None:

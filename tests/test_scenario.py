@@ -98,7 +98,7 @@ BAD_CASES = [
     ("goal outside world", variant(**{"robots.1.goal": [5, -1]}), "robots[1].goal: outside"),
     ("start inside shelf", variant(**{"robots.1.start": [10, 5]}), "robots[1].start: inside an obstacle"),
     ("goal inside circle", variant(**{"robots.0.goal": [16, 5.5]}), "robots[0].goal: inside an obstacle"),
-    ("start in a wall", variant(**{"robots.0.start": [0.2, 5]}), "robots[0].start: inside an obstacle"),
+    ("start in a wall", variant(**{"robots.0.start": [0.2, 5]}), "robots[0].start: too close to the wall"),
     ("start grazing shelf", variant(**{"robots.0.start": [7.8, 5]}), "robots[0].start: within the robot radius"),
     ("unknown robot override", variant(robot={"wheels": 3}), "robot.wheels: unknown key"),
     ("bad robot override", variant(robot={"radius": -1}), "robot.radius"),
