@@ -38,7 +38,7 @@ def free_regions(grid: OccupancyGrid, clearance: float) -> np.ndarray:
 
 
 def region_ids(grid: OccupancyGrid, labels: np.ndarray, point: tuple[float, float]) -> set[int]:
-    """Free regions touching the point's cell or its 8 neighbours (a start may sit less than a cell from a free cell)."""
+    """Free regions touching the point's cell or its 8 neighbours (a start may sit under a cell from free ones)."""
     row, col = grid.to_index(np.array([point]))
     r, c = int(row[0]), int(col[0])
     window = labels[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2]
