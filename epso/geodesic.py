@@ -15,9 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from epso.occupancy import OccupancyGrid
 
@@ -118,6 +115,8 @@ def free_space(grid: OccupancyGrid, clearance: float, resolution: float) -> Free
 
     Not cached here (arrays are not hashable keys); epso.planners caches it per scenario.
     """
+    from scipy import ndimage  # local: scipy stays out of start-up (scenario checks import this module)
+
     nx = max(1, int(round(grid.width / resolution)))
     ny = max(1, int(round(grid.height / resolution)))
     xs = (np.arange(nx) + 0.5) * resolution
@@ -139,6 +138,8 @@ def free_space(grid: OccupancyGrid, clearance: float, resolution: float) -> Free
 
 def _grid_graph(free: np.ndarray, cost: np.ndarray, res: float) -> object:
     """Sparse 8-connected graph over free cells (undirected edges stored once), length x mean cell cost."""
+    from scipy.sparse import coo_matrix
+
     ny, nx = free.shape
     idx = np.arange(free.size).reshape(ny, nx)
     rows, cols, weights = [], [], []
@@ -165,6 +166,8 @@ def _grid_graph(free: np.ndarray, cost: np.ndarray, res: float) -> object:
 
 def geodesic_field(space: FreeSpaceGraph, goal: tuple[float, float]) -> GeodesicField:
     """Shortest free-path distance from every cell to ``goal`` (Dijkstra from the goal's free cell)."""
+    from scipy.sparse.csgraph import dijkstra
+
     goal = (float(goal[0]), float(goal[1]))
     source = int(space.nearest_free[space.cell_of(np.asarray(goal))[0]])
     dist, pred = dijkstra(space.graph, directed=False, indices=source, return_predecessors=True)

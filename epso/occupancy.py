@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 from epso.errors import ParameterError
 from epso.scenario import Box, Scenario
@@ -165,6 +164,8 @@ def build_grid(scenario: Scenario, resolution: float = 0.1) -> OccupancyGrid:
     between centres); inside: minus the EDT to the nearest free centre plus half a cell.
     Both are accurate to about one cell, which the planner's margins absorb.
     """
+    from scipy import ndimage  # local: keeps scipy out of `validate` and `--help` start-up
+
     occ = rasterize(scenario, resolution)
     if occ.all():
         raise ParameterError(f"{scenario.name}: the whole world is occupied at resolution {resolution} m")
