@@ -13,6 +13,22 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from epso.geometry import as_path, densify, resample_arc
+from epso.params import param
+
+RESAMPLED_TURN_STEP_M = 1.0
+"""Arc spacing of the fixed-spacing turn count (``turn_points_resampled``), as for driven paths."""
+
+
+@dataclass(frozen=True)
+class MetricParams:
+    """How a plan is judged, the same for every planner: goal reach and the turn rules."""
+
+    goal_tolerance_m: float = param(0.5, 0.01, 50.0)
+    """A path reaches its goal when its last point lies this close (also the swarm's stopping rule)."""
+    turn_threshold_deg: float = param(5.0, 0.0, 180.0)
+    cusp_threshold_deg: float = param(60.0, 0.0, 180.0)
+
 ArrayLike = Any
 
 
@@ -20,14 +36,6 @@ class SignedDistanceField(Protocol):
     """Anything that answers signed distances to obstacles (a Scenario or an OccupancyGrid)."""
 
     def signed_distance(self, points: Any) -> np.ndarray: ...
-
-
-def as_path(path: ArrayLike) -> np.ndarray:
-    """The path as a float (N, 2) array; ValueError for any other shape."""
-    p = np.asarray(path, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ValueError(f"path must have shape (N, 2), got {p.shape}")
-    return p
 
 
 def segment_lengths(path: ArrayLike) -> np.ndarray:
@@ -71,6 +79,11 @@ def turn_point_indices(path: ArrayLike, threshold_deg: float = 5.0) -> np.ndarra
 def turn_points(path: ArrayLike, threshold_deg: float = 5.0) -> int:
     """Number of turn points (thesis: angle between consecutive segments > 5 degrees)."""
     return int(len(turn_point_indices(path, threshold_deg)))
+
+
+def turn_points_resampled(path: ArrayLike, threshold_deg: float = 5.0, step: float = RESAMPLED_TURN_STEP_M) -> int:
+    """Turn points after resampling every ``step`` metres of arc: independent of the planner's own sampling."""
+    return turn_points(resample_arc(as_path(path), step), threshold_deg)
 
 
 def cusps(path: ArrayLike, threshold_deg: float = 60.0) -> int:
@@ -121,26 +134,9 @@ def angle_over_length(path: ArrayLike) -> float:
     return float(turning_angles(path).sum() / length)
 
 
-def resample(path: ArrayLike, max_step: float = 0.1) -> np.ndarray:
-    """The same polyline with extra points so no two consecutive points are over ``max_step`` apart.
-
-    Original vertices are kept, so corners are not cut.
-    """
-    p = as_path(path)
-    if len(p) < 2:
-        return p.copy()
-    seg = segment_lengths(p)
-    counts = np.maximum(np.ceil(seg / max_step).astype(int), 1)
-    pieces = [p[:1]]
-    for a, b, n in zip(p[:-1], p[1:], counts, strict=True):
-        t = np.arange(1, n + 1)[:, None] / n
-        pieces.append(a + t * (b - a))
-    return np.concatenate(pieces)
-
-
 def clearances(path: ArrayLike, field: SignedDistanceField, max_step: float = 0.1) -> np.ndarray:
     """Signed distance from the path's centreline to the nearest obstacle surface, sampled at ≤ max_step."""
-    return np.asarray(field.signed_distance(resample(path, max_step)), dtype=float)
+    return np.asarray(field.signed_distance(densify(path, max_step)), dtype=float)
 
 
 def min_clearance(path: ArrayLike, field: SignedDistanceField, max_step: float = 0.1) -> float:
@@ -174,6 +170,7 @@ class PathMetrics:
 
     length_m: float
     turn_points: int
+    turn_points_resampled: int
     cusps: int
     min_clearance_m: float
     mean_clearance_m: float
@@ -199,6 +196,7 @@ def evaluate_path(
     return PathMetrics(
         length_m=path_length(p),
         turn_points=turn_points(p, turn_threshold_deg),
+        turn_points_resampled=turn_points_resampled(p, turn_threshold_deg),
         cusps=cusps(p, cusp_threshold_deg),
         min_clearance_m=float(clear.min()),
         mean_clearance_m=float(clear.mean()),

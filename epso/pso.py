@@ -40,147 +40,54 @@ Choices where the thesis is unclear (and why):
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, fields, replace
-from typing import Any
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
-from epso.errors import ParameterError
 from epso.occupancy import OccupancyGrid
+from epso.params import param
 
 PENALTY_COLLISION = 1.0e6
 """Fitness added when the inflated robot would touch an obstacle along the segment."""
 
 
 @dataclass(frozen=True)
-class PsoParams:
-    """Every planner parameter, with the thesis' defaults (Table 4.4) where it gives one."""
+class SwarmParams:
+    """The swarm's part of a PSO planner's config, with the thesis' defaults (Table 4.4) where it gives one."""
 
-    swarm_size: int = 80
-    max_waypoints: int = 30
-    inner_iterations: int = 10
-    w_start: float = 0.95
-    w_end: float = 0.4
-    c1_start: float = 2.0
-    c1_end: float = 0.5
-    c2_start: float = 0.5
-    c2_end: float = 2.0
-    constant_coefficients: bool = False
-    search_radius_m: float = 5.0
-    velocity_limit: float = 0.5
+    swarm_size: int = param(80, 1, 10_000)
+    max_waypoints: int = param(30, 1, 10_000)
+    inner_iterations: int = param(10, 1, 1_000)
+    w_start: float = param(0.95, 0.0, 2.0)
+    w_end: float = param(0.4, 0.0, 2.0)
+    c1_start: float = param(2.0, 0.0, 4.0)
+    c1_end: float = param(0.5, 0.0, 4.0)
+    c2_start: float = param(0.5, 0.0, 4.0)
+    c2_end: float = param(2.0, 0.0, 4.0)
+    constant_coefficients: bool = param(False)
+    search_radius_m: float = param(5.0, 0.1, 100.0)
+    velocity_limit: float = param(0.5, 0.01, 10.0)
     """Largest particle speed per iteration, as a fraction of the search radius."""
-    goal_tolerance_m: float = 0.5
-    lambda_goal: float = 1.0
-    lambda_obstacle: float = 2.0
-    obstacle_influence_m: float = 1.0
-    lambda_revisit: float = 1.0
+    lambda_goal: float = param(1.0, 0.0, 1e6)
+    lambda_obstacle: float = param(2.0, 0.0, 1e6)
+    obstacle_influence_m: float = param(1.0, 0.0, 100.0)
+    lambda_revisit: float = param(1.0, 0.0, 1e6)
     """Repulsion from the robot's own earlier waypoints (our addition; 0 gives pure eq. 3.6-3.7)."""
-    revisit_radius_m: float = 2.5
-    clearance_margin_m: float = 0.2
+    revisit_radius_m: float = param(2.5, 0.01, 100.0)
+    clearance_margin_m: float = param(0.2, 0.0, 10.0)
     """Extra clearance beyond the robot radius a waypoint segment must keep where space allows."""
-    lambda_margin: float = 10.0
+    lambda_margin: float = param(10.0, 0.0, 1e6)
     """Fitness per metre a segment falls short of the clearance margin."""
-    snap_goal: bool = True
-    geodesic: bool = False
+    snap_goal: bool = param(True)
+    geodesic: bool = param(False)
     """Fitness distance: geodesic around inflated obstacles (epso-safe) instead of Euclidean."""
-    smoothing: str = "none"
-    """'none' (mpso: the waypoint polyline), 'global-bezier' (epso), 'corners' (epso-safe)."""
-    bezier_points: int = 100
-    turn_threshold_deg: float = 5.0
-    cusp_threshold_deg: float = 60.0
-    resolution_m: float = 0.1
-    geodesic_resolution_m: float = 0.25
-    corner_cut_m: float = 3.0
-    path_step_m: float = 1.0
-    shortcut: bool = True
-    """epso-safe: prune waypoints by line of sight (with the margin) before rounding corners."""
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain dict of every parameter (for the plan JSON)."""
-        return asdict(self)
-
-    def with_overrides(self, overrides: Mapping[str, Any], prefix: str = "") -> PsoParams:
-        """A copy with ``overrides`` applied after validation; errors name ``prefix + key``."""
-        return replace(self, **validate_overrides(overrides, prefix))
+    resolution_m: float = param(0.1, 0.01, 5.0)
+    """Occupancy raster cell size the swarm's clearance lookups use."""
+    geodesic_resolution_m: float = param(0.25, 0.02, 10.0)
 
 
-_RANGES: dict[str, tuple[float, float]] = {
-    "swarm_size": (1, 10_000),
-    "max_waypoints": (1, 10_000),
-    "inner_iterations": (1, 1_000),
-    "w_start": (0.0, 2.0),
-    "w_end": (0.0, 2.0),
-    "c1_start": (0.0, 4.0),
-    "c1_end": (0.0, 4.0),
-    "c2_start": (0.0, 4.0),
-    "c2_end": (0.0, 4.0),
-    "search_radius_m": (0.1, 100.0),
-    "velocity_limit": (0.01, 10.0),
-    "goal_tolerance_m": (0.01, 50.0),
-    "lambda_goal": (0.0, 1e6),
-    "lambda_obstacle": (0.0, 1e6),
-    "obstacle_influence_m": (0.0, 100.0),
-    "lambda_revisit": (0.0, 1e6),
-    "revisit_radius_m": (0.01, 100.0),
-    "clearance_margin_m": (0.0, 10.0),
-    "lambda_margin": (0.0, 1e6),
-    "bezier_points": (2, 100_000),
-    "turn_threshold_deg": (0.0, 180.0),
-    "cusp_threshold_deg": (0.0, 180.0),
-    "resolution_m": (0.01, 5.0),
-    "geodesic_resolution_m": (0.02, 10.0),
-    "corner_cut_m": (0.0, 100.0),
-    "path_step_m": (0.01, 100.0),
-}
-_CHOICES: dict[str, tuple[str, ...]] = {"smoothing": ("none", "global-bezier", "corners")}
-PARAMETER_NAMES: tuple[str, ...] = tuple(f.name for f in fields(PsoParams))
-
-
-def validate_overrides(overrides: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Check names, types and ranges of parameter overrides; return them coerced to the field types.
-
-    Raises ParameterError naming ``prefix + name`` and the bad value (e.g. ``planner.swarm_size``).
-    """
-    types = {f.name: f.type for f in fields(PsoParams)}
-    out: dict[str, Any] = {}
-    for key, value in overrides.items():
-        where = f"{prefix}{key}"
-        if key not in types:
-            known = ", ".join(PARAMETER_NAMES)
-            raise ParameterError(f"{where}: unknown planner parameter (got {value!r}; known: {known})")
-        out[key] = _coerce(where, types[key], key, value)
-    return out
-
-
-def _coerce(where: str, kind: str, key: str, value: Any) -> Any:
-    """One value checked against its field's type, range or choices."""
-    if kind == "bool":
-        if not isinstance(value, bool):
-            raise ParameterError(f"{where}: must be true or false (got {value!r})")
-        return value
-    if kind == "str":
-        if value not in _CHOICES.get(key, ()):
-            raise ParameterError(f"{where}: must be one of {', '.join(_CHOICES[key])} (got {value!r})")
-        return value
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ParameterError(f"{where}: must be a number (got {value!r})")
-    if kind == "int":
-        if isinstance(value, float) and not value.is_integer():
-            raise ParameterError(f"{where}: must be a whole number (got {value!r})")
-        value = int(value)
-    else:
-        value = float(value)
-        if not math.isfinite(value):
-            raise ParameterError(f"{where}: must be finite (got {value!r})")
-    lo, hi = _RANGES[key]
-    if not lo <= value <= hi:
-        raise ParameterError(f"{where}: must be between {lo:g} and {hi:g} (got {value!r})")
-    return value
-
-
-def coefficient_schedule(p: PsoParams) -> np.ndarray:
+def coefficient_schedule(p: SwarmParams) -> np.ndarray:
     """(inner_iterations, 3) array of w, c1, c2 per inner iteration k = 1..K (eq. 3.3-3.5)."""
     k = np.arange(1, p.inner_iterations + 1) / p.inner_iterations
     if p.constant_coefficients:
@@ -238,7 +145,7 @@ class Fitness:
     distance: DistanceFn
     origins: np.ndarray
     radius: float
-    params: PsoParams
+    params: SwarmParams
     visited: np.ndarray | None = None
     """(R, K, 2) earlier waypoints per robot (padded far away), for the revisit repulsion."""
 
@@ -283,7 +190,7 @@ def swarm_search(
     rng: np.random.Generator,
     centers: np.ndarray,
     fitness: Callable[[np.ndarray], np.ndarray],
-    params: PsoParams,
+    params: SwarmParams,
     bounds: tuple[float, float],
     seeds: np.ndarray | None = None,
 ) -> SwarmResult:
@@ -299,7 +206,7 @@ def swarm_search(
     x = c[:, None, :] + rad[..., None] * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
     if seeds is not None:
         x[:, 0, :] = seeds
-    x = _project(x, c, radius, bounds)
+    x = project_into_disc(x, c, radius, bounds)
     v = np.zeros_like(x)
     f = fitness(x)
     pbest, pbest_f = x.copy(), f.copy()
@@ -313,7 +220,7 @@ def swarm_search(
         v = w * v + c1 * r1 * (pbest - x) + c2 * r2 * (gbest - x)
         speed = np.linalg.norm(v, axis=-1, keepdims=True)
         v = np.where(speed > vmax, v * (vmax / np.maximum(speed, 1e-12)), v)
-        x = _project(x + v, c, radius, bounds)
+        x = project_into_disc(x + v, c, radius, bounds)
         f = fitness(x)
         better = f < pbest_f
         pbest[better] = x[better]
@@ -323,8 +230,8 @@ def swarm_search(
     return SwarmResult(pbest[rows, g].copy(), pbest_f[rows, g].copy(), evaluations)
 
 
-def _project(x: np.ndarray, centers: np.ndarray, radius: float, bounds: tuple[float, float]) -> np.ndarray:
-    """Pull particles back into their search disc and the world rectangle."""
+def project_into_disc(x: np.ndarray, centers: np.ndarray, radius: float, bounds: tuple[float, float]) -> np.ndarray:
+    """Pull particles (R, P, 2) back into their robot's search disc and the world rectangle."""
     d = x - centers[:, None, :]
     r = np.linalg.norm(d, axis=-1, keepdims=True)
     x = np.where(r > radius, centers[:, None, :] + d * (radius / np.maximum(r, 1e-12)), x)
@@ -355,18 +262,22 @@ def plan_waypoints(
     starts: np.ndarray,
     goals: np.ndarray,
     radius: float,
-    params: PsoParams,
+    params: SwarmParams,
+    tolerance: float,
     distance: DistanceFn | None = None,
     seed_fn: SeedFn | None = None,
 ) -> WaypointPlan:
-    """The MPSO outer loop (module docstring) for all robots; ``distance`` defaults to Euclidean."""
+    """The MPSO outer loop (module docstring) for all robots; ``distance`` defaults to Euclidean.
+
+    A robot is done once within ``tolerance`` metres of its goal (the metrics' goal tolerance).
+    """
     starts = np.asarray(starts, dtype=float).reshape(-1, 2)
     goals = np.asarray(goals, dtype=float).reshape(-1, 2)
     dist_fn = distance or euclidean_distance(goals)
     bounds = (grid.width, grid.height)
     pos = starts.copy()
     paths: list[list[np.ndarray]] = [[s.copy()] for s in starts]
-    reached = np.linalg.norm(pos - goals, axis=1) <= params.goal_tolerance_m
+    reached = np.linalg.norm(pos - goals, axis=1) <= tolerance
     history: list[np.ndarray] = []
     evaluations = 0
     for _ in range(params.max_waypoints):
@@ -383,7 +294,7 @@ def plan_waypoints(
             if clear[k, 0] > radius and result.best_fitness[k] < PENALTY_COLLISION:
                 pos[r] = result.best[k]
                 paths[r].append(pos[r].copy())
-        newly = (np.linalg.norm(pos - goals, axis=1) <= params.goal_tolerance_m) & ~reached
+        newly = (np.linalg.norm(pos - goals, axis=1) <= tolerance) & ~reached
         for r in np.flatnonzero(newly):
             if params.snap_goal and not np.allclose(pos[r], goals[r]):
                 if grid.segment_free(pos[r], goals[r], radius)[0]:
@@ -418,7 +329,7 @@ def _subset(dist_fn: DistanceFn, active: np.ndarray, n_robots: int) -> DistanceF
 
 
 def _step_fitness(
-    grid: OccupancyGrid, dist_fn: DistanceFn, pos: np.ndarray, radius: float, params: PsoParams
+    grid: OccupancyGrid, dist_fn: DistanceFn, pos: np.ndarray, radius: float, params: SwarmParams
 ) -> np.ndarray:
     """Each robot's fitness (without penalties) at its current waypoint: what the figures plot."""
     d = dist_fn(pos[:, None, :])[:, 0]

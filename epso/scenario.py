@@ -1,7 +1,9 @@
 """Scenario files: the YAML schema, its checks, and the loaded, immutable Scenario value.
 
 The schema is validated with pydantic (unknown keys are errors); the loaded value is a
-frozen dataclass that answers geometric questions exactly from its primitives.
+frozen dataclass that answers geometric questions exactly from its primitives. The loader
+checks geometry only: the ``planner:`` block is kept as given and checked by epso.planners
+(which knows every planner's parameters) when a plan is made or ``validate`` runs.
 """
 
 from __future__ import annotations
@@ -16,6 +18,12 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from epso.errors import ScenarioError
+from epso.geometry import (  # noqa: F401  (the two distance functions are re-exported: callers import them here)
+    as_points,
+    box_signed_distance,
+    circle_signed_distance,
+    signed_distance,
+)
 from epso.paths import SCENARIOS_DIR
 
 MAX_WORLD_M = 500.0
@@ -189,18 +197,11 @@ class Scenario:
 
     def signed_distance(self, points: Any) -> np.ndarray:
         """Signed distance to the nearest obstacle surface: negative inside, positive in free space."""
-        pts = _as_points(points)
-        boxes, circles = _primitive_arrays(self.all_obstacles)
-        dist = np.full(len(pts), np.inf)
-        if len(boxes):
-            dist = np.minimum(dist, box_signed_distance(pts, boxes).min(axis=1))
-        if len(circles):
-            dist = np.minimum(dist, circle_signed_distance(pts, circles).min(axis=1))
-        return dist
+        return signed_distance(points, *_primitive_arrays(self.all_obstacles))
 
     def in_world(self, points: Any) -> np.ndarray:
         """True where a point lies inside the world rectangle."""
-        pts = _as_points(points)
+        pts = as_points(points)
         return (
             (pts[:, 0] >= 0)
             & (pts[:, 0] <= self.world.width)
@@ -219,36 +220,11 @@ class Scenario:
 # --------------------------------------------------------------------------- geometry
 
 
-def _as_points(points: Any) -> np.ndarray:
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim == 1:
-        pts = pts.reshape(1, 2)
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"points must have shape (N, 2), got {pts.shape}")
-    return pts
-
-
 def _primitive_arrays(obstacles: tuple[Obstacle, ...]) -> tuple[np.ndarray, np.ndarray]:
     """Pack obstacles as arrays: boxes (M, 4) = xmin, ymin, xmax, ymax; circles (K, 3) = cx, cy, r."""
     boxes = [(*o.min, *o.max) for o in obstacles if isinstance(o, Box)]
     circles = [(*o.center, o.radius) for o in obstacles if isinstance(o, Circle)]
     return np.array(boxes, dtype=float).reshape(-1, 4), np.array(circles, dtype=float).reshape(-1, 3)
-
-
-def box_signed_distance(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
-    """Signed distance (N, M) from points (N, 2) to axis-aligned boxes (M, 4)."""
-    center = 0.5 * (boxes[:, :2] + boxes[:, 2:])
-    half = 0.5 * (boxes[:, 2:] - boxes[:, :2])
-    q = np.abs(points[:, None, :] - center[None]) - half[None]
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=2)
-    inside = np.minimum(q.max(axis=2), 0.0)
-    return outside + inside
-
-
-def circle_signed_distance(points: np.ndarray, circles: np.ndarray) -> np.ndarray:
-    """Signed distance (N, K) from points (N, 2) to discs (K, 3)."""
-    d = np.linalg.norm(points[:, None, :] - circles[None, :, :2], axis=2)
-    return d - circles[None, :, 2]
 
 
 def wall_boxes(world: World) -> tuple[Box, ...]:
@@ -417,9 +393,6 @@ def _check_semantics(s: Scenario, where: str) -> None:
             f"{where}: robot.sectors: sectors x sector_deg exceeds 360 degrees "
             f"(got {s.robot.sectors} x {s.robot.sector_deg})"
         )
-    from epso.planners import validate_planner_block  # local: planners imports this module
-
-    validate_planner_block(s.planner, where)
 
 
 def _check_free_point(s: Scenario, p: Vec2, field_name: str, where: str) -> None:

@@ -14,9 +14,27 @@ falls back to the (already free) polyline only where it has to.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from math import comb
 
 import numpy as np
+
+from epso.params import param
+
+SMOOTHERS = ("none", "global-bezier", "corners")
+
+
+@dataclass(frozen=True)
+class SmootherParams:
+    """The smoother's part of a PSO planner's config: which smoother and its knobs."""
+
+    smoothing: str = param("none", choices=SMOOTHERS)
+    """'none' (mpso: the waypoint polyline), 'global-bezier' (epso), 'corners' (epso-safe)."""
+    bezier_points: int = param(100, 2, 100_000)
+    corner_cut_m: float = param(3.0, 0.0, 100.0)
+    path_step_m: float = param(1.0, 0.01, 100.0)
+    shortcut: bool = param(True)
+    """epso-safe: prune waypoints by line of sight (with the margin) before rounding corners."""
 
 FreeCheck = Callable[[np.ndarray], bool]
 """Answers whether a polyline (N, 2) is free for the (inflated) robot."""

@@ -28,7 +28,8 @@ import mujoco
 import numpy as np
 
 from epso.planners import PLANNERS, map_cache, plan, resolve_params
-from epso.pso import Fitness, PsoParams, _project, coefficient_schedule, euclidean_distance, swarm_search
+from epso.pso import Fitness, SwarmParams, euclidean_distance, swarm_search
+from epso.pso_reference import RecordingRng, reference_swarm
 from epso.scenario import load_scenario
 
 Tick = Callable[[], None]
@@ -50,7 +51,7 @@ def bench_plans(repeats: int, scenario: str = SCENARIO, tick: Tick | None = None
     """Seconds per plan() for each planner (map cache warm), over seeds 0..repeats-1."""
     s = load_scenario(scenario)
     t0 = time.perf_counter()
-    map_cache(s, PsoParams().resolution_m)
+    map_cache(s, SwarmParams().resolution_m)
     cold = time.perf_counter() - t0
     out: dict[str, dict[str, float]] = {"_grid_build": {"seconds": cold}}
     for name in PLANNERS:
@@ -71,75 +72,12 @@ def bench_plans(repeats: int, scenario: str = SCENARIO, tick: Tick | None = None
     return out
 
 
-class _RecordingRng:
-    """Wraps a Generator and keeps every array it hands out, so the loop can replay them."""
-
-    def __init__(self, rng: np.random.Generator) -> None:
-        self.rng = rng
-        self.draws: list[np.ndarray] = []
-
-    def uniform(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN201
-        a = self.rng.uniform(*args, **kwargs)
-        self.draws.append(a)
-        return a
-
-    def random(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN201
-        a = self.rng.random(*args, **kwargs)
-        self.draws.append(a)
-        return a
-
-
-def loop_swarm(draws: list[np.ndarray], centers: np.ndarray, fitness: Fitness, params: PsoParams, bounds):  # noqa: ANN001, ANN201
-    """The same PSO update written particle by particle (the naive implementation), replaying ``draws``."""
-    n_r, n_p, radius = len(centers), params.swarm_size, params.search_radius_m
-    ang, rad = draws[0], radius * np.sqrt(draws[1])
-    vmax = params.velocity_limit * radius
-    best_pos, best_fit = [], []
-    for r in range(n_r):
-        sub = Fitness(fitness.grid, _row(fitness.distance, r, n_r), centers[r : r + 1], fitness.radius, params)
-        x = [None] * n_p
-        v = [np.zeros(2) for _ in range(n_p)]
-        pb, pbf = [None] * n_p, [0.0] * n_p
-        for i in range(n_p):
-            p = centers[r] + rad[r, i] * np.array([np.cos(ang[r, i]), np.sin(ang[r, i])])
-            x[i] = _project(p[None, None], centers[r : r + 1], radius, bounds)[0, 0]
-            pb[i], pbf[i] = x[i].copy(), float(sub(x[i][None, None])[0, 0])
-        g = int(np.argmin(pbf))
-        for k, (w, c1, c2) in enumerate(coefficient_schedule(params)):
-            r1, r2 = draws[2 + 2 * k][r], draws[3 + 2 * k][r]
-            gbest = pb[g].copy()
-            for i in range(n_p):
-                v[i] = w * v[i] + c1 * r1[i] * (pb[i] - x[i]) + c2 * r2[i] * (gbest - x[i])
-                speed = np.linalg.norm(v[i])
-                if speed > vmax:
-                    v[i] = v[i] * (vmax / speed)
-                x[i] = _project((x[i] + v[i])[None, None], centers[r : r + 1], radius, bounds)[0, 0]
-                f = float(sub(x[i][None, None])[0, 0])
-                if f < pbf[i]:
-                    pb[i], pbf[i] = x[i].copy(), f
-            g = int(np.argmin(pbf))
-        best_pos.append(pb[g])
-        best_fit.append(pbf[g])
-    return np.array(best_pos), np.array(best_fit)
-
-
-def _row(distance, r: int, n_r: int):  # noqa: ANN001, ANN202
-    """Distance function of robot r alone, from the all-robot one."""
-
-    def one(points: np.ndarray) -> np.ndarray:
-        full = np.zeros((n_r, *points.shape[1:]))
-        full[r] = points[0]
-        return distance(full)[r : r + 1]
-
-    return one
-
-
 def bench_swarm(
     repeats: int, scenario: str = SCENARIO, loop_repeats: int = 1, tick: Tick | None = None
 ) -> dict[str, float]:
     """Fitness evaluations per second: vectorised swarm_search vs the per-particle loop (medians)."""
     s = load_scenario(scenario)
-    params = resolve_params(s, "mpso")
+    params = resolve_params(s, "mpso").swarm
     grid = map_cache(s, params.resolution_m).grid
     centers = np.array([r.start for r in s.robots], dtype=float)
     goals = np.array([r.goal for r in s.robots], dtype=float)
@@ -154,12 +92,12 @@ def bench_swarm(
         swarm_search(np.random.default_rng(seed), centers, fit, params, bounds)
         vec_times.append(time.perf_counter() - t)
     _tick(tick)
-    rec = _RecordingRng(np.random.default_rng(0))
+    rec = RecordingRng(np.random.default_rng(0))
     vec = swarm_search(rec, centers, fit, params, bounds)  # type: ignore[arg-type]
     loop_times = []
     for _ in range(max(1, loop_repeats)):
         t = time.perf_counter()
-        loop_pos, loop_fit = loop_swarm(rec.draws, centers, fit, params, bounds)
+        loop_pos, loop_fit = reference_swarm(rec.draws, centers, fit, params, bounds)
         loop_times.append(time.perf_counter() - t)
         _tick(tick)
     vec_time, loop_time = float(np.median(vec_times)), float(np.median(loop_times))

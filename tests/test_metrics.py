@@ -10,6 +10,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from epso import metrics
+from epso.geometry import densify
 from epso.scenario import scenario_from_dict
 
 SQUARE_WALK = np.array([[0, 0], [4, 0], [4, 3], [0, 3], [0, 0]], dtype=float)
@@ -56,7 +57,7 @@ def test_cusps_count_only_sharp_reversals():
 
 
 def test_resample_keeps_vertices_and_step():
-    dense = metrics.resample(SQUARE_WALK, 0.1)
+    dense = densify(SQUARE_WALK, 0.1)
     assert metrics.path_length(dense) == pytest.approx(14.0)
     assert metrics.segment_lengths(dense).max() <= 0.1 + 1e-12
     for v in SQUARE_WALK:
@@ -135,6 +136,6 @@ def test_resampling_keeps_length_and_turn_points(path, step):
     assume(metrics.segment_lengths(path).min() > 1e-3)
     angles = metrics.turning_angles(path)
     assume(np.all(np.abs(angles - math.radians(5.0)) > 1e-6))
-    dense = metrics.resample(path, step)
+    dense = densify(path, step)
     assert metrics.path_length(dense) == pytest.approx(metrics.path_length(path), rel=1e-9, abs=1e-9)
     assert metrics.turn_points(dense) == metrics.turn_points(path)

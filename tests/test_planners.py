@@ -11,8 +11,8 @@ from PIL import Image
 
 from epso import metrics
 from epso.errors import ParameterError, ScenarioError
-from epso.planners import PLANNERS, Plan, map_cache, plan, resolve_params
-from epso.pso import PsoParams, coefficient_schedule
+from epso.planners import PLANNERS, Plan, map_cache, plan, resolve_params, validate_planner_block
+from epso.pso import SwarmParams, coefficient_schedule
 from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 
@@ -124,13 +124,14 @@ def test_map_cache_is_shared_between_plans():
 
 
 def test_defaults_are_the_thesis_table_4_4():
-    p = PsoParams()
-    assert (p.swarm_size, p.max_waypoints, p.bezier_points, p.turn_threshold_deg) == (80, 30, 100, 5.0)
+    c = PLANNERS["epso"].default_config()
+    p = c.swarm
+    assert (p.swarm_size, p.max_waypoints, c.smoother.bezier_points, c.metrics.turn_threshold_deg) == (80, 30, 100, 5.0)
     assert (p.w_start, p.w_end, p.c1_start, p.c1_end, p.c2_start, p.c2_end) == (0.95, 0.4, 2.0, 0.5, 0.5, 2.0)
     sched = coefficient_schedule(p)
     assert sched[-1] == pytest.approx([0.4, 0.5, 2.0])
     assert np.all(np.diff(sched[:, 0]) < 0) and np.all(np.diff(sched[:, 2]) > 0)
-    const = coefficient_schedule(PsoParams(constant_coefficients=True, w_start=1.2, c1_start=0.0, c2_start=2.0))
+    const = coefficient_schedule(SwarmParams(constant_coefficients=True, w_start=1.2, c1_start=0.0, c2_start=2.0))
     assert np.all(const == [1.2, 0.0, 2.0])
 
 
@@ -150,20 +151,22 @@ def test_unknown_or_bad_parameters_name_the_parameter():
 def test_scenario_planner_block_overrides_and_is_validated():
     raw = {**U_TRAP, "name": "u-trap-small-swarm", "planner": {"swarm_size": 20, "inner_iterations": 4}}
     s = scenario_from_dict(raw)
-    p = resolve_params(s, "epso-safe", {"inner_iterations": 6})
+    p = resolve_params(s, "epso-safe", {"inner_iterations": 6}).swarm
     assert (p.swarm_size, p.inner_iterations, p.geodesic) == (20, 6, True)
     assert plan(s, "mpso", 0).parameters["swarm_size"] == 20
-    with pytest.raises(ScenarioError, match=r"planner\.swarm_sise"):
-        scenario_from_dict({**U_TRAP, "planner": {"swarm_sise": 20}})
+    # The loader checks geometry only; the planners package checks the block when planning.
+    typo = scenario_from_dict({**U_TRAP, "planner": {"swarm_sise": 20}})
+    with pytest.raises(ScenarioError, match=r"^u-trap: planner\.swarm_sise: unknown planner parameter"):
+        plan(typo, "mpso", 0)
     with pytest.raises(ScenarioError, match=r"planner\.goal_tolerance_m"):
-        scenario_from_dict({**U_TRAP, "planner": {"goal_tolerance_m": -1.0}})
+        validate_planner_block(scenario_from_dict({**U_TRAP, "planner": {"goal_tolerance_m": -1.0}}))
 
 
 # --------------------------------------------------------------------------- JSON and CLI
 
 CONTRACT_TOP = ["schema", "scenario", "planner", "seed", "planning_time_s", "parameters", "robots"]
 CONTRACT_ROBOT = [
-    "name", "reached_goal", "collision_free", "waypoints", "path", "length_m", "turn_points",
+    "name", "reached_goal", "collision_free", "waypoints", "path", "length_m", "turn_points", "turn_points_resampled",
     "min_clearance_m", "max_curvature_1pm", "aol_rad_per_m", "convergence",
 ]  # fmt: skip
 

@@ -1,0 +1,93 @@
+"""Plane geometry shared by planning and the trial loop: signed distance to boxes and discs, and
+polyline resampling (densify at a maximum step, or re-space at a fixed arc length).
+
+One home for each: the scenario's exact queries, the planners' metrics and the trial loop's
+clearance all call these, so a distance or a 1 m resampling means the same thing everywhere.
+Pure numpy; imports nothing from the project.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def as_points(points: Any) -> np.ndarray:
+    """Points as a float (N, 2) array; a single (2,) point becomes (1, 2); ValueError otherwise."""
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim == 1:
+        pts = pts.reshape(1, 2)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ValueError(f"points must have shape (N, 2), got {pts.shape}")
+    return pts
+
+
+def box_signed_distance(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """Signed distance (N, M) from points (N, 2) to axis-aligned boxes (M, 4) = xmin, ymin, xmax, ymax."""
+    center = 0.5 * (boxes[:, :2] + boxes[:, 2:])
+    half = 0.5 * (boxes[:, 2:] - boxes[:, :2])
+    q = np.abs(points[:, None, :] - center[None]) - half[None]
+    outside = np.linalg.norm(np.maximum(q, 0.0), axis=2)
+    inside = np.minimum(q.max(axis=2), 0.0)
+    return outside + inside
+
+
+def circle_signed_distance(points: np.ndarray, circles: np.ndarray) -> np.ndarray:
+    """Signed distance (N, K) from points (N, 2) to discs (K, 3) = cx, cy, r."""
+    d = np.linalg.norm(points[:, None, :] - circles[None, :, :2], axis=2)
+    return d - circles[None, :, 2]
+
+
+def signed_distance(points: Any, boxes: np.ndarray, circles: np.ndarray) -> np.ndarray:
+    """Signed distance (N,) to the nearest of the boxes and discs (inf when there are none)."""
+    pts = as_points(points)
+    dist = np.full(len(pts), np.inf)
+    if len(boxes):
+        dist = np.minimum(dist, box_signed_distance(pts, boxes).min(axis=1))
+    if len(circles):
+        dist = np.minimum(dist, circle_signed_distance(pts, circles).min(axis=1))
+    return dist
+
+
+def densify(path: Any, max_step: float = 0.1) -> np.ndarray:
+    """The same polyline with extra points so no two consecutive points are over ``max_step`` apart.
+
+    Original vertices are kept, so corners are not cut (what clearance checks need).
+    """
+    p = as_path(path)
+    if len(p) < 2:
+        return p.copy()
+    seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
+    counts = np.maximum(np.ceil(seg / max_step).astype(int), 1)
+    pieces = [p[:1]]
+    for a, b, n in zip(p[:-1], p[1:], counts, strict=True):
+        t = np.arange(1, n + 1)[:, None] / n
+        pieces.append(a + t * (b - a))
+    return np.concatenate(pieces)
+
+
+def resample_arc(path: Any, step: float) -> np.ndarray:
+    """Points every ``step`` metres of arc length along a polyline (plus its end point).
+
+    Vertices between samples are dropped: turn counts on the result no longer depend on
+    how densely a planner sampled its own path.
+    """
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(p) < 2:
+        return p.copy()
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    if s[-1] <= 0:
+        return p[:1].copy()
+    s_new = np.arange(0.0, s[-1], step)
+    if s[-1] - s_new[-1] > 1e-9:
+        s_new = np.append(s_new, s[-1])
+    return np.column_stack([np.interp(s_new, s, p[:, 0]), np.interp(s_new, s, p[:, 1])])
+
+
+def as_path(path: Any) -> np.ndarray:
+    """The path as a float (N, 2) array; ValueError for any other shape."""
+    p = np.asarray(path, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise ValueError(f"path must have shape (N, 2), got {p.shape}")
+    return p
