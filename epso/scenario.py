@@ -400,7 +400,7 @@ def _check_free_point(s: Scenario, p: Vec2, field_name: str, where: str) -> None
     w, radius = s.world, s.robot.radius
     if not (0 <= p[0] <= w.width and 0 <= p[1] <= w.height):
         raise ScenarioError(f"{where}: {field_name}: outside the {w.width} x {w.height} m world (got {list(p)})")
-    pts = _as_points([p])
+    pts = as_points([p])
     walls, _ = _primitive_arrays(s.walls)
     if len(walls) and float(box_signed_distance(pts, walls).min()) <= radius:
         t = w.wall_thickness

@@ -282,3 +282,14 @@ def test_swarm_segment_clearance_is_a_lower_bound_of_the_exact_one():
     exact = s.signed_distance(seg.reshape(-1, 2)).reshape(seg.shape[:-1]).min(-1)
     assert np.all(fast <= exact + 1e-9)
     assert np.median(exact - fast) < 0.2  # and not uselessly pessimistic
+
+
+def test_cli_validate_checks_the_planner_block(tmp_path, capsys):
+    bad = tmp_path / "typo.yaml"
+    bad.write_text(json.dumps({**U_TRAP, "planner": {"swarm_sise": 20}}))
+    assert main(["validate", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [err[0]] and err[0].startswith(f"error: {bad}: planner.swarm_sise: unknown planner parameter")
+    good = tmp_path / "ok.yaml"
+    good.write_text(json.dumps({**U_TRAP, "planner": {"swarm_size": 20}}))
+    assert main(["validate", str(good)]) == 0

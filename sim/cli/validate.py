@@ -20,9 +20,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load (which checks) and summarise the scenario."""
+    from epso.planners import validate_planner_block
     from epso.scenario import load_scenario, scenario_summary
 
     s = load_scenario(args.scenario)
+    validate_planner_block(s)  # the loader checks geometry; the planners check their block
     print(scenario_summary(s))
     print("ok")
     return EXIT_OK
