@@ -23,8 +23,9 @@ import numpy as np
 from PIL import Image
 
 from epso.errors import InputError
+from epso.palette import rgba01, robot_rgb
 from epso.scenario import Scenario, load_scenario
-from sim.scene import Scene, build_scene, robot_rgba, top_camera_fovy
+from sim.scene import Scene, build_scene, top_camera_fovy
 
 CAMERAS = ("top", "perspective")
 DEFAULT_SIZE = (1280, 960)
@@ -210,7 +211,7 @@ def _draw_overlay(
     tallest = max((o.height for o in scenario.all_obstacles), default=0.0)
     z = tallest + 0.05 if top else 0.5 * width  # top view: drawn above shelves, so cut corners show
     for i, r in enumerate(scenario.robots):
-        rgba = np.array(robot_rgba(i), dtype=np.float32)
+        rgba = np.array(rgba01(robot_rgb(i)), dtype=np.float32)
         if r.name in paths:
             p = paths[r.name]
             pts = np.column_stack([p, np.full(len(p), z)])

@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from epso.errors import InputError
+from epso.palette import FLOOR_RGB, SHELF_RGB, WALL_RGB, rgba01, robot_rgb
 from epso.scenario import Box, Circle, Scenario, load_scenario
 from sim.robot import (
     RobotGeometry,
@@ -50,27 +51,10 @@ OFFSCREEN_SIZE = (1920, 1440)
 enlarges the compiled model's buffer for bigger snapshots."""
 FLOOR_TILE_M = 5.0
 
-SHELF_RGBA = (0.86, 0.55, 0.18, 1.0)
-WALL_RGBA = (0.45, 0.47, 0.52, 1.0)
-FLOOR_RGB = ((0.80, 0.81, 0.82), (0.74, 0.75, 0.77))
-ROBOT_RGBA = (
-    (0.12, 0.40, 0.85, 1.0),
-    (0.84, 0.15, 0.16, 1.0),
-    (0.10, 0.62, 0.25, 1.0),
-    (0.58, 0.40, 0.74, 1.0),
-    (0.09, 0.75, 0.81, 1.0),
-    (0.89, 0.47, 0.76, 1.0),
-    (0.35, 0.35, 0.35, 1.0),
-    (0.74, 0.74, 0.13, 1.0),
-)
-"""Robot colours by scenario order (cycled); none is close to the shelf colour."""
+SHELF_RGBA = rgba01(SHELF_RGB)
+WALL_RGBA = rgba01(WALL_RGB)
 
 GEOM_OTHER, GEOM_FLOOR, GEOM_WALL, GEOM_SHELF, GEOM_ROBOT = range(5)
-
-
-def robot_rgba(i: int) -> tuple[float, float, float, float]:
-    """Colour of robot i (scenario order), shared by the model and path overlays."""
-    return ROBOT_RGBA[i % len(ROBOT_RGBA)]
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,7 +165,7 @@ def build_scene(
     shelf_names = _add_obstacles(spec, scenario.obstacles, "shelf", SHELF_RGBA)
     _add_cameras(spec, scenario)
     for i, r in enumerate(scenario.robots):
-        child = robot_spec(scenario.robot, with_rays=with_rays, rgba=robot_rgba(i))
+        child = robot_spec(scenario.robot, with_rays=with_rays, rgba=rgba01(robot_rgb(i)))
         child.option.timestep = timestep  # the scene's options rule; equal values do not conflict
         frame = spec.worldbody.add_frame(pos=[r.start[0], r.start[1], 0.0], quat=yaw_quat(r.heading))
         spec.attach(child, frame=frame, prefix=f"{r.name}/")
@@ -228,8 +212,8 @@ def _add_floor(spec: mujoco.MjSpec, scenario: Scenario) -> None:
         name="floor",
         type=mujoco.mjtTexture.mjTEXTURE_2D,
         builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
-        rgb1=list(FLOOR_RGB[0]),
-        rgb2=list(FLOOR_RGB[1]),
+        rgb1=list(rgba01(FLOOR_RGB[0])[:3]),
+        rgb2=list(rgba01(FLOOR_RGB[1])[:3]),
         width=64,
         height=64,
     )

@@ -238,8 +238,8 @@ def test_file_is_finalised_verifies_and_has_one_recording(recorded):
     assert len(RrdReader(path).blueprints()) == 1
 
 
-def test_default_blueprint_top_down_world_beside_metrics_and_events(recorded):
-    path, _, _ = recorded
+def blueprint_fields(path: Path) -> tuple[dict, dict]:
+    """(views by space origin -> (entity path, class), fields by blueprint entity path)."""
     reader = RrdReader(path)
     (blueprint,) = reader.blueprints()
     assert blueprint.application_id == APPLICATION_ID
@@ -254,6 +254,12 @@ def test_default_blueprint_top_down_world_beside_metrics_and_events(recorded):
                 chunk.entity_path,
                 cols["ViewBlueprint:class_identifier"][0],
             )
+    return views, fields
+
+
+def test_default_blueprint_top_down_world_beside_metrics_and_events(recorded):
+    path, _, _ = recorded
+    views, fields = blueprint_fields(path)
     world_view, kind = views["/world"]
     assert kind == "3D"
     eye = fields[f"{world_view}/EyeControls3D"]
@@ -264,7 +270,98 @@ def test_default_blueprint_top_down_world_beside_metrics_and_events(recorded):
     for metric in METRICS:
         assert views[f"/metrics/{metric}"][1] == "TimeSeries"
     assert views["/events"][1] == "TextLog"
-    assert views["/plan"][1] == "TimeSeries"
+    for robot in ("robot1", "robot2", "robot3"):
+        assert views[f"/plan/{robot}"][1] == "BarChart"
+
+
+def test_whole_map_is_in_view_for_any_panel_down_to_the_minimum_aspect(recorded):
+    """What was seen 2: the camera height fits the map's width in a panel taller than wide."""
+    from sim.recording.blueprint import FOV_Y_DEG, MIN_VIEW_ASPECT
+
+    path, _, _ = recorded
+    views, fields = blueprint_fields(path)
+    height = fields[f"{views['/world'][0]}/EyeControls3D"]["EyeControls3D:position"][0][2]
+    half_v = height * math.tan(math.radians(FOV_Y_DEG) / 2)  # half the visible floor height
+    assert MIN_VIEW_ASPECT <= 0.75
+    assert half_v * MIN_VIEW_ASPECT >= 50.0 and half_v >= 50.0  # both walls of the 100 m map in view
+    assert half_v * MIN_VIEW_ASPECT <= 60.0  # and not lost in margin
+
+
+def test_every_tab_and_container_is_named(recorded):
+    """What was seen 4: no "Vertical container" tab."""
+    path, _, _ = recorded
+    _, fields = blueprint_fields(path)
+    containers = {e: f for e, f in fields.items() if "ContainerBlueprint:container_kind" in f}
+    assert len(containers) >= 4
+    names = {f.get("ContainerBlueprint:display_name", [None])[0] for f in containers.values()}
+    assert None not in names
+    assert {"trial metrics", "planner convergence", "plots"} <= names
+
+
+def test_metric_plots_span_the_trial_with_physical_y_ranges(recorded, env1):
+    """What was seen 4: x over the trial's own time span, y over the metric's physical scale."""
+    path, result, _ = recorded
+    views, fields = blueprint_fields(path)
+    end_ns = round(max(result["sim_time_s"], 1.0) * 1e9)
+    for metric in METRICS:
+        view = views[f"/metrics/{metric}"][0]
+        (span,) = fields[f"{view}/TimeAxis"]["TimeAxis:view_range"]
+        assert span == {"start": 0, "end": end_ns}, metric
+        assert fields[f"{view}/TimeAxis"]["TimeAxis:link"] == [1]  # independent of the global 60 s window
+        (lo, hi) = fields[f"{view}/ScalarAxis"]["ScalarAxis:range"][0]
+        assert lo <= 0.0 < hi
+    (lo, hi) = fields[f"{views['/metrics/speed'][0]}/ScalarAxis"]["ScalarAxis:range"][0]
+    top = max(env1.robot.max_speed, 1.0 + 0.001 * 999)  # the synthetic speed ramps 1.0 -> 1.999 m/s
+    assert lo == 0.0 and top < hi <= 1.1 * top
+
+
+def test_metric_range_keeps_wobbles_small_and_fits_the_data():
+    from sim.recording.blueprint import metric_range
+
+    robot = load_scenario("thesis-env1").robot
+    assert metric_range("speed", 0.997, 0.99734, robot) == pytest.approx((0.0, 1.05 * robot.max_speed))
+    lo, hi = metric_range("clearance", 0.2, 40.0, robot)
+    assert lo == 0.0 and 40.0 < hi <= 42.0
+    lo, hi = metric_range("wheel_speed_left", -14.0, 15.0, robot)
+    assert lo < -14.0 and hi > 15.0
+    assert metric_range("energy", float("nan"), float("nan"), robot) == (0.0, 1.05)
+
+
+def test_sizes_are_in_ui_points_and_trails_differ_from_paths(recorded, env1):
+    """What was seen 3: robots, trails, paths and rays keep a visible size on a 100 m map;
+    the trail is not the path's colour; goal labels never sit on the robot's label."""
+    from sim.recording.style import robot_color
+
+    path, _, _ = recorded
+    for i, robot in enumerate(env1.robots):
+        base = f"/world/{robot.name}"
+        _, marker_r = column(path, f"{base}/pose/marker", "Points3D:radii", static=True)
+        _, trail_r = column(path, f"{base}/trail", "Points3D:radii", static=True)
+        _, path_r = column(path, f"{base}/smoothed", "LineStrips3D:radii", static=True)
+        _, ray_r = column(path, f"{base}/rays", "Arrows3D:radii", static=True)
+        for r in (marker_r, trail_r, path_r, ray_r):
+            assert r.ravel()[0] < 0  # negative radius = UI points
+        assert -marker_r.ravel()[0] >= 5 and -ray_r.ravel()[0] >= 0.8 and -trail_r.ravel()[0] > -path_r.ravel()[0]
+        _, trail_c = column(path, f"{base}/trail", "Points3D:colors", static=True)
+        _, path_c = column(path, f"{base}/smoothed", "LineStrips3D:colors", static=True)
+        _, marker_c = column(path, f"{base}/pose/marker", "Points3D:colors", static=True)
+        assert trail_c.ravel()[0] != path_c.ravel()[0]
+        rgba = int(marker_c.ravel()[0])
+        assert [(rgba >> 24) & 255, (rgba >> 16) & 255, (rgba >> 8) & 255] == list(robot_color(i))
+        _, labels = column(path, f"{base}/pose/marker", "Points3D:labels", static=True)
+        assert str(labels.ravel()[0]) == robot.name
+        _, show = column(path, f"{base}/goal", "Points3D:show_labels", static=True)
+        assert not bool(show.ravel()[0])
+
+
+def test_only_trial_timelines_so_no_body_stands_at_the_origin(recorded):
+    """What was seen 1: no planner timeline to switch to (where bodies would sit at 0, 0)."""
+    path, _, _ = recorded
+    timelines = set()
+    for chunk_list in chunks(path).values():
+        for chunk in chunk_list:
+            timelines.update(chunk.timeline_names)
+    assert timelines == {"step", "sim_time"}
 
 
 def test_shelf_boxes_match_scenario(recorded, env1):
@@ -397,12 +494,13 @@ def test_plan_paths_goals_and_convergence(recorded, env1):
         np.testing.assert_allclose(smoothed[:, :2], plan.robots[i].path, atol=1e-4)
         _, goal = column(path, f"/world/{robot.name}/goal", "Points3D:positions", 3)
         np.testing.assert_allclose(goal[0, :2], robot.goal)
-        fit = [c for c in chunks(path)[f"/plan/{robot.name}/gbest_fitness"] if not c.is_static]
-        (chunk,) = fit
-        assert chunk.timeline_names == ["pso_step"]
+        (chunk,) = chunks(path)[f"/plan/{robot.name}/convergence"]
+        assert chunk.is_static  # shows on any timeline
         batch = chunk.to_record_batch()
-        np.testing.assert_array_equal(batch.column("pso_step").to_numpy(), [0, 1, 2, 3])
-        np.testing.assert_allclose(_values(batch.column("Scalars:scalars")), plan.robots[i].convergence)
+        (abscissa,) = batch.column("BarChart:abscissa").to_pylist()[0]
+        (values,) = batch.column("BarChart:values").to_pylist()[0]
+        np.testing.assert_array_equal(abscissa["buffer"], [0, 1, 2, 3])  # PSO step
+        np.testing.assert_allclose(values["buffer"], plan.robots[i].convergence)
 
 
 def test_keep_every_decimates_but_keeps_the_last_step(env1, tmp_path):
@@ -493,7 +591,7 @@ def test_record_plan_writes_only_the_plan(env1, tmp_path):
         assert {f"/world/{robot.name}/planned", f"/world/{robot.name}/smoothed", f"/world/{robot.name}/goal"} <= set(
             entities
         )
-        assert f"/plan/{robot.name}/gbest_fitness" in entities
+        assert f"/plan/{robot.name}/convergence" in entities
     assert properties(path, "plan")["planner"] == "mpso"
 
 
@@ -668,7 +766,7 @@ def test_plan_cli_record(tmp_path):
     for name in ("robot1", "robot2", "robot3"):
         _, strip = column(path, f"/world/{name}/planned", "LineStrips3D:strips", 3)
         assert len(strip) >= 2
-        assert f"/plan/{name}/gbest_fitness" in entities
+        assert f"/plan/{name}/convergence" in entities
     assert main(["plan", "thesis-env1", "--planner", "mpso", "--record", str(tmp_path / "plan.txt")]) == 2
 
 

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from epso.errors import InputError
+from epso.palette import rgba01, robot_rgb
 from epso.scenario import load_scenario
 from sim.render import load_png, render_image, render_snapshot, save_png, top_view_pixels
-from sim.scene import build_scene, robot_rgba
+from sim.scene import build_scene
 
 GOLDEN_DIR = Path(__file__).parent / "golden"
 SIZE = (400, 300)
@@ -127,11 +128,11 @@ def test_overlay_draws_each_path_and_goal_in_its_robot_colour(env1, env1_paths, 
         probe = path[len(path) // 4]  # a quarter of the way, away from crossings
         col, row = top_view_pixels(env1, probe[None], *SIZE)[0].astype(int)
         window = img[row - 2 : row + 3, col - 2 : col + 3]
-        assert _close_to(window, robot_rgba(i)).any(), f"{r.name}: path colour missing at {probe}"
-        assert not _close_to(plain[row - 2 : row + 3, col - 2 : col + 3], robot_rgba(i)).any()
+        assert _close_to(window, rgba01(robot_rgb(i))).any(), f"{r.name}: path colour missing at {probe}"
+        assert not _close_to(plain[row - 2 : row + 3, col - 2 : col + 3], rgba01(robot_rgb(i))).any()
         gc, gr = top_view_pixels(env1, np.array([r.goal]), *SIZE)[0].astype(int)
         ring = img[gr - 4 : gr + 5, gc - 4 : gc + 5]
-        assert _close_to(ring, robot_rgba(i)).any(), f"{r.name}: goal marker missing"
+        assert _close_to(ring, rgba01(robot_rgb(i))).any(), f"{r.name}: goal marker missing"
 
 
 def test_rendering_is_deterministic_in_process(env1) -> None:
@@ -184,7 +185,7 @@ def test_cli_render_overlays_the_planners_paths(tmp_path, capsys) -> None:
     assert "paths of mpso seed 0" in capsys.readouterr().out
     a, b = load_png(plain), load_png(planned)
     assert a.shape == b.shape == (120, 120, 3)
-    blue = robot_rgba(0)
+    blue = rgba01(robot_rgb(0))
     assert _close_to(b, blue).sum() > _close_to(a, blue).sum() + 50  # the path and goal were drawn
     assert main(["render", str(scenario), "-o", str(plain), "--seed", "1"]) == 2  # a seed needs a planner
     assert main(["render", str(scenario), "-o", str(tmp_path / "x.jpg")]) == 2
@@ -201,9 +202,9 @@ def test_render_shows_a_running_simulations_state(env1) -> None:
     mujoco.mj_forward(scene.model, data)
     img = render_image(scene, camera="top", width=200, height=200, data=data)
     col, row = top_view_pixels(env1, np.array([[50.0, 90.0]]), 200, 200)[0].astype(int)
-    assert _close_to(img[row - 2 : row + 3, col - 2 : col + 3], robot_rgba(0), tol=110).any()
+    assert _close_to(img[row - 2 : row + 3, col - 2 : col + 3], rgba01(robot_rgb(0)), tol=110).any()
     sc, sr = top_view_pixels(env1, np.array([env1.robots[0].start]), 200, 200)[0].astype(int)
-    assert not _close_to(img[sr - 1 : sr + 2, sc - 1 : sc + 2], robot_rgba(0), tol=110).any()
+    assert not _close_to(img[sr - 1 : sr + 2, sc - 1 : sc + 2], rgba01(robot_rgb(0)), tol=110).any()
     with pytest.raises(InputError, match="data"):
         render_image(scene, data=data, time=1.0)
 

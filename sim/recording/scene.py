@@ -1,0 +1,128 @@
+"""The static part of a recording: world frame, floor, walls, shelves, goals and robot bodies."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+from epso.scenario import Box, Circle, Scenario
+from sim.recording import style
+from sim.recording.names import entity_name
+
+FLOOR_THICKNESS = 0.05
+PATH_Z = 0.05
+"""Height of drawn paths and goals: just above the floor."""
+ROBOT_HEIGHT = 0.3
+
+
+def log_scene(rec: rr.RecordingStream, scenario: Scenario) -> None:
+    """Static geometry: world frame, floor, walls, shelves (boxes and round shelves), goals."""
+    rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    w, h = scenario.world.width, scenario.world.height
+    rec.log(
+        "/world/floor",
+        rr.Boxes3D(
+            centers=[[w / 2, h / 2, -FLOOR_THICKNESS / 2]],
+            half_sizes=[[w / 2, h / 2, FLOOR_THICKNESS / 2]],
+            colors=[style.FLOOR_COLOR],
+            fill_mode="solid",
+        ),
+        static=True,
+    )
+    if scenario.walls:
+        centers, half = box_arrays(scenario.walls)
+        rec.log(
+            "/world/walls",
+            rr.Boxes3D(centers=centers, half_sizes=half, colors=[style.WALL_COLOR], fill_mode="solid"),
+            static=True,
+        )
+    shelves = _shelf_parts(scenario)
+    if shelves:
+        rec.log("/world/shelves", *shelves, static=True)
+    _log_goals(rec, scenario)
+
+
+def _shelf_parts(scenario: Scenario) -> list[Any]:
+    """Boxes3D for box shelves and Cylinders3D for round ones, labelled (shown on hover)."""
+    boxes = [o for o in scenario.obstacles if isinstance(o, Box)]
+    circles = [o for o in scenario.obstacles if isinstance(o, Circle)]
+    parts: list[Any] = []
+    if boxes:
+        centers, half = box_arrays(boxes)
+        parts.append(
+            rr.Boxes3D(centers=centers, half_sizes=half, labels=[b.name for b in boxes],
+                       colors=[style.SHELF_COLOR], fill_mode="solid", show_labels=False)
+        )  # fmt: skip
+    if circles:
+        parts.append(
+            rr.Cylinders3D(
+                centers=[[c.center[0], c.center[1], c.height / 2] for c in circles],
+                radii=[c.radius for c in circles],
+                lengths=[c.height for c in circles],
+                labels=[c.name for c in circles],
+                colors=[style.SHELF_COLOR],
+                fill_mode="solid",
+                show_labels=False,
+            )
+        )
+    return parts
+
+
+def _log_goals(rec: rr.RecordingStream, scenario: Scenario) -> None:
+    """Each goal as a robot-coloured dot; its label shows on hover only, so it never sits
+    on top of the robot's own label when the robot arrives."""
+    for i, spec in enumerate(scenario.robots):
+        rec.log(
+            f"/world/{entity_name(spec.name)}/goal",
+            rr.Points3D(
+                [[spec.goal[0], spec.goal[1], PATH_Z]],
+                radii=style.ui(style.GOAL_PT),
+                colors=[style.robot_color(i)],
+                labels=[f"{spec.name} goal"],
+                show_labels=False,
+            ),
+            static=True,
+        )
+
+
+def box_arrays(boxes: Iterable[Box]) -> tuple[np.ndarray, np.ndarray]:
+    """Centres and half sizes (N, 3) of boxes standing on the floor."""
+    b = np.array([(*o.min, *o.max, o.height) for o in boxes], dtype=float)
+    centers = np.column_stack([(b[:, 0] + b[:, 2]) / 2, (b[:, 1] + b[:, 3]) / 2, b[:, 4] / 2])
+    half = np.column_stack([(b[:, 2] - b[:, 0]) / 2, (b[:, 3] - b[:, 1]) / 2, b[:, 4] / 2])
+    return centers, half
+
+
+def log_robot_bodies(rec: rr.RecordingStream, scenario: Scenario) -> None:
+    """Static parts that move with each pose (body, heading axes, a UI-sized labelled marker)
+    and the styles of the per-step trail and rays."""
+    r = scenario.robot.radius
+    for i, spec in enumerate(scenario.robots):
+        base = f"/world/{entity_name(spec.name)}"
+        color = style.robot_color(i)
+        rec.log(f"{base}/pose", rr.TransformAxes3D(axis_length=1.5 * r), static=True)
+        rec.log(
+            f"{base}/pose/body",
+            rr.Cylinders3D(centers=[[0.0, 0.0, 0.0]], radii=[r], lengths=[ROBOT_HEIGHT], colors=[color],
+                           fill_mode="solid"),
+            static=True,
+        )  # fmt: skip
+        rec.log(
+            f"{base}/pose/marker",
+            rr.Points3D([[0.0, 0.0, ROBOT_HEIGHT]], radii=style.ui(style.MARKER_PT), colors=[color],
+                        labels=[spec.name], show_labels=True),
+            static=True,
+        )  # fmt: skip
+        rec.log(
+            f"{base}/trail",
+            rr.Points3D.from_fields(radii=style.ui(style.TRAIL_PT), colors=[style.trail_color(i)]),
+            static=True,
+        )
+        rec.log(
+            f"{base}/rays",
+            rr.Arrows3D.from_fields(radii=style.ui(style.RAY_PT), colors=[style.ray_color(i)]),
+            static=True,
+        )

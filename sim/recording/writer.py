@@ -1,0 +1,57 @@
+"""The one way a recording reaches disk: a rerun stream saved to ``PATH.partial``, moved to ``PATH``.
+
+Both ``record_plan`` and ``TrialRecorder`` write through ``RrdWriter``. Closing writes the
+footer and renames; it also runs at interpreter exit (``weakref.finalize``), so an exception
+still leaves a complete file. A killed process leaves only ``PATH.partial`` (no footer:
+``rerun rrd verify`` fails on it), never a truncated ``PATH``. ``abort`` drops the file.
+"""
+
+from __future__ import annotations
+
+import weakref
+from pathlib import Path
+
+import rerun as rr
+import rerun.blueprint as rrb
+
+from sim.recording.names import APPLICATION_ID, check_recording_path, partial_path
+
+
+def _finalise(rec: rr.RecordingStream, partial: Path, final: Path) -> None:
+    """Write the footer and move the finished file into place."""
+    rec.flush()
+    rec.disconnect()
+    if partial.exists():
+        partial.replace(final)
+
+
+class RrdWriter:
+    """An open recording stream bound to its final path; ``close`` is idempotent."""
+
+    def __init__(self, path: str | Path, recording_id: str, blueprint: rrb.Blueprint | None = None) -> None:
+        self.path = check_recording_path(path)
+        self.partial_path = partial_path(self.path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.path.unlink(missing_ok=True)
+        rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id, send_properties=True)
+        rec.set_log_tick_enabled(False)
+        rec.set_log_time_enabled(False)
+        rec.save(self.partial_path, default_blueprint=blueprint)
+        self.stream = rec
+        self._finalizer = weakref.finalize(self, _finalise, rec, self.partial_path, self.path)
+
+    @property
+    def closed(self) -> bool:
+        """True once the file is finalised or dropped."""
+        return not self._finalizer.alive
+
+    def close(self) -> Path:
+        """Flush, write the footer and rename ``PATH.partial`` to ``PATH``; returns ``PATH``."""
+        self._finalizer()
+        return self.path
+
+    def abort(self) -> None:
+        """Stop writing and delete the partial file (the recording is not wanted)."""
+        if self._finalizer.detach() is not None:
+            self.stream.disconnect()
+            self.partial_path.unlink(missing_ok=True)
