@@ -1,0 +1,178 @@
+"""Prioritized planning in space-time: robots are timed one after another, each against the
+trajectories of those before it, with a priority-swap repair when one cannot be planned.
+
+For each robot in priority order: first a velocity profile along its planned path with waits
+(epso.coordination.profile); where waiting alone cannot resolve the conflict, a cooperative
+A* route on the occupancy raster (epso.coordination.spacetime). When neither works the
+robot is moved ahead of the robots that block it and planning starts over (the repair of
+priority-based search); an order tried before means the robots deadlock, and the failure
+names them.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from epso.coordination.profile import Blocked, time_along_path
+from epso.coordination.spacetime import search
+from epso.coordination.trajectory import Trajectory, min_separation
+from epso.errors import ParameterError
+from epso.geodesic import FreeSpaceGraph, free_space
+from epso.occupancy import build_grid
+from epso.scenario import Scenario
+
+PRIORITIES = ("scenario", "longest-first")
+
+
+@dataclass(frozen=True)
+class CoordinationParams:
+    """Tuning: the reference speed (a share of cruise, so the tracker can catch up), the
+    margin on top of two radii, clock and raster steps, and how many repairs to try."""
+
+    speed_fraction: float = 0.7
+    margin_m: float = 0.4
+    dt_s: float = 0.1
+    grid_resolution_m: float = 0.25
+    static_margin_m: float = 0.1
+    """Space-time search cells must clear shelves by radius + this."""
+    max_repairs: int = 32
+
+
+@dataclass(frozen=True, eq=False)
+class Coordination:
+    """The outcome: per robot (scenario order) its trajectory or None, how it was planned
+    (``profile``, ``spacetime`` or ``failed``), the order used, and the summary figures."""
+
+    ok: bool
+    message: str
+    trajectories: tuple[Trajectory | None, ...]
+    methods: tuple[str, ...]
+    order: tuple[int, ...]
+    conflict: tuple[str, ...]
+    """Names of the robots in conflict when planning failed (empty when ok)."""
+    repairs: int
+    planning_time_s: float
+    separation_m: float
+    """The separation every planned pair keeps (2 r + margin)."""
+    min_separation_m: float
+    makespan_s: float
+    sum_of_travel_s: float
+
+
+def priority_order(paths: Sequence[np.ndarray], priority: str) -> list[int]:
+    """Robot indices in planning order: scenario order, or the longest path first (ties: scenario order)."""
+    if priority not in PRIORITIES:
+        raise ParameterError(f"priority: unknown priority {priority!r} (known: {', '.join(PRIORITIES)})")
+    if priority == "scenario":
+        return list(range(len(paths)))
+    lengths = [float(np.linalg.norm(np.diff(np.asarray(p).reshape(-1, 2), axis=0), axis=1).sum()) for p in paths]
+    return sorted(range(len(paths)), key=lambda i: (-lengths[i], i))
+
+
+def coordinate(
+    scenario: Scenario, paths: Sequence[np.ndarray], *, priority: str = "scenario",
+    params: CoordinationParams | None = None,
+) -> Coordination:
+    """Time every robot's path (or re-route it in space-time) so all pairs keep 2 r + margin."""
+    p = params or CoordinationParams()
+    t0 = time.perf_counter()
+    names = [r.name for r in scenario.robots]
+    order = priority_order(paths, priority)
+    speed = p.speed_fraction * scenario.robot.cruise_speed
+    sep = 2.0 * scenario.robot.radius + p.margin_m
+    tried: set[tuple[int, ...]] = set()
+    space = _Space(scenario, p)
+    repairs = 0
+    while True:
+        tried.add(tuple(order))
+        done, failed = _plan_in_order(scenario, paths, order, speed, sep, p, space)
+        if failed is None:
+            return _summary(True, "", done, order, (), repairs, t0, sep, names)
+        i, blocked = failed
+        blockers = [order[k] for k in blocked.robots]
+        new = _promote(order, i, blockers)
+        if new is None or tuple(new) in tried or repairs >= p.max_repairs:
+            conflict = tuple(names[k] for k in [i, *blockers])
+            return _summary(False, _deadlock(names[i], blockers, names, blocked), done, order, conflict, repairs,
+                            t0, sep, names)
+        order, repairs = new, repairs + 1
+
+
+class _Space:
+    """The free-space raster for the space-time search, built on first use only."""
+
+    def __init__(self, scenario: Scenario, p: CoordinationParams) -> None:
+        self._args = (scenario, p)
+        self._space: FreeSpaceGraph | None = None
+
+    def get(self) -> FreeSpaceGraph:
+        """The raster of cells clearing shelves by radius + static margin."""
+        if self._space is None:
+            scenario, p = self._args
+            grid = build_grid(scenario, resolution=0.1)
+            self._space = free_space(grid, scenario.robot.radius + p.static_margin_m, p.grid_resolution_m)
+        return self._space
+
+
+def _plan_in_order(
+    scenario: Scenario, paths: Sequence[np.ndarray], order: Sequence[int], speed: float, sep: float,
+    p: CoordinationParams, space: _Space,
+) -> tuple[dict[int, tuple[Trajectory, str]], tuple[int, Blocked] | None]:
+    """Plan robots in ``order``; stop at the first that cannot be planned (its index and why)."""
+    done: dict[int, tuple[Trajectory, str]] = {}
+    for i in order:
+        others = [done[k][0] for k in order if k in done]
+        out = time_along_path(paths[i], others, speed=speed, dt=p.dt_s, separation=sep)
+        method = "profile"
+        if isinstance(out, Blocked):
+            r = scenario.robots[i]
+            alt = search(space.get(), np.asarray(r.start), np.asarray(path_end(paths[i])), others, speed=speed,
+                         separation=sep)
+            if isinstance(alt, Blocked):
+                return done, (i, out if out.robots else alt)
+            out, method = alt, "spacetime"
+        done[i] = (out, method)
+    return done, None
+
+
+def path_end(path: np.ndarray) -> np.ndarray:
+    """The last point of a path (where its robot parks)."""
+    return np.asarray(path, dtype=float).reshape(-1, 2)[-1]
+
+
+def _promote(order: list[int], i: int, blockers: Sequence[int]) -> list[int] | None:
+    """The order with robot i moved just ahead of the earliest robot blocking it (None: no blocker)."""
+    before = [k for k in blockers if order.index(k) < order.index(i)]
+    if not before:
+        return None
+    first = min(order.index(k) for k in before)
+    new = [k for k in order if k != i]
+    new.insert(first, i)
+    return new
+
+
+def _deadlock(name: str, blockers: Sequence[int], names: Sequence[str], blocked: Blocked) -> str:
+    """One line naming the robots that cannot be coordinated and where."""
+    others = ", ".join(names[k] for k in blockers) or "no robot (the floor)"
+    x, y = blocked.where
+    return (f"deadlock: {name} cannot be planned around {others} in any priority order tried "
+            f"({blocked.reason}, near [{x:.1f}, {y:.1f}])")
+
+
+def _summary(
+    ok: bool, message: str, done: dict[int, tuple[Trajectory, str]], order: Sequence[int],
+    conflict: tuple[str, ...], repairs: int, t0: float, sep: float, names: Sequence[str],
+) -> Coordination:
+    """The Coordination value with makespan, sum of travel times and the minimum separation."""
+    trajs = tuple(done[i][0] if i in done else None for i in range(len(names)))
+    methods = tuple(done[i][1] if i in done else "failed" for i in range(len(names)))
+    planned = [t for t in trajs if t is not None]
+    min_sep = min_separation(planned)[0] if len(planned) > 1 else float("inf")
+    makespan = max((t.arrival for t in planned), default=0.0)
+    travel = float(sum(t.arrival for t in planned))
+    return Coordination(ok, message, trajs, methods, tuple(order), conflict, repairs, time.perf_counter() - t0,
+                        sep, min_sep, makespan, travel)

@@ -1,0 +1,145 @@
+"""Cooperative A* in space-time: a new route for one robot on the occupancy raster, against the
+timed trajectories of the robots planned before it, where waiting on its own path cannot help
+(a swap in a corridor with a passing place: step into the bay, let the other pass).
+
+States are (free cell, clock step); each step of ``dt = resolution / speed`` the robot moves
+to one of its 8 neighbours or waits. A state is allowed when every earlier robot is at least
+the separation away at that step (and halfway through it). The heuristic is the static
+geodesic distance to the goal (epso.geodesic, the same field the planners use); once every
+earlier robot has parked, states no longer depend on time and are merged.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Sequence
+
+import numpy as np
+
+from epso.coordination.profile import Blocked
+from epso.coordination.trajectory import Trajectory
+from epso.geodesic import FreeSpaceGraph, geodesic_field
+
+MOVES = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
+"""(drow, dcol): wait first, then the 4 straight and 4 diagonal moves."""
+
+
+def search(
+    space: FreeSpaceGraph, start: np.ndarray, goal: np.ndarray, others: Sequence[Trajectory], *,
+    speed: float, separation: float, max_expansions: int = 200_000,
+) -> Trajectory | Blocked:
+    """Earliest-arrival route from start to goal (staying there for good) avoiding ``others``."""
+    res = space.resolution
+    dt = res / speed
+    ny, nx = space.shape
+    # start and goal snap to their nearest free cell (a start may sit closer to a shelf than the raster's clearance)
+    s_cell, g_cell = (int(space.nearest_free[space.cell_of(p)[0]]) for p in (start, goal))
+    if not space.free.flat[s_cell] or not space.free.flat[g_cell]:
+        return Blocked((), (float(start[0]), float(start[1])), "the floor has no free cell for it")
+    h = geodesic_field(space, (float(goal[0]), float(goal[1]))).distance / res
+    last = max((tr.arrival for tr in others), default=0.0)
+    n_static = int(np.ceil(last / dt)) + 1
+    occ = _positions(others, dt, n_static + 1)  # (n_static + 1, J, 2); the last row: all parked
+    sep2 = separation * separation
+    centres = space.center_of(np.arange(ny * nx))
+    goal_free_from = _goal_free_from(occ, centres[g_cell], sep2)
+    if goal_free_from is None:
+        return Blocked(_near(occ, centres[g_cell], sep2), tuple(map(float, goal)), "another robot parks at its goal")
+    if not _free(occ, centres[[s_cell]], 0, n_static, sep2)[0]:
+        return Blocked(_near(occ, centres[s_cell], sep2), tuple(map(float, start)), "its start is taken at time 0")
+    came: dict[tuple[int, int], tuple[int, int] | None] = {(s_cell, 0): None}
+    heap = [(float(h[s_cell]), 0, s_cell)]
+    expansions, best = 0, (float(h[s_cell]), s_cell)
+    while heap and expansions < max_expansions:
+        _, n, cell = heapq.heappop(heap)
+        expansions += 1
+        if cell == g_cell and n >= goal_free_from:
+            return _trajectory(came, (cell, min(n, n_static)), n, centres, start, goal, dt)
+        best = min(best, (float(h[cell]), cell))
+        nbrs = _neighbours(space.free, cell)
+        m = n + 1
+        keys = [(c, min(m, n_static)) for c in nbrs]
+        fresh = [i for i, k in enumerate(keys) if k not in came]
+        if not fresh:
+            continue
+        cand = np.array([nbrs[i] for i in fresh])
+        ok = _free(occ, centres[cand], m, n_static, sep2)
+        for i, c, good in zip(fresh, cand, ok, strict=True):
+            if good:
+                came[keys[i]] = (cell, min(n, n_static))
+                heapq.heappush(heap, (m + float(h[c]), m, int(c)))
+    stuck_at = centres[best[1]]
+    return Blocked(_near(occ, stuck_at, (separation + 2.0) ** 2), (float(stuck_at[0]), float(stuck_at[1])),
+                   "no route in space-time gets it past")
+
+
+def _neighbours(free: np.ndarray, cell: int) -> list[int]:
+    """The cell itself (wait) and its free 8-neighbours, no diagonal squeeze past a blocked corner."""
+    ny, nx = free.shape
+    row, col = divmod(cell, nx)
+    out = []
+    for dr, dc in MOVES:
+        r, c = row + dr, col + dc
+        if not (0 <= r < ny and 0 <= c < nx) or not free[r, c]:
+            continue
+        if dr and dc and not (free[row, c] and free[r, col]):
+            continue
+        out.append(r * nx + c)
+    return out
+
+
+def _free(occ: np.ndarray, pts: np.ndarray, m: int, n_static: int, sep2: float) -> np.ndarray:
+    """(P,) bool: each point is at least the separation from every earlier robot at steps m-1 and m."""
+    a = occ[min(max(m - 1, 0), n_static)]
+    b = occ[min(m, n_static)]
+    both = np.concatenate([a, b])
+    d2 = ((pts[:, None, :] - both[None]) ** 2).sum(axis=2)
+    return d2.min(axis=1) >= sep2
+
+
+def _positions(others: Sequence[Trajectory], dt: float, steps: int) -> np.ndarray:
+    """Positions (steps, J, 2) of the earlier robots at each clock step (J = 0: shape (steps, 1, 2) far away)."""
+    if not others:
+        return np.full((steps, 1, 2), 1e9)
+    t = np.arange(steps) * dt
+    return np.stack([tr.at(t) for tr in others], axis=1)
+
+
+def _goal_free_from(occ: np.ndarray, g: np.ndarray, sep2: float) -> int | None:
+    """First step from which no earlier robot comes near the goal again; None if one parks there."""
+    busy = (((occ - g) ** 2).sum(axis=2) < sep2).any(axis=1)
+    if busy[-1]:
+        return None
+    idx = np.flatnonzero(busy)
+    return int(idx[-1]) + 1 if len(idx) else 0
+
+
+def _near(occ: np.ndarray, p: np.ndarray, r2: float) -> tuple[int, ...]:
+    """Earlier robots that come within sqrt(r2) of p at some step."""
+    close = (((occ - p) ** 2).sum(axis=2) < r2).any(axis=0)
+    return tuple(int(j) for j in np.flatnonzero(close)) if occ[0, 0, 0] < 1e8 else ()
+
+
+def _trajectory(
+    came: dict, end: tuple[int, int], n: int, centres: np.ndarray, start: np.ndarray, goal: np.ndarray, dt: float,
+) -> Trajectory:
+    """Read the route back from state ``end`` reached at step ``n``: cell centres at their
+    steps, the exact start and goal at its ends."""
+    states = []
+    key: tuple[int, int] | None = end
+    steps_back = n
+    while key is not None:
+        states.append((key[0], steps_back))
+        key = came[key]
+        steps_back -= 1
+    states.reverse()
+    cells = np.array([c for c, _ in states])
+    times = np.array([s for _, s in states], dtype=float) * dt
+    pts = centres[cells].copy()
+    pts[0] = start
+    pts = np.vstack([pts, goal])
+    times = np.append(times, times[-1] + dt)
+    keep = np.ones(len(pts), bool)
+    same = np.all(pts[1:] == pts[:-1], axis=1)
+    keep[1:-1] = ~(same[:-1] & same[1:])
+    return Trajectory(pts[keep], times[keep])
