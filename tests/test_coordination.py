@@ -55,7 +55,7 @@ def test_head_on_on_one_line_cannot_be_resolved_by_waiting() -> None:
     assert isinstance(out, Blocked) and out.robots == (0,)
 
 
-@pytest.mark.parametrize("planner", ["mpso", "epso-safe"])
+@pytest.mark.parametrize("planner", ["mpso", pytest.param("epso-safe", marks=pytest.mark.slow)])
 def test_crossing_16_keeps_separation(planner: str) -> None:
     s = load_scenario("crossing-16")
     c = coordinate(s, [r.path for r in plan(s, planner, 0).robots])
@@ -116,7 +116,7 @@ def test_sixteen_robots_on_a_100_m_floor_plan_within_two_seconds() -> None:
     for r in doc["robots"]:
         r["start"], r["goal"] = [v * k for v in r["start"]], [v * k for v in r["goal"]]
     s = parse_scenario(yaml.safe_dump(doc))
-    paths = [r.path for r in plan(s, "mpso", 0).robots]
+    paths = _straight(s)  # every robot crosses the middle: the coordination, not the planner, is timed
     t0 = time.process_time()
     c = coordinate(s, paths)
     cpu = time.process_time() - t0

@@ -157,10 +157,12 @@ def _promote(order: list[int], i: int, blockers: Sequence[int]) -> list[int] | N
 
 def _deadlock(name: str, blockers: Sequence[int], names: Sequence[str], blocked: Blocked) -> str:
     """One line naming the robots that cannot be coordinated and where."""
-    others = ", ".join(names[k] for k in blockers) or "no robot (the floor)"
     x, y = blocked.where
-    return (f"deadlock: {name} cannot be planned around {others} in any priority order tried "
-            f"({blocked.reason}, near [{x:.1f}, {y:.1f}])")
+    where = f"{name}: {blocked.reason}, near [{x:.1f}, {y:.1f}]"
+    if not blockers:
+        return f"plan failed: {name} cannot be timed or routed ({where})"
+    robots = " and ".join([name, ", ".join(names[k] for k in blockers)])
+    return f"deadlock: {robots} block each other in every priority order tried ({where})"
 
 
 def _summary(

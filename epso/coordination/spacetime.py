@@ -5,7 +5,7 @@ timed trajectories of the robots planned before it, where waiting on its own pat
 States are (free cell, clock step); each step of ``dt = resolution / speed`` the robot moves
 to one of its 8 neighbours or waits. A state is allowed when every earlier robot is at least
 the separation away at that step (and halfway through it). The heuristic is the static
-geodesic distance to the goal (epso.geodesic, the same field the planners use); once every
+distance to the goal, admissible (so the first arrival found is the earliest); once every
 earlier robot has parked, states no longer depend on time and are merged.
 """
 
@@ -18,10 +18,13 @@ import numpy as np
 
 from epso.coordination.profile import Blocked
 from epso.coordination.trajectory import Trajectory
-from epso.geodesic import FreeSpaceGraph, geodesic_field
+from epso.geodesic import CENTRE_WEIGHT, FreeSpaceGraph, geodesic_field
 
 MOVES = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
 """(drow, dcol): wait first, then the 4 straight and 4 diagonal moves."""
+MOVE_COST = 0.02
+"""Extra cost per cell moved, in steps: of two routes arriving at the same time the one that
+waits instead of wandering wins (time alone does not tell them apart)."""
 
 
 def search(
@@ -36,7 +39,7 @@ def search(
     s_cell, g_cell = (int(space.nearest_free[space.cell_of(p)[0]]) for p in (start, goal))
     if not space.free.flat[s_cell] or not space.free.flat[g_cell]:
         return Blocked((), (float(start[0]), float(start[1])), "the floor has no free cell for it")
-    h = geodesic_field(space, (float(goal[0]), float(goal[1]))).distance / res
+    h = _heuristic(space, g_cell, goal)
     last = max((tr.arrival for tr in others), default=0.0)
     n_static = int(np.ceil(last / dt)) + 1
     occ = _positions(others, dt, n_static + 1)  # (n_static + 1, J, 2); the last row: all parked
@@ -48,10 +51,10 @@ def search(
     if not _free(occ, centres[[s_cell]], 0, n_static, sep2)[0]:
         return Blocked(_near(occ, centres[s_cell], sep2), tuple(map(float, start)), "its start is taken at time 0")
     came: dict[tuple[int, int], tuple[int, int] | None] = {(s_cell, 0): None}
-    heap = [(float(h[s_cell]), 0, s_cell)]
+    heap = [(float(h[s_cell]), 0.0, 0, s_cell)]
     expansions, best = 0, (float(h[s_cell]), s_cell)
     while heap and expansions < max_expansions:
-        _, n, cell = heapq.heappop(heap)
+        _, g, n, cell = heapq.heappop(heap)
         expansions += 1
         if cell == g_cell and n >= goal_free_from:
             return _trajectory(came, (cell, min(n, n_static)), n, centres, start, goal, dt)
@@ -67,10 +70,29 @@ def search(
         for i, c, good in zip(fresh, cand, ok, strict=True):
             if good:
                 came[keys[i]] = (cell, min(n, n_static))
-                heapq.heappush(heap, (m + float(h[c]), m, int(c)))
+                cost = g + 1.0 + MOVE_COST * _step_length(cell, int(c), nx)
+                heapq.heappush(heap, (cost + float(h[c]), cost, m, int(c)))
     stuck_at = centres[best[1]]
     return Blocked(_near(occ, stuck_at, (separation + 2.0) ** 2), (float(stuck_at[0]), float(stuck_at[1])),
                    "no route in space-time gets it past")
+
+
+def _heuristic(space: FreeSpaceGraph, g_cell: int, goal: np.ndarray) -> np.ndarray:
+    """Steps to the goal, never more than the true number (so the first arrival found is the
+    earliest): the larger of the Chebyshev distance (8-connected, one step per move) and the
+    geodesic metres divided by the most a metre can cost there and by the diagonal step."""
+    ny, nx = space.shape
+    rows, cols = np.divmod(np.arange(ny * nx), nx)
+    gr, gc = divmod(g_cell, nx)
+    cheb = np.maximum(np.abs(rows - gr), np.abs(cols - gc)).astype(float)
+    geo = geodesic_field(space, (float(goal[0]), float(goal[1]))).distance
+    return np.maximum(cheb, geo / ((1.0 + CENTRE_WEIGHT) * np.sqrt(2.0) * space.resolution))
+
+
+def _step_length(a: int, b: int, nx: int) -> float:
+    """Cells moved between two neighbouring cells: 0 (wait), 1 or sqrt(2)."""
+    dr, dc = abs(a // nx - b // nx), abs(a % nx - b % nx)
+    return float(np.hypot(dr, dc))
 
 
 def _neighbours(free: np.ndarray, cell: int) -> list[int]:
