@@ -1,0 +1,169 @@
+"""The result-JSON golden cases shared by tests/test_result_goldens.py and scripts/make_result_goldens.py.
+
+Every thesis map x planner x seed 0-2 x dynamics x avoidance mode, plus the hidden-style
+cases of tests/test_trial.py (head-on swap, x-crossing, wall drive, injected NaN, timeout).
+A case's golden is its result JSON with ``wall_time_s`` and ``planning_time_s`` removed,
+written compactly (no spaces) in the result's own key order, so a comparison is byte-for-byte.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+GOLDEN_DIR = Path(__file__).resolve().parent / "golden" / "results"
+MAPS = ("thesis-env1", "thesis-env2", "thesis-env3")
+PLANNERS = ("mpso", "epso", "epso-safe")
+SEEDS = (0, 1, 2)
+DYNAMICS = ("mujoco", "kinematic")
+AVOIDANCE = ("yield", "thesis", "none")
+TIMINGS = ("wall_time_s", "planning_time_s")
+
+EASY = {
+    "name": "easy",
+    "world": {"width": 20, "height": 20},
+    "obstacles": [{"kind": "box", "name": "shelf", "min": [8, 7], "max": [12, 13]}],
+    "robots": [{"name": "r1", "start": [3, 10], "goal": [17, 10]}, {"name": "r2", "start": [3, 3], "goal": [17, 3]}],
+}
+SWAP = {
+    "name": "swap",
+    "world": {"width": 20, "height": 10},
+    "robots": [{"name": "a", "start": [3, 5], "goal": [17, 5]}, {"name": "b", "start": [17, 5], "goal": [3, 5]}],
+}
+CROSS = {
+    "name": "cross",
+    "world": {"width": 30, "height": 18},
+    "robots": [{"name": "a", "start": [27, 14], "goal": [3, 4]}, {"name": "b", "start": [3, 14], "goal": [27, 4]}],
+}
+WALL = {
+    "name": "wall",
+    "world": {"width": 10, "height": 10},
+    "robots": [{"name": "r1", "start": [5, 5], "goal": [8, 5], "heading_deg": 0}],
+}
+SWAP_PATHS = ([[3, 5], [17, 5]], [[17, 5], [3, 5]])
+CROSS_PATHS = ([[27, 14], [3, 4]], [[3, 14], [27, 4]])
+WALL_PATHS = ([[5, 5], [9.8, 5]],)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One golden: a file name and the run_trial call that produces it."""
+
+    name: str
+    scenario: Any
+    planner: str
+    seed: int
+    kwargs: tuple[tuple[str, Any], ...] = ()
+    hook: str | None = None
+    """Name of a control hook in HOOKS (NaN injection), or None."""
+
+    @property
+    def path(self) -> Path:
+        return GOLDEN_DIR / f"{self.name}.json"
+
+    @property
+    def slow(self) -> bool:
+        """Outside the default run: seeds 1-2, and at seed 0 all but one avoidance mode per
+        (map, planner, dynamics), chosen as a Latin square (every map and every planner meets
+        every mode in both dynamics; the twin's square is shifted by one, so each (map, planner)
+        is driven in two modes)."""
+        if not isinstance(self.scenario, str):
+            return False
+        d = dict(self.kwargs)
+        if self.seed != 0:
+            return True
+        shift = DYNAMICS.index(d["dynamics"])
+        k = (MAPS.index(self.scenario) + PLANNERS.index(self.planner) + shift) % len(AVOIDANCE)
+        return d["avoidance"] != AVOIDANCE[k]
+
+
+def _nan_after_1s_first_wheel(t: float, wheels: np.ndarray) -> None:
+    if t > 1.0:
+        wheels[0, 0] = np.nan
+
+
+def _nan_after_1s_all(t: float, wheels: np.ndarray) -> None:
+    if t > 1.0:
+        wheels[:] = np.nan
+
+
+HOOKS: dict[str, Callable[[float, np.ndarray], None]] = {
+    "nan-first-wheel": _nan_after_1s_first_wheel,
+    "nan-all": _nan_after_1s_all,
+}
+
+
+def _hidden_cases() -> list[Case]:
+    def paths(ps: tuple) -> tuple:
+        return ("paths", tuple(tuple(map(tuple, p)) for p in ps))
+
+    cases = [
+        Case("case-easy-epso-safe", EASY, "epso-safe", 0),
+        Case("case-easy-mpso-s3", EASY, "mpso", 3),
+        Case("case-easy-timeout", EASY, "epso-safe", 0, (("time_limit", 3.0),)),
+        Case("case-head-on-swap-yield", SWAP, "straight", 0, (paths(SWAP_PATHS), ("avoidance", "yield"))),
+        Case("case-head-on-swap-none", SWAP, "straight", 0,
+             (paths(SWAP_PATHS), ("avoidance", "none"), ("stuck_time_s", 3))),
+        Case("case-wall-drive-none", WALL, "into-wall", 0,
+             (paths(WALL_PATHS), ("avoidance", "none"), ("stuck_time_s", 3))),
+        Case("case-wall-drive-yield", WALL, "into-wall", 0, (paths(WALL_PATHS), ("stuck_time_s", 3))),
+        Case("case-nan-mujoco", EASY, "epso-safe", 0, (), "nan-first-wheel"),
+        Case("case-nan-kinematic", EASY, "epso-safe", 0, (("dynamics", "kinematic"),), "nan-all"),
+    ]
+    for dyn in DYNAMICS:
+        cases.append(Case(f"case-x-crossing-{dyn}", CROSS, "straight", 0, (paths(CROSS_PATHS), ("dynamics", dyn))))
+    return cases
+
+
+def all_cases() -> list[Case]:
+    """Every golden case, thesis maps first."""
+    cases = [
+        Case(f"{m}-{p}-s{s}-{dyn}-{av}", m, p, s, (("dynamics", dyn), ("avoidance", av)))
+        for m in MAPS for p in PLANNERS for s in SEEDS for dyn in DYNAMICS for av in AVOIDANCE
+    ]
+    return cases + _hidden_cases()
+
+
+@lru_cache(maxsize=32)
+def _plan(scenario: str, planner: str, seed: int) -> Any:
+    """Plan once per (map, planner, seed): the six trials on it share the plan (same result JSON)."""
+    from epso.planners import plan
+    from epso.scenario import load_scenario
+
+    return plan(load_scenario(scenario), planner, seed)
+
+
+def run_case(case: Case) -> str:
+    """The case's golden text: compact result JSON without the timings, with a trailing newline."""
+    from epso.scenario import load_scenario, scenario_from_dict
+    from sim.trial import run_trial
+
+    kwargs = dict(case.kwargs)
+    if "paths" in kwargs:
+        kwargs["paths"] = [np.asarray(p, dtype=float) for p in kwargs["paths"]]
+    if isinstance(case.scenario, str):
+        scenario = load_scenario(case.scenario)
+        kwargs["plan"] = _plan(case.scenario, case.planner, case.seed)
+    else:
+        scenario = scenario_from_dict(case.scenario)
+    if case.hook is not None:
+        kwargs["control_hook"] = HOOKS[case.hook]
+    cwd = os.getcwd()
+    with tempfile.TemporaryDirectory() as tmp:
+        os.chdir(tmp)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory on a warning
+        try:
+            result = run_trial(scenario, case.planner, case.seed, **kwargs)
+        finally:
+            os.chdir(cwd)
+    d = result.to_dict()
+    for key in TIMINGS:
+        d.pop(key, None)
+    return json.dumps(d, separators=(",", ":")) + "\n"
