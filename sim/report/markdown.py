@@ -1,0 +1,152 @@
+"""report.md from the computed report: sections in the order a reviewer reads them.
+
+Outcome rates first, then metric summaries, claim verdicts per layer, the thesis side by
+side, parameter studies, figures and the methods. Text only: every number comes from
+``sim.report.tables`` applied to values computed from the store.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from sim.report import tables
+from sim.report.metrics import LAYERS
+from sim.report.thesis import EXECUTION_TIME
+
+if TYPE_CHECKING:
+    from sim.report.write import ReportData
+
+METHODS = """\
+- **Rates**: success = every robot of the trial succeeded (trial status `success`; in the planned
+  layer: every robot's plan is collision-free and reaches the goal). Reach = a robot arrived
+  (planned layer: its plan counts). Intervals are Wilson score 95% intervals (scipy `binomtest`).
+- **Metrics**: mean, sample std (ddof = 1) and the t-based 95% interval of the mean, with n.
+  Driven length, travel time, driven turn points and energy count only robots that arrived; planned
+  metrics count only plans that are collision-free and reach the goal. The rest are counted in the
+  outcome table's "not counted" column. A spread of exactly zero over two or more seeds is flagged:
+  there the seeds are not replicates (the planner is deterministic on that map); use generated
+  scenario families (a sweep's `family:` scenarios) for real replicates.
+- **Claims**: one-sided tests of "candidate better than baseline". Paired t-test on the replicates
+  both planners share (same scenario, floor seed, seed and robot; epso reuses mpso's waypoints for a
+  seed) when there are at least two, else Welch's t-test; both p-values are shown. A difference with
+  no spread at all is exact (`exact`). Holm's correction runs across the claim file within each layer.
+  The improvement is baseline − candidate for `lower` claims (candidate − baseline for `higher`), with
+  its 95% interval. The margin is the claim's equivalence margin (default 1% of the baseline mean for
+  lengths and times, 1 turn point).
+- **Verdicts**, first rule that applies: *undefined* when the candidate reaches the goal less often
+  than the baseline; *inconclusive* when there is too little data to test; *holds* when significant
+  after Holm and the improvement exceeds the margin, *trivial* when significant but within it;
+  *trivial* when the whole 95% interval lies within ± margin; *does not hold* when the candidate is
+  significantly worse (Holm) by more than the margin (*trivial* if within it); else *inconclusive*.
+"""
+
+
+def table(t: tables.Table) -> str:
+    """A GitHub markdown table."""
+    header, rows = t
+    if not rows:
+        return "_(no rows)_\n"
+    esc = [[c.replace("|", "\\|") for c in r] for r in [header, *rows]]
+    lines = ["| " + " | ".join(esc[0]) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(r) + " |" for r in esc[1:]]
+    return "\n".join(lines) + "\n"
+
+
+def _header(d: ReportData) -> list[str]:
+    """Title, provenance (which commands produced the store and this report) and counts."""
+    meta = d.store.meta
+    sweep_cmd = next((meta[k] for k in ("command", "command_line", "argv") if k in meta), None)
+    errors = sum(t.status == "error" for t in d.store.trials)
+    commits = sorted({t.git_commit or "–" for t in d.store.trials})
+    versions = sorted({t.version or "–" for t in d.store.trials})
+    out = [f"# Report: {meta.get('sweep') or d.store.trials[0].sweep or d.store.path.parent.name}", "",
+           f"Produced by `{d.command}` from `{d.store.path}` ({len(d.store.trials)} trials, {errors} errors).",
+           f"The store was written by `{sweep_cmd}`." if sweep_cmd else
+           "The store's meta table does not record the command that wrote it.",
+           f"Claims: `{d.claims_path}`. Project versions: {', '.join(versions)}; commits: {', '.join(commits)}.",
+           "Every number below is computed from the store by that command.", ""]
+    if meta.get("created_at"):
+        out.insert(4, f"Sweep created at {meta['created_at']}.")
+    return out
+
+
+def _metrics(d: ReportData) -> list[str]:
+    """One metric table per cell, with its zero-spread warnings."""
+    out = ["## Metrics per cell and robot", "", "mean ± std [95% CI] (n)", ""]
+    for cell, t, warnings in tables.metric_tables(d.observations):
+        out += [f"### {cell.layer} · {cell.scenario} · {cell.planner} · {cell.avoidance} · "
+                f"{cell.params_label()} · {cell.block or '–'}", "", table(t)]
+        if warnings:
+            out += [f"> **Warning: zero spread across seeds** ({'; '.join(warnings)}): the seeds are not "
+                    "replicates here. Use generated scenario families for real replicates.", ""]
+    return out
+
+
+def _claims(d: ReportData) -> list[str]:
+    """Verdict counts, then one verdict table per layer."""
+    out = ["## Claims", "", f"Claim file `{d.claims_path}` ({len(d.claims)} claims, {len(d.claim_tests)} tests).", ""]
+    if not d.claim_tests:
+        return out + ["No claim could be tested: the store has no cells in which both planners of a claim ran.", ""]
+    out += [table(tables.verdict_counts(d.claim_tests)), ""]
+    for layer in LAYERS:
+        t = tables.verdict_table(d.claim_tests, layer)
+        if t[1]:
+            out += [f"### Verdicts: {layer} results", "", table(t), ""]
+    return out
+
+
+def _thesis(d: ReportData) -> list[str]:
+    """Our means beside the thesis', and the tests on the thesis' own runs."""
+    out = ["## Against the thesis", "",
+           f"The thesis' time column is its {EXECUTION_TIME}. It is set beside two quantities of ours "
+           "that it mixes: travel time (`time_to_goal_s`, simulated motion) and planning time "
+           "(`planning_time_s`, computation); neither is the same quantity, so their ratios are labelled.", ""]
+    if d.side:
+        out += ["### Our means beside Tables 4.6, 4.9 and 4.12", "", table(tables.side_table(d.side)), ""]
+    else:
+        out += ["No default-parameter mpso/epso trials on thesis-env1..3 in the store.", ""]
+    out += ["### The same tests on the thesis' own per-run tables (4.7-4.8, 4.10-4.11, 4.13-4.14)", "",
+            "Claim: epso < mpso, per map, robot and quantity; Welch (the runs are separate simulations), "
+            "Holm across these 18 tests, 1% margin.", "", table(tables.own_table(d.own)), ""]
+    env2 = [t for t in d.own if t.env == "env2" and t.quantity == "time" and t.robot in ("robot1", "robot2")]
+    if env2:
+        out += ["Table 4.9 already contradicts the thesis' conclusion (\"EPSO ... shorter execution time ... for "
+                "every robot in all three warehouse environments\") for env2's robots 1-2: "
+                + "; ".join(f"{t.robot}: epso {tables.num(t.comparison.mean_candidate)} s vs mpso "
+                            f"{tables.num(t.comparison.mean_baseline)} s, verdict {t.verdict}" for t in env2) + ".", ""]
+    return out
+
+
+def _studies(d: ReportData) -> list[str]:
+    """One table (and figure) per parameter study."""
+    out = ["## Parameter studies", ""]
+    if not d.studies:
+        return out + ["No parameter study in the store (no planned cells differing only in planner parameters).", ""]
+    for i, s in enumerate(d.studies):
+        out += [f"### {s.scenario} · {s.planner} · {', '.join(s.varied)} · {s.block or '–'}"
+                + (f" (thesis {s.thesis_table})" if s.thesis_table else ""), "", table(tables.study_table(s))]
+        fig = d.figures.get(f"study-{i}")
+        if fig:
+            out += [f"![parameter study]({fig.name})", ""]
+    return out
+
+
+def _figures(d: ReportData) -> list[str]:
+    """The figures not shown elsewhere, each with what it shows."""
+    out = ["## Figures", ""]
+    for key, path in d.figures.items():
+        if not key.startswith("study-"):
+            out += [f"**{key}**", "", f"![{key}]({path.name})", ""]
+    if not any(k.startswith("overlay") for k in d.figures):
+        out += ["No planned-vs-driven overlay: the store's results hold no plan paths or trajectories "
+                "(trial results from before per-robot `plan`/`trajectory` fields).", ""]
+    return out
+
+
+def render(d: ReportData) -> str:
+    """The whole report.md."""
+    parts: list[str] = _header(d)
+    parts += ["## Outcome rates", "", table(tables.outcome_table(d.outcomes, d.observations)), ""]
+    parts += _claims(d) + _thesis(d) + _metrics(d) + _studies(d) + _figures(d)
+    parts += ["## Methods", "", METHODS]
+    return "\n".join(parts)

@@ -1,0 +1,100 @@
+"""The metrics a report summarises: where each comes from and when a value may be used.
+
+A metric is either a property of the plan (``plan``: one value per planned robot, whatever the
+dynamics) or of the drive (``drive``: one value per driven robot). ``arrived_only`` metrics are
+used only for robots that reached their goal (a robot that stopped half way has driven less
+and looks better); plan metrics are used only for plans that are collision-free and reach the
+goal. The margin is the equivalence margin of claims on the metric.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+LAYERS = ("planned", "kinematic", "physics")
+"""Planned results (the plans themselves), the kinematic twin's drives, MuJoCo's drives."""
+DYNAMICS_LAYER = {"kinematic": "kinematic", "mujoco": "physics"}
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One reported quantity: its label, unit, source and default equivalence margin."""
+
+    name: str
+    label: str
+    unit: str
+    source: Literal["plan", "drive"]
+    arrived_only: bool = False
+    margin_relative: float | None = None
+    margin_absolute: float | None = None
+
+    def layers(self) -> tuple[str, ...]:
+        """The result layers in which this metric exists."""
+        return ("planned",) if self.source == "plan" else ("kinematic", "physics")
+
+
+_PCT = {"margin_relative": 0.01}
+_TURN = {"margin_absolute": 1.0}
+METRICS: tuple[Metric, ...] = (
+    Metric("planned_length_m", "planned length (path tracked)", "m", "plan", **_PCT),
+    Metric("turn_points_planned", "turn points, thesis counting", "", "plan", **_TURN),
+    Metric("turn_points_resampled", "turn points, 1 m resampled", "", "plan", **_TURN),
+    Metric("max_curvature_1pm", "max curvature", "1/m", "plan", **_PCT),
+    Metric("plan_clearance_m", "planned min clearance", "m", "plan", **_PCT),
+    Metric("planning_time_s", "planning time (computation, whole plan)", "s", "plan", **_PCT),
+    Metric("executed_length_m", "driven length", "m", "drive", arrived_only=True, **_PCT),
+    Metric("time_to_goal_s", "travel time (sim)", "s", "drive", arrived_only=True, **_PCT),
+    Metric("turn_points_executed", "driven turn points, 1 m resampled", "", "drive", arrived_only=True, **_TURN),
+    Metric("tracking_error_rms_m", "tracking error rms", "m", "drive", margin_absolute=0.01),
+    Metric("tracking_error_max_m", "tracking error max", "m", "drive", margin_absolute=0.01),
+    Metric("min_clearance_m", "driven min clearance", "m", "drive", margin_absolute=0.01),
+    Metric("shelf_contacts", "shelf contacts", "", "drive", margin_absolute=0.5),
+    Metric("robot_contacts", "robot contacts", "", "drive", margin_absolute=0.5),
+    Metric("energy_j", "wheel energy", "J", "drive", arrived_only=True, **_PCT),
+)
+BY_NAME: Mapping[str, Metric] = {m.name: m for m in METRICS}
+
+
+def plan_values(robot: Mapping[str, Any], result: Mapping[str, Any]) -> dict[str, float]:
+    """The plan metrics of one robot of a result; from its ``plan`` record when stored, else from
+    the result's own planned fields (older results have no resampled turns or curvature)."""
+    plan = plan_record(robot)
+    length = plan.get("length_m")
+    if length is None:
+        length = robot.get("smoothed_length_m") if robot.get("smoothed_length_m") is not None \
+            else robot.get("planned_length_m")
+    raw = {
+        "planned_length_m": length,
+        "turn_points_planned": plan.get("turn_points", robot.get("turn_points_planned")),
+        "turn_points_resampled": plan.get("turn_points_resampled"),
+        "max_curvature_1pm": plan.get("max_curvature_1pm"),
+        "plan_clearance_m": plan.get("min_clearance_m"),
+        "planning_time_s": result.get("planning_time_s"),
+    }
+    return {k: float(v) for k, v in raw.items() if _finite(v)}
+
+
+def plan_record(robot: Mapping[str, Any]) -> Mapping[str, Any]:
+    """A robot's plan-JSON record: its ``plan`` field, or the robot itself in a plan-only result."""
+    if robot.get("plan"):
+        return robot["plan"]
+    return robot if "length_m" in robot and "reached_goal" in robot else {}
+
+
+def drive_values(robot: Mapping[str, Any], arrived: bool) -> dict[str, float]:
+    """The drive metrics of one robot; arrived-only metrics are left out for a robot that did not arrive."""
+    out = {}
+    for m in METRICS:
+        if m.source != "drive" or (m.arrived_only and not arrived):
+            continue
+        v = robot.get(m.name)
+        if _finite(v):
+            out[m.name] = float(v)
+    return out
+
+
+def _finite(v: Any) -> bool:
+    """True for a real finite number (JSON may hold null, inf as a string, or nothing)."""
+    return isinstance(v, int | float) and not isinstance(v, bool) and v == v and abs(v) != float("inf")

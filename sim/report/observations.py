@@ -1,0 +1,164 @@
+"""Stored trials as per-robot observations in cells (scenario × planner × layer × parameters).
+
+A trial gives one drive observation per robot in its dynamics' layer (kinematic or physics)
+and, once per planning seed, one plan observation per robot in the ``planned`` layer (the
+kinematic and MuJoCo trials of a seed share the plan). Each observation says whether the robot
+counts as a success there (plan: collision-free and at the goal; drive: arrived) and carries
+only the metric values that may be used (metrics.py says which).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sim.report.load import StoredTrial
+from sim.report.metrics import DYNAMICS_LAYER, drive_values, plan_record, plan_values
+
+PLAN_ONLY = "plan"
+"""A sweep's ``dynamics: plan`` trials plan without driving: they belong to the planned layer only."""
+
+
+@dataclass(frozen=True, order=True)
+class Cell:
+    """What a group of replicates shares: everything in a spec except the seeds."""
+
+    layer: str
+    scenario: str
+    planner: str
+    avoidance: str
+    coordination: str
+    params: tuple[tuple[str, str], ...]
+    block: str
+
+    def context(self) -> tuple:
+        """The cell without its planner: two planners are compared within one context."""
+        return (self.layer, self.scenario, self.avoidance, self.coordination, self.params, self.block)
+
+    def params_label(self) -> str:
+        """``k=v, ...`` of the non-default parameters, or ``defaults``."""
+        return ", ".join(f"{k}={v}" for k, v in self.params) or "defaults"
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One robot of one replicate (floor seed, seed) in a cell."""
+
+    cell: Cell
+    unit: tuple[int, int]
+    robot: str
+    ok: bool
+    flag: str
+    values: Mapping[str, float]
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One replicate of a cell: its status and each robot's success there."""
+
+    cell: Cell
+    unit: tuple[int, int]
+    status: str
+    robots: tuple[tuple[str, bool], ...]
+
+
+def scenario_label(spec: Mapping[str, Any]) -> str:
+    """A built-in name, a path's stem, or ``family(params)`` for generated floors."""
+    if spec.get("family"):
+        fp = spec.get("family_params") or {}
+        inner = ",".join(f"{k}={fp[k]}" for k in sorted(fp))
+        return f"{spec['family']}({inner})" if inner else str(spec["family"])
+    s = str(spec.get("scenario") or "?")
+    return Path(s).stem if s.endswith((".yaml", ".yml")) else s
+
+
+def cell_of(spec: Mapping[str, Any], layer: str) -> Cell:
+    """The cell of a spec in a layer; the planned layer keeps only planner parameters."""
+    params = spec.get("params") or {}
+    keep = {k: v for k, v in params.items() if layer != "planned" or str(k).startswith("planner.")}
+    planned = layer == "planned"
+    return Cell(
+        layer=layer, scenario=scenario_label(spec), planner=str(spec.get("planner")),
+        avoidance="-" if planned else str(spec.get("avoidance", "-")),
+        coordination=str(spec.get("coordination", "none")),
+        params=tuple(sorted((str(k), json.dumps(v)) for k, v in keep.items())),
+        block=str(spec.get("block") or ""),
+    )
+
+
+def unit_of(spec: Mapping[str, Any]) -> tuple[int, int]:
+    """The replicate: (floor seed or -1, planner/trial seed)."""
+    fs = spec.get("floor_seed")
+    return (-1 if fs is None else int(fs), int(spec.get("seed", 0)))
+
+
+def layer_of(spec: Mapping[str, Any]) -> str:
+    """kinematic or physics, from the spec's dynamics."""
+    return DYNAMICS_LAYER.get(str(spec.get("dynamics", "mujoco")), str(spec.get("dynamics")))
+
+
+def _plan_ok(robot: Mapping[str, Any]) -> tuple[bool, str]:
+    """Whether a robot's plan counts (collision-free and at the goal) and the flag when not."""
+    plan = plan_record(robot)
+    if not plan:
+        return True, "plan validity not stored"
+    if not plan.get("reached_goal", False):
+        return False, "plan ends short of the goal"
+    if not plan.get("collision_free", False):
+        return False, "plan not collision-free"
+    return True, ""
+
+
+def _drive_ok(robot: Mapping[str, Any]) -> tuple[bool, str]:
+    """Whether a robot arrived, and its status as the flag when it did not."""
+    if robot.get("reached"):
+        return True, ""
+    return False, str(robot.get("status") or "did not arrive")
+
+
+def trial_observations(t: StoredTrial, layer: str) -> tuple[Outcome, list[Observation]]:
+    """The outcome and per-robot observations of one stored trial in ``layer``."""
+    cell, unit = cell_of(t.spec, layer), unit_of(t.spec)
+    if t.result is None:
+        return Outcome(cell, unit, "error", ()), []
+    obs, robots = [], []
+    for r in t.result.get("robots", []):
+        if layer == "planned":
+            ok, flag = _plan_ok(r)
+            values = plan_values(r, t.result) if ok else {}
+        else:
+            ok, flag = _drive_ok(r)
+            values = drive_values(r, ok)
+        name = str(r.get("name"))
+        obs.append(Observation(cell, unit, name, ok, flag, values))
+        robots.append((name, ok))
+    if layer == "planned":
+        status = "success" if all(ok for _, ok in robots) else "plan_failed"
+    else:
+        status = t.status
+    return Outcome(cell, unit, status, tuple(robots)), obs
+
+
+def collect(trials: Iterable[StoredTrial]) -> tuple[list[Outcome], list[Observation]]:
+    """Outcomes and observations of every trial in every layer it belongs to (plans once per seed)."""
+    outcomes: list[Outcome] = []
+    observations: list[Observation] = []
+    planned_seen: set[tuple] = set()
+    for t in trials:
+        plan_only = str(t.spec.get("dynamics")) == PLAN_ONLY
+        if not plan_only:
+            o, obs = trial_observations(t, layer_of(t.spec))
+            outcomes.append(o)
+            observations.extend(obs)
+        if t.result is None and not plan_only:
+            continue
+        po, pobs = trial_observations(t, "planned")
+        if (po.cell, po.unit) in planned_seen:
+            continue
+        planned_seen.add((po.cell, po.unit))
+        outcomes.append(po)
+        observations.extend(pobs)
+    return outcomes, observations

@@ -1,0 +1,93 @@
+"""Planned-vs-driven overlays per map, from the plans and final trajectories in the store.
+
+One figure per scenario: a panel per planner (its lowest seed at default parameters,
+MuJoCo's trial when there is one, else the kinematic twin's), each robot's planned path
+dashed and its driven trajectory solid on the map. ``draw_trial`` is the one drawing
+function, so a shared trial figure can replace it without touching the report.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from matplotlib.figure import Figure
+
+from epso.plan_figure import draw_map
+from epso.scenario import Scenario, load_scenario
+from sim.report.figures import DPI, FIGSIZE_IN, save
+from sim.report.load import StoredTrial
+from sim.report.metrics import plan_record
+from sim.report.observations import cell_of, layer_of, unit_of
+
+PREFERRED = {"physics": 0, "kinematic": 1}
+
+
+def draw_trial(ax: Any, scenario: Scenario, result: Mapping[str, Any]) -> int:
+    """Map, then each robot's planned path (dashed) and driven trajectory (solid); returns how
+    many lines were drawn (0 when the result stores neither)."""
+    draw_map(ax, scenario)
+    drawn = 0
+    for i, r in enumerate(result.get("robots", [])):
+        color = f"C{i % 10}"
+        path = plan_record(r).get("path")
+        if path:
+            xs, ys = zip(*path, strict=True)
+            ax.plot(xs, ys, "--", lw=1.0, color=color, alpha=0.8)
+            drawn += 1
+        traj = r.get("trajectory")
+        if traj:
+            xs, ys = zip(*traj, strict=True)
+            ax.plot(xs, ys, "-", lw=1.8, color=color, label=f"{r.get('name')}: {r.get('status', '')}".rstrip(": "))
+            drawn += 1
+    return drawn
+
+
+def _scenario(spec: Mapping[str, Any]) -> Scenario | None:
+    """The map of a spec: a built-in or file scenario, or a generated floor when epso.generate exists."""
+    if spec.get("family"):
+        try:
+            from epso.generate import generate
+        except ImportError:
+            return None
+        return generate(spec["family"], int(spec.get("floor_seed") or 0), **(spec.get("family_params") or {}))
+    try:
+        return load_scenario(spec["scenario"])
+    except Exception:  # noqa: BLE001 - a map that no longer loads only loses its overlay
+        return None
+
+
+def pick_trials(trials: Sequence[StoredTrial]) -> dict[str, dict[str, StoredTrial]]:
+    """Per scenario label and planner: the default-parameter trial to draw (physics, lowest seed)."""
+    best: dict[str, dict[str, tuple[tuple, StoredTrial]]] = {}
+    for t in trials:
+        if t.result is None or layer_of(t.spec) not in PREFERRED:
+            continue
+        cell = cell_of(t.spec, layer_of(t.spec))
+        if cell.params:
+            continue
+        rank = (PREFERRED[cell.layer], unit_of(t.spec))
+        cur = best.setdefault(cell.scenario, {}).get(cell.planner)
+        if cur is None or rank < cur[0]:
+            best[cell.scenario][cell.planner] = (rank, t)
+    return {s: {p: v[1] for p, v in sorted(d.items())} for s, d in sorted(best.items())}
+
+
+def overlay_figure(scenario_label: str, trials: Mapping[str, StoredTrial], path: Path) -> Path | None:
+    """One panel per planner of planned (dashed) vs driven (solid) paths; None if nothing to draw."""
+    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
+    axes = fig.subplots(1, len(trials), squeeze=False)[0]
+    fig.suptitle(f"{scenario_label}: planned (dashed) vs driven (solid)")
+    drawn = 0
+    for ax, (planner, t) in zip(axes, trials.items(), strict=True):
+        scen = _scenario(t.spec)
+        if scen is None:
+            ax.set_axis_off()
+            continue
+        drawn += draw_trial(ax, scen, t.result or {})
+        u = unit_of(t.spec)
+        ax.set_title(f"{planner}, seed {u[1]}, {t.spec.get('dynamics')}: {t.status}", fontsize=9)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize="x-small", loc="upper right")
+    return save(fig, path) if drawn else None

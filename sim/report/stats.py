@@ -1,0 +1,75 @@
+"""Descriptive statistics: Wilson intervals for rates, mean/std/t-interval summaries per metric.
+
+Every interval is 95% two-sided. A summary of fewer than two values has no std or interval
+(None), so a reader sees n = 1 instead of a made-up spread.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+LEVEL = 0.95
+
+
+@dataclass(frozen=True)
+class Rate:
+    """k successes of n, with its Wilson 95% interval."""
+
+    k: int
+    n: int
+    lo: float
+    hi: float
+
+    @property
+    def p(self) -> float:
+        """The observed proportion (NaN for n = 0)."""
+        return self.k / self.n if self.n else math.nan
+
+
+@dataclass(frozen=True)
+class Summary:
+    """Mean, sample std (ddof=1) and t-based 95% interval of n values."""
+
+    n: int
+    mean: float
+    std: float | None
+    lo: float | None
+    hi: float | None
+
+    @property
+    def zero_spread(self) -> bool:
+        """True when two or more replicates gave exactly the same value."""
+        return self.n >= 2 and self.std == 0.0
+
+    def contains(self, x: float) -> bool | None:
+        """Whether x lies in the 95% interval (None when there is no interval)."""
+        if self.lo is None or self.hi is None:
+            return None
+        return self.lo <= x <= self.hi
+
+
+def wilson(k: int, n: int) -> Rate:
+    """The Wilson score 95% interval of k successes in n trials (scipy's binomtest)."""
+    if n == 0:
+        return Rate(0, 0, math.nan, math.nan)
+    ci = stats.binomtest(k, n).proportion_ci(confidence_level=LEVEL, method="wilson")
+    return Rate(k, n, float(ci.low), float(ci.high))
+
+
+def summarize(values: Sequence[float]) -> Summary:
+    """Mean, std (ddof=1) and the t-based 95% interval of ``values``."""
+    x = np.asarray(values, dtype=float)
+    n = int(x.size)
+    if n == 0:
+        return Summary(0, math.nan, None, None, None)
+    mean = float(x.mean())
+    if n == 1:
+        return Summary(1, mean, None, None, None)
+    std = float(x.std(ddof=1))
+    half = float(stats.t.ppf(0.5 + LEVEL / 2, n - 1)) * std / math.sqrt(n)
+    return Summary(n, mean, std, mean - half, mean + half)

@@ -1,0 +1,166 @@
+"""The report's tables as rows of text: outcome rates, metric summaries, verdicts, the thesis.
+
+Each function turns computed values into (header, rows) for ``markdown.table``; the
+formatting of numbers lives here, once (``num``, ``interval``, ``rate``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from collections.abc import Sequence
+
+from sim.report.evaluate import ClaimTest
+from sim.report.metrics import METRICS
+from sim.report.observations import Cell, Observation, Outcome
+from sim.report.stats import Rate, Summary, summarize, wilson
+from sim.report.studies import Study
+from sim.report.thesis import OwnTest, SideRow
+from sim.report.verdicts import VERDICTS
+
+Table = tuple[list[str], list[list[str]]]
+
+
+def num(x: float | None, digits: int = 2) -> str:
+    """A number with ``digits`` decimals, or an en dash when there is none."""
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "–"
+    return f"{x:.{digits}f}"
+
+
+def pval(p: float) -> str:
+    """A p-value: three significant digits, ``<1e-4`` below that."""
+    if math.isnan(p):
+        return "–"
+    return "<1e-4" if p < 1e-4 else f"{p:.3g}"
+
+
+def interval(lo: float | None, hi: float | None, digits: int = 2) -> str:
+    """``[lo, hi]`` or an en dash."""
+    return "–" if lo is None or hi is None or math.isnan(lo) else f"[{num(lo, digits)}, {num(hi, digits)}]"
+
+
+def rate(r: Rate) -> str:
+    """``k/n = p [lo, hi]`` of a Wilson rate."""
+    return "–" if r.n == 0 else f"{r.k}/{r.n} = {r.p:.2f} {interval(r.lo, r.hi)}"
+
+
+def summary(s: Summary, digits: int = 2) -> str:
+    """``mean ± std [lo, hi] (n)`` of a metric summary."""
+    if s.n == 0:
+        return "n=0"
+    return f"{num(s.mean, digits)} ± {num(s.std, digits)} {interval(s.lo, s.hi, digits)} (n={s.n})"
+
+
+def cell_columns(c: Cell) -> list[str]:
+    """The columns that name a cell."""
+    return [c.layer, c.scenario, c.planner, c.avoidance, c.params_label(), c.block or "–"]
+
+
+CELL_HEADER = ["layer", "scenario", "planner", "avoidance", "parameters", "block"]
+
+
+def outcome_table(outcomes: Sequence[Outcome], observations: Sequence[Observation]) -> Table:
+    """Per cell: replicates, errors, success rate and each robot's reach rate (Wilson 95%), and the
+    robots whose plan or drive did not count, with why."""
+    by_cell: dict[Cell, list[Outcome]] = defaultdict(list)
+    for o in outcomes:
+        by_cell[o.cell].append(o)
+    flags: dict[Cell, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    for ob in observations:
+        if ob.flag:
+            flags[ob.cell][f"{ob.robot}: {ob.flag}"] += 1
+    rows = []
+    for cell in sorted(by_cell):
+        outs = by_cell[cell]
+        ran = [o for o in outs if o.status != "error"]
+        reach: dict[str, list[bool]] = defaultdict(list)
+        for o in ran:
+            for name, ok in o.robots:
+                reach[name].append(ok)
+        robots = "; ".join(f"{r} {rate(wilson(sum(v), len(v)))}" for r, v in sorted(reach.items()))
+        flagged = "; ".join(f"{k} ×{n}" for k, n in sorted(flags[cell].items())) or "–"
+        succ = wilson(sum(o.status == "success" for o in ran), len(ran))
+        rows.append(cell_columns(cell) + [str(len(outs)), str(len(outs) - len(ran)), rate(succ), robots, flagged])
+    return CELL_HEADER + ["n", "errors", "success rate", "reach rate per robot", "not counted (why)"], rows
+
+
+def metric_tables(observations: Sequence[Observation]) -> list[tuple[Cell, Table, list[str]]]:
+    """Per cell: a table of metric × robot summaries and the zero-spread warnings."""
+    by_cell: dict[Cell, dict[str, list[Observation]]] = defaultdict(lambda: defaultdict(list))
+    for o in observations:
+        by_cell[o.cell][o.robot].append(o)
+    out = []
+    for cell in sorted(by_cell):
+        robots = sorted(by_cell[cell])
+        rows, warnings = [], []
+        for m in METRICS:
+            if (m.source == "plan") != (cell.layer == "planned"):
+                continue
+            sums = [summarize([o.values[m.name] for o in by_cell[cell][r] if m.name in o.values]) for r in robots]
+            if all(s.n == 0 for s in sums):
+                continue
+            digits = 0 if m.name in ("shelf_contacts", "robot_contacts") else (3 if m.unit in ("1/m",) else 2)
+            rows.append([m.label + (f" [{m.unit}]" if m.unit else "")] + [summary(s, digits) for s in sums])
+            warnings += [f"{r}: {m.label}" for r, s in zip(robots, sums, strict=True) if s.zero_spread]
+        out.append((cell, (["metric"] + robots, rows), warnings))
+    return out
+
+
+def verdict_table(tests: Sequence[ClaimTest], layer: str) -> Table:
+    """One row per tested group of the layer: reach rates, means, difference, tests, verdict."""
+    header = ["claim", "scenario", "robot", "context", "reach cand.", "reach base.", "mean cand.", "mean base.",
+              "improvement", "95% CI", "test", "p Welch", "p paired", "p Holm", "margin", "verdict"]
+    rows = []
+    for t in tests:
+        if t.layer != layer:
+            continue
+        c = t.comparison
+        rows.append([t.claim.id, t.scenario, t.robot, t.context, rate(t.reach_candidate), rate(t.reach_baseline),
+                     f"{num(c.mean_candidate)} (n={c.n_candidate})", f"{num(c.mean_baseline)} (n={c.n_baseline})",
+                     num(c.delta), interval(*c.ci), f"{c.test}" + (f" ({c.n_pairs} pairs)" if c.n_pairs else ""),
+                     pval(c.p_welch), pval(c.p_paired), pval(t.p_better_adj), num(t.margin), f"**{t.verdict}**"])
+    return header, rows
+
+
+def verdict_counts(tests: Sequence[ClaimTest]) -> Table:
+    """How many tests got each verdict, per claim and layer."""
+    counts: dict[tuple[str, str], dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    for t in tests:
+        counts[(t.claim.id, t.layer)][t.verdict] += 1
+    rows = [[cid, layer] + [str(v.get(x, 0)) for x in VERDICTS] for (cid, layer), v in sorted(counts.items())]
+    return ["claim", "layer", *VERDICTS], rows
+
+
+def side_table(rows: Sequence[SideRow]) -> Table:
+    """Our means beside the thesis' (ratio, whether the thesis' mean is in our 95% CI)."""
+    out = []
+    for r in rows:
+        inside = r.ours.contains(r.thesis_mean)
+        out.append([r.env, r.planner, r.robot, r.quantity, r.ours_label, r.layer, num(r.thesis_mean),
+                    summary(r.ours), num(r.ratio, 3), "–" if inside is None else ("yes" if inside else "no")])
+    return ["map", "planner", "robot", "thesis quantity", "ours", "layer", "thesis mean", "ours mean ± std [CI] (n)",
+            "ours / thesis", "thesis mean in our CI"], out
+
+
+def own_table(tests: Sequence[OwnTest]) -> Table:
+    """The report's tests on the thesis' own per-run tables."""
+    rows = []
+    for t in tests:
+        c = t.comparison
+        rows.append([t.env, t.robot, t.quantity, t.thesis_says, num(c.mean_candidate), num(c.mean_baseline),
+                     num(c.delta), interval(*c.ci), pval(c.p_welch), pval(t.p_better_adj), num(t.margin),
+                     f"**{t.verdict}**"])
+    return ["map", "robot", "quantity", "thesis' means say", "epso mean", "mpso mean", "improvement", "95% CI",
+            "p Welch", "p Holm", "margin", "verdict"], rows
+
+
+def study_table(study: Study) -> Table:
+    """A parameter study: per setting and robot, our planned metrics (and the thesis' where matched)."""
+    rows = []
+    for i, label in enumerate(study.labels()):
+        for robot in sorted(study.summaries["planned_length_m"]):
+            cells = [summary(study.summaries[m][robot][i]) for m in study.summaries]
+            thesis = "; ".join(f"{m}={num(v[robot][i])}" for m, v in study.thesis.items() if robot in v)
+            rows.append([label, robot, *cells, thesis or "–"])
+    return ["setting", "robot", *study.summaries, f"thesis {study.thesis_table}".strip()], rows

@@ -1,0 +1,122 @@
+"""Against the thesis: its tables (reference/thesis-results.yaml) beside our means, and the
+report's own tests run on the thesis' per-run tables (Tables 4.7-4.8, 4.10-4.11, 4.13-4.14).
+
+The thesis' "execution time" is the wall-clock time of its MATLAB simulation, which mixes the
+swarm's computation with the robots' motion (it grows with swarm size at constant length,
+Table 4.1). We keep two separate quantities, travel time (``time_to_goal_s``, simulated) and
+planning time (``planning_time_s``, computation); each is set beside it under its own label.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from sim.report.observations import Observation
+from sim.report.stats import Summary, summarize
+from sim.report.verdicts import Comparison, compare, holm, verdict
+
+REFERENCE = Path(__file__).resolve().parents[2] / "reference" / "thesis-results.yaml"
+ENVS = {"thesis-env1": "env1", "thesis-env2": "env2", "thesis-env3": "env3"}
+ROBOTS = ("robot1", "robot2", "robot3")
+THESIS_MARGIN = 0.01
+"""Equivalence margin for the thesis' own tests: 1% of the baseline mean (length and time)."""
+EXECUTION_TIME = "\"execution time\": the wall-clock time of its MATLAB simulation, computation and motion together"
+
+# (thesis quantity, our metric, layers where ours exists, our label)
+PAIRS: tuple[tuple[str, str, tuple[str, ...], str], ...] = (
+    ("length", "planned_length_m", ("planned",), "planned length"),
+    ("length", "executed_length_m", ("kinematic", "physics"), "driven length"),
+    ("turns", "turn_points_planned", ("planned",), "turn points (thesis counting)"),
+    ("time", "time_to_goal_s", ("kinematic", "physics"), "travel time (sim), not the same quantity"),
+    ("time", "planning_time_s", ("planned",), "planning time (computation), not the same quantity"),
+)
+
+
+@dataclass(frozen=True)
+class SideRow:
+    """One of our means beside the thesis' mean for a map, planner, robot and quantity."""
+
+    env: str
+    planner: str
+    robot: str
+    quantity: str
+    ours_label: str
+    layer: str
+    thesis_mean: float
+    ours: Summary
+
+    @property
+    def ratio(self) -> float:
+        """Our mean over the thesis' mean (NaN without both)."""
+        return self.ours.mean / self.thesis_mean if self.thesis_mean and self.ours.n else float("nan")
+
+
+@dataclass(frozen=True)
+class OwnTest:
+    """The report's test of "epso better than mpso" on the thesis' own per-run values."""
+
+    env: str
+    robot: str
+    quantity: str
+    thesis_says: str
+    comparison: Comparison
+    margin: float
+    p_better_adj: float
+    verdict: str
+
+
+def load_reference(path: Path = REFERENCE) -> dict[str, Any]:
+    """The project's copy of the thesis' tables."""
+    return yaml.safe_load(path.read_text(encoding="utf-8"))
+
+
+def side_by_side(observations: Sequence[Observation], ref: Mapping[str, Any]) -> list[SideRow]:
+    """Our default-parameter means on thesis-env1..3 beside the thesis' Tables 4.6, 4.9, 4.12."""
+    values: dict[tuple, list[float]] = defaultdict(list)
+    for o in observations:
+        c = o.cell
+        if c.scenario in ENVS and not c.params and c.planner in ("mpso", "epso"):
+            for _, metric, layers, _ in PAIRS:
+                if c.layer in layers:  # an entry even without a value, so n = 0 shows
+                    values[(ENVS[c.scenario], c.planner, o.robot, metric, c.layer)]
+            for metric, v in o.values.items():
+                values[(ENVS[c.scenario], c.planner, o.robot, metric, c.layer)].append(v)
+    rows = []
+    for env in ("env1", "env2", "env3"):
+        means = ref["comparison"][env]["mean"]
+        for planner in ("mpso", "epso"):
+            for i, robot in enumerate(ROBOTS):
+                for qty, metric, layers, label in PAIRS:
+                    for layer in layers:
+                        vals = values.get((env, planner, robot, metric, layer))
+                        if vals is not None:
+                            rows.append(SideRow(env, planner, robot, qty, label, layer,
+                                                float(means[planner][qty][i]), summarize(vals)))
+    return rows
+
+
+def own_tests(ref: Mapping[str, Any]) -> list[OwnTest]:
+    """Welch tests of "epso < mpso" on each map, robot and quantity of the thesis' per-run
+    tables (runs are separate simulations, so unpaired), Holm across the 18, 1% margin."""
+    pending = []
+    for env in ("env1", "env2", "env3"):
+        runs, means = ref["comparison"][env]["runs"], ref["comparison"][env]["mean"]
+        for qty in ("length", "time"):
+            for i, robot in enumerate(ROBOTS):
+                c = {k: row[i] for k, row in enumerate(runs["epso"][qty])}
+                b = {("m", k): row[i] for k, row in enumerate(runs["mpso"][qty])}
+                says = "epso lower" if means["epso"][qty][i] < means["mpso"][qty][i] else "epso higher"
+                pending.append((env, robot, qty, says, compare(c, b, "lower")))
+    better = holm([p[4].p_better for p in pending])
+    worse = holm([p[4].p_worse for p in pending])
+    out = []
+    for (env, robot, qty, says, comp), pb, pw in zip(pending, better, worse, strict=True):
+        margin = THESIS_MARGIN * abs(comp.mean_baseline)
+        out.append(OwnTest(env, robot, qty, says, comp, margin, pb, verdict(comp, pb, pw, margin, 1.0, 1.0)))
+    return out

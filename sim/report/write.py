@@ -1,0 +1,144 @@
+"""``write_report(store_dir)``: compute everything from the store, draw, write report.md.
+
+Everything is computed (and the claim file validated) before anything is written; figures
+and report.md go to a temporary folder inside DIR first and are moved into place at the end,
+so a failure leaves the previous report intact and no half-written one.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+from sim.report import figures as figs
+from sim.report.claims import CLAIMS_DIR, Claim, load_claims
+from sim.report.evaluate import ClaimTest, evaluate
+from sim.report.load import Store, StoredTrial, load_store
+from sim.report.markdown import render
+from sim.report.metrics import plan_record
+from sim.report.observations import Observation, Outcome, cell_of, collect
+from sim.report.overlay import overlay_figure, pick_trials
+from sim.report.studies import Study, find_studies
+from sim.report.thesis import ENVS, OwnTest, SideRow, load_reference, own_tests, side_by_side
+
+REPORT_FILE = "report.md"
+FIGURES_DIR = "figures"
+DEFAULT_CLAIMS = CLAIMS_DIR / "thesis.yaml"
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """Everything report.md shows, computed from one store."""
+
+    store: Store
+    outcomes: tuple[Outcome, ...]
+    observations: tuple[Observation, ...]
+    claims_path: Path
+    claims: tuple[Claim, ...]
+    claim_tests: tuple[ClaimTest, ...]
+    side: tuple[SideRow, ...]
+    own: tuple[OwnTest, ...]
+    studies: tuple[Study, ...]
+    command: str
+    figures: dict[str, Path] = field(default_factory=dict)
+    """Figure key -> path relative to the report's folder."""
+
+
+def build_report(store_dir: str | Path, *, claims: str | Path | None = None, command: str | None = None) -> ReportData:
+    """All of the report's numbers (no figures, nothing written)."""
+    claims_path = Path(claims) if claims is not None else DEFAULT_CLAIMS
+    claim_list = load_claims(claims_path)
+    store = load_store(store_dir)
+    outcomes, observations = collect(store.trials)
+    ref = load_reference()
+    return ReportData(
+        store=store, outcomes=tuple(outcomes), observations=tuple(observations), claims_path=claims_path,
+        claims=claim_list, claim_tests=tuple(evaluate(claim_list, observations)),
+        side=tuple(side_by_side(observations, ref)), own=tuple(own_tests(ref)),
+        studies=tuple(find_studies(observations, ref)), command=command or f"epso-sim report {store_dir}",
+    )
+
+
+def convergence_curves(trials: Sequence[StoredTrial]) -> dict[tuple[str, str], list[list[float]]]:
+    """Per (scenario, planner), default parameters: each plan's total best fitness per PSO step
+    (robots summed; a robot that finished early keeps its last value). One curve per plan."""
+    seen: set[tuple] = set()
+    curves: dict[tuple[str, str], list[list[float]]] = defaultdict(list)
+    for t in trials:
+        if t.result is None:
+            continue
+        cell = cell_of(t.spec, "planned")
+        key = (cell, t.spec.get("floor_seed"), t.spec.get("seed"))
+        per_robot = [list(plan_record(r).get("convergence") or []) for r in t.result.get("robots", [])]
+        if cell.params or key in seen or not any(per_robot):
+            continue
+        seen.add(key)
+        n = max(len(c) for c in per_robot)
+        total = [sum(c[min(i, len(c) - 1)] for c in per_robot if c) for i in range(n)]
+        curves[(cell.scenario, cell.planner)].append(total)
+    return dict(curves)
+
+
+def _thesis_convergence() -> dict[str, dict[str, float]]:
+    """The thesis' total best fitness at start and end per map, keyed by our scenario names."""
+    ref = load_reference()
+    out = {}
+    for scen, env in ENVS.items():
+        c = dict(ref["comparison"][env].get("convergence_total_gbest") or {})
+        if c:
+            out[scen] = {k: float(v) for k, v in c.items()}
+    return out
+
+
+def draw_figures(d: ReportData, folder: Path) -> dict[str, Path]:
+    """Every figure of the report into ``folder``; returns key -> path relative to the report."""
+    folder.mkdir(parents=True, exist_ok=True)
+    made: dict[str, Path | None] = {
+        "errorbars-planned-length": figs.errorbar_figure(d.observations, "planned_length_m", "planned",
+                                                         folder / "errorbars-planned-length.png"),
+        "errorbars-planned-turns": figs.errorbar_figure(d.observations, "turn_points_planned", "planned",
+                                                        folder / "errorbars-planned-turns.png"),
+    }
+    for layer in ("kinematic", "physics"):
+        for metric, slug in (("executed_length_m", "driven-length"), ("time_to_goal_s", "travel-time")):
+            key = f"errorbars-{slug}-{layer}"
+            made[key] = figs.errorbar_figure(d.observations, metric, layer, folder / f"{key}.png")
+    made["success-rates"] = figs.success_figure(d.outcomes, folder / "success-rates.png")
+    made["convergence"] = figs.convergence_figure(convergence_curves(d.store.trials), _thesis_convergence(),
+                                                  folder / "convergence.png")
+    for scen, trials in pick_trials(d.store.trials).items():
+        made[f"overlay-{scen}"] = overlay_figure(scen, trials, folder / f"overlay-{_slug(scen)}.png")
+    for i, s in enumerate(d.studies):
+        panels = [(m, s.summaries[m]) for m in s.summaries]
+        title = f"{s.scenario} {s.planner}: {', '.join(s.varied)} (planned; mean and 95% CI)"
+        made[f"study-{i}"] = figs.parameter_figure(title, s.labels(), panels, s.thesis, folder / f"study-{i}.png")
+    return {k: Path(FIGURES_DIR) / p.name for k, p in made.items() if p is not None}
+
+
+def _slug(text: str) -> str:
+    """A file-name-safe version of a scenario label."""
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in text)
+
+
+def write_report(store_dir: str | Path, *, claims: str | Path | None = None, figures: bool = True,
+                 command: str | None = None) -> Path:
+    """Write STORE_DIR/report.md and STORE_DIR/figures/*.png; returns the report's path."""
+    d = build_report(store_dir, claims=claims, command=command)
+    out = Path(store_dir)
+    tmp = Path(tempfile.mkdtemp(prefix=".report-", dir=out))
+    try:
+        made = draw_figures(d, tmp / FIGURES_DIR) if figures else {}
+        text = render(replace(d, figures=made))
+        (tmp / REPORT_FILE).write_text(text, encoding="utf-8")
+        if figures:
+            shutil.rmtree(out / FIGURES_DIR, ignore_errors=True)
+            os.replace(tmp / FIGURES_DIR, out / FIGURES_DIR)
+        os.replace(tmp / REPORT_FILE, out / REPORT_FILE)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out / REPORT_FILE

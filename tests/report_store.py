@@ -1,0 +1,96 @@
+"""Build real results stores for the report's tests: run short kinematic trials, store the rows.
+
+The rows follow the results-store contract (TEAM.md / docs/sweeps.md): a real SQLite file in
+WAL mode with the ``trials`` and ``meta`` tables. Results get the per-robot ``plan`` and
+``trajectory`` fields of the trial-result contract when ``with_plan`` is set, so both stores
+with and without them are tested.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import sqlite3
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+SCHEMA = """
+CREATE TABLE trials (key TEXT PRIMARY KEY, sweep TEXT NOT NULL, spec TEXT NOT NULL, status TEXT NOT NULL,
+  result TEXT, error TEXT, started_at REAL, finished_at REAL, host TEXT, worker TEXT, git_commit TEXT, version TEXT);
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT);
+"""
+
+
+def spec(scenario: str, planner: str, seed: int, dynamics: str = "kinematic", block: str = "comparison",
+         params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A store spec in the contract's shape."""
+    return {"scenario": scenario, "family": None, "family_params": {}, "floor_seed": None, "planner": planner,
+            "seed": seed, "dynamics": dynamics, "avoidance": "yield", "coordination": "none",
+            "params": dict(params or {}), "record": False, "block": block}
+
+
+def decimate(traj: np.ndarray, step: float = 0.25) -> list[list[float]]:
+    """Keep a point each time the arc length passes another ``step`` metres, plus the final point."""
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(traj, axis=0), axis=1))])
+    idx = np.unique(np.searchsorted(s, np.arange(0.0, s[-1], step)))
+    pts = traj[idx].tolist()
+    return pts + [traj[-1].tolist()]
+
+
+def run_result(scenario: str, planner: str, seed: int, dynamics: str = "kinematic", with_plan: bool = True,
+               **params: Any) -> dict[str, Any]:
+    """A real trial's result JSON dict (optionally with per-robot plan and trajectory)."""
+    from epso.planners import plan as make_plan
+    from sim.trial import run_trial
+
+    p = make_plan(scenario, planner, seed, **params)
+    res = run_trial(scenario, planner, seed, dynamics=dynamics, plan=p)
+    d = res.to_dict()
+    if with_plan:
+        for i, r in enumerate(d["robots"]):
+            r["plan"] = p.robots[i].to_dict()
+            r["trajectory"] = decimate(res.trajectory[:, i])
+            r["status"] = "success" if r["reached"] else "stuck"
+    return d
+
+
+def write_store(folder: Path, rows: Iterable[tuple[Mapping[str, Any], str, Mapping[str, Any] | None]],
+                meta: Mapping[str, str] | None = None) -> Path:
+    """A results.sqlite in ``folder`` holding (spec, status, result) rows."""
+    folder.mkdir(parents=True, exist_ok=True)
+    con = sqlite3.connect(folder / "results.sqlite")
+    con.execute("PRAGMA journal_mode=WAL")
+    con.executescript(SCHEMA)
+    for s, status, result in rows:
+        key = hashlib.sha256(json.dumps(s, sort_keys=True).encode()).hexdigest()
+        con.execute("INSERT INTO trials VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
+                    (key, "test", json.dumps(s), status, None if result is None else json.dumps(result),
+                     "RuntimeError: boom" if result is None else None, 0.0, 1.0, "host", "w0", "abc123", "0.1.0"))
+    con.executemany("INSERT INTO meta VALUES (?, ?)", list((meta or {"sweep": "test",
+                    "command": "epso-sim sweep test.yaml --out DIR"}).items()))
+    con.commit()
+    con.close()
+    return folder
+
+
+def relabel(result: Mapping[str, Any], planner: str, scale: float = 1.0, unreach: Iterable[int] = ()) -> dict:
+    """A copy of a result under another planner name, lengths/times scaled, some robots not arriving."""
+    d = copy.deepcopy(dict(result))
+    d["planner"] = planner
+    for i, r in enumerate(d["robots"]):
+        for k in ("planned_length_m", "executed_length_m", "time_to_goal_s"):
+            if r.get(k) is not None:
+                r[k] *= scale
+        if r.get("plan"):
+            r["plan"]["length_m"] *= scale
+        if i in set(unreach):
+            r["reached"], r["time_to_goal_s"], r["status"] = False, None, "stuck"
+            if r.get("plan"):
+                r["plan"]["reached_goal"] = False
+    if set(unreach):
+        d["status"] = "stuck"
+    return d
