@@ -127,7 +127,7 @@ def _studies(d: ReportData) -> list[str]:
                 + (f" (thesis {s.thesis_table})" if s.thesis_table else ""), "", table(tables.study_table(s))]
         fig = d.figures.get(f"study-{i}")
         if fig:
-            out += [f"![parameter study]({fig.name})", ""]
+            out += [f"![parameter study]({fig.as_posix()})", ""]
     return out
 
 
@@ -136,7 +136,7 @@ def _figures(d: ReportData) -> list[str]:
     out = ["## Figures", ""]
     for key, path in d.figures.items():
         if not key.startswith("study-"):
-            out += [f"**{key}**", "", f"![{key}]({path.name})", ""]
+            out += [f"**{key}**", "", f"![{key}]({path.as_posix()})", ""]
     if not any(k.startswith("overlay") for k in d.figures):
         out += ["No planned-vs-driven overlay: the store's results hold no plan paths or trajectories "
                 "(trial results from before per-robot `plan`/`trajectory` fields).", ""]
