@@ -1,4 +1,4 @@
-"""Where the project's shipped data (robot model, scenarios, sweeps, thesis reference) lives."""
+"""Where the project's shipped data (robot model, scenarios, sweeps, claims, thesis reference) lives."""
 
 from pathlib import Path
 
@@ -6,5 +6,6 @@ ROOT = Path(__file__).resolve().parent.parent
 MODELS_DIR = ROOT / "models"
 SCENARIOS_DIR = MODELS_DIR / "scenarios"
 SWEEPS_DIR = MODELS_DIR / "sweeps"
+CLAIMS_DIR = MODELS_DIR / "claims"
 REFERENCE_DIR = ROOT / "reference"
 THESIS_RESULTS = REFERENCE_DIR / "thesis-results.yaml"

@@ -17,7 +17,8 @@ from report_store import relabel, run_result, spec, write_store
 from scipy import stats as sps
 
 from epso.errors import InputError
-from sim.report.claims import CLAIMS_DIR, load_claims
+from epso.paths import CLAIMS_DIR
+from sim.report.claims import load_claims
 from sim.report.figures import SIZE_PX
 from sim.report.stats import summarize, wilson
 from sim.report.thesis import load_reference, own_tests
@@ -212,6 +213,8 @@ def test_thesis_per_run_tables_reproduce_its_means_and_verdicts() -> None:
         assert tests[("env2", r, "time")].thesis_says == "epso higher"
         assert tests[("env2", r, "time")].verdict != "holds"
     assert tests[("env1", "robot1", "length")].verdict == "holds"
+    verdicts = [t.verdict for t in tests.values()]  # docs/report.md quotes these counts
+    assert (verdicts.count("holds"), verdicts.count("inconclusive")) == (10, 8)
 
 
 def test_store_without_plan_or_trajectory_fields(tmp_path: Path, real_rows: list) -> None:
@@ -242,3 +245,18 @@ def test_bad_input_fails_before_anything_is_written(tmp_path: Path, real_rows: l
     with pytest.raises(InputError, match="results.sqlite: missing"):
         write_report(tmp_path)
     assert len(load_claims(CLAIMS_DIR / "thesis.yaml")) >= 6
+
+
+def test_cli_report_writes_and_refuses_bad_input(tmp_path: Path, real_rows: list,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    from sim.cli import main
+
+    assert main(["report", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and "results.sqlite: missing" in err[0]
+    d = write_store(tmp_path / "s", real_rows)
+    assert main(["report", str(d), "--no-figures"]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {d / 'report.md'}" in out and "| claim | layer |" in out
+    md = (d / "report.md").read_text()
+    assert f"Produced by `epso-sim report {d} --no-figures`" in md and not (d / "figures").exists()

@@ -18,9 +18,6 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from epso.errors import InputError
 from sim.report.metrics import BY_NAME, LAYERS
 
-CLAIMS_DIR = Path(__file__).resolve().parents[2] / "models" / "claims"
-"""The project's claim files (thesis.yaml is the default claim family)."""
-
 
 class Margin(BaseModel):
     """Equivalence margin: a difference smaller than this is 'trivial'. Exactly one of the two."""

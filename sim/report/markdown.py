@@ -7,8 +7,10 @@ side, parameter studies, figures and the methods. Text only: every number comes 
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
+from epso.paths import ROOT
 from sim.report import tables
 from sim.report.metrics import LAYERS
 from sim.report.thesis import EXECUTION_TIME
@@ -52,6 +54,14 @@ def table(t: tables.Table) -> str:
     return "\n".join(lines) + "\n"
 
 
+def shown_path(p: Path) -> str:
+    """A path relative to the project root when it is inside it (the claim files), else as is."""
+    try:
+        return p.resolve().relative_to(ROOT).as_posix()
+    except ValueError:
+        return str(p)
+
+
 def _header(d: ReportData) -> list[str]:
     """Title, provenance (which commands produced the store and this report) and counts."""
     meta = d.store.meta
@@ -63,7 +73,8 @@ def _header(d: ReportData) -> list[str]:
            f"Produced by `{d.command}` from `{d.store.path}` ({len(d.store.trials)} trials, {errors} errors).",
            f"The store was written by `{sweep_cmd}`." if sweep_cmd else
            "The store's meta table does not record the command that wrote it.",
-           f"Claims: `{d.claims_path}`. Project versions: {', '.join(versions)}; commits: {', '.join(commits)}.",
+           f"Claims: `{shown_path(d.claims_path)}`. Project versions: {', '.join(versions)}; "
+           f"commits: {', '.join(commits)}.",
            "Every number below is computed from the store by that command.", ""]
     if meta.get("created_at"):
         out.insert(4, f"Sweep created at {meta['created_at']}.")
@@ -84,7 +95,8 @@ def _metrics(d: ReportData) -> list[str]:
 
 def _claims(d: ReportData) -> list[str]:
     """Verdict counts, then one verdict table per layer."""
-    out = ["## Claims", "", f"Claim file `{d.claims_path}` ({len(d.claims)} claims, {len(d.claim_tests)} tests).", ""]
+    n = f"{len(d.claims)} claims, {len(d.claim_tests)} tests"
+    out = ["## Claims", "", f"Claim file `{shown_path(d.claims_path)}` ({n}).", ""]
     if not d.claim_tests:
         return out + ["No claim could be tested: the store has no cells in which both planners of a claim ran.", ""]
     out += [table(tables.verdict_counts(d.claim_tests)), ""]

@@ -17,11 +17,11 @@ from typing import Any
 
 import yaml
 
+from epso.paths import THESIS_RESULTS
 from sim.report.observations import Observation
 from sim.report.stats import Summary, summarize
 from sim.report.verdicts import Comparison, compare, holm, verdict
 
-REFERENCE = Path(__file__).resolve().parents[2] / "reference" / "thesis-results.yaml"
 ENVS = {"thesis-env1": "env1", "thesis-env2": "env2", "thesis-env3": "env3"}
 ROBOTS = ("robot1", "robot2", "robot3")
 THESIS_MARGIN = 0.01
@@ -71,7 +71,7 @@ class OwnTest:
     verdict: str
 
 
-def load_reference(path: Path = REFERENCE) -> dict[str, Any]:
+def load_reference(path: Path = THESIS_RESULTS) -> dict[str, Any]:
     """The project's copy of the thesis' tables."""
     return yaml.safe_load(path.read_text(encoding="utf-8"))
 

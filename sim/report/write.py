@@ -15,8 +15,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from epso.paths import CLAIMS_DIR
 from sim.report import figures as figs
-from sim.report.claims import CLAIMS_DIR, Claim, load_claims
+from sim.report.claims import Claim, load_claims
 from sim.report.evaluate import ClaimTest, evaluate
 from sim.report.load import Store, StoredTrial, load_store
 from sim.report.markdown import render
