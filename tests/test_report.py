@@ -260,3 +260,26 @@ def test_cli_report_writes_and_refuses_bad_input(tmp_path: Path, real_rows: list
     assert f"wrote {d / 'report.md'}" in out and "| claim | layer |" in out
     md = (d / "report.md").read_text()
     assert f"Produced by `epso-sim report {d} --no-figures`" in md and not (d / "figures").exists()
+
+
+def test_parameter_study_is_found_matched_to_table_4_1_and_drawn(tmp_path: Path, real_rows: list) -> None:
+    from sim.report.figures import parameter_figure
+    from sim.report.studies import find_studies
+
+    rows = []
+    for i, swarm in enumerate((150, 20, 80, 50, 100)):  # stored out of order on purpose
+        for s, _, r in real_rows:
+            if s["planner"] == "mpso" and r is not None:
+                res = relabel(r, "epso", 1.0 + 0.01 * i + 0.001 * s["seed"])
+                rows.append(({**s, "planner": "epso", "block": "swarm", "params": {"planner.swarm_size": swarm}},
+                             res["status"], res))
+    d = build_report(write_store(tmp_path / "st", rows))
+    (study,) = find_studies(d.observations, load_reference())
+    assert study.varied == ("planner.swarm_size",) and study.thesis_table == "Table 4.1"
+    assert study.labels() == [f"swarm_size={v}" for v in (20, 50, 80, 100, 150)]
+    assert study.thesis["planned_length_m"]["robot1"] == (104.97, 104.39, 104.78, 104.75, 104.26)
+    lengths = [s.mean for s in study.summaries["planned_length_m"]["robot1"]]
+    base = np.mean(_from_sqlite(write_store(tmp_path / "ref", real_rows[:3]), "mpso", "planned_length_m", 0, False))
+    assert lengths[0] == pytest.approx(base * 1.011, rel=1e-3)  # swarm 20 was stored second (i = 1)
+    png = parameter_figure("t", study.labels(), list(study.summaries.items()), study.thesis, tmp_path / "s.png")
+    assert Image.open(png).size == SIZE_PX

@@ -14,6 +14,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from epso.palette import hex_color, robot_rgb
 from epso.plan_figure import draw_map
 from epso.scenario import Scenario, load_scenario
 from sim.report.figures import DPI, FIGSIZE_IN, save
@@ -30,7 +31,7 @@ def draw_trial(ax: Any, scenario: Scenario, result: Mapping[str, Any]) -> int:
     draw_map(ax, scenario)
     drawn = 0
     for i, r in enumerate(result.get("robots", [])):
-        color = f"C{i % 10}"
+        color = hex_color(robot_rgb(i))
         path = plan_record(r).get("path")
         if path:
             xs, ys = zip(*path, strict=True)
