@@ -11,3 +11,7 @@ class ScenarioError(InputError):
 
 class ParameterError(InputError):
     """An unknown or out-of-range planner, trial or sweep parameter."""
+
+
+class GenerationError(InputError):
+    """Parameters a scenario family cannot meet its guarantees with (say, 16 robots on a 10 m floor)."""

@@ -11,13 +11,14 @@ trap scenario still loads, plans and runs).
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from scipy import ndimage
 
 from epso.errors import ScenarioError
 from epso.occupancy import OccupancyGrid, build_grid
-from epso.scenario import Scenario
+from epso.scenario import Obstacle, Scenario, World
 
 RESOLUTION_M = 0.1
 """Raster cell size for the check on ordinary worlds (the planners' resolution)."""
@@ -29,6 +30,20 @@ def check_resolution(scenario: Scenario) -> float:
     """The raster cell size for the check: 0.1 m, coarser on huge worlds (at most MAX_CHECK_CELLS cells)."""
     area = scenario.world.width * scenario.world.height
     return max(RESOLUTION_M, math.sqrt(area / MAX_CHECK_CELLS))
+
+
+def grid_for(scenario: Scenario, resolution: float) -> OccupancyGrid:
+    """The occupancy grid of the scenario's floor, cached by its geometry (robots do not matter).
+
+    Generators check many task sets on one floor (thesis-pairs on a 100 m map): the raster and
+    distance field are built once per floor, not once per check.
+    """
+    return _cached_grid(scenario.world, scenario.obstacles, resolution)
+
+
+@lru_cache(maxsize=4)
+def _cached_grid(world: World, obstacles: tuple[Obstacle, ...], resolution: float) -> OccupancyGrid:
+    return build_grid(Scenario(name="floor", world=world, obstacles=obstacles, robots=()), resolution)
 
 
 def free_regions(grid: OccupancyGrid, clearance: float) -> np.ndarray:
@@ -47,7 +62,7 @@ def region_ids(grid: OccupancyGrid, labels: np.ndarray, point: tuple[float, floa
 
 def unreachable_robots(scenario: Scenario, margin: float = 0.0, grid: OccupancyGrid | None = None) -> list[str]:
     """Names of robots whose goal is not connected to their start for a disc of radius + ``margin``."""
-    grid = grid or build_grid(scenario, check_resolution(scenario))
+    grid = grid or grid_for(scenario, check_resolution(scenario))
     labels = free_regions(grid, scenario.robot.radius + margin)
     out = []
     for r in scenario.robots:

@@ -1,0 +1,92 @@
+"""Shared placement helpers for families: draft floors, free-space candidates, start/goal pairs.
+
+Candidates are occupancy-grid cell centres in the largest connected free region for the
+inflated robot, re-checked against the exact geometry, so pairs drawn from them are
+clear and mutually reachable by construction (the guarantees are still checked after).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from epso.errors import GenerationError
+from epso.reachability import free_regions, grid_for
+from epso.scenario import Obstacle, Scenario, World
+
+GRID_M = 0.1
+"""Raster used to find free space (the reachability check's resolution)."""
+CANDIDATE_STRIDE = 3
+"""Every 3rd cell in x and y is a candidate point (0.3 m lattice): fewer, tidier coordinates."""
+TRIES_PER_ROBOT = 200
+
+
+def mm(x: float) -> float:
+    """A coordinate rounded to the millimetre, so saved YAML stays short and exact."""
+    return round(float(x), 3)
+
+
+def draft_scenario(world: World, obstacles: Iterable[Obstacle]) -> Scenario:
+    """A robot-less Scenario of the floor so far (for rasters and exact clearance; not validated)."""
+    return Scenario(name="draft", world=world, obstacles=tuple(obstacles), robots=())
+
+
+def free_candidates(draft: Scenario, clearance: float) -> np.ndarray:
+    """Points (N, 2) in the largest region free for a disc of ``clearance`` that clear it exactly."""
+    grid = grid_for(draft, GRID_M)
+    labels = free_regions(grid, clearance)
+    if labels.max() == 0:
+        return np.empty((0, 2))
+    biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
+    keep = (labels == biggest) & (grid.distance > clearance + 0.5 * GRID_M)
+    keep[:, np.arange(keep.shape[1]) % CANDIDATE_STRIDE != 1] = False
+    keep[np.arange(keep.shape[0]) % CANDIDATE_STRIDE != 1, :] = False
+    pts = np.round(grid.cell_centers()[keep], 3)
+    return pts[draft.signed_distance(pts) > clearance]
+
+
+def place_pairs(
+    rng: np.random.Generator, candidates: np.ndarray, n: int, separation: float, min_distance: float, what: str
+) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    """``n`` (start, goal) pairs from ``candidates``: starts (and goals) ``separation`` apart, each
+    goal at least ``min_distance`` in a straight line from its start. GenerationError when it cannot."""
+    starts: list[np.ndarray] = []
+    goals: list[np.ndarray] = []
+    for i in range(n):
+        for _ in range(TRIES_PER_ROBOT):
+            ok = _far_from(candidates, starts, separation)
+            if not ok.any():
+                break
+            start = candidates[rng.choice(np.flatnonzero(ok))]
+            ok = _far_from(candidates, goals, separation)
+            ok &= np.linalg.norm(candidates - start, axis=1) >= min_distance
+            if ok.any():
+                starts.append(start)
+                goals.append(candidates[rng.choice(np.flatnonzero(ok))])
+                break
+        else:
+            raise GenerationError(f"{what}: cannot place robot {i + 1} of {n} ({TRIES_PER_ROBOT} tries)")
+        if len(starts) <= i:
+            raise GenerationError(f"{what}: no free room left for robot {i + 1} of {n}")
+    return [((mm(s[0]), mm(s[1])), (mm(g[0]), mm(g[1]))) for s, g in zip(starts, goals, strict=True)]
+
+
+def _far_from(candidates: np.ndarray, taken: list[np.ndarray], separation: float) -> np.ndarray:
+    """Mask of candidates at least ``separation`` from every taken point."""
+    ok = np.ones(len(candidates), dtype=bool)
+    for p in taken:
+        ok &= np.linalg.norm(candidates - p, axis=1) >= separation
+    return ok
+
+
+def robot_entries(pairs: list[tuple[tuple[float, float], tuple[float, float]]],
+                  headings: list[float | None] | None = None) -> list[dict]:
+    """Scenario ``robots`` entries robot1..robotN (heading_deg only when given)."""
+    out = []
+    for i, (start, goal) in enumerate(pairs):
+        entry = {"name": f"robot{i + 1}", "start": list(start), "goal": list(goal)}
+        if headings is not None and headings[i] is not None:
+            entry["heading_deg"] = headings[i]
+        out.append(entry)
+    return out
