@@ -82,6 +82,15 @@ def test_start_against_the_wall_says_too_close_to_the_wall(tmp_path: Path) -> No
     assert "robots[0].goal: too close to the wall" in line
 
 
+def test_unreachable_goal_fails_validate_unless_allowed(tmp_path: Path) -> None:
+    path = write(tmp_path, WALLED_GOAL)
+    line = one_error_line(run_cli("validate", str(path)))
+    assert "robots[1].goal" in line and "robot2's goal [17.0, 8.0] cannot be reached" in line
+    proc = run_cli("validate", str(path), "--allow-unreachable")
+    assert proc.returncode == 0 and "ok" in proc.stdout, proc.stderr
+    assert "robot2: goal unreachable" in proc.stdout
+
+
 def test_loading_does_not_run_the_reachability_check() -> None:
     """Library loading stays cheap and deliberate trap scenarios still load (plan and trial use them)."""
     s = scenario_from_dict(WALLED_GOAL)

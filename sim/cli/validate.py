@@ -1,4 +1,4 @@
-"""``epso-sim validate``: load and check a scenario, print its summary, exit 0 or 2."""
+"""``epso-sim validate``: load and check a scenario (and that its goals are reachable), print its summary."""
 
 from __future__ import annotations
 
@@ -12,19 +12,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "validate",
         help="check a scenario file, exit 0 or 2",
-        description="Load and check a scenario (a path or a built-in name); print a summary.",
+        description="Load and check a scenario (a path or a built-in name): the file's fields, robots that "
+        "overlap, and that every goal can be reached from its start by the robot inflated by its radius; "
+        "print a summary.",
     )
     add_scenario(p)
+    p.add_argument("--allow-unreachable", action="store_true",
+                   help="report unreachable goals instead of failing (for deliberate trap scenarios)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Load (which checks) and summarise the scenario."""
     from epso.planners import validate_planner_block
+    from epso.reachability import check_reachable, unreachable_robots
     from epso.scenario import load_scenario, scenario_summary
 
     s = load_scenario(args.scenario)
     validate_planner_block(s)  # the loader checks geometry; the planners check their block
+    if not args.allow_unreachable:
+        check_reachable(s, str(args.scenario))  # not in the loader: it costs a raster, and traps must load
     print(scenario_summary(s))
+    if args.allow_unreachable:
+        for name in unreachable_robots(s):
+            print(f"  {name}: goal unreachable (allowed by --allow-unreachable)")
     print("ok")
     return EXIT_OK
