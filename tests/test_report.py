@@ -245,6 +245,7 @@ def test_bad_input_fails_before_anything_is_written(tmp_path: Path, real_rows: l
     with pytest.raises(InputError, match="results.sqlite: missing"):
         write_report(tmp_path)
     assert len(load_claims(CLAIMS_DIR / "thesis.yaml")) >= 6
+    assert all(load_claims(f) for f in CLAIMS_DIR.glob("*.yaml"))  # every shipped claim file loads
 
 
 def test_cli_report_writes_and_refuses_bad_input(tmp_path: Path, real_rows: list,
