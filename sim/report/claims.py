@@ -28,6 +28,7 @@ class Margin(BaseModel):
 
     @model_validator(mode="after")
     def _one(self) -> Margin:
+        """Exactly one kind of margin."""
         if (self.relative is None) == (self.absolute is None):
             raise ValueError("give exactly one of relative, absolute")
         return self
@@ -59,6 +60,7 @@ class Claim(BaseModel):
     @field_validator("id")
     @classmethod
     def _id(cls, v: str) -> str:
+        """Ids are slugs, like scenario and sweep names."""
         if not re.fullmatch(r"[a-z0-9][a-z0-9-]*", v):
             raise ValueError(f"must match [a-z0-9-]+ (got {v!r})")
         return v
@@ -66,12 +68,14 @@ class Claim(BaseModel):
     @field_validator("metric")
     @classmethod
     def _metric(cls, v: str) -> str:
+        """The metric is one the report knows."""
         if v not in BY_NAME:
             raise ValueError(f"unknown metric {v!r} (known: {', '.join(BY_NAME)})")
         return v
 
     @model_validator(mode="after")
     def _check(self) -> Claim:
+        """Two different planners; layers where the metric exists."""
         if self.candidate == self.baseline:
             raise ValueError("candidate and baseline are the same planner")
         bad = set(self.layers or ()) - set(BY_NAME[self.metric].layers())

@@ -61,6 +61,7 @@ def _thesis_rows(varied: Sequence[str], settings: Sequence[Mapping[str, Any]],
         rows = {(float(r["c1"]), float(r["c2"]), float(r["w"])): r for r in ref["coefficient_study"]}
 
         def key(s: Mapping[str, Any]) -> tuple:
+            """(c1, c2, w) of a setting, as Table 4.3 lists them."""
             return tuple(float(s.get(f"planner.{k}", float("nan"))) for k in ("c1_start", "c2_start", "w_start"))
         fields = {"planned_length_m": "length"}
     else:
