@@ -8,15 +8,12 @@ side, parameter studies, figures and the methods. Text only: every number comes 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from epso.paths import ROOT
 from sim.report import tables
+from sim.report.data import ReportData
 from sim.report.metrics import LAYERS
 from sim.report.thesis import EXECUTION_TIME
-
-if TYPE_CHECKING:
-    from sim.report.write import ReportData
 
 METHODS = """\
 - **Rates**: success = every robot of the trial succeeded (trial status `success`; in the planned

@@ -12,42 +12,25 @@ import shutil
 import tempfile
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 
 from epso.paths import CLAIMS_DIR
 from sim.report import figures as figs
-from sim.report.claims import Claim, load_claims
-from sim.report.evaluate import ClaimTest, evaluate
-from sim.report.load import Store, StoredTrial, load_store
+from sim.report.claims import load_claims
+from sim.report.data import ReportData
+from sim.report.evaluate import evaluate
+from sim.report.load import StoredTrial, load_store
 from sim.report.markdown import render
 from sim.report.metrics import plan_record
-from sim.report.observations import Observation, Outcome, cell_of, collect
+from sim.report.observations import cell_of, collect
 from sim.report.overlay import overlay_figure, pick_trials
-from sim.report.studies import Study, find_studies
-from sim.report.thesis import ENVS, OwnTest, SideRow, load_reference, own_tests, side_by_side
+from sim.report.studies import find_studies
+from sim.report.thesis import ENVS, load_reference, own_tests, side_by_side
 
 REPORT_FILE = "report.md"
 FIGURES_DIR = "figures"
 DEFAULT_CLAIMS = CLAIMS_DIR / "thesis.yaml"
-
-
-@dataclass(frozen=True)
-class ReportData:
-    """Everything report.md shows, computed from one store."""
-
-    store: Store
-    outcomes: tuple[Outcome, ...]
-    observations: tuple[Observation, ...]
-    claims_path: Path
-    claims: tuple[Claim, ...]
-    claim_tests: tuple[ClaimTest, ...]
-    side: tuple[SideRow, ...]
-    own: tuple[OwnTest, ...]
-    studies: tuple[Study, ...]
-    command: str
-    figures: dict[str, Path] = field(default_factory=dict)
-    """Figure key -> path relative to the report's folder."""
 
 
 def build_report(store_dir: str | Path, *, claims: str | Path | None = None, command: str | None = None) -> ReportData:
