@@ -297,14 +297,16 @@ def scenario_from_dict(
     try:
         model = ScenarioModel.model_validate(raw)
     except ValidationError as exc:
-        raise ScenarioError(f"{where}: {_describe_validation_error(exc)}") from None
+        raise ScenarioError(f"{where}: {describe_validation_error(exc)}") from None
     scenario = _build(model, source)
     _check_semantics(scenario, where)
     return scenario
 
 
-def _describe_validation_error(exc: ValidationError) -> str:
-    """First pydantic error as 'field.path: message (got value)', plus a count of the rest."""
+def describe_validation_error(exc: ValidationError) -> str:
+    """First pydantic error as 'field.path: message (got value)', plus a count of the rest.
+
+    Public so every pydantic-validated file (scenarios, sweep files) words its errors alike."""
     errors = exc.errors()
     first = errors[0]
     loc = _format_loc(first["loc"])

@@ -1,0 +1,48 @@
+"""``epso-sim reproduce``: the whole study - models/sweeps/thesis.yaml, then the report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from sim.cli.args import EXIT_OK
+from sim.cli.sweep import add_run_options, run_study, worker_count
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``reproduce`` subcommand."""
+    p = sub.add_parser(
+        "reproduce",
+        help="run the thesis study (models/sweeps/thesis.yaml) and write the report",
+        description="Run the thesis' comparison (env1-3 x planners x kinematic and MuJoCo) and parameter "
+                    "studies (Tables 4.1-4.3, planned only) into DIR/results.sqlite, then write DIR/report.md.",
+    )
+    add_run_options(p)
+    p.add_argument("--runs", type=worker_count, default=5, help="seeds per setting (default 5, as in the thesis)")
+    p.add_argument("--with-generated", action="store_true",
+                   help="add the generated-floor block (models/sweeps/generalisation.yaml)")
+    p.add_argument("--no-report", action="store_true", help="run the sweep only")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Sweep, then report when the sweep is complete."""
+    import time
+
+    from sim.sweep.expand import expand
+    from sim.sweep.reproduce import thesis_sweep, write_report
+
+    started = time.perf_counter()
+    sweep = thesis_sweep(args.runs, args.with_generated)
+    trials = expand(sweep)
+    command = ["reproduce", "--runs", str(args.runs), *(["--with-generated"] if args.with_generated else [])]
+    code, summary = run_study(sweep, trials, args, command)
+    if code != EXIT_OK or args.no_report:
+        return code
+    report = write_report(args.out)
+    if report is None:
+        print("report: sim.report is not installed here; the store is complete", file=sys.stderr)
+    else:
+        print(f"report: {report}")
+    print(f"reproduce: {time.perf_counter() - started:.1f} s in all (sweep {summary.wall_s:.1f} s)")
+    return EXIT_OK

@@ -1,0 +1,39 @@
+"""``epso-sim results``: export a results store as one flat row per robot per trial."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from epso.errors import InputError
+from sim.cli.args import EXIT_OK, check_output_file
+
+FORMATS = ("csv", "parquet", "jsonl")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``results`` subcommand."""
+    p = sub.add_parser(
+        "results",
+        help="export a results store (csv, parquet, jsonl)",
+        description="Export DIR/results.sqlite as one flat row per robot per trial: the trial's spec and "
+                    "status, then the robot's metrics (docs/sweeps.md). Parquet goes through pyarrow.",
+    )
+    p.add_argument("dir", metavar="DIR", help="a sweep's --out directory")
+    p.add_argument("--format", choices=FORMATS, default="csv", help="csv (default), parquet or jsonl")
+    p.add_argument("-o", "--output", metavar="FILE", help="output file (default DIR/trials.<format>)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check the store and the output path, then export."""
+    from sim.sweep.export import export
+    from sim.sweep.store import store_path
+
+    store = store_path(args.dir)
+    if not store.is_file():
+        raise InputError(f"{args.dir}: no results store (results.sqlite); run `epso-sim sweep FILE --out {args.dir}`")
+    out = check_output_file(args.output or Path(args.dir) / f"trials.{args.format}", "--output")
+    n = export(args.dir, args.format, out)
+    print(f"wrote {n} rows to {out}")
+    return EXIT_OK

@@ -1,0 +1,80 @@
+"""The executor protocol and registry: where a sweep's trial groups run.
+
+An executor takes groups of trials (``sim.sweep.trial.run_group`` runs each), keeps up to
+``slots`` of them in flight, and hands back finished outcomes. ``local`` (a process pool on
+this machine) and ``ray`` (a Ray cluster, or a local Ray) are registered here; a new one is
+a class with this shape and one ``register_executor`` call.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+from epso.errors import ParameterError
+from sim.sweep.expand import Trial
+from sim.sweep.trial import Outcome
+
+
+class WorkerLost(RuntimeError):
+    """A worker died (killed, out of memory, crashed) with trials in flight."""
+
+
+@dataclass(frozen=True)
+class ExecutorOptions:
+    """What the command line says about the executor."""
+
+    workers: int
+    address: str | None = None
+    record_dir: str | None = None
+
+
+class Executor(Protocol):
+    """Runs trial groups; the runner keeps at most ``slots`` in flight."""
+
+    slots: int
+
+    def submit(self, group: Sequence[Trial]) -> None:
+        """Start one group (the runner never submits more than ``slots`` unfinished groups)."""
+
+    def wait(self, timeout: float) -> list[list[Outcome]]:
+        """Outcomes of groups finished within ``timeout`` s (maybe none); WorkerLost if a worker died."""
+
+    def close(self, now: bool = False) -> None:
+        """Release the workers; ``now`` kills trials still running."""
+
+
+ExecutorFactory = Callable[[ExecutorOptions], Executor]
+EXECUTORS: dict[str, ExecutorFactory | str] = {
+    "local": "sim.sweep.local:LocalExecutor",
+    "ray": "sim.sweep.ray_executor:RayExecutor",
+}
+"""Name -> factory, or "module:attribute" of a built-in factory imported when first used."""
+
+
+def register_executor(name: str) -> Callable[[ExecutorFactory], ExecutorFactory]:
+    """Decorator: make an executor class available as ``--executor name``."""
+
+    def add(factory: ExecutorFactory) -> ExecutorFactory:
+        EXECUTORS[name] = factory
+        return factory
+
+    return add
+
+
+def executor_names() -> tuple[str, ...]:
+    """Registered executor names."""
+    return tuple(EXECUTORS)
+
+
+def make_executor(name: str, options: ExecutorOptions) -> Executor:
+    """Start the executor called ``name``; ParameterError naming the known ones otherwise."""
+    if name not in EXECUTORS:
+        raise ParameterError(f"--executor: unknown executor {name!r} (known: {', '.join(EXECUTORS)})")
+    factory = EXECUTORS[name]
+    if isinstance(factory, str):
+        module, _, attr = factory.partition(":")
+        factory = getattr(importlib.import_module(module), attr)
+    return factory(options)

@@ -1,0 +1,85 @@
+"""The ``local`` executor: a pool of long-lived worker processes on this machine.
+
+Workers fork from a forkserver that has imported the trial stack once (sim.sweep.trial, so
+mujoco, scipy and the planners), then each runs many trial groups with the planners' map
+caches warm. Workers ignore SIGINT: Ctrl-C reaches the whole process group, and it is the
+driver that decides to stop after the trials in flight.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+from collections.abc import Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from sim.sweep.executor import ExecutorOptions, WorkerLost, register_executor
+from sim.sweep.expand import Trial
+from sim.sweep.trial import Outcome, run_group
+
+PRELOAD = ["sim.sweep.trial"]
+"""Modules the forkserver imports once, before it forks any worker."""
+
+
+def _worker_init() -> None:
+    """In each worker: leave Ctrl-C to the driver (it stops after the trials in flight)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def pool_context() -> multiprocessing.context.BaseContext:
+    """forkserver with the trial stack preloaded (fork where forkserver does not exist)."""
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(PRELOAD)
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
+def start_forkserver() -> None:
+    """Start the forkserver (importing PRELOAD) now rather than at the first trial."""
+    ctx = pool_context()
+    if ctx.get_start_method() == "forkserver":
+        from multiprocessing import forkserver
+
+        forkserver.ensure_running()
+
+
+@register_executor("local")
+class LocalExecutor:
+    """A ProcessPoolExecutor of ``workers`` long-lived processes."""
+
+    def __init__(self, options: ExecutorOptions) -> None:
+        self.slots = max(1, int(options.workers or os.cpu_count() or 1))
+        self.record_dir = options.record_dir
+        start_forkserver()
+        self.pool = ProcessPoolExecutor(self.slots, mp_context=pool_context(), initializer=_worker_init)
+        self.pending: set[Future] = set()
+
+    def submit(self, group: Sequence[Trial]) -> None:
+        """Queue one group on the pool."""
+        try:
+            self.pending.add(self.pool.submit(run_group, list(group), self.record_dir))
+        except BrokenProcessPool as exc:
+            raise WorkerLost(f"a worker process died ({exc})") from None
+
+    def wait(self, timeout: float) -> list[list[Outcome]]:
+        """Outcomes of the groups that finish within ``timeout`` seconds."""
+        if not self.pending:
+            return []
+        done, self.pending = wait(self.pending, timeout=timeout, return_when=FIRST_COMPLETED)
+        out = []
+        for f in done:
+            try:
+                out.append(f.result())
+            except BrokenProcessPool as exc:
+                raise WorkerLost(f"a worker process died ({exc})") from None
+        return out
+
+    def close(self, now: bool = False) -> None:
+        """Shut the pool down; ``now`` kills the worker processes first."""
+        if now:
+            for p in multiprocessing.active_children():
+                p.kill()
+        self.pool.shutdown(wait=not now, cancel_futures=True)

@@ -1,0 +1,185 @@
+"""The sweep driver: run the missing trials on an executor and commit each to the store.
+
+The driver is the store's only writer. It keeps one group per executor slot in flight,
+shows a tqdm bar (done, failures, errors, ETA) on stderr when it is a terminal, and handles
+interrupts: the first Ctrl-C or SIGTERM stops after the trials in flight, a second stops at
+once (running trials are killed and lost, finished ones are kept). ``--resume`` runs exactly
+the trials whose keys are not in the store.
+"""
+
+from __future__ import annotations
+
+import shlex
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+from epso import __version__
+from sim.sweep.executor import ExecutorOptions, WorkerLost, make_executor
+from sim.sweep.expand import Trial, canonical_json, group_trials
+from sim.sweep.store import insert_trial, open_store, stored_keys, write_meta
+from sim.sweep.trial import Outcome
+
+POLL_S = 0.2
+COST = {"mujoco": 3.0, "kinematic": 1.0, "plan": 0.3}
+"""Relative cost of a trial by dynamics: heavy groups start first so no worker idles at the end."""
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a run of the driver did."""
+
+    total: int
+    already: int
+    stored: int
+    failures: int
+    errors: int
+    wall_s: float
+    stopped_by: str | None = None
+    """'SIGINT' / 'SIGTERM' when interrupted, 'worker' when a worker died, None when complete."""
+
+    @property
+    def complete(self) -> bool:
+        return self.stopped_by is None and self.already + self.stored == self.total
+
+
+class _Stop:
+    """Signal state: the first SIGINT/SIGTERM asks to stop after the trials in flight, a second at once."""
+
+    def __init__(self, notify: Callable[[str], None]) -> None:
+        self.signal: str | None = None
+        self.now = False
+        self.notify = notify
+        self.previous: dict[int, Any] = {}
+
+    def handle(self, signum: int, _frame: Any) -> None:
+        if self.signal is None:
+            self.signal = signal.Signals(signum).name
+            self.notify(f"{self.signal}: stopping after the trials in flight (again to stop at once)")
+        else:
+            self.now = True
+
+    def __enter__(self) -> _Stop:
+        if threading.current_thread() is threading.main_thread():
+            for s in (signal.SIGINT, signal.SIGTERM):
+                self.previous[s] = signal.signal(s, self.handle)
+        return self
+
+    def __exit__(self, *_: Any) -> None:
+        for s, h in self.previous.items():
+            signal.signal(s, h)
+
+
+def run_sweep(  # noqa: PLR0913
+    trials: Sequence[Trial],
+    out_dir: str | Path,
+    *,
+    sweep_name: str,
+    executor: str = "local",
+    options: ExecutorOptions,
+    meta: dict[str, str] | None = None,
+    progress: bool | None = None,
+    log: TextIO | None = None,
+) -> SweepSummary:
+    """Run every trial not yet in ``out_dir``'s store; returns what happened (never raises on a trial)."""
+    log = log or sys.stderr
+    started = time.perf_counter()
+    conn = open_store(out_dir, create=True)
+    write_meta(conn, {"sweep": sweep_name, **(meta or {})})
+    done = stored_keys(conn)
+    todo = [t for t in trials if t.key not in done]
+    groups = sorted(group_trials(todo), key=lambda g: -sum(COST[t.spec["dynamics"]] for t in g))
+    commit = git_commit()
+    counts = {"stored": 0, "failures": 0, "errors": 0}
+    stopped_by: str | None = None
+    bar = _bar(len(trials), len(trials) - len(todo), progress)
+    with _Stop(lambda msg: _say(bar, log, msg)) as stop:
+        ex = make_executor(executor, options) if groups else None
+        try:
+            stopped_by = _drive(ex, groups, stop, lambda o, t: _store(conn, t, o, sweep_name, commit, counts, bar))
+        finally:
+            if ex is not None:
+                ex.close(now=stop.now or stopped_by == "worker")
+            bar.close()
+            conn.close()
+    return SweepSummary(len(trials), len(trials) - len(todo), counts["stored"], counts["failures"],
+                        counts["errors"], time.perf_counter() - started, stopped_by)
+
+
+def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[Outcome, Trial], None]) -> str | None:
+    """Submit groups while slots are free and no stop was asked; store outcomes as they come."""
+    queue = list(reversed(groups))
+    in_flight: dict[str, Trial] = {}
+    running = 0
+    while queue or in_flight:
+        while queue and stop.signal is None and running < ex.slots:
+            group = queue.pop()
+            in_flight.update((t.key, t) for t in group)
+            ex.submit(group)
+            running += 1
+        if stop.now or (stop.signal is not None and not in_flight):
+            break
+        try:
+            finished = ex.wait(POLL_S)
+        except WorkerLost:
+            return "worker"
+        for outcomes in finished:
+            running -= 1
+            for o in outcomes:
+                store(o, in_flight.pop(o.key))
+    return stop.signal if (queue or in_flight) else None
+
+
+def _store(conn: Any, t: Trial, o: Outcome, sweep: str, commit: str | None, counts: dict, bar: Any) -> None:
+    """Commit one trial (its own transaction) and advance the bar."""
+    insert_trial(conn, {
+        "key": t.key, "sweep": sweep, "spec": canonical_json(t.spec), "status": o.status, "result": o.result,
+        "error": o.error, "started_at": o.started_at, "finished_at": o.finished_at, "host": o.host,
+        "worker": o.worker, "git_commit": commit, "version": __version__,
+    })
+    counts["stored"] += 1
+    if o.status == "error":
+        counts["errors"] += 1
+    elif o.status != "success":
+        counts["failures"] += 1
+    bar.set_postfix(failures=counts["failures"], errors=counts["errors"], refresh=False)
+    bar.update(1)
+
+
+def _bar(total: int, initial: int, progress: bool | None) -> Any:
+    from tqdm import tqdm
+
+    disable = None if progress is None else not progress
+    return tqdm(total=total, initial=initial, unit="trial", desc="sweep", file=sys.stderr, disable=disable,
+                dynamic_ncols=True)
+
+
+def _say(bar: Any, log: TextIO, msg: str) -> None:
+    """Print a line without breaking the bar."""
+    if getattr(bar, "disable", True):
+        print(msg, file=log, flush=True)
+    else:
+        bar.write(msg, file=log)
+
+
+def git_commit() -> str | None:
+    """HEAD of the project's git checkout, or None outside one."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+                             timeout=5, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None if out.returncode == 0 else None
+
+
+def resume_command(argv: Sequence[str]) -> str:
+    """The command line that resumes this sweep (``--resume`` added once)."""
+    args = [a for a in argv if a != "--resume"]
+    return shlex.join(["epso-sim", *args, "--resume"])

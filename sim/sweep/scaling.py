@@ -1,0 +1,50 @@
+"""Worker scaling: time the same trials on 1, 2, ... workers in one process (for ``epso-sim bench``).
+
+Each count runs the whole list through the real driver (executor, SQLite store in a temporary
+directory). The local forkserver (which imports the trial stack once) is started before the
+first timing, so every count pays only for forking its workers and running; ratios against the 1-worker run of the same call are what to compare.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from sim.sweep.executor import ExecutorOptions
+from sim.sweep.expand import Trial
+from sim.sweep.local import start_forkserver
+from sim.sweep.runner import run_sweep
+
+
+@dataclass(frozen=True)
+class Throughput:
+    """One worker count's run: trials, wall time, trials per second, speedup over the first count."""
+
+    workers: int
+    trials: int
+    wall_s: float
+    trials_per_s: float
+    speedup: float
+
+
+def time_workers(trials: Sequence[Trial], workers: int, executor: str = "local") -> tuple[float, int]:
+    """Wall seconds to run ``trials`` on ``workers`` workers (fresh store), and the trials stored."""
+    with tempfile.TemporaryDirectory(prefix="epso-scaling-") as tmp:
+        started = time.perf_counter()
+        summary = run_sweep(trials, tmp, sweep_name="scaling", executor=executor,
+                            options=ExecutorOptions(workers=workers), progress=False)
+        return time.perf_counter() - started, summary.stored
+
+
+def worker_scaling(trials: Sequence[Trial], counts: Sequence[int] = (1, 2), executor: str = "local") -> list[Throughput]:
+    """Throughput per worker count, each against the first count's wall time."""
+    if executor == "local":
+        start_forkserver()
+    out: list[Throughput] = []
+    for n in counts:
+        wall, stored = time_workers(trials, n, executor)
+        base = out[0].wall_s if out else wall
+        out.append(Throughput(n, stored, wall, stored / wall if wall > 0 else 0.0, base / wall if wall > 0 else 0.0))
+    return out

@@ -1,0 +1,149 @@
+"""The trial function every executor runs: rebuild a trial from its spec, run it, never raise.
+
+``run_group`` plans once for trials that share a plan (the same trial with kinematic, MuJoCo
+and plan-only dynamics) and returns one ``Outcome`` per trial. A trial that raises becomes
+status ``error`` with its traceback's last line; the sweep goes on. Importing this module
+imports the whole trial stack, so a worker that preloads it starts each trial warm.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import time
+import traceback
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import epso.planners as planners
+import sim.trial as trial_module
+from epso.scenario import Scenario, load_scenario, parse_scenario
+from sim.sweep.expand import Trial
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a worker sends back for one trial: the store row minus the driver's columns."""
+
+    key: str
+    status: str
+    result: str | None
+    """The result JSON text; None on error."""
+    error: str | None
+    started_at: float
+    finished_at: float
+    host: str
+    worker: str
+
+
+def warm_up() -> None:
+    """Import-time work done once per worker (here: nothing more than importing this module)."""
+
+
+def run_group(trials: Sequence[Trial], record_dir: str | None = None) -> list[Outcome]:
+    """Run trials that share a plan (see ``Trial.plan_group``); one Outcome each, in order."""
+    started = time.time()
+    try:
+        scenario = build_scenario(trials[0])
+        plan = make_plan(scenario, trials[0].spec)
+    except Exception as exc:  # noqa: BLE001 - a bad trial must not stop the sweep
+        return [_error(t, exc, started) for t in trials]
+    return [run_one(t, scenario, plan, record_dir) for t in trials]
+
+
+def run_one(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None = None) -> Outcome:
+    """Run one trial from its plan; an exception becomes an ``error`` outcome."""
+    started = time.time()
+    try:
+        result = _drive(t, scenario, plan, record_dir)
+    except Exception as exc:  # noqa: BLE001
+        return _error(t, exc, started)
+    return Outcome(t.key, str(result["status"]), json.dumps(result), None, started, time.time(),
+                   socket.gethostname(), worker_name())
+
+
+def build_scenario(t: Trial) -> Scenario:
+    """The trial's scenario: a built-in name, the shipped YAML of a path, or a generated floor."""
+    s = t.spec
+    if s["family"] is not None:
+        from epso.generate import generate
+
+        return generate(s["family"], int(s["floor_seed"]), **s["family_params"])
+    if t.scenario_text is not None:
+        return parse_scenario(t.scenario_text, source=s["scenario"])
+    return load_scenario(s["scenario"])
+
+
+def split_params(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``{"planner.K": v, "trial.K": v}`` -> (planner kwargs, run_trial kwargs)."""
+    planner = {k.partition(".")[2]: v for k, v in params.items() if k.startswith("planner.")}
+    trial = {k.partition(".")[2]: v for k, v in params.items() if k.startswith("trial.")}
+    return planner, trial
+
+
+def make_plan(scenario: Scenario, spec: Mapping[str, Any]) -> Any:
+    """The trial's plan (coordinated plans come from the trial when coordination is on)."""
+    if spec["coordination"] != "none":
+        return None
+    planner_params, _ = split_params(spec["params"])
+    return planners.plan(scenario, spec["planner"], int(spec["seed"]), **planner_params)
+
+
+def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> dict[str, Any]:
+    s = t.spec
+    if s["dynamics"] == "plan":
+        return planned_result(plan, s)
+    planner_params, trial_params = split_params(s["params"])
+    extra: dict[str, Any] = dict(trial_params)
+    if s["coordination"] != "none":
+        extra["coordination"] = s["coordination"]
+        extra.update(planner_params)
+    else:
+        extra["plan"] = plan
+    path = Path(record_dir) / f"{t.key[:16]}.rrd" if (record_dir and t.record != "none") else None
+    observer = _recorder(path) if path else None
+    result = trial_module.run_trial(scenario, s["planner"], int(s["seed"]), dynamics=s["dynamics"],
+                                    avoidance=s["avoidance"], observer=observer, **extra)
+    if path is not None and t.record == "failures" and result.status == "success":
+        path.unlink(missing_ok=True)
+    return result.to_dict()
+
+
+def _recorder(path: Path) -> Any:
+    from sim.recording import TrialRecorder
+
+    return TrialRecorder(path, keep_every=5)
+
+
+def planned_result(plan: Any, spec: Mapping[str, Any]) -> dict[str, Any]:
+    """A result JSON for plan-only trials: the plan's per-robot metrics, no driving.
+
+    Status is ``success`` when every robot's plan reaches its goal without a collision and
+    ``plan_failed`` otherwise; each robot carries its plan-JSON dict under ``plan``.
+    """
+    robots = []
+    for r in plan.robots:
+        ok = bool(r.reached_goal and r.collision_free)
+        reason = "" if ok else ("plan does not reach the goal" if not r.reached_goal else "plan collides")
+        robots.append({"name": r.name, "status": "success" if ok else "plan_failed", "reason": reason,
+                       "planned_length_m": float(r.length_m), "turn_points_planned": int(r.turn_points),
+                       "plan": r.to_dict()})
+    status = "success" if all(r["status"] == "success" for r in robots) else "plan_failed"
+    return {"schema": trial_module.SCHEMA, "scenario": plan.scenario, "planner": plan.planner,
+            "seed": int(plan.seed), "dynamics": "plan", "status": status,
+            "planning_time_s": float(plan.planning_time_s), "wall_time_s": float(plan.planning_time_s),
+            "sim_time_s": 0.0, "sim_steps": 0, "robots": robots, "parameters": dict(plan.parameters),
+            "avoidance": spec["avoidance"]}
+
+
+def _error(t: Trial, exc: BaseException, started: float) -> Outcome:
+    last = traceback.format_exception_only(type(exc), exc)[-1].strip()
+    return Outcome(t.key, "error", None, last, started, time.time(), socket.gethostname(), worker_name())
+
+
+def worker_name() -> str:
+    """This worker's name in the store: host:pid."""
+    return f"{socket.gethostname()}:{os.getpid()}"
