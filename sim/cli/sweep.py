@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from epso.errors import InputError
-from sim.cli.args import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, check_output_dir
+from sim.cli.args import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, check_output_dir
 
 DRY_RUN_SHOWN = 8
 
@@ -148,4 +148,4 @@ def resume_command(command: list[str], args: argparse.Namespace) -> str:
     return shlex.join([*parts, "--resume"])
 
 
-__all__ = ["EXIT_BAD_INPUT", "add_run_options", "register", "run", "run_study"]
+

@@ -44,7 +44,8 @@ class Trial:
         s = self.spec
         where = s["scenario"] or f"{s['family']}#{s['floor_seed']}"
         params = " ".join(f"{k}={v}" for k, v in s["params"].items())
-        return f"{s['block']}: {where} {s['planner']} seed={s['seed']} {s['dynamics']} {s['avoidance']} {params}".rstrip()
+        text = f"{s['block']}: {where} {s['planner']} seed={s['seed']} {s['dynamics']} {s['avoidance']} {params}"
+        return text.rstrip()
 
 
 def canonical_json(value: Any) -> str:

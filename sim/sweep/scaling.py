@@ -2,7 +2,8 @@
 
 Each count runs the whole list through the real driver (executor, SQLite store in a temporary
 directory). The local forkserver (which imports the trial stack once) is started before the
-first timing, so every count pays only for forking its workers and running; ratios against the 1-worker run of the same call are what to compare.
+first timing, so every count pays only for forking its workers and running; ratios against
+the 1-worker run of the same call are what to compare.
 """
 
 from __future__ import annotations
@@ -38,7 +39,9 @@ def time_workers(trials: Sequence[Trial], workers: int, executor: str = "local")
         return time.perf_counter() - started, summary.stored
 
 
-def worker_scaling(trials: Sequence[Trial], counts: Sequence[int] = (1, 2), executor: str = "local") -> list[Throughput]:
+def worker_scaling(
+    trials: Sequence[Trial], counts: Sequence[int] = (1, 2), executor: str = "local"
+) -> list[Throughput]:
     """Throughput per worker count, each against the first count's wall time."""
     if executor == "local":
         start_forkserver()

@@ -211,29 +211,32 @@ def _check_families(b: BlockModel, where: str) -> None:
 
 
 def _check_params(b: BlockModel, where: str) -> None:
-    """Every ``planner.K`` / ``trial.K`` in params, grid and cases is known and in range."""
+    """Every ``planner.K`` / ``trial.K`` in params, grid and cases is known and in range for each planner."""
+    planners = [p for p in [*b.planners, *b.optional_planners] if p in registered_planners()]
     for key, value in b.params.items():
-        check_param(key, value, f"{where}.params.{key}")
+        check_param(key, value, f"{where}.params.{key}", planners)
     for key, values in b.grid.items():
         if not values:
             raise SweepError(f"{where}.grid.{key}: give at least one value")
         for i, value in enumerate(values):
-            check_param(key, value, f"{where}.grid.{key}[{i}]")
+            check_param(key, value, f"{where}.grid.{key}[{i}]", planners)
     for j, case in enumerate(b.cases):
         for key, value in case.items():
-            check_param(key, value, f"{where}.cases[{j}].{key}")
+            check_param(key, value, f"{where}.cases[{j}].{key}", planners)
 
 
-def check_param(key: str, value: Any, where: str) -> None:
-    """One ``planner.K`` or ``trial.K`` value; SweepError naming ``where`` otherwise."""
-    from epso.pso import validate_overrides
+def check_param(key: str, value: Any, where: str, planners: list[str]) -> None:
+    """One ``planner.K`` (valid for every planner of the block) or ``trial.K`` value; SweepError otherwise."""
+    from epso.params import with_overrides
+    from epso.planners import get_planner
 
     kind, _, name = key.partition(".")
     if kind == "planner" and name:
-        try:
-            validate_overrides({name: value})
-        except ParameterError as exc:
-            raise SweepError(f"{where}: {str(exc).partition(': ')[2]}") from None
+        for p in planners:
+            try:
+                with_overrides(get_planner(p).default_config(), {name: value})
+            except ParameterError as exc:
+                raise SweepError(f"{where}: planner {p}: {str(exc).partition(': ')[2]}") from None
     elif kind == "trial" and name in TRIAL_PARAMS:
         if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
             raise SweepError(f"{where}: must be a positive number (got {value!r})")
@@ -243,10 +246,9 @@ def check_param(key: str, value: Any, where: str) -> None:
 
 def registered_planners() -> tuple[str, ...]:
     """Names in the planner registry (``planner_names()`` once the registry has it)."""
-    import epso.planners as planners
+    from epso.planners import planner_names
 
-    names = getattr(planners, "planner_names", None)
-    return tuple(names()) if names else tuple(planners.PLANNERS)
+    return tuple(planner_names())
 
 
 def avoidance_modes() -> tuple[str, ...]:

@@ -14,7 +14,7 @@ import socket
 import time
 import traceback
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -51,7 +51,8 @@ def run_group(trials: Sequence[Trial], record_dir: str | None = None) -> list[Ou
         plan = make_plan(scenario, trials[0].spec)
     except Exception as exc:  # noqa: BLE001 - a bad trial must not stop the sweep
         return [_error(t, exc, started) for t in trials]
-    return [run_one(t, scenario, plan, record_dir) for t in trials]
+    outcomes = [run_one(t, scenario, plan, record_dir) for t in trials]
+    return [replace(outcomes[0], started_at=started), *outcomes[1:]]  # the first trial's time includes planning
 
 
 def run_one(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None = None) -> Outcome:
