@@ -284,3 +284,17 @@ def test_parameter_study_is_found_matched_to_table_4_1_and_drawn(tmp_path: Path,
     assert lengths[0] == pytest.approx(base * 1.011, rel=1e-3)  # swarm 20 was stored second (i = 1)
     png = parameter_figure("t", study.labels(), list(study.summaries.items()), study.thesis, tmp_path / "s.png")
     assert Image.open(png).size == SIZE_PX
+
+
+def test_generated_floors_are_replicates_of_one_cell(real_rows: list) -> None:
+    from sim.report.load import StoredTrial
+    from sim.report.observations import collect
+
+    trials = [StoredTrial(f"k{i}", "t", {**s, "scenario": None, "family": "warehouse", "family_params": {"robots": 3},
+                                         "floor_seed": i, "seed": 0}, st, r, None)
+              for i, (s, st, r) in enumerate(real_rows) if s["planner"] == "mpso"]
+    outcomes, obs = collect(trials)
+    cells = {o.cell for o in outcomes}
+    assert {(c.layer, c.scenario) for c in cells} == {("kinematic", "warehouse(robots=3)"),
+                                                      ("planned", "warehouse(robots=3)")}
+    assert sorted({o.unit for o in obs}) == [(0, 0), (1, 0), (2, 0)]
