@@ -1,6 +1,6 @@
 """Build real results stores for the report's tests: run short kinematic trials, store the rows.
 
-The rows follow the results-store contract (TEAM.md / docs/sweeps.md): a real SQLite file in
+The rows go in through the sweep's own store writer (sim.sweep.store): a real SQLite file in
 WAL mode with the ``trials`` and ``meta`` tables. Results get the per-robot ``plan`` and
 ``trajectory`` fields of the trial-result contract when ``with_plan`` is set, so both stores
 with and without them are tested.
@@ -11,18 +11,11 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
-import sqlite3
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-SCHEMA = """
-CREATE TABLE trials (key TEXT PRIMARY KEY, sweep TEXT NOT NULL, spec TEXT NOT NULL, status TEXT NOT NULL,
-  result TEXT, error TEXT, started_at REAL, finished_at REAL, host TEXT, worker TEXT, git_commit TEXT, version TEXT);
-CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT);
-"""
 
 
 def spec(scenario: str, planner: str, seed: int, dynamics: str = "kinematic", block: str = "comparison",
@@ -60,20 +53,20 @@ def run_result(scenario: str, planner: str, seed: int, dynamics: str = "kinemati
 
 def write_store(folder: Path, rows: Iterable[tuple[Mapping[str, Any], str, Mapping[str, Any] | None]],
                 meta: Mapping[str, str] | None = None) -> Path:
-    """A results.sqlite in ``folder`` holding (spec, status, result) rows."""
-    folder.mkdir(parents=True, exist_ok=True)
-    con = sqlite3.connect(folder / "results.sqlite")
-    con.execute("PRAGMA journal_mode=WAL")
-    con.executescript(SCHEMA)
-    for s, status, result in rows:
-        key = hashlib.sha256(json.dumps(s, sort_keys=True).encode()).hexdigest()
-        con.execute("INSERT INTO trials VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
-                    (key, "test", json.dumps(s), status, None if result is None else json.dumps(result),
-                     "RuntimeError: boom" if result is None else None, 0.0, 1.0, "host", "w0", "abc123", "0.1.0"))
-    con.executemany("INSERT INTO meta VALUES (?, ?)", list((meta or {"sweep": "test",
-                    "command": "epso-sim sweep test.yaml --out DIR"}).items()))
-    con.commit()
-    con.close()
+    """A results.sqlite in ``folder`` holding (spec, status, result) rows, written by the sweep store."""
+    from sim.sweep.store import insert_trial, open_store, write_meta
+
+    conn = open_store(folder, create=True)
+    try:
+        for s, status, result in rows:
+            insert_trial(conn, {
+                "key": hashlib.sha256(json.dumps(s, sort_keys=True).encode()).hexdigest(), "sweep": "test",
+                "spec": json.dumps(s), "status": status, "result": None if result is None else json.dumps(result),
+                "error": "RuntimeError: boom" if result is None else None, "started_at": 0.0, "finished_at": 1.0,
+                "host": "host", "worker": "w0", "git_commit": "abc123", "version": "0.1.0"})
+        write_meta(conn, meta or {"sweep": "test", "command": "epso-sim sweep test.yaml --out DIR"})
+    finally:
+        conn.close()
     return folder
 
 

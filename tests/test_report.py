@@ -244,6 +244,10 @@ def test_bad_input_fails_before_anything_is_written(tmp_path: Path, real_rows: l
     assert not (d / "report.md").exists() and not (d / "figures").exists()
     with pytest.raises(InputError, match="results.sqlite: missing"):
         write_report(tmp_path)
+    (tmp_path / "junk").mkdir()
+    (tmp_path / "junk" / "results.sqlite").write_text("not a database")
+    with pytest.raises(InputError, match="not a results store"):
+        write_report(tmp_path / "junk")
     assert len(load_claims(CLAIMS_DIR / "thesis.yaml")) >= 6
     assert all(load_claims(f) for f in CLAIMS_DIR.glob("*.yaml"))  # every shipped claim file loads
 
@@ -287,11 +291,11 @@ def test_parameter_study_is_found_matched_to_table_4_1_and_drawn(tmp_path: Path,
 
 
 def test_generated_floors_are_replicates_of_one_cell(real_rows: list) -> None:
-    from sim.report.load import StoredTrial
     from sim.report.observations import collect
+    from sim.sweep.store import StoredTrial
 
-    trials = [StoredTrial(f"k{i}", "t", {**s, "scenario": None, "family": "warehouse", "family_params": {"robots": 3},
-                                         "floor_seed": i, "seed": 0}, st, r, None)
+    family = {"scenario": None, "family": "warehouse", "family_params": {"robots": 3}, "seed": 0}
+    trials = [StoredTrial(f"k{i}", "t", {**s, **family, "floor_seed": i}, st, r, None, 0.0, 1.0, "h", "w", None, None)
               for i, (s, st, r) in enumerate(real_rows) if s["planner"] == "mpso"]
     outcomes, obs = collect(trials)
     cells = {o.cell for o in outcomes}

@@ -1,7 +1,7 @@
-"""Read the trials of a results store (DIR/results.sqlite, the sweep's SQLite contract).
+"""Read the trials of a results store (DIR/results.sqlite) through the sweep store's readers.
 
-One function, ``read_rows``, touches SQLite; everything else works on ``StoredTrial`` values,
-so the reader can become ``sim.sweep.store.read_trials`` without changes elsewhere.
+``sim.sweep.store`` owns the file and its ``StoredTrial`` rows; this module only adds the
+checks a report needs first (DIR exists, holds a store, the store has trials) as InputErrors.
 """
 
 from __future__ import annotations
@@ -11,30 +11,17 @@ import sqlite3
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from epso.errors import InputError
+from sim.sweep.store import STORE_NAME as STORE_FILE
+from sim.sweep.store import StoredTrial, open_store, read_meta, read_trials
 
-STORE_FILE = "results.sqlite"
-
-
-@dataclass(frozen=True)
-class StoredTrial:
-    """One row of the ``trials`` table with its JSON columns parsed."""
-
-    key: str
-    sweep: str
-    spec: Mapping[str, Any]
-    status: str
-    result: Mapping[str, Any] | None
-    error: str | None
-    git_commit: str | None = None
-    version: str | None = None
+__all__ = ["Store", "StoredTrial", "load_store", "store_path"]
 
 
 @dataclass(frozen=True)
 class Store:
-    """Everything the report reads: the trials in key order and the ``meta`` table."""
+    """Everything the report reads: the trials in the order they were stored and the ``meta`` table."""
 
     path: Path
     trials: tuple[StoredTrial, ...]
@@ -52,41 +39,26 @@ def store_path(store_dir: str | Path) -> Path:
     return p
 
 
-def read_rows(path: Path) -> tuple[list[dict[str, Any]], dict[str, str]]:
-    """The raw trials rows (as dicts) and the meta table of the SQLite file at ``path``, read-only."""
+def read_store(path: Path) -> tuple[list[StoredTrial], dict[str, str]]:
+    """Every trial and the meta table of the store file ``path`` (the sweep store's own readers)."""
     try:
-        con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    except sqlite3.Error as e:
-        raise InputError(f"{path}: cannot open: {e}") from None
-    try:
-        con.row_factory = sqlite3.Row
-        rows = [dict(r) for r in con.execute("SELECT * FROM trials ORDER BY key")]
-        tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-        meta = dict(con.execute("SELECT key, value FROM meta").fetchall()) if "meta" in tables else {}
+        trials = read_trials(path)
+        conn = open_store(path)
+        try:
+            meta = read_meta(conn)
+        finally:
+            conn.close()
     except sqlite3.DatabaseError as e:
         raise InputError(f"{path}: trials: not a results store ({e})") from None
-    finally:
-        con.close()
-    return rows, {str(k): str(v) for k, v in meta.items()}
-
-
-def _parse(row: Mapping[str, Any], path: Path) -> StoredTrial:
-    """A StoredTrial from a raw row; a JSON column that does not parse is an InputError."""
-    try:
-        spec = json.loads(row["spec"])
-        result = json.loads(row["result"]) if row.get("result") else None
-    except (TypeError, json.JSONDecodeError) as e:
-        raise InputError(f"{path}: trials[{row.get('key')}]: spec/result: not JSON ({e})") from None
-    return StoredTrial(
-        key=str(row["key"]), sweep=str(row.get("sweep") or ""), spec=spec, status=str(row["status"]),
-        result=result, error=row.get("error"), git_commit=row.get("git_commit"), version=row.get("version"),
-    )
+    except (json.JSONDecodeError, TypeError) as e:
+        raise InputError(f"{path}: trials: a spec or result is not JSON ({e})") from None
+    return trials, {str(k): str(v) for k, v in meta.items()}
 
 
 def load_store(store_dir: str | Path) -> Store:
     """Every trial of DIR/results.sqlite, parsed; InputError when the store is missing or empty."""
     path = store_path(store_dir)
-    rows, meta = read_rows(path)
-    if not rows:
+    trials, meta = read_store(path)
+    if not trials:
         raise InputError(f"{path}: trials: the store holds no trials")
-    return Store(path=path, trials=tuple(_parse(r, path) for r in rows), meta=meta)
+    return Store(path=path, trials=tuple(trials), meta=meta)
