@@ -47,9 +47,10 @@ class OrcaParams:
     """Diff drive: the reference point's distance ahead of the axle, added to the radius."""
     safety: float = 0.05
     """Extra radius (m) on top of radius + offset, against tracking and sensing lag."""
-    keep_right_rad: float = 0.05
-    """The preferred velocity is turned this far clockwise (a keep-right convention): exact
-    symmetry (robots meeting dead centre in a circle) otherwise stalls ORCA in a standoff."""
+    keep_right_rad: float = 0.2
+    """When the preferred velocity is not safe, it is turned this far clockwise before the
+    program runs (a keep-right convention): exact symmetry (robots meeting dead centre in a
+    circle) otherwise stalls ORCA in a standoff."""
 
 
 # --------------------------------------------------------------------------- half-planes
@@ -231,16 +232,20 @@ def solve(lines: np.ndarray, n_hard: int, max_speed: float, preferred: np.ndarra
 def orca_velocities(
     params: OrcaParams, pos: np.ndarray, vel: np.ndarray, preferred: np.ndarray, radius: float,
     dt: float, boxes: np.ndarray, circles: np.ndarray, active: np.ndarray | None = None,
+    heading_for: np.ndarray | None = None,
 ) -> np.ndarray:
     """New velocities (R, 2) of all robots' reference points, each robot solving its own
     program against the others' current velocities (shared, as in a fleet) and the static
-    obstacles near it. Inactive robots (parked) keep their preferred velocity but are still
-    avoided, with the whole responsibility on the robot that moves."""
+    obstacles near it. A robot whose preferred velocity is safe keeps it exactly; otherwise
+    the program looks for the velocity nearest ``heading_for`` (default: the preferred one).
+    Inactive robots (parked) keep their preferred velocity but are still avoided, with the
+    whole responsibility on the robot that moves."""
     R = len(pos)
     active = np.ones(R, bool) if active is None else active
     r_eff = radius + params.offset + params.safety
     c, s = math.cos(params.keep_right_rad), math.sin(params.keep_right_rad)
-    pref = np.asarray(preferred, dtype=float) @ np.array([[c, -s], [s, c]])
+    aim = preferred if heading_for is None else heading_for
+    turned = np.asarray(aim, dtype=float) @ np.array([[c, -s], [s, c]])
     out = np.array(preferred, dtype=float)
     for i in np.flatnonzero(active):
         rel = pos - pos[i]
@@ -250,8 +255,19 @@ def orca_velocities(
                             params.time_horizon, dt, resp)
         pts = nearest_points(pos[i], boxes, circles, params.neighbour_range)
         hard = obstacle_lines(pos[i], pts, r_eff, params.obstacle_horizon)
-        out[i] = solve(np.vstack([hard, robot]), len(hard), params.max_speed, pref[i])
+        lines = np.vstack([hard, robot])
+        if _permits(lines, preferred[i]) and preferred[i] @ preferred[i] <= params.max_speed ** 2:
+            continue  # the preferred velocity is already safe: keep it exactly
+        out[i] = solve(lines, len(hard), params.max_speed, turned[i])
     return out
+
+
+def _permits(lines: np.ndarray, v: np.ndarray) -> bool:
+    """True when every half-plane permits velocity v."""
+    if not len(lines):
+        return True
+    d = lines[:, 2] * (lines[:, 1] - v[1]) - lines[:, 3] * (lines[:, 0] - v[0])
+    return bool(np.all(d <= 0.0))
 
 
 def holonomic_from_unicycle(pose: np.ndarray, v: np.ndarray, omega: np.ndarray, offset: float) -> np.ndarray:
@@ -272,3 +288,33 @@ def unicycle_from_holonomic(pose: np.ndarray, vel: np.ndarray, offset: float) ->
 def reference_points(pose: np.ndarray, offset: float) -> np.ndarray:
     """Positions (R, 2) of the points ``offset`` ahead of each robot's axle."""
     return pose[:, :2] + offset * np.column_stack([np.cos(pose[:, 2]), np.sin(pose[:, 2])])
+
+
+def orca_step(
+    params: OrcaParams, poses: np.ndarray, v: np.ndarray, omega: np.ndarray, last: np.ndarray | None,
+    radius: float, dt: float, boxes: np.ndarray, circles: np.ndarray, done: np.ndarray,
+    target: np.ndarray | None = None, speed: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One tick for diff-drive robots: the tracker's (v, omega) is the preferred velocity of
+    each robot's offset point; where it is not safe, ORCA picks the safe velocity nearest
+    ``speed`` (R,) towards the tracker's look-ahead point ``target`` (R, 2) (the tracker's
+    own speed drops while it steers back to its path, which would stall a crowd). ``last``,
+    each robot's previous ORCA velocity, is what the others see, as in a fleet. Velocities
+    map back to (v, omega) exactly. Robots that are ``done`` stand still and are avoided by
+    the others alone. Returns v, omega and the velocities to pass as ``last`` next tick."""
+    pref = holonomic_from_unicycle(poses, v, omega, params.offset)
+    pref[done] = 0.0
+    vel = pref if last is None else np.where(done[:, None], 0.0, last)
+    ref = reference_points(poses, params.offset)
+    aim = None
+    if target is not None and speed is not None:
+        to = target - ref
+        dist = np.sqrt((to * to).sum(axis=1))
+        aim = to * (np.minimum(speed, dist) / np.maximum(dist, EPS))[:, None]
+        aim[done] = 0.0
+    new = orca_velocities(params, ref, vel, pref, radius, dt, boxes, circles, active=~done, heading_for=aim)
+    v_out, w_out = unicycle_from_holonomic(poses, new, params.offset)
+    untouched = np.all(np.abs(new - pref) < 1e-12, axis=1)
+    v_out = np.where(untouched, v, v_out)  # nothing to avoid: the tracker's command exactly
+    w_out = np.where(untouched, omega, w_out)
+    return np.where(done, 0.0, v_out), np.where(done, 0.0, w_out), new

@@ -9,14 +9,21 @@ for curvature, the path end and acceleration; on top, the forward speed is held 
 so a robot that lags catches up within ``catch_up_speed``, one at a wait point slows to a
 stop there (the lag decays exponentially, no overshoot), and one ahead of its reference
 waits for it. Pure numpy, no MuJoCo.
+
+A space-time route may double back (into a passing bay and out again). Pure pursuit would
+cut such a cusp short (its look-ahead and nearest-point search see the leg back), so the
+path is cut at its cusps and each piece is tracked to its end like a path end, precisely;
+the next piece starts once the robot stands there and the reference has moved past it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+
+from sim.controller import Command, ControllerState, PursuitParams, initial_state, pack_paths, pursuit_step
 
 
 @dataclass(frozen=True)
@@ -81,3 +88,80 @@ def timed_speed(
 def on_schedule(params: TimingParams, s_ref: np.ndarray, progress: np.ndarray) -> np.ndarray:
     """(R,) bool: within the lag tolerance of the reference (a planned wait, not a stuck robot)."""
     return s_ref - progress < params.lag_tolerance
+
+
+def cusps(points: np.ndarray, angle_deg: float = 100.0, reach: float = 0.3) -> list[int]:
+    """Indices of the points where the path turns back by more than ``angle_deg``, judged
+    between the directions over ``reach`` metres before and after (grid steps do not count)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    out: list[int] = []
+    cos_max = np.cos(np.radians(angle_deg))
+    for i in range(1, len(pts) - 1):
+        if arc[i] - arc[i - 1] < 1e-9:
+            continue  # inside a wait: judged at its last point
+        a = pts[i] - pts[np.searchsorted(arc, arc[i] - reach, side="left")]
+        j = min(np.searchsorted(arc, arc[i] + reach, side="left"), len(pts) - 1)
+        b = pts[j] - pts[i]
+        na, nb = np.linalg.norm(a), np.linalg.norm(b)
+        if na > 1e-9 and nb > 1e-9 and a @ b / (na * nb) < cos_max and (not out or arc[i] - arc[out[-1]] > reach):
+            out.append(i)
+    return out
+
+
+class TimedTracker:
+    """Pure pursuit of every robot held to its plan's timing, piece by piece between cusps.
+
+    ``step`` returns the command, each robot's progress along its whole path and whether it
+    stopped at the end of its last piece (arrived for good)."""
+
+    def __init__(self, params: TimingParams, pursuit: PursuitParams, paths: Sequence[np.ndarray],
+                 timings: Sequence[Sequence[float]]) -> None:
+        self.params = params
+        self.pursuit = replace(pursuit, cruise_speed=max(pursuit.cruise_speed, params.catch_up_speed))
+        self.ref = Reference.from_timed_paths(paths, timings)
+        self.pieces: list[list[np.ndarray]] = []
+        self.offsets: list[np.ndarray] = []
+        for p in paths:
+            pts = np.asarray(p, dtype=float).reshape(-1, 2)
+            cuts = [0, *cusps(pts), len(pts) - 1]
+            arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+            self.pieces.append([pts[a:b + 1] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
+            self.offsets.append(arc[cuts])
+        self.piece = np.zeros(len(paths), dtype=int)
+        self.paths = pack_paths([pc[0] for pc in self.pieces])
+        self.state: ControllerState = initial_state(self.paths)
+
+    def _base(self) -> np.ndarray:
+        """Arc length (R,) of the whole path at the start of each robot's current piece."""
+        return np.array([off[k] for off, k in zip(self.offsets, self.piece, strict=True)])
+
+    def _last(self) -> np.ndarray:
+        return np.array([k == len(pc) - 1 for pc, k in zip(self.pieces, self.piece, strict=True)])
+
+    def step(self, pose: np.ndarray, speed: np.ndarray, dt: float, t: float,
+             lateral_offset: np.ndarray | None = None) -> tuple[Command, np.ndarray, np.ndarray]:
+        """One tick at sim time t: (command, progress along the whole path, arrived for good)."""
+        cmd, st = pursuit_step(self.pursuit, self.paths, self.state, pose, speed, dt, lateral_offset)
+        base = self._base()
+        progress = base + st.progress
+        s_ref = self.ref.progress(t)
+        v, w = timed_speed(self.params, s_ref, self.ref.speed(t, dt), progress, cmd.v, cmd.omega, st.rotating)
+        st = replace(st, v_cmd=v)
+        last = self._last()
+        piece_end = base + self.paths.length
+        switch = st.arrived & ~last & (s_ref >= piece_end - 1e-6)
+        if np.count_nonzero(switch):
+            self.piece = self.piece + switch
+            self.paths = pack_paths([pc[k] for pc, k in zip(self.pieces, self.piece, strict=True)])
+            z = np.zeros(len(v))
+            st = ControllerState(np.where(switch, z, st.progress), np.where(switch, False, st.rotating),
+                                 np.where(switch, False, st.arrived), np.where(switch, z, st.v_cmd))
+            last = self._last()
+        self.state = st
+        out = replace(cmd, v=v, omega=w)
+        return out, progress, st.arrived & last
+
+    def on_schedule(self, t: float, progress: np.ndarray) -> np.ndarray:
+        """(R,) bool: robots keeping to their timing (waiting as planned is not being stuck)."""
+        return on_schedule(self.params, self.ref.progress(t), progress)
