@@ -68,11 +68,12 @@ def test_crossing_16_keeps_separation(planner: str) -> None:
         np.testing.assert_allclose(tr.points[0], r.start, atol=1e-6)
 
 
-def test_antipodal_circle_needs_space_time_routes() -> None:
+def test_antipodal_circle_needs_detours() -> None:
     s = load_scenario("circle-8")
     c = coordinate(s, _straight(s))
     assert c.ok, c.message
-    assert "spacetime" in c.methods  # opposite robots share a line: waiting cannot separate them
+    # opposite robots share a line: waiting cannot separate them, the later one side-steps
+    assert c.methods == ("profile",) * 4 + ("detour",) * 4
     _check_separation(c, s)
     for r, tr in zip(s.robots, c.trajectories, strict=True):
         np.testing.assert_allclose(tr.points[-1], r.goal, atol=1e-6)
@@ -104,6 +105,19 @@ def test_longest_first_order_and_unknown_priority() -> None:
     assert priority_order(paths, "scenario") == [0, 1, 2]
     with pytest.raises(ParameterError, match="priority"):
         priority_order(paths, "random")
+
+
+def test_crossing_16_is_the_generated_floor() -> None:
+    from dataclasses import replace
+
+    from epso.generate import generate
+    from epso.scenario_dump import dump_scenario
+
+    shipped = load_scenario("crossing-16")
+    made = replace(generate("crossing", 0, robots=16, size=60), name="crossing-16")
+    text = (SCENARIOS_DIR / "crossing-16.yaml").read_text()
+    assert [ln for ln in text.splitlines() if not ln.startswith("#")] == dump_scenario(made).splitlines()
+    assert [r.start for r in shipped.robots] == [r.start for r in made.robots]
 
 
 def test_sixteen_robots_on_a_100_m_floor_plan_within_two_seconds() -> None:

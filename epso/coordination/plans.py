@@ -2,8 +2,8 @@
 ``timing``, the time at each path point; a wait is a point repeated with a later time), and
 the plan's ``parameters.coordination`` records how (order, methods, repairs, figures).
 
-A robot re-routed by the space-time search gets its plan metrics measured again on the new
-path; a robot only timed keeps them (its geometry is the planner's, resampled).
+A robot re-routed (a detour or a space-time route) gets its plan metrics measured again on
+the new path; a robot only timed keeps them (its geometry is the planner's, resampled).
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def _timed(scenario: Scenario, i: int, r: RobotPlan, c: Coordination) -> RobotPl
     if tr is None:
         return r
     timing = tuple(float(t) for t in np.round(tr.times, 4))
-    if c.methods[i] == "spacetime":
+    if c.methods[i] in ("detour", "spacetime"):
         m = measure_robot(scenario, i, tr.points, tr.points, MetricParams(), r.convergence)
         return replace(m, timing=timing)
     return replace(r, path=tr.points, timing=timing)

@@ -2,8 +2,9 @@
 trajectories of those before it, with a priority-swap repair when one cannot be planned.
 
 For each robot in priority order: first a velocity profile along its planned path with waits
-(epso.coordination.profile); where waiting alone cannot resolve the conflict, a cooperative
-A* route on the occupancy raster (epso.coordination.spacetime). When neither works the
+(epso.coordination.profile); where waiting alone cannot resolve the conflict, the same on
+side-stepped copies of the path (epso.coordination.detour), then a cooperative A* route on
+the occupancy raster (epso.coordination.spacetime). When neither works the
 robot is moved ahead of the robots that block it and planning starts over (the repair of
 priority-based search); an order tried before means the robots deadlock, and the failure
 names them.
@@ -17,12 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from epso.coordination.detour import detours
 from epso.coordination.profile import Blocked, time_along_path
 from epso.coordination.spacetime import search
 from epso.coordination.trajectory import Trajectory, min_separation
 from epso.errors import ParameterError
 from epso.geodesic import FreeSpaceGraph, free_space
-from epso.occupancy import build_grid
+from epso.occupancy import OccupancyGrid, build_grid
 from epso.scenario import Scenario
 
 PRIORITIES = ("scenario", "longest-first")
@@ -45,7 +47,7 @@ class CoordinationParams:
 @dataclass(frozen=True, eq=False)
 class Coordination:
     """The outcome: per robot (scenario order) its trajectory or None, how it was planned
-    (``profile``, ``spacetime`` or ``failed``), the order used, and the summary figures."""
+    (``profile``, ``detour``, ``spacetime`` or ``failed``), the order used, and the summary figures."""
 
     ok: bool
     message: str
@@ -103,18 +105,28 @@ def coordinate(
 
 
 class _Space:
-    """The free-space raster for the space-time search, built on first use only."""
+    """The occupancy grid and the free-space raster of the fallbacks, each built on first use."""
 
     def __init__(self, scenario: Scenario, p: CoordinationParams) -> None:
         self._args = (scenario, p)
+        self._grid: OccupancyGrid | None = None
         self._space: FreeSpaceGraph | None = None
+
+    @property
+    def clearance(self) -> float:
+        scenario, p = self._args
+        return scenario.robot.radius + p.static_margin_m
+
+    def grid(self) -> OccupancyGrid:
+        """The scenario's 0.1 m occupancy grid (for checking detours)."""
+        if self._grid is None:
+            self._grid = build_grid(self._args[0], resolution=0.1)
+        return self._grid
 
     def get(self) -> FreeSpaceGraph:
         """The raster of cells clearing shelves by radius + static margin."""
         if self._space is None:
-            scenario, p = self._args
-            grid = build_grid(scenario, resolution=0.1)
-            self._space = free_space(grid, scenario.robot.radius + p.static_margin_m, p.grid_resolution_m)
+            self._space = free_space(self.grid(), self.clearance, self._args[1].grid_resolution_m)
         return self._space
 
 
@@ -129,6 +141,8 @@ def _plan_in_order(
         out = time_along_path(paths[i], others, speed=speed, dt=p.dt_s, separation=sep)
         method = "profile"
         if isinstance(out, Blocked):
+            out, method = _detour(paths[i], others, speed, sep, p, space) or (out, method)
+        if isinstance(out, Blocked):
             r = scenario.robots[i]
             alt = search(space.get(), np.asarray(r.start), np.asarray(path_end(paths[i])), others, speed=speed,
                          separation=sep)
@@ -137,6 +151,16 @@ def _plan_in_order(
             out, method = alt, "spacetime"
         done[i] = (out, method)
     return done, None
+
+
+def _detour(path: np.ndarray, others: Sequence[Trajectory], speed: float, sep: float, p: CoordinationParams,
+            space: _Space) -> tuple[Trajectory, str] | None:
+    """The first side-stepped copy of the path that can be timed, or None."""
+    for cand in detours(path, space.grid(), sep, space.clearance):
+        out = time_along_path(cand, others, speed=speed, dt=p.dt_s, separation=sep)
+        if isinstance(out, Trajectory):
+            return out, "detour"
+    return None
 
 
 def path_end(path: np.ndarray) -> np.ndarray:

@@ -54,13 +54,10 @@ def _forbidden(pts: np.ndarray, others: Sequence[Trajectory], dt: float, sep: fl
     for j, tr in enumerate(others):
         n_end = min(int(np.ceil(tr.arrival / dt)) + 1, steps)
         pos = tr.at(np.arange(n_end) * dt)
-        hits = tree.query_ball_point(pos, sep + ds, return_sorted=False)
-        lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=n_end)
-        if lens.sum():
-            k_idx = np.concatenate([np.asarray(h, dtype=np.int64) for h in hits if h])
-            n_idx = np.repeat(np.arange(n_end), lens)
-            cells[n_idx, k_idx] = True
-            touch[j, k_idx] = True
+        pairs = tree.sparse_distance_matrix(cKDTree(pos), sep + ds, output_type="ndarray")
+        if len(pairs):
+            cells[pairs["j"], pairs["i"]] = True
+            touch[j, pairs["i"]] = True
         park = np.asarray(tree.query_ball_point(tr.points[-1], sep + ds), dtype=np.int64)
         if len(park):
             parked_from[park] = np.minimum(parked_from[park], n_end - 1)
@@ -86,20 +83,28 @@ def time_along_path(
     reach[0, 0] = not fb.cells[0, 0] and fb.parked_from[0] > 0
     if not reach[0, 0]:
         return _blocked(fb, pts, 0, "its start is taken at time 0")
-    frontier = 0
+    free = ~fb.cells
+    parked = fb.parked_from
+    first_parked = int(parked.min())
+    count = np.count_nonzero
     for n in range(1, steps):
-        prev = reach[n - 1]
-        cur = prev.copy()
-        cur[1:] |= prev[:-1]
-        cur &= ~fb.cells[n] & (fb.parked_from > n)
-        reach[n] = cur
+        prev, cur = reach[n - 1], reach[n]
+        np.logical_or(prev[1:], prev[:-1], out=cur[1:])
+        cur[0] = prev[0]
+        cur &= free[n]
+        if n >= first_parked:
+            cur &= parked > n
         if cur[K - 1] and n >= n_goal:
             return _read_back(reach, n, pts, dt)
-        hit = np.flatnonzero(cur)
-        if not len(hit):
-            return _blocked(fb, pts, frontier, "it is caught where it cannot wait")
-        frontier = max(frontier, int(hit[-1]))
-    return _blocked(fb, pts, frontier, "no wait lets it pass")
+        if not count(cur):
+            return _blocked(fb, pts, _frontier(reach[:n]), "it is caught where it cannot wait")
+    return _blocked(fb, pts, _frontier(reach), "no wait lets it pass")
+
+
+def _frontier(reach: np.ndarray) -> int:
+    """The furthest sample the robot could reach at any step."""
+    hit = np.flatnonzero(reach.any(axis=0))
+    return int(hit[-1]) if len(hit) else 0
 
 
 def _read_back(reach: np.ndarray, n_end: int, pts: np.ndarray, dt: float) -> Trajectory:
