@@ -208,6 +208,12 @@ def _check_families(b: BlockModel, where: str) -> None:
             raise SweepError(f"{where}.families[{i}].family: generated floors need epso.generate (not installed)")
         if f.family not in names:
             raise SweepError(f"{where}.families[{i}].family: unknown family {f.family!r} (known: {', '.join(names)})")
+        from epso.generate import make_config
+
+        try:
+            make_config(f.family, f.params)
+        except ParameterError as exc:
+            raise SweepError(f"{where}.families[{i}].params: {exc}") from None
 
 
 def _check_params(b: BlockModel, where: str) -> None:

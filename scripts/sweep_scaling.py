@@ -1,0 +1,46 @@
+"""Sweep throughput per worker count, measured in one process on the same trials.
+
+Runs the chosen trials of a sweep file through the real driver (local executor, a fresh
+SQLite store each time) with each worker count and prints wall time, trials per second and
+the speedup over the first count (sim.sweep.scaling, which ``epso-sim bench`` can call). Run:
+
+    python scripts/sweep_scaling.py models/sweeps/thesis.yaml --runs 1 --block comparison --workers 1,2
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from sim.sweep.expand import expand
+from sim.sweep.scaling import worker_scaling
+from sim.sweep.schema import load_sweep
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("file", help="sweep file")
+    ap.add_argument("--runs", type=int, default=None, help="seeds per setting (as reproduce --runs)")
+    ap.add_argument("--block", action="append", default=[], help="only these blocks (repeatable)")
+    ap.add_argument("--dynamics", action="append", default=[], help="only these dynamics (repeatable)")
+    ap.add_argument("--workers", default="1,2", help="comma list of worker counts (default 1,2)")
+    ap.add_argument("--executor", default="local")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    sweep = load_sweep(args.file)
+    if args.runs:
+        sweep = sweep.with_runs(args.runs)
+    trials = [t for t in expand(sweep) if (not args.block or t.spec["block"] in args.block)
+              and (not args.dynamics or t.spec["dynamics"] in args.dynamics)]
+    rows = worker_scaling(trials, [int(n) for n in args.workers.split(",")], args.executor)
+    if args.json:
+        print(json.dumps([r.__dict__ for r in rows], indent=2))
+        return
+    print(f"{len(trials)} trials of {args.file}")
+    print(f"{'workers':>7} {'wall_s':>8} {'trials/s':>9} {'speedup':>8}")
+    for r in rows:
+        print(f"{r.workers:>7} {r.wall_s:>8.2f} {r.trials_per_s:>9.3f} {r.speedup:>8.2f}")
+
+
+if __name__ == "__main__":
+    main()
