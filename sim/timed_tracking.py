@@ -97,12 +97,15 @@ def cusps(points: np.ndarray, angle_deg: float = 100.0, reach: float = 0.3) -> l
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
     out: list[int] = []
     cos_max = np.cos(np.radians(angle_deg))
+
+    def at(s: float) -> np.ndarray:
+        return np.array([np.interp(s, arc, pts[:, 0]), np.interp(s, arc, pts[:, 1])])
+
     for i in range(1, len(pts) - 1):
-        if arc[i] - arc[i - 1] < 1e-9:
+        if arc[i + 1] - arc[i] < 1e-9:
             continue  # inside a wait: judged at its last point
-        a = pts[i] - pts[np.searchsorted(arc, arc[i] - reach, side="left")]
-        j = min(np.searchsorted(arc, arc[i] + reach, side="left"), len(pts) - 1)
-        b = pts[j] - pts[i]
+        a = pts[i] - at(arc[i] - reach)
+        b = at(arc[i] + reach) - pts[i]
         na, nb = np.linalg.norm(a), np.linalg.norm(b)
         if na > 1e-9 and nb > 1e-9 and a @ b / (na * nb) < cos_max and (not out or arc[i] - arc[out[-1]] > reach):
             out.append(i)
