@@ -180,6 +180,8 @@ def test_verdict_rules_and_margin() -> None:
         assert verdict(c, c.p_better, c.p_worse, 1.0, 1.0, 1.0) == expect
     c = compare(big, base, "lower")
     assert verdict(c, c.p_better, c.p_worse, 1.0, 0.8, 1.0) == "undefined"
+    same = compare({i: 80.0 + 1e-8 * i for i in range(3)}, {i: 80.0 for i in range(3)}, "lower")
+    assert (same.test, same.delta, same.p_better) == ("exact", 0.0, 1.0)  # rounding is not a difference
     assert c.test == "paired" and c.n_pairs == 6 and c.delta == pytest.approx(4.95)
     higher = compare({i: -v for i, v in big.items()}, {i: -v for i, v in base.items()}, "higher")
     assert higher.delta == pytest.approx(4.95) and higher.p_better < 0.05  # -x higher is x lower

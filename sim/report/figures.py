@@ -25,9 +25,15 @@ SIZE_PX = (int(FIGSIZE_IN[0] * DPI), int(FIGSIZE_IN[1] * DPI))
 """Every figure is this many pixels (width, height)."""
 
 
-def planner_color(planner: str, planners: Sequence[str]) -> str:
-    """A planner's colour in the report's figures (tab10 by its position among the planners)."""
-    return f"C{list(planners).index(planner) % 10}"
+KNOWN_PLANNERS = ("mpso", "epso", "epso-safe", "rrt-star", "bit-star", "prm-star", "rrt-connect", "mpso-tuned")
+"""Planners with a fixed colour, so a planner looks the same in every figure of a report."""
+
+
+def planner_color(planner: str) -> str:
+    """A planner's colour (tab10): fixed for the known planners, else stable from its name."""
+    if planner in KNOWN_PLANNERS:
+        return f"C{KNOWN_PLANNERS.index(planner)}"
+    return f"C{(len(KNOWN_PLANNERS) + sum(planner.encode())) % 10}"
 
 
 def save(fig: Figure, path: Path) -> Path:
@@ -68,7 +74,7 @@ def errorbar_figure(observations: Sequence[Observation], metric: str, layer: str
                     xs.append(i - 0.4 + width * (j + 0.5))
                     ys.append(s.mean)
                     es.append(s.std or 0.0)
-            ax.errorbar(xs, ys, yerr=es, fmt="o", capsize=4, color=planner_color(pl, planners), label=pl)
+            ax.errorbar(xs, ys, yerr=es, fmt="o", capsize=4, color=planner_color(pl), label=pl)
         ax.set_xticks(range(len(robots)), robots)
         ax.set_title(scen)
         ax.set_ylabel(f"{m.label} [{m.unit}]" if m.unit else m.label)
@@ -87,7 +93,6 @@ def success_figure(outcomes: Sequence[Outcome], path: Path) -> Path | None:
         return None
     scenarios = sorted({k[0] for k in groups})
     series = sorted({(k[1], k[2]) for k in groups})
-    planners = sorted({s[0] for s in series})
     hatch = {"planned": "", "kinematic": "//", "physics": ".."}
     fig, axes = _panels(1, "success rate per scenario (default parameters), Wilson 95% interval")
     ax = axes[0]
@@ -102,7 +107,7 @@ def success_figure(outcomes: Sequence[Outcome], path: Path) -> Path | None:
                 ys.append(r.p)
                 lo.append(r.p - r.lo)
                 hi.append(r.hi - r.p)
-        ax.bar(xs, ys, width=width * 0.95, yerr=[lo, hi], capsize=3, color=planner_color(pl, planners),
+        ax.bar(xs, ys, width=width * 0.95, yerr=[lo, hi], capsize=3, color=planner_color(pl),
                hatch=hatch.get(layer, ""), edgecolor="black", label=f"{pl} {layer}")
     ax.set_xticks(range(len(scenarios)), scenarios)
     ax.set_ylim(0, 1.05)
@@ -127,7 +132,7 @@ def convergence_figure(curves: Mapping[tuple[str, str], Sequence[Sequence[float]
                 continue
             n = max(len(c) for c in runs)
             padded = np.array([list(c) + [c[-1]] * (n - len(c)) for c in runs if len(c)])
-            ax.plot(np.arange(1, n + 1), padded.mean(axis=0), color=planner_color(pl, planners),
+            ax.plot(np.arange(1, n + 1), padded.mean(axis=0), color=planner_color(pl),
                     ls=("-", "--", ":", "-.")[planners.index(pl) % 4],
                     label=f"{pl} (n={len(padded)})")
         ref = thesis.get(scen)

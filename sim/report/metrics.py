@@ -29,6 +29,14 @@ class Metric:
     arrived_only: bool = False
     margin_relative: float | None = None
     margin_absolute: float | None = None
+    digits: int = 2
+    """Decimals the report prints."""
+
+    @property
+    def is_count(self) -> bool:
+        """Turn points and contacts: integer counts, often equal across seeds for good reasons
+        (zero contacts), so their zero spread is not a replicate warning."""
+        return self.unit == ""
 
     def layers(self) -> tuple[str, ...]:
         """The result layers in which this metric exists."""
@@ -41,14 +49,14 @@ METRICS: tuple[Metric, ...] = (
     Metric("planned_length_m", "planned length (path tracked)", "m", "plan", **_PCT),
     Metric("turn_points_planned", "turn points, thesis counting", "", "plan", **_TURN),
     Metric("turn_points_resampled", "turn points, 1 m resampled", "", "plan", **_TURN),
-    Metric("max_curvature_1pm", "max curvature", "1/m", "plan", **_PCT),
+    Metric("max_curvature_1pm", "max curvature", "1/m", "plan", digits=3, **_PCT),
     Metric("plan_clearance_m", "planned min clearance", "m", "plan", **_PCT),
-    Metric("planning_time_s", "planning time (computation, whole plan)", "s", "plan", **_PCT),
+    Metric("planning_time_s", "planning time (computation, whole plan)", "s", "plan", digits=3, **_PCT),
     Metric("executed_length_m", "driven length", "m", "drive", arrived_only=True, **_PCT),
     Metric("time_to_goal_s", "travel time (sim)", "s", "drive", arrived_only=True, **_PCT),
     Metric("turn_points_executed", "driven turn points, 1 m resampled", "", "drive", arrived_only=True, **_TURN),
-    Metric("tracking_error_rms_m", "tracking error rms", "m", "drive", margin_absolute=0.01),
-    Metric("tracking_error_max_m", "tracking error max", "m", "drive", margin_absolute=0.01),
+    Metric("tracking_error_rms_m", "tracking error rms", "m", "drive", margin_absolute=0.01, digits=3),
+    Metric("tracking_error_max_m", "tracking error max", "m", "drive", margin_absolute=0.01, digits=3),
     Metric("min_clearance_m", "driven min clearance", "m", "drive", margin_absolute=0.01),
     Metric("shelf_contacts", "shelf contacts", "", "drive", margin_absolute=0.5),
     Metric("robot_contacts", "robot contacts", "", "drive", margin_absolute=0.5),

@@ -14,6 +14,8 @@ import numpy as np
 from scipy import stats
 
 LEVEL = 0.95
+FLAT_TOL = 1e-6
+"""Relative tolerance under which values count as identical (stored paths are rounded)."""
 
 
 @dataclass(frozen=True)
@@ -43,8 +45,8 @@ class Summary:
 
     @property
     def zero_spread(self) -> bool:
-        """True when two or more replicates gave exactly the same value."""
-        return self.n >= 2 and self.std == 0.0
+        """True when two or more replicates gave the same value (to FLAT_TOL of its size)."""
+        return self.n >= 2 and self.std is not None and self.std <= FLAT_TOL * max(1.0, abs(self.mean))
 
     def contains(self, x: float) -> bool | None:
         """Whether x lies in the 95% interval (None when there is no interval)."""

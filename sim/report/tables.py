@@ -16,7 +16,7 @@ from sim.report.observations import Cell, Observation, Outcome
 from sim.report.stats import Rate, Summary, summarize, wilson
 from sim.report.studies import Study
 from sim.report.thesis import OwnTest, SideRow
-from sim.report.verdicts import VERDICTS
+from sim.report.verdicts import VERDICTS, Comparison
 
 Table = tuple[list[str], list[list[str]]]
 
@@ -100,11 +100,18 @@ def metric_tables(observations: Sequence[Observation]) -> list[tuple[Cell, Table
             sums = [summarize([o.values[m.name] for o in by_cell[cell][r] if m.name in o.values]) for r in robots]
             if all(s.n == 0 for s in sums):
                 continue
-            digits = 0 if m.name in ("shelf_contacts", "robot_contacts") else (3 if m.unit in ("1/m",) else 2)
-            rows.append([m.label + (f" [{m.unit}]" if m.unit else "")] + [summary(s, digits) for s in sums])
-            warnings += [f"{r}: {m.label}" for r, s in zip(robots, sums, strict=True) if s.zero_spread]
+            rows.append([m.label + (f" [{m.unit}]" if m.unit else "")] + [summary(s, m.digits) for s in sums])
+            if not m.is_count:
+                warnings += [f"{r}: {m.label}" for r, s in zip(robots, sums, strict=True) if s.zero_spread]
         out.append((cell, (["metric"] + robots, rows), warnings))
     return out
+
+
+def _test_label(c: Comparison) -> str:
+    """The test used, with its pairs; an exact comparison says the seeds were not replicates."""
+    if c.test == "exact":
+        return "exact: no spread, seeds not replicates"
+    return c.test + (f" ({c.n_pairs} pairs)" if c.test == "paired" else "")
 
 
 def verdict_table(tests: Sequence[ClaimTest], layer: str) -> Table:
@@ -118,7 +125,7 @@ def verdict_table(tests: Sequence[ClaimTest], layer: str) -> Table:
         c = t.comparison
         rows.append([t.claim.id, t.scenario, t.robot, t.context, rate(t.reach_candidate), rate(t.reach_baseline),
                      f"{num(c.mean_candidate)} (n={c.n_candidate})", f"{num(c.mean_baseline)} (n={c.n_baseline})",
-                     num(c.delta), interval(*c.ci), f"{c.test}" + (f" ({c.n_pairs} pairs)" if c.n_pairs else ""),
+                     num(c.delta), interval(*c.ci), _test_label(c),
                      pval(c.p_welch), pval(c.p_paired), pval(t.p_better_adj), num(t.margin), f"**{t.verdict}**"])
     return header, rows
 

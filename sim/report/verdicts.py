@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from sim.report.stats import FLAT_TOL
+
 ALPHA = 0.05
 VERDICTS = ("holds", "trivial", "inconclusive", "does not hold", "undefined")
 
@@ -49,9 +51,12 @@ def _one_sided(res, sign: float) -> tuple[float, float]:  # noqa: ANN001
     return float(stats.t.sf(t_imp, df)), float(stats.t.cdf(t_imp, df))
 
 
-def _exact(delta: float) -> tuple[float, float]:
-    """p-values of a difference without spread: certain in its direction, none otherwise."""
-    return (0.0 if delta > 0 else 1.0), (0.0 if delta < 0 else 1.0)
+def _exact(delta: float, scale: float) -> tuple[float, float, float]:
+    """A difference without spread: (delta, p better, p worse); certain in its direction, and
+    zero (no direction) when it is within 1e-6 of the values' scale, like the spread test."""
+    if abs(delta) <= FLAT_TOL * max(1.0, scale):
+        return 0.0, 1.0, 1.0
+    return delta, (0.0 if delta > 0 else 1.0), (0.0 if delta < 0 else 1.0)
 
 
 def compare(
@@ -70,7 +75,8 @@ def compare(
     test, ci, pb, pw = "none", (nan, nan), nan, nan
     if c.size >= 2 and b.size >= 2:
         if _flat(c) and _flat(b):
-            test, ci, (pb, pw) = "exact", (delta, delta), _exact(delta)
+            delta, pb, pw = _exact(delta, max(abs(mc), abs(mb)))
+            test, ci = "exact", (delta, delta)
         else:
             with warnings.catch_warnings():  # a constant group warns of cancellation; its variance is 0
                 warnings.simplefilter("ignore", RuntimeWarning)
@@ -82,7 +88,8 @@ def compare(
         d = np.array([candidate[k] - baseline[k] for k in shared])
         dm = sign * float(d.mean())
         if _flat(d, scale=max(abs(mc), abs(mb))):
-            test, ci, (pb, pw), delta = "exact", (dm, dm), _exact(dm), dm
+            delta, pb, pw = _exact(dm, max(abs(mc), abs(mb)))
+            test, ci = "exact", (delta, delta)
         else:
             res = stats.ttest_rel([candidate[k] for k in shared], [baseline[k] for k in shared])
             pb, pw = _one_sided(res, sign)
@@ -94,7 +101,7 @@ def compare(
 def _flat(x: np.ndarray, scale: float | None = None) -> bool:
     """No spread worth testing: every value equal to within 1e-6 of the values' scale (stored paths are rounded)."""
     ref = max(1.0, float(np.abs(x).max()) if scale is None else scale)
-    return float(np.ptp(x)) <= 1e-6 * ref
+    return float(np.ptp(x)) <= FLAT_TOL * ref
 
 
 def _signed(lo: float, hi: float, sign: float) -> tuple[float, float]:
