@@ -122,12 +122,21 @@ def trial_blueprint(
     )
     return rrb.Blueprint(
         rrb.Horizontal(world_view(scenario, trail_seconds), side, column_shares=[3, 2], name="trial"),
-        rrb.TimePanel(timeline="sim_time"),
-        collapse_panels=False,
+        *_panels(),
     )
 
 
 def plan_blueprint(scenario: Scenario, convergence_robots: Sequence[str] = ()) -> rrb.Blueprint:
     """A plan-only recording: the map beside the convergence charts."""
     charts = rrb.Vertical(*convergence_views(convergence_robots), name="planner convergence")
-    return rrb.Blueprint(rrb.Horizontal(world_view(scenario), charts, column_shares=[3, 2], name="plan"))
+    return rrb.Blueprint(rrb.Horizontal(world_view(scenario), charts, column_shares=[3, 2], name="plan"), *_panels())
+
+
+def _panels() -> list:
+    """Side panels folded away so the map and plots get the window; the time panel stays
+    (collapsed to its play/time row) on ``sim_time``."""
+    return [
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(timeline="sim_time", state="collapsed"),
+    ]
