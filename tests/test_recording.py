@@ -499,7 +499,7 @@ def test_plan_paths_goals_and_convergence(recorded, env1):
         batch = chunk.to_record_batch()
         (abscissa,) = batch.column("BarChart:abscissa").to_pylist()[0]
         (values,) = batch.column("BarChart:values").to_pylist()[0]
-        np.testing.assert_array_equal(abscissa["buffer"], [0, 1, 2, 3])  # PSO step
+        np.testing.assert_array_equal(abscissa["buffer"], [0, 1, 2, 3])  # waypoint step
         np.testing.assert_allclose(values["buffer"], plan.robots[i].convergence)
 
 

@@ -78,9 +78,11 @@ def world_view(scenario: Scenario, trail_seconds: float = DEFAULT_TRAIL_SECONDS)
 
 
 def convergence_views(robots: Sequence[str]) -> list[rrb.BarChartView]:
-    """One bar chart per robot: gbest fitness (y) against PSO step (x)."""
+    """One bar chart per robot: the best fitness (y) at each waypoint step of the swarm (x)."""
     return [
-        rrb.BarChartView(origin=f"/plan/{entity_name(r)}", name=f"{r}: gbest fitness by PSO step", plot_legend=None)
+        rrb.BarChartView(
+            origin=f"/plan/{entity_name(r)}", name=f"{r}: gbest fitness per waypoint step", plot_legend=None
+        )
         for r in robots
     ]
 

@@ -1,6 +1,6 @@
 """The plan in a recording (planned and tracked paths, convergence) and plan-only recordings.
 
-Convergence (gbest fitness per PSO step) is a static bar chart per robot, ``/plan/<robot>/
+Convergence (gbest fitness per waypoint step) is a static bar chart per robot, ``/plan/<robot>/
 convergence``: it shows on any timeline, so no one has to switch to a planner timeline
 (where the robot bodies, having no pose there, would stand at the world origin).
 """
@@ -28,7 +28,7 @@ def convergence_entity(robot: str) -> str:
 
 
 def plan_convergence(plan: Any) -> dict[str, np.ndarray]:
-    """Robot name -> gbest fitness per PSO step (robots without any are left out)."""
+    """Robot name -> gbest fitness per waypoint step (robots without any are left out)."""
     out = {}
     for robot in getattr(plan, "robots", None) or ():
         fitness = np.asarray(getattr(robot, "convergence", ()) or (), dtype=float).ravel()
