@@ -22,8 +22,8 @@ from epso.errors import GenerationError, ParameterError
 from epso.generate.guarantees import check_guarantees
 from epso.scenario import Scenario, scenario_from_dict
 
-MAX_SEED = 2**32 - 1
-"""Largest floor seed (numpy accepts more, but sweep keys and file names stay short)."""
+MAX_SEED = 2**63 - 1
+"""Largest floor seed (the CLI's seed bound: numpy takes it, rerun stores seeds as int64)."""
 ATTEMPTS = 12
 """Builds tried per seed before a family gives up with a GenerationError."""
 

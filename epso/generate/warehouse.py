@@ -76,7 +76,8 @@ def build_warehouse(config: WarehouseConfig, rng: np.random.Generator, name: str
 
 def _station_rows(config: WarehouseConfig, radius: float) -> np.ndarray:
     """Station centre heights, evenly spread along a side wall, at least two radii + margin apart."""
-    lo, hi = WALL_M + 1.0, config.height - WALL_M - 1.0
+    end = max(0.75, radius + config.margin + 0.1)
+    lo, hi = WALL_M + end, config.height - WALL_M - end
     pitch = max(STATION_PITCH_M, 2 * radius + config.margin + 0.1)
     k = int((hi - lo) // pitch) + 1
     if config.robots > k:

@@ -17,10 +17,23 @@ from collections.abc import Sequence
 
 from epso import __version__
 from epso.errors import InputError
-from sim.cli import bench, plan, render, report, reproduce, results, scenarios, scene, sweep, trial, validate
+from sim.cli import (
+    bench,
+    generate,
+    plan,
+    render,
+    report,
+    reproduce,
+    results,
+    scenarios,
+    scene,
+    sweep,
+    trial,
+    validate,
+)
 from sim.cli.args import EXIT_BAD_INPUT, EXIT_INTERRUPTED, InputParser
 
-COMMANDS = [scenarios, validate, plan, scene, render, trial, sweep, results, reproduce, report, bench]
+COMMANDS = [scenarios, validate, plan, scene, render, trial, generate, sweep, results, reproduce, report, bench]
 
 
 def build_parser() -> InputParser:

@@ -9,7 +9,8 @@ from sim.cli.args import EXIT_OK
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``scenarios`` subcommand."""
-    p = sub.add_parser("scenarios", help="list built-in scenarios", description="List built-in scenarios.")
+    p = sub.add_parser("scenarios", help="list built-in scenarios and scenario families",
+                       description="List built-in scenarios, then the scenario families and their parameters.")
     p.set_defaults(func=run)
 
 
@@ -22,4 +23,20 @@ def run(args: argparse.Namespace) -> int:
         s = load_scenario(name)
         size = f"{s.world.width:g} x {s.world.height:g}"
         print(f"{name:<22} {size:<12} {len(s.robots):>6} {len(s.obstacles):>9}  {s.description or ''}")
+    print_families()
     return EXIT_OK
+
+
+def print_families() -> None:
+    """The generated-scenario families, each with its parameters, defaults, bounds and meaning."""
+    from epso.generate import family_names, get_family
+
+    print("\nfamilies (epso-sim generate FAMILY --seed N [--param KEY=VALUE ...] -o floor.yaml):")
+    for name in family_names():
+        fam = get_family(name)
+        print(f"{name:<22} {fam.description}")
+        defaults = fam.default_config()
+        for f in fam.params():
+            meta = f.metadata
+            bounds = f"one of {'|'.join(meta['choices'])}" if meta["choices"] else f"{meta['lo']:g}..{meta['hi']:g}"
+            print(f"  {f.name + '=' + str(getattr(defaults, f.name)):<26} {bounds:<22} {meta['help']}")
