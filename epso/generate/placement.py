@@ -17,8 +17,8 @@ from epso.scenario import Obstacle, Scenario, World
 
 GRID_M = 0.1
 """Raster used to find free space (the reachability check's resolution)."""
-CANDIDATE_STRIDE = 3
-"""Every 3rd cell in x and y is a candidate point (0.3 m lattice): fewer, tidier coordinates."""
+CANDIDATE_STRIDE = 4
+"""Every 4th cell in x and y is a candidate point (0.4 m lattice): fewer, tidier coordinates."""
 TRIES_PER_ROBOT = 200
 
 
@@ -40,8 +40,8 @@ def free_candidates(draft: Scenario, clearance: float) -> np.ndarray:
         return np.empty((0, 2))
     biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
     keep = (labels == biggest) & (grid.distance > clearance + 0.5 * GRID_M)
-    keep[:, np.arange(keep.shape[1]) % CANDIDATE_STRIDE != 1] = False
-    keep[np.arange(keep.shape[0]) % CANDIDATE_STRIDE != 1, :] = False
+    keep[:, np.arange(keep.shape[1]) % CANDIDATE_STRIDE != 2] = False
+    keep[np.arange(keep.shape[0]) % CANDIDATE_STRIDE != 2, :] = False
     pts = np.round(grid.cell_centers()[keep], 3)
     return pts[draft.signed_distance(pts) > clearance]
 
@@ -51,33 +51,24 @@ def place_pairs(
 ) -> list[tuple[tuple[float, float], tuple[float, float]]]:
     """``n`` (start, goal) pairs from ``candidates``: starts (and goals) ``separation`` apart, each
     goal at least ``min_distance`` in a straight line from its start. GenerationError when it cannot."""
-    starts: list[np.ndarray] = []
-    goals: list[np.ndarray] = []
+    start_ok = np.ones(len(candidates), dtype=bool)
+    goal_ok = np.ones(len(candidates), dtype=bool)
+    pairs = []
     for i in range(n):
         for _ in range(TRIES_PER_ROBOT):
-            ok = _far_from(candidates, starts, separation)
-            if not ok.any():
-                break
-            start = candidates[rng.choice(np.flatnonzero(ok))]
-            ok = _far_from(candidates, goals, separation)
-            ok &= np.linalg.norm(candidates - start, axis=1) >= min_distance
+            if not start_ok.any():
+                raise GenerationError(f"{what}: no free room left for robot {i + 1} of {n}")
+            start = candidates[rng.choice(np.flatnonzero(start_ok))]
+            ok = goal_ok & (np.linalg.norm(candidates - start, axis=1) >= min_distance)
             if ok.any():
-                starts.append(start)
-                goals.append(candidates[rng.choice(np.flatnonzero(ok))])
+                goal = candidates[rng.choice(np.flatnonzero(ok))]
                 break
         else:
             raise GenerationError(f"{what}: cannot place robot {i + 1} of {n} ({TRIES_PER_ROBOT} tries)")
-        if len(starts) <= i:
-            raise GenerationError(f"{what}: no free room left for robot {i + 1} of {n}")
-    return [((mm(s[0]), mm(s[1])), (mm(g[0]), mm(g[1]))) for s, g in zip(starts, goals, strict=True)]
-
-
-def _far_from(candidates: np.ndarray, taken: list[np.ndarray], separation: float) -> np.ndarray:
-    """Mask of candidates at least ``separation`` from every taken point."""
-    ok = np.ones(len(candidates), dtype=bool)
-    for p in taken:
-        ok &= np.linalg.norm(candidates - p, axis=1) >= separation
-    return ok
+        start_ok &= np.linalg.norm(candidates - start, axis=1) >= separation
+        goal_ok &= np.linalg.norm(candidates - goal, axis=1) >= separation
+        pairs.append(((mm(start[0]), mm(start[1])), (mm(goal[0]), mm(goal[1]))))
+    return pairs
 
 
 def robot_entries(pairs: list[tuple[tuple[float, float], tuple[float, float]]],

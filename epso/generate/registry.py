@@ -24,7 +24,7 @@ from epso.scenario import Scenario, scenario_from_dict
 
 MAX_SEED = 2**63 - 1
 """Largest floor seed (the CLI's seed bound: numpy takes it, rerun stores seeds as int64)."""
-ATTEMPTS = 12
+ATTEMPTS = 6
 """Builds tried per seed before a family gives up with a GenerationError."""
 
 

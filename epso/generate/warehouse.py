@@ -112,8 +112,8 @@ def _block_lengths(config: WarehouseConfig, rng: np.random.Generator, zone: floa
     if need > zone:
         raise ParameterError(
             f"warehouse: shelf_length: {n} blocks of {config.shelf_length:g} m and {config.cross_aisles} "
-            f"cross-aisle(s) of {config.aisle_width:g} m need {need:.2f} m, but only {zone:.2f} m lie between "
-            f"the station lanes; use a wider floor, shorter blocks or fewer cross-aisles"
+            f"cross-aisle(s) of {config.aisle_width:g} m need {need:.2f} m, but only {max(zone, 0.0):.2f} m lie "
+            f"between the station lanes; use a wider floor, shorter blocks or fewer cross-aisles"
         )
     lengths = config.shelf_length * (1 + rng.uniform(-BLOCK_SPREAD, BLOCK_SPREAD, n))
     return lengths * (n * config.shelf_length / lengths.sum())
