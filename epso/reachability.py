@@ -1,11 +1,15 @@
 """Can each robot get from its start to its goal? Connected free space of the inflated robot.
 
 A scenario can load fine and still be unsolvable: a goal walled in, a start in a closed
-room. This answers it on the occupancy grid: the free cells for a disc of the robot's radius
-(plus an optional margin) are labelled into 4-connected regions, and a goal is reachable when
-its cell's region is the start's. It costs a raster and a distance transform, so plain
-loading does not run it: ``epso-sim validate`` and the scenario generators do (a deliberate
-trap scenario still loads, plans and runs).
+room. This answers it on an occupancy grid: a cell is free when its centre is more than the
+robot radius (plus an optional margin) from every wall and obstacle (exact at cell centres:
+each primitive is painted inflated over its own window), free cells are joined into
+4-connected regions, and a goal is reachable when its region is the start's.
+
+Numpy only (no scipy): ``epso-sim validate`` runs it and must start fast. Regions come from
+runs of free cells per row, joined row to row with a union-find over runs. Plain loading
+does not run it (a deliberate trap scenario still loads, plans and runs); ``validate`` and
+the scenario generators do.
 """
 
 from __future__ import annotations
@@ -14,11 +18,9 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy import ndimage
 
 from epso.errors import ScenarioError
-from epso.occupancy import OccupancyGrid, build_grid
-from epso.scenario import Obstacle, Scenario, World
+from epso.scenario import Box, Obstacle, Scenario, World, wall_boxes
 
 RESOLUTION_M = 0.1
 """Raster cell size for the check on ordinary worlds (the planners' resolution)."""
@@ -26,49 +28,100 @@ MAX_CHECK_CELLS = 4_000_000
 """Bigger worlds are checked on a coarser raster so validation stays around a second."""
 
 
-def check_resolution(scenario: Scenario) -> float:
+def check_resolution(world: World) -> float:
     """The raster cell size for the check: 0.1 m, coarser on huge worlds (at most MAX_CHECK_CELLS cells)."""
-    area = scenario.world.width * scenario.world.height
-    return max(RESOLUTION_M, math.sqrt(area / MAX_CHECK_CELLS))
+    return max(RESOLUTION_M, math.sqrt(world.width * world.height / MAX_CHECK_CELLS))
 
 
-def grid_for(scenario: Scenario, resolution: float) -> OccupancyGrid:
-    """The occupancy grid of the scenario's floor, cached by its geometry (robots do not matter).
+def blocked_cells(world: World, obstacles: tuple[Obstacle, ...], resolution: float, clearance: float) -> np.ndarray:
+    """Raster (ny, nx): True where the cell centre lies within ``clearance`` of a wall or obstacle (or in one)."""
+    nx, ny = max(1, round(world.width / resolution)), max(1, round(world.height / resolution))
+    xs, ys = (np.arange(nx) + 0.5) * resolution, (np.arange(ny) + 0.5) * resolution
+    out = np.zeros((ny, nx), dtype=bool)
+    for o in wall_boxes(world) + obstacles:
+        if isinstance(o, Box):
+            (x0, y0), (x1, y1) = o.min, o.max
+        else:
+            (cx, cy), r = o.center, o.radius
+            x0, y0, x1, y1 = cx - r, cy - r, cx + r, cy + r
+        cols = np.flatnonzero((xs >= x0 - clearance) & (xs <= x1 + clearance))
+        rows = np.flatnonzero((ys >= y0 - clearance) & (ys <= y1 + clearance))
+        if not (len(cols) and len(rows)):
+            continue
+        gx, gy = xs[cols][None, :], ys[rows][:, None]
+        if isinstance(o, Box):
+            dx, dy = np.maximum(np.maximum(x0 - gx, gx - x1), 0.0), np.maximum(np.maximum(y0 - gy, gy - y1), 0.0)
+            hit = dx**2 + dy**2 <= clearance**2
+        else:
+            hit = (gx - cx) ** 2 + (gy - cy) ** 2 <= (r + clearance) ** 2
+        out[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1] |= hit
+    return out
 
-    Generators check many task sets on one floor (thesis-pairs on a 100 m map): the raster and
-    distance field are built once per floor, not once per check.
-    """
-    return _cached_grid(scenario.world, scenario.obstacles, resolution)
+
+def region_labels(free: np.ndarray) -> np.ndarray:
+    """Label raster: 0 on blocked cells, else an id shared by exactly the 4-connected free cells."""
+    ny, nx = free.shape
+    padded = np.zeros((ny, nx + 2), dtype=np.int8)
+    padded[:, 1:-1] = free
+    edges = np.diff(padded, axis=1)
+    r0, c0 = np.nonzero(edges == 1)
+    _, c1 = np.nonzero(edges == -1)  # both row-major, so run k starts at (r0[k], c0[k]) and ends before c1[k]
+    parent = list(range(len(r0)))
+
+    def find(k: int) -> int:
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    row_start = np.searchsorted(r0, np.arange(ny + 1))
+    for row in range(ny - 1):
+        i, i_end = int(row_start[row]), int(row_start[row + 1])
+        j, j_end = i_end, int(row_start[row + 2])
+        while i < i_end and j < j_end:
+            if c0[i] < c1[j] and c0[j] < c1[i]:  # the runs share a column: join them
+                a, b = find(i), find(j)
+                if a != b:
+                    parent[b] = a
+            if c1[i] < c1[j]:
+                i += 1
+            else:
+                j += 1
+    roots = np.array([find(k) for k in range(len(r0))], dtype=np.int32) + 1
+    labels = np.zeros(ny * nx, dtype=np.int32)
+    lengths = c1 - c0
+    starts = r0 * nx + c0
+    offsets = np.repeat(starts - np.concatenate([[0], np.cumsum(lengths)[:-1]]), lengths)
+    labels[np.arange(int(lengths.sum())) + offsets] = np.repeat(roots, lengths)
+    return labels.reshape(ny, nx)
 
 
 @lru_cache(maxsize=4)
-def _cached_grid(world: World, obstacles: tuple[Obstacle, ...], resolution: float) -> OccupancyGrid:
-    return build_grid(Scenario(name="floor", world=world, obstacles=obstacles, robots=()), resolution)
-
-
-def free_regions(grid: OccupancyGrid, clearance: float) -> np.ndarray:
-    """Label raster (ny, nx): 0 where a disc of ``clearance`` hits an obstacle, else its 4-connected region id."""
-    labels, _ = ndimage.label(grid.distance > clearance)
+def free_regions(world: World, obstacles: tuple[Obstacle, ...], resolution: float, clearance: float) -> np.ndarray:
+    """Region labels of a floor for a disc of ``clearance`` (cached: generators check many task sets per floor)."""
+    labels = region_labels(~blocked_cells(world, obstacles, resolution, clearance))
+    labels.setflags(write=False)
     return labels
 
 
-def region_ids(grid: OccupancyGrid, labels: np.ndarray, point: tuple[float, float]) -> set[int]:
+def region_ids(labels: np.ndarray, resolution: float, point: tuple[float, float]) -> set[int]:
     """Free regions touching the point's cell or its 8 neighbours (a start may sit under a cell from free ones)."""
-    row, col = grid.to_index(np.array([point]))
-    r, c = int(row[0]), int(col[0])
+    ny, nx = labels.shape
+    c = min(max(int(point[0] / resolution), 0), nx - 1)
+    r = min(max(int(point[1] / resolution), 0), ny - 1)
     window = labels[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2]
     return {int(v) for v in np.unique(window) if v}
 
 
-def unreachable_robots(scenario: Scenario, margin: float = 0.0, grid: OccupancyGrid | None = None) -> list[str]:
+def unreachable_robots(scenario: Scenario, margin: float = 0.0) -> list[str]:
     """Names of robots whose goal is not connected to their start for a disc of radius + ``margin``."""
-    grid = grid or grid_for(scenario, check_resolution(scenario))
-    labels = free_regions(grid, scenario.robot.radius + margin)
-    out = []
-    for r in scenario.robots:
-        if not region_ids(grid, labels, r.start) & region_ids(grid, labels, r.goal):
-            out.append(r.name)
-    return out
+    res = check_resolution(scenario.world)
+    labels = free_regions(scenario.world, scenario.obstacles, res, scenario.robot.radius + margin)
+    return [
+        r.name
+        for r in scenario.robots
+        if not region_ids(labels, res, r.start) & region_ids(labels, res, r.goal)
+    ]
 
 
 def check_reachable(scenario: Scenario, where: str | None = None, margin: float = 0.0) -> None:

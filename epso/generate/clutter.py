@@ -18,7 +18,7 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.generate.placement import draft_scenario, free_candidates, mm, place_pairs, robot_entries
 from epso.generate.registry import param, register_family
-from epso.occupancy import rasterize
+from epso.reachability import blocked_cells
 from epso.scenario import Box, Circle, Obstacle, RobotConfig, World
 from epso.scenario_dump import obstacle_to_dict
 
@@ -78,7 +78,7 @@ def _scatter(config: ClutterConfig, rng: np.random.Generator, gap: float) -> lis
     lo = WALL_M + gap
     hi_x, hi_y = config.width - WALL_M - gap, config.height - WALL_M - gap
     bare = World(config.width, config.height, False, WALL_M)
-    occupied = np.zeros_like(rasterize(draft_scenario(bare, ()), FILL_GRID_M))
+    occupied = blocked_cells(bare, (), FILL_GRID_M, 0.0)
     floor_cells = occupied.size * (config.width - 2 * WALL_M) * (config.height - 2 * WALL_M) / (
         config.width * config.height)
     obstacles: list[Obstacle] = []
@@ -88,7 +88,7 @@ def _scatter(config: ClutterConfig, rng: np.random.Generator, gap: float) -> lis
         o = _random_obstacle(config, rng, len(obstacles) + 1, lo, hi_x, hi_y)
         if o is not None and all(g == 0.0 or g >= gap for g in (_gap(o, other) for other in obstacles)):
             obstacles.append(o)
-            occupied |= rasterize(draft_scenario(bare, (o,)), FILL_GRID_M)
+            occupied |= blocked_cells(bare, (o,), FILL_GRID_M, 0.0)
     raise ParameterError(
         f"clutter: fill: reached {occupied.sum() / floor_cells:.2f} of {config.fill:g} in {MAX_TRIES} tries with "
         f"gaps of at least {gap:.2f} m (lower the fill, raise max_size, or enlarge the floor)"

@@ -14,7 +14,6 @@ from __future__ import annotations
 import numpy as np
 
 from epso.errors import GenerationError
-from epso.occupancy import OccupancyGrid
 from epso.reachability import unreachable_robots
 from epso.scenario import Scenario
 
@@ -39,11 +38,11 @@ def separation_misses(s: Scenario, margin: float) -> list[str]:
     return out
 
 
-def check_guarantees(s: Scenario, margin: float, where: str, grid: OccupancyGrid | None = None) -> None:
+def check_guarantees(s: Scenario, margin: float, where: str) -> None:
     """Raise GenerationError naming the first guarantee ``s`` misses."""
     if bad := clearance_misses(s, margin):
         raise GenerationError(f"{where}: {bad[0]}: closer than radius + margin to an obstacle")
     if bad := separation_misses(s, margin):
         raise GenerationError(f"{where}: {bad[0]}: closer than 2 radii + margin")
-    if bad := unreachable_robots(s, margin, grid):
+    if bad := unreachable_robots(s, margin):
         raise GenerationError(f"{where}: {bad[0]}: goal not reachable for the inflated robot")

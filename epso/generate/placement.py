@@ -12,11 +12,11 @@ from collections.abc import Iterable
 import numpy as np
 
 from epso.errors import GenerationError
-from epso.reachability import free_regions, grid_for
+from epso.reachability import free_regions
 from epso.scenario import Obstacle, Scenario, World
 
 GRID_M = 0.1
-"""Raster used to find free space (the reachability check's resolution)."""
+"""Raster used to find free space (the reachability check's resolution on floors up to 200 m)."""
 CANDIDATE_STRIDE = 4
 """Every 4th cell in x and y is a candidate point (0.4 m lattice): fewer, tidier coordinates."""
 TRIES_PER_ROBOT = 200
@@ -33,17 +33,20 @@ def draft_scenario(world: World, obstacles: Iterable[Obstacle]) -> Scenario:
 
 
 def free_candidates(draft: Scenario, clearance: float) -> np.ndarray:
-    """Points (N, 2) in the largest region free for a disc of ``clearance`` that clear it exactly."""
-    grid = grid_for(draft, GRID_M)
-    labels = free_regions(grid, clearance)
+    """Cell centres (N, 2) on a 0.4 m lattice in the largest region free for a disc of ``clearance``.
+
+    The raster is exact at cell centres, so every candidate clears the obstacles by more than
+    ``clearance`` and any two candidates are joined by free cells.
+    """
+    labels = free_regions(draft.world, draft.obstacles, GRID_M, clearance)
     if labels.max() == 0:
         return np.empty((0, 2))
     biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
-    keep = (labels == biggest) & (grid.distance > clearance + 0.5 * GRID_M)
+    keep = labels == biggest
     keep[:, np.arange(keep.shape[1]) % CANDIDATE_STRIDE != 2] = False
     keep[np.arange(keep.shape[0]) % CANDIDATE_STRIDE != 2, :] = False
-    pts = np.round(grid.cell_centers()[keep], 3)
-    return pts[draft.signed_distance(pts) > clearance]
+    rows, cols = np.nonzero(keep)
+    return np.round(np.column_stack([(cols + 0.5) * GRID_M, (rows + 0.5) * GRID_M]), 3)
 
 
 def place_pairs(
