@@ -38,5 +38,8 @@ def print_families() -> None:
         defaults = fam.default_config()
         for f in fam.params():
             meta = f.metadata
-            bounds = f"one of {'|'.join(meta['choices'])}" if meta["choices"] else f"{meta['lo']:g}..{meta['hi']:g}"
-            print(f"  {f.name + '=' + str(getattr(defaults, f.name)):<26} {bounds:<22} {meta['help']}")
+            if meta.get("choices"):
+                bounds = f"one of {'|'.join(meta['choices'])}"
+            else:
+                bounds = f"{meta['lo']:g}..{meta['hi']:g}" if meta.get("lo") is not None else ""
+            print(f"  {f.name + '=' + str(getattr(defaults, f.name)):<26} {bounds:<22} {meta.get('help', '')}")
