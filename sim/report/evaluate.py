@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from sim.report.claims import Claim
-from sim.report.observations import Observation
+from sim.report.observations import UNCHECKED, Observation
 from sim.report.stats import Rate, wilson
 from sim.report.verdicts import Comparison, compare, holm, verdict
 
@@ -34,6 +34,8 @@ class ClaimTest:
     p_better_adj: float
     p_worse_adj: float
     verdict: str
+    note: str = ""
+    """What a reader must know about the data behind the verdict (unverified plans)."""
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,12 @@ def _rate(obs: Sequence[Observation]) -> Rate:
     return wilson(sum(o.ok for o in obs), len(obs))
 
 
+def _note(obs: Sequence[Observation]) -> str:
+    """A warning when some plans of the group could not be checked (results without plan records)."""
+    k = sum(o.flag == UNCHECKED for o in obs)
+    return f"{k} of {len(obs)} plans unverified ({UNCHECKED}): colliding plans may be counted" if k else ""
+
+
 def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> list[ClaimTest]:
     """Every claim × layer × group test with Holm-adjusted p-values (per layer) and its verdict."""
     pending = []
@@ -97,5 +105,6 @@ def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> li
         margin = g.claim.margin_of(comp.mean_baseline)
         pb, pw = adj[i]
         v = verdict(comp, pb, pw, margin, rc.p, rb.p)
-        out.append(ClaimTest(g.claim, g.layer, g.scenario, g.robot, g.context, rc, rb, comp, margin, pb, pw, v))
+        out.append(ClaimTest(g.claim, g.layer, g.scenario, g.robot, g.context, rc, rb, comp, margin, pb, pw, v,
+                             _note(g.candidate + g.baseline)))
     return out

@@ -1,10 +1,11 @@
 """The metrics a report summarises: where each comes from and when a value may be used.
 
 A metric is either a property of the plan (``plan``: one value per planned robot, whatever the
-dynamics) or of the drive (``drive``: one value per driven robot). ``arrived_only`` metrics are
-used only for robots that reached their goal (a robot that stopped half way has driven less
-and looks better); plan metrics are used only for plans that are collision-free and reach the
-goal. The margin is the equivalence margin of claims on the metric.
+dynamics) or of the drive (``drive``: one value per driven robot). ``success_only`` metrics are
+used only where the robot succeeded in its layer: driven metrics of robots that reached their
+goal (a robot that stopped half way has driven less and looks better), plan metrics of plans
+that are collision-free and reach the goal. Planning time counts for every plan: a plan that
+failed cost its computation too. The margin is the equivalence margin of claims on the metric.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ class Metric:
     label: str
     unit: str
     source: Literal["plan", "drive"]
-    arrived_only: bool = False
+    success_only: bool = False
     margin_relative: float | None = None
     margin_absolute: float | None = None
     digits: int = 2
@@ -46,21 +47,21 @@ class Metric:
 _PCT = {"margin_relative": 0.01}
 _TURN = {"margin_absolute": 1.0}
 METRICS: tuple[Metric, ...] = (
-    Metric("planned_length_m", "planned length (path tracked)", "m", "plan", **_PCT),
-    Metric("turn_points_planned", "turn points, thesis counting", "", "plan", **_TURN),
-    Metric("turn_points_resampled", "turn points, 1 m resampled", "", "plan", **_TURN),
-    Metric("max_curvature_1pm", "max curvature", "1/m", "plan", digits=3, **_PCT),
-    Metric("plan_clearance_m", "planned min clearance", "m", "plan", **_PCT),
+    Metric("planned_length_m", "planned length (path tracked)", "m", "plan", success_only=True, **_PCT),
+    Metric("turn_points_planned", "turn points, thesis counting", "", "plan", success_only=True, **_TURN),
+    Metric("turn_points_resampled", "turn points, 1 m resampled", "", "plan", success_only=True, **_TURN),
+    Metric("max_curvature_1pm", "max curvature", "1/m", "plan", success_only=True, digits=3, **_PCT),
+    Metric("plan_clearance_m", "planned min clearance", "m", "plan", success_only=True, **_PCT),
     Metric("planning_time_s", "planning time (computation, whole plan)", "s", "plan", digits=3, **_PCT),
-    Metric("executed_length_m", "driven length", "m", "drive", arrived_only=True, **_PCT),
-    Metric("time_to_goal_s", "travel time (sim)", "s", "drive", arrived_only=True, **_PCT),
-    Metric("turn_points_executed", "driven turn points, 1 m resampled", "", "drive", arrived_only=True, **_TURN),
+    Metric("executed_length_m", "driven length", "m", "drive", success_only=True, **_PCT),
+    Metric("time_to_goal_s", "travel time (sim)", "s", "drive", success_only=True, **_PCT),
+    Metric("turn_points_executed", "driven turn points, 1 m resampled", "", "drive", success_only=True, **_TURN),
     Metric("tracking_error_rms_m", "tracking error rms", "m", "drive", margin_absolute=0.01, digits=3),
     Metric("tracking_error_max_m", "tracking error max", "m", "drive", margin_absolute=0.01, digits=3),
     Metric("min_clearance_m", "driven min clearance", "m", "drive", margin_absolute=0.01),
     Metric("shelf_contacts", "shelf contacts", "", "drive", margin_absolute=0.5),
     Metric("robot_contacts", "robot contacts", "", "drive", margin_absolute=0.5),
-    Metric("energy_j", "wheel energy", "J", "drive", arrived_only=True, **_PCT),
+    Metric("energy_j", "wheel energy", "J", "drive", success_only=True, **_PCT),
 )
 BY_NAME: Mapping[str, Metric] = {m.name: m for m in METRICS}
 
@@ -95,7 +96,7 @@ def drive_values(robot: Mapping[str, Any], arrived: bool) -> dict[str, float]:
     """The drive metrics of one robot; arrived-only metrics are left out for a robot that did not arrive."""
     out = {}
     for m in METRICS:
-        if m.source != "drive" or (m.arrived_only and not arrived):
+        if m.source != "drive" or (m.success_only and not arrived):
             continue
         v = robot.get(m.name)
         if _finite(v):

@@ -16,8 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from sim.report.load import StoredTrial
-from sim.report.metrics import DYNAMICS_LAYER, drive_values, plan_record, plan_values
+from sim.report.metrics import BY_NAME, DYNAMICS_LAYER, drive_values, plan_record, plan_values
 
+UNCHECKED = "plan validity not stored"
+"""Flag of a plan observation from a result without the robot's plan record (counted, unverified)."""
 PLAN_ONLY = "plan"
 """A sweep's ``dynamics: plan`` trials plan without driving: they belong to the planned layer only."""
 
@@ -104,7 +106,7 @@ def _plan_ok(robot: Mapping[str, Any]) -> tuple[bool, str]:
     """Whether a robot's plan counts (collision-free and at the goal) and the flag when not."""
     plan = plan_record(robot)
     if not plan:
-        return True, "plan validity not stored"
+        return True, UNCHECKED
     if not plan.get("reached_goal", False):
         return False, "plan ends short of the goal"
     if not plan.get("collision_free", False):
@@ -128,7 +130,7 @@ def trial_observations(t: StoredTrial, layer: str) -> tuple[Outcome, list[Observ
     for r in t.result.get("robots", []):
         if layer == "planned":
             ok, flag = _plan_ok(r)
-            values = plan_values(r, t.result) if ok else {}
+            values = {k: v for k, v in plan_values(r, t.result).items() if ok or not BY_NAME[k].success_only}
         else:
             ok, flag = _drive_ok(r)
             values = drive_values(r, ok)

@@ -117,7 +117,7 @@ def _test_label(c: Comparison) -> str:
 def verdict_table(tests: Sequence[ClaimTest], layer: str) -> Table:
     """One row per tested group of the layer: reach rates, means, difference, tests, verdict."""
     header = ["claim", "scenario", "robot", "context", "reach cand.", "reach base.", "mean cand.", "mean base.",
-              "improvement", "95% CI", "test", "p Welch", "p paired", "p Holm", "margin", "verdict"]
+              "improvement", "95% CI", "test", "p Welch", "p paired", "p Holm", "margin", "verdict", "note"]
     rows = []
     for t in tests:
         if t.layer != layer:
@@ -126,7 +126,8 @@ def verdict_table(tests: Sequence[ClaimTest], layer: str) -> Table:
         rows.append([t.claim.id, t.scenario, t.robot, t.context, rate(t.reach_candidate), rate(t.reach_baseline),
                      f"{num(c.mean_candidate)} (n={c.n_candidate})", f"{num(c.mean_baseline)} (n={c.n_baseline})",
                      num(c.delta), interval(*c.ci), _test_label(c),
-                     pval(c.p_welch), pval(c.p_paired), pval(t.p_better_adj), num(t.margin), f"**{t.verdict}**"])
+                     pval(c.p_welch), pval(c.p_paired), pval(t.p_better_adj), num(t.margin), f"**{t.verdict}**",
+                     t.note or "–"])
     return header, rows
 
 
