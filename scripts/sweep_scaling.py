@@ -37,9 +37,11 @@ def main() -> None:
         print(json.dumps([r.__dict__ for r in rows], indent=2))
         return
     print(f"{len(trials)} trials of {args.file}")
-    print(f"{'workers':>7} {'wall_s':>8} {'trials/s':>9} {'speedup':>8}")
+    print(f"{'workers':>7} {'wall_s':>8} {'trials/s':>9} {'speedup':>8} {'cpu_s':>8} {'core share':>10}")
     for r in rows:
-        print(f"{r.workers:>7} {r.wall_s:>8.2f} {r.trials_per_s:>9.3f} {r.speedup:>8.2f}")
+        share = r.cpu_s / (r.wall_s * r.workers) if r.wall_s else 0.0  # 1.0: each worker had a core to itself
+        print(f"{r.workers:>7} {r.wall_s:>8.2f} {r.trials_per_s:>9.3f} {r.speedup:>8.2f} {r.cpu_s:>8.1f} "
+              f"{share:>10.2f}")
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ import pyarrow.parquet as pq
 import pytest
 from sweeputil import block, write_sweep
 
+from epso.errors import InputError
 from sim.cli import main
 from sim.sweep.executor import ExecutorOptions
 from sim.sweep.expand import expand, trial_key
@@ -127,3 +128,31 @@ def test_sweep_stores_errors_and_exports_one_row_per_robot(tmp_path):
     table = pq.read_table(tmp_path / "rows.parquet")
     assert table.num_rows == 9 and sorted(set(table.column("robot").to_pylist()) - {None}) == ["r1", "r2"]
     assert (tmp_path / "rows.csv").read_text().count("\n") == 10
+
+
+def test_record_failures_keeps_recordings_of_failed_trials_only(tmp_path):
+    path = write_sweep(tmp_path, block(planners="[epso, mpso]", seeds=1, extra="    record: failures\n"))
+    out = tmp_path / "out"
+    run_sweep(expand(load_sweep(path)), out, sweep_name="tiny-sweep",
+              options=ExecutorOptions(workers=1, record_dir=str(out / "recordings")), progress=False)
+    rows = read_trials(out)
+    failed = {t.key[:16] for t in rows if t.status != "success"}
+    assert {t.status for t in rows} == {"success", "stuck"}  # thesis epso cuts through the shelf
+    assert {p.stem for p in (out / "recordings").glob("*.rrd")} == failed
+
+
+def test_generated_floors_run_from_family_and_floor_seed(tmp_path):
+    path = tmp_path / "gen.yaml"
+    path.write_text("name: gen\nblocks:\n  - name: floors\n    families: [{family: clutter, floor_seeds: 2, "
+                    "params: {robots: 2}}]\n    planners: [mpso]\n    seeds: 1\n    dynamics: [plan]\n")
+    trials = expand(load_sweep(path))
+    assert [(t.spec["family"], t.spec["floor_seed"], t.spec["scenario"]) for t in trials] == [
+        ("clutter", 0, None), ("clutter", 1, None)]
+    run_sweep(trials, tmp_path / "out", sweep_name="gen", options=ExecutorOptions(workers=1), progress=False)
+    rows = read_trials(tmp_path / "out")
+    assert sorted(t.result["scenario"] for t in rows) == ["clutter-0", "clutter-1"]
+    assert all(len(t.result["robots"]) == 2 for t in rows)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(path.read_text().replace("robots: 2", "robots: 2, colour: 3"))
+    with pytest.raises(InputError, match=r"blocks\[0\]\.families\[0\]\.params: clutter: colour"):
+        load_sweep(bad)

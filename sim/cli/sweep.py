@@ -126,7 +126,8 @@ def run_study(sweep: Any, trials: list[Any], args: argparse.Namespace, command: 
             "last_run_at": f"{time.time():.3f}"}
     summary = run_sweep(trials, out, sweep_name=sweep.name, executor=args.executor, options=options, meta=meta)
     print(f"sweep {sweep.name}: {summary.total} trials, {summary.stored} run now, {summary.already} already stored; "
-          f"{summary.failures} not successful, {summary.errors} errors; {summary.wall_s:.1f} s -> {out}/results.sqlite")
+          f"{summary.failures} not successful, {summary.errors} errors; {summary.wall_s:.1f} s wall, "
+          f"{summary.cpu_s:.1f} s worker CPU -> {out}/results.sqlite")
     if summary.stopped_by is None:
         return EXIT_OK, summary
     done = summary.already + summary.stored

@@ -41,6 +41,8 @@ class SweepSummary:
     failures: int
     errors: int
     wall_s: float
+    cpu_s: float = 0.0
+    """CPU seconds the workers spent on the trials run now (wall x workers on an idle machine)."""
     stopped_by: str | None = None
     """'SIGINT' / 'SIGTERM' when interrupted, 'worker' when a worker died, None when complete."""
 
@@ -96,7 +98,7 @@ def run_sweep(  # noqa: PLR0913
     todo = [t for t in trials if t.key not in done]
     groups = sorted(group_trials(todo), key=lambda g: -sum(COST[t.spec["dynamics"]] for t in g))
     commit = git_commit()
-    counts = {"stored": 0, "failures": 0, "errors": 0}
+    counts = {"stored": 0, "failures": 0, "errors": 0, "cpu_s": 0.0}
     stopped_by: str | None = None
     bar = _bar(len(trials), len(trials) - len(todo), progress)
     with _Stop(lambda msg: _say(bar, log, msg)) as stop:
@@ -109,7 +111,7 @@ def run_sweep(  # noqa: PLR0913
             bar.close()
             conn.close()
     return SweepSummary(len(trials), len(trials) - len(todo), counts["stored"], counts["failures"],
-                        counts["errors"], time.perf_counter() - started, stopped_by)
+                        counts["errors"], time.perf_counter() - started, counts["cpu_s"], stopped_by)
 
 
 def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[Outcome, Trial], None]) -> str | None:
@@ -144,6 +146,7 @@ def _store(conn: Any, t: Trial, o: Outcome, sweep: str, commit: str | None, coun
         "worker": o.worker, "git_commit": commit, "version": __version__,
     })
     counts["stored"] += 1
+    counts["cpu_s"] += o.cpu_s
     if o.status == "error":
         counts["errors"] += 1
     elif o.status != "success":

@@ -28,15 +28,17 @@ class Throughput:
     wall_s: float
     trials_per_s: float
     speedup: float
+    cpu_s: float = 0.0
+    """Worker CPU seconds: wall x workers / cpu_s below 1 means the workers waited for a core."""
 
 
-def time_workers(trials: Sequence[Trial], workers: int, executor: str = "local") -> tuple[float, int]:
-    """Wall seconds to run ``trials`` on ``workers`` workers (fresh store), and the trials stored."""
+def time_workers(trials: Sequence[Trial], workers: int, executor: str = "local") -> tuple[float, int, float]:
+    """Wall seconds to run ``trials`` on ``workers`` workers (fresh store), trials stored, worker CPU seconds."""
     with tempfile.TemporaryDirectory(prefix="epso-scaling-") as tmp:
         started = time.perf_counter()
         summary = run_sweep(trials, tmp, sweep_name="scaling", executor=executor,
                             options=ExecutorOptions(workers=workers), progress=False)
-        return time.perf_counter() - started, summary.stored
+        return time.perf_counter() - started, summary.stored, summary.cpu_s
 
 
 def worker_scaling(
@@ -47,7 +49,8 @@ def worker_scaling(
         start_forkserver()
     out: list[Throughput] = []
     for n in counts:
-        wall, stored = time_workers(trials, n, executor)
+        wall, stored, cpu = time_workers(trials, n, executor)
         base = out[0].wall_s if out else wall
-        out.append(Throughput(n, stored, wall, stored / wall if wall > 0 else 0.0, base / wall if wall > 0 else 0.0))
+        out.append(Throughput(n, stored, wall, stored / wall if wall > 0 else 0.0,
+                              base / wall if wall > 0 else 0.0, cpu))
     return out

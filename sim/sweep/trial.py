@@ -37,6 +37,8 @@ class Outcome:
     finished_at: float
     host: str
     worker: str
+    cpu_s: float = 0.0
+    """CPU seconds the worker spent on this trial (not stored; the driver sums it)."""
 
 
 def warm_up() -> None:
@@ -45,25 +47,27 @@ def warm_up() -> None:
 
 def run_group(trials: Sequence[Trial], record_dir: str | None = None) -> list[Outcome]:
     """Run trials that share a plan (see ``Trial.plan_group``); one Outcome each, in order."""
-    started = time.time()
+    started, cpu = time.time(), time.process_time()
     try:
         scenario = build_scenario(trials[0])
         plan = make_plan(scenario, trials[0].spec)
     except Exception as exc:  # noqa: BLE001 - a bad trial must not stop the sweep
         return [_error(t, exc, started) for t in trials]
+    plan_cpu = time.process_time() - cpu
     outcomes = [run_one(t, scenario, plan, record_dir) for t in trials]
-    return [replace(outcomes[0], started_at=started), *outcomes[1:]]  # the first trial's time includes planning
+    first = replace(outcomes[0], started_at=started, cpu_s=outcomes[0].cpu_s + plan_cpu)
+    return [first, *outcomes[1:]]  # the first trial's times include planning
 
 
 def run_one(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None = None) -> Outcome:
     """Run one trial from its plan; an exception becomes an ``error`` outcome."""
-    started = time.time()
+    started, cpu = time.time(), time.process_time()
     try:
         result = _drive(t, scenario, plan, record_dir)
     except Exception as exc:  # noqa: BLE001
         return _error(t, exc, started)
     return Outcome(t.key, str(result["status"]), json.dumps(result), None, started, time.time(),
-                   socket.gethostname(), worker_name())
+                   socket.gethostname(), worker_name(), time.process_time() - cpu)
 
 
 def build_scenario(t: Trial) -> Scenario:
@@ -86,28 +90,25 @@ def split_params(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, A
 
 
 def make_plan(scenario: Scenario, spec: Mapping[str, Any]) -> Any:
-    """The trial's plan (coordinated plans come from the trial when coordination is on)."""
-    if spec["coordination"] != "none":
-        return None
+    """The trial's plan; with ``coordination: priority`` timed in space-time (epso.coordination)."""
     planner_params, _ = split_params(spec["params"])
-    return planners.plan(scenario, spec["planner"], int(spec["seed"]), **planner_params)
+    plan = planners.plan(scenario, spec["planner"], int(spec["seed"]), **planner_params)
+    if spec["coordination"] == "priority":
+        from epso.coordination.plans import coordinate_plan
+
+        plan, _ = coordinate_plan(scenario, plan)
+    return plan
 
 
 def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> dict[str, Any]:
     s = t.spec
     if s["dynamics"] == "plan":
         return planned_result(plan, s)
-    planner_params, trial_params = split_params(s["params"])
-    extra: dict[str, Any] = dict(trial_params)
-    if s["coordination"] != "none":
-        extra["coordination"] = s["coordination"]
-        extra.update(planner_params)
-    else:
-        extra["plan"] = plan
+    _, trial_params = split_params(s["params"])
     path = Path(record_dir) / f"{t.key[:16]}.rrd" if (record_dir and t.record != "none") else None
     observer = _recorder(path) if path else None
     result = trial_module.run_trial(scenario, s["planner"], int(s["seed"]), dynamics=s["dynamics"],
-                                    avoidance=s["avoidance"], observer=observer, **extra)
+                                    avoidance=s["avoidance"], observer=observer, plan=plan, **trial_params)
     if path is not None and t.record == "failures" and result.status == "success":
         path.unlink(missing_ok=True)
     return result.to_dict()
