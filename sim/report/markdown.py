@@ -140,12 +140,31 @@ def _studies(d: ReportData) -> list[str]:
     return out
 
 
+CAPTIONS = {
+    "errorbars-planned-length": "Planned length, mean ± 1 std over seeds, per map, robot and planner "
+                                "(valid plans only; as the thesis' Figure 4.19).",
+    "errorbars-planned-turns": "Planned turn points (thesis counting), mean ± 1 std.",
+    "errorbars-driven-length": "Driven length of robots that arrived, mean ± 1 std.",
+    "errorbars-travel-time": "Travel time (simulated) of robots that arrived, mean ± 1 std "
+                             "(the motion part of the thesis' 'execution time', Figure 4.20).",
+    "success-rates": "Success rate per scenario, planner and layer, Wilson 95% interval.",
+    "convergence": "Total best fitness (robots summed) per PSO step, mean over seeds; thesis start/end as markers.",
+    "overlay": "Planned (dashed) vs driven (solid) paths, lowest seed per planner, MuJoCo where stored.",
+}
+
+
+def caption(key: str) -> str:
+    """What a figure shows, from the longest caption key its name starts with."""
+    best = max((k for k in CAPTIONS if key.startswith(k)), key=len, default=None)
+    return CAPTIONS[best] if best else ""
+
+
 def _figures(d: ReportData) -> list[str]:
     """The figures not shown elsewhere, each with what it shows."""
     out = ["## Figures", ""]
     for key, path in d.figures.items():
         if not key.startswith("study-"):
-            out += [f"**{key}**", "", f"![{key}]({path.as_posix()})", ""]
+            out += [f"**{key}**: {caption(key)}", "", f"![{key}]({path.as_posix()})", ""]
     if not any(k.startswith("overlay") for k in d.figures):
         out += ["No planned-vs-driven overlay: the store's results hold no plan paths or trajectories "
                 "(trial results from before per-robot `plan`/`trajectory` fields).", ""]
