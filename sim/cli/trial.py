@@ -6,7 +6,15 @@ import argparse
 import sys
 
 from epso.errors import InputError
-from sim.cli.args import EXIT_FAILURE, EXIT_OK, add_params, add_scenario, add_seed, parse_params
+from sim.cli.args import (
+    EXIT_FAILURE,
+    EXIT_OK,
+    add_params,
+    add_scenario,
+    add_seed,
+    check_output_file,
+    parse_params,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,6 +37,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--avoidance", choices=("yield", "thesis", "none"), default="yield",
                    help="yield (default): lower priority waits; thesis: random turn (thesis 3.3.2)")
     p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
+    p.add_argument("--plot", metavar="TRIAL.png",
+                   help="write a figure of the map: each robot's planned path dashed, its driven trajectory "
+                   "solid, where avoidance switched on, contacts and stops (several planners: one PNG each)")
     add_params(p)
     p.set_defaults(func=run)
 
@@ -49,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
         planner_spec(name)
     overrides = parse_params(args.param)
     records = record_paths(args.record, planners)
+    plots = plot_paths(args.plot, planners)
     if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
         raise InputError(f"--out: {args.out} exists and is not a directory")
     s = load_scenario(args.scenario)
@@ -63,6 +75,8 @@ def run(args: argparse.Namespace) -> int:
             result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
                                avoidance=args.avoidance, observer=observer, progress=progress, **overrides)
         results.append(result)
+        if plots:
+            _plot(result, s, plots[name])
         if args.out:
             out = Path(args.out) / name / "result.json" if len(planners) > 1 else Path(args.out) / "result.json"
             try:
@@ -74,6 +88,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"results: {args.out}")
     for name, path in (records or {}).items():
         print(f"recording ({name}): {path}")
+    for name, path in (plots or {}).items():
+        print(f"figure ({name}): {path}")
     return _report_failures(results)
 
 
@@ -85,6 +101,31 @@ def _report_failures(results: list) -> int:
     for r in failed:
         print(f"trial did not succeed: {r.planner} ended {r.status}: {r.message}", file=sys.stderr)
     return EXIT_FAILURE if failed else EXIT_OK
+
+
+def plot_paths(plot: str | None, planners: list[str]) -> dict[str, str] | None:
+    """One figure per planner (PATH, or PATH with -<planner> before .png), checked before any work."""
+    if not plot:
+        return None
+    check_output_file(plot, "--plot", (".png",))
+    if len(planners) == 1:
+        return {planners[0]: plot}
+    stem = plot[: -len(".png")]
+    return {name: f"{stem}-{name}.png" for name in planners}
+
+
+def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
+    """Draw the trial figure from the result JSON (trajectories from the run if the JSON lacks them)."""
+    from sim.trajectory_figure import plot_trial
+
+    data = result.to_dict()
+    if result.trajectory is not None:
+        for i, robot in enumerate(data["robots"]):
+            robot.setdefault("trajectory", result.trajectory[:, i].tolist())
+    try:
+        plot_trial(data, scenario, path)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write ({exc.strerror})") from None
 
 
 def record_paths(record: str | None, planners: list[str]) -> dict[str, str] | None:

@@ -1,0 +1,145 @@
+"""A trial without rerun: each robot's planned path (dashed) beside what it drove (solid).
+
+``draw_trial(ax, scenario, result)`` draws onto any matplotlib axis, so the experiments
+report reuses it for its path overlays; ``plot_trial(result, scenario, out)`` writes the
+``epso-sim trial --plot`` PNG. Both read the result JSON's per-robot ``trajectory``,
+``events`` and ``plan`` (docs/design.md, result contract), so a figure needs no re-run.
+Markers: avoidance switched on (triangle), contact (magenta cross), stop (square), goal (star).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from epso.palette import hex_color, robot_rgb
+from epso.scenario import Scenario
+
+EVENT_MARKERS = {
+    "avoid_on": {"marker": "^", "ms": 8, "mfc": "white", "mew": 1.5, "zorder": 5, "label": "avoidance on"},
+    "stop": {"marker": "s", "ms": 11, "mfc": "white", "mec": "black", "zorder": 5, "label": "stopped"},
+    "contact": {"marker": "X", "ms": 10, "mfc": "#ff00ff", "mec": "black", "zorder": 6, "label": "contact"},
+    "goal": {"marker": "*", "ms": 13, "mfc": "gold", "mec": "black", "zorder": 6, "label": "goal reached"},
+}
+"""How each event kind is marked (``avoid_off`` ends an avoidance span and is not marked);
+no fill is a robot colour, and a contact is drawn over the stop that follows it."""
+FIGURE_DPI = 110
+
+
+@dataclass(frozen=True)
+class TrialEvent:
+    """Something that happened to a robot, where: the result JSON's ``events`` entries."""
+
+    t: float
+    kind: str
+    xy: tuple[float, float]
+
+
+@dataclass(frozen=True, eq=False)
+class RobotTrack:
+    """One robot in a trial figure: its planned path, driven trajectory, events and status."""
+
+    name: str
+    index: int
+    status: str
+    planned: np.ndarray
+    driven: np.ndarray
+    events: tuple[TrialEvent, ...] = ()
+
+
+def tracks_from_result(result: Mapping[str, Any], scenario: Scenario) -> list[RobotTrack]:
+    """The figure's robots from a result-JSON dict (robots missing a field get an empty one)."""
+    index = {r.name: i for i, r in enumerate(scenario.robots)}
+    tracks = []
+    for k, robot in enumerate(result.get("robots", ())):
+        plan = robot.get("plan") or {}
+        events = tuple(
+            TrialEvent(float(e["t"]), str(e["kind"]), (float(e["xy"][0]), float(e["xy"][1])))
+            for e in robot.get("events") or ()
+        )
+        tracks.append(
+            RobotTrack(
+                name=robot["name"],
+                index=index.get(robot["name"], k),
+                status=str(robot.get("status") or ("reached" if robot.get("reached") else "not reached")),
+                planned=_points(plan.get("path") or plan.get("waypoints")),
+                driven=_points(robot.get("trajectory")),
+                events=events,
+            )
+        )
+    return tracks
+
+
+def _points(value: Any) -> np.ndarray:
+    """A list of [x, y] as an (N, 2) array (empty when absent)."""
+    return np.asarray(value if value is not None else [], dtype=float).reshape(-1, 2)
+
+
+def draw_trial(ax: Any, scenario: Scenario, result: Mapping[str, Any], *, legend: bool = False) -> int:
+    """Draw a result-JSON dict's robots on ``ax`` (see ``draw_tracks``); returns how many
+    paths and trajectories were drawn (0 when the result stores neither)."""
+    return draw_tracks(ax, scenario, tracks_from_result(result, scenario), legend=legend)
+
+
+def draw_tracks(ax: Any, scenario: Scenario, tracks: Sequence[RobotTrack], *, legend: bool = True) -> int:
+    """Map, then per robot (its palette colour): planned path dashed, driven trajectory solid,
+    start (dot), goal (ring) and event markers; axes in metres. Returns the lines drawn."""
+    from epso.plan_figure import draw_map
+
+    draw_map(ax, scenario)
+    specs = {r.name: r for r in scenario.robots}
+    seen: set[str] = set()
+    drawn = 0
+    for track in tracks:
+        color = hex_color(robot_rgb(track.index))
+        if len(track.planned):
+            ax.plot(*track.planned.T, ls="--", lw=1.2, color=color, alpha=0.9, label=f"{track.name} planned")
+            drawn += 1
+        if len(track.driven):
+            ax.plot(*track.driven.T, ls="-", lw=2.0, color=color, label=f"{track.name} driven")
+            drawn += 1
+        spec = specs.get(track.name)
+        if spec is not None:
+            ax.plot(*spec.start, "o", color=color, ms=6)
+            ax.plot(*spec.goal, "o", mfc="none", mec=color, ms=10, mew=1.5)
+        for event in track.events:
+            style = EVENT_MARKERS.get(event.kind)
+            if style is None:
+                continue
+            kw = {k: v for k, v in style.items() if k != "label"}
+            kw.setdefault("mec", color)
+            ax.plot(*event.xy, ls="none", label=None if event.kind in seen else style["label"], **kw)
+            seen.add(event.kind)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    if legend:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+    return drawn
+
+
+def status_title(result: Mapping[str, Any], tracks: Sequence[RobotTrack]) -> str:
+    """Trial name and status, then each robot's status."""
+    head = f"{result.get('scenario', '?')}: {result.get('planner', '?')} seed {result.get('seed', '?')}"
+    head += f" ({result.get('dynamics', '?')}) - {result.get('status', '?')}"
+    return head + "\n" + ", ".join(f"{t.name}: {t.status}" for t in tracks)
+
+
+def plot_trial(result: Mapping[str, Any], scenario: Scenario, out: str | Path) -> Path:
+    """Write the trial figure (the map with every robot, legend beside it) as PNG; returns the path."""
+    from matplotlib.figure import Figure
+
+    tracks = tracks_from_result(result, scenario)
+    w, h = scenario.world.width, scenario.world.height
+    fig = Figure(figsize=(6.0 * max(1.0, w / h) + 2.2, 6.0 * max(1.0, h / w) + 0.8), dpi=FIGURE_DPI,
+                 layout="constrained")  # fmt: skip
+    ax = fig.add_subplot()
+    draw_tracks(ax, scenario, tracks)
+    ax.set_title(status_title(result, tracks), fontsize=9)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    return out
