@@ -18,6 +18,9 @@ from sim.report.observations import Cell, Observation
 from sim.report.stats import Summary, summarize
 
 STUDY_METRICS = ("planned_length_m", "turn_points_planned", "planning_time_s")
+THESIS_TIME = "execution time (MATLAB wall: computation + motion, not our planning time)"
+"""The key of the thesis' time column in a study's thesis values: shown in the table, never plotted
+on our planning-time axis (a different quantity)."""
 ROBOTS = ("robot1", "robot2", "robot3")
 
 
@@ -51,7 +54,7 @@ def _thesis_rows(varied: Sequence[str], settings: Sequence[Mapping[str, Any]],
     if names == {"swarm_size"}:
         table, rows, key = "Table 4.1", {r["swarm"]: r for r in ref["swarm_size_study"]}, \
             (lambda s: s.get("planner.swarm_size"))
-        fields = {"planned_length_m": "length"}
+        fields = {"planned_length_m": "length", THESIS_TIME: "time"}
     elif names == {"bezier_points"}:
         table, rows, key = "Table 4.2", {r["points"]: r for r in ref["bezier_points_study"]}, \
             (lambda s: s.get("planner.bezier_points"))
@@ -63,7 +66,7 @@ def _thesis_rows(varied: Sequence[str], settings: Sequence[Mapping[str, Any]],
         def key(s: Mapping[str, Any]) -> tuple:
             """(c1, c2, w) of a setting, as Table 4.3 lists them."""
             return tuple(float(s.get(f"planner.{k}", float("nan"))) for k in ("c1_start", "c2_start", "w_start"))
-        fields = {"planned_length_m": "length"}
+        fields = {"planned_length_m": "length", THESIS_TIME: "time"}
     else:
         return "", {}
     matched = [rows.get(key(s)) for s in settings]
