@@ -181,7 +181,7 @@ def test_warehouse_has_rows_aisles_cross_aisles_and_stations() -> None:
     assert len(picks) == len(drops) >= 6 and all(isinstance(o, Box) and o.min[0] == 0.5 for o in picks)
     assert all(o.max[0] == 39.5 for o in drops)
     for r in s.robots:  # every robot travels between the two station walls
-        assert sorted([r.start[0], r.goal[0]]) == [pytest.approx(2.25, abs=0.01), pytest.approx(37.75, abs=0.01)]
+        assert sorted([r.start[0], r.goal[0]]) == [pytest.approx(2.75, abs=0.01), pytest.approx(37.25, abs=0.01)]
 
 
 # --------------------------------------------------------------------------- CLI

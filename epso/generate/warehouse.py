@@ -25,10 +25,13 @@ STATION_DEPTH_M = 0.8
 STATION_WIDTH_M = 1.0
 SHELF_HEIGHT_M = 2.5
 STATION_HEIGHT_M = 1.0
-STATION_PITCH_M = 1.8
+STATION_PITCH_M = 1.7
 """Least distance between station centres along a wall (16 per wall on a 30 m floor)."""
 PALLET_M = (1.2, 0.8)
 """Pallet length along the shelf and its largest depth into the aisle."""
+PARK_GAP_M = 0.8
+"""Parking spot distance from the station face (and end stations' from the wall) beyond radius + margin:
+room to turn in (epso-safe stops short of goals much closer than 1 m to an obstacle)."""
 BLOCK_SPREAD = 0.3
 """Block lengths vary by up to ±30 % of shelf_length around it (the cross-aisles move)."""
 
@@ -40,7 +43,7 @@ class WarehouseConfig:
     width: float = param(40.0, "floor width (m)", 10.0, 200.0)
     height: float = param(30.0, "floor height (m)", 10.0, 200.0)
     aisle_width: float = param(2.5, "width of aisles and cross-aisles (m)", 1.4, 10.0)
-    shelf_length: float = param(8.0, "mean length of a shelf block between cross-aisles (m)", 2.0, 100.0)
+    shelf_length: float = param(7.5, "mean length of a shelf block between cross-aisles (m)", 2.0, 100.0)
     shelf_depth: float = param(1.5, "depth of a shelf row (m)", 0.5, 6.0)
     cross_aisles: int = param(2, "cross-aisles cutting every row", 0, 10)
     pallets: int = param(3, "pallets left in aisles against shelf faces", 0, 30)
@@ -51,7 +54,7 @@ class WarehouseConfig:
 
     @classmethod
     def default_config(cls) -> WarehouseConfig:
-        """The defaults: 40 x 30 m, 2.5 m aisles, 8 m blocks, 2 cross-aisles, 4 robots."""
+        """The defaults: 40 x 30 m, 2.5 m aisles, 7.5 m blocks, 2 cross-aisles, 4 robots."""
         return cls()
 
 
@@ -60,7 +63,7 @@ class WarehouseConfig:
 def build_warehouse(config: WarehouseConfig, rng: np.random.Generator, name: str) -> dict[str, Any]:
     """Stations, shelf blocks and pallets, then robots travelling between stations."""
     radius = RobotConfig().radius
-    park_x = WALL_M + STATION_DEPTH_M + radius + config.margin + 0.3
+    park_x = WALL_M + STATION_DEPTH_M + radius + config.margin + PARK_GAP_M
     stations_y = _station_rows(config, radius)
     obstacles = _stations(config, stations_y)
     shelves = _shelves(config, rng, park_x + radius)
@@ -76,7 +79,7 @@ def build_warehouse(config: WarehouseConfig, rng: np.random.Generator, name: str
 
 def _station_rows(config: WarehouseConfig, radius: float) -> np.ndarray:
     """Station centre heights, evenly spread along a side wall, at least two radii + margin apart."""
-    end = max(0.75, radius + config.margin + 0.1)
+    end = radius + config.margin + PARK_GAP_M
     lo, hi = WALL_M + end, config.height - WALL_M - end
     pitch = max(STATION_PITCH_M, 2 * radius + config.margin + 0.1)
     k = int((hi - lo) // pitch) + 1
