@@ -156,3 +156,11 @@ def test_generated_floors_run_from_family_and_floor_seed(tmp_path):
     bad.write_text(path.read_text().replace("robots: 2", "robots: 2, colour: 3"))
     with pytest.raises(InputError, match=r"blocks\[0\]\.families\[0\]\.params: clutter: colour"):
         load_sweep(bad)
+
+
+def test_reproduce_dry_run_lists_the_thesis_study(tmp_path, capsys):
+    assert main(["reproduce", "--out", str(tmp_path / "out"), "--runs", "2", "--dry-run"]) == 0
+    out = capsys.readouterr().out
+    assert "sweep thesis:" in out and "swarm-size                10 trials" in out
+    assert main(["reproduce", "--out", str(tmp_path / "out"), "--runs", "0"]) == 2
+    assert "--runs" in capsys.readouterr().err

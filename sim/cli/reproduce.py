@@ -6,7 +6,18 @@ import argparse
 import sys
 
 from sim.cli.args import EXIT_OK
-from sim.cli.sweep import add_run_options, run_study, worker_count
+from sim.cli.sweep import add_run_options, print_dry_run, run_study
+
+
+def run_count(text: str) -> int:
+    """An argparse type: 1 .. 1000 runs."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of runs, got {text!r}") from None
+    if not 1 <= n <= 1000:
+        raise argparse.ArgumentTypeError(f"must be between 1 and 1000, got {text}")
+    return n
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -18,10 +29,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "studies (Tables 4.1-4.3, planned only) into DIR/results.sqlite, then write DIR/report.md.",
     )
     add_run_options(p)
-    p.add_argument("--runs", type=worker_count, default=5, help="seeds per setting (default 5, as in the thesis)")
+    p.add_argument("--runs", type=run_count, default=5, help="seeds per setting (default 5, as in the thesis)")
     p.add_argument("--with-generated", action="store_true",
                    help="add the generated-floor block (models/sweeps/generalisation.yaml)")
     p.add_argument("--no-report", action="store_true", help="run the sweep only")
+    p.add_argument("--dry-run", action="store_true", help="print the trial count and the first trials, run nothing")
     p.set_defaults(func=run)
 
 
@@ -35,6 +47,9 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     sweep = thesis_sweep(args.runs, args.with_generated)
     trials = expand(sweep)
+    if args.dry_run:
+        print_dry_run(sweep, trials)
+        return EXIT_OK
     command = ["reproduce", "--runs", str(args.runs), *(["--with-generated"] if args.with_generated else [])]
     code, summary = run_study(sweep, trials, args, command)
     if code != EXIT_OK or args.no_report:
