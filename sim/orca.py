@@ -47,7 +47,7 @@ class OrcaParams:
     """Diff drive: the reference point's distance ahead of the axle, added to the radius."""
     safety: float = 0.05
     """Extra radius (m) on top of radius + offset, against tracking and sensing lag."""
-    keep_right_rad: float = 0.2
+    keep_right_rad: float = 0.4
     """When the preferred velocity is not safe, it is turned this far clockwise before the
     program runs (a keep-right convention): exact symmetry (robots meeting dead centre in a
     circle) otherwise stalls ORCA in a standoff."""
