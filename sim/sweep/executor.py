@@ -58,6 +58,7 @@ def register_executor(name: str) -> Callable[[ExecutorFactory], ExecutorFactory]
     """Decorator: make an executor class available as ``--executor name``."""
 
     def add(factory: ExecutorFactory) -> ExecutorFactory:
+        """Register ``factory`` under ``name``."""
         EXECUTORS[name] = factory
         return factory
 

@@ -76,6 +76,7 @@ def expand(sweep: Sweep) -> list[Trial]:
 
 
 def _block_trials(b: BlockModel) -> Iterator[Trial]:
+    """Every trial of one block, in run order."""
     for where in _floors(b):
         for planner in b.planners:
             for params in param_sets(b):
@@ -97,6 +98,7 @@ def _block_trials(b: BlockModel) -> Iterator[Trial]:
 
 
 def _seeds(b: BlockModel) -> range:
+    """The block's planner seeds."""
     return range(b.seeds.start, b.seeds.start + b.seeds.count)
 
 

@@ -59,6 +59,7 @@ def robot_columns(robot: dict[str, Any], index: int) -> dict[str, Any]:
 
 
 def _scalar(v: Any) -> bool:
+    """True for values a flat row can hold."""
     return v is None or isinstance(v, str | int | float | bool)
 
 

@@ -51,6 +51,7 @@ class LocalExecutor:
     """A ProcessPoolExecutor of ``workers`` long-lived processes."""
 
     def __init__(self, options: ExecutorOptions) -> None:
+        """Start the forkserver and the pool (workers fork at the first submit)."""
         self.slots = max(1, int(options.workers or os.cpu_count() or 1))
         self.record_dir = options.record_dir
         start_forkserver()

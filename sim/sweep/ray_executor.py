@@ -22,6 +22,7 @@ class RayExecutor:
     """Trial groups as Ray tasks (one CPU each)."""
 
     def __init__(self, options: ExecutorOptions) -> None:
+        """Connect to ``options.address`` or start a local Ray with ``options.workers`` CPUs."""
         try:
             import ray
         except ImportError:

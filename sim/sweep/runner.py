@@ -48,6 +48,7 @@ class SweepSummary:
 
     @property
     def complete(self) -> bool:
+        """True when every trial of the sweep is in the store."""
         return self.stopped_by is None and self.already + self.stored == self.total
 
 
@@ -55,12 +56,14 @@ class _Stop:
     """Signal state: the first SIGINT/SIGTERM asks to stop after the trials in flight, a second at once."""
 
     def __init__(self, notify: Callable[[str], None]) -> None:
+        """``notify`` prints the first-signal message."""
         self.signal: str | None = None
         self.now = False
         self.notify = notify
         self.previous: dict[int, Any] = {}
 
     def handle(self, signum: int, _frame: Any) -> None:
+        """Signal handler: first signal -> stop after in-flight trials; second -> stop now."""
         if self.signal is None:
             self.signal = signal.Signals(signum).name
             self.notify(f"{self.signal}: stopping after the trials in flight (again to stop at once)")
@@ -68,12 +71,14 @@ class _Stop:
             self.now = True
 
     def __enter__(self) -> _Stop:
+        """Install the handlers (main thread only; elsewhere signals stay as they are)."""
         if threading.current_thread() is threading.main_thread():
             for s in (signal.SIGINT, signal.SIGTERM):
                 self.previous[s] = signal.signal(s, self.handle)
         return self
 
     def __exit__(self, *_: Any) -> None:
+        """Restore the previous handlers."""
         for s, h in self.previous.items():
             signal.signal(s, h)
 
@@ -156,6 +161,7 @@ def _store(conn: Any, t: Trial, o: Outcome, sweep: str, commit: str | None, coun
 
 
 def _bar(total: int, initial: int, progress: bool | None) -> Any:
+    """The tqdm bar (on stderr; disabled off a terminal unless ``progress`` says otherwise)."""
     from tqdm import tqdm
 
     disable = None if progress is None else not progress

@@ -33,6 +33,8 @@ class SweepError(InputError):
 
 
 class _Strict(BaseModel):
+    """Base model: unknown keys rejected, NaN and infinity rejected, values frozen."""
+
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
 
@@ -53,6 +55,7 @@ class FamilyModel(_Strict):
     @field_validator("floor_seeds", mode="before")
     @classmethod
     def _count_or_range(cls, v: Any) -> Any:
+        """``floor_seeds: 5`` means ``{count: 5}``."""
         return {"count": v} if isinstance(v, int) and not isinstance(v, bool) else v
 
 
@@ -83,9 +86,8 @@ class BlockModel(_Strict):
     @field_validator("seeds", mode="before")
     @classmethod
     def _count_or_range(cls, v: Any) -> Any:
-        if isinstance(v, int) and not isinstance(v, bool):
-            return {"count": v}
-        return v
+        """``seeds: 5`` means ``{count: 5}``."""
+        return {"count": v} if isinstance(v, int) and not isinstance(v, bool) else v
 
 
 class SweepModel(_Strict):
@@ -165,6 +167,7 @@ def load_sweep(path: str | Path, _seen: tuple[Path, ...] = ()) -> Sweep:
 
 
 def _check_unique_blocks(blocks: list[BlockModel], where: str) -> None:
+    """Block names must be unique across the sweep and its includes."""
     seen: set[str] = set()
     for i, b in enumerate(blocks):
         if b.name in seen:
@@ -173,6 +176,7 @@ def _check_unique_blocks(blocks: list[BlockModel], where: str) -> None:
 
 
 def _with_optional(b: BlockModel) -> list[str]:
+    """The block's planners plus its optional planners that are registered here."""
     known = set(registered_planners())
     return list(dict.fromkeys([*b.planners, *(p for p in b.optional_planners if p in known)]))
 
@@ -200,6 +204,7 @@ def _check_block(b: BlockModel, where: str) -> list[str]:
 
 
 def _check_families(b: BlockModel, where: str) -> None:
+    """Generated families exist and their parameters are valid."""
     if not b.families:
         return
     names = family_names()

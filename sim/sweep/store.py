@@ -99,13 +99,16 @@ class _transaction:
     """BEGIN IMMEDIATE ... COMMIT, ROLLBACK on any exception (autocommit connection)."""
 
     def __init__(self, conn: sqlite3.Connection) -> None:
+        """Wrap an autocommit connection."""
         self.conn = conn
 
     def __enter__(self) -> sqlite3.Connection:
+        """BEGIN IMMEDIATE: take the write lock now."""
         self.conn.execute("BEGIN IMMEDIATE")
         return self.conn
 
     def __exit__(self, exc_type: Any, *_: Any) -> None:
+        """COMMIT, or ROLLBACK when the block raised."""
         self.conn.execute("ROLLBACK" if exc_type else "COMMIT")
 
 
@@ -121,6 +124,7 @@ def read_trials(path: str | Path, statuses: Iterable[str] | None = None) -> list
 
 
 def _stored(row: tuple) -> StoredTrial:
+    """A StoredTrial from a raw row (JSON columns parsed)."""
     d = dict(zip(COLUMNS, row, strict=True))
     d["spec"] = json.loads(d["spec"])
     d["result"] = json.loads(d["result"]) if d["result"] is not None else None

@@ -101,6 +101,7 @@ def make_plan(scenario: Scenario, spec: Mapping[str, Any]) -> Any:
 
 
 def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> dict[str, Any]:
+    """The result dict of one trial: planned only, or driven by sim.trial (recorded if asked)."""
     s = t.spec
     if s["dynamics"] == "plan":
         return planned_result(plan, s)
@@ -115,6 +116,7 @@ def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> d
 
 
 def _recorder(path: Path) -> Any:
+    """A rerun recorder for one trial (every 5th step: sweeps record many trials)."""
     from sim.recording import TrialRecorder
 
     return TrialRecorder(path, keep_every=5)
@@ -142,6 +144,7 @@ def planned_result(plan: Any, spec: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _error(t: Trial, exc: BaseException, started: float) -> Outcome:
+    """An ``error`` outcome carrying the last line of the traceback."""
     last = traceback.format_exception_only(type(exc), exc)[-1].strip()
     return Outcome(t.key, "error", None, last, started, time.time(), socket.gethostname(), worker_name())
 
