@@ -1,9 +1,9 @@
 """The ``local`` executor: a pool of long-lived worker processes on this machine.
 
-Workers fork from a forkserver that has imported the trial stack once (sim.sweep.trial, so
-mujoco, scipy and the planners), then each runs many trial groups with the planners' map
-caches warm. Workers ignore SIGINT: Ctrl-C reaches the whole process group, and it is the
-driver that decides to stop after the trials in flight.
+Workers fork from a forkserver that has imported the trial stack once and run a one-second
+warm-up trial (sim.sweep.preload: mujoco, scipy, the planners, the backends), then each runs
+many trial groups with the planners' map caches warm. Workers ignore SIGINT: Ctrl-C reaches
+the whole process group, and it is the driver that decides to stop after the trials in flight.
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ from sim.sweep.executor import ExecutorOptions, WorkerLost, register_executor
 from sim.sweep.expand import Trial
 from sim.sweep.trial import Outcome, run_group
 
-PRELOAD = ["sim.sweep.trial"]
-"""Modules the forkserver imports once, before it forks any worker."""
+PRELOAD = ["sim.sweep.preload"]
+"""Modules the forkserver imports once, before it forks any worker (sim.sweep.preload warms the trial stack)."""
 
 
 def _worker_init() -> None:

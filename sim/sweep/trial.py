@@ -41,10 +41,6 @@ class Outcome:
     """CPU seconds the worker spent on this trial (not stored; the driver sums it)."""
 
 
-def warm_up() -> None:
-    """Import-time work done once per worker (here: nothing more than importing this module)."""
-
-
 def run_group(trials: Sequence[Trial], record_dir: str | None = None) -> list[Outcome]:
     """Run trials that share a plan (see ``Trial.plan_group``); one Outcome each, in order."""
     started, cpu = time.time(), time.process_time()

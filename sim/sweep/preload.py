@@ -1,0 +1,36 @@
+"""What the local executor's forkserver imports before it forks any worker: the trial stack, warmed.
+
+Importing this module imports sim.sweep.trial (planners, sim.trial) and then plans and drives
+a one-second trial on a small floor with each dynamics, so the modules the trial loads lazily
+(scipy parts, MuJoCo's model compiler, the backends) are loaded once in the forkserver and
+every worker starts warm. A failure here only costs the warm start, never the sweep.
+"""
+
+from __future__ import annotations
+
+WARM_FLOOR = """\
+name: warm-up
+world: {width: 20, height: 12}
+obstacles:
+  - {kind: box, name: shelf, min: [9, 4], max: [11, 8]}
+robots:
+  - {name: r1, start: [3, 3], goal: [17, 9]}
+"""
+
+
+def warm_up() -> None:
+    """Plan and drive one short trial per dynamics (results thrown away)."""
+    from epso.planners import plan
+    from epso.scenario import parse_scenario
+    from sim.trial import run_trial
+
+    scenario = parse_scenario(WARM_FLOOR, source="<warm-up>")
+    p = plan(scenario, "mpso", 0, swarm_size=5)
+    for dynamics in ("kinematic", "mujoco"):
+        run_trial(scenario, "mpso", 0, dynamics=dynamics, plan=p, time_limit=1.0)
+
+
+try:
+    warm_up()
+except Exception:  # noqa: BLE001,S110 - a cold worker is slower, not wrong
+    pass
