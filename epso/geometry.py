@@ -23,14 +23,22 @@ def as_points(points: Any) -> np.ndarray:
     return pts
 
 
-def box_signed_distance(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
-    """Signed distance (N, M) from points (N, 2) to axis-aligned boxes (M, 4) = xmin, ymin, xmax, ymax."""
-    center = 0.5 * (boxes[:, :2] + boxes[:, 2:])
-    half = 0.5 * (boxes[:, 2:] - boxes[:, :2])
-    q = np.abs(points[:, None, :] - center[None]) - half[None]
-    outside = np.linalg.norm(np.maximum(q, 0.0), axis=2)
-    inside = np.minimum(q.max(axis=2), 0.0)
-    return outside + inside
+def box_signed_distance(
+    points: np.ndarray, boxes: np.ndarray, center: np.ndarray | None = None, half: np.ndarray | None = None
+) -> np.ndarray:
+    """Signed distance (N, M) from points (N, 2) to axis-aligned boxes (M, 4) = xmin, ymin, xmax, ymax.
+
+    Outside part sqrt(mx² + my²) plus inside part min(max(qx, qy), 0), written out per axis
+    because the trial loop calls it every tick (bitwise what the norm form gives); ``center``
+    and ``half`` (M, 2) may be passed precomputed (sim.backends.proximity.StaticField does).
+    """
+    if center is None or half is None:
+        center = 0.5 * (boxes[:, :2] + boxes[:, 2:])
+        half = 0.5 * (boxes[:, 2:] - boxes[:, :2])
+    q = np.abs(points[:, None, :] - center) - half
+    qx, qy = q[..., 0], q[..., 1]
+    mx, my = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
+    return np.sqrt(mx * mx + my * my) + np.minimum(np.maximum(qx, qy), 0.0)
 
 
 def circle_signed_distance(points: np.ndarray, circles: np.ndarray) -> np.ndarray:

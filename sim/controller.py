@@ -4,8 +4,8 @@ Pure functions over numpy arrays (no MuJoCo): the trial loop feeds poses read fr
 (or from the kinematic twin) and gets wheel speeds back. Features follow Nav2's Regulated
 Pure Pursuit: look-ahead scaled with speed and clamped, curvature κ = 2·sin(α)/L_d,
 curvature-regulated speed, approach slow-down with a minimum speed, rotate-to-heading in
-place when the path lies behind, a latched stop inside the goal tolerance, and wheel speeds
-from the inverted thesis eq. 3.9 with saturation that keeps the curvature.
+place when the path lies behind, and a latched stop inside the goal tolerance. The wheel
+speeds for a twist (the inverted thesis eq. 3.9) come from sim.diffdrive.
 
 Paths are resampled at a uniform arc-length step and packed into one padded (R, N, 2)
 array, so progress along a path is an index and the nearest-point search looks only at a
@@ -20,6 +20,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from epso.geometry import resample_arc
 
 
 @dataclass(frozen=True)
@@ -118,19 +120,11 @@ class Command:
 
 
 def resample_uniform(path: np.ndarray, ds: float) -> np.ndarray:
-    """Points every ``ds`` metres of arc length along a polyline, plus its end point."""
+    """Points every ``ds`` metres of arc length along a polyline, plus its end point, after
+    dropping repeated points (epso.geometry.resample_arc)."""
     p = np.asarray(path, dtype=float).reshape(-1, 2)
     seg = np.linalg.norm(np.diff(p, axis=0), axis=1)
-    keep = np.concatenate([[True], seg > 1e-12])
-    p = p[keep]
-    if len(p) < 2:
-        return p[:1].copy()
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-    total = s[-1]
-    s_new = np.arange(0.0, total, ds)
-    if total - s_new[-1] > 1e-9:
-        s_new = np.append(s_new, total)
-    return np.column_stack([np.interp(s_new, s, p[:, 0]), np.interp(s_new, s, p[:, 1])])
+    return resample_arc(p[np.concatenate([[True], seg > 1e-12])], ds)
 
 
 def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
@@ -306,35 +300,3 @@ def pursuit_step(
 def _xy(z: np.ndarray) -> np.ndarray:
     """Complex points (R,) as an (R, 2) float array of x, y (a view of a contiguous copy)."""
     return np.ascontiguousarray(z).view(np.float64).reshape(-1, 2)
-
-
-def _columns(left: np.ndarray, right: np.ndarray) -> np.ndarray:
-    """np.column_stack([left, right]) for (R,) arrays, without its generic overhead."""
-    out = np.empty((left.size, 2))
-    out[:, 0] = left
-    out[:, 1] = right
-    return out
-
-
-def wheel_speeds(
-    v: np.ndarray, omega: np.ndarray, wheel_radius: float, track: float, max_wheel_speed: float
-) -> np.ndarray:
-    """Wheel angular velocities (R, 2) = (left, right) in rad/s from the inverted eq. 3.9:
-    ω_r,l = (v ± ω·D/2)/r. Both wheels are scaled by the same factor when one saturates,
-    so the commanded curvature ω/v is kept."""
-    turn = omega * (0.5 * track)
-    right = (v + turn) / wheel_radius
-    left = (v - turn) / wheel_radius
-    peak = np.maximum(np.abs(left), np.abs(right))
-    over = peak > max_wheel_speed
-    if np.count_nonzero(over):  # else every scale is 1 and x * 1.0 == x: skip the multiply
-        scale = np.where(over, max_wheel_speed / np.maximum(peak, 1e-12), 1.0)
-        left, right = left * scale, right * scale
-    return _columns(left, right)
-
-
-def body_twist(wheels: np.ndarray, wheel_radius: float, track: float) -> tuple[np.ndarray, np.ndarray]:
-    """Forward speed and yaw rate (R,) from wheel speeds (R, 2) = (left, right): thesis eq. 3.9."""
-    left, right = wheels[:, 0], wheels[:, 1]
-    return 0.5 * wheel_radius * (right + left), wheel_radius * (right - left) / track
-

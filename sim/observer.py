@@ -4,6 +4,12 @@ The trial loop calls these methods with numpy arrays it already has, so an obser
 no extra MuJoCo queries. ``sim.recording`` implements it for rerun; ``NullObserver`` does nothing.
 All arrays are per robot in scenario order; positions are world metres, quaternions are
 MuJoCo's (w, x, y, z).
+
+Optional hook: an observer may define ``on_attach(backend)``; the trial calls it once, right
+after ``on_start``, with its physics backend (sim.backends). ``backend.model`` and
+``backend.data`` are the MuJoCo model and data that hold the robots' current poses at every
+later call (under the kinematic twin too: it places its poses there), so an observer can
+render frames (mujoco.Renderer) from them in ``on_step``. Read them; never step or edit them.
 """
 
 from __future__ import annotations
@@ -52,6 +58,9 @@ class NullObserver:
 
     def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
         pass
+
+    def on_attach(self, backend: Any) -> None:
+        """Optional hook (see the module docstring): the trial's physics backend."""
 
     def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
         pass

@@ -22,6 +22,7 @@ import numpy as np
 from epso.errors import ScenarioError
 from epso.paths import MODELS_DIR
 from epso.scenario import RobotConfig
+from sim.diffdrive import body_twist, quaternion_from_yaw, wheel_speeds, yaw_from_quaternion
 
 DIFFDRIVE_XML = MODELS_DIR / "diffdrive.xml"
 NO_HIT = -1.0
@@ -69,17 +70,13 @@ class RobotGeometry:
     caster_x: float
 
     def wheel_speeds(self, v: np.ndarray | float, omega: np.ndarray | float) -> np.ndarray:
-        """Wheel rates (..., 2) = (left, right) in rad/s for body speed v and yaw rate omega (eq. 3.9 inverted)."""
-        v, omega = np.asarray(v, dtype=float), np.asarray(omega, dtype=float)
-        half = 0.5 * omega * self.track
-        return np.stack([(v - half) / self.wheel_radius, (v + half) / self.wheel_radius], axis=-1)
+        """Wheel rates (..., 2) = (left, right) in rad/s for body speed v and yaw rate omega
+        (eq. 3.9 inverted, unsaturated; sim.diffdrive)."""
+        return wheel_speeds(np.asarray(v, dtype=float), np.asarray(omega, dtype=float), self.wheel_radius, self.track)
 
     def twist(self, wheels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Body speed and yaw rate from wheel rates (..., 2) = (left, right) (eq. 3.9)."""
-        w = np.asarray(wheels, dtype=float)
-        v = 0.5 * self.wheel_radius * (w[..., 1] + w[..., 0])
-        omega = self.wheel_radius / self.track * (w[..., 1] - w[..., 0])
-        return v, omega
+        """Body speed and yaw rate from wheel rates (..., 2) = (left, right) (eq. 3.9; sim.diffdrive)."""
+        return body_twist(np.asarray(wheels, dtype=float), self.wheel_radius, self.track)
 
 
 @dataclass(frozen=True)
@@ -248,16 +245,14 @@ def _add_rays(spec: mujoco.MjSpec, geo: RobotGeometry, layout: RayLayout) -> Non
 
 
 def yaw_quat(yaw: float) -> list[float]:
-    """MuJoCo quaternion (w, x, y, z) of a rotation by ``yaw`` about +z."""
-    return [math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)]
+    """MuJoCo quaternion (w, x, y, z) of a rotation by ``yaw`` about +z, as a list (for MjSpec)."""
+    return [float(c) for c in quaternion_from_yaw(np.array([yaw]))[0]]
 
 
 def planar_poses(qpos: np.ndarray, qpos_adr: np.ndarray) -> np.ndarray:
     """(R, 3) x, y, yaw of every robot from the free joints at ``qpos_adr`` (R,)."""
     q = qpos[np.asarray(qpos_adr)[:, None] + np.arange(7)]
-    w, x, y, z = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.column_stack([q[:, 0], q[:, 1], yaw])
+    return np.column_stack([q[:, 0], q[:, 1], yaw_from_quaternion(q[:, 3:7])])
 
 
 def planar_twists(
@@ -277,14 +272,30 @@ def planar_twists(
 
 def ray_distances(sensordata: np.ndarray, rows: np.ndarray, ray_range: float) -> np.ndarray:
     """Readings (R, K) of the rangefinders at sensordata ``rows`` (R, K); NO_HIT beyond ray_range."""
-    d = sensordata[rows]
+    d = sensordata.take(rows)
     return np.where((d < 0) | (d > ray_range), NO_HIT, d)
+
+
+@dataclass(frozen=True, eq=False)
+class RayFrameIndex:
+    """Flat indices of the ray sites' positions and z axes in MjData.site_xpos / site_xmat,
+    so a tick gathers every ray frame with two ``take`` calls."""
+
+    position: np.ndarray  # (R, K, 3) into site_xpos.reshape(-1)
+    direction: np.ndarray  # (R, K, 3) into site_xmat.reshape(-1): the z column of each 3x3
+
+    @classmethod
+    def of(cls, site_ids: np.ndarray) -> RayFrameIndex:
+        ids = np.asarray(site_ids, dtype=int)[..., None]
+        return cls(ids * 3 + np.arange(3), ids * 9 + np.array([2, 5, 8]))
+
+    def frames(self, site_xpos: np.ndarray, site_xmat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Ray origins and unit directions, both (R, K, 3)."""
+        return site_xpos.reshape(-1).take(self.position), site_xmat.reshape(-1).take(self.direction)
 
 
 def ray_frames(
     site_xpos: np.ndarray, site_xmat: np.ndarray, site_ids: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """Ray origins and unit directions, both (R, K, 3), from the ray sites (R, K) (their z axes)."""
-    origins = site_xpos[site_ids]
-    directions = site_xmat[site_ids][..., [2, 5, 8]]
-    return origins, directions
+    return RayFrameIndex.of(site_ids).frames(site_xpos, site_xmat)

@@ -9,16 +9,14 @@ import pytest
 
 from sim.controller import (
     PursuitParams,
-    body_twist,
     initial_state,
     pack_paths,
     point_at,
     pursuit_step,
     resample_uniform,
     track_progress,
-    wheel_speeds,
 )
-from sim.kinematic import wheel_step
+from sim.diffdrive import body_twist, wheel_speeds, wheel_step
 
 R_WHEEL, TRACK, W_MAX = 0.1, 0.5, 15.0
 P = PursuitParams()

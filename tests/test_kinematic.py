@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from epso.scenario import scenario_from_dict
-from sim.kinematic import quaternion_from_yaw, twist_work, unicycle_step, wheel_step
+from sim.backends.kinematic import twist_work
+from sim.diffdrive import quaternion_from_yaw, unicycle_step, wheel_step
 from sim.trial import run_trial
 
 EASY = {

@@ -324,7 +324,7 @@ def test_cli_trial_shows_a_progress_bar_on_a_tty_stderr(easy_file, monkeypatch, 
 
 
 def test_touch_counter_counts_distinct_events_with_debounce():
-    from sim.trial_metrics import TouchCounter
+    from sim.trial.metrics import TouchCounter
 
     tc = TouchCounter(1, 2, release_s=0.1)
     on, off = np.array([[True, False]]), np.array([[False, False]])

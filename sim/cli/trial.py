@@ -19,6 +19,8 @@ from sim.cli.args import (
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``trial`` subcommand."""
+    from sim.avoidance import avoidance_names  # numpy only: the registry lists the modes for --help
+
     p = sub.add_parser(
         "trial",
         help="run planned paths under MuJoCo physics and measure what happened",
@@ -30,12 +32,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--planner", required=True, help="mpso, epso, epso-safe, or a comma list of them")
     add_seed(p)
     p.add_argument("--out", metavar="DIR", help="write DIR/result.json (default: print only)")
-    p.add_argument("--dynamics", choices=("mujoco", "kinematic"), default="mujoco",
-                   help="mujoco (default) or the ideal unicycle twin")
+    p.add_argument("--dynamics", default="mujoco", metavar="NAME",
+                   help="physics backend: mujoco (default) or kinematic (the ideal unicycle twin); "
+                   "any registered with sim.backends.register_backend")
     p.add_argument("--time-limit", type=float, default=None, metavar="S",
                    help="sim seconds (default: 3 x the longest path at cruise speed)")
-    p.add_argument("--avoidance", choices=("yield", "thesis", "none"), default="yield",
-                   help="yield (default): lower priority waits; thesis: random turn (thesis 3.3.2)")
+    p.add_argument("--avoidance", default="yield", metavar="MODE",
+                   help=f"one of {', '.join(avoidance_names())} (yield, the default: lower priority waits; "
+                   "thesis: random turn, thesis 3.3.2); any registered with sim.avoidance.register_avoidance")
     p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
     p.add_argument("--plot", metavar="TRIAL.png",
                    help="write a figure of the map: each robot's planned path dashed, its driven trajectory "

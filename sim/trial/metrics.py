@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from epso.geometry import resample_arc
 from epso.metrics import turn_points
 
 EXECUTED_TURN_STEP_M = 1.0
@@ -61,20 +62,6 @@ class TouchCounter:
         self.events += began
         self.last_touch = np.where(touching, t, self.last_touch)
         return began
-
-
-def resample_arc(path: np.ndarray, step: float) -> np.ndarray:
-    """Points every ``step`` metres of arc length along a polyline (plus its end point)."""
-    p = np.asarray(path, dtype=float).reshape(-1, 2)
-    if len(p) < 2:
-        return p.copy()
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
-    if s[-1] <= 0:
-        return p[:1].copy()
-    s_new = np.arange(0.0, s[-1], step)
-    if s[-1] - s_new[-1] > 1e-9:
-        s_new = np.append(s_new, s[-1])
-    return np.column_stack([np.interp(s_new, s, p[:, 0]), np.interp(s_new, s, p[:, 1])])
 
 
 def executed_lengths(traj: np.ndarray) -> np.ndarray:

@@ -1,0 +1,60 @@
+"""Reactive avoidance from the rangefinders, applied on top of the path tracker each tick.
+
+Owns the avoidance modes and their registry: ``common`` (parameters, ray fan, state, ray
+geometry, the ``AvoidanceMode`` base class), ``registry`` (``register_avoidance``,
+``avoidance_names``, ``make_avoidance``) and one module per mode: ``yielding`` (``yield``,
+the default), ``thesis`` (thesis 3.3.2), ``none``. Pure numpy: may import numpy and
+epso.errors only (no MuJoCo, nothing of sim.trial). Adding a mode = one module with a
+class decorated ``@register_avoidance("name")`` (and an import line below, or an import
+anywhere before the trial runs).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim.avoidance.common import (
+    ESCAPE,
+    TRACK,
+    TURN,
+    AvoidanceMode,
+    AvoidanceParams,
+    AvoidanceState,
+    RayGeometry,
+    classify_hits,
+    corridor_gap,
+    hit_points,
+    initial_avoidance,
+)
+from sim.avoidance.registry import avoidance_names, check_avoidance, make_avoidance, register_avoidance
+
+# registration order is the order avoidance_names() lists
+# isort: off
+from sim.avoidance import yielding as _yielding  # noqa: F401  (registers "yield", the default)
+from sim.avoidance import thesis as _thesis  # noqa: F401  (registers "thesis")
+from sim.avoidance import none as _none  # noqa: F401  (registers "none")
+# isort: on
+
+
+def avoid_step(
+    params: AvoidanceParams,
+    state: AvoidanceState,
+    rays: RayGeometry,
+    distances: np.ndarray,
+    poses: np.ndarray,
+    v: np.ndarray,
+    omega: np.ndarray,
+    dt: float,
+    rng: np.random.Generator,
+    done: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, AvoidanceState]:
+    """One tick of mode ``params.mode`` as a function (tests); the trial builds the mode once instead."""
+    done = np.zeros(len(v), bool) if done is None else done
+    return make_avoidance(params, rays, rng).step(state, distances, poses, v, omega, dt, done)
+
+
+__all__ = [
+    "ESCAPE", "TRACK", "TURN", "AvoidanceMode", "AvoidanceParams", "AvoidanceState", "RayGeometry",
+    "avoid_step", "avoidance_names", "check_avoidance", "classify_hits", "corridor_gap", "hit_points",
+    "initial_avoidance", "make_avoidance", "register_avoidance",
+]

@@ -1,0 +1,165 @@
+"""What every avoidance mode shares: parameters, the ray fan, the per-robot state, ray geometry.
+
+Pure numpy over the ray readings of all robots (R robots, K rays; -1 = nothing in range).
+Ray k leaves the chassis rim at angle ``angles[k]`` off the heading, so its hit point in
+the robot frame is (mount + d)·(cos a, sin a). A hit within ``robot_radius + 0.15 m`` of
+another robot's centre is that robot (robots share their positions, as in a fleet);
+anything else is a static obstacle. ``AvoidanceMode`` is the base class a mode extends.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+
+TRACK, TURN, ESCAPE = 0, 1, 2
+"""Phases of the thesis behaviour."""
+
+
+@dataclass(frozen=True)
+class AvoidanceParams:
+    """Distances in metres (gaps from the robot's surface), speeds m/s, rates rad/s."""
+
+    mode: str = "yield"
+    robot_radius: float = 0.35
+    stop_gap: float = 0.3
+    """Safety stop: something this close ahead inside the footprint corridor."""
+    slow_gap: float = 1.0
+    """Speed ramps down linearly from slow_gap to stop_gap for obstacles in the corridor."""
+    yield_range: float = 4.5
+    """A higher-priority robot closer than this, ahead, makes a robot yield."""
+    yield_offset: float = 1.1
+    """Lateral step aside (m) when meeting head-on."""
+    offset_rate: float = 0.8
+    """How fast the lateral offset builds up and decays (m/s)."""
+    creep_speed: float = 0.3
+    wait_gap: float = 1.5
+    """Crossing or following: wait when the other robot is closer than this."""
+    hold_time: float = 1.0
+    """Keep yielding this long after the other robot was last seen ahead."""
+    conflict_horizon: float = 5.0
+    """Yield when the closest approach at the intended velocities comes within this time (s) ..."""
+    backoff_speed: float = 0.2
+    """... and back off at this speed when the other robot's safety stop is because of us."""
+    thesis_range: float = 1.5
+    thesis_clear: float = 2.0
+    """Thesis mode: turn until the front sector reads nothing closer than this."""
+    turn_rate: float = 0.8
+    escape_distance: float = 1.5
+    escape_speed: float = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class RayGeometry:
+    """The fan in the robot frame: ray angles (K,), their sector (K,), and the rim radius."""
+
+    angles: np.ndarray
+    sectors: np.ndarray
+    mount_radius: float
+    cos: np.ndarray = field(init=False)
+    sin: np.ndarray = field(init=False)
+    front: np.ndarray = field(init=False)
+    """Mask (K,) of the middle sector's rays (the one straight ahead)."""
+
+    def __post_init__(self) -> None:
+        a = np.asarray(self.angles, dtype=float)
+        object.__setattr__(self, "cos", np.cos(a))
+        object.__setattr__(self, "sin", np.sin(a))
+        n = int(np.max(self.sectors)) + 1 if len(self.sectors) else 1
+        object.__setattr__(self, "front", np.asarray(self.sectors) == n // 2)
+
+
+@dataclass(frozen=True)
+class AvoidanceState:
+    """Per robot: whether it is yielding and to whom, the step-aside side and offset, the
+    thesis phase with its turn direction and escape distance left."""
+
+    yielding: np.ndarray  # (R,) bool
+    partner: np.ndarray  # (R,) int, -1 none
+    hold: np.ndarray  # (R,) seconds of yielding left without a new sighting
+    side: np.ndarray  # (R,) +1 left, -1 right, 0 none
+    offset: np.ndarray  # (R,) current lateral offset (m, + left)
+    phase: np.ndarray  # (R,) int TRACK/TURN/ESCAPE
+    turn_dir: np.ndarray  # (R,) +1/-1
+    escape_left: np.ndarray  # (R,) metres
+    stopped: np.ndarray  # (R,) bool: safety stop active
+
+    @property
+    def active(self) -> np.ndarray:
+        """(R,) bool: avoidance is changing what the tracker commanded."""
+        return self.yielding | (self.phase != TRACK) | self.stopped
+
+
+def initial_avoidance(n_robots: int) -> AvoidanceState:
+    """No robot avoiding anything."""
+    z = np.zeros(n_robots)
+    return AvoidanceState(
+        np.zeros(n_robots, bool), np.full(n_robots, -1), z, z, z, np.zeros(n_robots, int), np.ones(n_robots),
+        z, np.zeros(n_robots, bool),
+    )
+
+
+def hit_points(distances: np.ndarray, rays: RayGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hit points in each robot's frame, x (R, K) ahead and y (R, K) to the left, and the mask
+    of rays that hit; rays that hit nothing are put 1e6 m away so no distance test selects them."""
+    hit = distances >= 0
+    reach = np.where(hit, distances + rays.mount_radius, 1e6)
+    return reach * rays.cos, reach * rays.sin, hit
+
+
+def classify_hits(
+    lx: np.ndarray, ly: np.ndarray, hit: np.ndarray, poses: np.ndarray, robot_radius: float
+) -> np.ndarray:
+    """Index of the robot each ray hit (R, K), -1 for a static obstacle or no hit."""
+    R = len(poses)
+    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
+    wx = poses[:, 0:1] + c * lx - s * ly
+    wy = poses[:, 1:2] + s * lx + c * ly
+    dx = wx[..., None] - poses[:, 0]
+    dy = wy[..., None] - poses[:, 1]
+    d2 = dx * dx + dy * dy + _self_mask(R)
+    near = d2.argmin(axis=2)
+    dmin = np.take_along_axis(d2, near[..., None], axis=2)[..., 0]
+    return np.where(hit & (dmin < (robot_radius + 0.15) ** 2), near, -1)
+
+
+def _self_mask(R: int) -> np.ndarray:
+    """(R, 1, R) with +inf where a robot would match itself."""
+    m = np.zeros((R, 1, R))
+    m[np.arange(R), 0, np.arange(R)] = np.inf
+    return m
+
+
+def corridor_gap(lx: np.ndarray, ly: np.ndarray, half_width: float, radius: float) -> np.ndarray:
+    """Free distance (R,) ahead of the robot's front inside a corridor of ``half_width``."""
+    inside = (lx > 0) & (np.abs(ly) < half_width)
+    return np.where(inside, lx, np.inf).min(axis=1) - radius
+
+
+class AvoidanceMode:
+    """A reactive behaviour on top of the tracker, registered by name (sim.avoidance.registry).
+
+    Built once per trial with the trial's parameters, ray fan and RNG; ``step`` is called every
+    control tick with all robots' readings and returns the adjusted (v, ω) and the new state.
+    The state's ``offset`` goes to the next tick's tracker (a lateral shift of the look-ahead
+    point) and its ``active`` flags become the avoid_on/avoid_off events.
+    """
+
+    name: ClassVar[str] = ""
+
+    def __init__(self, params: AvoidanceParams, rays: RayGeometry, rng: np.random.Generator) -> None:
+        self.params, self.rays, self.rng = params, rays, rng
+
+    def initial_state(self, n_robots: int) -> AvoidanceState:
+        """The state at the start of a trial (no robot avoiding anything)."""
+        return initial_avoidance(n_robots)
+
+    def step(
+        self, state: AvoidanceState, distances: np.ndarray, poses: np.ndarray, v: np.ndarray,
+        omega: np.ndarray, dt: float, done: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, AvoidanceState]:
+        """Adjust the tracker's (v, ω) (R,) from the readings (R, K) at poses (R, 3); robots that
+        are ``done`` (arrived) are left alone."""
+        raise NotImplementedError

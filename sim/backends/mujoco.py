@@ -1,0 +1,223 @@
+"""The MuJoCo backend: the only module that knows MjData's layout.
+
+``MjView`` reads the robots' free joints and rangefinders out of MjData and places poses
+into it (the kinematic twin casts its rays through it). ``MujocoBackend`` steps the scene:
+wheel commands go to the velocity actuators, then ``substeps`` mj_step calls with the
+rangefinders computed only on the last one (mjDSBL_SENSOR on the others: nothing reads them
+in between). The contact list is read after every substep only in ticks where the
+ContactGate says a touch is possible ("near" substeps); the actuator power τ·ω of every
+substep goes into a preallocated buffer summed into ∫|τ·ω|dt every ENERGY_BATCH_TICKS ticks.
+With three robots a numpy call costs about as much as its work, so arrays are gathered with
+``take`` through flat indices computed once and masks are tested with np.count_nonzero.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from sim.backends.base import ROBOT, STATIC, Observation, TouchFn
+from sim.backends.proximity import ContactGate, StaticField
+from sim.backends.registry import register_backend
+from sim.diffdrive import yaw_from_quaternion
+from sim.robot import RayFrameIndex, ray_distances
+from sim.scene import GEOM_ROBOT, GEOM_SHELF, GEOM_WALL, Scene
+
+ENERGY_BATCH_TICKS = 25
+"""Ticks of per-substep actuator power buffered before they are summed into the energy."""
+PHYSICS_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+    mujoco.mjtWarning.mjWARN_CONTACTFULL,
+    mujoco.mjtWarning.mjWARN_CNSTRFULL,
+)
+"""MuJoCo warnings after which a trial is ``unstable``."""
+
+
+class MjView:
+    """Fresh MjData of a scene with the flat indices every tick reads through."""
+
+    def __init__(self, scene: Scene) -> None:
+        m, d, ix = scene.model, scene.make_data(), scene.index
+        self.model, self.data, self.index = m, d, ix
+        self.n_robots = ix.n_robots
+        self.qidx = ix.qpos_adr[:, None] + np.arange(7)
+        self.vidx = ix.qvel_adr[:, None] + np.arange(2)
+        self.qpos, self.qvel, self.ctrl, self.sensordata = d.qpos, d.qvel, d.ctrl, d.sensordata
+        self.ray_rows, self.ray_range = ix.ray_rows, ix.ray_range
+        self.frame_index = RayFrameIndex.of(ix.ray_site)
+        self.site_xpos, self.site_xmat = d.site_xpos, d.site_xmat
+
+    def free_joints(self) -> np.ndarray:
+        """(R, 7) free-joint rows: position, then the (w, x, y, z) quaternion."""
+        return self.qpos.take(self.qidx)
+
+    def rays(self) -> np.ndarray:
+        """(R, K) rangefinder readings, -1 where nothing is within range."""
+        return ray_distances(self.sensordata, self.ray_rows, self.ray_range)
+
+    def ray_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """Ray origins and unit directions (R, K, 3) as of the last kinematics."""
+        return self.frame_index.frames(self.site_xpos, self.site_xmat)
+
+    def place(self, q: np.ndarray) -> None:
+        """Put the free joints at ``q`` (R, 7) and recompute kinematics and the rangefinders."""
+        self.qpos[self.qidx] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_sensorPos(self.model, self.data)
+
+
+@register_backend("mujoco")
+class MujocoBackend:
+    """MuJoCo contact dynamics (see the module docstring)."""
+
+    name = "mujoco"
+
+    def __init__(self, scene: Scene, field: StaticField, substeps: int) -> None:
+        self.view = view = MjView(scene)
+        m, d, ix = view.model, view.data, view.index
+        self.model, self.data = m, d
+        R = self.n_robots = ix.n_robots
+        self.substeps = substeps
+        self.timestep = float(m.opt.timestep)
+        self.dt = substeps * m.opt.timestep
+        self.steps = 0
+        self.sim_time = 0.0
+        geo = ix.geometry
+        self.gate = ContactGate(field, geo.radius, geo.max_speed, self.dt, R)
+        self.pose = np.zeros((R, 3))
+        self.flags = int(m.opt.disableflags)
+        self.flags_nosensor = self.flags | int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        self.warn_ids = np.array([int(w) for w in PHYSICS_WARNINGS])
+        self.warn_number = d.warning.number
+        kinds = ix.geom_kind
+        self.geom_static = (kinds == GEOM_SHELF) | (kinds == GEOM_WALL)
+        self.geom_robot = ix.geom_robot
+        self.geom_is_robot = kinds == GEOM_ROBOT
+        act = ix.actuator
+        self.act_flat = act.ravel()
+        self.act_robot = np.zeros(m.nu, dtype=int)
+        self.act_robot[self.act_flat] = np.repeat(np.arange(R), act.shape[1])
+        self.wheel_dof = ix.wheel_dof_adr
+        self._energy_buffers(m.nu)
+
+    def _energy_buffers(self, nu: int) -> None:
+        self.energy_sum = np.zeros(nu)
+        self.power = np.zeros((ENERGY_BATCH_TICKS * self.substeps, nu))
+        """|τ·ω| of every substep of the last ticks, summed into ``energy_sum`` every ENERGY_BATCH_TICKS."""
+        self.power_tick = 0
+        rows = list(self.power)
+        self.power_rows = [rows[i : i + self.substeps] for i in range(0, len(rows), self.substeps)]
+        """Per buffered tick, the rows its substeps write."""
+
+    # ------------------------------------------------------------------ the protocol
+
+    def observe(self) -> Observation:
+        view = self.view
+        q = view.free_joints()
+        yaw = yaw_from_quaternion(q[:, 3:7])
+        vel = view.qvel.take(view.vidx)
+        pose = np.empty((self.n_robots, 3))
+        pose[:, :2] = q[:, :2]
+        pose[:, 2] = yaw
+        self.pose = pose
+        return Observation(pose, vel[:, 0] * np.cos(yaw) + vel[:, 1] * np.sin(yaw), q, view.rays())
+
+    def warning(self) -> str | None:
+        if np.count_nonzero(self.warn_number):  # any warning at all: which?
+            n = self.warn_number.take(self.warn_ids)
+            if np.count_nonzero(n):
+                return f"MuJoCo warning {PHYSICS_WARNINGS[int(np.flatnonzero(n)[0])].name}"
+        return None
+
+    def check_commands(self, wheels: np.ndarray) -> str | None:
+        return None  # MuJoCo reports bad controls itself (mjWARN_BADCTRL, seen by warning())
+
+    def advance(self, wheels: np.ndarray, touch: TouchFn, clearance: np.ndarray | None = None) -> np.ndarray | None:
+        self.view.ctrl.put(self.act_flat, wheels)
+        m, d = self.model, self.data
+        rows = self.power_rows[self.power_tick]
+        if not self.gate.near(self.pose, clearance):
+            self._substeps_far(m, d, m.opt, d.actuator_force, d.actuator_velocity, rows)
+            began = None
+        else:
+            began = self._substeps_near(m, d, m.opt, d.actuator_force, d.actuator_velocity, rows, touch)
+        self.power_tick += 1
+        if self.power_tick == ENERGY_BATCH_TICKS:
+            self._sum_energy()
+        self.steps += self.substeps
+        self.sim_time = self.steps * self.timestep
+        return began
+
+    def measured_wheel_rates(self, commanded: np.ndarray) -> np.ndarray:
+        return self.view.qvel.take(self.wheel_dof)
+
+    def ray_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.view.ray_frames()
+
+    def energy(self) -> np.ndarray:
+        self._sum_energy()
+        return np.bincount(self.act_robot, weights=self.energy_sum, minlength=self.n_robots)
+
+    # ------------------------------------------------------------------ stepping
+
+    def _sum_energy(self) -> None:
+        """Add the buffered ticks' ∫|τ·ω|dt to ``energy_sum`` and empty the buffer."""
+        n = self.power_tick * self.substeps
+        self.energy_sum += np.abs(self.power[:n]).sum(axis=0) * self.timestep
+        self.power_tick = 0
+
+    def _substeps_far(  # noqa: PLR0913
+        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray, rows: list[np.ndarray]
+    ) -> None:
+        """One tick of mj_step calls with nothing to touch: sensors on the last substep only,
+        actuator power τ·ω of every substep into its row of ``rows``."""
+        step, multiply = mujoco.mj_step, np.multiply
+        opt.disableflags = self.flags_nosensor
+        for row in rows[:-1]:
+            step(m, d)
+            multiply(af, av, out=row)
+        opt.disableflags = self.flags
+        step(m, d)
+        multiply(af, av, out=rows[-1])
+
+    def _substeps_near(  # noqa: PLR0913
+        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray,
+        rows: list[np.ndarray], touch: TouchFn,
+    ) -> np.ndarray | None:
+        """As _substeps_far, also reading the contact list after every substep; returns the touch
+        events that began in the tick."""
+        began_any = None
+        h = self.timestep
+        opt.disableflags = self.flags_nosensor
+        last = self.substeps - 1
+        for k, row in enumerate(rows):
+            if k == last:
+                opt.disableflags = self.flags
+            mujoco.mj_step(m, d)
+            np.multiply(af, av, out=row)
+            began = touch(self._contact_flags(), self.sim_time + (k + 1) * h)
+            began_any = began if began_any is None else (began_any | began)
+        return began_any
+
+    def _contact_flags(self) -> np.ndarray:
+        """(R, 2) touching a shelf/wall, touching another robot, from MuJoCo's contact list."""
+        flags = np.zeros((self.n_robots, 2), bool)
+        n = self.data.ncon
+        if n == 0:
+            return flags
+        g = self.data.contact.geom[:n]
+        r0, r1 = self.geom_robot[g[:, 0]], self.geom_robot[g[:, 1]]
+        s0, s1 = self.geom_static[g[:, 0]], self.geom_static[g[:, 1]]
+        hit = (r0 >= 0) & s1
+        flags[r0[hit], STATIC] = True
+        hit = (r1 >= 0) & s0
+        flags[r1[hit], STATIC] = True
+        rr = (r0 >= 0) & (r1 >= 0) & (r0 != r1)
+        flags[r0[rr], ROBOT] = True
+        flags[r1[rr], ROBOT] = True
+        return flags

@@ -1,0 +1,78 @@
+"""Differential-drive kinematics: the one home of thesis eq. 3.9, its inverse and planar poses.
+
+Eq. 3.9 maps wheel rates (left, right) to the body twist, v = r(ω_r + ω_l)/2 and
+ω = r(ω_r − ω_l)/D; its inverse gives wheel rates for a twist, with saturation that keeps
+the curvature. The unicycle step integrates a twist exactly over a tick (the kinematic
+twin), and yaw <-> quaternion converts MuJoCo's (w, x, y, z) free-joint orientation to the
+planar heading and back. Pure numpy, vectorised over robots; imports nothing from the project.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def wheel_speeds(
+    v: np.ndarray, omega: np.ndarray, wheel_radius: float, track: float, max_wheel_speed: float = math.inf
+) -> np.ndarray:
+    """Wheel angular velocities (R, 2) = (left, right) in rad/s from the inverted eq. 3.9:
+    ω_r,l = (v ± ω·D/2)/r. Both wheels are scaled by the same factor when one saturates,
+    so the commanded curvature ω/v is kept."""
+    turn = omega * (0.5 * track)
+    right = (v + turn) / wheel_radius
+    left = (v - turn) / wheel_radius
+    peak = np.maximum(np.abs(left), np.abs(right))
+    over = peak > max_wheel_speed
+    if np.count_nonzero(over):  # else every scale is 1 and x * 1.0 == x: skip the multiply
+        scale = np.where(over, max_wheel_speed / np.maximum(peak, 1e-12), 1.0)
+        left, right = left * scale, right * scale
+    if np.ndim(left) != 1:
+        return np.stack(np.broadcast_arrays(left, right), axis=-1)
+    out = np.empty((left.size, 2))  # np.column_stack without its generic overhead
+    out[:, 0] = left
+    out[:, 1] = right
+    return out
+
+
+def body_twist(wheels: np.ndarray, wheel_radius: float, track: float) -> tuple[np.ndarray, np.ndarray]:
+    """Forward speed and yaw rate (...,) from wheel speeds (..., 2) = (left, right): thesis eq. 3.9."""
+    left, right = wheels[..., 0], wheels[..., 1]
+    return 0.5 * wheel_radius * (right + left), wheel_radius * (right - left) / track
+
+
+def unicycle_step(pose: np.ndarray, v: np.ndarray, omega: np.ndarray, dt: float) -> np.ndarray:
+    """Poses (R, 3) = x, y, yaw after driving the twist (v, ω) for ``dt`` seconds (exact arcs)."""
+    x, y, th = pose[:, 0], pose[:, 1], pose[:, 2]
+    dth = omega * dt
+    small = np.abs(dth) < 1e-9
+    safe_w = np.where(small, 1.0, omega)
+    sx = np.where(small, v * dt * np.cos(th + 0.5 * dth), v / safe_w * (np.sin(th + dth) - np.sin(th)))
+    sy = np.where(small, v * dt * np.sin(th + 0.5 * dth), -v / safe_w * (np.cos(th + dth) - np.cos(th)))
+    yaw = np.arctan2(np.sin(th + dth), np.cos(th + dth))
+    return np.column_stack([x + sx, y + sy, yaw])
+
+
+def wheel_step(
+    pose: np.ndarray, wheels: np.ndarray, wheel_radius: float, track: float, dt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Advance poses (R, 3) by one tick under wheel speeds (R, 2) = (left, right) rad/s; returns
+    the new poses and the body twist (v, ω) that was driven."""
+    v, omega = body_twist(wheels, wheel_radius, track)
+    return unicycle_step(pose, v, omega, dt), v, omega
+
+
+def yaw_from_quaternion(quat: np.ndarray) -> np.ndarray:
+    """Heading (...,) about +z of MuJoCo-order (w, x, y, z) quaternions (..., 4)."""
+    w, x, y, z = quat[..., 0], quat[..., 1], quat[..., 2], quat[..., 3]
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_from_yaw(yaw: np.ndarray) -> np.ndarray:
+    """MuJoCo-order (w, x, y, z) quaternions (R, 4) of a rotation by ``yaw`` (R,) about +z."""
+    h = 0.5 * np.asarray(yaw, dtype=float).reshape(-1)
+    q = np.zeros((len(h), 4))
+    q[:, 0] = np.cos(h)
+    q[:, 3] = np.sin(h)
+    return q

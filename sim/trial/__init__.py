@@ -1,0 +1,26 @@
+"""One physics trial: plan, build the scene, drive every robot along its path, measure.
+
+``run_trial(scenario, planner, seed)`` plans (or takes a plan or explicit paths), builds the
+scene and a physics backend (sim.backends: ``mujoco`` or the ``kinematic`` twin) and runs
+the control loop at ``control_rate_hz`` until every robot is done, the time limit passes, a
+robot is stuck or the physics goes unstable. Those outcomes are statuses of the
+``TrialResult``, never exceptions.
+
+Owns: ``result`` (RobotResult, TrialResult, write_result), ``settings`` (TrialSettings and
+their checks), ``tracks`` (what each robot tracks), ``loop`` (the tick: observe -> track ->
+avoid -> monitor -> observer -> advance), ``monitor`` (goals, progress, stuck, touches,
+status), ``feed`` (the observer stage), ``metrics`` (per-robot numbers from the buffers),
+``tables`` (the CLI's text table), ``run`` (run_trial). May import epso, sim.backends,
+sim.avoidance, sim.controller, sim.diffdrive, sim.scene, sim.robot; never sim.cli or sim.recording.
+"""
+
+from sim.trial.loop import ControlHook
+from sim.trial.result import SCHEMA, STATUSES, RobotResult, TrialResult, write_result
+from sim.trial.run import run_trial
+from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings
+from sim.trial.tables import results_table
+
+__all__ = [
+    "MAX_TIME_LIMIT_S", "SCHEMA", "STATUSES", "ControlHook", "RobotResult", "TrialResult", "TrialSettings",
+    "results_table", "run_trial", "write_result",
+]

@@ -1,0 +1,97 @@
+"""The trial loop: each tick observe -> track -> avoid -> monitor -> observer -> advance.
+
+As dm_control's ``Environment.step``, one screen says what a tick does; the stages are
+objects with one call each. The monitor judges the state the tick observed and ends the
+loop before the backend advances past the end, so the last observed state is the final one.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.avoidance import AvoidanceMode, AvoidanceState
+from sim.backends import Backend
+from sim.controller import Command, ControllerState, PathSet, PursuitParams, initial_state, pursuit_step
+from sim.diffdrive import wheel_speeds
+from sim.robot import RobotGeometry
+from sim.trial.feed import ObserverFeed
+from sim.trial.monitor import Monitor
+
+ControlHook = Callable[[float, np.ndarray], None]
+"""Called each tick with (sim_time, wheel commands (R, 2)); may edit the commands in place."""
+Progress = Callable[[float, float], None]
+
+
+class Tracker:
+    """Stage 2: pure pursuit of every robot's path (sim.controller)."""
+
+    def __init__(self, params: PursuitParams, paths: PathSet, dt: float) -> None:
+        self.params, self.paths, self.dt = params, paths, dt
+        self.state: ControllerState = initial_state(paths)
+
+    def __call__(self, pose: np.ndarray, speed: np.ndarray, offset: np.ndarray) -> Command:
+        cmd, self.state = pursuit_step(self.params, self.paths, self.state, pose, speed, self.dt, offset)
+        return cmd
+
+
+class Avoider:
+    """Stage 3: the avoidance mode adjusts the tracker's twist; the result as wheel speeds (eq. 3.9 inverted)."""
+
+    def __init__(self, mode: AvoidanceMode, n_robots: int, geometry: RobotGeometry, dt: float) -> None:
+        self.mode, self.dt = mode, dt
+        self.state: AvoidanceState = mode.initial_state(n_robots)
+        self.wheel = (geometry.wheel_radius, geometry.track, geometry.max_wheel_speed)
+
+    def __call__(self, rays: np.ndarray, pose: np.ndarray, cmd: Command, done: np.ndarray) -> np.ndarray:
+        v, w, self.state = self.mode.step(self.state, rays, pose, cmd.v, cmd.omega, self.dt, done)
+        return wheel_speeds(v, w, *self.wheel)
+
+
+@dataclass(frozen=True)
+class LoopEnd:
+    """How the loop ended: the final pose and arrival flags, and the loop's own timing."""
+
+    pose: np.ndarray
+    arrived: np.ndarray
+    wall_s: float
+    cpu_s: float
+
+
+def run_loop(  # noqa: PLR0913
+    backend: Backend, track: Tracker, avoid: Avoider, monitor: Monitor, feed: ObserverFeed | None,
+    hook: ControlHook | None, progress: Progress | None, limit: float,
+) -> LoopEnd:
+    """Step until the monitor says the trial is over."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    next_report = 0.0
+    while True:
+        o = backend.observe()  # 1. observe: poses, speeds, rays
+        if monitor.unstable(o, backend):
+            break
+        cmd = track(o.pose, o.speed, avoid.state.offset)  # 2. track the path
+        wheels = avoid(o.rays, o.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
+        monitor.hold(wheels)
+        if hook is not None:
+            hook(backend.sim_time, wheels)
+        monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state)  # 5. goals, progress, stuck
+        clearance = None if feed is None else feed.tick(o, cmd, wheels, avoid.state)  # the observer
+        if progress is not None and backend.sim_time >= next_report:
+            progress(backend.sim_time, limit)
+            next_report += 1.0
+        if monitor.finished(backend.sim_time, track.state.arrived):
+            break
+        refused = backend.check_commands(wheels)
+        if refused:
+            monitor.fail(refused)
+            break
+        began = backend.advance(wheels, monitor.touch, clearance)  # 4. advance: substeps, contacts, energy
+        if began is not None:
+            monitor.contacts(began)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    if progress is not None:
+        progress(backend.sim_time, limit)
+    return LoopEnd(o.pose, track.state.arrived, wall, cpu)

@@ -1,0 +1,169 @@
+"""``run_trial``: plan, build the scene and the stages, run the loop, assemble the TrialResult."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from epso.metrics import path_length
+from epso.scenario import Scenario, load_scenario
+from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
+from sim.backends import ROBOT, STATIC, StaticField, make_backend
+from sim.controller import PursuitParams, pack_paths
+from sim.scene import build_scene
+from sim.trial.feed import ObserverFeed
+from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, Tracker, run_loop
+from sim.trial.metrics import robot_metrics
+from sim.trial.monitor import Monitor
+from sim.trial.result import RobotResult, TrialResult
+from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
+from sim.trial.tracks import Tracks, plan_tracks
+
+
+def run_trial(
+    scenario: Scenario | str | Path,
+    planner: str,
+    seed: int,
+    *,
+    dynamics: str = "mujoco",
+    time_limit: float | None = None,
+    avoidance: str = "yield",
+    observer: Any = None,
+    plan: Any = None,
+    paths: Sequence[np.ndarray] | None = None,
+    control_rate_hz: float = 25.0,
+    stuck_time_s: float = 20.0,
+    pursuit: PursuitParams | None = None,
+    avoidance_params: AvoidanceParams | None = None,
+    control_hook: ControlHook | None = None,
+    progress: Progress | None = None,
+    **params: Any,
+) -> TrialResult:
+    """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
+    run it; or run a given ``plan`` (an epso.planners.Plan) or explicit ``paths`` (one (N, 2)
+    array per robot, scenario order; ``planner`` is then only a label).
+
+    ``observer`` (sim.observer.TrialObserver) hears about the run; ``control_hook`` may edit
+    the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
+    is called about once per simulated second.
+    """
+    scenario = load_scenario(scenario)
+    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s)
+    result: TrialResult | None = None
+    try:
+        t_wall = time.perf_counter()
+        tracks = plan_tracks(scenario, planner, seed, plan, paths, params)
+        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer)
+        end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
+                       progress, float(setup.settings.time_limit_s))
+        result = _result(scenario, planner, seed, setup, tracks, end, time.perf_counter() - t_wall)
+        if setup.feed is not None:
+            setup.feed.event(f"status: {result.status} ({result.message})",
+                             "INFO" if result.status == "success" else "WARN")
+        return result
+    finally:
+        if observer is not None:
+            observer.on_finish(result)
+
+
+@dataclass(frozen=True, eq=False)
+class _Setup:
+    """The stages of one trial, built and wired."""
+
+    settings: TrialSettings
+    parameters: dict[str, Any]
+    field: StaticField
+    backend: Any
+    track: Tracker
+    avoid: Avoider
+    monitor: Monitor
+    feed: ObserverFeed | None
+
+
+def _setup(  # noqa: PLR0913
+    scenario: Scenario, seed: int, settings: TrialSettings, tracks: Tracks, pursuit: PursuitParams | None,
+    avoidance_params: AvoidanceParams | None, obs: Any,
+) -> _Setup:
+    """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
+    robot_cfg = scenario.robot
+    scene = build_scene(scenario, timestep=settings.timestep_s)
+    ix = scene.index
+    cruise = robot_cfg.cruise_speed
+    limit = settings.time_limit_s
+    if limit is None:
+        limit = min(MAX_TIME_LIMIT_S, max(10.0, 3.0 * max(path_length(p) for p in tracks.paths) / cruise))
+    settings = replace(settings, time_limit_s=float(limit), goal_tolerance_m=float(
+        tracks.planner_parameters.get("goal_tolerance_m", settings.goal_tolerance_m)))
+    pp = pursuit or PursuitParams(cruise_speed=cruise, max_speed=robot_cfg.max_speed)
+    ap = replace(avoidance_params or AvoidanceParams(), mode=settings.avoidance, robot_radius=robot_cfg.radius)
+    substeps = max(1, int(round(1.0 / (settings.control_rate_hz * scene.model.opt.timestep))))
+    dt = substeps * scene.model.opt.timestep
+    parameters = {
+        "planner": tracks.planner_parameters,
+        "trial": asdict(replace(settings, control_rate_hz=1.0 / dt)),
+        "controller": asdict(pp),
+        "avoidance": asdict(ap),
+        "robot": asdict(robot_cfg),
+    }
+    if obs is not None:
+        obs.on_start(scenario, tracks.plan, parameters)
+    field = StaticField(scenario)
+    backend = make_backend(settings.dynamics, scene, field, substeps)
+    if obs is not None and hasattr(obs, "on_attach"):
+        obs.on_attach(backend)
+    rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
+    mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
+    feed = None if obs is None else ObserverFeed(obs, backend, field, ix.robot_names, ap.mode)
+    monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,
+                      settings, int(math.ceil(settings.time_limit_s / dt)) + 2, None if feed is None else feed.event)
+    return _Setup(settings, parameters, field, backend, Tracker(pp, pack_paths(tracks.paths), dt),
+                  Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed)
+
+
+def _result(  # noqa: PLR0913
+    scenario: Scenario, planner: str, seed: int, setup: _Setup, tracks: Tracks, end: LoopEnd, wall_s: float
+) -> TrialResult:
+    """The TrialResult from what the monitor and backend measured."""
+    monitor, backend = setup.monitor, setup.backend
+    status, message = monitor.status(end.arrived)
+    metrics = robot_metrics(monitor.buffers, setup.field)
+    energy = backend.energy()
+    cap = float(max(scenario.world.width, scenario.world.height))
+    events = monitor.touches.events
+    robots = []
+    for i, spec in enumerate(scenario.robots):
+        ttg = monitor.time_to_goal[i]
+        robots.append(RobotResult(
+            name=spec.name,
+            reached=bool(monitor.reached[i]),
+            time_to_goal_s=None if not math.isfinite(ttg) else round(float(ttg), 6),
+            planned_length_m=float(tracks.planned_length[i]),
+            smoothed_length_m=None if tracks.smoothed_length[i] is None else float(tracks.smoothed_length[i]),
+            executed_length_m=float(metrics.executed_length_m[i]),
+            turn_points_planned=int(tracks.turn_points_planned[i]),
+            turn_points_executed=int(metrics.turn_points_executed[i]),
+            tracking_error_rms_m=float(metrics.tracking_error_rms_m[i]),
+            tracking_error_max_m=float(metrics.tracking_error_max_m[i]),
+            min_clearance_m=float(min(metrics.min_clearance_m[i], cap)),
+            min_robot_separation_m=float(min(metrics.min_robot_separation_m[i], cap)),
+            shelf_contacts=int(events[i, STATIC]),
+            robot_contacts=int(events[i, ROBOT]),
+            energy_j=float(energy[i]),
+            final_position=(float(end.pose[i, 0]), float(end.pose[i, 1])),
+        ))
+    return TrialResult(
+        scenario=scenario.name, planner=planner, seed=int(seed), dynamics=setup.settings.dynamics,
+        status=status, planning_time_s=tracks.planning_time_s, wall_time_s=wall_s,
+        sim_time_s=round(backend.sim_time, 9), sim_steps=backend.steps, robots=tuple(robots),
+        parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
+        loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s,
+    )
+
+
+__all__ = ["run_trial"]
