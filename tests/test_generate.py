@@ -285,3 +285,20 @@ def test_render_of_a_generated_warehouse_matches_its_golden(tmp_path: Path, upda
     x0, = top_view_pixels(s, np.array([[4.5, 0.0]]), 480, 360)[:, 0].astype(int)
     x1, = top_view_pixels(s, np.array([[35.5, 0.0]]), 480, 360)[:, 0].astype(int)
     assert _runs(shelf[ry, x0:x1]) == 3
+
+
+def test_generalisation_sweep_has_100_distinct_floors_with_3_to_8_robots() -> None:
+    from epso.paths import SWEEPS_DIR
+    from sim.sweep.expand import expand
+    from sim.sweep.reproduce import thesis_sweep
+    from sim.sweep.schema import load_sweep
+
+    trials = expand(load_sweep(SWEEPS_DIR / "generalisation.yaml"))
+    floors = {(t.spec["family"], t.spec["floor_seed"]) for t in trials}
+    assert len(floors) == 100
+    assert {f for f, _ in floors} == {"warehouse", "thesis-pairs"}
+    assert {t.spec["family_params"]["robots"] for t in trials} == set(range(3, 9))
+    assert {t.spec["dynamics"] for t in trials} == {"mujoco"}
+    assert {t.spec["planner"] for t in trials} >= {"mpso", "epso", "epso-safe"}
+    with_generated = {b.name for b in thesis_sweep(1, with_generated=True).blocks}
+    assert {"unseen-warehouse", "unseen-thesis-pairs"} <= with_generated
