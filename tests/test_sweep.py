@@ -84,7 +84,7 @@ def test_thesis_sweep_has_the_comparison_and_the_parameter_studies():
     trials = expand(sweep)
     by_block = {b.name: sum(t.spec["block"] == b.name for t in trials) for b in sweep.blocks}
     planners = len(sweep.blocks[0].planners)
-    assert by_block == {"comparison": 3 * planners * 5 * 2, "swarm-size": 25, "bezier-points": 25,
+    assert by_block == {"comparison": 3 * planners * 5 * 3, "swarm-size": 25, "bezier-points": 25,
                         "coefficients": 20}
     c = [t.spec for t in trials if t.spec["block"] == "coefficients"]
     assert {(s["params"]["planner.c1_start"], s["params"]["planner.w_start"]) for s in c} == {

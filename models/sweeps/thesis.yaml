@@ -11,7 +11,7 @@ blocks:
     planners: [mpso, epso, epso-safe]
     optional_planners: [rrt-star, bit-star, prm-star]   # OMPL baselines, when registered
     seeds: 5
-    dynamics: [kinematic, mujoco]
+    dynamics: [plan, kinematic, mujoco]   # plan: the plan's own record (validity, metrics); one plan per group
     avoidance: [yield]
     record: none
 
