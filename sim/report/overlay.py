@@ -2,8 +2,8 @@
 
 One figure per scenario: a panel per planner (its lowest seed at default parameters,
 MuJoCo's trial when there is one, else the kinematic twin's), each robot's planned path
-dashed and its driven trajectory solid on the map. ``draw_trial`` is the one drawing
-function, so a shared trial figure can replace it without touching the report.
+dashed and its driven trajectory solid on the map, drawn by ``sim.trajectory_figure.draw_trial``
+(the same drawing as ``epso-sim trial --plot``).
 """
 
 from __future__ import annotations
@@ -14,44 +14,20 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from epso.palette import hex_color, robot_rgb
-from epso.plan_figure import draw_map
 from epso.scenario import Scenario, load_scenario
 from sim.report.figures import DPI, FIGSIZE_IN, save
 from sim.report.load import StoredTrial
-from sim.report.metrics import plan_record
 from sim.report.observations import cell_of, layer_of, unit_of
+from sim.trajectory_figure import draw_trial
 
 PREFERRED = {"physics": 0, "kinematic": 1}
 
 
-def draw_trial(ax: Any, scenario: Scenario, result: Mapping[str, Any]) -> int:
-    """Map, then each robot's planned path (dashed) and driven trajectory (solid); returns how
-    many lines were drawn (0 when the result stores neither)."""
-    draw_map(ax, scenario)
-    drawn = 0
-    for i, r in enumerate(result.get("robots", [])):
-        color = hex_color(robot_rgb(i))
-        path = plan_record(r).get("path")
-        if path:
-            xs, ys = zip(*path, strict=True)
-            ax.plot(xs, ys, "--", lw=1.0, color=color, alpha=0.8)
-            drawn += 1
-        traj = r.get("trajectory")
-        if traj:
-            xs, ys = zip(*traj, strict=True)
-            ax.plot(xs, ys, "-", lw=1.8, color=color, label=f"{r.get('name')}: {r.get('status', '')}".rstrip(": "))
-            drawn += 1
-    return drawn
-
-
 def _scenario(spec: Mapping[str, Any]) -> Scenario | None:
-    """The map of a spec: a built-in or file scenario, or a generated floor when epso.generate exists."""
+    """The map of a spec: a built-in or file scenario, or its generated floor (regenerated from its seed)."""
     if spec.get("family"):
-        try:
-            from epso.generate import generate
-        except ImportError:
-            return None
+        from epso.generate import generate
+
         return generate(spec["family"], int(spec.get("floor_seed") or 0), **(spec.get("family_params") or {}))
     try:
         return load_scenario(spec["scenario"])
