@@ -115,6 +115,9 @@ def test_sweep_stores_errors_and_exports_one_row_per_robot(tmp_path):
     rows = {t.key: t for t in read_trials(tmp_path / "out")}
     assert rows[broken.key].status == "error" and rows[broken.key].result is None
     assert "avoidance" in rows[broken.key].error and "\n" not in rows[broken.key].error
+    again = run_sweep([*trials, broken], tmp_path / "out", sweep_name="tiny-sweep",
+                      options=ExecutorOptions(workers=1), progress=False, retry_errors=True)
+    assert (again.already, again.stored, again.errors) == (4, 1, 1)  # only the error row ran again
     plan_only = [t for t in rows.values() if t.spec["dynamics"] == "plan"]
     assert len(plan_only) == 2 and all(r["plan"]["length_m"] > 20 for t in plan_only for r in t.result["robots"])
     for fmt in ("csv", "jsonl", "parquet"):

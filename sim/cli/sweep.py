@@ -42,6 +42,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--executor", default="local", help="local (process pool, default) or ray")
     p.add_argument("--address", metavar="ADDR", help="Ray cluster address (ray executor; default: start a local Ray)")
     p.add_argument("--resume", action="store_true", help="run only the trials missing from DIR's store")
+    p.add_argument("--retry-errors", action="store_true",
+                   help="with --resume: also rerun the trials stored as error (their rows are replaced)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -104,6 +106,8 @@ def check_out(args: argparse.Namespace, sweep_name: str) -> Path:
             conn.close()
         if stored not in (None, sweep_name):
             raise InputError(f"--out: {out}: holds sweep {stored!r}, not {sweep_name!r}")
+    if args.retry_errors and not args.resume:
+        raise InputError("--retry-errors: only with --resume")
     if args.address and args.executor != "ray":
         raise InputError("--address: only with --executor ray")
     return out
@@ -124,7 +128,8 @@ def run_study(sweep: Any, trials: list[Any], args: argparse.Namespace, command: 
     again = resume_command(command, args)
     meta = {"sweep_file": sweep.text, "command": shlex.join(["epso-sim", *command]), "resume_command": again,
             "last_run_at": f"{time.time():.3f}"}
-    summary = run_sweep(trials, out, sweep_name=sweep.name, executor=args.executor, options=options, meta=meta)
+    summary = run_sweep(trials, out, sweep_name=sweep.name, executor=args.executor, options=options, meta=meta,
+                        retry_errors=args.retry_errors)
     print(f"sweep {sweep.name}: {summary.total} trials, {summary.stored} run now, {summary.already} already stored; "
           f"{summary.failures} not successful, {summary.errors} errors; {summary.wall_s:.1f} s wall, "
           f"{summary.cpu_s:.1f} s worker CPU -> {out}/results.sqlite")

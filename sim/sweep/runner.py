@@ -23,7 +23,7 @@ from typing import Any, TextIO
 from epso import __version__
 from sim.sweep.executor import ExecutorOptions, WorkerLost, make_executor
 from sim.sweep.expand import Trial, canonical_json, group_trials
-from sim.sweep.store import insert_trial, open_store, stored_keys, write_meta
+from sim.sweep.store import delete_errors, insert_trial, open_store, stored_keys, write_meta
 from sim.sweep.trial import Outcome
 
 POLL_S = 0.2
@@ -93,12 +93,16 @@ def run_sweep(  # noqa: PLR0913
     meta: dict[str, str] | None = None,
     progress: bool | None = None,
     log: TextIO | None = None,
+    retry_errors: bool = False,
 ) -> SweepSummary:
-    """Run every trial not yet in ``out_dir``'s store; returns what happened (never raises on a trial)."""
+    """Run every trial not yet in ``out_dir``'s store (and its ``error`` trials when ``retry_errors``);
+    returns what happened (never raises on a trial)."""
     log = log or sys.stderr
     started = time.perf_counter()
     conn = open_store(out_dir, create=True)
     write_meta(conn, {"sweep": sweep_name, **(meta or {})})
+    if retry_errors:
+        delete_errors(conn, (t.key for t in trials))
     done = stored_keys(conn)
     todo = [t for t in trials if t.key not in done]
     groups = sorted(group_trials(todo), key=lambda g: -sum(COST[t.spec["dynamics"]] for t in g))

@@ -88,6 +88,15 @@ def stored_keys(conn: sqlite3.Connection) -> set[str]:
     return {k for (k,) in conn.execute("SELECT key FROM trials")}
 
 
+def delete_errors(conn: sqlite3.Connection, keys: Iterable[str]) -> int:
+    """Delete the ``error`` rows among ``keys`` in one transaction (``--retry-errors``); returns how many."""
+    keys = list(keys)
+    with _transaction(conn):
+        before = conn.total_changes
+        conn.executemany("DELETE FROM trials WHERE key = ? AND status = 'error'", [(k,) for k in keys])
+        return conn.total_changes - before
+
+
 def insert_trial(conn: sqlite3.Connection, row: Mapping[str, Any]) -> None:
     """Insert one finished trial in its own transaction (sqlite3.IntegrityError if the key is stored)."""
     values = [row.get(c) for c in COLUMNS]
