@@ -15,6 +15,7 @@ import time
 import traceback
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -70,12 +71,18 @@ def build_scenario(t: Trial) -> Scenario:
     """The trial's scenario: a built-in name, the shipped YAML of a path, or a generated floor."""
     s = t.spec
     if s["family"] is not None:
-        from epso.generate import generate
-
-        return generate(s["family"], int(s["floor_seed"]), **s["family_params"])
+        return generated_floor(s["family"], int(s["floor_seed"]), json.dumps(s["family_params"], sort_keys=True))
     if t.scenario_text is not None:
         return parse_scenario(t.scenario_text, source=s["scenario"])
     return load_scenario(s["scenario"])
+
+
+@lru_cache(maxsize=32)
+def generated_floor(family: str, floor_seed: int, params_json: str) -> Scenario:
+    """A generated floor, kept per worker: the trials of one floor (every planner, seed) reuse it."""
+    from epso.generate import generate
+
+    return generate(family, floor_seed, **json.loads(params_json))
 
 
 def split_params(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
