@@ -105,7 +105,7 @@ def run_sweep(  # noqa: PLR0913
         delete_errors(conn, (t.key for t in trials))
     done = stored_keys(conn)
     todo = [t for t in trials if t.key not in done]
-    groups = sorted(group_trials(todo), key=lambda g: -sum(COST[t.spec["dynamics"]] for t in g))
+    groups = sorted(group_trials(todo), key=lambda g: -sum(COST.get(t.spec["dynamics"], 3.0) for t in g))
     commit = git_commit()
     counts = {"stored": 0, "failures": 0, "errors": 0, "cpu_s": 0.0}
     stopped_by: str | None = None

@@ -22,10 +22,8 @@ MAX_SEEDS = 100_000
 MAX_TRIALS = 1_000_000
 TRIAL_PARAMS = ("time_limit", "control_rate_hz", "stuck_time_s")
 """``trial.K`` keys a grid may set: the run_trial keyword arguments that change a result."""
-DYNAMICS = ("mujoco", "kinematic", "plan")
-"""``plan`` plans only (no driving): the thesis' parameter studies are planning figures."""
-COORDINATION = ("none", "priority")
-RECORD = ("none", "failures", "all")
+PLAN_ONLY = "plan"
+"""The ``dynamics`` value that plans only (no driving): the thesis' parameter studies are planning figures."""
 
 
 class SweepError(InputError):
@@ -70,7 +68,8 @@ class BlockModel(_Strict):
     optional_planners: list[str] = Field(default_factory=list)
     """Included only when registered (e.g. OMPL baselines on a machine without OMPL)."""
     seeds: SeedRange
-    dynamics: list[Literal["mujoco", "kinematic", "plan"]] = Field(default=["mujoco"], min_length=1)
+    dynamics: list[str] = Field(default=["mujoco"], min_length=1)
+    """Registered physics backends (mujoco, kinematic) or ``plan`` (plan only)."""
     avoidance: list[str] = Field(default=["yield"], min_length=1)
     coordination: list[Literal["none", "priority"]] = Field(default=["none"], min_length=1)
     params: dict[str, Any] = Field(default_factory=dict)
@@ -195,6 +194,10 @@ def _check_block(b: BlockModel, where: str) -> list[str]:
     for i, p in enumerate(b.planners):
         if p not in known:
             raise SweepError(f"{where}.planners[{i}]: unknown planner {p!r} (registered: {', '.join(known)})")
+    known_dynamics = (*backend_names(), PLAN_ONLY)
+    for i, d in enumerate(b.dynamics):
+        if d not in known_dynamics:
+            raise SweepError(f"{where}.dynamics[{i}]: unknown dynamics {d!r} (known: {', '.join(known_dynamics)})")
     modes = avoidance_modes()
     for i, a in enumerate(b.avoidance):
         if a not in modes:
@@ -264,10 +267,16 @@ def registered_planners() -> tuple[str, ...]:
 
 def avoidance_modes() -> tuple[str, ...]:
     """Names of the registered avoidance modes."""
-    import sim.avoidance as avoidance
+    from sim.avoidance import avoidance_names
 
-    names = getattr(avoidance, "avoidance_names", None)
-    return tuple(names()) if names else tuple(avoidance.MODES)
+    return tuple(avoidance_names())
+
+
+def backend_names() -> tuple[str, ...]:
+    """Names of the registered physics backends (the ``dynamics`` a trial can be driven with)."""
+    from sim.backends import backend_names as names
+
+    return tuple(names())
 
 
 def family_names() -> tuple[str, ...] | None:

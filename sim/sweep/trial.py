@@ -23,6 +23,7 @@ import epso.planners as planners
 import sim.trial as trial_module
 from epso.scenario import Scenario, load_scenario, parse_scenario
 from sim.sweep.expand import Trial
+from sim.sweep.schema import PLAN_ONLY
 
 
 @dataclass(frozen=True)
@@ -106,7 +107,7 @@ def make_plan(scenario: Scenario, spec: Mapping[str, Any]) -> Any:
 def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> dict[str, Any]:
     """The result dict of one trial: planned only, or driven by sim.trial (recorded if asked)."""
     s = t.spec
-    if s["dynamics"] == "plan":
+    if s["dynamics"] == PLAN_ONLY:
         return planned_result(plan, s)
     _, trial_params = split_params(s["params"])
     path = Path(record_dir) / f"{t.key[:16]}.rrd" if (record_dir and t.record != "none") else None
@@ -140,7 +141,7 @@ def planned_result(plan: Any, spec: Mapping[str, Any]) -> dict[str, Any]:
                        "plan": r.to_dict()})
     status = "success" if all(r["status"] == "success" for r in robots) else "plan_failed"
     return {"schema": trial_module.SCHEMA, "scenario": plan.scenario, "planner": plan.planner,
-            "seed": int(plan.seed), "dynamics": "plan", "status": status,
+            "seed": int(plan.seed), "dynamics": PLAN_ONLY, "status": status,
             "planning_time_s": float(plan.planning_time_s), "wall_time_s": float(plan.planning_time_s),
             "sim_time_s": 0.0, "sim_steps": 0, "robots": robots, "parameters": dict(plan.parameters),
             "avoidance": spec["avoidance"]}
