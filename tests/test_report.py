@@ -304,3 +304,22 @@ def test_generated_floors_are_replicates_of_one_cell(real_rows: list) -> None:
     assert {(c.layer, c.scenario) for c in cells} == {("kinematic", "warehouse(robots=3)"),
                                                       ("planned", "warehouse(robots=3)")}
     assert sorted({o.unit for o in obs}) == [(0, 0), (1, 0), (2, 0)]
+
+
+def test_a_seed_counts_its_plan_once_preferring_a_checkable_record(real_rows: list) -> None:
+    from sim.report.observations import UNCHECKED, collect
+    from sim.sweep.store import StoredTrial
+
+    s, st, r = next(row for row in real_rows if row[0]["planner"] == "epso")
+    bare = json.loads(json.dumps(r))
+    for rob in bare["robots"]:
+        rob.pop("plan")
+    trials = [StoredTrial(k, "t", {**s, "dynamics": dyn}, stat, res, None, 0.0, 1.0, "h", "w", None, None)
+              for k, dyn, stat, res in (("a", "mujoco", "error", None), ("b", "kinematic", st, bare),
+                                        ("c", "plan", st, r))]
+    outcomes, obs = collect(trials)
+    planned = [o for o in obs if o.cell.layer == "planned"]
+    assert len(planned) == len(r["robots"]) and all(o.flag != UNCHECKED for o in planned)
+    assert [o.ok for o in planned] == [rob["plan"]["reached_goal"] and rob["plan"]["collision_free"]
+                                       for rob in r["robots"]]
+    assert sum(o.cell.layer == "planned" for o in outcomes) == 1

@@ -145,10 +145,12 @@ def trial_observations(t: StoredTrial, layer: str) -> tuple[Outcome, list[Observ
 
 
 def collect(trials: Iterable[StoredTrial]) -> tuple[list[Outcome], list[Observation]]:
-    """Outcomes and observations of every trial in every layer it belongs to (plans once per seed)."""
+    """Outcomes and observations of every trial in every layer it belongs to. Plans count once
+    per seed: the trials of a seed share one plan; a trial with a result is preferred over an
+    error, and one with stored plan records (checkable) over one without."""
     outcomes: list[Outcome] = []
     observations: list[Observation] = []
-    planned_seen: set[tuple] = set()
+    planned: dict[tuple, tuple[tuple[bool, bool], Outcome, list[Observation]]] = {}
     for t in trials:
         plan_only = str(t.spec.get("dynamics")) == PLAN_ONLY
         if not plan_only:
@@ -158,9 +160,11 @@ def collect(trials: Iterable[StoredTrial]) -> tuple[list[Outcome], list[Observat
         if t.result is None and not plan_only:
             continue
         po, pobs = trial_observations(t, "planned")
-        if (po.cell, po.unit) in planned_seen:
-            continue
-        planned_seen.add((po.cell, po.unit))
+        rank = (t.result is not None, t.result is not None and all(o.flag != UNCHECKED for o in pobs))
+        prev = planned.get((po.cell, po.unit))
+        if prev is None or rank > prev[0]:  # a stored plan beats an error, a checkable one beats both
+            planned[(po.cell, po.unit)] = (rank, po, pobs)
+    for _, po, pobs in planned.values():
         outcomes.append(po)
         observations.extend(pobs)
     return outcomes, observations
