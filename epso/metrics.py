@@ -176,6 +176,7 @@ class PathMetrics:
     mean_clearance_m: float
     collision_free: bool
     max_curvature_1pm: float
+    """Largest turning angle per metre after resampling every 1 m of arc (independent of the planner's sampling)."""
     normalized_curvature_1pm2: float
     aol_rad_per_m: float
     reached_goal: bool
@@ -201,7 +202,7 @@ def evaluate_path(
         min_clearance_m=float(clear.min()),
         mean_clearance_m=float(clear.mean()),
         collision_free=bool(clear.min() > radius),
-        max_curvature_1pm=max_curvature(p),
+        max_curvature_1pm=max_curvature(resample_arc(p, RESAMPLED_TURN_STEP_M)),
         normalized_curvature_1pm2=normalized_curvature(p),
         aol_rad_per_m=angle_over_length(p),
         reached_goal=reached_goal(p, goal, goal_tolerance),

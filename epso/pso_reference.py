@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from epso.pso import DistanceFn, Fitness, SwarmParams, coefficient_schedule, project_into_disc
+from epso.fitness import DistanceFn, Fitness
+from epso.pso import SwarmParams, coefficient_schedule
 
 
 class RecordingRng:
@@ -38,50 +39,74 @@ class RecordingRng:
 
 
 def reference_swarm(
-    draws: list[np.ndarray], centers: np.ndarray, fitness: Fitness, params: SwarmParams, bounds: tuple[float, float]
+    draws: list[np.ndarray],
+    centers: np.ndarray,
+    fitness: Fitness,
+    params: SwarmParams,
+    bounds: tuple[float, float],
+    coefficients: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Best position (R, 2) and fitness (R,) per robot from one search, particle by particle, replaying ``draws``."""
+    """Best position (R, 2) and fitness (R,) per robot from one search, particle by particle, replaying ``draws``.
+
+    ``coefficients`` (n, 3) are w, c1, c2 per update, as given to ``swarm_search``.
+    """
+    coefficients = coefficient_schedule(params) if coefficients is None else coefficients
     best_pos, best_fit = [], []
     for r in range(len(centers)):
         sub = Fitness(fitness.grid, _row(fitness.distance, r, len(centers)), centers[r : r + 1], fitness.radius,
                       params)
-        pos, fit = _one_robot(draws, r, centers, lambda p, sub=sub: float(sub(p[None, None])[0, 0]), params, bounds)
+        pos, fit = _one_robot(draws, r, centers[r], lambda p, sub=sub: float(sub(p[None, None])[0, 0]), params,
+                              bounds, coefficients)
         best_pos.append(pos)
         best_fit.append(fit)
     return np.array(best_pos), np.array(best_fit)
 
 
 def _one_robot(
-    draws: list[np.ndarray], r: int, centers: np.ndarray, f: Callable[[np.ndarray], float], params: SwarmParams,
-    bounds: tuple[float, float],
+    draws: list[np.ndarray], r: int, center: np.ndarray, f: Callable[[np.ndarray], float], params: SwarmParams,
+    bounds: tuple[float, float], coefficients: np.ndarray,
 ) -> tuple[np.ndarray, float]:
-    """Robot r's swarm, one particle at a time."""
+    """Robot r's swarm, one particle at a time: eq. 3.1-3.2 with this config's init, limit and bounds."""
     n_p, radius = params.swarm_size, params.search_radius_m
-    ang, rad = draws[0], radius * np.sqrt(draws[1])
-    vmax = params.velocity_limit * radius
-    disc = centers[r : r + 1]
-    x: list[np.ndarray] = []
-    v = [np.zeros(2) for _ in range(n_p)]
+    ang, rad = draws[0][r], radius * np.sqrt(draws[1][r])
+    moving = params.initial_speed > 0
+    x, v = [], []
     for i in range(n_p):
-        p = centers[r] + rad[r, i] * np.array([np.cos(ang[r, i]), np.sin(ang[r, i])])
-        x.append(project_into_disc(p[None, None], disc, radius, bounds)[0, 0])
+        x.append(_inside(center + rad[i] * np.array([np.cos(ang[i]), np.sin(ang[i])]), center, params, bounds))
+        if moving:
+            speed = params.initial_speed * radius * np.sqrt(draws[3][r, i])
+            v.append(speed * np.array([np.cos(draws[2][r, i]), np.sin(draws[2][r, i])]))
+        else:
+            v.append(np.zeros(2))
     pb = [xi.copy() for xi in x]
     pbf = [f(xi) for xi in x]
     g = int(np.argmin(pbf))
-    for k, (w, c1, c2) in enumerate(coefficient_schedule(params)):
-        r1, r2 = draws[2 + 2 * k][r], draws[3 + 2 * k][r]
+    first = 4 if moving else 2
+    vmax = params.velocity_limit * radius
+    for k, (w, c1, c2) in enumerate(coefficients):
+        r1, r2 = draws[first + 2 * k][r], draws[first + 2 * k + 1][r]
         gbest = pb[g].copy()
         for i in range(n_p):
             v[i] = w * v[i] + c1 * r1[i] * (pb[i] - x[i]) + c2 * r2[i] * (gbest - x[i])
-            speed = np.linalg.norm(v[i])
-            if speed > vmax:
+            speed = float(np.linalg.norm(v[i]))
+            if vmax > 0 and speed > vmax:
                 v[i] = v[i] * (vmax / speed)
-            x[i] = project_into_disc((x[i] + v[i])[None, None], disc, radius, bounds)[0, 0]
+            x[i] = _inside(x[i] + v[i], center, params, bounds)
             fi = f(x[i])
             if fi < pbf[i]:
                 pb[i], pbf[i] = x[i].copy(), fi
         g = int(np.argmin(pbf))
     return pb[g], pbf[g]
+
+
+def _inside(p: np.ndarray, center: np.ndarray, params: SwarmParams, bounds: tuple[float, float]) -> np.ndarray:
+    """One particle pulled into its disc (when confined) and the world rectangle, written out by hand."""
+    if params.confine_to_disc:
+        d = p - center
+        dist = float(np.hypot(d[0], d[1]))
+        if dist > params.search_radius_m:
+            p = center + d * (params.search_radius_m / dist)
+    return np.array([min(max(p[0], 0.0), bounds[0]), min(max(p[1], 0.0), bounds[1])])
 
 
 def _row(distance: DistanceFn, r: int, n_r: int) -> DistanceFn:

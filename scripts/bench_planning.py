@@ -14,8 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from epso.planners import PLANNERS
-from sim.bench import SCENARIO, bench_plans, bench_swarm
+from sim.bench import PSO_PLANNERS, SCENARIO, bench_plans, bench_swarm
 
 
 def main() -> None:
@@ -30,7 +29,7 @@ def main() -> None:
         return
     print(f"{SCENARIO}, 3 robots; occupancy grid build (once per process): {plans['_grid_build']['seconds']:.2f} s")
     print(f"{'planner':<10} {'mean s':>8} {'min s':>8} {'evals':>8} {'evals/s':>10}")
-    for name in PLANNERS:
+    for name in PSO_PLANNERS:
         r = plans[name]
         print(f"{name:<10} {r['mean_s']:>8.3f} {r['min_s']:>8.3f} {r['evaluations']:>8.0f} {r['evals_per_s']:>10.0f}")
     print(

@@ -27,8 +27,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from epso.fitness import Fitness, euclidean_distance
 from epso.planners import PLANNERS, map_cache, plan, resolve_params
-from epso.pso import Fitness, SwarmParams, euclidean_distance, swarm_search
+from epso.planners.pso_planners import PsoPlanner
+from epso.pso import SwarmParams, swarm_search
 from epso.pso_reference import RecordingRng, reference_swarm
 from epso.scenario import load_scenario
 
@@ -36,6 +38,10 @@ Tick = Callable[[], None]
 """Called once per finished repeat (progress bars)."""
 
 SCENARIO = "thesis-env1"
+PSO_PLANNERS = tuple(name for name, cls in PLANNERS.items() if issubclass(cls, PsoPlanner))
+"""The swarm planners the planning figures cover (the OMPL baselines are not the swarm's speed)."""
+PLANNING_SHARE_GOAL = 0.05
+"""Planning at most 5 % of a thesis-env1 trial's wall time (plan + drive), for every swarm planner."""
 SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
@@ -54,7 +60,7 @@ def bench_plans(repeats: int, scenario: str = SCENARIO, tick: Tick | None = None
     map_cache(s, SwarmParams().resolution_m)
     cold = time.perf_counter() - t0
     out: dict[str, dict[str, float]] = {"_grid_build": {"seconds": cold}}
-    for name in PLANNERS:
+    for name in PSO_PLANNERS:
         plan(s, name, 0)  # warm geodesic fields too
         times, evals = [], []
         for seed in range(repeats):
@@ -77,7 +83,7 @@ def bench_swarm(
 ) -> dict[str, float]:
     """Fitness evaluations per second: vectorised swarm_search vs the per-particle loop (medians)."""
     s = load_scenario(scenario)
-    params = resolve_params(s, "mpso").swarm
+    params = resolve_params(s, "mpso-tuned").swarm  # 10 updates per search: the work a per-particle loop repeats
     grid = map_cache(s, params.resolution_m).grid
     centers = np.array([r.start for r in s.robots], dtype=float)
     goals = np.array([r.goal for r in s.robots], dtype=float)
@@ -446,7 +452,7 @@ class BenchSettings:
 
     def ticks(self) -> int:
         """Progress ticks run_bench makes with these settings."""
-        plans = len(PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
+        plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
         return plans + self.step_repeats + self.trial_repeats + self.record_repeats
 
 
@@ -491,11 +497,18 @@ def planning_figures(plans: dict[str, dict[str, float]], swarm: dict[str, float]
     loop = swarm["loop_evals_per_s"]
     out = [figure("swarm search", swarm["vectorised_evals_per_s"], "evals/s", loop, "per-particle loop",
                   at_least=50.0)]
-    for name in PLANNERS:
+    for name in PSO_PLANNERS:
         out.append(figure(f"plan time {name}", plans[name]["mean_s"], "s", plans["mpso"]["mean_s"], "mpso"))
-    for name in PLANNERS:
-        out.append(figure(f"fitness evals {name}", plans[name]["evals_per_s"], "evals/s", loop, "per-particle loop"))
+    for name in PSO_PLANNERS:
+        out.append(figure(f"fitness evals {name}", plans[name]["evals_per_s"], "evals/s", loop, "per-particle oracle"))
     return out
+
+
+def planning_share_figures(plans: dict[str, dict[str, float]], trial: dict[str, Any]) -> list[Figure]:
+    """Each swarm planner's plan time against a whole thesis-env1 trial (its plan + the trial's drive), goal <= 5 %."""
+    drive = trial["wall_s"]
+    return [figure(f"planning share {name}", plans[name]["mean_s"], "s", plans[name]["mean_s"] + drive,
+                   f"plan + {trial['planner']} trial wall", at_most=PLANNING_SHARE_GOAL) for name in PSO_PLANNERS]
 
 
 def physics_figures(phys: dict[str, Any]) -> list[Figure]:
@@ -585,6 +598,7 @@ def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dic
     tr = bench_trial(c.scenario, c.trial_planner, c.trial_seed, c.trial_repeats, c.raw_steps, c.trial_time_limit,
                      tick)
     trial = _section(trial_figures(tr), time.perf_counter() - t, **tr)
+    planning["figures"] += _section(planning_share_figures(plans, tr), 0.0)["figures"]
     t = start("recording")
     rec = bench_recording(c.scenario, c.record_planner, c.record_seed, c.record_repeats,
                           time_limit=c.record_time_limit, tick=tick)

@@ -81,6 +81,7 @@ def test_goals_are_the_issue_s(report: dict) -> None:
     goals = {(s, f["name"]): f["goal"] for s in SECTIONS for f in report[s]["figures"] if f["goal"]}
     assert goals == {
         ("planning", "swarm search"): ">= 50",
+        **{("planning", f"planning share {name}"): "<= 0.05" for name in ("mpso", "epso", "mpso-tuned", "epso-safe")},
         ("trial", "trial loop"): ">= 0.8",
         ("recording", "trial wall, recording"): "<= 1.1",
     }

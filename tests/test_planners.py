@@ -37,9 +37,10 @@ def trap():
 # --------------------------------------------------------------------------- trap scene
 
 
-def test_trap_mpso_reports_not_reached_and_epso_safe_escapes(trap):
+@pytest.mark.parametrize("greedy_planner", ["mpso", "mpso-tuned"])
+def test_trap_mpso_reports_not_reached_and_epso_safe_escapes(trap, greedy_planner):
     for seed in (0, 1):
-        greedy = plan(trap, "mpso", seed).robots[0]
+        greedy = plan(trap, greedy_planner, seed).robots[0]
         assert not greedy.reached_goal, "mpso must not claim the goal from inside the U"
         assert greedy.collision_free
         assert np.linalg.norm(greedy.waypoints[-1] - trap.robots[0].goal) > 10.0
@@ -102,7 +103,7 @@ def _content(p: Plan) -> dict:
     return d
 
 
-@pytest.mark.parametrize("planner", list(PLANNERS))
+@pytest.mark.parametrize("planner", ["mpso", "epso", "mpso-tuned", "epso-safe"])
 def test_same_seed_gives_identical_plan(planner):
     a = plan("thesis-env1", planner, 3)
     b = plan("thesis-env1", planner, 3)
@@ -128,9 +129,13 @@ def test_defaults_are_the_thesis_table_4_4():
     p = c.swarm
     assert (p.swarm_size, p.max_waypoints, c.smoother.bezier_points, c.metrics.turn_threshold_deg) == (80, 30, 100, 5.0)
     assert (p.w_start, p.w_end, p.c1_start, p.c1_end, p.c2_start, p.c2_end) == (0.95, 0.4, 2.0, 0.5, 0.5, 2.0)
-    sched = coefficient_schedule(p)
+    assert (p.inner_iterations, p.schedule) == (1, "outer")  # one update per waypoint, schedules over K = 30
+    sched = np.concatenate([coefficient_schedule(p, k) for k in range(1, p.max_waypoints + 1)])
     assert sched[-1] == pytest.approx([0.4, 0.5, 2.0])
     assert np.all(np.diff(sched[:, 0]) < 0) and np.all(np.diff(sched[:, 2]) > 0)
+    tuned = PLANNERS["mpso-tuned"].default_config().swarm
+    inner = coefficient_schedule(tuned, 7)
+    assert len(inner) == 10 and inner[-1] == pytest.approx([0.4, 0.5, 2.0])
     const = coefficient_schedule(SwarmParams(constant_coefficients=True, w_start=1.2, c1_start=0.0, c2_start=2.0))
     assert np.all(const == [1.2, 0.0, 2.0])
 
@@ -143,7 +148,7 @@ def test_unknown_or_bad_parameters_name_the_parameter():
     with pytest.raises(ParameterError, match="smoothing"):
         plan("thesis-env1", "mpso", 0, smoothing="spline")
     with pytest.raises(ParameterError, match="planner"):
-        plan("thesis-env1", "rrt-star", 0)
+        plan("thesis-env1", "nope-star", 0)
     with pytest.raises(ParameterError, match="seed"):
         plan("thesis-env1", "mpso", -1)
 
@@ -185,7 +190,7 @@ def test_plan_json_follows_the_contract_and_round_trips():
 
 
 def test_convergence_falls_towards_the_goal():
-    p = plan("thesis-env1", "mpso", 0)
+    p = plan("thesis-env1", "mpso-tuned", 0)
     total = p.convergence_total
     starts = sum(np.linalg.norm(np.subtract(r.start, r.goal)) for r in load_scenario("thesis-env1").robots)
     assert total[0] < starts  # the first waypoint is already closer
@@ -267,7 +272,7 @@ def test_thesis_envs_table_and_invariants(thesis_plans):
 
 def test_swarm_segment_clearance_is_a_lower_bound_of_the_exact_one():
     """The swarm's fast lookup may be pessimistic, never optimistic: 'free' means free."""
-    from epso.pso import segment_clearance
+    from epso.fitness import segment_clearance
 
     s = load_scenario("thesis-env2")
     grid = map_cache(s, 0.1).grid

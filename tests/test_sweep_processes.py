@@ -36,13 +36,13 @@ def _by_spec(store: Path) -> dict[tuple, dict]:
 def two_seeds(tmp_path_factory):
     """A 2-seed sweep on the tiny floor (kinematic and MuJoCo) and each trial run one by one by `trial`."""
     tmp = tmp_path_factory.mktemp("two-seeds")
-    path = write_sweep(tmp, block(planners="[mpso]", seeds=2, dynamics="[kinematic, mujoco]"))
+    path = write_sweep(tmp, block(planners="[mpso-tuned]", seeds=2, dynamics="[kinematic, mujoco]"))
     reference = {}
     for seed in (0, 1):
         for dynamics in ("kinematic", "mujoco"):
             out = tmp / f"trial-{seed}-{dynamics}"
-            main(["trial", str(tmp / "tiny.yaml"), "--planner", "mpso", "--seed", str(seed), "--dynamics", dynamics,
-                  "--time-limit", "60", "--param", "swarm_size=20", "--out", str(out)])
+            main(["trial", str(tmp / "tiny.yaml"), "--planner", "mpso-tuned", "--seed", str(seed),
+                  "--dynamics", dynamics, "--time-limit", "60", "--param", "swarm_size=20", "--out", str(out)])
             reference[(seed, dynamics)] = _same(json.loads((out / "result.json").read_text()))
     return expand(load_sweep(path)), reference, tmp
 
@@ -88,7 +88,7 @@ def _wait_rows(store: Path, n: int, proc, timeout: float = 60.0) -> int:
 
 
 def test_sigkill_mid_sweep_then_resume_stores_every_trial_exactly_once(tmp_path):
-    path = write_sweep(tmp_path, block(planners="[mpso]", seeds=10))
+    path = write_sweep(tmp_path, block(planners="[mpso-tuned]", seeds=10))
     out = tmp_path / "out"
     proc = start_cli("sweep", str(path), "--out", str(out), "--workers", "2")
     _wait_rows(out / "results.sqlite", 2, proc)
@@ -110,7 +110,7 @@ def test_sigkill_mid_sweep_then_resume_stores_every_trial_exactly_once(tmp_path)
 
 
 def test_sigterm_stops_after_the_trials_in_flight_and_prints_the_resume_command(tmp_path):
-    path = write_sweep(tmp_path, block(planners="[mpso]", seeds=10))
+    path = write_sweep(tmp_path, block(planners="[mpso-tuned]", seeds=10))
     out = tmp_path / "out"
     proc = start_cli("sweep", str(path), "--out", str(out), "--workers", "1")
     _wait_rows(out / "results.sqlite", 1, proc)
@@ -126,7 +126,7 @@ def test_sigterm_stops_after_the_trials_in_flight_and_prints_the_resume_command(
 
 
 def test_a_second_signal_stops_at_once(tmp_path):
-    path = write_sweep(tmp_path, block(planners="[mpso]", seeds=10, dynamics="[mujoco]"))
+    path = write_sweep(tmp_path, block(planners="[mpso-tuned]", seeds=10, dynamics="[mujoco]"))
     out = tmp_path / "out"
     proc = start_cli("sweep", str(path), "--out", str(out), "--workers", "1")
     _wait_rows(out / "results.sqlite", 1, proc)

@@ -260,14 +260,14 @@ def test_cli_trial_writes_result_json_and_exits_0(easy_file, tmp_path, capsys):
 
 def test_cli_trial_comma_list_writes_one_result_per_planner(easy_file, tmp_path, capsys):
     out = tmp_path / "run"
-    code = main(["trial", str(easy_file), "--planner", "mpso,epso-safe", "--out", str(out),
+    code = main(["trial", str(easy_file), "--planner", "mpso-tuned,epso-safe", "--out", str(out),
                  "--dynamics", "kinematic"])
     assert code == 0
-    for name in ("mpso", "epso-safe"):
+    for name in ("mpso-tuned", "epso-safe"):
         d = json.loads((out / name / "result.json").read_text())
         assert d["planner"] == name and d["dynamics"] == "kinematic"
     header = [line for line in capsys.readouterr().out.splitlines() if line.startswith("planner")][0]
-    assert header.split()[1:] == ["mpso", "epso-safe"]
+    assert header.split()[1:] == ["mpso-tuned", "epso-safe"]
 
 
 def test_cli_trial_failure_exits_1_and_says_why(easy_file, tmp_path, capsys):

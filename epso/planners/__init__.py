@@ -13,7 +13,7 @@ geometry); never mujoco, rerun or sim.
 
 from __future__ import annotations
 
-from epso.planners import pso_planners  # noqa: F401  (registers mpso, epso, epso-safe)
+from epso.planners import ompl_planners, pso_planners  # noqa: F401  (registers the planners)
 from epso.planners.api import plan, resolve_params, validate_planner_block
 from epso.planners.mapcache import MapCache, map_cache
 from epso.planners.registry import (

@@ -1,9 +1,12 @@
-"""The thesis' planners and ours, as registered classes: ``mpso``, ``epso`` and ``epso-safe``.
+"""The thesis' planners and ours, as registered classes: ``mpso``, ``epso``, ``mpso-tuned``, ``epso-safe``.
 
-* ``mpso``: the thesis' baseline: swarm waypoints (epso.pso) joined by straight lines.
+* ``mpso``: the thesis' baseline, faithful (epso.pso's module docstring): one PSO update
+  per waypoint over the outer 30 iterations, waypoints joined by straight lines.
 * ``epso``: the thesis' method: the same waypoints smoothed by one global Bezier curve
   (Appendix A), kept faithful: it may cut corners or collide, and the metrics say so.
-* ``epso-safe``: ours: geodesic distance-to-goal in the fitness (no U-shaped traps), a
+* ``mpso-tuned``: our tuned swarm (10 updates per waypoint, margin, soft obstacle and
+  revisit terms, goal snapping), waypoints joined by straight lines: what mpso was before.
+* ``epso-safe``: ours, on the tuned swarm: geodesic distance-to-goal in the fitness (no U-shaped traps), a
   0.3 m clearance margin for a tracking robot, a geodesic seed particle per step (so each
   step is at least as good as following the shortest free path), then line-of-sight
   pruning and G1 corner rounding checked against the inflated map.
@@ -19,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from epso.fitness import DistanceFn, segment_clearance
 from epso.geodesic import GeodesicField
 from epso.metrics import MetricParams
 from epso.occupancy import OccupancyGrid
@@ -26,7 +30,7 @@ from epso.params import flat_dict
 from epso.planners.mapcache import MapCache, map_cache
 from epso.planners.registry import Planner, PlannerOutput, register_planner
 from epso.planners.result import measure_robot
-from epso.pso import DistanceFn, SeedFn, SwarmParams, plan_waypoints, segment_clearance
+from epso.pso import TUNED, SeedFn, SwarmParams, plan_waypoints
 from epso.scenario import Scenario
 from epso.smoothing import SmootherParams, global_bezier, round_corners, shortcut
 
@@ -100,6 +104,17 @@ class Epso(PsoPlanner):
         return PsoConfig(smoother=SmootherParams(smoothing="global-bezier"))
 
 
+@register_planner("mpso-tuned")
+class MpsoTuned(PsoPlanner):
+    """Our tuned swarm (the module docstring of epso.pso), waypoints joined by straight lines."""
+
+    description = "ours: tuned swarm (10 updates per waypoint, margin, revisit term), straight segments"
+
+    @classmethod
+    def default_config(cls) -> PsoConfig:
+        return PsoConfig(swarm=replace(SwarmParams(), **TUNED))
+
+
 @register_planner("epso-safe")
 class EpsoSafe(PsoPlanner):
     """Ours: geodesic fitness, clearance margin, free-space G1 corner smoothing."""
@@ -108,7 +123,8 @@ class EpsoSafe(PsoPlanner):
 
     @classmethod
     def default_config(cls) -> PsoConfig:
-        swarm = replace(SwarmParams(), geodesic=True, clearance_margin_m=0.3, max_waypoints=100, lambda_revisit=0.0)
+        swarm = replace(SwarmParams(), **{**TUNED, "geodesic": True, "clearance_margin_m": 0.3, "max_waypoints": 100,
+                                          "lambda_revisit": 0.0})
         return PsoConfig(swarm=swarm, smoother=SmootherParams(smoothing="corners"))
 
 
