@@ -32,6 +32,14 @@ class Throughput:
     """Worker CPU seconds: wall x workers / cpu_s below 1 means the workers waited for a core."""
 
 
+def thesis_trials(runs: int = 1, blocks: Sequence[str] = ("comparison",)) -> list[Trial]:
+    """A realistic workload for the bench: the thesis sweep's ``blocks`` with ``runs`` seeds."""
+    from sim.sweep.expand import expand
+    from sim.sweep.reproduce import thesis_sweep
+
+    return [t for t in expand(thesis_sweep(runs)) if t.spec["block"] in blocks]
+
+
 def time_workers(trials: Sequence[Trial], workers: int, executor: str = "local") -> tuple[float, int, float]:
     """Wall seconds to run ``trials`` on ``workers`` workers (fresh store), trials stored, worker CPU seconds."""
     with tempfile.TemporaryDirectory(prefix="epso-scaling-") as tmp:
