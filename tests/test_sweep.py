@@ -167,3 +167,13 @@ def test_reproduce_dry_run_lists_the_thesis_study(tmp_path, capsys):
     assert "sweep thesis:" in out and "swarm-size                10 trials" in out
     assert main(["reproduce", "--out", str(tmp_path / "out"), "--runs", "0"]) == 2
     assert "--runs" in capsys.readouterr().err
+
+
+def test_worker_scaling_reports_throughput_per_worker_count(tmp_path):
+    from sim.sweep.scaling import worker_scaling
+
+    trials = expand(load_sweep(write_sweep(tmp_path, block(seeds=4, dynamics="[plan]"))))
+    rows = worker_scaling(trials, (1, 2))
+    assert [(r.workers, r.trials) for r in rows] == [(1, 4), (2, 4)]
+    assert rows[0].speedup == 1.0 and rows[1].speedup == pytest.approx(rows[0].wall_s / rows[1].wall_s)
+    assert all(r.trials_per_s > 0 and r.cpu_s > 0 for r in rows)
