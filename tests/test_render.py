@@ -135,6 +135,41 @@ def test_overlay_draws_each_path_and_goal_in_its_robot_colour(env1, env1_paths, 
         assert _close_to(ring, rgba01(robot_rgb(i))).any(), f"{r.name}: goal marker missing"
 
 
+def test_default_top_view_has_the_worlds_aspect_so_no_empty_side_margins(env1) -> None:
+    from epso.scenario import scenario_from_dict
+
+    assert render_image(env1, width=120).shape == (120, 120, 3)
+    wide = scenario_from_dict({"name": "wide", "world": {"width": 40, "height": 10},
+                               "robots": [{"name": "a", "start": [2, 5], "goal": [38, 5]}]})  # fmt: skip
+    img = render_image(wide, width=200)
+    assert img.shape == (50, 200, 3)
+    corners = top_view_pixels(wide, np.array([[0.0, 0.0], [40.0, 10.0]]), 200, 50)
+    assert corners[0, 0] < 3 and corners[1, 0] > 197  # the walls reach the image's sides
+    assert render_image(env1, camera="perspective", width=160).shape == (120, 160, 3)
+
+
+def test_top_view_has_a_scale_bar_and_robot_labels(env1) -> None:
+    """Drawn over the render: a black bar with its length bottom-left, names beside the robots."""
+    from sim.annotate import scale_bar_length
+
+    plain = render_image(env1, width=600, annotate=False)
+    marked = render_image(env1, width=600)
+    changed = np.abs(marked.astype(int) - plain.astype(int)).sum(axis=-1) > 30
+    rows, cols = np.nonzero(changed)
+    corner = (rows > 520) & (cols < 200)
+    assert corner.sum() > 300  # the scale bar's box and bar
+    px_per_m = 600 / (1.02 * 100)  # the top camera shows 102 m over 600 px
+    bar_m = scale_bar_length(px_per_m, 600)
+    assert bar_m == 20  # the longest round length within 1/5 of the width
+    black = (marked[520:, :200] < 40).all(axis=-1)
+    assert black.sum() > 2 * bar_m * px_per_m  # a bar of that length, at least 2 px thick
+    for i, r in enumerate(env1.robots):
+        col, row = top_view_pixels(env1, np.array([r.start]), 600, 600)[0].astype(int)
+        label = marked[row - 30 : row, col : col + 80]
+        assert _close_to(label, rgba01(robot_rgb(i)), 60).sum() > 20, f"{r.name}: label missing"
+        assert changed[row - 30 : row, col : col + 80].sum() > 40
+
+
 def test_rendering_is_deterministic_in_process(env1) -> None:
     a = render_image(env1, camera="top", width=96, height=72)
     b = render_image(env1, camera="top", width=96, height=72)

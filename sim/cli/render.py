@@ -1,54 +1,109 @@
-"""``epso-sim render``: an offscreen PNG snapshot of the scene, optionally with planned paths."""
+"""``epso-sim render``: an offscreen PNG snapshot of the scene, or an MP4 video of a trial."""
 
 from __future__ import annotations
 
 import argparse
 
 from epso.errors import InputError
-from sim.cli.args import EXIT_OK, add_scenario, add_seed
+from sim.cli.args import EXIT_OK, add_scenario, add_seed, check_output_file, positive_float
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``render`` subcommand."""
     p = sub.add_parser(
         "render",
-        help="offscreen PNG snapshot of the scene",
-        description="Render the scene offscreen to PNG (headless: MUJOCO_GL=egl unless a display is set). "
-        "With --planner the planned paths and goals are drawn into the scene.",
+        help="offscreen PNG snapshot of the scene, or an MP4 video of a trial",
+        description="Render the scene offscreen (headless: MUJOCO_GL=egl unless a display is set). "
+        "-o writes a PNG snapshot (with --planner the planned paths and goals are drawn in; top views "
+        "get robot labels and a scale bar). --video runs the planner's trial and writes an H.264 MP4 "
+        "of it, rendered while it runs.",
     )
     add_scenario(p)
-    p.add_argument("-o", "--out", required=True, metavar="SNAP.png", help="output PNG")
-    p.add_argument("--camera", choices=("top", "perspective"), default="top",
-                   help="top: orthographic, whole world; perspective: from above the south wall (default top)")
-    p.add_argument("--width", type=int, default=1280, help="pixels (default 1280)")
-    p.add_argument("--height", type=int, default=960, help="pixels (default 960)")
-    p.add_argument("--planner", help="overlay this planner's paths (mpso, epso, epso-safe)")
+    p.add_argument("-o", "--out", metavar="SNAP.png", help="output PNG snapshot")
+    p.add_argument("--video", metavar="TRIAL.mp4", help="run the trial (needs --planner) and write an MP4 video")
+    p.add_argument("--camera", default="top", metavar="top|perspective|follow:ROBOT",
+                   help="top: orthographic, whole world; perspective: from above the south wall; "
+                   "follow:ROBOT: tracks that robot from behind and above (default top)")
+    p.add_argument("--width", type=int, default=None, help="pixels (default 1280 for a PNG, 960 for a video)")
+    p.add_argument("--height", type=int, default=None,
+                   help="pixels (default: the world's aspect for the top camera, 3:4 of the width otherwise)")
+    p.add_argument("--planner", help="overlay this planner's paths (mpso, epso, epso-safe); the trial's for --video")
     add_seed(p, default=None, help="planner seed (default 0; needs --planner)")
     p.add_argument("--time", type=float, default=None, metavar="T",
-                   help="simulate T s with every wheel held still first (no controller: the robots "
+                   help="snapshot: simulate T s with every wheel held still first (no controller: the robots "
                    "stand at their starts); default: render the start poses")
+    p.add_argument("--fps", type=positive_float, default=30.0, help="video frames per second (default 30)")
+    p.add_argument("--speed", type=positive_float, default=1.0,
+                   help="video: sim seconds per video second (default 1, real time)")
+    p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
+                   help="video: end the trial after S sim seconds (default: the trial's own limit)")
+    p.add_argument("--dynamics", choices=("mujoco", "kinematic"), default="mujoco",
+                   help="video: mujoco (default) or the ideal unicycle twin")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Plan if asked, render and write the PNG."""
+    """Check every output first; then plan if asked, write the snapshot and/or the video."""
     from epso.scenario import load_scenario
-    from sim.render import render_snapshot
 
+    if not args.out and not args.video:
+        raise InputError("-o/--out or --video: give a PNG snapshot path, a video path, or both")
     if args.seed is not None and not args.planner:
         raise InputError("--seed: needs --planner (the seed is the planner's)")
+    if args.video and not args.planner:
+        raise InputError("--video: needs --planner (the video shows that planner's trial)")
+    if args.out:
+        check_output_file(args.out, "-o/--out", (".png",))
+    if args.video:
+        check_output_file(args.video, "--video", (".mp4",))
     s = load_scenario(args.scenario)
+    from sim.render import parse_camera
+
+    parse_camera(args.camera, s)  # a bad camera fails before planning
+    seed = 0 if args.seed is None else args.seed
+    if args.out:
+        _snapshot(args, s, seed)
+    if args.video:
+        _video(args, s, seed)
+    return EXIT_OK
+
+
+def _snapshot(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
+    from sim.render import DEFAULT_WIDTH, render_snapshot
+
     paths = None
     if args.planner:
         from epso.planners import plan
 
-        result = plan(s, args.planner, 0 if args.seed is None else args.seed)
-        paths = {r.name: r.path for r in result.robots}
+        paths = {r.name: r.path for r in plan(s, args.planner, seed).robots}
     try:
-        out = render_snapshot(s, args.out, camera=args.camera, width=args.width, height=args.height,
-                              paths=paths, time=args.time)
+        out = render_snapshot(s, args.out, camera=args.camera, width=args.width or DEFAULT_WIDTH, height=args.height,
+                              paths=paths, time=args.time)  # fmt: skip
     except OSError as exc:
         raise InputError(f"{args.out}: cannot write ({exc.strerror})") from None
-    what = f", paths of {args.planner} seed {args.seed or 0}" if paths else ""
-    print(f"wrote {out}: {args.width}x{args.height}, {args.camera} camera{what}")
-    return EXIT_OK
+    from sim.render import load_png
+
+    h, w = load_png(out).shape[:2]
+    what = f", paths of {args.planner} seed {seed}" if paths else ""
+    print(f"wrote {out}: {w}x{h}, {args.camera} camera{what}")
+
+
+def _video(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
+    from pathlib import Path
+
+    from sim.cli.progress import sim_time_bar
+    from sim.trial import run_trial
+    from sim.video import DEFAULT_VIDEO_WIDTH, VideoRecorder
+
+    video = VideoRecorder(args.video, camera=args.camera, fps=args.fps, width=args.width or DEFAULT_VIDEO_WIDTH,
+                          height=args.height, speed=args.speed)  # fmt: skip
+    with sim_time_bar(f"{args.planner} seed {seed} (video)") as progress:
+        result = run_trial(s, args.planner, seed, dynamics=args.dynamics, time_limit=args.time_limit,
+                           observer=video, progress=progress)  # fmt: skip
+    if video.frames == 0:
+        raise InputError(f"--video: the trial rendered no frame ({result.status}: {result.message})")
+    size = Path(args.video).stat().st_size
+    per_frame = 1000 * video.render_s / max(1, video.renders)
+    print(f"wrote {args.video}: {video.frames} frames at {args.fps:g} fps ({video.frames / args.fps:.1f} s), "
+          f"{size / 1e6:.2f} MB, {args.camera} camera; trial {result.status} after {result.sim_time_s:.1f} sim s; "
+          f"render {per_frame:.1f} ms/frame")  # fmt: skip
