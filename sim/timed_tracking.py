@@ -116,11 +116,15 @@ class TimedTracker:
     """Pure pursuit of every robot held to its plan's timing, piece by piece between cusps.
 
     ``step`` returns the command, each robot's progress along its whole path and whether it
-    stopped at the end of its last piece (arrived for good)."""
+    stopped at the end of its last piece (arrived for good). As a trial-loop stage it is
+    called once per tick of ``dt`` (``tracker(pose, speed, offset)``, keeping its own clock)
+    and its ``state`` tells the loop the progress along the whole path and the arrivals."""
 
     def __init__(self, params: TimingParams, pursuit: PursuitParams, paths: Sequence[np.ndarray],
-                 timings: Sequence[Sequence[float]]) -> None:
-        self.params = params
+                 timings: Sequence[Sequence[float]], dt: float = 0.04) -> None:
+        self.params, self.dt, self.ticks = params, dt, 0
+        self.progress = np.zeros(len(paths))
+        self.arrived = np.zeros(len(paths), bool)
         self.pursuit = replace(pursuit, cruise_speed=max(pursuit.cruise_speed, params.catch_up_speed))
         self.ref = Reference.from_timed_paths(paths, timings)
         self.pieces: list[list[np.ndarray]] = []
@@ -133,7 +137,7 @@ class TimedTracker:
             self.offsets.append(arc[cuts])
         self.piece = np.zeros(len(paths), dtype=int)
         self.paths = pack_paths([pc[0] for pc in self.pieces])
-        self.state: ControllerState = initial_state(self.paths)
+        self.inner: ControllerState = initial_state(self.paths)
 
     def _base(self) -> np.ndarray:
         """Arc length (R,) of the whole path at the start of each robot's current piece."""
@@ -145,7 +149,7 @@ class TimedTracker:
     def step(self, pose: np.ndarray, speed: np.ndarray, dt: float, t: float,
              lateral_offset: np.ndarray | None = None) -> tuple[Command, np.ndarray, np.ndarray]:
         """One tick at sim time t: (command, progress along the whole path, arrived for good)."""
-        cmd, st = pursuit_step(self.pursuit, self.paths, self.state, pose, speed, dt, lateral_offset)
+        cmd, st = pursuit_step(self.pursuit, self.paths, self.inner, pose, speed, dt, lateral_offset)
         base = self._base()
         progress = base + st.progress
         s_ref = self.ref.progress(t)
@@ -161,10 +165,23 @@ class TimedTracker:
             st = ControllerState(np.where(switch, z, st.progress), np.where(switch, False, st.rotating),
                                  np.where(switch, False, st.arrived), np.where(switch, z, st.v_cmd))
             last = self._last()
-        self.state = st
-        out = replace(cmd, v=v, omega=w)
-        return out, progress, st.arrived & last
+        self.inner = st
+        self.progress, self.arrived = progress, st.arrived & last
+        return replace(cmd, v=v, omega=w), progress, self.arrived
 
-    def on_schedule(self, t: float, progress: np.ndarray) -> np.ndarray:
-        """(R,) bool: robots keeping to their timing (waiting as planned is not being stuck)."""
-        return on_schedule(self.params, self.ref.progress(t), progress)
+    def __call__(self, pose: np.ndarray, speed: np.ndarray, offset: np.ndarray | None = None) -> Command:
+        """One loop tick (the tick count is the clock)."""
+        cmd, _, _ = self.step(pose, speed, self.dt, self.ticks * self.dt, offset)
+        self.ticks += 1
+        return cmd
+
+    @property
+    def state(self) -> ControllerState:
+        """What the loop reads: progress along the whole path, arrived for good at the last piece."""
+        st = self.inner
+        return ControllerState(self.progress, st.rotating, self.arrived, st.v_cmd)
+
+    def excused(self) -> np.ndarray:
+        """(R,) bool: robots on schedule as of the last tick (a planned wait is not being stuck)."""
+        t = max(self.ticks - 1, 0) * self.dt
+        return on_schedule(self.params, self.ref.progress(t), self.progress)
