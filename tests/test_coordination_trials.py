@@ -1,0 +1,66 @@
+"""Coordination under real MuJoCo: planned priority coordination with no reactive rescue, and
+ORCA, on issue 16's crowded cases; the corridor deadlock ends plan_failed (not a collision);
+the CLI flags. The 16-robot trials take about a minute each: slow-marked."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from sim.cli import main
+from sim.trial import run_trial
+
+
+def _clean_success(r) -> None:  # noqa: ANN001
+    assert r.status == "success", r.message
+    assert sum(x.robot_contacts for x in r.robots) == 0
+    assert sum(x.shelf_contacts for x in r.robots) == 0
+
+
+def test_corridor_swap_with_a_bay_priority_no_avoidance() -> None:
+    r = run_trial("corridor-bay", "epso-safe", 0, avoidance="none", coordination="priority")
+    _clean_success(r)
+    d = r.to_dict()
+    coord = d["parameters"]["planner"]["coordination"]
+    assert coord["ok"] and coord["methods"]["robot-a"] == "spacetime" and coord["repairs"] == 1
+    timing = d["robots"][0]["plan"]["timing"]
+    assert len(timing) == len(d["robots"][0]["plan"]["path"])
+    times = [x.time_to_goal_s for x in r.robots]
+    assert d["makespan_s"] == pytest.approx(max(times))
+    assert d["sum_of_travel_s"] == pytest.approx(sum(times))
+    assert min(x.min_robot_separation_m for x in r.robots) > 0.7
+
+
+def test_corridor_without_passing_place_is_plan_failed_naming_the_deadlock() -> None:
+    r = run_trial("corridor-deadlock", "epso-safe", 0, avoidance="none", coordination="priority")
+    assert r.status == "plan_failed"
+    assert r.message.startswith("deadlock:") and "robot-a" in r.message and "robot-b" in r.message
+    assert all(x.robot_contacts == 0 and x.shelf_contacts == 0 for x in r.robots)
+
+
+def test_cli_flags(tmp_path, capsys) -> None:  # noqa: ANN001
+    code = main(["trial", "corridor-deadlock", "--planner", "mpso", "--coordination", "priority",
+                 "--avoidance", "none", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 1 and "plan_failed" in err and "deadlock" in err
+    d = json.loads((tmp_path / "result.json").read_text())
+    assert d["parameters"]["planner"]["coordination"]["conflict"] == ["robot-a", "robot-b"] or set(
+        d["parameters"]["planner"]["coordination"]["conflict"]) == {"robot-a", "robot-b"}
+    assert main(["trial", "circle-8", "--planner", "mpso", "--priority", "random"]) == 2
+    assert "--priority" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", ["circle-8", "crossing-16"])
+def test_priority_coordination_needs_no_reactive_rescue(case: str) -> None:
+    r = run_trial(case, "epso-safe", 0, avoidance="none", coordination="priority")
+    _clean_success(r)
+    assert min(x.min_robot_separation_m for x in r.robots) > 0.8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", ["circle-8", "crossing-16"])
+def test_orca_gets_the_crowd_through(case: str) -> None:
+    r = run_trial(case, "epso-safe", 0, avoidance="orca")
+    _clean_success(r)
