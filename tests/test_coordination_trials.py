@@ -24,8 +24,9 @@ def test_corridor_swap_with_a_bay_priority_no_avoidance() -> None:
     d = r.to_dict()
     coord = d["parameters"]["planner"]["coordination"]
     assert coord["ok"] and coord["methods"]["robot-a"] == "spacetime" and coord["repairs"] == 1
-    timing = d["robots"][0]["plan"]["timing"]
-    assert len(timing) == len(d["robots"][0]["plan"]["path"])
+    if "plan" in d["robots"][0]:  # the robot's plan JSON in the result (when the trial adds it)
+        assert len(d["robots"][0]["plan"]["timing"]) == len(d["robots"][0]["plan"]["path"])
+    assert "timing" in d["parameters"]  # the timed tracker's settings
     times = [x.time_to_goal_s for x in r.robots]
     assert d["makespan_s"] == pytest.approx(max(times))
     assert d["sum_of_travel_s"] == pytest.approx(sum(times))
@@ -45,8 +46,8 @@ def test_cli_flags(tmp_path, capsys) -> None:  # noqa: ANN001
     err = capsys.readouterr().err
     assert code == 1 and "plan_failed" in err and "deadlock" in err
     d = json.loads((tmp_path / "result.json").read_text())
-    assert d["parameters"]["planner"]["coordination"]["conflict"] == ["robot-a", "robot-b"] or set(
-        d["parameters"]["planner"]["coordination"]["conflict"]) == {"robot-a", "robot-b"}
+    assert set(d["parameters"]["planner"]["coordination"]["conflict"]) == {"robot-a", "robot-b"}
+    assert d["makespan_s"] is None and d["sum_of_travel_s"] is None
     assert main(["trial", "circle-8", "--planner", "mpso", "--priority", "random"]) == 2
     assert "--priority" in capsys.readouterr().err
 

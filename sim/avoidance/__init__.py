@@ -3,10 +3,11 @@
 Owns the avoidance modes and their registry: ``common`` (parameters, ray fan, state, ray
 geometry, the ``AvoidanceMode`` base class), ``registry`` (``register_avoidance``,
 ``avoidance_names``, ``make_avoidance``) and one module per mode: ``yielding`` (``yield``,
-the default), ``thesis`` (thesis 3.3.2), ``none``. Pure numpy: may import numpy and
-epso.errors only (no MuJoCo, nothing of sim.trial). Adding a mode = one module with a
-class decorated ``@register_avoidance("name")`` (and an import line below, or an import
-anywhere before the trial runs).
+the default), ``thesis`` (thesis 3.3.2), ``none``, ``orca`` (ORCA, the math in sim.orca).
+Pure numpy: may import numpy, epso.errors and sim.orca only (no MuJoCo, nothing of
+sim.trial). Adding a mode = one module with a class decorated
+``@register_avoidance("name")`` (and an import line below, or an import anywhere before
+the trial runs).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from sim.avoidance.registry import avoidance_names, check_avoidance, make_avoida
 from sim.avoidance import yielding as _yielding  # noqa: F401  (registers "yield", the default)
 from sim.avoidance import thesis as _thesis  # noqa: F401  (registers "thesis")
 from sim.avoidance import none as _none  # noqa: F401  (registers "none")
+from sim.avoidance import orca as _orca  # noqa: F401  (registers "orca")
 # isort: on
 
 

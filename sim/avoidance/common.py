@@ -156,6 +156,14 @@ class AvoidanceMode:
         """The state at the start of a trial (no robot avoiding anything)."""
         return initial_avoidance(n_robots)
 
+    def attach(self, boxes: np.ndarray, circles: np.ndarray, cruise_speed: float) -> None:
+        """The trial's map (boxes (B, 4): xmin, ymin, xmax, ymax; discs (C, 3): cx, cy, r) and
+        cruise speed, for modes that avoid the map itself (orca); the ray modes ignore it."""
+
+    def see_command(self, target: np.ndarray, remaining: np.ndarray) -> None:
+        """This tick's tracker look-ahead points (R, 2) and path left (R,), told before ``step``
+        (orca aims there when the tracker's own command is unsafe); the ray modes ignore it."""
+
     def step(
         self, state: AvoidanceState, distances: np.ndarray, poses: np.ndarray, v: np.ndarray,
         omega: np.ndarray, dt: float, done: np.ndarray,

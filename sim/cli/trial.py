@@ -39,7 +39,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="sim seconds (default: 3 x the longest path at cruise speed)")
     p.add_argument("--avoidance", default="yield", metavar="MODE",
                    help=f"one of {', '.join(avoidance_names())} (yield, the default: lower priority waits; "
-                   "thesis: random turn, thesis 3.3.2); any registered with sim.avoidance.register_avoidance")
+                   "thesis: random turn, thesis 3.3.2; orca: optimal reciprocal collision avoidance); "
+                   "any registered with sim.avoidance.register_avoidance")
+    p.add_argument("--coordination", choices=("none", "priority"), default="none",
+                   help="priority: time the paths in space-time before driving (prioritized planning, "
+                   "docs/coordination.md); none (default)")
+    p.add_argument("--priority", choices=("scenario", "longest-first"), default="scenario",
+                   help="planning order for --coordination priority: scenario order (default) or the "
+                   "longest path first")
     p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
     p.add_argument("--plot", metavar="TRIAL.png",
                    help="write a figure of the map: each robot's planned path dashed, its driven trajectory "
@@ -77,7 +84,8 @@ def run(args: argparse.Namespace) -> int:
             observer = TrialRecorder(records[name])
         with sim_time_bar(f"{name} seed {args.seed}") as progress:
             result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
-                               avoidance=args.avoidance, observer=observer, progress=progress, **overrides)
+                               avoidance=args.avoidance, observer=observer, progress=progress,
+                               coordination=args.coordination, priority=args.priority, **overrides)
         results.append(result)
         if plots:
             _plot(result, s, plots[name])

@@ -27,7 +27,8 @@ Progress = Callable[[float, float], None]
 
 
 class Tracker:
-    """Stage 2: pure pursuit of every robot's path (sim.controller)."""
+    """Stage 2: pure pursuit of every robot's path (sim.controller). A coordinated plan uses
+    sim.timed_tracking.TimedTracker instead (the same calls, held to the plan's timing)."""
 
     def __init__(self, params: PursuitParams, paths: PathSet, dt: float) -> None:
         self.params, self.paths, self.dt = params, paths, dt
@@ -36,6 +37,10 @@ class Tracker:
     def __call__(self, pose: np.ndarray, speed: np.ndarray, offset: np.ndarray) -> Command:
         cmd, self.state = pursuit_step(self.params, self.paths, self.state, pose, speed, self.dt, offset)
         return cmd
+
+    def excused(self) -> np.ndarray | None:
+        """Robots whose standing still is planned (None: none; the timed tracker's waits are)."""
+        return None
 
 
 class Avoider:
@@ -47,6 +52,7 @@ class Avoider:
         self.wheel = (geometry.wheel_radius, geometry.track, geometry.max_wheel_speed)
 
     def __call__(self, rays: np.ndarray, pose: np.ndarray, cmd: Command, done: np.ndarray) -> np.ndarray:
+        self.mode.see_command(cmd.target, cmd.remaining)
         v, w, self.state = self.mode.step(self.state, rays, pose, cmd.v, cmd.omega, self.dt, done)
         return wheel_speeds(v, w, *self.wheel)
 
@@ -77,7 +83,7 @@ def run_loop(  # noqa: PLR0913
         monitor.hold(wheels)
         if hook is not None:
             hook(backend.sim_time, wheels)
-        monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state)  # 5. goals, progress, stuck
+        monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, track.excused())  # 5. goals, stuck
         clearance = None if feed is None else feed.tick(o, cmd, wheels, avoid.state)  # the observer
         if progress is not None and backend.sim_time >= next_report:
             progress(backend.sim_time, limit)

@@ -43,6 +43,8 @@ class Monitor:
         self.stuck_msg = ""
         self.failure: str | None = None
         """Why the physics can no longer be trusted (status unstable), or None."""
+        self.plan_failed_msg: str | None = None
+        """Why the plan cannot be executed when the planning side says so (a coordination deadlock)."""
 
     def _event(self, text: str, level: str = "INFO") -> None:
         if self.emit is not None:
@@ -65,8 +67,12 @@ class Monitor:
         if np.count_nonzero(self.stuck):
             wheels[self.stuck] = 0.0
 
-    def update(self, t: float, pose: np.ndarray, cross_track: np.ndarray, ctrl: ControllerState) -> None:
-        """Record the tick, then goals reached, progress along the path and robots now stuck."""
+    def update(
+        self, t: float, pose: np.ndarray, cross_track: np.ndarray, ctrl: ControllerState,
+        excused: np.ndarray | None = None,
+    ) -> None:
+        """Record the tick, then goals reached, progress along the path and robots now stuck
+        (robots ``excused`` are waiting as planned: that counts as progress)."""
         count = np.count_nonzero  # far cheaper than .any() / .all() on arrays of three
         self.buffers.record(pose[:, :2], cross_track)
         now_reached = ctrl.arrived & ~self.reached
@@ -75,6 +81,8 @@ class Monitor:
         moved = ctrl.progress > self.best + self.settings.progress_epsilon_m
         np.copyto(self.best, ctrl.progress, where=moved)
         self.last_progress_t[moved | ctrl.arrived] = t
+        if excused is not None:
+            self.last_progress_t[excused] = t
         # t - min(last) > limit, robot by robot (exact: t - x is monotonic in x), without the reduction
         idle = t - self.last_progress_t > self.settings.stuck_time_s
         if count(idle):
@@ -127,7 +135,7 @@ class Monitor:
             return "success", "every robot reached its goal"
         if self.plan_failed.any():
             who = [self.names[i] for i in np.flatnonzero(self.plan_failed)]
-            return "plan_failed", f"the plan does not reach the goal of {', '.join(who)}"
+            return "plan_failed", self.plan_failed_msg or f"the plan does not reach the goal of {', '.join(who)}"
         if self.stuck_msg:
             return "stuck", self.stuck_msg
         short = [self.names[i] for i in np.flatnonzero(arrived & ~self.reached)]

@@ -82,9 +82,23 @@ class TrialResult:
             "wall_time_s": float(self.wall_time_s),
             "sim_time_s": float(self.sim_time_s),
             "sim_steps": int(self.sim_steps),
+            "makespan_s": self.makespan_s,
+            "sum_of_travel_s": self.sum_of_travel_s,
             "robots": [r.to_dict() for r in self.robots],
             "parameters": self.parameters,
         }
+
+    @property
+    def makespan_s(self) -> float | None:
+        """The last robot's time to goal; None unless every robot reached its goal."""
+        times = [r.time_to_goal_s for r in self.robots]
+        return None if not times or None in times else float(max(times))
+
+    @property
+    def sum_of_travel_s(self) -> float | None:
+        """The robots' times to goal summed (coordination's other cost); None unless all reached."""
+        times = [r.time_to_goal_s for r in self.robots]
+        return None if not times or None in times else round(float(sum(times)), 6)
 
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent)

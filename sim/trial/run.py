@@ -15,8 +15,17 @@ from epso.metrics import path_length
 from epso.scenario import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
-from sim.controller import PursuitParams, pack_paths
+from sim.controller import PursuitParams
 from sim.scene import build_scene
+from sim.timed_tracking import TimedTracker
+from sim.trial.coordination import (
+    check_coordination,
+    coordinate_tracks,
+    coordination_failure,
+    hold_at_start,
+    make_tracker,
+    timed_time_limit,
+)
 from sim.trial.feed import ObserverFeed
 from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, Tracker, run_loop
 from sim.trial.metrics import robot_metrics
@@ -43,6 +52,8 @@ def run_trial(
     avoidance_params: AvoidanceParams | None = None,
     control_hook: ControlHook | None = None,
     progress: Progress | None = None,
+    coordination: str = "none",
+    priority: str = "scenario",
     **params: Any,
 ) -> TrialResult:
     """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
@@ -51,14 +62,18 @@ def run_trial(
 
     ``observer`` (sim.observer.TrialObserver) hears about the run; ``control_hook`` may edit
     the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
-    is called about once per simulated second.
+    is called about once per simulated second. ``coordination="priority"`` times the plan in
+    space-time first (epso.coordination, planning order ``priority``: scenario or
+    longest-first) and tracks it with its timing (sim.trial.coordination).
     """
     scenario = load_scenario(scenario)
     settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s)
+    check_coordination(coordination, priority)
     result: TrialResult | None = None
     try:
         t_wall = time.perf_counter()
-        tracks = plan_tracks(scenario, planner, seed, plan, paths, params)
+        tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
+                                   coordination, priority)
         setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer)
         end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
                        progress, float(setup.settings.time_limit_s))
@@ -80,7 +95,7 @@ class _Setup:
     parameters: dict[str, Any]
     field: StaticField
     backend: Any
-    track: Tracker
+    track: Tracker | TimedTracker
     avoid: Avoider
     monitor: Monitor
     feed: ObserverFeed | None
@@ -96,8 +111,12 @@ def _setup(  # noqa: PLR0913
     ix = scene.index
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
+    failure = coordination_failure(tracks)
+    if failure:
+        tracks = hold_at_start(scenario, tracks)
     if limit is None:
-        limit = min(MAX_TIME_LIMIT_S, max(10.0, 3.0 * max(path_length(p) for p in tracks.paths) / cruise))
+        limit = max(10.0, 3.0 * max(path_length(p) for p in tracks.paths) / cruise)
+        limit = min(MAX_TIME_LIMIT_S, timed_time_limit(tracks, limit))
     settings = replace(settings, time_limit_s=float(limit), goal_tolerance_m=float(
         tracks.planner_parameters.get("goal_tolerance_m", settings.goal_tolerance_m)))
     pp = pursuit or PursuitParams(cruise_speed=cruise, max_speed=robot_cfg.max_speed)
@@ -119,10 +138,14 @@ def _setup(  # noqa: PLR0913
         obs.on_attach(backend)
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
+    mode.attach(field.boxes, field.circles, cruise)
+    track, timing_params = make_tracker(pp, tracks, dt)
+    parameters.update(timing_params)
     feed = None if obs is None else ObserverFeed(obs, backend, field, ix.robot_names, ap.mode)
     monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,
                       settings, int(math.ceil(settings.time_limit_s / dt)) + 2, None if feed is None else feed.event)
-    return _Setup(settings, parameters, field, backend, Tracker(pp, pack_paths(tracks.paths), dt),
+    monitor.plan_failed_msg = failure
+    return _Setup(settings, parameters, field, backend, track,
                   Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed)
 
 

@@ -1,0 +1,88 @@
+"""Planned coordination in a trial: time the plan in space-time before driving, choose the
+tracker that follows the timing, and turn a coordination failure into ``plan_failed``.
+
+``--coordination priority`` runs epso.coordination on the planners' paths; a plan that is
+already coordinated (its robots carry ``timing``, e.g. a sweep timed it) is tracked with its
+timing whatever ``coordination`` says. When coordination fails (a deadlock), no robot moves:
+each tracks its own start, and the trial ends ``plan_failed`` with the message naming the
+robots in conflict.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, replace
+from typing import Any
+
+import numpy as np
+
+from epso.errors import ParameterError
+from epso.scenario import Scenario
+from sim.controller import PursuitParams, pack_paths
+from sim.timed_tracking import TimedTracker, TimingParams
+from sim.trial.loop import Tracker
+from sim.trial.tracks import Tracks
+
+COORDINATION = ("none", "priority")
+
+
+def check_coordination(coordination: str, priority: str) -> None:
+    """InputError naming a bad ``coordination`` or ``priority``."""
+    from epso.coordination import PRIORITIES
+
+    if coordination not in COORDINATION:
+        raise ParameterError(f"coordination: must be one of {', '.join(COORDINATION)} (got {coordination!r})")
+    if priority not in PRIORITIES:
+        raise ParameterError(f"priority: must be one of {', '.join(PRIORITIES)} (got {priority!r})")
+
+
+def coordinate_tracks(scenario: Scenario, tracks: Tracks, coordination: str, priority: str) -> Tracks:
+    """The tracks with the plan timed in space-time (``priority``), else unchanged."""
+    if coordination == "none":
+        return tracks
+    if tracks.plan is None:
+        raise ParameterError("coordination: needs a planned trial (not explicit paths)")
+    from epso.coordination.plans import coordinate_plan
+
+    plan, c = coordinate_plan(scenario, tracks.plan, priority=priority)
+    return replace(tracks, paths=[np.asarray(r.path, dtype=float) for r in plan.robots],
+                   planner_parameters=dict(plan.parameters), plan=plan,
+                   planning_time_s=tracks.planning_time_s + c.planning_time_s)
+
+
+def coordination_failure(tracks: Tracks) -> str | None:
+    """The coordination's failure message when the plan says it could not be coordinated."""
+    coord = (tracks.planner_parameters or {}).get("coordination")
+    if isinstance(coord, dict) and not coord.get("ok", True):
+        return str(coord.get("message") or "coordination failed")
+    return None
+
+
+def hold_at_start(scenario: Scenario, tracks: Tracks) -> Tracks:
+    """Tracks for a plan that cannot be executed: every robot's path is its start; all plan_failed."""
+    starts = [np.array([r.start], dtype=float) for r in scenario.robots]
+    return replace(tracks, paths=starts, plan_failed=[True] * len(starts))
+
+
+def timings(tracks: Tracks) -> list[Any] | None:
+    """Each robot's plan timing, or None when the plan is not timed."""
+    plan = tracks.plan
+    if plan is None or not plan.robots or any(getattr(r, "timing", None) is None for r in plan.robots):
+        return None
+    return [r.timing for r in plan.robots]
+
+
+def make_tracker(pp: PursuitParams, tracks: Tracks, dt: float) -> tuple[Tracker | TimedTracker, dict[str, Any]]:
+    """Pure pursuit, or the timed tracker for a timed plan; plus the parameters to record."""
+    times = timings(tracks)
+    if times is None:
+        return Tracker(pp, pack_paths(tracks.paths), dt), {}
+    tp = TimingParams()
+    return TimedTracker(tp, pp, tracks.paths, times, dt), {"timing": asdict(tp)}
+
+
+def timed_time_limit(tracks: Tracks, default: float) -> float:
+    """A time limit that leaves a timed plan room: at least 1.5 x its makespan + 20 s."""
+    times = timings(tracks)
+    if times is None:
+        return default
+    return max(default, 1.5 * max(float(t[-1]) for t in times) + 20.0)
