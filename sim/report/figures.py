@@ -162,7 +162,9 @@ def parameter_figure(title: str, xlabels: Sequence[str], panels: Sequence[tuple[
             ys = np.array([s.mean if s.n else np.nan for s in summaries])
             lo = np.array([s.mean - s.lo if s.lo is not None else 0.0 for s in summaries])
             hi = np.array([s.hi - s.mean if s.hi is not None else 0.0 for s in summaries])
-            ax.errorbar(x, ys, yerr=[lo, hi], marker="o", capsize=3, color=f"C{i}", label=f"{robot} (ours)")
+            ns = sorted({s.n for s in summaries})
+            n = f"n={ns[0]}" if len(ns) == 1 else f"n={ns[0]}-{ns[-1]}"
+            ax.errorbar(x, ys, yerr=[lo, hi], marker="o", capsize=3, color=f"C{i}", label=f"{robot} (ours, {n})")
             ref = thesis.get(metric, {}).get(robot)
             if ref is not None:
                 ax.plot(x, ref, "--", marker="s", color=f"C{i}", alpha=0.6, label=f"{robot} (thesis)")
