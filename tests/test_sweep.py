@@ -134,13 +134,13 @@ def test_sweep_stores_errors_and_exports_one_row_per_robot(tmp_path):
 
 
 def test_record_failures_keeps_recordings_of_failed_trials_only(tmp_path):
-    path = write_sweep(tmp_path, block(planners="[epso, mpso]", seeds=1, extra="    record: failures\n"))
+    path = write_sweep(tmp_path, block(planners="[epso, mpso-tuned]", seeds=1, extra="    record: failures\n"))
     out = tmp_path / "out"
     run_sweep(expand(load_sweep(path)), out, sweep_name="tiny-sweep",
               options=ExecutorOptions(workers=1, record_dir=str(out / "recordings")), progress=False)
     rows = read_trials(out)
     failed = {t.key[:16] for t in rows if t.status != "success"}
-    assert {t.status for t in rows} == {"success", "stuck"}  # thesis epso cuts through the shelf
+    assert len(failed) == 1 and {t.spec["planner"] for t in rows if t.status == "success"} == {"mpso-tuned"}
     assert {p.stem for p in (out / "recordings").glob("*.rrd")} == failed
 
 
