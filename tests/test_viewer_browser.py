@@ -368,6 +368,10 @@ def test_at_a_typed_time_each_robot_sits_where_its_recorded_pose_maps(trial, vie
         count, centroid = _colour_near(after, robot_rgb(i), at)
         assert count >= 25, f"{robot.name}: no marker near pixel {at.round(1)} (pose {chosen[i, :2]})"
         assert np.linalg.norm(centroid - at) <= 4.0, f"{robot.name}: marker at {centroid} vs pose pixel {at}"
+    from sim.recording.style import ray_color
+
+    rays = [int(_near(after, ray_color(i), 25).sum()) for i in range(len(scenario.robots))]
+    assert max(rays) >= 15, f"no rangefinder rays visible at {CHOSEN_TIME_S} s ({rays} px per robot)"
     for i in moved:  # the marker arrived there with the time change (only the path was there before)
         at = _pixel(scenario, box, chosen[i])
         now, _ = _colour_near(after, robot_rgb(i), at)
