@@ -131,7 +131,16 @@ def table(rows: list[Row]) -> list[str]:
     return out
 
 
-def explain(r: Row) -> str:
+def detours(rows: list[Row]) -> tuple[str, str]:
+    """Range of robots 1-2's mpso detour beyond the straight line: the thesis' and ours (metres)."""
+    straight = float(np.hypot(80.0, 40.0))  # robots 1 and 2: 89.44 m (Table 4.5)
+    sel = [r for r in rows if r.planner == "mpso" and r.robot in (1, 2)]
+    theirs = [r.thesis_length - straight for r in sel]
+    ours = [r.lengths.mean() - straight for r in sel]
+    return f"{min(theirs):.0f}-{max(theirs):.0f}", f"{min(ours):.0f}-{max(ours):.0f}"
+
+
+def explain(r: Row, detour: tuple[str, str]) -> str:
     """Why this row differs from the thesis by more than 5 % in length or 2 turn points."""
     parts = []
     d_len = r.ratio - 1
@@ -139,9 +148,9 @@ def explain(r: Row) -> str:
     if abs(d_len) > LENGTH_TOL:
         if r.planner == "mpso" and r.robot in (1, 2) and d_len < 0:
             parts.append(
-                f"length {100 * d_len:+.0f} %: the thesis' MPSO routes for robots 1 and 2 run 25-35 m beyond the "
-                "89.4 m straight line even on env3, where that line is free; ours detour 12-22 m under the same "
-                "reading (eq. 3.6 + 100/clearance, one update per waypoint). The readings that lengthen ours "
+                f"length {100 * d_len:+.0f} %: the thesis' MPSO routes for robots 1 and 2 run {detour[0]} m beyond "
+                f"the 89.4 m straight line even on env3, where that line is free; ours detour {detour[1]} m under the "
+                "same reading (eq. 3.6 + 100/clearance, one update per waypoint). The readings that lengthen ours "
                 "(joint particles over all robots, a 150/clearance term) double the turn points and miss goals, so "
                 "they match the thesis worse overall; the thesis' route figures are not in its text, so where its "
                 "extra length goes cannot be checked"
@@ -154,11 +163,18 @@ def explain(r: Row) -> str:
         else:
             parts.append(f"length {100 * d_len:+.0f} %: see the mpso rows of the same robot (epso follows mpso)")
     if abs(d_turns) > TURN_TOL:
-        if r.planner == "epso":
+        if r.planner == "epso" and r.turns_resampled.mean() - r.thesis_turns > TURN_TOL:
             parts.append(
-                f"turns {d_turns:+.1f}: the 5° rule on 100 samples of one Bezier curve is a sampling artefact "
-                "(Table 4.2: 20 points give 9/14/3 turns, 200 give 3/0/0, here as in the thesis); the 1 m resampled "
-                "count says how much the curve really bends"
+                f"turns {d_turns:+.1f}: the curve itself bends there (1 m resampled: "
+                f"{r.turns_resampled.mean():.1f}): one Bezier curve of degree n - 1 over all n waypoints follows its "
+                "first and last control points closely, so the zig-zag of the first and last mpso waypoints "
+                "survives at both ends; the thesis' mpso waypoints may have zig-zagged less there"
+            )
+        elif r.planner == "epso":
+            parts.append(
+                f"turns {d_turns:+.1f}, but {r.turns_resampled.mean():.1f} after 1 m resampling: the 5° rule on 100 "
+                "samples of one Bezier curve depends on the sampling (Table 4.2: 20 points give 9/14/3 turns on "
+                "env1 seed 0, 200 give 3/0/0, as in the thesis)"
             )
         else:
             parts.append(
@@ -201,7 +217,8 @@ def write(rows: list[Row], totals: dict, seeds: int) -> str:
         "",
     ]
     flagged = [r for r in rows if r.flagged]
-    lines += [f"- {r.env} {r.planner} robot {r.robot}: {explain(r)}." for r in flagged] or ["- none"]
+    detour = detours(rows)
+    lines += [f"- {r.env} {r.planner} robot {r.robot}: {explain(r, detour)}." for r in flagged] or ["- none"]
     robot3 = [r for r in rows if r.planner == "mpso" and r.robot == 3]
     ok = all(abs(r.ratio - 1) <= 0.03 and abs(r.turns.mean() - r.thesis_turns) <= 4 for r in robot3)
     lines += ["", f"Robot 3 with mpso within 3 % of the thesis' length and 4 turn points on every map: "
