@@ -36,8 +36,10 @@ def check_coordination(coordination: str, priority: str) -> None:
 
 
 def coordinate_tracks(scenario: Scenario, tracks: Tracks, coordination: str, priority: str) -> Tracks:
-    """The tracks with the plan timed in space-time (``priority``), else unchanged."""
-    if coordination == "none":
+    """The tracks with the plan timed in space-time (``priority``), else unchanged. A plan
+    whose paths do not all reach their goals is left as it is: the trial says ``plan_failed``
+    for the planner's reason, not for a conflict at a goal the path never reaches."""
+    if coordination == "none" or any(tracks.plan_failed):
         return tracks
     if tracks.plan is None:
         raise ParameterError("coordination: needs a planned trial (not explicit paths)")
