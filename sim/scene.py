@@ -170,6 +170,9 @@ def build_scene(
         frame = spec.worldbody.add_frame(pos=[r.start[0], r.start[1], 0.0], quat=yaw_quat(r.heading))
         spec.attach(child, frame=frame, prefix=f"{r.name}/")
     model = spec.compile()
+    model.cam_fovy[_id(model, mujoco.mjtObj.mjOBJ_CAMERA, "top")] = top_camera_fovy(
+        scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]
+    )  # the full extent, also where the compiler's limit clipped it
     index = _index(scenario, model, shelf_names, wall_names, with_rays)
     return Scene(scenario=scenario, spec=spec, model=model, index=index)
 
@@ -268,8 +271,17 @@ def top_camera_fovy(scenario: Scenario, aspect: float, margin: float = 1.02) -> 
     return margin * max(h, w / aspect)
 
 
+MAX_COMPILED_FOVY = 179.0
+"""MuJoCo's compiler refuses a camera fovy of 180 or more even for an orthographic camera, where it is
+metres of view, not degrees; the model's ``cam_fovy`` takes any extent at run time."""
+
+
 def _add_cameras(spec: mujoco.MjSpec, scenario: Scenario) -> None:
-    """``top``: orthographic, straight down, image up = world +y. ``perspective``: from above the south wall."""
+    """``top``: orthographic, straight down, image up = world +y. ``perspective``: from above the south wall.
+
+    Worlds over ~176 m: the top camera compiles at MAX_COMPILED_FOVY and ``build_scene`` sets
+    the full extent on the compiled model (sim.render sets it again for each image's aspect).
+    """
     w, h = scenario.world.width, scenario.world.height
     size = max(w, h)
     spec.worldbody.add_camera(
@@ -277,7 +289,7 @@ def _add_cameras(spec: mujoco.MjSpec, scenario: Scenario) -> None:
         pos=[0.5 * w, 0.5 * h, 2.0 * size],
         quat=[1.0, 0.0, 0.0, 0.0],
         proj=mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC,
-        fovy=top_camera_fovy(scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]),
+        fovy=min(top_camera_fovy(scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]), MAX_COMPILED_FOVY),
     )
     target = np.array([0.5 * w, 0.47 * h, 0.0])
     eye = np.array([0.5 * w - 0.06 * size, -0.46 * size, 0.78 * size])

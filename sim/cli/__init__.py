@@ -5,15 +5,20 @@ anything, but command modules import heavy packages (mujoco, scipy, ray, matplot
 ``run`` so ``--help``, ``validate`` and ``scenarios`` start fast.
 
 Exit codes: 0 done, 1 a trial that did not succeed (or a plan that does not reach its goal),
-2 bad input (one ``error: ...`` line on stderr), 130 interrupted (SIGINT), 143 terminated (SIGTERM).
+2 bad input (one ``error: ...`` line on stderr), 130 interrupted (SIGINT), 143 terminated
+(SIGTERM, handled like SIGINT: recordings are finalised), 141 stdout closed early (``| head``).
 
 Adding a command = one module with ``register(sub)`` and ``run(args)`` plus one entry in ``COMMANDS``.
 """
 
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
 
 from epso import __version__
 from epso.errors import InputError
@@ -31,9 +36,13 @@ from sim.cli import (
     trial,
     validate,
 )
-from sim.cli.args import EXIT_BAD_INPUT, EXIT_INTERRUPTED, InputParser
+from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
 COMMANDS = [scenarios, validate, plan, scene, render, trial, generate, sweep, results, reproduce, report, bench]
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so every ``finally`` (recordings, temp files) runs the same way."""
 
 
 def build_parser() -> InputParser:
@@ -53,14 +62,47 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit code (the console script passes it to sys.exit)."""
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
-        if not getattr(args, "func", None):
-            parser.print_help()
-            return EXIT_BAD_INPUT
-        return int(args.func(args))
+        with _sigterm_as_interrupt():
+            args = parser.parse_args(argv)
+            if not getattr(args, "func", None):
+                parser.print_help()
+                return EXIT_BAD_INPUT
+            code = int(args.func(args))
+            sys.stdout.flush()  # a closed pipe shows here, not as a traceback at exit
+            return code
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Terminated:
+        print("error: terminated (SIGTERM)", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """While the command runs, SIGTERM raises Terminated (main thread only; restored afterwards)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        raise Terminated("SIGTERM")
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush does not complain about the pipe."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())

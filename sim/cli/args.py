@@ -19,6 +19,7 @@ EXIT_FAILURE = 1
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130  # SIGINT (Ctrl-C): 128 + 2
 EXIT_TERMINATED = 143  # SIGTERM (batch schedulers): 128 + 15
+EXIT_BROKEN_PIPE = 141  # stdout closed early (`| head`): 128 + SIGPIPE, as a killed pipe stage reports
 
 SEED_MAX = 2**63 - 1  # numpy takes any non-negative int; rerun stores the seed as an int64 property
 IMAGE_SUFFIXES = (".png",)  # the one image rule for `plan --plot` and `render`
@@ -42,7 +43,12 @@ def add_params(p: argparse.ArgumentParser, what: str = "a planner parameter") ->
 
 
 def parse_params(items: Iterable[str]) -> dict[str, object]:
-    """``KEY=VALUE`` strings to a dict; values are read as safe YAML scalars (``3``, ``0.5``, ``true``)."""
+    """``KEY=VALUE`` strings to a dict; values are read as safe YAML scalars (``3``, ``0.5``, ``true``).
+
+    Numbers YAML 1.1 leaves as strings (``1e3``) are read as numbers, so ``swarm_size=1e3`` is 1000.
+    """
+    import math
+
     import yaml
 
     overrides: dict[str, object] = {}
@@ -51,9 +57,16 @@ def parse_params(items: Iterable[str]) -> dict[str, object]:
         if not sep or not key.strip():
             raise InputError(f"--param: expected KEY=VALUE (got {item!r})")
         try:
-            overrides[key.strip()] = yaml.safe_load(value)
+            parsed = yaml.safe_load(value)
         except yaml.YAMLError:
             raise InputError(f"--param: {key.strip()}: cannot read value {value!r}") from None
+        if isinstance(parsed, str):
+            try:
+                number = float(parsed)
+            except ValueError:
+                number = math.nan
+            parsed = number if math.isfinite(number) else parsed
+        overrides[key.strip()] = parsed
     return overrides
 
 
@@ -81,6 +94,17 @@ def positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: an integer >= 1 (image sizes, counts)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {text}")
     return value
 
 

@@ -5,7 +5,15 @@ from __future__ import annotations
 import argparse
 
 from epso.errors import InputError
-from sim.cli.args import EXIT_OK, add_scenario, add_seed, check_output_file, positive_float
+from sim.cli.args import (
+    EXIT_OK,
+    IMAGE_SUFFIXES,
+    add_scenario,
+    add_seed,
+    check_output_file,
+    positive_float,
+    positive_int,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -24,8 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--camera", default="top", metavar="top|perspective|follow:ROBOT",
                    help="top: orthographic, whole world; perspective: from above the south wall; "
                    "follow:ROBOT: tracks that robot from behind and above (default top)")
-    p.add_argument("--width", type=int, default=None, help="pixels (default 1280 for a PNG, 960 for a video)")
-    p.add_argument("--height", type=int, default=None,
+    p.add_argument("--width", type=positive_int, default=None, help="pixels (default 1280 for a PNG, 960 for a video)")
+    p.add_argument("--height", type=positive_int, default=None,
                    help="pixels (default: the world's aspect for the top camera, 3:4 of the width otherwise)")
     p.add_argument("--planner", help="overlay this planner's paths (mpso, epso, epso-safe); the trial's for --video")
     add_seed(p, default=None, help="planner seed (default 0; needs --planner)")
@@ -53,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     if args.video and not args.planner:
         raise InputError("--video: needs --planner (the video shows that planner's trial)")
     if args.out:
-        check_output_file(args.out, "-o/--out", (".png",))
+        check_output_file(args.out, "-o/--out", IMAGE_SUFFIXES)
     if args.video:
         check_output_file(args.video, "--video", (".mp4",))
     s = load_scenario(args.scenario)

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from epso.errors import InputError
-from sim.cli.args import EXIT_OK, add_scenario
+from sim.cli.args import EXIT_OK, add_scenario, check_output_file, positive_float
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,22 +19,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_scenario(p)
     p.add_argument("-o", "--out", required=True, metavar="SCENE.xml", help="output file ('-' for stdout)")
     p.add_argument("--no-rays", action="store_true", help="leave out the rangefinders")
-    p.add_argument("--timestep", type=float, default=None, help="physics step in s (default 0.002, at most 0.005)")
+    p.add_argument("--timestep", type=positive_float, default=None,
+                   help="physics step in s (default 0.002, at most 0.005)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Build the scene and write its XML (or print it for ``-o -``)."""
-    from pathlib import Path
+    out = None if args.out == "-" else check_output_file(args.out, "--out")
 
     from sim.scene import DEFAULT_TIMESTEP, build_scene
 
-    scene = build_scene(args.scenario, with_rays=not args.no_rays, timestep=args.timestep or DEFAULT_TIMESTEP)
+    timestep = DEFAULT_TIMESTEP if args.timestep is None else args.timestep
+    scene = build_scene(args.scenario, with_rays=not args.no_rays, timestep=timestep)
     xml = scene.to_xml()
-    if args.out == "-":
+    if out is None:
         sys.stdout.write(xml)
         return EXIT_OK
-    out = Path(args.out)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(xml, encoding="utf-8")

@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from epso.errors import InputError
 from sim.cli.args import (
     EXIT_FAILURE,
     EXIT_OK,
+    IMAGE_SUFFIXES,
     add_params,
     add_scenario,
     add_seed,
+    check_output_dir,
     check_output_file,
     parse_params,
+    planner_list,
+    positive_float,
 )
 
 
@@ -35,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dynamics", default="mujoco", metavar="NAME",
                    help="physics backend: mujoco (default) or kinematic (the ideal unicycle twin); "
                    "any registered with sim.backends.register_backend")
-    p.add_argument("--time-limit", type=float, default=None, metavar="S",
+    p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
                    help="sim seconds (default: 3 x the longest path at cruise speed)")
     p.add_argument("--avoidance", default="yield", metavar="MODE",
                    help=f"one of {', '.join(avoidance_names())} (yield, the default: lower priority waits; "
@@ -56,53 +61,55 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run one trial per planner; print the table; exit 1 if any did not succeed."""
-    from pathlib import Path
-
-    from epso.planners import planner_spec
-    from epso.scenario import load_scenario
-    from sim.cli.progress import sim_time_bar
-    from sim.trial import results_table, run_trial, write_result
-
-    planners = [name.strip() for name in args.planner.split(",") if name.strip()]
-    if not planners or len(set(planners)) != len(planners):
-        raise InputError(f"--planner: expected one or more distinct planner names (got {args.planner!r})")
-    for name in planners:
-        planner_spec(name)
+    """Check every output, then run one trial per planner; print the table; exit 1 if any failed."""
+    planners = planner_list(args.planner)
     overrides = parse_params(args.param)
     records = record_paths(args.record, planners)
     plots = plot_paths(args.plot, planners)
-    if args.out and Path(args.out).exists() and not Path(args.out).is_dir():
-        raise InputError(f"--out: {args.out} exists and is not a directory")
-    s = load_scenario(args.scenario)
-    results = []
-    for name in planners:
-        observer = None
-        if records:
-            from sim.recording import TrialRecorder
+    outs = result_paths(args.out, planners)
 
-            observer = TrialRecorder(records[name])
-        with sim_time_bar(f"{name} seed {args.seed}") as progress:
-            result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
-                               avoidance=args.avoidance, observer=observer, progress=progress,
-                               coordination=args.coordination, priority=args.priority, **overrides)
-        results.append(result)
-        if plots:
-            _plot(result, s, plots[name])
-        if args.out:
-            out = Path(args.out) / name / "result.json" if len(planners) > 1 else Path(args.out) / "result.json"
-            try:
-                write_result(result, out)
-            except OSError as exc:
-                raise InputError(f"{out}: cannot write ({exc.strerror})") from None
+    from epso.planners import planner_spec
+    from epso.scenario import load_scenario
+    from sim.cli.locks import locked_outputs
+
+    for name in planners:
+        planner_spec(name)
+    s = load_scenario(args.scenario)
+    locks = [("--out", p) for p in (outs or {}).values()] + [("--record", p) for p in (records or {}).values()]
+    with locked_outputs(locks):
+        results = [_one_trial(args, s, name, records, outs, overrides, plots) for name in planners]
+    from sim.trial import results_table
+
     print(results_table(results))
     if args.out:
         print(f"results: {args.out}")
     for name, path in (records or {}).items():
         print(f"recording ({name}): {path}")
-    for name, path in (plots or {}).items():
-        print(f"figure ({name}): {path}")
     return _report_failures(results)
+
+
+def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None):  # noqa: ANN001, ANN202
+    """Run one planner's trial (with its recorder and progress bar); write its figure and result.json."""
+    from sim.cli.progress import sim_time_bar
+    from sim.trial import run_trial, write_result
+
+    observer = None
+    if records:
+        from sim.recording import TrialRecorder
+
+        observer = TrialRecorder(records[name])
+    with sim_time_bar(f"{name} seed {args.seed}") as progress:
+        result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
+                           avoidance=args.avoidance, observer=observer, progress=progress,
+                           coordination=args.coordination, priority=args.priority, **overrides)
+    if plots:
+        _plot(result, s, plots[name])
+    if outs:
+        try:
+            write_result(result, outs[name])
+        except OSError as exc:
+            raise InputError(f"{outs[name]}: cannot write ({exc.strerror})") from None
+    return result
 
 
 def _report_failures(results: list) -> int:
@@ -115,18 +122,18 @@ def _report_failures(results: list) -> int:
     return EXIT_FAILURE if failed else EXIT_OK
 
 
-def plot_paths(plot: str | None, planners: list[str]) -> dict[str, str] | None:
+def plot_paths(plot: str | None, planners: list[str]) -> dict[str, Path] | None:
     """One figure per planner (PATH, or PATH with -<planner> before .png), checked before any work."""
     if not plot:
         return None
-    check_output_file(plot, "--plot", (".png",))
+    check_output_file(plot, "--plot", IMAGE_SUFFIXES)
     if len(planners) == 1:
-        return {planners[0]: plot}
+        return {planners[0]: Path(plot)}
     stem = plot[: -len(".png")]
-    return {name: f"{stem}-{name}.png" for name in planners}
+    return {name: check_output_file(f"{stem}-{name}.png", "--plot", IMAGE_SUFFIXES) for name in planners}
 
 
-def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
+def _plot(result, scenario, path: Path) -> None:  # noqa: ANN001
     """Draw the trial figure from the result JSON (trajectories from the run if the JSON lacks them)."""
     from sim.trajectory_figure import plot_trial
 
@@ -140,16 +147,22 @@ def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
         raise InputError(f"{path}: cannot write ({exc.strerror})") from None
 
 
-def record_paths(record: str | None, planners: list[str]) -> dict[str, str] | None:
+def record_paths(record: str | None, planners: list[str]) -> dict[str, Path] | None:
     """One .rrd per planner: PATH itself for one planner, PATH with -<planner> before .rrd for several."""
     if not record:
         return None
-    try:
-        from sim.recording import check_recording_path
-    except ImportError:
-        raise InputError("--record: recording is not available in this build (sim.recording missing)") from None
-    check_recording_path(record)
+    check_output_file(record, "--record", (".rrd",))
     if len(planners) == 1:
-        return {planners[0]: record}
+        return {planners[0]: Path(record)}
     stem = record[: -len(".rrd")]
-    return {name: f"{stem}-{name}.rrd" for name in planners}
+    return {name: check_output_file(f"{stem}-{name}.rrd", "--record", (".rrd",)) for name in planners}
+
+
+def result_paths(out: str | None, planners: list[str]) -> dict[str, Path] | None:
+    """DIR/result.json for one planner, DIR/<planner>/result.json for several (checked writable)."""
+    if not out:
+        return None
+    base = check_output_dir(out, "--out")
+    if len(planners) == 1:
+        return {planners[0]: check_output_file(base / "result.json", "--out")}
+    return {name: check_output_file(base / name / "result.json", "--out") for name in planners}
