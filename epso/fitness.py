@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from epso.occupancy import OccupancyGrid
+from epso.occupancy import GridQueries
 
 if TYPE_CHECKING:
     from epso.pso import SwarmParams
@@ -46,7 +46,7 @@ def euclidean_distance(goals: np.ndarray) -> DistanceFn:
     return distance
 
 
-def segment_clearance(grid: OccupancyGrid, origins: np.ndarray, points: np.ndarray, max_len: float) -> np.ndarray:
+def segment_clearance(grid: GridQueries, origins: np.ndarray, points: np.ndarray, max_len: float) -> np.ndarray:
     """A lower bound (R, P) on the clearance along segments origins[r] -> points[r, p], each at most ``max_len``.
 
     Samples every segment at ≤ one cell (the sample count is fixed by ``max_len``, so the
@@ -58,7 +58,7 @@ def segment_clearance(grid: OccupancyGrid, origins: np.ndarray, points: np.ndarr
     res = grid.resolution
     n = max(int(np.ceil(max_len / res)), 1) + 1
     t = np.linspace(0.0, 1.0, n)
-    ny, nx = grid.distance.shape
+    ny, nx = grid.shape
     ox = origins[:, 0][:, None, None]
     oy = origins[:, 1][:, None, None]
     sx = ox + t * (points[..., 0:1] - ox)
@@ -67,7 +67,7 @@ def segment_clearance(grid: OccupancyGrid, origins: np.ndarray, points: np.ndarr
     flat = _cell(sy, 1.0 / res, ny)
     flat *= nx
     flat += col
-    d = grid.distance.ravel()[flat].min(axis=-1)
+    d = grid.flat_distance(flat).min(axis=-1)
     step = max_len / (n - 1)
     return d - 0.5 * step - 0.5 * res * np.sqrt(2.0)
 
@@ -80,20 +80,20 @@ def _cell(coord: np.ndarray, inv: float, n: int) -> np.ndarray:
     return idx
 
 
-def point_clearance(grid: OccupancyGrid, points: np.ndarray) -> np.ndarray:
+def point_clearance(grid: GridQueries, points: np.ndarray) -> np.ndarray:
     """Distance (..., ) from points (..., 2) to the nearest obstacle surface: the distance field's cell value."""
     res = grid.resolution
-    ny, nx = grid.distance.shape
+    ny, nx = grid.shape
     col = np.clip((points[..., 0] * (1.0 / res)).astype(np.intp), 0, nx - 1)
     row = np.clip((points[..., 1] * (1.0 / res)).astype(np.intp), 0, ny - 1)
-    return grid.distance.ravel()[row * nx + col]
+    return grid.flat_distance(row * nx + col)
 
 
 @dataclass(frozen=True)
 class Fitness:
     """F of the module docstring for one outer step: robots at ``origins`` choosing their next waypoint."""
 
-    grid: OccupancyGrid
+    grid: GridQueries
     distance: DistanceFn
     origins: np.ndarray
     radius: float

@@ -12,17 +12,22 @@ only ranks candidate waypoints; acceptance of a waypoint is still checked on the
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from epso.occupancy import OccupancyGrid
+from epso.occupancy import GridQueries
 
 CENTRE_WEIGHT = 2.0
 """Extra cost per metre, at zero spare clearance, of cells near obstacles (falls to 0 at
 CENTRE_RANGE_M spare): shortest paths then run down the middle of passages instead of
 grazing shelf corners, so the geodesic seed of epso-safe can reach far through a gap."""
 CENTRE_RANGE_M = 1.0
+
+MAX_GRAPH_CELLS = 250_000
+"""The free-space graph is coarsened to at most this many cells (huge worlds: Dijkstra and its
+sparse graph stay around a second and tens of MB; the thesis maps at 0.25 m have 160,000)."""
 
 UNREACHABLE = 1.0e6
 """Field value (metres) of cells with no free path to the goal: finite, so swarms still rank them."""
@@ -110,20 +115,29 @@ class GeodesicField:
         return pts
 
 
-def free_space(grid: OccupancyGrid, clearance: float, resolution: float) -> FreeSpaceGraph:
+def graph_resolution(width: float, height: float, resolution: float) -> float:
+    """``resolution``, coarsened where the world would need more than MAX_GRAPH_CELLS cells."""
+    return max(float(resolution), math.sqrt(width * height / MAX_GRAPH_CELLS))
+
+
+def free_space(grid: GridQueries, clearance: float, resolution: float) -> FreeSpaceGraph:
     """Raster of cells whose centre has more than ``clearance`` to obstacles (fine-grid lookup), as a graph.
 
+    The cell size is ``graph_resolution`` of ``resolution``; clearances come from
+    ``grid.graph_grid`` (the fine grid itself, or a raster at the graph's size for tiled grids).
     Not cached here (arrays are not hashable keys); epso.planners caches it per scenario.
     """
     from scipy import ndimage  # local: scipy stays out of start-up (scenario checks import this module)
 
+    resolution = graph_resolution(grid.width, grid.height, resolution)
+    source = grid.graph_grid(resolution)
     nx = max(1, int(round(grid.width / resolution)))
     ny = max(1, int(round(grid.height / resolution)))
     xs = (np.arange(nx) + 0.5) * resolution
     ys = (np.arange(ny) + 0.5) * resolution
     gx, gy = np.meshgrid(xs, ys)
     centres = np.stack([gx.ravel(), gy.ravel()], axis=1)
-    clear = grid.signed_distance(centres).reshape(ny, nx)
+    clear = source.signed_distance(centres).reshape(ny, nx)
     free = clear > clearance
     spare = np.clip((clear - clearance) / CENTRE_RANGE_M, 0.0, 1.0)
     cost = 1.0 + CENTRE_WEIGHT * (1.0 - spare)

@@ -12,30 +12,43 @@ from dataclasses import dataclass
 import numpy as np
 
 from epso.errors import ParameterError
-from epso.scenario import Box, Scenario
+from epso.scenario import Box, Obstacle, Scenario
 
 MAX_CELLS = 40_000_000
 """Raster size limit (cells); a finer resolution on a big world is refused, not swapped to death."""
 
 
-@dataclass(frozen=True)
-class OccupancyGrid:
-    """A raster of a scenario. Row i, column j is the cell centred at ((j+.5)·res, (i+.5)·res).
+class GridQueries:
+    """The queries every raster answers (points, segments, polylines), from per-cell signed distances.
 
-    ``occupied`` marks cells whose centre lies in raw (uninflated) geometry; ``distance`` is
-    the signed distance in metres from each cell centre to the nearest obstacle surface
-    (negative inside), computed with two Euclidean distance transforms.
+    Subclasses give ``resolution``, ``width``, ``height``, ``shape`` and ``cell_distance``:
+    ``OccupancyGrid`` holds the whole field, ``epso.tiled_grid.TiledGrid`` computes it in
+    tiles where it is asked (worlds too big for one raster).
     """
 
     resolution: float
     width: float
     height: float
-    occupied: np.ndarray
-    distance: np.ndarray
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.occupied.shape  # type: ignore[return-value]
+        raise NotImplementedError
+
+    def cell_distance(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """Signed distance (m) at the centres of cells (row, col), arrays of any one shape."""
+        raise NotImplementedError
+
+    def flat_distance(self, flat: np.ndarray) -> np.ndarray:
+        """Signed distance at cells given by flat (row-major) indices."""
+        return self.cell_distance(*np.divmod(flat, self.shape[1]))
+
+    def cell_occupied(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """True for cells whose centre lies in raw geometry (their signed distance is negative)."""
+        return self.cell_distance(row, col) < 0.0
+
+    def graph_grid(self, resolution: float) -> GridQueries:
+        """The raster a coarse free-space graph at ``resolution`` reads its clearances from: this one."""
+        return self
 
     def cell_centers(self) -> np.ndarray:
         """World coordinates (ny, nx, 2) of every cell centre."""
@@ -54,7 +67,7 @@ class OccupancyGrid:
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         row, col = self.to_index(pts)
         outside = ~self._inside(pts)
-        return self.occupied[row, col] | outside
+        return self.cell_occupied(row, col) | outside
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """Bilinear lookup of the signed distance field; outside the world is -inf-like (-1 m per m out)."""
@@ -67,14 +80,14 @@ class OccupancyGrid:
         y0 = np.minimum(fy.astype(int), ny - 2) if ny > 1 else np.zeros(len(fy), int)
         tx = fx - x0
         ty = fy - y0
-        d = self.distance
         x1 = np.minimum(x0 + 1, nx - 1)
         y1 = np.minimum(y0 + 1, ny - 1)
+        d = self.cell_distance
         val = (
-            d[y0, x0] * (1 - tx) * (1 - ty)
-            + d[y0, x1] * tx * (1 - ty)
-            + d[y1, x0] * (1 - tx) * ty
-            + d[y1, x1] * tx * ty
+            d(y0, x0) * (1 - tx) * (1 - ty)
+            + d(y0, x1) * tx * (1 - ty)
+            + d(y1, x0) * (1 - tx) * ty
+            + d(y1, x1) * tx * ty
         )
         out = self._outside_distance(pts)
         return np.where(out > 0, -out, val)
@@ -82,10 +95,6 @@ class OccupancyGrid:
     def clearance(self, points: np.ndarray) -> np.ndarray:
         """Metres to the nearest obstacle surface (0 inside obstacles or outside the world)."""
         return np.maximum(self.signed_distance(points), 0.0)
-
-    def inflate(self, radius: float) -> np.ndarray:
-        """Boolean raster of cells within ``radius`` of an obstacle (the robot's configuration space)."""
-        return self.distance <= radius
 
     def points_free(self, points: np.ndarray, radius: float) -> np.ndarray:
         """True where a disc of ``radius`` at each point touches no obstacle (per the field)."""
@@ -122,6 +131,42 @@ class OccupancyGrid:
         return np.hypot(dx, dy)
 
 
+@dataclass(frozen=True)
+class OccupancyGrid(GridQueries):
+    """A raster of a scenario. Row i, column j is the cell centred at ((j+.5)·res, (i+.5)·res).
+
+    ``occupied`` marks cells whose centre lies in raw (uninflated) geometry; ``distance`` is
+    the signed distance in metres from each cell centre to the nearest obstacle surface
+    (negative inside), computed with two Euclidean distance transforms.
+    """
+
+    resolution: float
+    width: float
+    height: float
+    occupied: np.ndarray
+    distance: np.ndarray
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.occupied.shape  # type: ignore[return-value]
+
+    def cell_distance(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """The field at cells (row, col) (one flat take: the swarm's hot path)."""
+        return np.take(self.distance, row * self.distance.shape[1] + col)
+
+    def flat_distance(self, flat: np.ndarray) -> np.ndarray:
+        """The field at flat (row-major) cell indices: one take (the swarm's hot path)."""
+        return self.distance.ravel()[flat]
+
+    def cell_occupied(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        """The raster at cells (row, col)."""
+        return self.occupied[row, col]
+
+    def inflate(self, radius: float) -> np.ndarray:
+        """Boolean raster of cells within ``radius`` of an obstacle (the robot's configuration space)."""
+        return self.distance <= radius
+
+
 def _cell_centers(shape: tuple[int, int], res: float) -> np.ndarray:
     ny, nx = shape
     xs = (np.arange(nx) + 0.5) * res
@@ -130,17 +175,25 @@ def _cell_centers(shape: tuple[int, int], res: float) -> np.ndarray:
     return np.stack([gx, gy], axis=-1)
 
 
-def rasterize(scenario: Scenario, resolution: float = 0.1) -> np.ndarray:
+def rasterize(
+    scenario: Scenario,
+    resolution: float = 0.1,
+    window: tuple[int, int, int, int] | None = None,
+    obstacles: tuple[Obstacle, ...] | None = None,
+) -> np.ndarray:
     """Boolean raster (ny, nx): a cell is occupied when its centre lies in raw geometry.
 
     Painted primitive by primitive over each one's bounding window, with the same closed
     inequalities as ``Scenario.is_occupied``, so the two agree exactly at cell centres.
+    ``window`` (row0, row1, col0, col1) paints only that block of the world's raster (the same
+    cells, bit for bit); ``obstacles`` replaces the scenario's (a caller's pre-filtered list).
     """
-    ny, nx = _grid_shape(scenario, resolution)
-    xs = (np.arange(nx) + 0.5) * resolution
-    ys = (np.arange(ny) + 0.5) * resolution
-    occ = np.zeros((ny, nx), dtype=bool)
-    for o in scenario.all_obstacles:
+    ny, nx = grid_shape(scenario, resolution, limit=MAX_CELLS if window is None else None)
+    r0, r1, c0, c1 = window or (0, ny, 0, nx)
+    xs = (np.arange(c0, c1) + 0.5) * resolution
+    ys = (np.arange(r0, r1) + 0.5) * resolution
+    occ = np.zeros((r1 - r0, c1 - c0), dtype=bool)
+    for o in scenario.all_obstacles if obstacles is None else obstacles:
         if isinstance(o, Box):
             cols = np.flatnonzero((xs >= o.min[0]) & (xs <= o.max[0]))
             rows = np.flatnonzero((ys >= o.min[1]) & (ys <= o.max[1]))
@@ -157,35 +210,47 @@ def rasterize(scenario: Scenario, resolution: float = 0.1) -> np.ndarray:
     return occ
 
 
-def build_grid(scenario: Scenario, resolution: float = 0.1) -> OccupancyGrid:
-    """Rasterise a scenario and compute its signed distance field (metres, cell-centre based).
+def signed_field(occ: np.ndarray, resolution: float, cap: float | None = None) -> np.ndarray:
+    """Signed distance (m) at cell centres of a raster: two Euclidean distance transforms.
 
     Outside distance: EDT to the nearest occupied centre minus half a cell (the surface lies
     between centres); inside: minus the EDT to the nearest free centre plus half a cell.
-    Both are accurate to about one cell, which the planner's margins absorb.
+    ``cap`` limits both EDTs (a tile computed with a halo of ``cap`` is exact below it).
     """
     from scipy import ndimage  # local: keeps scipy out of `validate` and `--help` start-up
 
-    occ = rasterize(scenario, resolution)
-    if occ.all():
-        raise ParameterError(f"{scenario.name}: the whole world is occupied at resolution {resolution} m")
     outside = ndimage.distance_transform_edt(~occ, sampling=resolution) if occ.any() else None
     if outside is None:
         outside = np.full(occ.shape, np.inf)
-    inside = ndimage.distance_transform_edt(occ, sampling=resolution)
+    inside = ndimage.distance_transform_edt(occ, sampling=resolution) if not occ.all() else np.full(occ.shape, np.inf)
+    if cap is not None:
+        outside = np.minimum(outside, cap)
+        inside = np.minimum(inside, cap)
     half = 0.5 * resolution
-    dist = np.where(occ, -(inside - half), outside - half)
+    return np.where(occ, -(inside - half), outside - half)
+
+
+def build_grid(scenario: Scenario, resolution: float = 0.1) -> OccupancyGrid:
+    """Rasterise a whole scenario and compute its signed distance field (``signed_field``).
+
+    The field is accurate to about one cell, which the planner's margins absorb.
+    """
+    occ = rasterize(scenario, resolution)
+    if occ.all():
+        raise ParameterError(f"{scenario.name}: the whole world is occupied at resolution {resolution} m")
+    dist = signed_field(occ, resolution)
     return OccupancyGrid(resolution, scenario.world.width, scenario.world.height, occ, dist)
 
 
-def _grid_shape(scenario: Scenario, resolution: float) -> tuple[int, int]:
+def grid_shape(scenario: Scenario, resolution: float, limit: int | None = MAX_CELLS) -> tuple[int, int]:
+    """(rows, columns) of the scenario's raster at ``resolution``; over ``limit`` cells is refused."""
     if not (np.isfinite(resolution) and resolution > 0):
         raise ParameterError(f"resolution: must be a positive number of metres (got {resolution})")
     nx = max(1, int(round(scenario.world.width / resolution)))
     ny = max(1, int(round(scenario.world.height / resolution)))
-    if nx * ny > MAX_CELLS:
+    if limit is not None and nx * ny > limit:
         raise ParameterError(
             f"resolution: {resolution} m gives {nx} x {ny} cells for {scenario.name}, "
-            f"over the limit of {MAX_CELLS:,}; use a coarser resolution"
+            f"over the limit of {limit:,}; use a coarser resolution"
         )
     return ny, nx

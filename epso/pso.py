@@ -47,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from epso.fitness import PENALTY_COLLISION, DistanceFn, Fitness, euclidean_distance
-from epso.occupancy import OccupancyGrid
+from epso.occupancy import GridQueries
 from epso.params import param
 
 UNSTATED_TERMS = ("none", "constant", "inverse-clearance")
@@ -248,7 +248,7 @@ SeedFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 def plan_waypoints(
     rng: np.random.Generator,
-    grid: OccupancyGrid,
+    grid: GridQueries,
     starts: np.ndarray,
     goals: np.ndarray,
     radius: float,

@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -37,6 +38,29 @@ PEN = {
     "robots": [{"name": "r1", "start": [3, 3], "goal": [8, 3]}, {"name": "r2", "start": [3, 10], "goal": [15.25, 15]}],
 }
 FAST = ["--param", "max_waypoints=6", "--param", "swarm_size=20"]
+# The largest world that validates, with long crossings (issue 11 item 1).
+BIG = {
+    "name": "big500",
+    "world": {"width": 500, "height": 500},
+    "obstacles": [
+        {"kind": "box", "min": [100, 100], "max": [110, 400]},
+        {"kind": "box", "min": [200, 50], "max": [210, 300]},
+        {"kind": "box", "min": [300, 200], "max": [310, 450]},
+        {"kind": "box", "min": [400, 100], "max": [410, 400]},
+        {"kind": "circle", "center": [250, 400], "radius": 10},
+    ],
+    "robots": [
+        {"name": "r1", "start": [20, 20], "goal": [480, 480]},
+        {"name": "r2", "start": [20, 480], "goal": [480, 20]},
+        {"name": "r3", "start": [250, 20], "goal": [250, 480]},
+    ],
+}
+PEAK_RSS = """
+import json, resource, sys
+from sim.cli import main
+code = main(sys.argv[1:])
+print(json.dumps({"code": code, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}), file=sys.stderr)
+"""
 
 
 def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
@@ -57,6 +81,46 @@ def easy(tmp_path: Path) -> Path:
     path = tmp_path / "easy.yaml"
     path.write_text(yaml.safe_dump(EASY))
     return path
+
+
+# --------------------------------------------------------------------------- 1: big worlds
+
+
+@pytest.fixture(scope="module")
+def big(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("big") / "big500.yaml"
+    path.write_text(yaml.safe_dump(BIG))
+    return path
+
+
+def test_biggest_world_validates_builds_and_renders(big: Path, tmp_path: Path) -> None:
+    assert cli("validate", str(big)).returncode == 0
+    scene = cli("scene", str(big), "-o", str(tmp_path / "s.xml"))
+    assert scene.returncode == 0 and "3 robots" in scene.stdout, scene.stderr
+    for w, h in ((640, 480), (300, 900)):  # wide and tall images both frame the whole world
+        png = tmp_path / f"top-{w}x{h}.png"
+        proc = cli("render", str(big), "-o", str(png), "--width", str(w), "--height", str(h))
+        assert proc.returncode == 0, proc.stderr
+        from PIL import Image
+
+        img = np.asarray(Image.open(png).convert("RGB")).astype(int)
+        assert img.shape == (h, w, 3)
+        margin = img[2, 2] if w > h else img[2, w // 2]  # outside the square world (letterbox)
+        wall_row, wall_col = (h // 2, (w - int(h / 1.02)) // 2 + 2) if w > h else ((h - int(w / 1.02)) // 2 + 2, w // 2)
+        assert np.abs(img[h // 2, w // 2] - margin).sum() > 20  # the floor is in frame, not background
+        assert np.abs(img[wall_row, wall_col] - margin).sum() > 20  # and so is the world's edge
+
+
+def test_biggest_world_plans_in_little_memory_and_runs(big: Path, tmp_path: Path) -> None:
+    proc = subprocess.run([sys.executable, "-c", PEAK_RSS, "plan", str(big), "--planner", "epso-safe", "--json"],
+                          capture_output=True, text=True, timeout=300)
+    report = json.loads(proc.stderr.strip().splitlines()[-1])
+    assert report["code"] in (0, 1) and json.loads(proc.stdout)["robots"][2]["reached_goal"], proc.stderr
+    assert report["rss_mb"] < 500, report  # was 1.1-1.8 GB with one dense 0.1 m field
+    trial = cli("trial", str(big), "--planner", "mpso", "--dynamics", "kinematic", "--time-limit", "2",
+                "--out", str(tmp_path / "run"))
+    assert trial.returncode in (0, 1) and "Traceback" not in trial.stderr, trial.stderr
+    assert json.loads((tmp_path / "run" / "result.json").read_text())["sim_time_s"] > 1.9
 
 
 # --------------------------------------------------------------------------- 3: outputs checked first

@@ -11,15 +11,17 @@ from functools import lru_cache
 from typing import Any
 
 from epso.geodesic import FreeSpaceGraph, GeodesicField, free_space, geodesic_field
-from epso.occupancy import OccupancyGrid, build_grid
+from epso.occupancy import GridQueries
 from epso.scenario import Scenario
+from epso.tiled_grid import planning_grid
 
 
 @dataclass
 class MapCache:
     """Per-geometry data shared by every plan on the same map (built lazily, then reused)."""
 
-    grid: OccupancyGrid
+    grid: GridQueries
+    """Dense for ordinary worlds, tiled for huge ones (epso.tiled_grid.planning_grid)."""
     spaces: dict[tuple[float, float], FreeSpaceGraph] = field(default_factory=dict)
     fields: dict[tuple[float, float, float, float], GeodesicField] = field(default_factory=dict)
 
@@ -46,4 +48,4 @@ def map_cache(scenario: Scenario, resolution: float) -> MapCache:
 @lru_cache(maxsize=8)
 def _cached(world: Any, obstacles: tuple, resolution: float, name: str) -> MapCache:
     stub = Scenario(name=name, world=world, obstacles=obstacles, robots=())
-    return MapCache(build_grid(stub, resolution))
+    return MapCache(planning_grid(stub, resolution))

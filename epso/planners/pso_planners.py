@@ -25,7 +25,7 @@ import numpy as np
 from epso.fitness import DistanceFn, segment_clearance
 from epso.geodesic import GeodesicField
 from epso.metrics import MetricParams
-from epso.occupancy import OccupancyGrid
+from epso.occupancy import GridQueries
 from epso.params import flat_dict
 from epso.planners.mapcache import MapCache, map_cache
 from epso.planners.registry import Planner, PlannerOutput, register_planner
@@ -147,7 +147,7 @@ def _stacked_distance(fields_: list[GeodesicField]) -> DistanceFn:
     return distance
 
 
-def _geodesic_seeds(fields_: list[GeodesicField], grid: OccupancyGrid, radius: float, p: SwarmParams) -> SeedFn:
+def _geodesic_seeds(fields_: list[GeodesicField], grid: GridQueries, radius: float, p: SwarmParams) -> SeedFn:
     """SeedFn: for each robot, the farthest point of its geodesic path (within the search disc) in clear view."""
 
     def seeds(pos: np.ndarray, active: np.ndarray) -> np.ndarray:
@@ -168,7 +168,7 @@ def _geodesic_seeds(fields_: list[GeodesicField], grid: OccupancyGrid, radius: f
     return seeds
 
 
-def smooth(waypoints: np.ndarray, grid: OccupancyGrid, radius: float, c: PsoConfig) -> np.ndarray:
+def smooth(waypoints: np.ndarray, grid: GridQueries, radius: float, c: PsoConfig) -> np.ndarray:
     """The path the controller tracks: waypoints (mpso), global Bezier (epso), free G1 corners (epso-safe)."""
     sm = c.smoother
     if sm.smoothing == "global-bezier":
