@@ -460,7 +460,7 @@ QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
 )
-"""About 10 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
+"""About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
 
 @dataclass(frozen=True)

@@ -192,6 +192,19 @@ def test_seed_at_the_bound_is_accepted(easy: Path) -> None:
     assert proc.returncode in (0, 1) and "Traceback" not in proc.stderr, proc.stderr
 
 
+# --------------------------------------------------------------------------- 11: large plots
+
+
+def test_sixteen_robot_plot_is_a_grid_not_a_strip(tmp_path: Path) -> None:
+    from PIL import Image
+
+    png = tmp_path / "p16.png"
+    proc = cli("plan", "crossing-16", "--planner", "mpso", "--plot", str(png), *FAST)
+    assert proc.returncode in (0, 1) and png.exists(), proc.stderr
+    w, h = Image.open(png).size
+    assert h > 1000 and w / h < 2 and w < 4000, (w, h)  # was 9152 x 594: one row of 16 panels
+
+
 # --------------------------------------------------------------------------- 8: unreachable goal
 
 

@@ -14,10 +14,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         "bench",
         help="speed figures for this machine",
         description="Measure planning, mj_step, trial-loop and recording speed, each against a baseline run in "
-        "this process, with the ratio and its goal (about 30-60 s; --quick about 10 s).",
+        "this process, with the ratio and its goal (about a minute; --quick about 15 s).",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    p.add_argument("--quick", action="store_true", help="fewer repeats and shorter trials (about 10 s)")
+    p.add_argument("--quick", action="store_true", help="fewer repeats and shorter trials (about 15 s)")
     p.set_defaults(func=run)
 
 

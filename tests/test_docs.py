@@ -1,0 +1,88 @@
+"""The README stays true: every command in its ```bash blocks runs, and its ```python blocks execute.
+
+Found by scanning, not listed by hand, so sections other people add are covered too: each
+line (or ``&&`` segment) of a ```bash block that starts with ``epso-sim`` is run through
+``python -m sim.cli`` in a scratch directory. Exit 0 or 1 (a trial that did not succeed) is
+fine; exit 2 means the README shows a command the CLI refuses, a traceback means it crashes.
+Other lines (installing, the test suite itself, the rerun viewer, a GUI) are not run, and
+the few commands too slow for the suite are in ``TOO_LONG`` with the test that runs them.
+Trials are cut to ``TRIAL_LIMIT_S`` simulated seconds (the command's own option for it).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+TRIAL_LIMIT_S = "2"
+SHELL_OPERATORS = ("|", ">", ">>", "2>", "<")
+TOO_LONG: dict[str, str] = {
+    "epso-sim bench": "a minute of timing (tests/test_bench.py runs `bench --quick` and checks its JSON)",
+    "epso-sim reproduce": "the whole thesis study (its own tests run a small one)",
+}
+"""Command prefixes not run here, each with the reason and where it is covered instead."""
+
+
+def code_blocks(text: str, language: str) -> list[str]:
+    """Bodies of the fenced blocks opened with ```<language>."""
+    return re.findall(rf"^```{language}[ \t]*\n(.*?)^```", text, flags=re.S | re.M)
+
+
+def readme_commands() -> list[str]:
+    """Every ``epso-sim ...`` command in README ```bash blocks (``&&`` chains split, comments dropped)."""
+    out = []
+    for block in code_blocks(README.read_text(encoding="utf-8"), "bash"):
+        for line in block.replace("\\\n", " ").splitlines():
+            for part in line.split("&&"):
+                cmd = part.split(" #", 1)[0].strip()
+                if cmd.startswith("epso-sim ") and not any(cmd.startswith(p) for p in TOO_LONG):
+                    out.append(cmd)
+    return out
+
+
+def test_readme_shows_commands() -> None:
+    cmds = readme_commands()
+    assert any(c.startswith("epso-sim trial") for c in cmds) and len(cmds) >= 3, cmds
+
+
+@pytest.fixture(scope="module")
+def scratch(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A working directory where the project's relative paths (models/, reference/) resolve."""
+    d = tmp_path_factory.mktemp("readme")
+    for name in ("models", "reference", "scripts"):
+        if (ROOT / name).exists():
+            (d / name).symlink_to(ROOT / name)
+    return d
+
+
+@pytest.mark.parametrize("command", readme_commands())
+def test_readme_command_runs(command: str, scratch: Path) -> None:
+    args = shlex.split(command)[1:]
+    for i, token in enumerate(args):  # run the epso-sim stage of a pipe or redirect
+        if token in SHELL_OPERATORS:
+            args = args[:i]
+            break
+    if args and args[0] == "trial" and "--time-limit" not in args:
+        args += ["--time-limit", TRIAL_LIMIT_S]
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run([sys.executable, "-m", "sim.cli", *args], cwd=scratch, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
+    assert proc.returncode in (0, 1), f"{command!r} exited {proc.returncode}: {proc.stderr[-1500:]}"
+
+
+@pytest.mark.parametrize("index", range(len(code_blocks(README.read_text(encoding="utf-8"), "python"))))
+def test_readme_python_block_runs(index: int, scratch: Path) -> None:
+    code = code_blocks(README.read_text(encoding="utf-8"), "python")[index]
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    proc = subprocess.run([sys.executable, "-c", code], cwd=scratch, env=env, capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
