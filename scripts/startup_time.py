@@ -1,6 +1,7 @@
 """Start-up time of the light commands: wall time of a fresh `python -m sim.cli ...` process.
 
-Median of N runs each, beside two baselines from the same run (a bare interpreter, and one that
+Median of N runs each (wall, and CPU seconds of the child, steadier on a loaded machine),
+beside two baselines from the same run (a bare interpreter, and one that
 imports only numpy, pydantic and yaml, which `validate` needs), so a loaded machine shows as a
 slower baseline rather than as a regression. Goal (issue 12): validate thesis-env1 <= 0.3 s.
 
@@ -10,6 +11,7 @@ slower baseline rather than as a regression. Goal (issue 12): validate thesis-en
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import subprocess
 import sys
@@ -24,23 +26,27 @@ CASES = {
 }
 
 
-def median_wall(cmd: list[str], runs: int) -> float:
-    """Median wall seconds of ``runs`` fresh processes running ``cmd`` (output discarded)."""
-    times = []
+def median_times(cmd: list[str], runs: int) -> tuple[float, float]:
+    """Median wall and CPU (user + system) seconds of ``runs`` fresh processes running ``cmd``."""
+    walls, cpus = [], []
     for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - t0)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
-    """Print one line per case: median wall seconds."""
+    """Print one line per case: median wall and CPU seconds."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=9)
     runs = parser.parse_args().runs
     for label, cmd in CASES.items():
-        print(f"{label:<32} {median_wall(cmd, runs):6.3f} s (median of {runs})")
+        wall, cpu = median_times(cmd, runs)
+        print(f"{label:<32} wall {wall:6.3f} s, cpu {cpu:6.3f} s (medians of {runs})")
 
 
 if __name__ == "__main__":

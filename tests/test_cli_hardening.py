@@ -56,11 +56,13 @@ BIG = {
     ],
 }
 PEAK_RSS = """
-import json, resource, sys
+import json, sys
 from sim.cli import main
 code = main(sys.argv[1:])
-print(json.dumps({"code": code, "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}), file=sys.stderr)
+hwm = next(line for line in open("/proc/self/status") if line.startswith("VmHWM:"))
+print(json.dumps({"code": code, "rss_mb": int(hwm.split()[1]) / 1024}), file=sys.stderr)
 """
+# VmHWM, not ru_maxrss: the latter survives exec, so a child of a big pytest process reports the parent's peak.
 
 
 def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess:
