@@ -85,6 +85,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"results: {args.out}")
     for name, path in (records or {}).items():
         print(f"recording ({name}): {path}")
+    for name, path in (plots or {}).items():
+        print(f"figure ({name}): {path}")
     return _report_failures(results)
 
 
