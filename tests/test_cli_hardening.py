@@ -35,7 +35,10 @@ PEN = {
         {"kind": "box", "min": [13, 13], "max": [13.5, 17]},
         {"kind": "box", "min": [17, 13], "max": [17.5, 17]},
     ],
-    "robots": [{"name": "r1", "start": [3, 3], "goal": [8, 3]}, {"name": "r2", "start": [3, 10], "goal": [15.25, 15]}],
+    "robots": [
+        {"name": "r1", "start": [3, 3], "goal": [4.5, 3]},
+        {"name": "r2", "start": [3, 10], "goal": [15.25, 15]},
+    ],
 }
 FAST = ["--param", "max_waypoints=6", "--param", "swarm_size=20"]
 # The largest world that validates, with long crossings (issue 11 item 1).
@@ -213,7 +216,7 @@ def test_sixteen_robot_plot_is_a_grid_not_a_strip(tmp_path: Path) -> None:
 def test_plan_exits_1_when_a_goal_is_not_reached(tmp_path: Path) -> None:
     pen = tmp_path / "pen.yaml"
     pen.write_text(yaml.safe_dump(PEN))
-    proc = cli("plan", str(pen), "--planner", "mpso", *FAST, timeout=60)
+    proc = cli("plan", str(pen), "--planner", "epso-safe", *FAST, timeout=60)
     assert proc.returncode == 1, proc.stderr
     assert proc.stderr.strip().splitlines() == ["plan does not reach the goal: r2"]
     assert "r2" in proc.stdout and "False" in proc.stdout  # the table is still printed
