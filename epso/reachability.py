@@ -69,6 +69,7 @@ def region_labels(free: np.ndarray) -> np.ndarray:
     parent = list(range(len(r0)))
 
     def find(k: int) -> int:
+        """Root of run k's set (with path halving)."""
         while parent[k] != k:
             parent[k] = parent[parent[k]]
             k = parent[k]

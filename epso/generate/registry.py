@@ -59,6 +59,7 @@ def register_family(name: str, description: str, config_type: type) -> Callable:
     """Decorator: register ``build(config, rng, name) -> dict`` as family ``name`` with its config type."""
 
     def wrap(build: Callable[[Any, np.random.Generator, str], dict[str, Any]]) -> Callable:
+        """Register ``build`` under ``name`` (twice is a bug, not an override)."""
         if name in _FAMILIES:
             raise ValueError(f"scenario family {name!r} registered twice")
         _FAMILIES[name] = Family(name, description, config_type, build)

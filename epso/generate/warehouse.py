@@ -93,6 +93,7 @@ def _station_rows(config: WarehouseConfig, radius: float) -> np.ndarray:
 
 
 def _box(name: str, lo: tuple[float, float], hi: tuple[float, float], height: float) -> dict[str, Any]:
+    """A box obstacle entry with millimetre-rounded corners."""
     return {"kind": "box", "name": name, "min": [mm(lo[0]), mm(lo[1])], "max": [mm(hi[0]), mm(hi[1])],
             "height": height}
 
