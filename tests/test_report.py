@@ -228,6 +228,10 @@ def test_store_without_plan_or_trajectory_fields(tmp_path: Path, real_rows: list
                 for k in ("plan", "trajectory", "status"):
                     rob.pop(k, None)
         old.append((s, st, r))
+    paths_only = json.loads(json.dumps(real_rows[0][2]))
+    for rob in paths_only["robots"]:  # a trial of explicit paths stores only path and waypoints
+        rob["plan"] = {k: rob["plan"][k] for k in ("path", "waypoints")}
+    old.append(({**real_rows[0][0], "seed": 99}, real_rows[0][1], paths_only))
     d = build_report(write_store(tmp_path / "old", old))
     flagged = [o for o in d.observations if o.cell.layer == "planned"]
     assert flagged and all(o.ok and o.flag == "plan validity not stored" for o in flagged)

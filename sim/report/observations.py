@@ -105,7 +105,7 @@ def layer_of(spec: Mapping[str, Any]) -> str:
 def _plan_ok(robot: Mapping[str, Any]) -> tuple[bool, str]:
     """Whether a robot's plan counts (collision-free and at the goal) and the flag when not."""
     plan = plan_record(robot)
-    if not plan:
+    if "reached_goal" not in plan or "collision_free" not in plan:  # none stored, or explicit paths only
         return True, UNCHECKED
     if not plan.get("reached_goal", False):
         return False, "plan ends short of the goal"
