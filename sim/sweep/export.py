@@ -74,12 +74,22 @@ def flat_rows(trials: Iterable[StoredTrial]) -> Iterator[dict[str, Any]]:
             yield {**base, **robot_columns(robot, i)}
 
 
+def column_order(rows: list[dict[str, Any]]) -> list[str]:
+    """Every key of every row, first seen first, with the swept ``param.*``/``family.*`` columns
+    right after the trial's identity (whatever block first used them)."""
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    swept = [c for c in columns if c.startswith(("param.", "family."))]
+    rest = [c for c in columns if c not in swept]
+    at = rest.index("coordination") + 1 if "coordination" in rest else len(rest)
+    return [*rest[:at], *swept, *rest[at:]]
+
+
 def export(store_dir: str | Path, fmt: str, out: str | Path) -> int:
     """Write the store's flat rows to ``out`` in ``fmt``; returns the number of rows."""
     if fmt not in FORMATS:
         raise InputError(f"--format: must be one of {', '.join(FORMATS)} (got {fmt!r})")
     rows = list(flat_rows(read_trials(store_dir)))
-    columns = list(dict.fromkeys(k for row in rows for k in row))
+    columns = column_order(rows)
     out = Path(out)
     tmp = out.with_name(f".{out.name}.partial")
     if fmt == "csv":
