@@ -15,7 +15,7 @@ from sim.sweep.executor import ExecutorOptions
 from sim.sweep.expand import expand, trial_key
 from sim.sweep.runner import run_sweep
 from sim.sweep.schema import load_sweep
-from sim.sweep.store import insert_trial, open_store, read_trials
+from sim.sweep.store import insert_trial, open_store, read_meta, read_trials
 
 BAD = [
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 1, colour: red}]",
@@ -118,6 +118,10 @@ def test_sweep_stores_errors_and_exports_one_row_per_robot(tmp_path):
     again = run_sweep([*trials, broken], tmp_path / "out", sweep_name="tiny-sweep",
                       options=ExecutorOptions(workers=1), progress=False, retry_errors=True)
     assert (again.already, again.stored, again.errors) == (4, 1, 1)  # only the error row ran again
+    conn = open_store(tmp_path / "out")
+    meta = read_meta(conn)
+    conn.close()
+    assert meta["sweep"] == "tiny-sweep" and float(meta["created_at"]) <= float(meta.get("last_run_at", "inf"))
     plan_only = [t for t in rows.values() if t.spec["dynamics"] == "plan"]
     assert len(plan_only) == 2 and all(r["plan"]["length_m"] > 20 for t in plan_only for r in t.result["robots"])
     for fmt in ("csv", "jsonl", "parquet"):

@@ -23,7 +23,7 @@ from typing import Any, TextIO
 from epso import __version__
 from sim.sweep.executor import ExecutorOptions, WorkerLost, make_executor
 from sim.sweep.expand import Trial, canonical_json, group_trials
-from sim.sweep.store import delete_errors, insert_trial, open_store, stored_keys, write_meta
+from sim.sweep.store import delete_errors, insert_trial, open_store, read_meta, stored_keys, write_meta
 from sim.sweep.trial import Outcome
 
 POLL_S = 0.2
@@ -100,7 +100,8 @@ def run_sweep(  # noqa: PLR0913
     log = log or sys.stderr
     started = time.perf_counter()
     conn = open_store(out_dir, create=True)
-    write_meta(conn, {"sweep": sweep_name, **(meta or {})})
+    first = {} if "created_at" in read_meta(conn) else {"created_at": f"{time.time():.3f}"}
+    write_meta(conn, {"sweep": sweep_name, **first, **(meta or {})})
     if retry_errors:
         delete_errors(conn, (t.key for t in trials))
     done = stored_keys(conn)
