@@ -13,6 +13,9 @@ import pytest
 
 HEAVY = ("mujoco", "scipy", "rerun", "matplotlib", "ray", "ompl", "numba", "sim.trial", "sim.scene")
 
+HELP_ONLY_LIGHT = ("numpy", "pydantic", "yaml", "sim.avoidance", "epso.planners", "epso.scenario")
+"""`--help` builds every command's parser and nothing else: not even numpy."""
+
 PROBE = """
 import contextlib, io, json, sys
 from sim.cli import main
@@ -32,5 +35,6 @@ def test_light_commands_import_no_heavy_package(argv: list[str]) -> None:
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout.strip().splitlines()[-1])
     assert report["code"] == 0
-    heavy = [m for m in report["modules"] if any(m == h or m.startswith(h + ".") for h in HEAVY)]
-    assert heavy == [], f"{' '.join(argv)} imports {heavy[:8]}"
+    heavy_here = HEAVY + (HELP_ONLY_LIGHT if argv == ["--help"] else ())
+    heavy = [m for m in report["modules"] if any(m == h or m.startswith(h + ".") for h in heavy_here)]
+    assert heavy == [], f"{' '.join(argv)} imports {heavy[:8]}: command modules import heavy packages in run()"

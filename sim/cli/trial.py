@@ -24,8 +24,6 @@ from sim.cli.args import (
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``trial`` subcommand."""
-    from sim.avoidance import avoidance_names  # numpy only: the registry lists the modes for --help
-
     p = sub.add_parser(
         "trial",
         help="run planned paths under MuJoCo physics and measure what happened",
@@ -43,9 +41,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
                    help="sim seconds (default: 3 x the longest path at cruise speed)")
     p.add_argument("--avoidance", default="yield", metavar="MODE",
-                   help=f"one of {', '.join(avoidance_names())} (yield, the default: lower priority waits; "
+                   help="yield (the default: lower priority waits), thesis, none or orca ("
                    "thesis: random turn, thesis 3.3.2; orca: optimal reciprocal collision avoidance); "
-                   "any registered with sim.avoidance.register_avoidance")
+                   "any registered with sim.avoidance.register_avoidance (the registry is not imported "
+                   "for --help: start-up stays light)")
     p.add_argument("--coordination", choices=("none", "priority"), default="none",
                    help="priority: time the paths in space-time before driving (prioritized planning, "
                    "docs/coordination.md); none (default)")
