@@ -55,7 +55,8 @@ def test_head_on_on_one_line_cannot_be_resolved_by_waiting() -> None:
     assert isinstance(out, Blocked) and out.robots == (0,)
 
 
-@pytest.mark.parametrize("planner", ["mpso", pytest.param("epso-safe", marks=pytest.mark.slow)])
+@pytest.mark.slow  # the 100 m floor below covers the same crowd in the default run
+@pytest.mark.parametrize("planner", ["mpso", "epso-safe"])
 def test_crossing_16_keeps_separation(planner: str) -> None:
     s = load_scenario("crossing-16")
     c = coordinate(s, [r.path for r in plan(s, planner, 0).robots])
