@@ -25,6 +25,7 @@ def main() -> None:
     ap.add_argument("--dynamics", action="append", default=[], help="only these dynamics (repeatable)")
     ap.add_argument("--workers", default="1,2", help="comma list of worker counts (default 1,2)")
     ap.add_argument("--executor", default="local")
+    ap.add_argument("--repeats", type=int, default=1, help="interleave the counts this many times, report medians")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     sweep = load_sweep(args.file)
@@ -32,7 +33,7 @@ def main() -> None:
         sweep = sweep.with_runs(args.runs)
     trials = [t for t in expand(sweep) if (not args.block or t.spec["block"] in args.block)
               and (not args.dynamics or t.spec["dynamics"] in args.dynamics)]
-    rows = worker_scaling(trials, [int(n) for n in args.workers.split(",")], args.executor)
+    rows = worker_scaling(trials, [int(n) for n in args.workers.split(",")], args.executor, args.repeats)
     if args.json:
         print(json.dumps([r.__dict__ for r in rows], indent=2))
         return

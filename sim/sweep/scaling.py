@@ -8,6 +8,7 @@ the 1-worker run of the same call are what to compare.
 
 from __future__ import annotations
 
+import statistics
 import tempfile
 import time
 from collections.abc import Sequence
@@ -50,15 +51,27 @@ def time_workers(trials: Sequence[Trial], workers: int, executor: str = "local")
 
 
 def worker_scaling(
-    trials: Sequence[Trial], counts: Sequence[int] = (1, 2), executor: str = "local"
+    trials: Sequence[Trial], counts: Sequence[int] = (1, 2), executor: str = "local", repeats: int = 1
 ) -> list[Throughput]:
-    """Throughput per worker count, each against the first count's wall time."""
+    """Throughput per worker count, each against the first count's wall time.
+
+    With ``repeats`` > 1 the counts are interleaved (1, 2, 1, 2, ...) and each count's median
+    wall time is used, so a change in the machine's other load hits every count alike.
+    """
     if executor == "local":
         start_forkserver()
+    walls: dict[int, list[float]] = {n: [] for n in counts}
+    cpus: dict[int, list[float]] = {n: [] for n in counts}
+    stored: dict[int, int] = {}
+    for _ in range(max(1, repeats)):
+        for n in counts:
+            wall, stored[n], cpu = time_workers(trials, n, executor)
+            walls[n].append(wall)
+            cpus[n].append(cpu)
     out: list[Throughput] = []
     for n in counts:
-        wall, stored, cpu = time_workers(trials, n, executor)
+        wall = statistics.median(walls[n])
         base = out[0].wall_s if out else wall
-        out.append(Throughput(n, stored, wall, stored / wall if wall > 0 else 0.0,
-                              base / wall if wall > 0 else 0.0, cpu))
+        out.append(Throughput(n, stored[n], wall, stored[n] / wall if wall > 0 else 0.0,
+                              base / wall if wall > 0 else 0.0, statistics.median(cpus[n])))
     return out
