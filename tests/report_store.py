@@ -43,11 +43,15 @@ def run_result(scenario: str, planner: str, seed: int, dynamics: str = "kinemati
     p = make_plan(scenario, planner, seed, **params)
     res = run_trial(scenario, planner, seed, dynamics=dynamics, plan=p)
     d = res.to_dict()
-    if with_plan:
-        for i, r in enumerate(d["robots"]):
-            r["plan"] = p.robots[i].to_dict()
-            r["trajectory"] = decimate(res.trajectory[:, i])
-            r["status"] = "success" if r["reached"] else "stuck"
+    for i, r in enumerate(d["robots"]):  # the trial's own fields when it stores them (result contract)
+        if with_plan:
+            r.setdefault("plan", p.robots[i].to_dict())
+            if not r.get("trajectory"):
+                r["trajectory"] = decimate(res.trajectory[:, i])
+            r.setdefault("status", "success" if r["reached"] else "stuck")
+        else:
+            for k in ("plan", "trajectory", "events"):
+                r.pop(k, None)
     return d
 
 
