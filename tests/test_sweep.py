@@ -181,3 +181,11 @@ def test_worker_scaling_reports_throughput_per_worker_count(tmp_path):
     assert [(r.workers, r.trials) for r in rows] == [(1, 4), (2, 4)]
     assert rows[0].speedup == 1.0 and rows[1].speedup == pytest.approx(rows[0].wall_s / rows[1].wall_s)
     assert all(r.trials_per_s > 0 and r.cpu_s > 0 for r in rows)
+
+
+def test_an_executor_that_does_not_start_writes_no_store(tmp_path):
+    trials = expand(load_sweep(write_sweep(tmp_path, block(seeds=1, dynamics="[plan]"))))
+    with pytest.raises(InputError, match="unknown executor 'nope'"):
+        run_sweep(trials, tmp_path / "out", sweep_name="tiny-sweep", executor="nope",
+                  options=ExecutorOptions(workers=1), progress=False)
+    assert not (tmp_path / "out").exists()

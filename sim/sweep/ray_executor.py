@@ -29,7 +29,10 @@ class RayExecutor:
             raise InputError('--executor: ray is not installed (pip install "epso-sim[ray]")') from None
         self.ray = ray
         if options.address:
-            ray.init(address=options.address, log_to_driver=False)
+            try:
+                ray.init(address=options.address, log_to_driver=False)
+            except (ConnectionError, RuntimeError, ValueError) as exc:
+                raise InputError(f"--address: cannot join the Ray cluster at {options.address} ({exc})") from None
             cpus = int(ray.cluster_resources().get("CPU", 1))
             self.slots = max(1, int(options.workers)) if options.workers else cpus
         else:

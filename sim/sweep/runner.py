@@ -23,7 +23,15 @@ from typing import Any, TextIO
 from epso import __version__
 from sim.sweep.executor import ExecutorOptions, WorkerLost, make_executor
 from sim.sweep.expand import Trial, canonical_json, group_trials
-from sim.sweep.store import delete_errors, insert_trial, open_store, read_meta, stored_keys, write_meta
+from sim.sweep.store import (
+    delete_errors,
+    insert_trial,
+    open_store,
+    read_meta,
+    store_path,
+    stored_keys,
+    write_meta,
+)
 from sim.sweep.trial import Outcome
 
 POLL_S = 0.2
@@ -99,22 +107,24 @@ def run_sweep(  # noqa: PLR0913
     returns what happened (never raises on a trial)."""
     log = log or sys.stderr
     started = time.perf_counter()
-    conn = open_store(out_dir, create=True)
-    first = {} if "created_at" in read_meta(conn) else {"created_at": f"{time.time():.3f}"}
-    write_meta(conn, {"sweep": sweep_name, **first, **(meta or {})})
-    if retry_errors:
-        delete_errors(conn, (t.key for t in trials))
-    done = stored_keys(conn)
+    done = _stored_keys(out_dir, retry_errors)
     todo = [t for t in trials if t.key not in done]
     groups = sorted(group_trials(todo), key=lambda g: -sum(COST.get(t.spec["dynamics"], 3.0) for t in g))
+    ex = make_executor(executor, options) if groups else None  # first: a failed start writes nothing
+    try:
+        conn = _prepare_store(out_dir, sweep_name, meta, [t.key for t in todo] if retry_errors else [])
+    except BaseException:
+        if ex is not None:
+            ex.close(now=True)
+        raise
     commit = git_commit()
     counts = {"stored": 0, "failures": 0, "errors": 0, "cpu_s": 0.0}
     stopped_by: str | None = None
     bar = _bar(len(trials), len(trials) - len(todo), progress)
     with _Stop(lambda msg: _say(bar, log, msg)) as stop:
-        ex = make_executor(executor, options) if groups else None
         try:
-            stopped_by = _drive(ex, groups, stop, lambda o, t: _store(conn, t, o, sweep_name, commit, counts, bar))
+            if ex is not None:
+                stopped_by = _drive(ex, groups, stop, lambda o, t: _store(conn, t, o, sweep_name, commit, counts, bar))
         finally:
             if ex is not None:
                 ex.close(now=stop.now or stopped_by == "worker")
@@ -122,6 +132,30 @@ def run_sweep(  # noqa: PLR0913
             conn.close()
     return SweepSummary(len(trials), len(trials) - len(todo), counts["stored"], counts["failures"],
                         counts["errors"], time.perf_counter() - started, counts["cpu_s"], stopped_by)
+
+
+def _prepare_store(out_dir: str | Path, sweep: str, meta: dict[str, str] | None, retry: list[str]) -> Any:
+    """Open (or create) the store, write the meta keys, delete the error rows about to be retried."""
+    conn = open_store(out_dir, create=True)
+    first = {} if "created_at" in read_meta(conn) else {"created_at": f"{time.time():.3f}"}
+    write_meta(conn, {"sweep": sweep, **first, **(meta or {})})
+    if retry:
+        delete_errors(conn, retry)
+    return conn
+
+
+def _stored_keys(out_dir: str | Path, without_errors: bool) -> set[str]:
+    """Keys already in the store (none when there is no store yet); errored keys left out if asked."""
+    if not store_path(out_dir).is_file():
+        return set()
+    conn = open_store(out_dir)
+    try:
+        keys = stored_keys(conn)
+        if without_errors:
+            keys -= {k for (k,) in conn.execute("SELECT key FROM trials WHERE status = 'error'")}
+        return keys
+    finally:
+        conn.close()
 
 
 def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[Outcome, Trial], None]) -> str | None:
