@@ -11,11 +11,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import ValidationError
 
 from epso.errors import ScenarioError
 from epso.geometry import (  # noqa: F401  (the two distance functions are re-exported: callers import them here)
@@ -25,81 +25,16 @@ from epso.geometry import (  # noqa: F401  (the two distance functions are re-ex
     signed_distance,
 )
 from epso.paths import SCENARIOS_DIR
-
-MAX_WORLD_M = 500.0
-"""Largest world side accepted: keeps a 0.1 m raster (and its distance field) in memory."""
-MAX_OBSTACLES = 10_000
-MAX_ROBOTS = 16
-NAME_PATTERN = r"^[a-z0-9][a-z0-9-]*$"
-
-Vec2 = tuple[float, float]
-
-
-# --------------------------------------------------------------------------- schema
-
-
-class _Strict(BaseModel):
-    """Base model: unknown keys rejected, NaN and infinity rejected, values frozen."""
-
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
-
-
-class WorldModel(_Strict):
-    width: float = Field(gt=0, le=MAX_WORLD_M)
-    height: float = Field(gt=0, le=MAX_WORLD_M)
-    walls: bool = True
-    wall_thickness: float = Field(default=1.0, gt=0, le=10.0)
-
-
-class BoxModel(_Strict):
-    kind: Literal["box"]
-    name: str | None = None
-    min: Vec2
-    max: Vec2
-    height: float = Field(default=2.0, gt=0, le=50.0)
-
-
-class CircleModel(_Strict):
-    kind: Literal["circle"]
-    name: str | None = None
-    center: Vec2
-    radius: float = Field(gt=0, le=MAX_WORLD_M)
-    height: float = Field(default=2.0, gt=0, le=50.0)
-
-
-class RobotEntryModel(_Strict):
-    name: str = Field(pattern=NAME_PATTERN, max_length=32)
-    start: Vec2
-    goal: Vec2
-    heading_deg: float | None = None
-
-
-class RobotConfigModel(_Strict):
-    """Overrides of the robot model; defaults describe the warehouse AMR of models/diffdrive.xml."""
-
-    radius: float = Field(default=0.35, ge=0.15, le=2.0)  # smaller robots tip in MuJoCo
-    wheel_radius: float = Field(default=0.1, gt=0.01, le=0.5)
-    track: float = Field(default=0.5, ge=0.2, le=3.0)  # narrower tips in turns
-    mass: float = Field(default=40.0, gt=0.1, le=2000.0)
-    cruise_speed: float = Field(default=1.0, gt=0, le=5.0)
-    max_speed: float = Field(default=1.5, gt=0, le=10.0)
-    rays_per_sector: int = Field(default=5, ge=1, le=64)
-    sectors: int = Field(default=3, ge=1, le=12)
-    sector_deg: float = Field(default=60.0, gt=0, le=120.0)
-    ray_range: float = Field(default=5.0, gt=0.1, le=100.0)
-
-
-class ScenarioModel(_Strict):
-    name: str = Field(pattern=NAME_PATTERN, max_length=64)
-    description: str | None = None
-    world: WorldModel
-    obstacles: list[Annotated[BoxModel | CircleModel, Field(discriminator="kind")]] = Field(
-        default_factory=list, max_length=MAX_OBSTACLES
-    )
-    robots: list[RobotEntryModel] = Field(min_length=1, max_length=MAX_ROBOTS)
-    robot: RobotConfigModel = Field(default_factory=RobotConfigModel)
-    planner: dict[str, float | int | str | bool | list[float]] = Field(default_factory=dict)
-
+from epso.scenario_schema import (  # noqa: F401  (limits re-exported: callers read them here)
+    MAX_OBSTACLES,
+    MAX_ROBOTS,
+    MAX_WORLD_M,
+    NAME_PATTERN,
+    BoxModel,
+    ScenarioModel,
+    Vec2,
+    describe_validation_error,
+)
 
 # --------------------------------------------------------------------------- values
 
@@ -301,40 +236,6 @@ def scenario_from_dict(
     scenario = _build(model, source)
     _check_semantics(scenario, where)
     return scenario
-
-
-def describe_validation_error(exc: ValidationError) -> str:
-    """First pydantic error as 'field.path: message (got value)', plus a count of the rest.
-
-    Public so every pydantic-validated file (scenarios, sweep files) words its errors alike."""
-    errors = exc.errors()
-    first = errors[0]
-    loc = _format_loc(first["loc"])
-    msg = first["msg"]
-    if first["type"] == "extra_forbidden":
-        msg = "unknown key"
-    got = first.get("input")
-    got_text = "" if first["type"] == "missing" else f" (got {_short(got)})"
-    more = f" (and {len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
-    return f"{loc}: {msg}{got_text}{more}"
-
-
-def _format_loc(loc: tuple[Any, ...]) -> str:
-    """('robots', 1, 'start') -> 'robots[1].start'; drops pydantic's union-tag segments."""
-    out = ""
-    for i, part in enumerate(loc):
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif i > 0 and isinstance(loc[i - 1], int) and part in ("box", "circle"):
-            continue
-        else:
-            out += f".{part}" if out else str(part)
-    return out or "<top level>"
-
-
-def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _build(model: ScenarioModel, source: Path | None) -> Scenario:
