@@ -216,6 +216,19 @@ def _track(
     return np.minimum(new, paths.length), err.take(k)
 
 
+def reacquire(paths: PathSet, state: ControllerState, pose: np.ndarray, mask: np.ndarray) -> ControllerState:
+    """Progress of the ``mask`` robots moved back to the nearest path point not beyond it: for a
+    robot that avoidance drove back along its path (the windowed search never goes back)."""
+    progress = state.progress.copy()
+    for r in np.flatnonzero(mask):
+        n = int(paths.last[r]) + 1
+        pts, arc = paths.points[r, :n], paths.arc[r, :n]
+        d2 = ((pts - pose[r, :2]) ** 2).sum(axis=1)
+        d2[arc > progress[r]] = np.inf
+        progress[r] = float(arc[int(np.argmin(d2))])
+    return ControllerState(progress, state.rotating, state.arrived, state.v_cmd)
+
+
 def point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Point (R, 2) and unit tangent (R, 2) at arc length s (R,) along each path."""
     z, tz = _point_at(paths, s)

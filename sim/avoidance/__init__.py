@@ -4,7 +4,7 @@ Owns the avoidance modes and their registry: ``common`` (parameters, ray fan, st
 geometry, the ``AvoidanceMode`` base class), ``registry`` (``register_avoidance``,
 ``avoidance_names``, ``make_avoidance``) and one module per mode: ``yielding`` (``yield``,
 the default), ``thesis`` (thesis 3.3.2), ``none``, ``orca`` (ORCA, the math in sim.orca).
-Pure numpy: may import numpy, epso.errors and sim.orca only (no MuJoCo, nothing of
+Pure numpy: may import numpy, epso.errors, epso.geometry and sim.orca only (no MuJoCo, nothing of
 sim.trial). Adding a mode = one module with a class decorated
 ``@register_avoidance("name")`` (and an import line below, or an import anywhere before
 the trial runs).
@@ -16,6 +16,9 @@ import numpy as np
 
 from sim.avoidance.common import (
     ESCAPE,
+    SQ_ASIDE,
+    SQ_REVERSE,
+    SQ_WAIT,
     TRACK,
     TURN,
     AvoidanceMode,
@@ -56,7 +59,8 @@ def avoid_step(
 
 
 __all__ = [
-    "ESCAPE", "TRACK", "TURN", "AvoidanceMode", "AvoidanceParams", "AvoidanceState", "RayGeometry",
+    "ESCAPE", "SQ_ASIDE", "SQ_REVERSE", "SQ_WAIT",
+    "TRACK", "TURN", "AvoidanceMode", "AvoidanceParams", "AvoidanceState", "RayGeometry",
     "avoid_step", "avoidance_names", "check_avoidance", "classify_hits", "corridor_gap", "hit_points",
     "initial_avoidance", "make_avoidance", "register_avoidance",
 ]

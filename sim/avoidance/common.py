@@ -16,6 +16,8 @@ import numpy as np
 
 TRACK, TURN, ESCAPE = 0, 1, 2
 """Phases of the thesis behaviour."""
+SQ_REVERSE, SQ_ASIDE, SQ_WAIT = 1, 2, 3
+"""Phases of a yielder's narrow-passage episode: reverse out, step aside, wait aside."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,10 @@ class AvoidanceParams:
     """Yield when the closest approach at the intended velocities comes within this time (s) ..."""
     backoff_speed: float = 0.2
     """... and back off at this speed when the other robot's safety stop is because of us."""
+    backout_speed: float = 0.4
+    """Head-on in a passage too narrow to step aside (by the map): reverse out at this speed ..."""
+    pass_gap: float = 0.1
+    """... until there is room for a sidestep of 2 x robot_radius + pass_gap beside and ahead."""
     thesis_range: float = 1.5
     thesis_clear: float = 2.0
     """Thesis mode: turn until the front sector reads nothing closer than this."""
@@ -74,7 +80,8 @@ class RayGeometry:
 @dataclass(frozen=True)
 class AvoidanceState:
     """Per robot: whether it is yielding and to whom, the step-aside side and offset, the
-    thesis phase with its turn direction and escape distance left."""
+    thesis phase with its turn direction and escape distance left, the safety stop, and
+    whether it is backing out of a narrow passage (the monitor does not count that as idle)."""
 
     yielding: np.ndarray  # (R,) bool
     partner: np.ndarray  # (R,) int, -1 none
@@ -85,6 +92,12 @@ class AvoidanceState:
     turn_dir: np.ndarray  # (R,) +1/-1
     escape_left: np.ndarray  # (R,) metres
     stopped: np.ndarray  # (R,) bool: safety stop active
+    squeeze: np.ndarray  # (R,) int: narrow-passage episode, 0 none, SQ_REVERSE, SQ_ASIDE, SQ_WAIT
+
+    @property
+    def backing(self) -> np.ndarray:
+        """(R,) bool: in a narrow-passage episode (reversing out, stepping aside, waiting aside)."""
+        return self.squeeze > 0
 
     @property
     def active(self) -> np.ndarray:
@@ -95,10 +108,11 @@ class AvoidanceState:
 def initial_avoidance(n_robots: int) -> AvoidanceState:
     """No robot avoiding anything."""
     z = np.zeros(n_robots)
-    return AvoidanceState(
-        np.zeros(n_robots, bool), np.full(n_robots, -1), z, z, z, np.zeros(n_robots, int), np.ones(n_robots),
-        z, np.zeros(n_robots, bool),
-    )
+    def no() -> np.ndarray:
+        return np.zeros(n_robots, bool)
+
+    return AvoidanceState(no(), np.full(n_robots, -1), z, z, z, np.zeros(n_robots, int), np.ones(n_robots), z, no(),
+                          np.zeros(n_robots, int))
 
 
 def hit_points(distances: np.ndarray, rays: RayGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -38,5 +38,5 @@ def check_avoidance(name: str) -> str:
 
 
 def make_avoidance(params: AvoidanceParams, rays: RayGeometry, rng: np.random.Generator) -> AvoidanceMode:
-    """The mode ``params.mode``, built for one trial."""
+    """The mode ``params.mode``, built for one trial (the trial then ``attach``es the map)."""
     return _MODES[check_avoidance(params.mode)](params, rays, rng)

@@ -51,6 +51,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--priority", choices=("scenario", "longest-first"), default="scenario",
                    help="planning order for --coordination priority: scenario order (default) or the "
                    "longest path first")
+    p.add_argument("--drive-anyway", action="store_true",
+                   help="drive robots whose plan does not reach the goal (default: they stay put and the "
+                   "trial reports plan_failed for them before any physics)")
     p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
     p.add_argument("--plot", metavar="TRIAL.png",
                    help="write a figure of the map: each robot's planned path dashed, its driven trajectory "
@@ -102,7 +105,8 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
     with sim_time_bar(f"{name} seed {args.seed}") as progress:
         result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
                            avoidance=args.avoidance, observer=observer, progress=progress,
-                           coordination=args.coordination, priority=args.priority, **overrides)
+                           coordination=args.coordination, priority=args.priority,
+                           drive_anyway=args.drive_anyway, **overrides)
     if plots:
         _plot(result, s, plots[name])
     if outs:

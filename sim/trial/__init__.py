@@ -10,17 +10,26 @@ Owns: ``result`` (RobotResult, TrialResult, write_result), ``settings`` (TrialSe
 their checks), ``tracks`` (what each robot tracks), ``loop`` (the tick: observe -> track ->
 avoid -> monitor -> observer -> advance), ``monitor`` (goals, progress, stuck, touches,
 status), ``feed`` (the observer stage), ``metrics`` (per-robot numbers from the buffers),
-``tables`` (the CLI's text table), ``run`` (run_trial). May import epso, sim.backends,
+``outcome`` (the status rules), ``tables`` (the CLI's text table), ``run`` (run_trial). May import epso, sim.backends,
 sim.avoidance, sim.controller, sim.diffdrive, sim.scene, sim.robot; never sim.cli or sim.recording.
 """
 
 from sim.trial.loop import ControlHook
-from sim.trial.result import SCHEMA, STATUSES, RobotResult, TrialResult, write_result
+from sim.trial.result import (
+    EVENT_KINDS,
+    ROBOT_STATUSES,
+    SCHEMA,
+    STATUSES,
+    RobotResult,
+    TrialResult,
+    load_result,
+    write_result,
+)
 from sim.trial.run import run_trial
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings
 from sim.trial.tables import results_table
 
 __all__ = [
-    "MAX_TIME_LIMIT_S", "SCHEMA", "STATUSES", "ControlHook", "RobotResult", "TrialResult", "TrialSettings",
-    "results_table", "run_trial", "write_result",
+    "EVENT_KINDS", "MAX_TIME_LIMIT_S", "ROBOT_STATUSES", "SCHEMA", "STATUSES", "ControlHook", "RobotResult",
+    "TrialResult", "TrialSettings", "load_result", "results_table", "run_trial", "write_result",
 ]

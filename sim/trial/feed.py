@@ -1,4 +1,4 @@
-"""The observer stage of a tick: avoidance on/off events, step metrics and rays for sim.observer."""
+"""The observer stage of a tick: step metrics and rays for sim.observer (events come from the monitor)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,6 @@ from typing import Any
 
 import numpy as np
 
-from sim.avoidance import AvoidanceState
 from sim.backends import Backend, Observation, StaticField
 from sim.controller import Command
 
@@ -14,24 +13,17 @@ from sim.controller import Command
 class ObserverFeed:
     """Tells a TrialObserver about each tick with arrays the loop already has."""
 
-    def __init__(self, obs: Any, backend: Backend, field: StaticField, names: tuple[str, ...], mode: str) -> None:
-        self.obs, self.backend, self.field, self.names, self.mode = obs, backend, field, names, mode
-        self.active = np.zeros(backend.n_robots, bool)
+    def __init__(self, obs: Any, backend: Backend, field: StaticField) -> None:
+        self.obs, self.backend, self.field = obs, backend, field
 
     def event(self, text: str, level: str = "INFO") -> None:
         """An event at the backend's current step and time."""
         self.obs.on_event(self.backend.steps, self.backend.sim_time, text, level)
 
-    def tick(self, o: Observation, cmd: Command, wheels: np.ndarray, av: AvoidanceState) -> np.ndarray:
-        """Avoidance events, on_step and on_rays; returns the robots' static clearance (R,),
-        which the backend's contact gate reuses instead of computing it again."""
+    def tick(self, o: Observation, cmd: Command, wheels: np.ndarray) -> np.ndarray:
+        """on_step and on_rays; returns the robots' static clearance (R,), which the backend's
+        contact gate reuses instead of computing it again."""
         obs, b = self.obs, self.backend
-        active = av.active
-        changed = active != self.active
-        if np.count_nonzero(changed):
-            for i in np.flatnonzero(changed):
-                self.event(f"{self.names[i]}: avoidance ({self.mode}) {'on' if active[i] else 'off'}")
-        self.active = active
         measured = b.measured_wheel_rates(wheels)
         clearance = self.field.signed_distance(o.pose[:, :2])
         q = o.qpos

@@ -15,7 +15,7 @@ import numpy as np
 
 from sim.avoidance import AvoidanceMode, AvoidanceState
 from sim.backends import Backend
-from sim.controller import Command, ControllerState, PathSet, PursuitParams, initial_state, pursuit_step
+from sim.controller import Command, ControllerState, PathSet, PursuitParams, initial_state, pursuit_step, reacquire
 from sim.diffdrive import wheel_speeds
 from sim.robot import RobotGeometry
 from sim.trial.feed import ObserverFeed
@@ -37,6 +37,10 @@ class Tracker:
     def __call__(self, pose: np.ndarray, speed: np.ndarray, offset: np.ndarray) -> Command:
         cmd, self.state = pursuit_step(self.params, self.paths, self.state, pose, speed, self.dt, offset)
         return cmd
+
+    def reacquire(self, pose: np.ndarray, mask: np.ndarray) -> None:
+        """Robots that avoidance drove back along their path: find their progress again."""
+        self.state = reacquire(self.paths, self.state, pose, mask)
 
     def excused(self) -> np.ndarray | None:
         """Robots whose standing still is planned (None: none; the timed tracker's waits are)."""
@@ -74,17 +78,21 @@ def run_loop(  # noqa: PLR0913
     """Step until the monitor says the trial is over."""
     t0, c0 = time.perf_counter(), time.process_time()
     next_report = 0.0
+    rewind = getattr(track, "reacquire", None)
     while True:
         o = backend.observe()  # 1. observe: poses, speeds, rays
         if monitor.unstable(o, backend):
             break
+        if rewind is not None and np.count_nonzero(avoid.state.squeeze):
+            rewind(o.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
         cmd = track(o.pose, o.speed, avoid.state.offset)  # 2. track the path
         wheels = avoid(o.rays, o.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
         monitor.hold(wheels)
         if hook is not None:
             hook(backend.sim_time, wheels)
-        monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, track.excused())  # 5. goals, stuck
-        clearance = None if feed is None else feed.tick(o, cmd, wheels, avoid.state)  # the observer
+        monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed,
+                       track.excused())  # 5. goals, progress, stuck
+        clearance = None if feed is None else feed.tick(o, cmd, wheels)  # the observer
         if progress is not None and backend.sim_time >= next_report:
             progress(backend.sim_time, limit)
             next_report += 1.0
@@ -96,7 +104,7 @@ def run_loop(  # noqa: PLR0913
             break
         began = backend.advance(wheels, monitor.touch, clearance)  # 4. advance: substeps, contacts, energy
         if began is not None:
-            monitor.contacts(began)
+            monitor.contacts(began, backend.sim_time, o.pose)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     if progress is not None:
         progress(backend.sim_time, limit)

@@ -64,6 +64,28 @@ class TouchCounter:
         return began
 
 
+TRAJECTORY_STEP_M = 0.25
+"""The result's per-robot trajectory keeps at most one point per this much travel."""
+
+
+def decimate(points: np.ndarray, step: float = TRAJECTORY_STEP_M) -> list[tuple[float, float]]:
+    """Points (T, 2) thinned so consecutive kept points are at least ``step`` apart (the first and
+    the final point always kept), rounded to 0.1 mm: the result's ``trajectory``."""
+    n = len(points)
+    if n == 0:
+        return []
+    keep = [0]
+    lx, ly = float(points[0, 0]), float(points[0, 1])
+    step2 = step * step
+    for k, (x, y) in enumerate(points.tolist()):
+        if (x - lx) ** 2 + (y - ly) ** 2 >= step2:
+            keep.append(k)
+            lx, ly = x, y
+    if keep[-1] != n - 1 and not np.array_equal(points[n - 1], points[keep[-1]]):
+        keep.append(n - 1)
+    return [(round(float(x), 4), round(float(y), 4)) for x, y in points[keep].tolist()]
+
+
 def executed_lengths(traj: np.ndarray) -> np.ndarray:
     """Length (R,) driven along the recorded trajectory (T, R, 2)."""
     if len(traj) < 2:

@@ -1,17 +1,21 @@
 """The trial monitor: goals, progress, stuck robots, touch events, the end conditions and the status.
 
-It judges the state each tick observed (before the backend advances past it) and owns the
-status rules of docs/trials.md, first match wins: unstable, collision, success, plan_failed,
-stuck, timeout. It also keeps the per-tick buffers the metrics are computed from.
+It judges the state each tick observed (before the backend advances past it), keeps the
+per-tick buffers the metrics come from and the per-robot event list of the result
+(avoid_on/avoid_off, contact, stop, goal), and owns the status rules of docs/trials.md
+(sim.trial.outcome turns its records into per-robot and trial statuses). Robots whose plan
+does not reach the goal are held still from the start unless the settings say drive_anyway.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from sim.backends import ROBOT, STATIC, Backend, Observation
+from sim.avoidance import TRACK, AvoidanceState
+from sim.backends import STATIC, Backend, Observation
 from sim.controller import ControllerState
 from sim.trial.metrics import TouchCounter, TrialBuffers
 from sim.trial.settings import TrialSettings
@@ -23,32 +27,45 @@ Emit = Callable[[str, str], None]
 class Monitor:
     """Per-robot bookkeeping of a running trial (arrays over robots, scenario order)."""
 
-    def __init__(
+    def __init__(  # noqa: PLR0913
         self, names: tuple[str, ...], goals: np.ndarray, plan_failed: list[bool], settings: TrialSettings,
-        capacity: int, emit: Emit | None,
+        capacity: int, emit: Emit | None, mode: str = "",
     ) -> None:
         R = len(names)
-        self.names, self.goals, self.settings, self.emit = names, goals, settings, emit
+        self.names, self.goals, self.settings, self.emit, self.mode = names, goals, settings, emit, mode
         self.n_robots = R
         self.plan_failed = np.array(plan_failed, dtype=bool)
+        self.held = self.plan_failed & (not settings.drive_anyway)
+        """Robots not driven: their plan does not reach the goal (status plan_failed before physics)."""
         self.buffers = TrialBuffers.allocate(capacity, R)
         self.touches = TouchCounter(R, 2, release_s=0.1)
         self.touch = self.touches.update
         """What a backend calls with touch flags (R, 2) at time t; returns the touches that began."""
         self.reached = np.zeros(R, bool)
-        self.stuck = np.zeros(R, bool)
+        self.stuck = self.held.copy()
+        """Robots standing still for good without their goal: given up as stuck, or held."""
         self.time_to_goal = np.full(R, np.inf)
         self.best = np.zeros(R)
         self.last_progress_t = np.zeros(R)
-        self.stuck_msg = ""
+        self.active = np.zeros(R, bool)
+        self.stopped_short = np.zeros(R, bool)
+        """Robots that stopped at their path end outside the goal tolerance."""
+        self.events: list[list[dict[str, Any]]] = [[] for _ in range(R)]
+        self.stuck_reason = [""] * R
+        self.first_contact: list[tuple[float, tuple[float, float]] | None] = [None] * R
         self.failure: str | None = None
         """Why the physics can no longer be trusted (status unstable), or None."""
         self.plan_failed_msg: str | None = None
         """Why the plan cannot be executed when the planning side says so (a coordination deadlock)."""
+        self._started = False
 
     def _event(self, text: str, level: str = "INFO") -> None:
         if self.emit is not None:
             self.emit(text, level)
+
+    def _record(self, i: int, t: float, kind: str, pose: np.ndarray, **extra: Any) -> None:
+        self.events[i].append({"t": round(float(t), 6), "kind": kind,
+                               "xy": [round(float(pose[i, 0]), 4), round(float(pose[i, 1]), 4)], **extra})
 
     def unstable(self, o: Observation, backend: Backend) -> bool:
         """NaN in the observed state, or a physics warning: the trial ends ``unstable``."""
@@ -63,82 +80,107 @@ class Monitor:
         self.failure = msg
 
     def hold(self, wheels: np.ndarray) -> None:
-        """Robots given up as stuck stand still."""
+        """Robots given up as stuck, and robots not driven, stand still."""
         if np.count_nonzero(self.stuck):
             wheels[self.stuck] = 0.0
 
-    def update(
-        self, t: float, pose: np.ndarray, cross_track: np.ndarray, ctrl: ControllerState,
-        excused: np.ndarray | None = None,
+    def update(  # noqa: PLR0913
+        self, t: float, pose: np.ndarray, cross_track: np.ndarray, ctrl: ControllerState, av: AvoidanceState,
+        speed: np.ndarray, excused: np.ndarray | None = None,
     ) -> None:
-        """Record the tick, then goals reached, progress along the path and robots now stuck
+        """Record the tick, then avoidance on/off, goals reached, progress and robots now stuck
         (robots ``excused`` are waiting as planned: that counts as progress)."""
         count = np.count_nonzero  # far cheaper than .any() / .all() on arrays of three
         self.buffers.record(pose[:, :2], cross_track)
-        now_reached = ctrl.arrived & ~self.reached
-        if count(now_reached):
-            self._goals(now_reached, pose, t)
+        if not self._started:
+            self._start(pose)
+        active = av.yielding | (av.phase != TRACK) | av.stopped
+        if count(active != self.active):
+            self._avoidance(active, t, pose)
+        now_arrived = ctrl.arrived & ~self.reached
+        if count(now_arrived):
+            self._goals(now_arrived, pose, t)
         moved = ctrl.progress > self.best + self.settings.progress_epsilon_m
         np.copyto(self.best, ctrl.progress, where=moved)
-        self.last_progress_t[moved | ctrl.arrived] = t
+        moving_aside = av.backing & (np.abs(speed) > 0.05) if np.count_nonzero(av.squeeze) else moved
+        self.last_progress_t[moved | ctrl.arrived | moving_aside] = t  # getting out of another's way is not idle
         if excused is not None:
             self.last_progress_t[excused] = t
         # t - min(last) > limit, robot by robot (exact: t - x is monotonic in x), without the reduction
         idle = t - self.last_progress_t > self.settings.stuck_time_s
         if count(idle):
-            self._stuck(ctrl.arrived, idle)
+            self._stuck(ctrl.arrived, idle, t, pose, av)
 
     def finished(self, t: float, arrived: np.ndarray) -> bool:
-        """Every robot arrived or given up as stuck, or the time limit passed."""
+        """Every robot arrived, stuck or not driven, or the time limit passed."""
         return np.count_nonzero(arrived | self.stuck) == self.n_robots or t >= self.settings.time_limit_s - 1e-9
 
-    def contacts(self, began: np.ndarray) -> None:
+    def contacts(self, began: np.ndarray, t: float, pose: np.ndarray) -> None:
         """Touch events that began in the last advance (already counted by ``touch``)."""
-        if self.emit is not None and np.count_nonzero(began):
+        if np.count_nonzero(began):
             for i, k in zip(*np.nonzero(began), strict=True):
-                what = "a shelf or wall" if k == STATIC else "another robot"
-                self._event(f"{self.names[i]}: contact with {what}", "WARN")
+                what = "shelf" if k == STATIC else "robot"
+                self._record(int(i), t, "contact", pose, **{"with": what})
+                if self.first_contact[i] is None:
+                    self.first_contact[i] = (t, (float(pose[i, 0]), float(pose[i, 1])))
+                self._event(f"{self.names[i]}: contact with {'a shelf or wall' if k == STATIC else 'another robot'}",
+                            "WARN")
 
-    def _goals(self, now_reached: np.ndarray, pose: np.ndarray, t: float) -> None:
-        """Robots that just stopped at their path end: reached if within the goal tolerance."""
-        now_reached &= np.hypot(*(pose[:, :2] - self.goals).T) <= self.settings.goal_tolerance_m
-        if np.count_nonzero(now_reached):
-            self.reached |= now_reached
-            self.time_to_goal[now_reached] = t
-            for i in np.flatnonzero(now_reached):
+    def _start(self, pose: np.ndarray) -> None:
+        """Robots not driven get their stop event at the start."""
+        self._started = True
+        for i in np.flatnonzero(self.held):
+            self._record(int(i), 0.0, "stop", pose)
+            self._event(f"{self.names[i]}: not driven (its plan does not reach the goal)", "WARN")
+
+    def _avoidance(self, active: np.ndarray, t: float, pose: np.ndarray) -> None:
+        for i in np.flatnonzero(active != self.active):
+            self._record(int(i), t, "avoid_on" if active[i] else "avoid_off", pose)
+            self._event(f"{self.names[i]}: avoidance ({self.mode}) {'on' if active[i] else 'off'}")
+        self.active = active
+
+    def _goals(self, now_arrived: np.ndarray, pose: np.ndarray, t: float) -> None:
+        """Robots stopped at their path end: reached if within the goal tolerance (checked every
+        tick while they stand there); a stop outside it is recorded once."""
+        near = np.hypot(*(pose[:, :2] - self.goals).T) <= self.settings.goal_tolerance_m
+        for i in np.flatnonzero(now_arrived):
+            if near[i]:
+                self.reached[i] = True
+                self.time_to_goal[i] = t
+                self._record(int(i), t, "goal", pose)
                 self._event(f"{self.names[i]}: goal reached at {t:.2f} s")
+            elif not self.stopped_short[i]:
+                self.stopped_short[i] = True
+                self._record(int(i), t, "stop", pose)
 
-    def _stuck(self, arrived: np.ndarray, idle: np.ndarray) -> None:
+    def _stuck(self, arrived: np.ndarray, idle: np.ndarray, t: float, pose: np.ndarray, av: AvoidanceState) -> None:
         """Give up on robots ``idle`` (no progress for stuck_time_s) that have not arrived (they
-        stand still from now on); the first robot given up names the status message."""
+        stand still from now on), saying what held them."""
         limit = self.settings.stuck_time_s
         newly_stuck = ~arrived & ~self.stuck & idle
-        if np.count_nonzero(newly_stuck):
-            self.stuck |= newly_stuck
-            for i in np.flatnonzero(newly_stuck):
-                if not self.stuck_msg:
-                    self.stuck_msg = f"{self.names[i]} made no progress for {limit:g} s"
-                self._event(f"{self.names[i]}: stuck (no progress for {limit:g} s)", "WARN")
+        for i in np.flatnonzero(newly_stuck):
+            self.stuck[i] = True
+            self.stuck_reason[i] = f"made no progress for {limit:g} s, given up at {t:.1f} s at " \
+                                   f"({pose[i, 0]:.2f}, {pose[i, 1]:.2f}){self._why_held(int(i), av)}"
+            self._record(int(i), t, "stop", pose)
+            self._event(f"{self.names[i]}: stuck (no progress for {limit:g} s)", "WARN")
 
-    def status(self, arrived: np.ndarray) -> tuple[str, str]:
-        """(status, message) by the rules of docs/trials.md, first match wins."""
-        ev = self.touches.events
-        if self.failure:
-            return "unstable", self.failure
-        if ev.sum() > 0:
-            who = [self.names[i] for i in np.flatnonzero(ev.sum(axis=1))]
-            n_static, n_robot = int(ev[:, STATIC].sum()), int(ev[:, ROBOT].sum())
-            return "collision", (
-                f"{n_static} shelf/wall and {n_robot} robot contact event(s) (counted per robot): {', '.join(who)}"
-            )
-        if self.reached.all():
-            return "success", "every robot reached its goal"
-        if self.plan_failed.any():
-            who = [self.names[i] for i in np.flatnonzero(self.plan_failed)]
-            return "plan_failed", self.plan_failed_msg or f"the plan does not reach the goal of {', '.join(who)}"
-        if self.stuck_msg:
-            return "stuck", self.stuck_msg
-        short = [self.names[i] for i in np.flatnonzero(arrived & ~self.reached)]
-        if short:
-            return "stuck", f"{', '.join(short)} stopped at the path end, outside the goal tolerance"
-        return "timeout", f"time limit {self.settings.time_limit_s:g} s reached"
+    def _why_held(self, i: int, av: AvoidanceState) -> str:
+        """What the avoidance was doing to a robot given up as stuck (names the deadlock partner)."""
+        j = int(av.partner[i])
+        if av.yielding[i] and j >= 0 and av.backing[i]:
+            return f": deadlocked head-on with {self.names[j]} (it cannot reverse out of the passage)"
+        if av.yielding[i] and j >= 0:
+            other = self.names[j]
+            if self.stuck[j] or av.stopped[j]:
+                return f": deadlocked with {other} (yielding to it; it cannot pass either)"
+            return f": yielding to {other}"
+        yielders = [self.names[k] for k in np.flatnonzero(av.yielding & (av.partner == i))]
+        squeezed = [self.names[k] for k in np.flatnonzero(av.backing & av.yielding & (av.partner == i))]
+        if squeezed:
+            return f": deadlocked head-on with {', '.join(squeezed)} (no passing place it could back out to)"
+        if yielders and av.stopped[i]:
+            return f": deadlocked with {', '.join(yielders)} (its safety stop holds it; they yield to it)"
+        if av.stopped[i]:
+            return ": its safety stop holds it (something within 0.3 m ahead)"
+        return ""

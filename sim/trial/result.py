@@ -1,7 +1,8 @@
 """The result of a trial: per-robot and per-trial values, their JSON form, writing and reading.
 
 ``TrialResult.to_dict()`` is the result-JSON contract of docs/trials.md; ``write_result``
-writes it atomically; ``load_result`` reads a result file back (also older ones).
+writes it atomically; ``load_result`` reads a result file back (also older ones, which get
+a per-robot status derived from their numbers).
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ import numpy as np
 
 SCHEMA = 1
 STATUSES = ("success", "collision", "timeout", "stuck", "unstable", "plan_failed")
+ROBOT_STATUSES = ("success", "collision", "stuck", "plan_failed", "timeout", "unstable")
+"""A robot's own status; ``unstable`` only when the trial went unstable before the robot was done."""
+EVENT_KINDS = ("avoid_on", "avoid_off", "contact", "stop", "goal")
 
 
 @dataclass(frozen=True)
@@ -39,11 +43,38 @@ class RobotResult:
     robot_contacts: int
     energy_j: float
     final_position: tuple[float, float]
+    status: str = ""
+    """This robot's outcome (ROBOT_STATUSES); "" only in results from before the field."""
+    reason: str = ""
+    """One line on why."""
+    trajectory: tuple[tuple[float, float], ...] = ()
+    """Driven positions, at most one point per 0.25 m of travel, plus the final point."""
+    events: tuple[dict[str, Any], ...] = ()
+    """{"t", "kind" (EVENT_KINDS), "xy"} in time order; contacts also say "with" (shelf or robot)."""
+    plan: dict[str, Any] | None = None
+    """This robot's plan-JSON dict (epso.planners.RobotPlan.to_dict); explicit paths: path and waypoints only."""
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["final_position"] = [float(self.final_position[0]), float(self.final_position[1])]
+        d["trajectory"] = [[float(x), float(y)] for x, y in self.trajectory]
+        d["events"] = [dict(e) for e in self.events]
         return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], trial_status: str = "") -> RobotResult:
+        """Inverse of ``to_dict``; a result from before per-robot status gets one derived from its
+        numbers (collision, success, or the trial's status) and an empty trajectory and events."""
+        kw = {k: d[k] for k in cls.__dataclass_fields__ if k in d}
+        kw["final_position"] = tuple(float(v) for v in d["final_position"])
+        kw["trajectory"] = tuple((float(x), float(y)) for x, y in d.get("trajectory", ()))
+        kw["events"] = tuple(dict(e) for e in d.get("events", ()))
+        if not kw.get("status"):
+            contacts = int(d.get("shelf_contacts", 0)) + int(d.get("robot_contacts", 0))
+            derived = "collision" if contacts else "success" if d.get("reached") else trial_status
+            kw["status"] = derived if derived in ROBOT_STATUSES else "timeout"
+            kw["reason"] = "derived from an older result file"
+        return cls(**kw)
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +134,18 @@ class TrialResult:
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent)
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> TrialResult:
+        """A result JSON dict back as a TrialResult (any schema-1 file, also from before per-robot status)."""
+        status = str(d["status"])
+        return cls(
+            scenario=d["scenario"], planner=d["planner"], seed=int(d["seed"]), dynamics=d["dynamics"],
+            status=status, planning_time_s=float(d.get("planning_time_s", 0.0)),
+            wall_time_s=float(d.get("wall_time_s", 0.0)), sim_time_s=float(d["sim_time_s"]),
+            sim_steps=int(d["sim_steps"]), robots=tuple(RobotResult.from_dict(r, status) for r in d["robots"]),
+            parameters=dict(d.get("parameters", {})), message=str(d.get("message", "")),
+        )
+
     def robot(self, name: str) -> RobotResult:
         for r in self.robots:
             if r.name == name:
@@ -127,3 +170,8 @@ def write_result(result: TrialResult, path: Path | str) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def load_result(path: Path | str) -> TrialResult:
+    """Read a result.json written by ``write_result`` (this version or an older one)."""
+    return TrialResult.from_dict(json.loads(Path(path).read_text(encoding="utf-8")))

@@ -28,8 +28,9 @@ from sim.trial.coordination import (
 )
 from sim.trial.feed import ObserverFeed
 from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, Tracker, run_loop
-from sim.trial.metrics import robot_metrics
+from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
+from sim.trial.outcome import robot_outcomes, trial_outcome
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
 from sim.trial.tracks import Tracks, plan_tracks
@@ -54,6 +55,7 @@ def run_trial(
     progress: Progress | None = None,
     coordination: str = "none",
     priority: str = "scenario",
+    drive_anyway: bool = False,
     **params: Any,
 ) -> TrialResult:
     """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
@@ -64,10 +66,11 @@ def run_trial(
     the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
     is called about once per simulated second. ``coordination="priority"`` times the plan in
     space-time first (epso.coordination, planning order ``priority``: scenario or
-    longest-first) and tracks it with its timing (sim.trial.coordination).
+    longest-first) and tracks it with its timing (sim.trial.coordination). A robot whose plan
+    does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
     """
     scenario = load_scenario(scenario)
-    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s)
+    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway)
     check_coordination(coordination, priority)
     result: TrialResult | None = None
     try:
@@ -141,9 +144,10 @@ def _setup(  # noqa: PLR0913
     mode.attach(field.boxes, field.circles, cruise)
     track, timing_params = make_tracker(pp, tracks, dt)
     parameters.update(timing_params)
-    feed = None if obs is None else ObserverFeed(obs, backend, field, ix.robot_names, ap.mode)
+    feed = None if obs is None else ObserverFeed(obs, backend, field)
     monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,
-                      settings, int(math.ceil(settings.time_limit_s / dt)) + 2, None if feed is None else feed.event)
+                      settings, int(math.ceil(settings.time_limit_s / dt)) + 2, None if feed is None else feed.event,
+                      ap.mode)
     monitor.plan_failed_msg = failure
     return _Setup(settings, parameters, field, backend, track,
                   Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed)
@@ -154,8 +158,11 @@ def _result(  # noqa: PLR0913
 ) -> TrialResult:
     """The TrialResult from what the monitor and backend measured."""
     monitor, backend = setup.monitor, setup.backend
-    status, message = monitor.status(end.arrived)
+    ends = np.array([p[-1] for p in tracks.paths], dtype=float).reshape(-1, 2)
+    outcomes = robot_outcomes(monitor, end.pose, ends, setup.settings.drive_anyway)
+    status, message = trial_outcome(monitor, outcomes)
     metrics = robot_metrics(monitor.buffers, setup.field)
+    traj = monitor.buffers.trajectory()
     energy = backend.energy()
     cap = float(max(scenario.world.width, scenario.world.height))
     events = monitor.touches.events
@@ -179,6 +186,11 @@ def _result(  # noqa: PLR0913
             robot_contacts=int(events[i, ROBOT]),
             energy_j=float(energy[i]),
             final_position=(float(end.pose[i, 0]), float(end.pose[i, 1])),
+            status=outcomes[i][0],
+            reason=outcomes[i][1],
+            trajectory=tuple(decimate(traj[:, i])),
+            events=tuple(monitor.events[i]),
+            plan=None if tracks.plan_dicts is None else tracks.plan_dicts[i],
         ))
     return TrialResult(
         scenario=scenario.name, planner=planner, seed=int(seed), dynamics=setup.settings.dynamics,

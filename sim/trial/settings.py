@@ -28,10 +28,12 @@ class TrialSettings:
     progress_epsilon_m: float = 0.1
     goal_tolerance_m: float = 0.5
     """A robot has reached its goal when it stops within this distance of it."""
+    drive_anyway: bool = False
+    """Drive robots whose plan does not reach the goal (default: they stay put, status plan_failed)."""
 
 
 def check_settings(
-    dynamics: str, avoidance: str, time_limit: float | None, rate: float, stuck: float
+    dynamics: str, avoidance: str, time_limit: float | None, rate: float, stuck: float, drive_anyway: bool = False
 ) -> TrialSettings:
     """TrialSettings from run_trial's arguments; InputError naming the first bad one."""
     names = backend_names()
@@ -47,4 +49,4 @@ def check_settings(
     if not stuck > 0:
         raise ParameterError(f"stuck_time_s: must be positive (got {stuck!r})")
     return TrialSettings(dynamics=dynamics, avoidance=avoidance, control_rate_hz=float(rate),
-                         time_limit_s=time_limit, stuck_time_s=float(stuck))
+                         time_limit_s=time_limit, stuck_time_s=float(stuck), drive_anyway=bool(drive_anyway))

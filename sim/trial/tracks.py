@@ -25,6 +25,8 @@ class Tracks:
     planner_parameters: dict[str, Any]
     planning_time_s: float
     plan: Any
+    plan_dicts: list[dict[str, Any]] | None = None
+    """Per robot, its plan-JSON dict (RobotPlan.to_dict); explicit paths: the path alone."""
 
 
 def plan_tracks(
@@ -38,8 +40,11 @@ def plan_tracks(
             raise ParameterError(f"paths: need one path per robot ({R}), got {len(paths)}")
         ps = [np.asarray(p, dtype=float).reshape(-1, 2) for p in paths]
         lengths = [path_length(p) for p in ps]
+        given = [{"name": r.name, "explicit": True, "path": np.round(p, 6).tolist(),
+                  "waypoints": np.round(p, 6).tolist(), "length_m": float(n)}
+                 for r, p, n in zip(scenario.robots, ps, lengths, strict=True)]
         return Tracks(ps, lengths, [None] * R, [turn_points(p) for p in ps], [False] * R,
-                      {"explicit_paths": True}, 0.0, None)
+                      {"explicit_paths": True}, 0.0, None, given)
     if plan is None:
         from epso.planners import plan as make_plan
 
@@ -55,4 +60,5 @@ def plan_tracks(
         dict(plan.parameters),
         float(plan.planning_time_s),
         plan,
+        [r.to_dict() for r in plan.robots],
     )
