@@ -16,6 +16,12 @@
   Tuning (modeling.rst "Model tuning"): implicitfast, elliptic cones, 2 ms step; ellipsoid wheel
   collision geoms (one contact each, no edge scrub in turns); caster condim=1 priority=1 so it
   never drags; light joint damping and rotor armature; velocity servos with kv and a forcerange.
+
+  Collision bits (sim/scene.py gives the floor and obstacles theirs): 1 floor, 2 shelves and
+  walls, 4 chassis. Wheels and casters (contype 0, conaffinity 1) touch only the floor; the
+  chassis (contype 4, conaffinity 7) touches shelves, walls, other chassis and the floor (a
+  robot tipped in a collision lands on its rim); no other pair
+  is ever generated, so the broadphase drops wheel-shelf and wheel-wheel candidates.
 -->
 <mujoco model="diffdrive">
   <compiler angle="radian" autolimits="true"/>
@@ -23,7 +29,7 @@
 
   <default>
     <default class="diffdrive">
-      <geom contype="1" conaffinity="1" friction="1.0 0.005 0.0001" solref="0.01 1"/>
+      <geom contype="0" conaffinity="1" friction="1.0 0.005 0.0001" solref="0.01 1"/>
       <joint damping="0.02" armature="0.01"/>
       <default class="wheel">
         <geom type="ellipsoid" size="0.1 0.025 0.1" mass="2" rgba="0.15 0.15 0.15 1" group="3"/>
@@ -37,7 +43,7 @@
         <geom type="sphere" size="0.04" condim="1" priority="1" mass="0" rgba="0.6 0.6 0.6 1"/>
       </default>
       <default class="chassis">
-        <geom type="cylinder" mass="0" rgba="0.12 0.47 0.71 1"/>
+        <geom type="cylinder" contype="4" conaffinity="7" mass="0" rgba="0.12 0.47 0.71 1"/>
       </default>
       <default class="marker">
         <geom type="box" contype="0" conaffinity="0" mass="0" rgba="0.95 0.95 0.95 1" group="1"/>

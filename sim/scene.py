@@ -56,6 +56,11 @@ WALL_RGBA = rgba01(WALL_RGB)
 
 GEOM_OTHER, GEOM_FLOOR, GEOM_WALL, GEOM_SHELF, GEOM_ROBOT = range(5)
 
+COLLIDE_FLOOR, COLLIDE_STATIC = 1, 2
+"""Collision bits (contype, conaffinity 0) of the floor and of shelves/walls; models/diffdrive.xml
+gives wheels and casters conaffinity 1 (floor only) and the chassis contype 4, conaffinity 7
+(floor, shelves, walls, chassis), so wheel-robot, wheel-shelf and caster-robot pairs never exist."""
+
 
 @dataclass(frozen=True, eq=False)
 class SceneIndex:
@@ -228,6 +233,8 @@ def _add_floor(spec: mujoco.MjSpec, scenario: Scenario) -> None:
         size=[0.5 * w, 0.5 * h, FLOOR_TILE_M],
         pos=[0.5 * w, 0.5 * h, 0.0],
         material="floor",
+        contype=COLLIDE_FLOOR,
+        conaffinity=0,
     )
     spec.worldbody.add_light(name="sun", pos=[0.5 * w, 0.5 * h, 50.0], dir=[0.3, 0.2, -1.0],
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
@@ -237,10 +244,16 @@ def _add_floor(spec: mujoco.MjSpec, scenario: Scenario) -> None:
 def _add_obstacles(
     spec: mujoco.MjSpec, obstacles: tuple, classname: str, rgba: tuple[float, ...]
 ) -> list[str]:
-    """One static geom per obstacle in a default class ``classname``; returns the geom names in order."""
+    """One static geom per obstacle in a default class ``classname``; returns the geom names in order.
+
+    Each obstacle sits in its own static body (no joint): MuJoCo's broadphase works on body
+    bounding boxes, so a robot only meets the obstacles near it, where with all of them in the
+    world body every robot overlaps the world's box and every tick walks its geom tree.
+    """
     default = spec.add_default(classname, spec.default)
     default.geom.rgba = list(rgba)
     default.geom.friction = [0.6, 0.005, 0.0001]
+    default.geom.contype, default.geom.conaffinity = COLLIDE_STATIC, 0
     names: list[str] = []
     for i, o in enumerate(obstacles):
         name = o.name.replace("/", "_")  # "/" is the robots' prefix separator
@@ -248,17 +261,12 @@ def _add_obstacles(
             name = f"{name}-{i}"  # scenario obstacle names need not be unique
         if isinstance(o, Box):
             hx, hy = 0.5 * (o.max[0] - o.min[0]), 0.5 * (o.max[1] - o.min[1])
-            spec.worldbody.add_geom(
-                name=name, default=default, type=mujoco.mjtGeom.mjGEOM_BOX,
-                size=[hx, hy, 0.5 * o.height],
-                pos=[o.min[0] + hx, o.min[1] + hy, 0.5 * o.height],
-            )
+            body = spec.worldbody.add_body(pos=[o.min[0] + hx, o.min[1] + hy, 0.5 * o.height])
+            body.add_geom(name=name, default=default, type=mujoco.mjtGeom.mjGEOM_BOX, size=[hx, hy, 0.5 * o.height])
         elif isinstance(o, Circle):
-            spec.worldbody.add_geom(
-                name=name, default=default, type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                size=[o.radius, 0.5 * o.height, 0.0],
-                pos=[o.center[0], o.center[1], 0.5 * o.height],
-            )
+            body = spec.worldbody.add_body(pos=[o.center[0], o.center[1], 0.5 * o.height])
+            body.add_geom(name=name, default=default, type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                          size=[o.radius, 0.5 * o.height, 0.0])
         else:  # pragma: no cover - the scenario schema admits only boxes and circles
             raise TypeError(f"unknown obstacle {o!r}")
         names.append(name)

@@ -203,3 +203,28 @@ def test_awkward_obstacle_names_still_give_one_shelf_geom_each() -> None:
     assert [scene.model.geom(g).name for g in ix.shelf_geoms] == ["robot1_base", "robot1_base-1", "floor-2"]
     assert (ix.geom_kind[ix.shelf_geoms] == GEOM_SHELF).all() and ix.geom_kind[ix.floor_geom] == GEOM_FLOOR
     assert scene.model.geom(ix.floor_geom).name == "floor"
+
+
+def _can_pair(m: mujoco.MjModel, a: int, b: int) -> bool:
+    """MuJoCo's contype/conaffinity rule for a geom pair."""
+    return bool((m.geom_contype[a] & m.geom_conaffinity[b]) or (m.geom_contype[b] & m.geom_conaffinity[a]))
+
+
+def test_collision_filtering_wheels_touch_the_floor_chassis_touches_obstacles_and_robots() -> None:
+    scene = build_scene("thesis-env1")
+    m, ix = scene.model, scene.index
+    G = mujoco.mjtObj.mjOBJ_GEOM
+    gid = {n: mujoco.mj_name2id(m, G, n) for s in ("robot1", "robot2") for n in
+           (f"{s}/chassis", f"{s}/left_wheel", f"{s}/caster", f"{s}/rear_caster")}
+    shelf, wall, floor = int(ix.shelf_geoms[0]), int(ix.wall_geoms[0]), ix.floor_geom
+    for part in ("left_wheel", "caster", "rear_caster"):
+        g = gid[f"robot1/{part}"]
+        assert _can_pair(m, g, floor)
+        assert not any(_can_pair(m, g, o) for o in (shelf, wall, gid["robot2/chassis"], gid["robot2/left_wheel"]))
+    c = gid["robot1/chassis"]
+    assert all(_can_pair(m, c, o) for o in (shelf, wall, floor, gid["robot2/chassis"]))
+    assert not _can_pair(m, shelf, floor) and not _can_pair(m, shelf, wall)
+    # every shelf and wall in its own static body: no robot overlaps one world-sized box
+    assert (m.geom_bodyid[ix.shelf_geoms] > 0).all() and (m.geom_bodyid[ix.wall_geoms] > 0).all()
+    assert len(set(m.geom_bodyid[ix.shelf_geoms].tolist())) == len(ix.shelf_geoms)
+    assert (m.body_weldid[m.geom_bodyid[ix.shelf_geoms]] == 0).all()  # static: welded to the world
