@@ -40,6 +40,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "any registered with sim.backends.register_backend")
     p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
                    help="sim seconds (default: 3 x the longest path at cruise speed)")
+    p.add_argument("--timestep", type=positive_float, default=None, metavar="S",
+                   help="MuJoCo step in seconds, at most 0.005 (default: the documented step, "
+                   "docs/trials.md \"Timestep\")")
     p.add_argument("--avoidance", default="yield", metavar="MODE",
                    help="yield (the default: lower priority waits), thesis, none or orca ("
                    "thesis: random turn, thesis 3.3.2; orca: optimal reciprocal collision avoidance); "
@@ -104,8 +107,8 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
         observer = TrialRecorder(records[name])
     with sim_time_bar(f"{name} seed {args.seed}") as progress:
         result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
-                           avoidance=args.avoidance, observer=observer, progress=progress,
-                           coordination=args.coordination, priority=args.priority,
+                           timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
+                           progress=progress, coordination=args.coordination, priority=args.priority,
                            drive_anyway=args.drive_anyway, **overrides)
     if plots:
         _plot(result, s, plots[name])

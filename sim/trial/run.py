@@ -49,6 +49,7 @@ def run_trial(
     paths: Sequence[np.ndarray] | None = None,
     control_rate_hz: float = 25.0,
     stuck_time_s: float = 20.0,
+    timestep_s: float | None = None,
     pursuit: PursuitParams | None = None,
     avoidance_params: AvoidanceParams | None = None,
     control_hook: ControlHook | None = None,
@@ -62,6 +63,7 @@ def run_trial(
     run it; or run a given ``plan`` (an epso.planners.Plan) or explicit ``paths`` (one (N, 2)
     array per robot, scenario order; ``planner`` is then only a label).
 
+    ``timestep_s`` is the MuJoCo step (None: the documented default, TrialSettings.timestep_s).
     ``observer`` (sim.observer.TrialObserver) hears about the run; ``control_hook`` may edit
     the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
     is called about once per simulated second. ``coordination="priority"`` times the plan in
@@ -70,7 +72,8 @@ def run_trial(
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
     """
     scenario = load_scenario(scenario)
-    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway)
+    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway,
+                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
     result: TrialResult | None = None
     try:

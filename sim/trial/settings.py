@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from epso.errors import ParameterError
 from sim.avoidance import check_avoidance
 from sim.backends import backend_names
+from sim.scene import DEFAULT_TIMESTEP, MAX_TIMESTEP
 
 MAX_TIME_LIMIT_S = 36_000.0
 """Longest trial accepted (10 sim-hours): buffers are preallocated for the whole limit."""
@@ -21,7 +22,8 @@ class TrialSettings:
     avoidance: str = "yield"
     control_rate_hz: float = 25.0
     """Nav2's controller default is 20 Hz; 25 Hz keeps the loop well under the physics cost."""
-    timestep_s: float = 0.002
+    timestep_s: float = DEFAULT_TIMESTEP
+    """MuJoCo step; chosen by scripts/timestep_study.py (docs/trials.md "Timestep")."""
     time_limit_s: float | None = None
     """None: 3 x the longest path at cruise speed (at least 10 s)."""
     stuck_time_s: float = 20.0
@@ -32,8 +34,9 @@ class TrialSettings:
     """Drive robots whose plan does not reach the goal (default: they stay put, status plan_failed)."""
 
 
-def check_settings(
-    dynamics: str, avoidance: str, time_limit: float | None, rate: float, stuck: float, drive_anyway: bool = False
+def check_settings(  # noqa: PLR0913
+    dynamics: str, avoidance: str, time_limit: float | None, rate: float, stuck: float, drive_anyway: bool = False,
+    timestep: float = DEFAULT_TIMESTEP,
 ) -> TrialSettings:
     """TrialSettings from run_trial's arguments; InputError naming the first bad one."""
     names = backend_names()
@@ -48,5 +51,8 @@ def check_settings(
         raise ParameterError(f"control_rate_hz: must be between 1 and 500 (got {rate!r})")
     if not stuck > 0:
         raise ParameterError(f"stuck_time_s: must be positive (got {stuck!r})")
+    if not (isinstance(timestep, (int, float)) and 0 < timestep <= MAX_TIMESTEP):
+        raise ParameterError(f"timestep_s: must be in (0, {MAX_TIMESTEP:g}] s for a stable robot (got {timestep!r})")
     return TrialSettings(dynamics=dynamics, avoidance=avoidance, control_rate_hz=float(rate),
-                         time_limit_s=time_limit, stuck_time_s=float(stuck), drive_anyway=bool(drive_anyway))
+                         timestep_s=float(timestep), time_limit_s=time_limit, stuck_time_s=float(stuck),
+                         drive_anyway=bool(drive_anyway))
