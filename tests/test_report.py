@@ -107,6 +107,13 @@ def test_report_numbers_equal_those_recomputed_from_the_store(report_dir: Path) 
     sec = _section(md, "### kinematic · thesis-env1 · better · yield · defaults · comparison")
     assert _row(sec, "driven length [m]")[1] == _expected(better)
     assert np.std(better, ddof=1) > 0.5  # the planted spread is really there
+    con = sqlite3.connect(report_dir / "results.sqlite")  # avoidance activations: avoid_on events
+    events = [sum(e["kind"] == "avoid_on" for e in json.loads(t)["robots"][0]["events"]) for (t,) in
+              con.execute("SELECT result FROM trials WHERE result IS NOT NULL AND spec LIKE '%\"mpso\"%'")]
+    con.close()
+    sec = _section(md, "### kinematic · thesis-env1 · mpso · yield · defaults · comparison")
+    assert _row(sec, "avoidance activations (events)")[1].endswith(f"(n={len(events)})")
+    assert _row(sec, "avoidance activations (events)")[1].startswith(f"{np.mean(events):.2f} ±")
     for robot in (0, 1, 2):  # driven length only of robots that arrived (epso's robot1 stops on env1)
         cells = _row(_section(md, "### kinematic · thesis-env1 · epso · yield"), "driven length [m]")
         assert cells[1 + robot] == _expected(_from_sqlite(report_dir, "epso", "executed_length_m", robot, True))

@@ -62,7 +62,10 @@ METRICS: tuple[Metric, ...] = (
     Metric("shelf_contacts", "shelf contacts", "", "drive", margin_absolute=0.5),
     Metric("robot_contacts", "robot contacts", "", "drive", margin_absolute=0.5),
     Metric("energy_j", "wheel energy", "J", "drive", success_only=True, **_PCT),
+    Metric("avoidance_activations", "avoidance activations (events)", "", "drive", margin_absolute=1.0),
 )
+DERIVED = {"avoidance_activations"}
+"""Drive metrics counted from the robot's ``events`` rather than read from a field."""
 BY_NAME: Mapping[str, Metric] = {m.name: m for m in METRICS}
 
 
@@ -95,8 +98,10 @@ def plan_record(robot: Mapping[str, Any]) -> Mapping[str, Any]:
 def drive_values(robot: Mapping[str, Any], arrived: bool) -> dict[str, float]:
     """The drive metrics of one robot; arrived-only metrics are left out for a robot that did not arrive."""
     out = {}
+    if isinstance(robot.get("events"), list):  # Table 4.9 blames the avoidance turns: count them
+        out["avoidance_activations"] = float(sum(e.get("kind") == "avoid_on" for e in robot["events"]))
     for m in METRICS:
-        if m.source != "drive" or (m.success_only and not arrived):
+        if m.source != "drive" or (m.success_only and not arrived) or m.name in DERIVED:
             continue
         v = robot.get(m.name)
         if _finite(v):
