@@ -113,6 +113,10 @@ def test_cli_trial_plot_writes_the_figure_and_checks_the_path_first(tmp_path, ca
     assert _near(img, robot_rgb(0)).sum() > 500
     result = json.loads((tmp_path / "run" / "result.json").read_text())
     assert result["status"] == "success"
+    (robot,) = result["robots"]
+    assert len(robot["trajectory"]) >= 2 and robot["plan"]["path"]  # what the figure drew from
+    assert [e["kind"] for e in robot["events"]][-1] == "goal"
+    assert _near(img, (255, 215, 0), 30).sum() > 30  # its goal star
     bad = tmp_path / "never" / "trial.jpg"
     assert main(["trial", str(path), "--planner", "epso-safe", "--plot", str(bad)]) == 2
     err = capsys.readouterr().err

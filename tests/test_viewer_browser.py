@@ -1,6 +1,6 @@
 """The recording in rerun's real web viewer: headless Chromium with software WebGL, checked by pixels.
 
-One small trial (three robots: a head-on swap that switches avoidance on and off, and one
+One small trial (three robots: a head-on swap that switches the thesis' avoidance on, and one
 robot driven into a pallet too low for its rangefinders, so it makes contact) is recorded,
 served by ``rerun --serve-web`` and opened in Debian's Chromium through playwright. Layout
 varies with fonts and versions, so the checks are colour fractions with tolerances, never
@@ -45,7 +45,7 @@ ALLOWED_CONSOLE_ERRORS = ("Failed to load resource: net::ERR_", "TypeError: Fail
 SETTLE_TIMEOUT_S = 150.0
 SCREENSHOT_TIMEOUT_MS = 120_000
 """Software rendering on a busy 2-core machine: a screenshot can take tens of seconds."""
-CHOSEN_TIME_S = 12.0
+CHOSEN_TIME_S = 3.0
 
 EVENTS = {
     "name": "viewer-events",
@@ -61,8 +61,9 @@ EVENTS = {
         {"name": "c", "start": [6, 2], "goal": [11.5, 5]},
     ],
 }
-"""a and b meet head-on in the gap between the racks (b yields: avoidance on, then off); c's
-path runs straight over a 15 cm pallet, under its rays (25 cm up): it touches and stops."""
+"""a and b meet head-on in the gap between the racks (thesis avoidance: both turn away); c's
+path runs straight over a 15 cm pallet, under its rays (25 cm up): it touches and stops.
+(The default yield mode guards against shelves from the map, so it never touches the pallet.)"""
 
 
 def _skip_reason() -> str | None:
@@ -97,7 +98,8 @@ def trial(tmp_path_factory):
     robots[2] = dataclasses.replace(robots[2], waypoints=straight, path=np.linspace(straight[0], straight[1], 26))
     for k, line in ((0, [[3.0, 6.0], [21.0, 6.0]]), (1, [[21.0, 6.2], [3.0, 6.2]])):  # a, b: head-on
         line = np.array(line)
-        robots[k] = dataclasses.replace(robots[k], waypoints=line, path=np.linspace(line[0], line[1], 37))
+        robots[k] = dataclasses.replace(robots[k], waypoints=line, path=np.linspace(line[0], line[1], 37),
+                                        reached_goal=True)  # fmt: skip
     plan = dataclasses.replace(plan, robots=tuple(robots))
     path = tmp_path_factory.mktemp("viewer") / "trial.rrd"
     events: list[str] = []
@@ -108,15 +110,16 @@ def trial(tmp_path_factory):
             super().on_event(step, sim_time, text, level)
 
     with Events(path) as rec:
-        run_trial(scenario, "epso", 0, plan=plan, observer=rec, time_limit=30.0, stuck_time_s=4.0)
+        # c's path ends 3 m short of its goal, at the pallet: drive it anyway (the trial would not)
+        run_trial(scenario, "epso", 0, plan=plan, observer=rec, time_limit=30.0, stuck_time_s=4.0,
+                  avoidance="thesis", drive_anyway=True)  # fmt: skip
     return scenario, path, events
 
 
 def test_the_trial_has_avoidance_and_contact_events(trial):
     _, _, events = trial
     assert any("avoidance" in e and e.endswith(" on") for e in events), events
-    assert any("avoidance" in e and e.endswith(" off") for e in events), events
-    assert any("contact" in e for e in events), events
+    assert any("contact with a shelf" in e for e in events), events
 
 
 # --------------------------------------------------------------------------- the viewer

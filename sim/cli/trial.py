@@ -141,16 +141,12 @@ def plot_paths(plot: str | None, planners: list[str]) -> dict[str, Path] | None:
     return {name: check_output_file(f"{stem}-{name}.png", "--plot", IMAGE_SUFFIXES) for name in planners}
 
 
-def _plot(result, scenario, path: Path) -> None:  # noqa: ANN001
-    """Draw the trial figure from the result JSON (trajectories from the run if the JSON lacks them)."""
+def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
+    """Draw the trial figure from the result JSON (what a stored result.json holds)."""
     from sim.trajectory_figure import plot_trial
 
-    data = result.to_dict()
-    if result.trajectory is not None:
-        for i, robot in enumerate(data["robots"]):
-            robot.setdefault("trajectory", result.trajectory[:, i].tolist())
     try:
-        plot_trial(data, scenario, path)
+        plot_trial(result.to_dict(), scenario, path)
     except OSError as exc:
         raise InputError(f"{path}: cannot write ({exc.strerror})") from None
 
