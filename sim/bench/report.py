@@ -1,0 +1,176 @@
+"""The whole bench: settings, ``run_bench`` (the JSON of ``epso-sim bench --json``) and the table."""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from sim.bench.common import PSO_PLANNERS, SCENARIO, cpu_count
+from sim.bench.figures import (
+    Figure,
+    physics_figures,
+    planning_figures,
+    planning_share_figures,
+    recording_figures,
+    trial_figures,
+)
+from sim.bench.physics import bench_physics
+from sim.bench.planning import bench_plans, bench_swarm
+from sim.bench.recording import bench_recording
+from sim.bench.trial import bench_trial
+
+SCHEMA = 1
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """How long each part runs: repeats, step counts and trial time limits (None: the trial's own)."""
+
+    scenario: str = SCENARIO
+    plan_repeats: int = 5
+    loop_repeats: int = 3
+    step_steps: int = 2000
+    step_repeats: int = 15
+    ray_every: int = 20
+    """Third physics variant: rays every 20 steps, the trial loop's 25 Hz at 2 ms steps."""
+    trial_planner: str = "epso-safe"
+    trial_seed: int = 0
+    trial_repeats: int = 3
+    raw_steps: int = 20000
+    trial_time_limit: float | None = None
+    record_planner: str = "epso"
+    record_seed: int = 1
+    record_repeats: int = 4
+    record_time_limit: float | None = None
+
+    def ticks(self) -> int:
+        """Progress ticks run_bench makes with these settings."""
+        plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
+        return plans + self.step_repeats + self.trial_repeats + self.record_repeats
+
+
+QUICK = BenchSettings(
+    plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
+    trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
+)
+"""About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
+
+
+def machine_info() -> dict[str, Any]:
+    """What the figures depend on besides the code: CPUs and library versions."""
+    import platform
+
+    import rerun
+
+    return {
+        "cpu_count": cpu_count(), "cpu_count_os": os.cpu_count(), "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(), "python": platform.python_version(),
+        "mujoco": mujoco.__version__, "numpy": np.__version__, "rerun": getattr(rerun, "__version__", "?"),
+    }
+
+
+def _section(figures: list[Figure], seconds: float, **details: Any) -> dict[str, Any]:
+    from dataclasses import asdict
+
+    return {"figures": [asdict(f) for f in figures], "seconds": seconds, **details}
+
+
+def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dict[str, Any]:
+    """All four parts; the JSON object of ``epso-sim bench --json``.
+
+    ``bar`` (a tqdm bar or anything with ``update(n)`` and ``set_description(str)``) is told
+    about every finished repeat; its total is ``settings.ticks()``.
+    """
+    c = settings
+    tick = None if bar is None else (lambda: bar.update(1))
+
+    def start(name: str) -> float:
+        if bar is not None:
+            bar.set_description(name)
+        return time.perf_counter()
+
+    t = start("planning")
+    plans = bench_plans(c.plan_repeats, c.scenario, tick)
+    swarm = bench_swarm(c.plan_repeats, c.scenario, c.loop_repeats, tick)
+    planning = _section(planning_figures(plans, swarm), time.perf_counter() - t, plans=plans, swarm=swarm)
+    t = start("physics")
+    phys = bench_physics(c.scenario, c.step_steps, c.step_repeats, ray_every=c.ray_every, tick=tick)
+    physics = _section(physics_figures(phys), time.perf_counter() - t, **phys)
+    t = start("trial")
+    tr = bench_trial(c.scenario, c.trial_planner, c.trial_seed, c.trial_repeats, c.raw_steps, c.trial_time_limit,
+                     tick)
+    trial = _section(trial_figures(tr), time.perf_counter() - t, **tr)
+    planning["figures"] += _section(planning_share_figures(plans, tr), 0.0)["figures"]
+    t = start("recording")
+    rec = bench_recording(c.scenario, c.record_planner, c.record_seed, c.record_repeats,
+                          time_limit=c.record_time_limit, tick=tick)
+    recording = _section(recording_figures(rec), time.perf_counter() - t, **rec)
+    return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
+            "physics": physics, "trial": trial, "recording": recording}
+
+
+def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
+    from dataclasses import asdict
+
+    return asdict(settings)
+
+
+SECTIONS = ("planning", "physics", "trial", "recording")
+
+
+def format_report(report: dict[str, Any]) -> str:
+    """The readable table of ``epso-sim bench``: every figure, its baseline, the ratio and its goal."""
+    m = report["machine"]
+    lines = [
+        f"epso-sim bench on {m['cpu_count']} CPUs, python {m['python']}, mujoco {m['mujoco']}, numpy {m['numpy']}; "
+        f"scenario {report['settings']['scenario']}; ratios = value / baseline, both measured in this process",
+        "",
+        f"{'figure':<30} {'value':>12} {'unit':<8} {'baseline':>12}  {'(baseline)':<30} {'ratio':>8} "
+        f"{'goal':>7}  met",
+    ]
+    for name in SECTIONS:
+        sec = report[name]
+        lines.append(f"{name} ({sec['seconds']:.1f} s)")
+        for f in sec["figures"]:
+            met = "" if f["met"] is None else ("met" if f["met"] else "NOT MET")
+            lines.append(
+                f"  {f['name']:<28} {_num(f['value']):>12} {f['unit']:<8} {_num(f['baseline']):>12}  "
+                f"{f['baseline_name']:<30} {_ratio(f['ratio']):>8} {f['goal']:>7}  {met}"
+            )
+        lines.extend(_notes(name, sec))
+    return "\n".join(lines)
+
+
+def _num(x: float) -> str:
+    """A figure at a readable precision: thousands separators for big numbers, 3 significant digits else."""
+    return f"{x:,.0f}" if abs(x) >= 1000 else f"{x:.3g}"
+
+
+def _ratio(x: float) -> str:
+    """Ratios to three decimals below 10 (so 1.104 does not print as a goal-meeting 1.1), fewer above."""
+    return f"{x:.0f}" if x >= 100 else f"{x:.1f}" if x >= 10 else f"{x:.3f}"
+
+
+def _notes(name: str, sec: dict[str, Any]) -> list[str]:
+    """One or two lines under a section with what its figures rest on."""
+    if name == "planning":
+        s = sec["swarm"]
+        return [f"  same best waypoints as the loop: max diff {s['same_result_max_diff_m']:.1e} m, "
+                f"fitness {s['same_fitness_max_diff']:.1e}; occupancy grid build "
+                f"{sec['plans']['_grid_build']['seconds']:.2f} s (once per process)"]
+    if name == "physics":
+        return [f"  {sec['robots']} robots, {sec['with_rays']['rangefinders']} rangefinders, timestep "
+                f"{sec['timestep_s']:g} s; median of {sec['repeats']} x {sec['steps']} steps, rates per CPU second"]
+    if name == "trial":
+        return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
+                f"{sec['sim_steps']} steps at {sec['control_rate_hz']:g} Hz control; median of {sec['repeats']}; "
+                f"rates per CPU second"]
+    return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
+            f"{sec['recorded_steps']} recorded steps; median of {sec['repeats']}; recorder's own cost "
+            f"{100 * sec['recorder_own_share_of_wall']:.1f} % of wall; paired overhead "
+            f"{100 * sec['paired_overhead_record_vs_none']:+.1f} %"]

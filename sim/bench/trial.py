@@ -1,0 +1,95 @@
+"""Trial figures: the loop's steps per CPU second against raw mj_step on the same model."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from epso.planners import plan
+from epso.scenario import load_scenario
+from sim.bench.common import SCENARIO, Tick, tick_once
+from sim.bench.physics import step_rate
+
+
+@dataclass(frozen=True)
+class TrialRepeat:
+    """One trial and the raw mj_step rates of the same model measured around it (rates per CPU second)."""
+
+    status: str
+    control_rate_hz: float
+    substeps: int
+    sim_steps: int
+    sim_time_s: float
+    loop_steps_per_cpu_s: float
+    raw_sensors_per_cpu_s: float
+    """Rangefinders on every step: the model as built."""
+    raw_control_rate_per_cpu_s: float
+    """Rangefinders on the last step of each control tick: the work the trial loop asks of MuJoCo."""
+    raw_physics_per_cpu_s: float
+    """Sensors off: the physics-only floor."""
+    raw_control_rate_per_wall_s: float
+    wall_s: float
+    """Planning + scene building + stepping loop, wall-clock."""
+    planning_s: float
+    loop_wall_s: float
+
+
+def trial_repeat(
+    scenario: Any, plan_: Any, scene: Any, raw_steps: int, dynamics: str = "mujoco", **trial_args: Any
+) -> TrialRepeat:
+    """Run ``plan_`` once with sim.trial.run_trial, timing raw mj_step on ``scene`` (the same model) around it."""
+    from sim.trial import run_trial
+
+    raw_s = step_rate(scene, raw_steps, 1)
+    t0 = time.perf_counter()
+    result = run_trial(scenario, plan_.planner, plan_.seed, plan=plan_, dynamics=dynamics, **trial_args)
+    wall = time.perf_counter() - t0 + plan_.planning_time_s
+    hz = float(result.parameters["trial"]["control_rate_hz"])
+    substeps = max(1, int(round(1.0 / (hz * scene.model.opt.timestep))))
+    raw_c = step_rate(scene, raw_steps, substeps)
+    raw_p = step_rate(scene, raw_steps, 0)
+    return TrialRepeat(
+        status=result.status, control_rate_hz=hz, substeps=substeps, sim_steps=result.sim_steps,
+        sim_time_s=result.sim_time_s, loop_steps_per_cpu_s=result.sim_steps / max(result.loop_cpu_s, 1e-9),
+        raw_sensors_per_cpu_s=raw_s.cpu, raw_control_rate_per_cpu_s=raw_c.cpu, raw_physics_per_cpu_s=raw_p.cpu,
+        raw_control_rate_per_wall_s=raw_c.wall, wall_s=wall, planning_s=plan_.planning_time_s,
+        loop_wall_s=result.loop_wall_s,
+    )
+
+
+def trial_medians(rows: list[TrialRepeat]) -> dict[str, Any]:
+    """Field-wise medians of the repeats (status and step counts from the last one)."""
+    last = rows[-1]
+    out: dict[str, Any] = {"status": last.status, "control_rate_hz": last.control_rate_hz,
+                           "substeps": last.substeps, "sim_steps": last.sim_steps, "repeats": len(rows)}
+    for name in TrialRepeat.__dataclass_fields__:
+        if name not in out:
+            out[name] = statistics.median(getattr(r, name) for r in rows)
+    return out
+
+
+def bench_trial(
+    scenario: str = SCENARIO,
+    planner: str = "epso-safe",
+    seed: int = 0,
+    repeats: int = 3,
+    raw_steps: int = 20000,
+    time_limit: float | None = None,
+    tick: Tick | None = None,
+) -> dict[str, Any]:
+    """Medians of ``repeats`` trials of one plan against raw mj_step on the same compiled model."""
+    from sim.scene import build_scene
+
+    s = load_scenario(scenario)
+    p = plan(s, planner, seed)
+    scene = build_scene(s)
+    rows = []
+    for _ in range(repeats):
+        rows.append(trial_repeat(s, p, scene, raw_steps, time_limit=time_limit))
+        tick_once(tick)
+    out = trial_medians(rows)
+    out.update(scenario=s.name, planner=planner, seed=seed, raw_steps=raw_steps, time_limit_s=time_limit)
+    return out
+
