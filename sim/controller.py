@@ -272,26 +272,9 @@ def pursuit_step(
 
     d_end = np.abs(paths.end_z - pz)
     remaining = paths.length - progress
-    tol = p.goal_tolerance
-    # near the end in space and along the path (a closed loop starts at its own end point);
-    # while every robot is farther along its path than both bounds nothing can change
-    near_end = p.lookahead_max + tol
-    if np.count_nonzero(remaining < max(near_end, paths.ds)):
-        arrived = state.arrived | ((d_end < tol) & (remaining < near_end)) | (
-            (remaining < paths.ds) & (d_end < 2.0 * tol)
-        )
-    else:
-        arrived = state.arrived
-
+    arrived = _arrived(p, paths, state.arrived, d_end, remaining)
     abs_a = np.abs(alpha)
-    turn = abs_a > p.rotate_enter_rad
-    if np.count_nonzero(state.rotating) or np.count_nonzero(turn):
-        enter = turn & (d_end >= 2.0 * tol)
-        rotating = np.where(state.rotating, abs_a > p.rotate_exit_rad, enter) & ~arrived
-        moving = ~(rotating | arrived)
-    else:  # nobody rotating nor about to start: the same masks with fewer calls
-        rotating = turn
-        moving = ~arrived
+    rotating, moving = _rotation(p, state.rotating, abs_a, d_end, arrived)
 
     # curvature regulation: v = cruise * min(1, r / r_min) with r = 1 / |kappa|, at least the minimum
     v = np.maximum(p.cruise_speed / np.maximum(np.abs(kappa) * p.min_turn_radius, 1.0), p.regulated_min_speed)
@@ -308,6 +291,28 @@ def pursuit_step(
 
     cmd = Command(v, omega, cross, _xy(target), alpha, remaining)
     return cmd, ControllerState(progress, rotating, arrived, v)
+
+
+def _arrived(p: PursuitParams, paths: PathSet, was: np.ndarray, d_end: np.ndarray, remaining: np.ndarray) -> np.ndarray:
+    """Robots at their path's end: near it in space and along the path (a closed loop starts at
+    its own end point); while every robot is farther along than both bounds nothing changes."""
+    tol = p.goal_tolerance
+    near_end = p.lookahead_max + tol
+    if np.count_nonzero(remaining < max(near_end, paths.ds)):
+        return was | ((d_end < tol) & (remaining < near_end)) | ((remaining < paths.ds) & (d_end < 2.0 * tol))
+    return was
+
+
+def _rotation(
+    p: PursuitParams, was: np.ndarray, abs_a: np.ndarray, d_end: np.ndarray, arrived: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(rotating in place, moving) masks, with hysteresis between the enter and exit angles."""
+    turn = abs_a > p.rotate_enter_rad
+    if np.count_nonzero(was) or np.count_nonzero(turn):
+        enter = turn & (d_end >= 2.0 * p.goal_tolerance)
+        rotating = np.where(was, abs_a > p.rotate_exit_rad, enter) & ~arrived
+        return rotating, ~(rotating | arrived)
+    return turn, ~arrived  # nobody rotating nor about to start: the same masks with fewer calls
 
 
 def _xy(z: np.ndarray) -> np.ndarray:
