@@ -62,7 +62,7 @@ def matlab_obs(name: str) -> np.ndarray:
 
 
 def to_world_raster(obs: np.ndarray) -> np.ndarray:
-    """MATLAB obs(r, c) -> world raster [iy, ix] with iy = 100 - r, ix = c - 1 (DESIGN.md)."""
+    """MATLAB obs(r, c) -> world raster [iy, ix] with iy = 100 - r, ix = c - 1 (docs/design.md)."""
     return obs[::-1, :]
 
 
@@ -91,7 +91,7 @@ def test_yaml_matches_matlab_cell_by_cell(name: str) -> None:
 
 
 def test_design_md_example_box() -> None:
-    """DESIGN.md: obs(20:40, 30:35) is the box x in [29, 35], y in [60, 81]."""
+    """docs/design.md: obs(20:40, 30:35) is the box x in [29, 35], y in [60, 81]."""
     s = load_scenario("thesis-env1")
     shelf = next(o for o in s.obstacles if o.name == "shelf-1")
     assert (shelf.min, shelf.max) == ((29, 60), (35, 81))

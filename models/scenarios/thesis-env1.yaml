@@ -1,6 +1,6 @@
 # Thesis Environment 1 (Appendix A, Environment(1)): warehouse with three shelves,
 # a loading station (bottom left) and two unloading stations (right).
-# MATLAB obs(r1:r2, c1:c2) -> box min [c1-1, 100-r2], max [c2, 101-r1] (DESIGN.md).
+# MATLAB obs(r1:r2, c1:c2) -> box min [c1-1, 100-r2], max [c2, 101-r1] (docs/design.md).
 name: thesis-env1
 description: "Thesis environment 1: rectangular and L-shaped shelves, loading and unloading stations"
 world: {width: 100, height: 100, walls: true, wall_thickness: 1.0}

@@ -1,6 +1,6 @@
 # Thesis Environment 2 (Appendix A, Environment(2)): L-shaped shelves, a round shelf at
 # the centre, a square shelf and a long rectangular shelf with feet.
-# MATLAB obs(r1:r2, c1:c2) -> box min [c1-1, 100-r2], max [c2, 101-r1] (DESIGN.md);
+# MATLAB obs(r1:r2, c1:c2) -> box min [c1-1, 100-r2], max [c2, 101-r1] (docs/design.md);
 # the round shelf (cells within 5 of cell (50, 50)) is the disc centred at (49.5, 50.5).
 name: thesis-env2
 description: "Thesis environment 2: L-shaped shelves, a round shelf at the centre"

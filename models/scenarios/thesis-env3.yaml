@@ -1,6 +1,6 @@
 # Thesis Environment 3 (Appendix A, Environment(3)): thin shelves around a large round
 # shelf, a loading station (left) and an unloading station (right).
-# MATLAB obs(r1:r2, c1:c2) -> box min [c1-1, 100-r2], max [c2, 101-r1] (DESIGN.md);
+# MATLAB obs(r1:r2, c1:c2) -> box min [c1-1, 100-r2], max [c2, 101-r1] (docs/design.md);
 # the round shelf (cells within 7 of cell (50, 50)) is the disc centred at (49.5, 50.5).
 name: thesis-env3
 description: "Thesis environment 3: thin shelves around a large round shelf"
