@@ -32,6 +32,13 @@ class InputParser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
+PLANNERS_HELP = (
+    "a registered planner: mpso, epso (the thesis' own), mpso-tuned, epso-safe (ours), or an OMPL "
+    "baseline: rrt-star, bit-star, prm-star, rrt-connect"
+)
+"""--planner help, written once (a literal: listing the registry would import the planners for --help)."""
+
+
 def add_scenario(p: argparse.ArgumentParser) -> None:
     """The positional scenario argument: a YAML path or a built-in name."""
     p.add_argument("scenario", help="scenario YAML path or built-in name")

@@ -13,6 +13,7 @@ from sim.cli.args import (
     EXIT_FAILURE,
     EXIT_OK,
     IMAGE_SUFFIXES,
+    PLANNERS_HELP,
     add_params,
     add_scenario,
     add_seed,
@@ -25,12 +26,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``plan`` subcommand."""
     p = sub.add_parser(
         "plan",
-        help="plan paths with mpso, epso or epso-safe",
+        help="plan every robot's path with a planner (mpso, epso, OMPL baselines, ...)",
         description="Plan every robot's path; print a summary, or the plan JSON with --json. "
         "Exit 1 if a robot's path does not reach its goal.",
     )
     add_scenario(p)
-    p.add_argument("--planner", required=True, help="mpso, epso or epso-safe")
+    p.add_argument("--planner", required=True, help=PLANNERS_HELP)
     add_seed(p)
     p.add_argument("--json", action="store_true", help="print the plan JSON (docs/design.md) on stdout")
     p.add_argument("--plot", metavar="OUT.png", help="write a PNG figure: map, waypoints, path, turn points")

@@ -8,6 +8,7 @@ from epso.errors import InputError
 from sim.cli.args import (
     EXIT_OK,
     IMAGE_SUFFIXES,
+    PLANNERS_HELP,
     add_scenario,
     add_seed,
     check_output_file,
@@ -35,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--width", type=positive_int, default=None, help="pixels (default 1280 for a PNG, 960 for a video)")
     p.add_argument("--height", type=positive_int, default=None,
                    help="pixels (default: the world's aspect for the top camera, 3:4 of the width otherwise)")
-    p.add_argument("--planner", help="overlay this planner's paths (mpso, epso, epso-safe); the trial's for --video")
+    p.add_argument("--planner", help="overlay this planner's paths; the trial's for --video (" + PLANNERS_HELP + ")")
     add_seed(p, default=None, help="planner seed (default 0; needs --planner)")
     p.add_argument("--time", type=float, default=None, metavar="T",
                    help="snapshot: simulate T s with every wheel held still first (no controller: the robots "

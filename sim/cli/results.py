@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import shutil
+import sys
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from epso.errors import InputError
@@ -21,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("dir", metavar="DIR", help="a sweep's --out directory")
     p.add_argument("--format", choices=FORMATS, default="csv", help="csv (default), parquet or jsonl")
-    p.add_argument("-o", "--output", metavar="FILE", help="output file (default DIR/trials.<format>)")
+    p.add_argument("-o", "--output", metavar="FILE", help="output file (default DIR/trials.<format>; '-' for stdout)")
     p.set_defaults(func=run)
 
 
@@ -33,7 +37,21 @@ def run(args: argparse.Namespace) -> int:
     store = store_path(args.dir)
     if not store.is_file():
         raise InputError(f"{args.dir}: no results store (results.sqlite); run `epso-sim sweep FILE --out {args.dir}`")
+    if args.output == "-":
+        return _export_to_stdout(args.dir, args.format, export)
     out = check_output_file(args.output or Path(args.dir) / f"trials.{args.format}", "--output")
     n = export(args.dir, args.format, out)
     print(f"wrote {n} rows to {out}")
+    return EXIT_OK
+
+
+def _export_to_stdout(store_dir: str, fmt: str, export: Callable[[str, str, Path], int]) -> int:
+    """``-o -``: export to a scratch file, then copy its bytes to stdout (the count goes to stderr)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / f"trials.{fmt}"
+        n = export(store_dir, fmt, out)
+        with out.open("rb") as f:
+            shutil.copyfileobj(f, sys.stdout.buffer)
+    sys.stdout.flush()
+    print(f"wrote {n} rows to stdout", file=sys.stderr)
     return EXIT_OK

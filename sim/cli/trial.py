@@ -11,6 +11,7 @@ from sim.cli.args import (
     EXIT_FAILURE,
     EXIT_OK,
     IMAGE_SUFFIXES,
+    PLANNERS_HELP,
     add_params,
     add_scenario,
     add_seed,
@@ -32,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(DIR/<planner>/result.json for a comma list of planners). Exit 1 if a trial does not succeed.",
     )
     add_scenario(p)
-    p.add_argument("--planner", required=True, help="mpso, epso, epso-safe, or a comma list of them")
+    p.add_argument("--planner", required=True, help=PLANNERS_HELP + "; or a comma list of them")
     add_seed(p)
     p.add_argument("--out", metavar="DIR", help="write DIR/result.json (default: print only)")
     p.add_argument("--dynamics", default="mujoco", metavar="NAME",

@@ -7,6 +7,7 @@ side, parameter studies, figures and the methods. Text only: every number comes 
 
 from __future__ import annotations
 
+from datetime import UTC, datetime
 from pathlib import Path
 
 from epso.paths import ROOT
@@ -74,8 +75,16 @@ def _header(d: ReportData) -> list[str]:
            f"commits: {', '.join(commits)}.",
            "Every number below is computed from the store by that command.", ""]
     if meta.get("created_at"):
-        out.insert(4, f"Sweep created at {meta['created_at']}.")
+        out.insert(4, f"Sweep created at {_utc(meta['created_at'])}.")
     return out
+
+
+def _utc(stamp: str) -> str:
+    """The store's created_at (Unix seconds, as the runner writes it) as a UTC date a reader can use."""
+    try:
+        return datetime.fromtimestamp(float(stamp), tz=UTC).strftime("%Y-%m-%d %H:%M:%S UTC")
+    except (TypeError, ValueError, OverflowError, OSError):
+        return str(stamp)
 
 
 def _metrics(d: ReportData) -> list[str]:
