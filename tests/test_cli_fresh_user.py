@@ -1,0 +1,73 @@
+"""What a new user hits with the README in hand (QA pass): run as subprocesses, like a shell would.
+
+Each test pins one behaviour the QA pass fixed: ``--help`` names every registered planner,
+``results -o -`` writes to stdout (as ``scene``/``generate`` do) instead of a file named ``-``,
+and the report dates the sweep instead of printing raw Unix seconds.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from epso.planners import planner_names
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SWEEP = """name: qa-one
+blocks:
+  - name: one
+    families: [{family: clutter, floor_seeds: 1, params: {robots: 2}}]
+    planners: [mpso]
+    seeds: 1
+    dynamics: [plan]
+"""
+
+
+def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    """Run ``python -m sim.cli ARGS`` with this checkout on the path."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "COLUMNS": "400", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    return subprocess.run([sys.executable, "-m", "sim.cli", *args], capture_output=True, text=True,
+                          cwd=cwd or ROOT, env=env, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One plan-only trial in a real results store, written by the real ``sweep`` command."""
+    d = tmp_path_factory.mktemp("qa")
+    (d / "one.yaml").write_text(SWEEP)
+    r = cli("sweep", str(d / "one.yaml"), "--out", str(d / "out"), "--workers", "1")
+    assert r.returncode == 0, r.stderr
+    return d / "out"
+
+
+@pytest.mark.parametrize("command", ["plan", "trial", "render"])
+def test_planner_help_names_every_registered_planner(command: str) -> None:
+    r = cli(command, "--help")
+    assert r.returncode == 0
+    text = r.stdout
+    missing = [n for n in planner_names() if not re.search(rf"(?<![\w-]){re.escape(n)}(?![\w-])", text)]
+    assert not missing, f"{command} --help does not name {missing}"
+
+
+def test_results_dash_writes_csv_to_stdout_not_a_file(store: Path, tmp_path: Path) -> None:
+    r = cli("results", str(store), "-o", "-", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert not (tmp_path / "-").exists()
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    assert [row["planner"] for row in rows] == ["mpso", "mpso"]  # one row per robot
+    assert "wrote 2 rows to stdout" in r.stderr
+
+
+def test_report_dates_the_sweep_in_utc(store: Path) -> None:
+    r = cli("report", str(store), "--no-figures")
+    assert r.returncode == 0, r.stderr
+    text = (store / "report.md").read_text()
+    assert re.search(r"Sweep created at 20\d\d-\d\d-\d\d \d\d:\d\d:\d\d UTC\.", text), text[:600]
