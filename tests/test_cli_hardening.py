@@ -123,7 +123,7 @@ def test_biggest_world_plans_in_little_memory_and_runs(big: Path, tmp_path: Path
     assert report["code"] in (0, 1) and json.loads(proc.stdout)["robots"][2]["reached_goal"], proc.stderr
     assert report["rss_mb"] < 500, report  # was 1.1-1.8 GB with one dense 0.1 m field
     trial = cli("trial", str(big), "--planner", "mpso", "--dynamics", "kinematic", "--time-limit", "2",
-                "--out", str(tmp_path / "run"))
+                "--drive-anyway", "--out", str(tmp_path / "run"))  # mpso's plans fall short here: drive them
     assert trial.returncode in (0, 1) and "Traceback" not in trial.stderr, trial.stderr
     assert json.loads((tmp_path / "run" / "result.json").read_text())["sim_time_s"] > 1.9
 
