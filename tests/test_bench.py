@@ -84,7 +84,24 @@ def test_goals_are_the_issue_s(report: dict) -> None:
         **{("planning", f"planning share {name}"): "<= 0.05" for name in ("mpso", "epso", "mpso-tuned", "epso-safe")},
         ("trial", "trial loop"): ">= 0.8",
         ("recording", "trial wall, recording"): "<= 1.1",
+        ("speed", "loop vs raw, 3 robots"): ">= 0.85",
+        ("speed", "loop vs raw, 16 robots"): ">= 0.95",
+        ("speed", "2 workers vs 1"): ">= 1.7",
+        ("speed", "validate start-up (CPU)"): "<= 0.3",
     }
+
+
+def test_speed_figures_are_measured_in_this_run(report: dict) -> None:
+    sp = report["speed"]
+    assert set(sp["loop"]) == {"1", "3", "16"}
+    for n, r in sp["loop"].items():
+        assert r["robots"] == int(n) and r["sim_time_s"] == pytest.approx(sp["time_limit_s"])
+        assert 0.2 < r["loop_steps_per_cpu_s"] / r["raw_steps_per_cpu_s"] < 1.5  # the same work, same model
+        assert 10 < r["physics_us_per_robot_tick"] < 10_000
+    assert sp["twin"]["dynamics"] == "kinematic" and sp["twin"]["sim_s_per_cpu_s"] > 0
+    w = sp["workers"]
+    assert w["trials"] == 2 and w["wall_1_s"] > 0 and w["speedup"] == pytest.approx(w["wall_1_s"] / w["wall_2_s"])
+    assert 0 < sp["startup"]["python_pass_cpu_s"] < sp["startup"]["validate_cpu_s"]
 
 
 def test_planning_loop_baseline_is_the_same_search(report: dict) -> None:

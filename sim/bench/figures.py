@@ -98,3 +98,30 @@ def recording_figures(r: dict[str, Any]) -> list[Figure]:
         figure("file size", r["file_bytes"], "B", max(payload, 1), "float32 pose+metrics"),
     ]
 
+
+
+def speed_figures(sp: dict[str, Any]) -> list[Figure]:
+    """Issue 12's goals: loop vs raw (>= 0.85 at 3, >= 0.95 at 16 robots), physics per robot and tick,
+    sim-s per CPU-s of MuJoCo and the twin, 2 workers vs 1 (>= 1.7), validate start-up (<= 0.3 s)."""
+    from sim.bench.speed import LOOP_GOALS, STARTUP_GOAL_S, WORKER_GOAL
+
+    loop, out = sp["loop"], []
+    for n, r in loop.items():
+        out.append(figure(f"loop vs raw, {n} robots", r["loop_steps_per_cpu_s"], "steps/s", r["raw_steps_per_cpu_s"],
+                          "raw mj_step, rays per tick", at_least=LOOP_GOALS.get(int(n))))
+    one = loop["1"]["physics_us_per_robot_tick"]
+    for n, r in loop.items():
+        out.append(figure(f"physics per robot-tick, {n}", r["physics_us_per_robot_tick"], "us", one, "1 robot"))
+    three = loop["3"]
+    out.append(figure("sim-s per CPU-s, mujoco 3", three["sim_s_per_cpu_s"], "sim-s/s", three["raw_sim_s_per_cpu_s"],
+                      "raw mj_step"))
+    out.append(figure("sim-s per CPU-s, twin 3", sp["twin"]["sim_s_per_cpu_s"], "sim-s/s", three["sim_s_per_cpu_s"],
+                      "mujoco loop"))
+    w = sp["workers"]
+    if w is not None:
+        out.append(figure("2 workers vs 1", w["wall_1_s"], "s", w["wall_2_s"], "2-worker wall", at_least=WORKER_GOAL))
+    st = sp["startup"]
+    value = st["validate_cpu_s"]
+    out.append(figure("validate start-up (CPU)", value, "s", 1.0, "1 s (goal in seconds)", at_most=STARTUP_GOAL_S))
+    out.append(figure("validate vs bare python", value, "s", st["python_pass_cpu_s"], "python -c pass"))
+    return out

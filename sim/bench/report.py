@@ -17,11 +17,13 @@ from sim.bench.figures import (
     planning_figures,
     planning_share_figures,
     recording_figures,
+    speed_figures,
     trial_figures,
 )
 from sim.bench.physics import bench_physics
 from sim.bench.planning import bench_plans, bench_swarm
 from sim.bench.recording import bench_recording
+from sim.bench.speed import bench_speed
 from sim.bench.trial import bench_trial
 
 SCHEMA = 1
@@ -47,16 +49,23 @@ class BenchSettings:
     record_seed: int = 1
     record_repeats: int = 4
     record_time_limit: float | None = None
+    speed_time_limit: float = 20.0
+    """Sim seconds of each straight-path trial of the speed part (1, 3, 16 robots and the twin)."""
+    speed_raw_steps: int = 4000
+    worker_trials: int = 4
+    """Thesis-sweep trials timed on 1 and 2 workers (0: skip the worker speedup)."""
+    startup_runs: int = 7
 
     def ticks(self) -> int:
         """Progress ticks run_bench makes with these settings."""
         plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
-        return plans + self.step_repeats + self.trial_repeats + self.record_repeats
+        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5
 
 
 QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
+    speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=2, startup_runs=3,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -110,8 +119,11 @@ def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dic
     rec = bench_recording(c.scenario, c.record_planner, c.record_seed, c.record_repeats,
                           time_limit=c.record_time_limit, tick=tick)
     recording = _section(recording_figures(rec), time.perf_counter() - t, **rec)
+    t = start("speed")
+    sp = bench_speed(c.speed_time_limit, c.speed_raw_steps, c.worker_trials, c.startup_runs, tick)
+    speed = _section(speed_figures(sp), time.perf_counter() - t, **sp)
     return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
-            "physics": physics, "trial": trial, "recording": recording}
+            "physics": physics, "trial": trial, "recording": recording, "speed": speed}
 
 
 def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
@@ -120,7 +132,7 @@ def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
     return asdict(settings)
 
 
-SECTIONS = ("planning", "physics", "trial", "recording")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed")
 
 
 def format_report(report: dict[str, Any]) -> str:
@@ -170,6 +182,11 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
         return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
                 f"{sec['sim_steps']} steps at {sec['control_rate_hz']:g} Hz control; median of {sec['repeats']}; "
                 f"rates per CPU second"]
+    if name == "speed":
+        w = sec["workers"]
+        return [f"  crossing-16's first 1/3/16 robots on straight paths, {sec['time_limit_s']:g} sim-s each; "
+                f"workers: {'skipped' if w is None else str(w['trials']) + ' thesis-sweep trials'}; start-up: "
+                f"median child CPU of {sec['startup']['runs']} fresh processes"]
     return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
             f"{sec['recorded_steps']} recorded steps; median of {sec['repeats']}; recorder's own cost "
             f"{100 * sec['recorder_own_share_of_wall']:.1f} % of wall; paired overhead "

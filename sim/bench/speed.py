@@ -1,0 +1,85 @@
+"""Issue 12's speed figures: loop vs raw mj_step at 1, 3 and 16 robots, physics per robot and tick,
+sim-s per CPU-s for MuJoCo and the twin, the 2-worker speedup and the start-up time of validate.
+
+The robot counts share one map (crossing-16, straight paths through the centre, its first
+1, 3 or 16 robots), so only the robot count changes between them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from epso.scenario import load_scenario
+from sim.bench.common import Tick, tick_once
+from sim.bench.physics import step_rate
+
+ROBOT_COUNTS = (1, 3, 16)
+LOOP_GOALS = {3: 0.85, 16: 0.95}
+"""Loop rate / raw mj_step of the same work (rays once per tick), issue 12 item 2."""
+WORKER_GOAL = 1.7
+STARTUP_GOAL_S = 0.3
+STARTUP_CMD = ("-m", "sim.cli", "validate", "thesis-env1")
+
+
+def loop_vs_raw(robots: int, time_limit: float, raw_steps: int, dynamics: str = "mujoco") -> dict[str, Any]:
+    """One straight-path trial of the first ``robots`` of crossing-16 and raw mj_step of its model."""
+    from sim.scene import build_scene
+    from sim.trial import run_trial
+
+    full = load_scenario("crossing-16")
+    s = dataclasses.replace(full, robots=full.robots[:robots])
+    paths = [np.array([r.start, r.goal], float) for r in s.robots]
+    r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit)
+    out = {"robots": robots, "dynamics": dynamics, "sim_time_s": r.sim_time_s, "loop_cpu_s": r.loop_cpu_s,
+           "sim_s_per_cpu_s": r.sim_time_s / max(r.loop_cpu_s, 1e-9)}
+    if dynamics == "mujoco":
+        scene = build_scene(s)
+        substeps = max(1, round(1.0 / (25.0 * scene.model.opt.timestep)))
+        raw = step_rate(scene, raw_steps, substeps)
+        phys = step_rate(scene, raw_steps, 0)
+        out.update(loop_steps_per_cpu_s=r.sim_steps / max(r.loop_cpu_s, 1e-9), raw_steps_per_cpu_s=raw.cpu,
+                   raw_sim_s_per_cpu_s=raw.cpu * scene.model.opt.timestep,
+                   physics_us_per_robot_tick=1e6 * substeps / phys.cpu / robots, substeps=substeps)
+    return out
+
+
+def child_seconds(args: tuple[str, ...], runs: int) -> float:
+    """Median CPU seconds (user + system) of ``runs`` fresh ``python args`` processes."""
+    cpus = []
+    for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run([sys.executable, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(cpus)
+
+
+def bench_speed(time_limit: float, raw_steps: int, worker_trials: int, startup_runs: int,
+                tick: Tick | None = None) -> dict[str, Any]:
+    """Every figure of issue 12, measured in this run (worker_trials 0 skips the worker speedup)."""
+    out: dict[str, Any] = {"loop": {}, "time_limit_s": time_limit}
+    for n in ROBOT_COUNTS:
+        out["loop"][str(n)] = loop_vs_raw(n, time_limit, raw_steps)
+        tick_once(tick)
+    out["twin"] = loop_vs_raw(3, time_limit, raw_steps, "kinematic")
+    out["workers"] = None
+    if worker_trials > 0:
+        from sim.sweep.scaling import thesis_trials, worker_scaling
+
+        t0 = time.perf_counter()
+        rows = worker_scaling(thesis_trials()[:worker_trials], (1, 2))
+        out["workers"] = {"trials": worker_trials, "speedup": rows[1].speedup, "wall_1_s": rows[0].wall_s,
+                          "wall_2_s": rows[1].wall_s, "seconds": time.perf_counter() - t0}
+    tick_once(tick)
+    out["startup"] = {"validate_cpu_s": child_seconds(STARTUP_CMD, startup_runs),
+                      "python_pass_cpu_s": child_seconds(("-c", "pass"), startup_runs), "runs": startup_runs}
+    tick_once(tick)
+    return out
