@@ -2,7 +2,7 @@
 
 Each test pins one behaviour the QA pass fixed: ``--help`` names every registered planner,
 ``results -o -`` writes to stdout (as ``scene``/``generate`` do) instead of a file named ``-``,
-and the report dates the sweep instead of printing raw Unix seconds.
+the report dates the sweep instead of printing raw Unix seconds, and a dry run checks --out.
 """
 
 from __future__ import annotations
@@ -71,3 +71,13 @@ def test_report_dates_the_sweep_in_utc(store: Path) -> None:
     assert r.returncode == 0, r.stderr
     text = (store / "report.md").read_text()
     assert re.search(r"Sweep created at 20\d\d-\d\d-\d\d \d\d:\d\d:\d\d UTC\.", text), text[:600]
+
+
+@pytest.mark.parametrize("command", [("sweep", "{sweep}"), ("reproduce", "--runs", "1")])
+def test_dry_run_refuses_an_unusable_out_like_the_real_run(command: tuple[str, ...], tmp_path: Path) -> None:
+    (tmp_path / "one.yaml").write_text(SWEEP)
+    (tmp_path / "file").write_text("not a directory")
+    args = [a.format(sweep=tmp_path / "one.yaml") for a in command]
+    r = cli(*args, "--out", str(tmp_path / "file"), "--dry-run")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip().splitlines() == [f"error: --out: {tmp_path / 'file'}: exists and is not a directory"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from sim.cli.args import EXIT_OK
+from sim.cli.args import EXIT_OK, check_output_dir
 from sim.cli.sweep import add_run_options, print_dry_run, run_study
 
 
@@ -47,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     sweep = thesis_sweep(args.runs, args.with_generated)
     trials = expand(sweep)
+    check_output_dir(args.out, "--out")  # a dry run says now that the real run's --out is unusable
     if args.dry_run:
         print_dry_run(sweep, trials)
         return EXIT_OK

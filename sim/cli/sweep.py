@@ -68,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
 
     sweep = load_sweep(args.file)
     trials = expand(sweep)
+    check_output_dir(args.out, "--out")  # a dry run says now that the real run's --out is unusable
     if args.dry_run:
         print_dry_run(sweep, trials)
         return EXIT_OK
