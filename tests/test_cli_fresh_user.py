@@ -81,3 +81,16 @@ def test_dry_run_refuses_an_unusable_out_like_the_real_run(command: tuple[str, .
     r = cli(*args, "--out", str(tmp_path / "file"), "--dry-run")
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.strip().splitlines() == [f"error: --out: {tmp_path / 'file'}: exists and is not a directory"]
+
+
+def test_results_refuses_a_file_suffix_that_contradicts_the_format(tmp_path) -> None:
+    """`results --format csv -o x.parquet` would write CSV into a .parquet file: refused before any work."""
+    import sqlite3
+    (tmp_path / "results.sqlite").touch()
+    sqlite3.connect(tmp_path / "results.sqlite").close()
+    out = tmp_path / "x.parquet"
+    argv = [sys.executable, "-m", "sim.cli", "results", str(tmp_path), "--format", "csv", "-o", str(out)]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.startswith("error: --output:") and "--format parquet" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and not out.exists()

@@ -37,6 +37,10 @@ def run(args: argparse.Namespace) -> int:
     store = store_path(args.dir)
     if not store.is_file():
         raise InputError(f"{args.dir}: no results store (results.sqlite); run `epso-sim sweep FILE --out {args.dir}`")
+    suffix = Path(args.output or "").suffix.lstrip(".").lower()
+    if args.output not in (None, "-") and suffix in FORMATS and suffix != args.format:
+        raise InputError(f"--output: {args.output} names a .{suffix} file but --format is {args.format} "
+                         f"(add --format {suffix}, or name the file .{args.format})")
     if args.output == "-":
         return _export_to_stdout(args.dir, args.format, export)
     out = check_output_file(args.output or Path(args.dir) / f"trials.{args.format}", "--output")
