@@ -1,0 +1,158 @@
+"""The shape rules of docs/design.md, checked on the source: package boundaries, no private
+imports across modules, no import cycles, module and function sizes."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("epso", "sim")
+MAX_MODULE_LINES = 400
+MAX_FUNCTION_LINES = 60
+
+
+def _modules() -> dict[str, Path]:
+    """Dotted module name -> file, for every module of the project's packages."""
+    out: dict[str, Path] = {}
+    for pkg in PACKAGES:
+        for path in sorted((ROOT / pkg).rglob("*.py")):
+            parts = list(path.relative_to(ROOT).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            out[".".join(parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _resolve(module: str, node: ast.ImportFrom) -> str:
+    """The absolute module an ``ImportFrom`` names (relative imports resolved against ``module``)."""
+    if not node.level:
+        return node.module or ""
+    is_pkg = MODULES[module].name == "__init__.py"
+    base = module.split(".") if is_pkg else module.split(".")[:-1]
+    base = base[: len(base) - (node.level - 1)]
+    return ".".join([*base, node.module] if node.module else base)
+
+
+def _imports(module: str, top_level_only: bool) -> list[tuple[str, list[str], int]]:
+    """(imported module, names taken from it, line) for each import statement of ``module``."""
+    tree = ast.parse(MODULES[module].read_text())
+    nodes = tree.body if top_level_only else list(ast.walk(tree))
+    if top_level_only:  # also imports under `if TYPE_CHECKING:`-free top-level try/if blocks
+        nodes = [n for stmt in tree.body for n in ast.walk(stmt) if not isinstance(stmt, (ast.FunctionDef,
+                 ast.AsyncFunctionDef, ast.ClassDef))]
+    out = []
+    for node in nodes:
+        if isinstance(node, ast.Import):
+            out.extend((alias.name, [], node.lineno) for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            out.append((_resolve(module, node), [a.name for a in node.names], node.lineno))
+    return out
+
+
+def _project(name: str) -> bool:
+    return name.split(".")[0] in PACKAGES
+
+
+def test_the_module_list_is_real() -> None:
+    assert "epso.scenario" in MODULES and "sim.scene" in MODULES and len(MODULES) > 20
+
+
+def test_epso_never_imports_mujoco_rerun_or_sim() -> None:
+    bad = []
+    for module in MODULES:
+        if not module.startswith("epso"):
+            continue
+        for target, _names, line in _imports(module, top_level_only=False):
+            if target.split(".")[0] in ("mujoco", "rerun", "sim"):
+                bad.append(f"{module}:{line} imports {target}")
+    assert not bad, "\n".join(bad)
+
+
+def test_importing_all_of_epso_loads_no_mujoco_or_rerun() -> None:
+    names = [m for m in MODULES if m.startswith("epso")]
+    code = (f"import sys, importlib\nfor m in {names!r}: importlib.import_module(m)\n"
+            "bad = [m for m in ('mujoco', 'rerun', 'sim') if m in sys.modules]\n"
+            "sys.exit(', '.join(bad) if bad else 0)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_no_module_imports_a_private_name_from_another_module() -> None:
+    bad = []
+    for module in MODULES:
+        for target, names, line in _imports(module, top_level_only=False):
+            if not _project(target) or target == module:
+                continue
+            private = [n for n in names if n.startswith("_") and not n.startswith("__")]
+            private_module = [p for p in target.split(".") if p.startswith("_") and not p.startswith("__")]
+            if private or private_module:
+                bad.append(f"{module}:{line} imports {private or target} from {target}")
+    assert not bad, "\n".join(bad)
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle of ``graph`` as a list of modules, or None."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(node: str) -> list[str] | None:
+        state[node] = 1
+        stack.append(node)
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == 1:
+                return stack[stack.index(nxt):] + [nxt]
+            if nxt not in state and (found := visit(nxt)):
+                return found
+        stack.pop()
+        state[node] = 2
+        return None
+
+    for node in sorted(graph):
+        if node not in state and (found := visit(node)):
+            return found
+    return None
+
+
+def _module_of(target: str, names: list[str]) -> set[str]:
+    """The project modules an import statement loads (``from pkg import mod`` names a module)."""
+    out = {target} if target in MODULES else set()
+    out |= {f"{target}.{n}" for n in names if f"{target}.{n}" in MODULES}
+    return out
+
+
+def test_no_import_cycles_at_module_level() -> None:
+    graph: dict[str, set[str]] = {}
+    for module in MODULES:
+        deps: set[str] = set()
+        for target, names, _line in _imports(module, top_level_only=True):
+            if _project(target):
+                deps |= _module_of(target, names)
+        parent = module.rsplit(".", 1)[0]
+        # a package's own submodules importing the package __init__ is how packages work; a cycle
+        # through an __init__ that imports its submodules back is not counted
+        graph[module] = {d for d in deps if d != module and not (d == parent and MODULES[d].name == "__init__.py")}
+    cycle = _cycle(graph)
+    assert cycle is None, " -> ".join(cycle or [])
+
+
+def test_cycle_finder_finds_a_planted_cycle() -> None:
+    assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert _cycle({"a": {"b"}, "b": set()}) is None
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_module_and_function_sizes(module: str) -> None:
+    src = MODULES[module].read_text()
+    lines = src.count("\n")
+    assert lines <= MAX_MODULE_LINES, f"{module}: {lines} lines (max {MAX_MODULE_LINES})"
+    long = [f"{n.name} ({n.end_lineno - n.lineno + 1} lines)" for n in ast.walk(ast.parse(src))
+            if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef)) and n.end_lineno - n.lineno + 1 > MAX_FUNCTION_LINES]
+    assert not long, f"{module}: functions over {MAX_FUNCTION_LINES} lines: {', '.join(long)}"
