@@ -44,10 +44,9 @@ def _resolve(module: str, node: ast.ImportFrom) -> str:
 def _imports(module: str, top_level_only: bool) -> list[tuple[str, list[str], int]]:
     """(imported module, names taken from it, line) for each import statement of ``module``."""
     tree = ast.parse(MODULES[module].read_text())
-    nodes = tree.body if top_level_only else list(ast.walk(tree))
-    if top_level_only:  # also imports under `if TYPE_CHECKING:`-free top-level try/if blocks
-        nodes = [n for stmt in tree.body for n in ast.walk(stmt) if not isinstance(stmt, (ast.FunctionDef,
-                 ast.AsyncFunctionDef, ast.ClassDef))]
+    nodes = list(ast.walk(tree))
+    if top_level_only:  # what runs at import: top-level statements, not functions or `if TYPE_CHECKING:`
+        nodes = [n for stmt in tree.body if not _deferred(stmt) for n in ast.walk(stmt)]
     out = []
     for node in nodes:
         if isinstance(node, ast.Import):
@@ -55,6 +54,13 @@ def _imports(module: str, top_level_only: bool) -> list[tuple[str, list[str], in
         elif isinstance(node, ast.ImportFrom):
             out.append((_resolve(module, node), [a.name for a in node.names], node.lineno))
     return out
+
+
+def _deferred(stmt: ast.stmt) -> bool:
+    """A top-level statement whose imports do not run at import time (functions, type-checking blocks)."""
+    if isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+        return True
+    return isinstance(stmt, ast.If) and "TYPE_CHECKING" in ast.unparse(stmt.test)
 
 
 def _project(name: str) -> bool:
