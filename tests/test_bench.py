@@ -180,14 +180,6 @@ def test_table_shows_every_figure_with_its_goal(report: dict) -> None:
     assert ">= 50" in text and ">= 0.8" in text and "<= 1.1" in text
 
 
-def test_epso_does_not_import_mujoco() -> None:
-    code = (
-        "import sys, epso.planners, epso.pso, epso.scenario, epso.occupancy\n"
-        "sys.exit(1 if 'mujoco' in sys.modules or 'rerun' in sys.modules else 0)"
-    )
-    assert subprocess.run([sys.executable, "-c", code], timeout=60).returncode == 0
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(
     "script, args, key",

@@ -70,36 +70,23 @@ def bench_recording(
 
     Variants (one pre-computed plan, planning left out, which makes the relative overhead
     stricter), in rotating order each repeat: ``none`` (no observer), ``null`` (NullObserver:
-    the loop's own observer work), ``record`` (TrialRecorder, what ``--record`` does).
-    """
+    the loop's own observer work), ``record`` (TrialRecorder, what ``--record`` does)."""
     import tempfile
     from pathlib import Path
 
-    from sim.observer import NullObserver
     from sim.recording import DEFAULT_FLUSH_EVERY, TrialRecorder
 
     flush_every = DEFAULT_FLUSH_EVERY if flush_every is None else flush_every
     scenario = load_scenario(scenario_name)
     plan_ = plan(scenario, planner, seed)
-    runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
-    own: list[float] = []
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "trial.rrd"
         _timed_trial(scenario, plan_, dynamics, None, time_limit)  # warm-up: imports, caches
-        for k in range(repeats):
-            for variant in VARIANTS[k % 3 :] + VARIANTS[: k % 3]:
-                timer = None
-                observer: Any = None
-                if variant == "null":
-                    observer = NullObserver()
-                elif variant == "record":
-                    recorder = TrialRecorder(path, keep_every=keep_every, flush_every=flush_every)
-                    observer = timer = _HookTimer(recorder)
-                run = _timed_trial(scenario, plan_, dynamics, observer, time_limit)
-                runs[variant].append(run)
-                if timer is not None:
-                    own.append((timer.seconds + max(run["cpu"] - run["main_cpu"], 0.0)) / run["wall"])
-            tick_once(tick)
+
+        def make_recorder() -> TrialRecorder:
+            return TrialRecorder(path, keep_every=keep_every, flush_every=flush_every)
+
+        runs, own, recorder = _run_variants(scenario, plan_, dynamics, make_recorder, repeats, time_limit, tick)
         size = path.stat().st_size
         steps = recorder.steps_recorded
     result = runs["none"][-1]["result"]
@@ -123,13 +110,47 @@ def bench_recording(
         "wall_s_min": {v: round(best[v], 4) for v in VARIANTS},
         "wall_s_all": {v: [round(r["wall"], 4) for r in runs[v]] for v in VARIANTS},
         "cpu_s": {v: round(med[v]["cpu"], 4) for v in VARIANTS},
-        "overhead_record_vs_none": round(med["record"]["wall"] / med["none"]["wall"] - 1.0, 4),
-        "overhead_record_vs_null": round(med["record"]["wall"] / med["null"]["wall"] - 1.0, 4),
-        "overhead_null_vs_none": round(med["null"]["wall"] / med["none"]["wall"] - 1.0, 4),
-        "overhead_min_record_vs_none": round(best["record"] / best["none"] - 1.0, 4),
-        "paired_overhead_record_vs_none": round(statistics.median(paired), 4),
+        **_overheads(med, best, paired),
         "recorder_own_share_of_wall": round(statistics.median(own), 4),
         "file_bytes": size,
         "bytes_per_recorded_step": round(size / max(steps, 1), 1),
     }
 
+
+def _overheads(med: dict, best: dict, paired: list[float]) -> dict[str, float]:
+    """Wall-time overheads of recording: median, best-of and paired, against no observer and NullObserver."""
+    return {
+        "overhead_record_vs_none": round(med["record"]["wall"] / med["none"]["wall"] - 1.0, 4),
+        "overhead_record_vs_null": round(med["record"]["wall"] / med["null"]["wall"] - 1.0, 4),
+        "overhead_null_vs_none": round(med["null"]["wall"] / med["none"]["wall"] - 1.0, 4),
+        "overhead_min_record_vs_none": round(best["record"] / best["none"] - 1.0, 4),
+        "paired_overhead_record_vs_none": round(statistics.median(paired), 4),
+    }
+
+
+def _run_variants(
+    scenario: Any, plan_: Any, dynamics: str, make_recorder: Any, repeats: int, time_limit: float | None,
+    tick: Tick | None,
+) -> tuple[dict[str, list[dict]], list[float], Any]:
+    """Each variant ``repeats`` times in rotating order; the recorder's own share of wall time per
+    recorded run; the last recorder (for its step count)."""
+    from sim.observer import NullObserver
+
+    runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
+    own: list[float] = []
+    recorder = None
+    for k in range(repeats):
+        for variant in VARIANTS[k % 3 :] + VARIANTS[: k % 3]:
+            timer = None
+            observer: Any = None
+            if variant == "null":
+                observer = NullObserver()
+            elif variant == "record":
+                recorder = make_recorder()
+                observer = timer = _HookTimer(recorder)
+            run = _timed_trial(scenario, plan_, dynamics, observer, time_limit)
+            runs[variant].append(run)
+            if timer is not None:
+                own.append((timer.seconds + max(run["cpu"] - run["main_cpu"], 0.0)) / run["wall"])
+        tick_once(tick)
+    return runs, own, recorder
