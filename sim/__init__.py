@@ -1,4 +1,10 @@
-"""sim: the physical side of epso-sim: MuJoCo scenes, controllers, trials, recordings."""
+"""sim: the physical side of epso-sim and its experiments.
+
+Owns the robot model, MuJoCo scenes, physics backends, tracking and avoidance, the trial loop,
+recordings, rendering and video, sweeps and the results store, reports, the bench and the CLI.
+May import ``epso`` and mujoco, rerun, matplotlib, ray (sweep executor only); ``epso`` never
+imports back.
+"""
 
 import os as _os
 
