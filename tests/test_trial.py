@@ -9,27 +9,14 @@ import numpy as np
 import pytest
 import yaml
 
+# the hidden-style test floors have one home, beside the result goldens that run them too
+from golden_results import EASY, SWAP, WALL
+
 from epso.errors import InputError
 from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 from sim.trial import STATUSES, TrialResult, run_trial, write_result
 
-EASY = {
-    "name": "easy",
-    "world": {"width": 20, "height": 20},
-    "obstacles": [{"kind": "box", "name": "shelf", "min": [8, 7], "max": [12, 13]}],
-    "robots": [{"name": "r1", "start": [3, 10], "goal": [17, 10]}, {"name": "r2", "start": [3, 3], "goal": [17, 3]}],
-}
-SWAP = {
-    "name": "swap",
-    "world": {"width": 20, "height": 10},
-    "robots": [{"name": "a", "start": [3, 5], "goal": [17, 5]}, {"name": "b", "start": [17, 5], "goal": [3, 5]}],
-}
-WALL = {
-    "name": "wall",
-    "world": {"width": 10, "height": 10},
-    "robots": [{"name": "r1", "start": [5, 5], "goal": [8, 5], "heading_deg": 0}],
-}
 ROBOT_KEYS = [
     "name", "reached", "time_to_goal_s", "planned_length_m", "smoothed_length_m", "executed_length_m",
     "turn_points_planned", "turn_points_executed", "tracking_error_rms_m", "tracking_error_max_m",
