@@ -24,8 +24,8 @@ def test_corridor_swap_with_a_bay_priority_no_avoidance() -> None:
     d = r.to_dict()
     coord = d["parameters"]["planner"]["coordination"]
     assert coord["ok"] and coord["methods"]["robot-a"] == "spacetime" and coord["repairs"] == 1
-    if "plan" in d["robots"][0]:  # the robot's plan JSON in the result (when the trial adds it)
-        assert len(d["robots"][0]["plan"]["timing"]) == len(d["robots"][0]["plan"]["path"])
+    for robot in d["robots"]:  # each robot's plan JSON in the result carries the coordinated timing
+        assert len(robot["plan"]["timing"]) == len(robot["plan"]["path"])
     assert "timing" in d["parameters"]  # the timed tracker's settings
     times = [x.time_to_goal_s for x in r.robots]
     assert d["makespan_s"] == pytest.approx(max(times))
@@ -36,7 +36,9 @@ def test_corridor_swap_with_a_bay_priority_no_avoidance() -> None:
 def test_corridor_without_passing_place_is_plan_failed_naming_the_deadlock() -> None:
     r = run_trial("corridor-deadlock", "epso-safe", 0, avoidance="none", coordination="priority")
     assert r.status == "plan_failed"
-    assert r.message.startswith("deadlock:") and "robot-a" in r.message and "robot-b" in r.message
+    # the trial message names every failing robot with its reason; each reason names the deadlock
+    assert "robot-a plan_failed: deadlock:" in r.message and "robot-b" in r.message
+    assert all(x.status == "plan_failed" and x.reason.startswith("deadlock:") for x in r.robots)
     assert all(x.robot_contacts == 0 and x.shelf_contacts == 0 for x in r.robots)
 
 

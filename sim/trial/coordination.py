@@ -48,7 +48,8 @@ def coordinate_tracks(scenario: Scenario, tracks: Tracks, coordination: str, pri
     plan, c = coordinate_plan(scenario, tracks.plan, priority=priority)
     return replace(tracks, paths=[np.asarray(r.path, dtype=float) for r in plan.robots],
                    planner_parameters=dict(plan.parameters), plan=plan,
-                   planning_time_s=tracks.planning_time_s + c.planning_time_s)
+                   planning_time_s=tracks.planning_time_s + c.planning_time_s,
+                   plan_dicts=[r.to_dict() for r in plan.robots])  # the result's plans carry the timing
 
 
 def coordination_failure(tracks: Tracks) -> str | None:
