@@ -2,7 +2,7 @@
 
     python scripts/big_world_planning.py dense|tiled PLANNER [--seed 0]
 
-Plans the 500 x 500 m, 3-robot world of tests/test_cli_hardening.py (BIG) in this process and
+Plans the 500 x 500 m, 3-robot world of tests/data/big500.yaml (also the CLI tests') in this process and
 prints ``plan()``'s CPU and wall seconds and the process's peak RSS (VmHWM). ``dense`` raises
 epso.tiled_grid.DENSE_MAX_CELLS so the whole 0.1 m field is one raster (the old behaviour);
 run each mode in its own process, as peak RSS is per process.
@@ -12,27 +12,14 @@ from __future__ import annotations
 
 import argparse
 import time
+from pathlib import Path
 
 import epso.tiled_grid as tiled_grid
 from epso.planners import plan
-from epso.scenario import scenario_from_dict
+from epso.scenario import load_scenario
 
-BIG = {
-    "name": "big500",
-    "world": {"width": 500, "height": 500},
-    "obstacles": [
-        {"kind": "box", "min": [100, 100], "max": [110, 400]},
-        {"kind": "box", "min": [200, 50], "max": [210, 300]},
-        {"kind": "box", "min": [300, 200], "max": [310, 450]},
-        {"kind": "box", "min": [400, 100], "max": [410, 400]},
-        {"kind": "circle", "center": [250, 400], "radius": 10},
-    ],
-    "robots": [
-        {"name": "r1", "start": [20, 20], "goal": [480, 480]},
-        {"name": "r2", "start": [20, 480], "goal": [480, 20]},
-        {"name": "r3", "start": [250, 20], "goal": [250, 480]},
-    ],
-}
+BIG = Path(__file__).resolve().parents[1] / "tests" / "data" / "big500.yaml"
+"""The world, shared with the CLI tests."""
 
 
 def main() -> None:
@@ -44,7 +31,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.mode == "dense":
         tiled_grid.DENSE_MAX_CELLS = 10**12
-    scenario = scenario_from_dict(BIG)
+    scenario = load_scenario(BIG)
     cpu, wall = time.process_time(), time.perf_counter()
     result = plan(scenario, args.planner, args.seed)
     cpu, wall = time.process_time() - cpu, time.perf_counter() - wall

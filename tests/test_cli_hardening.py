@@ -42,22 +42,7 @@ PEN = {
 }
 FAST = ["--param", "max_waypoints=6", "--param", "swarm_size=20"]
 # The largest world that validates, with long crossings (issue 11 item 1).
-BIG = {
-    "name": "big500",
-    "world": {"width": 500, "height": 500},
-    "obstacles": [
-        {"kind": "box", "min": [100, 100], "max": [110, 400]},
-        {"kind": "box", "min": [200, 50], "max": [210, 300]},
-        {"kind": "box", "min": [300, 200], "max": [310, 450]},
-        {"kind": "box", "min": [400, 100], "max": [410, 400]},
-        {"kind": "circle", "center": [250, 400], "radius": 10},
-    ],
-    "robots": [
-        {"name": "r1", "start": [20, 20], "goal": [480, 480]},
-        {"name": "r2", "start": [20, 480], "goal": [480, 20]},
-        {"name": "r3", "start": [250, 20], "goal": [250, 480]},
-    ],
-}
+BIG = Path(__file__).parent / "data" / "big500.yaml"
 PEAK_RSS = """
 import json, sys
 from sim.cli import main
@@ -94,7 +79,7 @@ def easy(tmp_path: Path) -> Path:
 @pytest.fixture(scope="module")
 def big(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("big") / "big500.yaml"
-    path.write_text(yaml.safe_dump(BIG))
+    shutil.copyfile(BIG, path)
     return path
 
 
