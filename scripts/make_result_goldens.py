@@ -9,13 +9,18 @@ describe, or a new result field), and only in a commit whose message says so and
 "Regenerate result goldens: result.json gains per-robot status". A refactor must not need it.
 
 ``--check`` writes nothing and exits 1 if any golden differs (what the test does, for all seeds).
+``--drift`` writes nothing and says how far each differing case moved: whether every status is
+the same, and the largest absolute difference of any number in the result (with its key), so a
+numerics change (a compiled kernel, a reordered sum) can be judged before regenerating.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
+from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
@@ -26,6 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", default="", help="only cases whose name contains this")
     ap.add_argument("--check", action="store_true", help="compare instead of writing")
+    ap.add_argument("--drift", action="store_true", help="compare numerically instead of writing")
     args = ap.parse_args(argv)
     GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
     differ = 0
@@ -35,11 +41,39 @@ def main(argv: list[str] | None = None) -> int:
         old = case.path.read_text() if case.path.is_file() else None
         same = old == text
         differ += not same
-        print(f"[{i}/{len(cases)}] {case.name}: {'same' if same else 'DIFFERS' if old else 'new'}", flush=True)
-        if not args.check and not same:
+        note = "" if same or old is None or not args.drift else " " + drift(json.loads(old), json.loads(text))
+        print(f"[{i}/{len(cases)}] {case.name}: {'same' if same else 'DIFFERS' if old else 'new'}{note}", flush=True)
+        if not (args.check or args.drift) and not same:
             case.path.write_text(text)
     print(f"{differ} of {len(cases)} differ{'ed' if not args.check else ''}")
-    return 1 if args.check and differ else 0
+    return 1 if (args.check or args.drift) and differ else 0
+
+
+def _leaves(x: Any, key: str = "") -> dict[str, Any]:
+    """Flatten nested dicts and lists into {dotted.key: leaf}."""
+    if isinstance(x, dict):
+        return {k2: v for k, val in x.items() for k2, v in _leaves(val, f"{key}.{k}" if key else k).items()}
+    if isinstance(x, list):
+        return {k2: v for i, val in enumerate(x) for k2, v in _leaves(val, f"{key}[{i}]").items()}
+    return {key: x}
+
+
+def drift(old: dict, new: dict) -> str:
+    """One line: statuses same or not, the largest numeric difference and its key, other changed keys."""
+    a, b = _leaves(old), _leaves(new)
+    worst, where, other = 0.0, "", []
+    for k in sorted(set(a) | set(b)):
+        x, y = a.get(k), b.get(k)
+        if x == y:
+            continue
+        if isinstance(x, (int, float)) and isinstance(y, (int, float)) and not isinstance(x, bool):
+            if abs(x - y) > worst:
+                worst, where = abs(x - y), k
+        else:
+            other.append(k)
+    same_status = all(a.get(k) == b.get(k) for k in set(a) | set(b) if k.endswith("status"))
+    return (f"statuses {'same' if same_status else 'CHANGED'}; max |diff| {worst:.3g} at {where or '-'}"
+            + (f"; changed: {', '.join(other[:5])}{' ...' if len(other) > 5 else ''}" if other else ""))
 
 
 if __name__ == "__main__":
