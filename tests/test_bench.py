@@ -96,7 +96,9 @@ def test_speed_figures_are_measured_in_this_run(report: dict) -> None:
     assert set(sp["loop"]) == {"1", "3", "16"}
     for n, r in sp["loop"].items():
         assert r["robots"] == int(n) and r["sim_time_s"] == pytest.approx(sp["time_limit_s"])
-        assert 0.2 < r["loop_steps_per_cpu_s"] / r["raw_steps_per_cpu_s"] < 1.5  # the same work, same model
+        assert r["replay_final_diff_m"] == 0.0  # the raw baseline replayed exactly the trial's physics
+        assert 0.1 < r["loop_steps_per_cpu_s"] / r["raw_steps_per_cpu_s"] < 1.05  # the loop adds work, never less
+        assert r["loop_python_us_per_tick"] > 0
         assert 10 < r["physics_us_per_robot_tick"] < 10_000
     assert sp["twin"]["dynamics"] == "kinematic" and sp["twin"]["sim_s_per_cpu_s"] > 0
     w = sp["workers"]

@@ -108,7 +108,11 @@ def speed_figures(sp: dict[str, Any]) -> list[Figure]:
     loop, out = sp["loop"], []
     for n, r in loop.items():
         out.append(figure(f"loop vs raw, {n} robots", r["loop_steps_per_cpu_s"], "steps/s", r["raw_steps_per_cpu_s"],
-                          "raw mj_step, rays per tick", at_least=LOOP_GOALS.get(int(n))))
+                          "same controls, raw mj_step", at_least=LOOP_GOALS.get(int(n))))
+    for n, r in loop.items():
+        per_tick = 1e6 * r["substeps"] / r["raw_steps_per_cpu_s"]
+        out.append(figure(f"loop Python per tick, {n}", r["loop_python_us_per_tick"], "us", per_tick,
+                          "raw physics per tick"))
     one = loop["1"]["physics_us_per_robot_tick"]
     for n, r in loop.items():
         out.append(figure(f"physics per robot-tick, {n}", r["physics_us_per_robot_tick"], "us", one, "1 robot"))

@@ -52,6 +52,42 @@ def step_rate(scene: Any, steps: int, ray_every: int = 1) -> StepRate:
     return StepRate(steps / wall, steps / max(cpu, 1e-9))
 
 
+@dataclass(frozen=True)
+class Replay:
+    """A trial's wheel commands replayed open-loop: CPU seconds, mj_step calls and the final (x, y) (R, 2)."""
+
+    cpu_s: float
+    steps: int
+    final_xy: np.ndarray
+
+
+def replay(scene: Any, wheels: list[np.ndarray], substeps: int) -> Replay:
+    """Raw MuJoCo doing exactly a trial's physics: each tick's recorded wheel commands, ``substeps``
+    mj_step calls in C (rangefinders on the last one only, as the backend does), no Python between.
+
+    MuJoCo is deterministic, so the final poses equal the trial's: the caller checks that, which
+    proves the baseline did the same work as the loop it is compared with.
+    """
+    m, d, ix = scene.model, scene.make_data(), scene.index
+    act = ix.actuator.ravel()
+    flags = int(m.opt.disableflags)
+    quiet = flags | SENSOR_OFF
+    step = mujoco.mj_step
+    c0 = time.process_time()
+    try:
+        for w in wheels:
+            d.ctrl.put(act, w)
+            if substeps > 1:
+                m.opt.disableflags = quiet
+                step(m, d, substeps - 1)
+                m.opt.disableflags = flags
+            step(m, d)
+    finally:
+        m.opt.disableflags = flags
+    cpu = time.process_time() - c0
+    return Replay(cpu, len(wheels) * substeps, d.qpos[ix.qpos_adr[:, None] + np.arange(2)].copy())
+
+
 def bench_physics(
     scenario: str = SCENARIO,
     steps: int = 2000,

@@ -184,8 +184,11 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
                 f"rates per CPU second"]
     if name == "speed":
         w = sec["workers"]
-        return [f"  crossing-16's first 1/3/16 robots on straight paths, {sec['time_limit_s']:g} sim-s each; "
-                f"workers: {'skipped' if w is None else str(w['trials']) + ' thesis-sweep trials'}; start-up: "
+        diff = max(r["replay_final_diff_m"] for r in sec["loop"].values())
+        return [f"  crossing-16's first 1/3/16 robots on straight paths, {sec['time_limit_s']:g} sim-s each;"
+                f" raw = the trial's wheel commands replayed through mj_step",
+                f"  (final poses equal the trial's: max diff {diff:.1e} m)",
+                f"  workers: {'skipped' if w is None else str(w['trials']) + ' thesis-sweep trials'}; start-up: "
                 f"median child CPU of {sec['startup']['runs']} fresh processes"]
     return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
             f"{sec['recorded_steps']} recorded steps; median of {sec['repeats']}; recorder's own cost "

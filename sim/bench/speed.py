@@ -2,7 +2,9 @@
 sim-s per CPU-s for MuJoCo and the twin, the 2-worker speedup and the start-up time of validate.
 
 The robot counts share one map (crossing-16, straight paths through the centre, its first
-1, 3 or 16 robots), so only the robot count changes between them.
+1, 3 or 16 robots), so only the robot count changes between them. "Raw" is the same work:
+the trial's own wheel commands replayed open-loop through mj_step (sim.bench.physics.replay),
+which ends on the trial's final poses; the loop's extra CPU is all its Python.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import numpy as np
 
 from epso.scenario import load_scenario
 from sim.bench.common import Tick, tick_once
-from sim.bench.physics import step_rate
+from sim.bench.physics import replay, step_rate
 
 ROBOT_COUNTS = (1, 3, 16)
 LOOP_GOALS = {3: 0.85, 16: 0.95}
@@ -37,16 +39,22 @@ def loop_vs_raw(robots: int, time_limit: float, raw_steps: int, dynamics: str = 
     full = load_scenario("crossing-16")
     s = dataclasses.replace(full, robots=full.robots[:robots])
     paths = [np.array([r.start, r.goal], float) for r in s.robots]
-    r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit)
+    wheels: list[np.ndarray] = []
+    r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit,
+                  control_hook=lambda _t, w: wheels.append(w.copy()))
     out = {"robots": robots, "dynamics": dynamics, "sim_time_s": r.sim_time_s, "loop_cpu_s": r.loop_cpu_s,
            "sim_s_per_cpu_s": r.sim_time_s / max(r.loop_cpu_s, 1e-9)}
     if dynamics == "mujoco":
         scene = build_scene(s)
-        substeps = max(1, round(1.0 / (25.0 * scene.model.opt.timestep)))
-        raw = step_rate(scene, raw_steps, substeps)
+        h = scene.model.opt.timestep
+        substeps = max(1, round(1.0 / (25.0 * h)))
+        raw = replay(scene, wheels[: r.sim_steps // substeps], substeps)  # the last tick ended the loop unstepped
+        final = np.array([rb.final_position for rb in r.robots])
         phys = step_rate(scene, raw_steps, 0)
-        out.update(loop_steps_per_cpu_s=r.sim_steps / max(r.loop_cpu_s, 1e-9), raw_steps_per_cpu_s=raw.cpu,
-                   raw_sim_s_per_cpu_s=raw.cpu * scene.model.opt.timestep,
+        raw_rate = raw.steps / max(raw.cpu_s, 1e-9)
+        out.update(loop_steps_per_cpu_s=r.sim_steps / max(r.loop_cpu_s, 1e-9), raw_steps_per_cpu_s=raw_rate,
+                   raw_sim_s_per_cpu_s=raw_rate * h, replay_final_diff_m=float(np.abs(raw.final_xy - final).max()),
+                   loop_python_us_per_tick=1e6 * (r.loop_cpu_s - raw.cpu_s) / max(raw.steps // substeps, 1),
                    physics_us_per_robot_tick=1e6 * substeps / phys.cpu / robots, substeps=substeps)
     return out
 
