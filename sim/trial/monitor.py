@@ -5,6 +5,10 @@ per-tick buffers the metrics come from and the per-robot event list of the resul
 (avoid_on/avoid_off, contact, stop, goal), and owns the status rules of docs/trials.md
 (sim.trial.outcome turns its records into per-robot and trial statuses). Robots whose plan
 does not reach the goal are held still from the start unless the settings say drive_anyway.
+
+The per-tick bookkeeping (record the tick, progress clocks, which robots changed avoidance,
+arrived or went idle) is one compiled loop over robots (``_bookkeep``, numba); the rare
+events it flags (and only those) are handled in Python.
 """
 
 from __future__ import annotations
@@ -12,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numba
 import numpy as np
 
 from sim.avoidance import TRACK, AvoidanceState
@@ -22,6 +27,8 @@ from sim.trial.settings import TrialSettings
 
 Emit = Callable[[str, str], None]
 """Tell the observer about an event: (text, level)."""
+AVOIDANCE_CHANGED, ARRIVED, IDLE = 1, 2, 4
+"""Flags ``_bookkeep`` returns: some robot's avoidance went on/off, a robot newly arrived, one is idle."""
 
 
 class Monitor:
@@ -58,6 +65,10 @@ class Monitor:
         self.plan_failed_msg: str | None = None
         """Why the plan cannot be executed when the planning side says so (a coordination deadlock)."""
         self._started = False
+        self._no_excuse = np.zeros(R, bool)
+        self._active_now = np.zeros(R, bool)
+        self._idle = np.zeros(R, bool)
+        """Scratch (R,) arrays ``_bookkeep`` writes: this tick's avoidance flags and idle robots."""
 
     def _event(self, text: str, level: str = "INFO") -> None:
         if self.emit is not None:
@@ -90,26 +101,21 @@ class Monitor:
     ) -> None:
         """Record the tick, then avoidance on/off, goals reached, progress and robots now stuck
         (robots ``excused`` are waiting as planned: that counts as progress)."""
-        count = np.count_nonzero  # far cheaper than .any() / .all() on arrays of three
-        self.buffers.record(pose[:, :2], cross_track)
+        b = self.buffers
+        row = min(b.count, len(b.positions) - 1)
+        b.count = row + 1
+        flags = _bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
+                          av.squeeze, speed, self._no_excuse if excused is None else excused, b.positions[row],
+                          b.cross_track[row], self.reached, self.best, self.last_progress_t, self.active,
+                          self._active_now, self._idle, self.settings.progress_epsilon_m, self.settings.stuck_time_s)
         if not self._started:
             self._start(pose)
-        active = av.yielding | (av.phase != TRACK) | av.stopped
-        if count(active != self.active):
-            self._avoidance(active, t, pose)
-        now_arrived = ctrl.arrived & ~self.reached
-        if count(now_arrived):
-            self._goals(now_arrived, pose, t)
-        moved = ctrl.progress > self.best + self.settings.progress_epsilon_m
-        np.copyto(self.best, ctrl.progress, where=moved)
-        moving_aside = av.backing & (np.abs(speed) > 0.05) if np.count_nonzero(av.squeeze) else moved
-        self.last_progress_t[moved | ctrl.arrived | moving_aside] = t  # getting out of another's way is not idle
-        if excused is not None:
-            self.last_progress_t[excused] = t
-        # t - min(last) > limit, robot by robot (exact: t - x is monotonic in x), without the reduction
-        idle = t - self.last_progress_t > self.settings.stuck_time_s
-        if count(idle):
-            self._stuck(ctrl.arrived, idle, t, pose, av)
+        if flags & AVOIDANCE_CHANGED:
+            self._avoidance(self._active_now.copy(), t, pose)
+        if flags & ARRIVED:
+            self._goals(ctrl.arrived & ~self.reached, pose, t)
+        if flags & IDLE:
+            self._stuck(ctrl.arrived, self._idle, t, pose, av)
 
     def finished(self, t: float, arrived: np.ndarray) -> bool:
         """Every robot arrived, stuck or not driven, or the time limit passed."""
@@ -184,3 +190,31 @@ class Monitor:
         if av.stopped[i]:
             return ": its safety stop holds it (something within 0.3 m ahead)"
         return ""
+
+
+@numba.njit(cache=True)
+def _bookkeep(  # noqa: PLR0913
+    t, pose, cross, progress, arrived, yielding, phase, stopped, squeeze, speed, excused, pos_row, cross_row,
+    reached, best, last_t, active, active_now, idle, eps, stuck_time,
+):  # pragma: no cover (compiled)
+    """One tick for every robot: store its position and cross-track error in the buffers' row, move
+    its best progress and last-progress time on (progress beyond ``eps``, arrived, a narrow-passage
+    yielder driving out of the way, or ``excused``), and flag what Python must handle."""
+    flags = 0
+    for i in range(len(progress)):
+        pos_row[i, 0], pos_row[i, 1] = pose[i, 0], pose[i, 1]
+        cross_row[i] = cross[i]
+        active_now[i] = yielding[i] or phase[i] != TRACK or stopped[i]
+        if active_now[i] != active[i]:
+            flags |= AVOIDANCE_CHANGED
+        if arrived[i] and not reached[i]:
+            flags |= ARRIVED
+        moved = progress[i] > best[i] + eps
+        if moved:
+            best[i] = progress[i]
+        if moved or arrived[i] or (squeeze[i] > 0 and abs(speed[i]) > 0.05) or excused[i]:
+            last_t[i] = t
+        idle[i] = t - last_t[i] > stuck_time
+        if idle[i]:
+            flags |= IDLE
+    return flags
