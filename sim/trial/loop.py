@@ -96,7 +96,7 @@ def run_loop(  # noqa: PLR0913
         if progress is not None and backend.sim_time >= next_report:
             progress(backend.sim_time, limit)
             next_report += 1.0
-        if monitor.finished(backend.sim_time, track.state.arrived):
+        if monitor.finished(backend.sim_time):
             break
         refused = backend.check_commands(wheels)
         if refused:

@@ -27,8 +27,9 @@ from sim.trial.settings import TrialSettings
 
 Emit = Callable[[str, str], None]
 """Tell the observer about an event: (text, level)."""
-AVOIDANCE_CHANGED, ARRIVED, IDLE = 1, 2, 4
-"""Flags ``_bookkeep`` returns: some robot's avoidance went on/off, a robot newly arrived, one is idle."""
+AVOIDANCE_CHANGED, ARRIVED, IDLE, ALL_DONE = 1, 2, 4, 8
+"""Flags ``_bookkeep`` returns: some robot's avoidance went on/off, a robot newly arrived, one is
+idle, every robot is arrived or stuck."""
 
 
 class Monitor:
@@ -69,6 +70,9 @@ class Monitor:
         self._active_now = np.zeros(R, bool)
         self._idle = np.zeros(R, bool)
         """Scratch (R,) arrays ``_bookkeep`` writes: this tick's avoidance flags and idle robots."""
+        self._any_stuck = bool(self.stuck.any())
+        self._all_done = False
+        """Every robot arrived or stuck as of the last ``update``."""
 
     def _event(self, text: str, level: str = "INFO") -> None:
         if self.emit is not None:
@@ -92,7 +96,7 @@ class Monitor:
 
     def hold(self, wheels: np.ndarray) -> None:
         """Robots given up as stuck, and robots not driven, stand still."""
-        if np.count_nonzero(self.stuck):
+        if self._any_stuck:
             wheels[self.stuck] = 0.0
 
     def update(  # noqa: PLR0913
@@ -106,7 +110,7 @@ class Monitor:
         b.count = row + 1
         flags = _bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
                           av.squeeze, speed, self._no_excuse if excused is None else excused, b.positions[row],
-                          b.cross_track[row], self.reached, self.best, self.last_progress_t, self.active,
+                          b.cross_track[row], self.reached, self.stuck, self.best, self.last_progress_t, self.active,
                           self._active_now, self._idle, self.settings.progress_epsilon_m, self.settings.stuck_time_s)
         if not self._started:
             self._start(pose)
@@ -114,12 +118,14 @@ class Monitor:
             self._avoidance(self._active_now.copy(), t, pose)
         if flags & ARRIVED:
             self._goals(ctrl.arrived & ~self.reached, pose, t)
+        self._all_done = bool(flags & ALL_DONE)
         if flags & IDLE:
             self._stuck(ctrl.arrived, self._idle, t, pose, av)
+            self._all_done = bool((ctrl.arrived | self.stuck).all())
 
-    def finished(self, t: float, arrived: np.ndarray) -> bool:
-        """Every robot arrived, stuck or not driven, or the time limit passed."""
-        return np.count_nonzero(arrived | self.stuck) == self.n_robots or t >= self.settings.time_limit_s - 1e-9
+    def finished(self, t: float) -> bool:
+        """Every robot arrived, stuck or not driven (as of this tick's ``update``), or the time limit passed."""
+        return self._all_done or t >= self.settings.time_limit_s - 1e-9
 
     def contacts(self, began: np.ndarray, t: float, pose: np.ndarray) -> None:
         """Touch events that began in the last advance (already counted by ``touch``)."""
@@ -165,7 +171,7 @@ class Monitor:
         limit = self.settings.stuck_time_s
         newly_stuck = ~arrived & ~self.stuck & idle
         for i in np.flatnonzero(newly_stuck):
-            self.stuck[i] = True
+            self.stuck[i] = self._any_stuck = True
             self.stuck_reason[i] = f"made no progress for {limit:g} s, given up at {t:.1f} s at " \
                                    f"({pose[i, 0]:.2f}, {pose[i, 1]:.2f}){self._why_held(int(i), av)}"
             self._record(int(i), t, "stop", pose)
@@ -195,12 +201,12 @@ class Monitor:
 @numba.njit(cache=True)
 def _bookkeep(  # noqa: PLR0913
     t, pose, cross, progress, arrived, yielding, phase, stopped, squeeze, speed, excused, pos_row, cross_row,
-    reached, best, last_t, active, active_now, idle, eps, stuck_time,
+    reached, stuck, best, last_t, active, active_now, idle, eps, stuck_time,
 ):  # pragma: no cover (compiled)
     """One tick for every robot: store its position and cross-track error in the buffers' row, move
     its best progress and last-progress time on (progress beyond ``eps``, arrived, a narrow-passage
     yielder driving out of the way, or ``excused``), and flag what Python must handle."""
-    flags = 0
+    flags = ALL_DONE
     for i in range(len(progress)):
         pos_row[i, 0], pos_row[i, 1] = pose[i, 0], pose[i, 1]
         cross_row[i] = cross[i]
@@ -217,4 +223,6 @@ def _bookkeep(  # noqa: PLR0913
         idle[i] = t - last_t[i] > stuck_time
         if idle[i]:
             flags |= IDLE
+        if not (arrived[i] or stuck[i]):
+            flags &= ~ALL_DONE
     return flags
