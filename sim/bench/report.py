@@ -52,7 +52,7 @@ class BenchSettings:
     speed_time_limit: float = 20.0
     """Sim seconds of each straight-path trial of the speed part (1, 3, 16 robots and the twin)."""
     speed_raw_steps: int = 4000
-    worker_trials: int = 4
+    worker_trials: int = 8
     """Thesis-sweep trials timed on 1 and 2 workers (0: skip the worker speedup)."""
     startup_runs: int = 7
 
