@@ -2,8 +2,10 @@
 
 Importing this module imports sim.sweep.trial (planners, sim.trial) and then plans and drives
 a one-second trial on a small floor with each dynamics, so the modules the trial loads lazily
-(scipy parts, MuJoCo's model compiler, the backends) are loaded once in the forkserver and
-every worker starts warm. A failure here only costs the warm start, never the sweep.
+(scipy parts, MuJoCo's model compiler, the backends) and the compiled per-tick kernels (numba:
+loading them costs a fresh process about half a second) are loaded once in the forkserver and
+every worker starts warm. The two robots start within sensing range of each other, so the
+avoidance's interacting path runs too. A failure here only costs the warm start, never the sweep.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ obstacles:
   - {kind: box, name: shelf, min: [9, 4], max: [11, 8]}
 robots:
   - {name: r1, start: [3, 3], goal: [17, 9]}
+  - {name: r2, start: [3, 7], goal: [17, 3]}
 """
 
 
