@@ -1,0 +1,92 @@
+"""The MuJoCo backend reproduces its recorded ticks (tests/data/backend_ticks.npz, scripts/record_backend_ticks.py).
+
+Each case replays the recorded wheel commands on a fresh backend of the same scene and checks
+every kept observation (poses and speeds within 1e-12 m, m/s and rad: they pass through atan2 /
+cos / sin, which numba and numpy may round differently by an ulp; free joints and rays exactly),
+the near/far decision, the touch flags and times fed to the monitor and the touches that began
+(exactly), the first ticks' power rows (exactly), the energy (1e-12 relative) and the warning.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import golden_results as gr
+import numpy as np
+import pytest
+
+from epso.scenario import load_scenario, scenario_from_dict
+from sim.backends import StaticField
+from sim.backends.mujoco import MujocoBackend
+from sim.scene import build_scene
+from sim.trial.metrics import TouchCounter
+from sim.trial.settings import TrialSettings
+
+FIXTURE = Path(__file__).resolve().parent / "data" / "backend_ticks.npz"
+SCENARIOS = {"case-head-on-swap": gr.SWAP, "case-x-crossing": gr.CROSS, "case-wall-drive": gr.WALL, "case-nan": gr.EASY}
+TOL = 1e-12
+POSE_EVERY, RAY_EVERY = 2, 5
+DATA = np.load(FIXTURE)
+
+
+def _scenario(case: str):
+    for prefix, spec in SCENARIOS.items():
+        if case.startswith(prefix):
+            return scenario_from_dict(spec)
+    return load_scenario(case.split("-")[0] + "-" + case.split("-")[1])
+
+
+def replay(case: str) -> dict[str, list]:
+    """Drive a fresh backend with the case's recorded wheel commands; what it observed and fed."""
+    scenario = _scenario(case)
+    scene = build_scene(scenario, timestep=TrialSettings.timestep_s)
+    substeps = max(1, int(round(1.0 / (25.0 * scene.model.opt.timestep))))
+    b = MujocoBackend(scene, StaticField(scenario), substeps)
+    counter = TouchCounter(b.n_robots, 2, release_s=0.1)
+    out: dict[str, list] = {k: [] for k in ("obs", "near", "began", "touch_t", "touch_flags", "warning")}
+
+    def touch(flags: np.ndarray, t: float) -> np.ndarray:
+        out["touch_t"].append(t)
+        out["touch_flags"].append(flags.copy())
+        return counter.update(flags, t)
+
+    wheels = DATA[f"{case}/wheels"]
+    for k in range(len(wheels) + 1):
+        out["obs"].append(b.observe())
+        out["warning"].append(b.warning() or "")
+        if k == len(wheels):
+            break
+        began = b.advance(wheels[k].copy(), touch)
+        out["near"].append(began is not None)
+        out["began"].append(np.zeros((b.n_robots, 2), bool) if began is None else began)
+        if k + 1 == len(DATA[f"{case}/power"]) // substeps:
+            out["power"] = [b.power[: (k + 1) * substeps].copy()]
+    out["energy"] = [b.energy()]
+    return out
+
+
+@pytest.mark.parametrize("case", [str(c) for c in DATA["cases"]])
+def test_backend_replays_recorded_ticks(case: str) -> None:
+    got = replay(case)
+    rec = {k.split("/", 1)[1]: DATA[k] for k in DATA.files if k.startswith(case + "/")}
+    obs = got["obs"]
+    pose = np.array([o.pose for o in obs[::POSE_EVERY]])
+    speed = np.array([o.speed for o in obs[::POSE_EVERY]])
+    assert np.abs(pose - rec["pose"]).max() <= TOL
+    assert np.abs(speed - rec["speed"]).max() <= TOL
+    assert np.array_equal(np.array([o.qpos for o in obs[::RAY_EVERY]]), rec["qpos"], equal_nan=True)
+    assert np.array_equal(np.array([o.rays for o in obs[::RAY_EVERY]]), rec["rays"], equal_nan=True)
+    assert got["near"] == rec["near"].tolist()
+    assert np.array_equal(np.array(got["began"]), rec["began"])
+    assert np.array_equal(np.array(got["touch_t"], float), rec["touch_t"])
+    assert np.array_equal(np.array(got["touch_flags"], bool).reshape(rec["touch_flags"].shape), rec["touch_flags"])
+    assert np.array_equal(got["power"][0], rec["power"], equal_nan=True)
+    assert np.allclose(got["energy"][0], rec["energy"], rtol=TOL, atol=0, equal_nan=True)
+    assert got["warning"] == rec["warning"].tolist()
+
+
+def test_fixture_covers_contacts_and_warnings() -> None:
+    """The recorded cases exercise the near path, both touch kinds and a MuJoCo warning."""
+    flags = [DATA[f"{c}/touch_flags"] for c in DATA["cases"]]
+    assert any(f[..., 0].any() for f in flags) and any(f[..., 1].any() for f in flags)
+    assert any(w.startswith("MuJoCo warning") for w in DATA["case-nan-mujoco/warning"])
