@@ -17,7 +17,9 @@ STATIC, ROBOT = 0, 1
 """Columns of the (R, 2) touch flags: shelf or wall, another robot."""
 
 TouchFn = Callable[[np.ndarray, float], np.ndarray]
-"""Called with touch flags (R, 2) at sim time t; returns the touches that began (the monitor's debouncer)."""
+"""Called with touch flags (R, 2) at sim time t, in time order; returns the touches that began (the
+monitor's debouncer). A backend may skip calls whose flags are all false: they begin nothing and
+change nothing (a flag going on is what counts)."""
 
 
 class Observation(NamedTuple):

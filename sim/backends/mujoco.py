@@ -2,23 +2,22 @@
 
 ``MjView`` reads the robots' free joints and rangefinders out of MjData and places poses
 into it (the kinematic twin casts its rays through it). ``MujocoBackend`` steps the scene:
-wheel commands go to the velocity actuators, then ``substeps`` mj_step calls with the
-rangefinders computed only on the last one (mjDSBL_SENSOR on the others: nothing reads them
-in between). The contact list is read after every substep only in ticks where the
-ContactGate says a touch is possible ("near" substeps); the actuator power τ·ω of every
-substep goes into a preallocated buffer summed into ∫|τ·ω|dt every ENERGY_BATCH_TICKS ticks.
-With three robots a numpy call costs about as much as its work, so arrays are gathered with
-``take`` through flat indices computed once and masks are tested with np.count_nonzero.
+wheel commands go to the velocity actuators, then one compiled call
+(sim.backends.mujoco_kernel) runs the tick's ``substeps`` mj_step calls with the rangefinders
+computed only on the last one (mjDSBL_SENSOR on the others: nothing reads them in between)
+and writes the actuator power τ·ω of every substep into a preallocated buffer, summed into
+∫|τ·ω|dt every ENERGY_BATCH_TICKS ticks. Only in ticks where the ContactGate says a touch is
+possible ("near" ticks) does the kernel also turn each substep's contact list into touch
+flags, which are then fed to the monitor in substep order.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import mujoco
 import numpy as np
 
-from sim.backends.base import ROBOT, STATIC, Observation, TouchFn
+from sim.backends.base import Observation, TouchFn
+from sim.backends.mujoco_kernel import StepViews, substeps_far, substeps_near
 from sim.backends.proximity import ContactGate, StaticField
 from sim.backends.registry import register_backend
 from sim.diffdrive import yaw_from_quaternion
@@ -98,6 +97,11 @@ class MujocoBackend:
         self.geom_static = (kinds == GEOM_SHELF) | (kinds == GEOM_WALL)
         self.geom_robot = ix.geom_robot
         self.geom_is_robot = kinds == GEOM_ROBOT
+        self.touching = np.zeros((substeps, R, 2), bool)
+        """Touch flags (R, 2) after each substep of the last near tick."""
+        self.touched = np.zeros(substeps, bool)
+        """Whether any flag of ``touching[k]`` is set."""
+        self.step_views = StepViews.of(m, d)
         act = ix.actuator
         self.act_flat = act.ravel()
         self.act_robot = np.zeros(m.nu, dtype=int)
@@ -110,9 +114,6 @@ class MujocoBackend:
         self.power = np.zeros((ENERGY_BATCH_TICKS * self.substeps, nu))
         """|τ·ω| of every substep of the last ticks, summed into ``energy_sum`` every ENERGY_BATCH_TICKS."""
         self.power_tick = 0
-        rows = list(self.power)
-        self.power_rows = [rows[i : i + self.substeps] for i in range(0, len(rows), self.substeps)]
-        """Per buffered tick, the rows its substeps write."""
 
     # ------------------------------------------------------------------ the protocol
 
@@ -139,17 +140,21 @@ class MujocoBackend:
 
     def advance(self, wheels: np.ndarray, touch: TouchFn, clearance: np.ndarray | None = None) -> np.ndarray | None:
         self.view.ctrl.put(self.act_flat, wheels)
-        m, d = self.model, self.data
-        rows = self.power_rows[self.power_tick]
+        v, n = self.step_views, self.substeps
+        row0 = self.power_tick * n
         if not self.gate.near(self.pose, clearance):
-            self._substeps_far(m, d, m.opt, d.actuator_force, d.actuator_velocity, rows)
+            substeps_far(v.model, v.data, v.disableflags, self.flags, self.flags_nosensor, v.force, v.velocity,
+                         self.power, row0, n)
             began = None
         else:
-            began = self._substeps_near(m, d, m.opt, d.actuator_force, d.actuator_velocity, rows, touch)
+            substeps_near(v.model, v.data, v.disableflags, self.flags, self.flags_nosensor, v.force, v.velocity,
+                          self.power, row0, n, v.ncon, v.contacts, v.geom_col, self.geom_robot, self.geom_static,
+                          self.touching, self.touched)
+            began = self._feed_touches(touch)
         self.power_tick += 1
         if self.power_tick == ENERGY_BATCH_TICKS:
             self._sum_energy()
-        self.steps += self.substeps
+        self.steps += n
         self.sim_time = self.steps * self.timestep
         return began
 
@@ -171,53 +176,13 @@ class MujocoBackend:
         self.energy_sum += np.abs(self.power[:n]).sum(axis=0) * self.timestep
         self.power_tick = 0
 
-    def _substeps_far(  # noqa: PLR0913
-        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray, rows: list[np.ndarray]
-    ) -> None:
-        """One tick of mj_step calls with nothing to touch: sensors on the last substep only,
-        actuator power τ·ω of every substep into its row of ``rows``."""
-        step, multiply = mujoco.mj_step, np.multiply
-        opt.disableflags = self.flags_nosensor
-        for row in rows[:-1]:
-            step(m, d)
-            multiply(af, av, out=row)
-        opt.disableflags = self.flags
-        step(m, d)
-        multiply(af, av, out=rows[-1])
+    def _feed_touches(self, touch: TouchFn) -> np.ndarray:
+        """Feed the near tick's touch flags to ``touch`` in substep order; the touches that began.
 
-    def _substeps_near(  # noqa: PLR0913
-        self, m: mujoco.MjModel, d: mujoco.MjData, opt: Any, af: np.ndarray, av: np.ndarray,
-        rows: list[np.ndarray], touch: TouchFn,
-    ) -> np.ndarray | None:
-        """As _substeps_far, also reading the contact list after every substep; returns the touch
-        events that began in the tick."""
-        began_any = None
+        Substeps without any flag are skipped: all-false flags begin nothing and change no state
+        of the monitor's debouncer (sim.backends.base.TouchFn)."""
+        began = np.zeros((self.n_robots, 2), bool)
         h = self.timestep
-        opt.disableflags = self.flags_nosensor
-        last = self.substeps - 1
-        for k, row in enumerate(rows):
-            if k == last:
-                opt.disableflags = self.flags
-            mujoco.mj_step(m, d)
-            np.multiply(af, av, out=row)
-            began = touch(self._contact_flags(), self.sim_time + (k + 1) * h)
-            began_any = began if began_any is None else (began_any | began)
-        return began_any
-
-    def _contact_flags(self) -> np.ndarray:
-        """(R, 2) touching a shelf/wall, touching another robot, from MuJoCo's contact list."""
-        flags = np.zeros((self.n_robots, 2), bool)
-        n = self.data.ncon
-        if n == 0:
-            return flags
-        g = self.data.contact.geom[:n]
-        r0, r1 = self.geom_robot[g[:, 0]], self.geom_robot[g[:, 1]]
-        s0, s1 = self.geom_static[g[:, 0]], self.geom_static[g[:, 1]]
-        hit = (r0 >= 0) & s1
-        flags[r0[hit], STATIC] = True
-        hit = (r1 >= 0) & s0
-        flags[r1[hit], STATIC] = True
-        rr = (r0 >= 0) & (r1 >= 0) & (r0 != r1)
-        flags[r0[rr], ROBOT] = True
-        flags[r1[rr], ROBOT] = True
-        return flags
+        for k in np.flatnonzero(self.touched).tolist():
+            began |= touch(self.touching[k].copy(), self.sim_time + (k + 1) * h)
+        return began

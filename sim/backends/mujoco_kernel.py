@@ -1,0 +1,212 @@
+"""The MuJoCo backend's substep loop as one compiled call: numba kernels calling MuJoCo's C mj_step.
+
+A control tick is ``substeps`` calls of ``mj_step(const mjModel*, mjData*)`` with the
+rangefinders computed only on the last (mjDSBL_SENSOR in ``opt.disableflags`` on the
+others), the actuator power τ·ω of every substep written to its row of the energy buffer,
+and, in ticks where a touch is possible, each substep's contact list turned into per-robot
+touch flags. From Python that is ~60 calls a tick; here it is one numba call.
+
+How the kernels reach MuJoCo, all derived from the loaded library and checked, never assumed:
+
+* ``mj_step`` is an external symbol of the libmujoco the ``mujoco`` package itself loaded
+  (found in the process's memory map), made global with llvmlite's load_library_permanently
+  and called by name, so ``@njit(cache=True)`` can cache the kernels (no address is baked in).
+  The model and data are passed as their addresses (``MjModel._address``, ``MjData._address``).
+* ``opt.disableflags`` and ``ncon`` are read and written through one-int numpy views into the
+  mjModel / mjData structs. Their offsets are found by writing two probe values through the
+  Python bindings and seeing which 4 bytes change (``probe_int``), then verified by writing a
+  third value through the view and reading it back through the bindings.
+* The contact list lives at the start of mjData's arena (MuJoCo sets ``d->contact = d->arena``
+  whenever it clears constraints), so one int32 view over the arena, one row per mjContact,
+  gives every contact's geom pair; its base, stride and geom column come from the bindings'
+  own ``data.contact`` arrays.
+
+The arithmetic is today's: one float64 multiply per actuator per substep, nothing summed here.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from llvmlite import binding as llvm
+from numba import njit, types
+
+STATIC, ROBOT = 0, 1
+"""Columns of the touch flags (as sim.backends.base; repeated here as numba constants)."""
+PROBE_BYTES = 4096
+"""Bytes of the struct scanned when probing an int field (the field lies well inside them)."""
+
+
+def library_path() -> Path:
+    """The libmujoco shared object the ``mujoco`` package loaded (the same instance its bindings use)."""
+    maps = Path("/proc/self/maps")
+    if maps.is_file():
+        for line in maps.read_text().splitlines():
+            name = line.split()[-1]
+            if "libmujoco" in Path(name).name:
+                return Path(name)
+    pkg = Path(mujoco.__file__).parent
+    pattern = {"darwin": "libmujoco*.dylib", "win32": "mujoco*.dll"}.get(sys.platform, "libmujoco.so*")
+    found = sorted(pkg.glob(pattern))
+    if not found:
+        raise RuntimeError(f"no {pattern} in {pkg}: cannot call MuJoCo from compiled code")
+    return found[0]
+
+
+llvm.load_library_permanently(str(library_path()))
+_mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
+"""MuJoCo's ``void mj_step(const mjModel*, mjData*)``; pointers passed as integers (same registers)."""
+
+
+def int_view(address: int) -> np.ndarray:
+    """A writable (1,) int32 numpy view of the C int at ``address`` (its owner must outlive it)."""
+    return np.ctypeslib.as_array((ctypes.c_int32 * 1).from_address(address))
+
+
+def probe_int(start: int, read: Any, write: Any) -> np.ndarray:
+    """The (1,) int32 view of the struct int that ``read()`` / ``write(v)`` access through the bindings.
+
+    Writes two probe values, finds the only 4-byte word in ``PROBE_BYTES`` bytes from ``start``
+    that changes and holds them, restores the value, then checks a write through the view reads
+    back through ``read``. RuntimeError if any step disagrees (a layout this code does not know).
+    """
+    original = int(read())
+    snaps = []
+    probes = (0x12345678, 0x7EDCBA98)  # every byte differs between the two
+    for v in probes:
+        write(v)
+        snaps.append(np.frombuffer(ctypes.string_at(start, PROBE_BYTES), np.uint8))
+    write(original)
+    changed = np.flatnonzero(snaps[0] != snaps[1])
+    word = int(changed[0]) // 4 * 4 if len(changed) else -1
+    if len(changed) != 4 or not np.array_equal(changed, word + np.arange(4)) or (start + word) % 4:
+        raise RuntimeError(f"probing an int field: bytes {changed.tolist()} changed, not one aligned int")
+    view = int_view(start + word)
+    for v, snap in zip(probes, snaps, strict=True):
+        if int(snap[word : word + 4].view(np.int32)[0]) != v:
+            raise RuntimeError("probing an int field: the changed word does not hold the probe value")
+    view[0] = original ^ 0x40000000
+    ok = int(read()) == original ^ 0x40000000
+    view[0] = original
+    if not ok or int(read()) != original:
+        raise RuntimeError("probing an int field: a write through the view does not read back")
+    return view
+
+
+@dataclass(frozen=True, eq=False)
+class StepViews:
+    """What the kernels read and write in one model/data pair, all as numpy views or addresses."""
+
+    model: int
+    """``MjModel._address``."""
+    data: int
+    """``MjData._address``."""
+    disableflags: np.ndarray
+    """(1,) int32 view of ``model.opt.disableflags``."""
+    ncon: np.ndarray
+    """(1,) int32 view of ``data.ncon``."""
+    contacts: np.ndarray
+    """(capacity, sizeof(mjContact)/4) int32 view of the contact array at the arena's start."""
+    geom_col: int
+    """Column of ``contacts`` holding mjContact.geom[0] (geom[1] is the next)."""
+    force: np.ndarray
+    """``data.actuator_force`` (nu,)."""
+    velocity: np.ndarray
+    """``data.actuator_velocity`` (nu,)."""
+
+    @classmethod
+    def of(cls, m: mujoco.MjModel, d: mujoco.MjData) -> StepViews:
+        """Probe and check the views of ``m`` and ``d`` (see the module docstring)."""
+        opt = m.opt
+        flags = probe_int(opt.gravity.ctypes.data, lambda: opt.disableflags, lambda v: setattr(opt, "disableflags", v))
+        ncon = probe_int(d.warning.number.ctypes.data, lambda: d.ncon, lambda v: setattr(d, "ncon", v))
+        base, geom_col, stride = _contact_layout(d)
+        capacity = int(d.narena) // stride
+        arena = (ctypes.c_int32 * (capacity * stride // 4)).from_address(base)
+        contacts = np.ctypeslib.as_array(arena).reshape(capacity, stride // 4)
+        return cls(m._address, d._address, flags, ncon, contacts, geom_col, d.actuator_force, d.actuator_velocity)
+
+
+def _contact_layout(d: mujoco.MjData) -> tuple[int, int, int]:
+    """Address of the contact array, the int32 column of mjContact.geom and sizeof(mjContact),
+    read from the bindings' ``data.contact`` arrays with one contact slot exposed."""
+    n = d.ncon
+    d.ncon = max(n, 1)
+    try:
+        c = d.contact
+        base, stride = c.dist.ctypes.data, c.dist.strides[0]
+        geom = c.geom.ctypes.data - base
+        same = c.geom.strides[0] == stride and c.geom.strides[1] == 4 and 0 <= geom < stride
+    finally:
+        d.ncon = n
+    if not same or geom % 4 or stride % 4 or base % 4:
+        raise RuntimeError("unexpected mjContact layout: cannot read contacts from compiled code")
+    return base, geom // 4, stride
+
+
+# --------------------------------------------------------------------------- kernels
+
+
+@njit(cache=True)
+def _step_power(m: int, d: int, force: np.ndarray, velocity: np.ndarray, power: np.ndarray, row: int) -> None:
+    """One mj_step, then the actuator power τ·ω into ``power[row]``."""
+    _mj_step(m, d)
+    for j in range(force.shape[0]):
+        power[row, j] = force[j] * velocity[j]
+
+
+@njit(cache=True)
+def substeps_far(  # noqa: PLR0913
+    m: int, d: int, flags: np.ndarray, on: int, off: int, force: np.ndarray, velocity: np.ndarray,
+    power: np.ndarray, row0: int, n: int,
+) -> None:
+    """``n`` substeps with nothing to touch: sensors (``flags[0] = on``) on the last only
+    (``off`` on the others), power of substep k into ``power[row0 + k]``."""
+    flags[0] = off
+    for k in range(n):
+        if k == n - 1:
+            flags[0] = on
+        _step_power(m, d, force, velocity, power, row0 + k)
+
+
+@njit(cache=True)
+def contact_flags(  # noqa: PLR0913
+    ncon: int, contacts: np.ndarray, geom_col: int, geom_robot: np.ndarray, geom_static: np.ndarray,
+    out: np.ndarray,
+) -> bool:
+    """Set ``out`` (R, 2) from the first ``ncon`` contacts: a robot touching a shelf or wall
+    (STATIC), or another robot (ROBOT). Returns whether any flag is set."""
+    out[:] = False
+    any_set = False
+    for c in range(ncon):
+        g0, g1 = contacts[c, geom_col], contacts[c, geom_col + 1]
+        r0, r1 = geom_robot[g0], geom_robot[g1]
+        if r0 >= 0 and geom_static[g1]:
+            out[r0, STATIC] = any_set = True
+        if r1 >= 0 and geom_static[g0]:
+            out[r1, STATIC] = any_set = True
+        if r0 >= 0 and r1 >= 0 and r0 != r1:
+            out[r0, ROBOT] = out[r1, ROBOT] = any_set = True
+    return any_set
+
+
+@njit(cache=True)
+def substeps_near(  # noqa: PLR0913
+    m: int, d: int, flags: np.ndarray, on: int, off: int, force: np.ndarray, velocity: np.ndarray,
+    power: np.ndarray, row0: int, n: int, ncon: np.ndarray, contacts: np.ndarray, geom_col: int,
+    geom_robot: np.ndarray, geom_static: np.ndarray, touching: np.ndarray, touched: np.ndarray,
+) -> None:
+    """As substeps_far, also the touch flags after substep k into ``touching[k]`` (R, 2) and
+    whether any is set into ``touched[k]``."""
+    flags[0] = off
+    for k in range(n):
+        if k == n - 1:
+            flags[0] = on
+        _step_power(m, d, force, velocity, power, row0 + k)
+        touched[k] = contact_flags(ncon[0], contacts, geom_col, geom_robot, geom_static, touching[k])
