@@ -13,9 +13,9 @@ How the kernels reach MuJoCo, all derived from the loaded library and checked, n
   and called by name, so ``@njit(cache=True)`` can cache the kernels (no address is baked in).
   The model and data are passed as their addresses (``MjModel._address``, ``MjData._address``).
 * ``opt.disableflags`` and ``ncon`` are read and written through one-int numpy views into the
-  mjModel / mjData structs. Their offsets are found by writing two probe values through the
-  Python bindings and seeing which 4 bytes change (``probe_int``), then verified by writing a
-  third value through the view and reading it back through the bindings.
+  mjModel / mjData structs. Their offsets are found by writing probe values through the Python
+  bindings and finding the one word that holds each in turn (``probe_int``), then verified by
+  writing through the view and reading back through the bindings.
 * The contact list lives at the start of mjData's arena (MuJoCo sets ``d->contact = d->arena``
   whenever it clears constraints), so one int32 view over the arena, one row per mjContact,
   gives every contact's geom pair; its base, stride and geom column come from the bindings'
@@ -39,8 +39,9 @@ from numba import njit, types
 
 STATIC, ROBOT = 0, 1
 """Columns of the touch flags (as sim.backends.base; repeated here as numba constants)."""
-PROBE_BYTES = 4096
-"""Bytes of the struct scanned when probing an int field (the field lies well inside them)."""
+PROBE_BYTES = 1024
+"""Bytes scanned when probing an int field: disableflags lies ~0.2 KB after opt.gravity, ncon
+~0.3 KB after warning[0] (the warning and timer arrays), both well inside."""
 
 
 def library_path() -> Path:
@@ -72,29 +73,29 @@ def int_view(address: int) -> np.ndarray:
 def probe_int(start: int, read: Any, write: Any) -> np.ndarray:
     """The (1,) int32 view of the struct int that ``read()`` / ``write(v)`` access through the bindings.
 
-    Writes two probe values, finds the only 4-byte word in ``PROBE_BYTES`` bytes from ``start``
-    that changes and holds them, restores the value, then checks a write through the view reads
-    back through ``read``. RuntimeError if any step disagrees (a layout this code does not know).
+    Writes probe values through ``write``, finds the only aligned 4-byte word within
+    ``PROBE_BYTES`` bytes from ``start`` that holds each of them in turn (other memory there may
+    change meanwhile: only a word that follows every probe counts), restores the value, then
+    checks that a write through the view reads back through ``read``. RuntimeError if any step
+    disagrees (a layout this code does not know).
     """
     original = int(read())
-    snaps = []
-    probes = (0x12345678, 0x7EDCBA98)  # every byte differs between the two
+    base = start + (-start) % 4
+    probes = (0x12345678, 0x7EDCBA98, 0x2468ACE0)
+    match = np.ones(PROBE_BYTES // 4 - 1, bool)
     for v in probes:
         write(v)
-        snaps.append(np.frombuffer(ctypes.string_at(start, PROBE_BYTES), np.uint8))
+        match &= np.frombuffer(ctypes.string_at(base, PROBE_BYTES - 4), np.int32) == v
     write(original)
-    changed = np.flatnonzero(snaps[0] != snaps[1])
-    word = int(changed[0]) // 4 * 4 if len(changed) else -1
-    if len(changed) != 4 or not np.array_equal(changed, word + np.arange(4)) or (start + word) % 4:
-        raise RuntimeError(f"probing an int field: bytes {changed.tolist()} changed, not one aligned int")
-    view = int_view(start + word)
-    for v, snap in zip(probes, snaps, strict=True):
-        if int(snap[word : word + 4].view(np.int32)[0]) != v:
-            raise RuntimeError("probing an int field: the changed word does not hold the probe value")
-    view[0] = original ^ 0x40000000
-    ok = int(read()) == original ^ 0x40000000
-    view[0] = original
-    if not ok or int(read()) != original:
+    words = np.flatnonzero(match)
+    if len(words) != 1:
+        raise RuntimeError(f"probing an int field: {len(words)} words followed the probe values, not one")
+    view = int_view(base + 4 * int(words[0]))
+    ok = True
+    for v in (original ^ 0x40000000, original):
+        view[0] = v
+        ok = ok and int(read()) == v
+    if not ok:
         raise RuntimeError("probing an int field: a write through the view does not read back")
     return view
 
