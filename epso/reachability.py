@@ -60,12 +60,13 @@ def blocked_cells(world: World, obstacles: tuple[Obstacle, ...], resolution: flo
 
 def region_labels(free: np.ndarray) -> np.ndarray:
     """Label raster: 0 on blocked cells, else an id shared by exactly the 4-connected free cells."""
+    free = np.asarray(free, dtype=bool)
     ny, nx = free.shape
     padded = np.zeros((ny, nx + 2), dtype=np.int8)
     padded[:, 1:-1] = free
-    edges = np.diff(padded, axis=1)
-    r0, c0 = np.nonzero(edges == 1)
-    _, c1 = np.nonzero(edges == -1)  # both row-major, so run k starts at (r0[k], c0[k]) and ends before c1[k]
+    edges = np.flatnonzero(np.diff(padded, axis=1))  # row-major: each run's start, then the end it stops before
+    r0, c0 = np.divmod(edges[0::2], nx + 1)
+    c1 = edges[1::2] % (nx + 1)
     parent = list(range(len(r0)))
 
     def find(k: int) -> int:
@@ -75,25 +76,23 @@ def region_labels(free: np.ndarray) -> np.ndarray:
             k = parent[k]
         return k
 
-    row_start = np.searchsorted(r0, np.arange(ny + 1))
+    row_start = np.searchsorted(r0, np.arange(ny + 1)).tolist()
+    lo, hi = c0.tolist(), c1.tolist()  # Python ints: the loop below indexes them one by one
     for row in range(ny - 1):
-        i, i_end = int(row_start[row]), int(row_start[row + 1])
-        j, j_end = i_end, int(row_start[row + 2])
+        i, i_end = row_start[row], row_start[row + 1]
+        j, j_end = i_end, row_start[row + 2]
         while i < i_end and j < j_end:
-            if c0[i] < c1[j] and c0[j] < c1[i]:  # the runs share a column: join them
+            if lo[i] < hi[j] and lo[j] < hi[i]:  # the runs share a column: join them
                 a, b = find(i), find(j)
                 if a != b:
                     parent[b] = a
-            if c1[i] < c1[j]:
+            if hi[i] < hi[j]:
                 i += 1
             else:
                 j += 1
     roots = np.array([find(k) for k in range(len(r0))], dtype=np.int32) + 1
     labels = np.zeros(ny * nx, dtype=np.int32)
-    lengths = c1 - c0
-    starts = r0 * nx + c0
-    offsets = np.repeat(starts - np.concatenate([[0], np.cumsum(lengths)[:-1]]), lengths)
-    labels[np.arange(int(lengths.sum())) + offsets] = np.repeat(roots, lengths)
+    labels[free.ravel()] = np.repeat(roots, c1 - c0)  # the runs, in row-major order, are the free cells
     return labels.reshape(ny, nx)
 
 
@@ -111,7 +110,7 @@ def region_ids(labels: np.ndarray, resolution: float, point: tuple[float, float]
     c = min(max(int(point[0] / resolution), 0), nx - 1)
     r = min(max(int(point[1] / resolution), 0), ny - 1)
     window = labels[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2]
-    return {int(v) for v in np.unique(window) if v}
+    return {int(v) for v in window.flat if v}  # not np.unique: it imports numpy.ma (~15 ms at start-up)
 
 
 def unreachable_robots(scenario: Scenario, margin: float = 0.0) -> list[str]:
