@@ -20,9 +20,12 @@ Vec2 = tuple[float, float]
 
 
 class _Strict(BaseModel):
-    """Base model: unknown keys rejected, NaN and infinity rejected, values frozen."""
+    """Base model: unknown keys rejected, NaN and infinity rejected, values frozen.
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    ``defer_build``: a model's validator is built when first used, so loading a scenario builds
+    ScenarioModel's alone (the nested models go into its schema) instead of one per class at import."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True, defer_build=True)
 
 
 class WorldModel(_Strict):
