@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -51,6 +49,9 @@ def run(args: argparse.Namespace) -> int:
 
 def _export_to_stdout(store_dir: str, fmt: str, export: Callable[[str, str, Path], int]) -> int:
     """``-o -``: export to a scratch file, then copy its bytes to stdout (the count goes to stderr)."""
+    import shutil
+    import tempfile
+
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / f"trials.{fmt}"
         n = export(store_dir, fmt, out)
