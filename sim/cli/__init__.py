@@ -20,6 +20,12 @@ import sys
 import threading
 from collections.abc import Iterator, Sequence
 
+# numpy's OpenBLAS starts its worker threads at import, and an idle worker busy-waits 2**28 cycles (its
+# default) before it sleeps: ~50 ms of CPU in a process that does no big matrix work (validate, scenarios).
+# 2**4 (the smallest it takes): idle workers sleep at once and are woken when a BLAS call needs them.
+# Results do not change (only how idle threads wait); a value the user set wins.
+os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", "4")
+
 from epso import __version__
 from epso.errors import InputError
 from sim.cli import (
