@@ -46,11 +46,18 @@ def probe(argv: list[str], env: dict[str, str] | None = None) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+NOT_FOR = {
+    ("--help",): HELP_ONLY_LIGHT,
+    ("validate", "thesis-env1"): ("epso.planners",),  # no planner: block, so no planner's parameters to check
+    ("scenarios",): ("epso.planners",),
+}
+
+
 @pytest.mark.parametrize("argv", [["--help"], ["validate", "thesis-env1"], ["scenarios"]])
 def test_light_commands_import_no_heavy_package(argv: list[str]) -> None:
     report = probe(argv)
     assert report["code"] == 0
-    heavy_here = HEAVY + NOT_FOR_LIGHT + (HELP_ONLY_LIGHT if argv == ["--help"] else ())
+    heavy_here = HEAVY + NOT_FOR_LIGHT + NOT_FOR[tuple(argv)]
     heavy = [m for m in report["modules"] if any(m == h or m.startswith(h + ".") for h in heavy_here)]
     assert heavy == [], f"{' '.join(argv)} imports {heavy[:8]}: command modules import heavy packages in run()"
 

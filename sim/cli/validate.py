@@ -24,12 +24,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load (which checks) and summarise the scenario."""
-    from epso.planners import validate_planner_block
     from epso.reachability import check_reachable, unreachable_robots
     from epso.scenario import load_scenario, scenario_summary
 
     s = load_scenario(args.scenario)
-    validate_planner_block(s)  # the loader checks geometry; the planners check their block
+    if s.planner:  # the loader checks geometry; the planners check their block (none: no planner to import)
+        from epso.planners import validate_planner_block
+
+        validate_planner_block(s)
     if not args.allow_unreachable:
         check_reachable(s, str(args.scenario))  # not in the loader: it costs a raster, and traps must load
     print(scenario_summary(s))
