@@ -3,16 +3,19 @@
 from __future__ import annotations
 
 import math
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
 
+from sim import pursuit_kernel as kernel
 from sim.controller import (
     PursuitParams,
     initial_state,
     pack_paths,
     point_at,
     pursuit_step,
+    reacquire,
     resample_uniform,
     track_progress,
 )
@@ -177,3 +180,36 @@ def test_point_at_interpolates_arc_length():
     p, t = point_at(ps, np.array([5.0]))
     np.testing.assert_allclose(p[0], [3.0, 2.0], atol=1e-9)
     np.testing.assert_allclose(t[0], [0.0, 1.0], atol=1e-9)
+
+
+def test_kernel_parameter_vector_holds_every_field_by_name():
+    p = PursuitParams(cruise_speed=0.7, window_ahead=2.5)
+    assert sorted(kernel.PARAM_NAMES) == sorted(f.name for f in fields(PursuitParams))
+    assert p.vector[kernel.CRUISE] == 0.7 and p.vector[kernel.WIN_AHEAD] == 2.5
+    assert p.vector[kernel.ROT_EXIT] == p.rotate_exit_rad and replace(p, max_decel=3.0).vector[kernel.DECEL] == 3.0
+
+
+def test_lateral_offset_shifts_the_lookahead_point_left_of_the_path():
+    ps = pack_paths([np.array([[0, 0], [0, 20]], float)])  # heading +y: left is -x
+    pose = np.array([[0, 0, math.pi / 2]])
+    cmd, _ = pursuit_step(P, ps, initial_state(ps), pose, np.zeros(1), 0.04, np.array([0.5]))
+    np.testing.assert_allclose(cmd.target[0], [-0.5, P.lookahead_min], atol=1e-12)
+    assert cmd.omega[0] > 0.0 and cmd.alpha[0] > 0.0  # it steers left towards the shifted point
+
+
+def test_a_one_point_path_arrives_at_once_without_nan():
+    ps = pack_paths([np.array([[2.0, 3.0]])])
+    assert ps.length[0] == 0.0
+    cmd, st = pursuit_step(P, ps, initial_state(ps), np.array([[2.05, 3.0, 1.0]]), np.zeros(1), 0.04)
+    assert st.arrived[0] and not st.rotating[0] and cmd.v[0] == 0.0 and cmd.omega[0] == 0.0
+    np.testing.assert_allclose(cmd.target[0], [2.0, 3.0])
+    assert cmd.cross_track[0] == pytest.approx(0.05) and cmd.remaining[0] == 0.0
+
+
+def test_reacquire_moves_progress_back_to_the_nearest_point_not_beyond_it():
+    ps = pack_paths([np.array([[0, 0], [10, 0]], float), np.array([[0, 5], [10, 5]], float)])
+    st = replace(initial_state(ps), progress=np.array([6.0, 6.0]))
+    pose = np.array([[3.02, 0.4, 0.0], [8.0, 5.0, 0.0]])
+    new = reacquire(ps, st, pose, np.array([True, True]))
+    np.testing.assert_allclose(new.progress, [3.0, 6.0])  # robot 1 is ahead: stays at its progress
+    assert reacquire(ps, st, pose, np.array([False, True])).progress[0] == 6.0
