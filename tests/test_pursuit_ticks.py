@@ -3,7 +3,8 @@
 The fixture holds the inputs and outputs of the numpy tracker on the thesis maps (mpso, epso,
 epso-safe plans, yield avoidance), the head-on swap, the x-crossing and a timed corridor trial.
 Continuous outputs must match within 1e-12 m (or rad, m/s) absolute: the compiled kernel may
-differ from numpy's SVML sin/cos/arctan2/hypot by an ulp, nothing more. Flags are identical.
+differ from numpy's SVML sin/cos/arctan2/hypot by an ulp, nothing more (measured against the
+recording of the numpy tracker: 7.1e-15 at most, in a target point ~50 m out). Flags are identical.
 """
 
 from __future__ import annotations
