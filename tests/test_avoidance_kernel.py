@@ -1,0 +1,52 @@
+"""The avoidance stage reproduces its recorded ticks (tests/data/*_ticks.npz, scripts/record_avoidance_ticks.py).
+
+Every recorded call of ``YieldAvoidance.step`` and ``ThesisAvoidance.step`` on real trials (the
+thesis maps with three planners, head-on swap, x-crossing, the narrow-corridor reverse-out, the
+corridor deadlock, 16 robots crossing) is replayed: speeds and offsets within 1e-12 m or m/s (the
+compiled kernel calls libm where numpy called SVML: an ulp, never more), discrete state identical.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from avoidance_ticks import STATE_FIELDS, load, ticks
+
+CONTINUOUS = ("hold", "offset", "escape_left", "side", "turn_dir")
+TOL = 1e-12
+
+
+def replay(mode: str) -> tuple[float, int, int]:
+    """Replay every tick; the largest continuous deviation, ticks replayed, interacting ticks among them."""
+    worst, n, inter = 0.0, 0, 0
+    for m, t in ticks(mode):
+        if t.rng is not None:
+            m.rng.bit_generator.state = t.rng
+        v, w, new = m.step(*t.args)
+        n, inter = n + 1, inter + (not t.cheap)
+        for name, got, want in (("v", v, t.v_out), ("omega", w, t.omega_out),
+                                *((f, getattr(new, f), t.out[f]) for f in STATE_FIELDS)):
+            got = np.asarray(got)
+            where = f"{t.case} tick {t.index} {name}"
+            if name in ("v", "omega") or name in CONTINUOUS:
+                dev = float(np.max(np.abs(got - want), initial=0.0))
+                assert dev <= TOL, f"{where}: {got} != {want}"
+                worst = max(worst, dev)
+            else:
+                assert np.array_equal(got, want), f"{where}: {got} != {want}"
+    return worst, n, inter
+
+
+@pytest.mark.parametrize("mode", ["yield", "thesis"])
+def test_mode_reproduces_its_recorded_ticks(mode: str) -> None:
+    worst, n, inter = replay(mode)
+    z = load(mode)
+    assert n == len(z["tick_case"]) and inter >= 0.8 * n and worst <= TOL
+
+
+def test_the_yield_fixtures_cover_the_rare_branches() -> None:
+    z = load("yield")
+    sq = z["out_squeeze"]
+    assert all(np.count_nonzero(sq == k) >= 2 for k in (1, 2, 3))  # reverse out, step aside, wait aside
+    assert np.count_nonzero(z["out_stopped"]) >= 20 and np.count_nonzero(z["v_out"] < 0) >= 50
+    assert np.count_nonzero(z["out_offset"]) >= 100 and len(set(z["tick_rows"])) == 3  # 2, 3 and 16 robots
