@@ -3,7 +3,8 @@ polyline resampling (densify at a maximum step, or re-space at a fixed arc lengt
 
 One home for each: the scenario's exact queries, the planners' metrics and the trial loop's
 clearance all call these, so a distance or a 1 m resampling means the same thing everywhere.
-Pure numpy; imports nothing from the project.
+Pure numpy; imports nothing from the project. The per-point distance formulas use numpy ufuncs
+only, so sim compiles the very same functions with numba for its per-robot kernels.
 """
 
 from __future__ import annotations
@@ -23,28 +24,45 @@ def as_points(points: Any) -> np.ndarray:
     return pts
 
 
+def box_point_distance(px: Any, py: Any, cx: Any, cy: Any, hx: Any, hy: Any) -> Any:
+    """Signed distance from points (px, py) to boxes of centre (cx, cy) and half-sizes (hx, hy).
+
+    Outside part sqrt(mx² + my²) plus inside part min(max(qx, qy), 0), written out per axis.
+    The one home of the formula: numpy ufuncs only, so it broadcasts over arrays (the wrappers
+    below) and compiles unchanged for scalars under numba (sim.avoidance's per-robot kernels).
+    """
+    qx = np.abs(px - cx) - hx
+    qy = np.abs(py - cy) - hy
+    mx, my = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
+    return np.sqrt(mx * mx + my * my) + np.minimum(np.maximum(qx, qy), 0.0)
+
+
+def circle_point_distance(px: Any, py: Any, cx: Any, cy: Any, r: Any) -> Any:
+    """Signed distance from points (px, py) to discs of centre (cx, cy) and radius r (ufuncs, as above)."""
+    dx, dy = px - cx, py - cy
+    return np.sqrt(dx * dx + dy * dy) - r
+
+
+def box_centres(boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Centres and half-sizes (M, 2) of boxes (M, 4) = xmin, ymin, xmax, ymax."""
+    return 0.5 * (boxes[:, :2] + boxes[:, 2:]), 0.5 * (boxes[:, 2:] - boxes[:, :2])
+
+
 def box_signed_distance(
     points: np.ndarray, boxes: np.ndarray, center: np.ndarray | None = None, half: np.ndarray | None = None
 ) -> np.ndarray:
     """Signed distance (N, M) from points (N, 2) to axis-aligned boxes (M, 4) = xmin, ymin, xmax, ymax.
 
-    Outside part sqrt(mx² + my²) plus inside part min(max(qx, qy), 0), written out per axis
-    because the trial loop calls it every tick (bitwise what the norm form gives); ``center``
-    and ``half`` (M, 2) may be passed precomputed (sim.backends.proximity.StaticField does).
+    ``center`` and ``half`` (M, 2) may be passed precomputed (sim.backends.proximity.StaticField does).
     """
     if center is None or half is None:
-        center = 0.5 * (boxes[:, :2] + boxes[:, 2:])
-        half = 0.5 * (boxes[:, 2:] - boxes[:, :2])
-    q = np.abs(points[:, None, :] - center) - half
-    qx, qy = q[..., 0], q[..., 1]
-    mx, my = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
-    return np.sqrt(mx * mx + my * my) + np.minimum(np.maximum(qx, qy), 0.0)
+        center, half = box_centres(boxes)
+    return box_point_distance(points[:, 0:1], points[:, 1:2], center[:, 0], center[:, 1], half[:, 0], half[:, 1])
 
 
 def circle_signed_distance(points: np.ndarray, circles: np.ndarray) -> np.ndarray:
     """Signed distance (N, K) from points (N, 2) to discs (K, 3) = cx, cy, r."""
-    d = np.linalg.norm(points[:, None, :] - circles[None, :, :2], axis=2)
-    return d - circles[None, :, 2]
+    return circle_point_distance(points[:, 0:1], points[:, 1:2], circles[:, 0], circles[:, 1], circles[:, 2])
 
 
 def signed_distance(points: Any, boxes: np.ndarray, circles: np.ndarray) -> np.ndarray:

@@ -50,3 +50,16 @@ def test_the_yield_fixtures_cover_the_rare_branches() -> None:
     assert all(np.count_nonzero(sq == k) >= 2 for k in (1, 2, 3))  # reverse out, step aside, wait aside
     assert np.count_nonzero(z["out_stopped"]) >= 20 and np.count_nonzero(z["v_out"] < 0) >= 50
     assert np.count_nonzero(z["out_offset"]) >= 100 and len(set(z["tick_rows"])) == 3  # 2, 3 and 16 robots
+
+
+def test_compiled_map_distance_is_epso_geometry_bit_for_bit() -> None:
+    from epso.geometry import signed_distance
+    from sim.avoidance.room import MapField, map_distance
+
+    z = load("yield")
+    rng = np.random.default_rng(3)
+    boxes, circles = z["boxes"][: z["box_start"][1]], np.array([[49.5, 50.5, 5.0], [20.0, 70.0, 2.5]])
+    field = MapField(boxes, circles)
+    pts = rng.uniform(0.0, 100.0, (2000, 2))
+    got = np.array([map_distance(x, y, field.centre, field.half, field.circles) for x, y in pts])
+    assert np.array_equal(got, signed_distance(pts, boxes, circles))

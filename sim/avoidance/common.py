@@ -1,6 +1,7 @@
 """What every avoidance mode shares: parameters, the ray fan, the per-robot state, ray geometry.
 
-Pure numpy over the ray readings of all robots (R robots, K rays; -1 = nothing in range).
+Plain per-robot loops compiled with numba over the ray readings of all robots (R robots, K rays;
+-1 = nothing in range).
 Ray k leaves the chassis rim at angle ``angles[k]`` off the heading, so its hit point in
 the robot frame is (mount + d)·(cos a, sin a). A hit within ``robot_radius + 0.15 m`` of
 another robot's centre is that robot (robots share their positions, as in a fleet);
@@ -9,9 +10,11 @@ anything else is a static obstacle. ``AvoidanceMode`` is the base class a mode e
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+import numba
 import numpy as np
 
 TRACK, TURN, ESCAPE = 0, 1, 2
@@ -117,39 +120,65 @@ def initial_avoidance(n_robots: int) -> AvoidanceState:
 
 def hit_points(distances: np.ndarray, rays: RayGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hit points in each robot's frame, x (R, K) ahead and y (R, K) to the left, and the mask
-    of rays that hit; rays that hit nothing are put 1e6 m away so no distance test selects them."""
-    hit = distances >= 0
-    reach = np.where(hit, distances + rays.mount_radius, 1e6)
-    return reach * rays.cos, reach * rays.sin, hit
+    of rays that hit (``ray_hits`` on the fan's cosines and sines)."""
+    return ray_hits(distances, rays.cos, rays.sin, rays.mount_radius)
 
 
+@numba.njit(cache=True)
+def ray_hits(
+    distances: np.ndarray, cos: np.ndarray, sin: np.ndarray, mount: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``hit_points`` on the fan's ray cosines and sines (K,): rays that hit nothing are put 1e6 m
+    away so no distance test selects them."""
+    R, K = distances.shape
+    lx, ly, hit = np.empty((R, K)), np.empty((R, K)), np.empty((R, K), np.bool_)
+    for i in range(R):
+        for k in range(K):
+            hit[i, k] = distances[i, k] >= 0
+            reach = distances[i, k] + mount if hit[i, k] else 1e6
+            lx[i, k], ly[i, k] = reach * cos[k], reach * sin[k]
+    return lx, ly, hit
+
+
+@numba.njit(cache=True)
 def classify_hits(
     lx: np.ndarray, ly: np.ndarray, hit: np.ndarray, poses: np.ndarray, robot_radius: float
 ) -> np.ndarray:
-    """Index of the robot each ray hit (R, K), -1 for a static obstacle or no hit."""
-    R = len(poses)
-    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
-    wx = poses[:, 0:1] + c * lx - s * ly
-    wy = poses[:, 1:2] + s * lx + c * ly
-    dx = wx[..., None] - poses[:, 0]
-    dy = wy[..., None] - poses[:, 1]
-    d2 = dx * dx + dy * dy + _self_mask(R)
-    near = d2.argmin(axis=2)
-    dmin = np.take_along_axis(d2, near[..., None], axis=2)[..., 0]
-    return np.where(hit & (dmin < (robot_radius + 0.15) ** 2), near, -1)
+    """Index of the robot each ray hit (R, K), -1 for a static obstacle or no hit: the nearest other
+    robot's centre (the first if tied), if it is within ``robot_radius + 0.15`` of the hit point."""
+    R, K = lx.shape
+    near2 = (robot_radius + 0.15) ** 2
+    who = np.full((R, K), -1, np.int64)
+    for i in range(R):
+        c, s = math.cos(poses[i, 2]), math.sin(poses[i, 2])
+        for k in range(K):
+            if not hit[i, k]:
+                continue
+            wx = poses[i, 0] + c * lx[i, k] - s * ly[i, k]
+            wy = poses[i, 1] + s * lx[i, k] + c * ly[i, k]
+            best, near = np.inf, 0
+            for j in range(R):
+                dx, dy = wx - poses[j, 0], wy - poses[j, 1]
+                d2 = dx * dx + dy * dy if j != i else np.inf
+                if d2 < best:
+                    best, near = d2, j
+            if best < near2:
+                who[i, k] = near
+    return who
 
 
-def _self_mask(R: int) -> np.ndarray:
-    """(R, 1, R) with +inf where a robot would match itself."""
-    m = np.zeros((R, 1, R))
-    m[np.arange(R), 0, np.arange(R)] = np.inf
-    return m
-
-
+@numba.njit(cache=True)
 def corridor_gap(lx: np.ndarray, ly: np.ndarray, half_width: float, radius: float) -> np.ndarray:
     """Free distance (R,) ahead of the robot's front inside a corridor of ``half_width``."""
-    inside = (lx > 0) & (np.abs(ly) < half_width)
-    return np.where(inside, lx, np.inf).min(axis=1) - radius
+    R, K = lx.shape
+    gap = np.empty(R)
+    for i in range(R):
+        nearest = np.inf
+        for k in range(K):
+            if lx[i, k] > 0 and abs(ly[i, k]) < half_width:
+                nearest = min(nearest, lx[i, k])
+        gap[i] = nearest - radius
+    return gap
 
 
 class AvoidanceMode:
