@@ -159,9 +159,7 @@ def reacquire(paths: PathSet, state: ControllerState, pose: np.ndarray, mask: np
     """Progress of the ``mask`` robots moved back to the nearest path point not beyond it: for a
     robot that avoidance drove back along its path (the windowed search never goes back)."""
     progress = state.progress.copy()
-    for r in np.flatnonzero(mask):
-        progress[r] = kernel.rewind(paths.points, paths.arc, int(paths.last[r]), int(r), float(pose[r, 0]),
-                                    float(pose[r, 1]), float(progress[r]))
+    kernel.rewind(paths.points, paths.arc, paths.last, pose, np.asarray(mask, dtype=np.bool_), progress)
     return ControllerState(progress, state.rotating, state.arrived, state.v_cmd)
 
 

@@ -181,13 +181,17 @@ def points_at(points: np.ndarray, tangents: np.ndarray, arc: np.ndarray, length:
 
 
 @numba.njit(cache=True)
-def rewind(points: np.ndarray, arc: np.ndarray, last: int, r: int, px: float, py: float, progress: float) -> float:
-    """Arc length of robot r's path point nearest (px, py) among those not beyond ``progress``
-    (the first of equal distances)."""
-    best, s = np.inf, 0.0
-    for j in range(last + 1):
-        dx, dy = points[r, j, 0] - px, points[r, j, 1] - py
-        d2 = np.inf if arc[r, j] > progress else dx * dx + dy * dy
-        if j == 0 or d2 < best or (math.isnan(d2) and not math.isnan(best)):
-            best, s = d2, arc[r, j]
-    return s
+def rewind(points: np.ndarray, arc: np.ndarray, last: np.ndarray, pose: np.ndarray, mask: np.ndarray,
+           progress: np.ndarray) -> None:
+    """For each ``mask`` robot r, progress[r] (in place) becomes the arc length of its path point
+    nearest its pose among those not beyond progress[r] (the first of equal distances)."""
+    for r in range(pose.shape[0]):
+        if not mask[r]:
+            continue
+        best, s = np.inf, 0.0
+        for j in range(last[r] + 1):
+            dx, dy = points[r, j, 0] - pose[r, 0], points[r, j, 1] - pose[r, 1]
+            d2 = np.inf if arc[r, j] > progress[r] else dx * dx + dy * dy
+            if j == 0 or d2 < best or (math.isnan(d2) and not math.isnan(best)):
+                best, s = d2, arc[r, j]
+        progress[r] = s
