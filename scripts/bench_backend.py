@@ -9,6 +9,8 @@ physics work). Batches of ``ticks`` ticks alternate, each from the start pose; m
 difference is the backend's Python overhead per tick; observe() and ContactGate.near are
 timed alone (µs per call, median of batches). ``--near`` forces every tick near (the contact
 list read after every substep), the case of robots close to shelves or each other.
+``--first-call`` times only the first observe and far and near advance (numba's compile, or
+its cache load: delete sim/**/__pycache__/*.nbi|*.nbc first for a cold run).
 """
 
 from __future__ import annotations
@@ -25,6 +27,8 @@ from sim.backends import StaticField
 from sim.backends.mujoco import MujocoBackend
 from sim.scene import build_scene
 from sim.trial.settings import TrialSettings
+
+T_START = time.perf_counter()  # the imports above are left out; --first-call times the rest
 
 
 def _raw_ticks(m: mujoco.MjModel, d: mujoco.MjData, ticks: int, substeps: int) -> float:
@@ -56,6 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--ticks", type=int, default=10)
     ap.add_argument("--repeats", type=int, default=300)
     ap.add_argument("--near", action="store_true", help="every tick near (the gate forced on)")
+    ap.add_argument("--first-call", action="store_true",
+                    help="only time the imports and the first observe/advance (numba compiles or loads its cache)")
     args = ap.parse_args(argv)
     s = load_scenario(args.scenario)
     scene = build_scene(s, timestep=TrialSettings.timestep_s)
@@ -71,6 +77,14 @@ def main(argv: list[str] | None = None) -> int:
     def no_touch(flags: np.ndarray, t: float) -> np.ndarray:
         return np.zeros_like(flags)
 
+    if args.first_call:
+        t0 = time.perf_counter()
+        b.observe()
+        b.advance(wheels, no_touch)
+        b.gate.near = lambda pose, clearance=None: True
+        b.advance(wheels, no_touch)
+        print(f"scene {t0 - T_START:.2f} s, first observe + far + near tick {time.perf_counter() - t0:.2f} s")
+        return 0
     start = scene.make_data()
     b.observe()
     adv, raw, near = [], [], 0

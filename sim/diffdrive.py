@@ -10,6 +10,7 @@ planar heading and back. Pure numpy, vectorised over robots; imports nothing fro
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -63,10 +64,15 @@ def wheel_step(
     return unicycle_step(pose, v, omega, dt), v, omega
 
 
+def yaw_from_wxyz(w: Any, x: Any, y: Any, z: Any) -> Any:
+    """Heading about +z of the quaternion (w, x, y, z): arrays or scalars, so numba compiles it too
+    (sim.backends.mujoco_kernel: there np.arctan2 is libm's, here numpy's; they may differ by an ulp)."""
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def yaw_from_quaternion(quat: np.ndarray) -> np.ndarray:
     """Heading (...,) about +z of MuJoCo-order (w, x, y, z) quaternions (..., 4)."""
-    w, x, y, z = quat[..., 0], quat[..., 1], quat[..., 2], quat[..., 3]
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return yaw_from_wxyz(quat[..., 0], quat[..., 1], quat[..., 2], quat[..., 3])
 
 
 def quaternion_from_yaw(yaw: np.ndarray) -> np.ndarray:

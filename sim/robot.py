@@ -3,7 +3,8 @@
 ``robot_spec(config)`` loads the MJCF, rewrites dimensions, masses and actuator limits from
 ``RobotConfig`` and adds the rangefinder fan. ``RobotGeometry`` is the single source of the
 numbers the model actually uses (wheel radius and track for eq. 3.9, ray layout), and the
-array helpers read all robots' planar state from MjData buffers at once (no per-robot loops).
+array helpers read all robots' planar state from MjData buffers at once (``ray_distances``, run
+every tick, is a numba loop that the MuJoCo backend's compiled observe calls too).
 
 Conventions: body origin = axle midpoint; yaw measured from world +x, counter-clockwise.
 Rangefinder rays start on the chassis rim, so a reading is the gap from the robot's surface;
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numba import njit
 
 from epso.errors import ScenarioError
 from epso.paths import MODELS_DIR
@@ -270,10 +272,16 @@ def planar_twists(
     return np.column_stack([forward, v[:, 5]])
 
 
+@njit(cache=True)
 def ray_distances(sensordata: np.ndarray, rows: np.ndarray, ray_range: float) -> np.ndarray:
-    """Readings (R, K) of the rangefinders at sensordata ``rows`` (R, K); NO_HIT beyond ray_range."""
-    d = sensordata.take(rows)
-    return np.where((d < 0) | (d > ray_range), NO_HIT, d)
+    """Readings (R, K) of the rangefinders at sensordata ``rows`` (R, K); NO_HIT where MuJoCo saw
+    nothing (< 0) or beyond ray_range. Compiled: called every tick, also from the backend's kernel."""
+    out = np.empty(rows.shape)
+    for r in range(rows.shape[0]):
+        for k in range(rows.shape[1]):
+            d = sensordata[rows[r, k]]
+            out[r, k] = NO_HIT if d < 0 or d > ray_range else d
+    return out
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,10 +17,9 @@ import mujoco
 import numpy as np
 
 from sim.backends.base import Observation, TouchFn
-from sim.backends.mujoco_kernel import StepViews, substeps_far, substeps_near
+from sim.backends.mujoco_kernel import StepViews, observe_state, substeps_far, substeps_near
 from sim.backends.proximity import ContactGate, StaticField
 from sim.backends.registry import register_backend
-from sim.diffdrive import yaw_from_quaternion
 from sim.robot import RayFrameIndex, ray_distances
 from sim.scene import GEOM_ROBOT, GEOM_SHELF, GEOM_WALL, Scene
 
@@ -45,7 +44,6 @@ class MjView:
         self.model, self.data, self.index = m, d, ix
         self.n_robots = ix.n_robots
         self.qidx = ix.qpos_adr[:, None] + np.arange(7)
-        self.vidx = ix.qvel_adr[:, None] + np.arange(2)
         self.qpos, self.qvel, self.ctrl, self.sensordata = d.qpos, d.qvel, d.ctrl, d.sensordata
         self.ray_rows, self.ray_range = ix.ray_rows, ix.ray_range
         self.frame_index = RayFrameIndex.of(ix.ray_site)
@@ -118,15 +116,11 @@ class MujocoBackend:
     # ------------------------------------------------------------------ the protocol
 
     def observe(self) -> Observation:
-        view = self.view
-        q = view.free_joints()
-        yaw = yaw_from_quaternion(q[:, 3:7])
-        vel = view.qvel.take(view.vidx)
-        pose = np.empty((self.n_robots, 3))
-        pose[:, :2] = q[:, :2]
-        pose[:, 2] = yaw
+        v, ix = self.view, self.view.index
+        pose, speed, q, rays = observe_state(v.qpos, v.qvel, ix.qpos_adr, ix.qvel_adr, v.sensordata, v.ray_rows,
+                                             v.ray_range)
         self.pose = pose
-        return Observation(pose, vel[:, 0] * np.cos(yaw) + vel[:, 1] * np.sin(yaw), q, view.rays())
+        return Observation(pose, speed, q, rays)
 
     def warning(self) -> str | None:
         if np.count_nonzero(self.warn_number):  # any warning at all: which?

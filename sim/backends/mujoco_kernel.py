@@ -1,10 +1,11 @@
-"""The MuJoCo backend's substep loop as one compiled call: numba kernels calling MuJoCo's C mj_step.
+"""The MuJoCo backend's tick as compiled calls: the substep loop calling MuJoCo's C mj_step, and observe.
 
 A control tick is ``substeps`` calls of ``mj_step(const mjModel*, mjData*)`` with the
 rangefinders computed only on the last (mjDSBL_SENSOR in ``opt.disableflags`` on the
 others), the actuator power τ·ω of every substep written to its row of the energy buffer,
 and, in ticks where a touch is possible, each substep's contact list turned into per-robot
-touch flags. From Python that is ~60 calls a tick; here it is one numba call.
+touch flags. From Python that is ~60 calls a tick; here it is one numba call. ``observe_state``
+gathers a tick's poses, speeds, free joints and rays in one more.
 
 How the kernels reach MuJoCo, all derived from the loaded library and checked, never assumed:
 
@@ -21,7 +22,9 @@ How the kernels reach MuJoCo, all derived from the loaded library and checked, n
   gives every contact's geom pair; its base, stride and geom column come from the bindings'
   own ``data.contact`` arrays.
 
-The arithmetic is today's: one float64 multiply per actuator per substep, nothing summed here.
+The arithmetic is the bindings-and-numpy version's, operation for operation: one float64
+multiply per actuator per substep, nothing summed here; only atan2 in the heading is libm's
+instead of numpy's (an ulp apart now and then).
 """
 
 from __future__ import annotations
@@ -36,6 +39,9 @@ import mujoco
 import numpy as np
 from llvmlite import binding as llvm
 from numba import njit, types
+
+from sim.diffdrive import yaw_from_wxyz
+from sim.robot import ray_distances
 
 STATIC, ROBOT = 0, 1
 """Columns of the touch flags (as sim.backends.base; repeated here as numba constants)."""
@@ -211,3 +217,25 @@ def substeps_near(  # noqa: PLR0913
             flags[0] = on
         _step_power(m, d, force, velocity, power, row0 + k)
         touched[k] = contact_flags(ncon[0], contacts, geom_col, geom_robot, geom_static, touching[k])
+
+
+_yaw = njit(cache=True)(yaw_from_wxyz)
+"""sim.diffdrive's heading, compiled (its one home; sim.robot.ray_distances is compiled where it lives)."""
+
+
+@njit(cache=True)
+def observe_state(  # noqa: PLR0913
+    qpos: np.ndarray, qvel: np.ndarray, qpos_adr: np.ndarray, qvel_adr: np.ndarray, sensordata: np.ndarray,
+    ray_rows: np.ndarray, ray_range: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One tick's observation from MjData's buffers: planar poses (R, 3), forward speeds (R,)
+    along the heading, free-joint rows (R, 7) and ray readings (R, K), all fresh arrays."""
+    n = qpos_adr.shape[0]
+    pose, speed, q = np.empty((n, 3)), np.empty(n), np.empty((n, 7))
+    for r in range(n):
+        for j in range(7):
+            q[r, j] = qpos[qpos_adr[r] + j]
+        yaw = _yaw(q[r, 3], q[r, 4], q[r, 5], q[r, 6])
+        pose[r, 0], pose[r, 1], pose[r, 2] = q[r, 0], q[r, 1], yaw
+        speed[r] = qvel[qvel_adr[r]] * np.cos(yaw) + qvel[qvel_adr[r] + 1] * np.sin(yaw)
+    return pose, speed, q, ray_distances(sensordata, ray_rows, ray_range)
