@@ -21,7 +21,7 @@ from sim.backends.mujoco_kernel import StepViews, observe_state, substeps_far, s
 from sim.backends.proximity import ContactGate, StaticField
 from sim.backends.registry import register_backend
 from sim.robot import RayFrameIndex, ray_distances
-from sim.scene import GEOM_ROBOT, GEOM_SHELF, GEOM_WALL, Scene
+from sim.scene import GEOM_SHELF, GEOM_WALL, Scene
 
 ENERGY_BATCH_TICKS = 25
 """Ticks of per-substep actuator power buffered before they are summed into the energy."""
@@ -94,7 +94,6 @@ class MujocoBackend:
         kinds = ix.geom_kind
         self.geom_static = (kinds == GEOM_SHELF) | (kinds == GEOM_WALL)
         self.geom_robot = ix.geom_robot
-        self.geom_is_robot = kinds == GEOM_ROBOT
         self.touching = np.zeros((substeps, R, 2), bool)
         """Touch flags (R, 2) after each substep of the last near tick."""
         self.touched = np.zeros(substeps, bool)
