@@ -10,7 +10,8 @@ difference is the backend's Python overhead per tick; observe() and ContactGate.
 timed alone (µs per call, median of batches). ``--near`` forces every tick near (the contact
 list read after every substep), the case of robots close to shelves or each other.
 ``--first-call`` times only the first observe and far and near advance (numba's compile, or
-its cache load: delete sim/**/__pycache__/*.nbi|*.nbc first for a cold run).
+its cache load: delete sim/**/__pycache__/*.nbi|*.nbc first for a cold run). ``--in-trial R``
+times observe and advance inside a real trial instead (the caches as the loop leaves them).
 """
 
 from __future__ import annotations
@@ -54,6 +55,36 @@ def _timed(f, n: int) -> float:
     return time.process_time() - c0
 
 
+def in_trial(robots: int) -> int:
+    """Median CPU µs of observe() and advance() inside a 20 sim-s straight-path trial (caches as
+    the loop leaves them, unlike the back-to-back calls above); the second of two trials."""
+    import dataclasses
+
+    from sim.trial import run_trial
+
+    times: dict[str, list[float]] = {"observe": [], "advance": []}
+    for name in times:
+        orig = getattr(MujocoBackend, name)
+
+        def timed(self, *a, _orig=orig, _name=name):  # noqa: ANN001, ANN002, ANN202
+            c0 = time.process_time()
+            out = _orig(self, *a)
+            times[_name].append(time.process_time() - c0)
+            return out
+
+        setattr(MujocoBackend, name, timed)
+    full = load_scenario("crossing-16")
+    s = dataclasses.replace(full, robots=full.robots[:robots])
+    paths = [np.array([r.start, r.goal], float) for r in s.robots]
+    for _ in range(2):
+        for v in times.values():
+            v.clear()
+        run_trial(s, "straight", 0, paths=paths, time_limit=20.0)
+    print(f"crossing-16 first {robots}, in a trial: observe {statistics.median(times['observe']) * 1e6:.1f} us, "
+          f"advance {statistics.median(times['advance']) * 1e6:.1f} us (median CPU per call)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="thesis-env1")
@@ -62,7 +93,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--near", action="store_true", help="every tick near (the gate forced on)")
     ap.add_argument("--first-call", action="store_true",
                     help="only time the imports and the first observe/advance (numba compiles or loads its cache)")
+    ap.add_argument("--in-trial", type=int, default=0, metavar="R",
+                    help="instead: observe/advance inside a trial of crossing-16's first R robots")
     args = ap.parse_args(argv)
+    if args.in_trial:
+        return in_trial(args.in_trial)
     s = load_scenario(args.scenario)
     scene = build_scene(s, timestep=TrialSettings.timestep_s)
     substeps = max(1, int(round(1.0 / (25.0 * scene.model.opt.timestep))))
