@@ -1,12 +1,12 @@
-"""The timestep study of issue 12: which MuJoCo step keeps the trial results of a 1 ms reference.
+"""The timestep study of issue 12: which MuJoCo step keeps the trial results of a 0.5 ms reference.
 
-    python scripts/timestep_study.py [--steps 1,2,3,4,5] [--workers 2] [--only SUBSTRING]
+    python scripts/timestep_study.py [--steps 0.5,1,2,3,4,5] [--workers 2] [--only SUBSTRING]
 
 Cases: the three thesis maps with the three swarm planners (seed 0, default avoidance), and
 the contact-heavy cases: a wall drive and a head-on swap without avoidance (the golden
 setups of tests/golden_results.py), the corridor-bay swap, and 16 robots crossing the
 centre of crossing-16 on straight paths. Each case is planned once and driven at every step.
-Per step and case it reports the statuses, contact counts (shelf + robot), and against 1 ms
+Per step and case it reports the statuses, contact counts (shelf + robot), and against 0.5 ms
 the largest relative change of time to goal and executed length, the tracking RMS change and
 the energy change; a step passes when every case keeps the statuses and contact counts and
 time and length stay within 1 %. Prints a markdown table (docs/trials.md "Timestep").
@@ -132,7 +132,7 @@ def table(results: dict[str, dict[float, dict]]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", default="1,2,3,4,5", help="steps in ms; the first is the reference")
+    ap.add_argument("--steps", default="0.5,1,2,3,4,5", help="steps in ms; the first is the reference")
     ap.add_argument("--workers", type=int, default=2, help="processes (the machine is shared: at most 2)")
     ap.add_argument("--only", default="", help="only cases whose name contains this")
     args = ap.parse_args(argv)
