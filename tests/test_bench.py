@@ -20,7 +20,9 @@ import numpy as np
 import pytest
 
 from sim.bench import SECTIONS, format_report
+from sim.bench.common import CONTROL_SUBSTEPS
 from sim.cli import main
+from sim.scene import DEFAULT_TIMESTEP
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -128,7 +130,7 @@ def test_planning_loop_baseline_is_the_same_search(report: dict) -> None:
 def test_physics_rates_with_and_without_rangefinders(report: dict) -> None:
     ph = report["physics"]
     assert ph["with_rays"]["rangefinders"] == 3 * 15 and ph["without_rays"]["rangefinders"] == 0
-    for key in ("with_rays", "without_rays", "rays_every_20"):
+    for key in ("with_rays", "without_rays", f"rays_every_{CONTROL_SUBSTEPS}"):
         r = ph[key]
         assert _positive(r["steps_per_s"]) and _positive(r["steps_per_cpu_s"])
         assert r["sim_s_per_wall_s"] == pytest.approx(r["steps_per_s"] * ph["timestep_s"])
@@ -141,15 +143,15 @@ def test_physics_rates_with_and_without_rangefinders(report: dict) -> None:
 
 def test_trial_loop_against_raw_steps_of_the_same_model(report: dict) -> None:
     t = report["trial"]
-    assert t["substeps"] == 20 and t["control_rate_hz"] == pytest.approx(25.0)
-    assert t["sim_steps"] > 0 and t["sim_time_s"] == pytest.approx(t["sim_steps"] * 0.002)
+    assert t["substeps"] == CONTROL_SUBSTEPS and t["control_rate_hz"] == pytest.approx(25.0)
+    assert t["sim_steps"] > 0 and t["sim_time_s"] == pytest.approx(t["sim_steps"] * DEFAULT_TIMESTEP)
     assert t["sim_time_s"] <= report["settings"]["trial_time_limit"] + 0.1
     for key in ("loop_steps_per_cpu_s", "raw_sensors_per_cpu_s", "raw_control_rate_per_cpu_s",
                 "raw_physics_per_cpu_s", "raw_control_rate_per_wall_s", "wall_s", "loop_wall_s"):
         assert _positive(t[key]), key
     assert t["loop_wall_s"] < t["wall_s"]
     by_base = {f["baseline_name"]: f for f in t["figures"]}
-    goal = by_base["raw mj_step, rays every 20"]
+    goal = by_base[f"same controls, rays every {CONTROL_SUBSTEPS}"]
     assert goal["value"] == t["loop_steps_per_cpu_s"] and goal["baseline"] == t["raw_control_rate_per_cpu_s"]
     assert by_base["raw mj_step, same steps"]["baseline"] == pytest.approx(
         t["sim_steps"] / t["raw_control_rate_per_wall_s"])

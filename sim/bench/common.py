@@ -9,6 +9,8 @@ import mujoco
 
 from epso.planners import PLANNERS
 from epso.planners.pso_planners import PsoPlanner
+from sim.scene import DEFAULT_TIMESTEP
+from sim.trial.settings import TrialSettings
 
 Tick = Callable[[], None]
 """Called once per finished repeat (progress bars)."""
@@ -19,6 +21,8 @@ PSO_PLANNERS = tuple(name for name, cls in PLANNERS.items() if issubclass(cls, P
 PLANNING_SHARE_GOAL = 0.05
 """Planning at most 5 % of a thesis-env1 trial's wall time (plan + drive), for every swarm planner."""
 SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+CONTROL_SUBSTEPS = max(1, round(1.0 / (TrialSettings().control_rate_hz * DEFAULT_TIMESTEP)))
+"""mj_step calls per control tick at the default step and control rate (rays on the last of them)."""
 
 
 def tick_once(tick: Tick | None) -> None:

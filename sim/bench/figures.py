@@ -73,7 +73,7 @@ def trial_figures(t: dict[str, Any]) -> list[Figure]:
     raw_wall = t["raw_control_rate_per_wall_s"]
     timestep = t["sim_time_s"] / t["sim_steps"]
     return [
-        figure("trial loop", loop, "steps/s", t["raw_control_rate_per_cpu_s"], f"raw mj_step, rays every {n}",
+        figure("trial loop", loop, "steps/s", t["raw_control_rate_per_cpu_s"], f"same controls, rays every {n}",
                at_least=0.8),
         figure("trial loop", loop, "steps/s", t["raw_sensors_per_cpu_s"], "raw mj_step, rays every step"),
         figure("trial loop", loop, "steps/s", t["raw_physics_per_cpu_s"], "raw mj_step, no sensors"),

@@ -54,9 +54,10 @@ def step_rate(scene: Any, steps: int, ray_every: int = 1) -> StepRate:
 
 @dataclass(frozen=True)
 class Replay:
-    """A trial's wheel commands replayed open-loop: CPU seconds, mj_step calls and the final (x, y) (R, 2)."""
+    """A trial's wheel commands replayed open-loop: CPU and wall seconds, mj_step calls, the final (x, y) (R, 2)."""
 
     cpu_s: float
+    wall_s: float
     steps: int
     final_xy: np.ndarray
 
@@ -73,7 +74,7 @@ def replay(scene: Any, wheels: list[np.ndarray], substeps: int) -> Replay:
     flags = int(m.opt.disableflags)
     quiet = flags | SENSOR_OFF
     step = mujoco.mj_step
-    c0 = time.process_time()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         for w in wheels:
             d.ctrl.put(act, w)
@@ -84,8 +85,8 @@ def replay(scene: Any, wheels: list[np.ndarray], substeps: int) -> Replay:
             step(m, d)
     finally:
         m.opt.disableflags = flags
-    cpu = time.process_time() - c0
-    return Replay(cpu, len(wheels) * substeps, d.qpos[ix.qpos_adr[:, None] + np.arange(2)].copy())
+    cpu, wall = time.process_time() - c0, time.perf_counter() - t0
+    return Replay(cpu, wall, len(wheels) * substeps, d.qpos[ix.qpos_adr[:, None] + np.arange(2)].copy())
 
 
 def bench_physics(

@@ -10,7 +10,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from sim.bench.common import PSO_PLANNERS, SCENARIO, cpu_count
+from sim.bench.common import CONTROL_SUBSTEPS, PSO_PLANNERS, SCENARIO, cpu_count
 from sim.bench.figures import (
     Figure,
     physics_figures,
@@ -38,8 +38,8 @@ class BenchSettings:
     loop_repeats: int = 3
     step_steps: int = 2000
     step_repeats: int = 15
-    ray_every: int = 20
-    """Third physics variant: rays every 20 steps, the trial loop's 25 Hz at 2 ms steps."""
+    ray_every: int = CONTROL_SUBSTEPS
+    """Third physics variant: rays once per control tick, as the trial loop asks at the default step."""
     trial_planner: str = "epso-safe"
     trial_seed: int = 0
     trial_repeats: int = 3

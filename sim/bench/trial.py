@@ -1,4 +1,9 @@
-"""Trial figures: the loop's steps per CPU second against raw mj_step on the same model."""
+"""Trial figures: the loop's steps per CPU second against raw mj_step on the same model.
+
+The goal's baseline is the same work: the trial's own wheel commands replayed through mj_step
+(sim.bench.physics.replay, rays on each tick's last substep); the other two rates drive every
+robot straight from its start (rays every step, and no sensors) as context.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +15,7 @@ from typing import Any
 from epso.planners import plan
 from epso.scenario import load_scenario
 from sim.bench.common import SCENARIO, Tick, tick_once
-from sim.bench.physics import step_rate
+from sim.bench.physics import replay, step_rate
 
 
 @dataclass(frozen=True)
@@ -26,7 +31,7 @@ class TrialRepeat:
     raw_sensors_per_cpu_s: float
     """Rangefinders on every step: the model as built."""
     raw_control_rate_per_cpu_s: float
-    """Rangefinders on the last step of each control tick: the work the trial loop asks of MuJoCo."""
+    """The trial's wheel commands replayed, rangefinders on the last substep of each tick: the loop's work."""
     raw_physics_per_cpu_s: float
     """Sensors off: the physics-only floor."""
     raw_control_rate_per_wall_s: float
@@ -43,18 +48,21 @@ def trial_repeat(
     from sim.trial import run_trial
 
     raw_s = step_rate(scene, raw_steps, 1)
+    wheels: list[Any] = []
     t0 = time.perf_counter()
-    result = run_trial(scenario, plan_.planner, plan_.seed, plan=plan_, dynamics=dynamics, **trial_args)
+    result = run_trial(scenario, plan_.planner, plan_.seed, plan=plan_, dynamics=dynamics,
+                       control_hook=lambda _t, w: wheels.append(w.copy()), **trial_args)
     wall = time.perf_counter() - t0 + plan_.planning_time_s
     hz = float(result.parameters["trial"]["control_rate_hz"])
     substeps = max(1, int(round(1.0 / (hz * scene.model.opt.timestep))))
-    raw_c = step_rate(scene, raw_steps, substeps)
+    same = replay(scene, wheels[: result.sim_steps // substeps], substeps)
     raw_p = step_rate(scene, raw_steps, 0)
     return TrialRepeat(
         status=result.status, control_rate_hz=hz, substeps=substeps, sim_steps=result.sim_steps,
         sim_time_s=result.sim_time_s, loop_steps_per_cpu_s=result.sim_steps / max(result.loop_cpu_s, 1e-9),
-        raw_sensors_per_cpu_s=raw_s.cpu, raw_control_rate_per_cpu_s=raw_c.cpu, raw_physics_per_cpu_s=raw_p.cpu,
-        raw_control_rate_per_wall_s=raw_c.wall, wall_s=wall, planning_s=plan_.planning_time_s,
+        raw_sensors_per_cpu_s=raw_s.cpu, raw_physics_per_cpu_s=raw_p.cpu,
+        raw_control_rate_per_cpu_s=same.steps / max(same.cpu_s, 1e-9),
+        raw_control_rate_per_wall_s=same.steps / max(same.wall_s, 1e-9), wall_s=wall, planning_s=plan_.planning_time_s,
         loop_wall_s=result.loop_wall_s,
     )
 
