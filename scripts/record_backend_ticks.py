@@ -134,7 +134,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{name}: {sum(r)}/{len(r)} near ({sum(r) / max(len(r), 1):.1%})", flush=True)
         print(f"all: {near}/{total} near ({near / total:.1%})")
         return 0
-    arrays: dict[str, np.ndarray] = {"cases": np.array(CASES)}
+    from sim.scene import DEFAULT_TIMESTEP
+
+    arrays: dict[str, np.ndarray] = {"cases": np.array(CASES), "timestep": np.array(DEFAULT_TIMESTEP)}
     for name in CASES:
         rec = run(cases[name], max(args.ticks, LONGER.get(name, 0)))
         arrays.update(rec.arrays(name))

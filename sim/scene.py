@@ -43,7 +43,9 @@ from sim.robot import (
     yaw_quat,
 )
 
-DEFAULT_TIMESTEP = 0.002
+DEFAULT_TIMESTEP = 0.004
+"""MuJoCo step of every trial unless set: the largest that keeps a 0.5 ms reference's statuses, contact
+counts, times and lengths (within 1 %) in scripts/timestep_study.py (docs/trials.md "Timestep")."""
 MAX_TIMESTEP = 0.005
 """Largest step the robot is tested stable at (implicitfast, elliptic cones)."""
 OFFSCREEN_SIZE = (1920, 1440)

@@ -20,13 +20,14 @@ from sim.backends import StaticField
 from sim.backends.mujoco import MujocoBackend
 from sim.scene import build_scene
 from sim.trial.metrics import TouchCounter
-from sim.trial.settings import TrialSettings
 
 FIXTURE = Path(__file__).resolve().parent / "data" / "backend_ticks.npz"
 SCENARIOS = {"case-head-on-swap": gr.SWAP, "case-x-crossing": gr.CROSS, "case-wall-drive": gr.WALL, "case-nan": gr.EASY}
 TOL = 1e-12
 POSE_EVERY, RAY_EVERY = 2, 5
 DATA = np.load(FIXTURE)
+FIXTURE_TIMESTEP = float(DATA["timestep"]) if "timestep" in DATA.files else 0.002
+"""The MuJoCo step the fixture was recorded at (the default then; files before the key: 2 ms)."""
 
 
 def _scenario(case: str):
@@ -39,7 +40,7 @@ def _scenario(case: str):
 def replay(case: str) -> dict[str, list]:
     """Drive a fresh backend with the case's recorded wheel commands; what it observed and fed."""
     scenario = _scenario(case)
-    scene = build_scene(scenario, timestep=TrialSettings.timestep_s)
+    scene = build_scene(scenario, timestep=FIXTURE_TIMESTEP)
     substeps = max(1, int(round(1.0 / (25.0 * scene.model.opt.timestep))))
     b = MujocoBackend(scene, StaticField(scenario), substeps)
     counter = TouchCounter(b.n_robots, 2, release_s=0.1)

@@ -15,6 +15,7 @@ from golden_results import EASY, SWAP, WALL
 from epso.errors import InputError
 from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
+from sim.scene import DEFAULT_TIMESTEP
 from sim.trial import STATUSES, TrialResult, run_trial, write_result
 
 ROBOT_KEYS = [
@@ -59,7 +60,7 @@ def test_collision_free_run_succeeds_and_follows_its_path(easy_trial):
         assert math.dist(rb.final_position, spec.goal) <= 0.5
         assert rb.min_clearance_m > s.robot.radius
         assert rb.energy_j > 0
-    assert r.sim_steps == pytest.approx(r.sim_time_s / 0.002, abs=1)
+    assert r.sim_steps == pytest.approx(r.sim_time_s / DEFAULT_TIMESTEP, abs=1)
 
 
 def test_head_on_swap_finishes_without_robot_contact_in_yield_mode():

@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--out", required=True, metavar="SCENE.xml", help="output file ('-' for stdout)")
     p.add_argument("--no-rays", action="store_true", help="leave out the rangefinders")
     p.add_argument("--timestep", type=positive_float, default=None,
-                   help="physics step in s (default 0.002, at most 0.005)")
+                   help="physics step in s (default 0.004, at most 0.005)")
     p.set_defaults(func=run)
 
 
