@@ -46,10 +46,13 @@ def probe(argv: list[str], env: dict[str, str] | None = None) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
+OTHER_COMMANDS = ("sim.cli.trial", "sim.cli.sweep", "sim.cli.plan", "sim.cli.bench")
+"""A command imports and builds its own parser only (--help builds them all)."""
+
 NOT_FOR = {
     ("--help",): HELP_ONLY_LIGHT,
-    ("validate", "thesis-env1"): ("epso.planners",),  # no planner: block, so no planner's parameters to check
-    ("scenarios",): ("epso.planners",),
+    ("validate", "thesis-env1"): ("epso.planners", *OTHER_COMMANDS),  # no planner: block: no parameters to check
+    ("scenarios",): ("epso.planners", *OTHER_COMMANDS),
 }
 
 

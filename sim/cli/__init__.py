@@ -8,12 +8,13 @@ Exit codes: 0 done, 1 a trial that did not succeed (or a plan that does not reac
 2 bad input (one ``error: ...`` line on stderr), 130 interrupted (SIGINT), 143 terminated
 (SIGTERM, handled like SIGINT: recordings are finalised), 141 stdout closed early (``| head``).
 
-Adding a command = one module with ``register(sub)`` and ``run(args)`` plus one entry in ``COMMANDS``.
+Adding a command = one module with ``register(sub)`` and ``run(args)`` plus its name in ``COMMANDS``.
 """
 
 from __future__ import annotations
 
 import contextlib
+import importlib
 import os
 import signal
 import sys
@@ -28,45 +29,35 @@ os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", "4")
 
 from epso import __version__
 from epso.errors import InputError
-from sim.cli import (
-    bench,
-    generate,
-    plan,
-    render,
-    report,
-    reproduce,
-    results,
-    scenarios,
-    scene,
-    sweep,
-    trial,
-    validate,
-)
 from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
-COMMANDS = [scenarios, validate, plan, scene, render, trial, generate, sweep, results, reproduce, report, bench]
+COMMANDS = ["scenarios", "validate", "plan", "scene", "render", "trial", "generate", "sweep", "results", "reproduce",
+            "report", "bench"]  # fmt: skip
+"""The commands in --help order; each is the module ``sim.cli.<name>`` with ``register(sub)`` and ``run(args)``."""
 
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM, raised like Ctrl-C so every ``finally`` (recordings, temp files) runs the same way."""
 
 
-def build_parser() -> InputParser:
-    """The top-level parser with every registered command."""
+def build_parser(only: str | None = None) -> InputParser:
+    """The top-level parser with every registered command, or with ``only`` when that names one: the
+    command being run parses alike, and the CLI starts without importing and building the other eleven."""
     parser = InputParser(
         prog="epso-sim",
         description="MuJoCo testbed for multi-robot path planners (MPSO, EPSO, epso-safe).",
     )
     parser.add_argument("--version", action="version", version=f"epso-sim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=InputParser)
-    for command in COMMANDS:
-        command.register(sub)
+    for name in [only] if only in COMMANDS else COMMANDS:
+        importlib.import_module(f"sim.cli.{name}").register(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit code (the console script passes it to sys.exit)."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv[0] if argv else None)
     try:
         with _sigterm_as_interrupt():
             args = parser.parse_args(argv)
