@@ -40,11 +40,10 @@ import numpy as np
 from llvmlite import binding as llvm
 from numba import njit, types
 
+from sim.backends.base import ROBOT, STATIC
 from sim.diffdrive import yaw_from_wxyz
 from sim.robot import ray_distances
 
-STATIC, ROBOT = 0, 1
-"""Columns of the touch flags (as sim.backends.base; repeated here as numba constants)."""
 PROBE_BYTES = 1024
 """Bytes scanned when probing an int field: disableflags lies ~0.2 KB after opt.gravity, ncon
 ~0.3 KB after warning[0] (the warning and timer arrays), both well inside."""
