@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -156,3 +157,11 @@ def _check_writable_dir(d: Path, flag: str, shown: Path) -> None:
         raise InputError(f"{flag}: {shown}: {probe} is not a directory")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise InputError(f"{flag}: {shown}: cannot write in {probe} (permission denied)")
+
+
+def warn_first_run() -> None:
+    """Say on stderr that the per-tick kernels are about to compile, when this install has not yet (sim.jit)."""
+    from sim.jit import FIRST_RUN_NOTE, kernels_cached
+
+    if not kernels_cached():
+        print(FIRST_RUN_NOTE, file=sys.stderr, flush=True)

@@ -10,7 +10,14 @@ from pathlib import Path
 from typing import Any
 
 from epso.errors import InputError
-from sim.cli.args import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, EXIT_TERMINATED, check_output_dir
+from sim.cli.args import (
+    EXIT_FAILURE,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_TERMINATED,
+    check_output_dir,
+    warn_first_run,
+)
 
 DRY_RUN_SHOWN = 8
 
@@ -124,6 +131,7 @@ def run_study(sweep: Any, trials: list[Any], args: argparse.Namespace, command: 
     if args.executor not in executor_names():
         raise InputError(f"--executor: unknown executor {args.executor!r} (known: {', '.join(executor_names())})")
     out = check_out(args, sweep.name)
+    warn_first_run()
     workers = args.workers or (None if args.address else default_workers())
     options = ExecutorOptions(workers=workers, address=args.address, record_dir=str(out / "recordings"))
     again = resume_command(command, args)

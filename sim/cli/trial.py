@@ -20,6 +20,7 @@ from sim.cli.args import (
     parse_params,
     planner_list,
     positive_float,
+    warn_first_run,
 )
 
 
@@ -81,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
     for name in planners:
         planner_spec(name)
     s = load_scenario(args.scenario)
+    warn_first_run()
     locks = [("--out", p) for p in (outs or {}).values()] + [("--record", p) for p in (records or {}).values()]
     with locked_outputs(locks):
         results = [_one_trial(args, s, name, records, outs, overrides, plots) for name in planners]
