@@ -5,6 +5,8 @@ Eq. 3.9 maps wheel rates (left, right) to the body twist, v = r(ω_r + ω_l)/2 a
 the curvature. The unicycle step integrates a twist exactly over a tick (the kinematic
 twin), and yaw <-> quaternion converts MuJoCo's (w, x, y, z) free-joint orientation to the
 planar heading and back. Pure numpy, vectorised over robots; imports nothing from the project.
+The inverse of eq. 3.9 runs every control tick, so its per-robot arithmetic is a numba loop
+(``_wheel_rates``) behind the numpy-shaped ``wheel_speeds``.
 """
 
 from __future__ import annotations
@@ -12,28 +14,41 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numba
 import numpy as np
 
 
 def wheel_speeds(
     v: np.ndarray, omega: np.ndarray, wheel_radius: float, track: float, max_wheel_speed: float = math.inf
 ) -> np.ndarray:
-    """Wheel angular velocities (R, 2) = (left, right) in rad/s from the inverted eq. 3.9:
+    """Wheel angular velocities (..., 2) = (left, right) in rad/s from the inverted eq. 3.9:
     ω_r,l = (v ± ω·D/2)/r. Both wheels are scaled by the same factor when one saturates,
-    so the commanded curvature ω/v is kept."""
-    turn = omega * (0.5 * track)
-    right = (v + turn) / wheel_radius
-    left = (v - turn) / wheel_radius
-    peak = np.maximum(np.abs(left), np.abs(right))
-    over = peak > max_wheel_speed
-    if np.count_nonzero(over):  # else every scale is 1 and x * 1.0 == x: skip the multiply
-        scale = np.where(over, max_wheel_speed / np.maximum(peak, 1e-12), 1.0)
-        left, right = left * scale, right * scale
-    if np.ndim(left) != 1:
-        return np.stack(np.broadcast_arrays(left, right), axis=-1)
-    out = np.empty((left.size, 2))  # np.column_stack without its generic overhead
-    out[:, 0] = left
-    out[:, 1] = right
+    so the commanded curvature ω/v is kept. ``v`` and ``ω`` broadcast (one robot each entry)."""
+    v, omega = np.asarray(v, dtype=float), np.asarray(omega, dtype=float)
+    if v.ndim == 1 and v.shape == omega.shape:  # the trial loop's case: (R,) twists
+        return _wheel_rates(v, omega, wheel_radius, track, max_wheel_speed)
+    vb, wb = np.broadcast_arrays(v, omega)
+    flat = _wheel_rates(np.ascontiguousarray(vb).reshape(-1), np.ascontiguousarray(wb).reshape(-1),
+                        wheel_radius, track, max_wheel_speed)
+    return flat.reshape(*vb.shape, 2)
+
+
+@numba.njit(cache=True)
+def _wheel_rates(v: np.ndarray, omega: np.ndarray, wheel_radius: float, track: float,
+                 max_wheel_speed: float) -> np.ndarray:  # pragma: no cover (compiled)
+    """wheel_speeds for (R,) twists, robot by robot: a wheel over the limit scales both; NaN stays NaN
+    (np.maximum's peak of a NaN is NaN, which no limit exceeds)."""
+    out = np.empty((v.shape[0], 2))
+    for i in range(v.shape[0]):
+        turn = omega[i] * (0.5 * track)
+        right = (v[i] + turn) / wheel_radius
+        left = (v[i] - turn) / wheel_radius
+        al, ar = abs(left), abs(right)
+        peak = math.nan if (math.isnan(al) or math.isnan(ar)) else max(al, ar)
+        if peak > max_wheel_speed:
+            scale = max_wheel_speed / max(peak, 1e-12)
+            left, right = left * scale, right * scale
+        out[i, 0], out[i, 1] = left, right
     return out
 
 
