@@ -104,7 +104,7 @@ def test_speed_figures_are_measured_in_this_run(report: dict) -> None:
         assert 10 < r["physics_us_per_robot_tick"] < 10_000
     assert sp["twin"]["dynamics"] == "kinematic" and sp["twin"]["sim_s_per_cpu_s"] > 0
     w = sp["workers"]
-    assert w["trials"] == 2 and w["wall_1_s"] > 0 and w["speedup"] == pytest.approx(w["wall_1_s"] / w["wall_2_s"])
+    assert w["trials"] == 6 and w["wall_1_s"] > 0 and w["speedup"] == pytest.approx(w["wall_1_s"] / w["wall_2_s"])
     assert 0 < sp["startup"]["python_pass_cpu_s"] < sp["startup"]["validate_cpu_s"]
 
 

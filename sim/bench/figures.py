@@ -109,6 +109,9 @@ def speed_figures(sp: dict[str, Any]) -> list[Figure]:
     for n, r in loop.items():
         out.append(figure(f"loop vs raw, {n} robots", r["loop_steps_per_cpu_s"], "steps/s", r["raw_steps_per_cpu_s"],
                           "same controls, raw mj_step", at_least=LOOP_GOALS.get(int(n))))
+    for n, r in sp.get("loop_previous_step", {}).items():
+        out.append(figure(f"loop vs raw, {n}, at 2 ms", r["loop_steps_per_cpu_s"], "steps/s", r["raw_steps_per_cpu_s"],
+                          "same controls, raw mj_step"))
     for n, r in loop.items():
         per_tick = 1e6 * r["substeps"] / r["raw_steps_per_cpu_s"]
         out.append(figure(f"loop Python per tick, {n}", r["loop_python_us_per_tick"], "us", per_tick,

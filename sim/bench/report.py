@@ -52,8 +52,9 @@ class BenchSettings:
     speed_time_limit: float = 20.0
     """Sim seconds of each straight-path trial of the speed part (1, 3, 16 robots and the twin)."""
     speed_raw_steps: int = 4000
-    worker_trials: int = 8
-    """Thesis-sweep trials timed on 1 and 2 workers (0: skip the worker speedup)."""
+    worker_trials: int = 24
+    """Thesis-sweep trials timed on 1 and 2 workers (0: skip the worker speedup). Trials sharing a plan
+    run as one group on one worker (3 per group here), so fewer than 6 cannot use a second worker."""
     startup_runs: int = 7
 
     def ticks(self) -> int:
@@ -65,7 +66,7 @@ class BenchSettings:
 QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
-    speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=2, startup_runs=3,
+    speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 

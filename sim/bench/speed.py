@@ -26,13 +26,18 @@ from sim.bench.physics import replay, step_rate
 ROBOT_COUNTS = (1, 3, 16)
 LOOP_GOALS = {3: 0.85, 16: 0.95}
 """Loop rate / raw mj_step of the same work (rays once per tick), issue 12 item 2."""
+PREVIOUS_TIMESTEP = 0.002
+"""The default step when issue 12 set the loop goals (now 4 ms): the loop ratios are also shown at it."""
 WORKER_GOAL = 1.7
 STARTUP_GOAL_S = 0.3
 STARTUP_CMD = ("-m", "sim.cli", "validate", "thesis-env1")
 
 
-def loop_vs_raw(robots: int, time_limit: float, raw_steps: int, dynamics: str = "mujoco") -> dict[str, Any]:
-    """One straight-path trial of the first ``robots`` of crossing-16 and raw mj_step of its model."""
+def loop_vs_raw(
+    robots: int, time_limit: float, raw_steps: int, dynamics: str = "mujoco", timestep: float | None = None
+) -> dict[str, Any]:
+    """One straight-path trial of the first ``robots`` of crossing-16 (at ``timestep``, None: the
+    default) and raw mj_step of its model doing the same work."""
     from sim.scene import build_scene
     from sim.trial import run_trial
 
@@ -40,12 +45,13 @@ def loop_vs_raw(robots: int, time_limit: float, raw_steps: int, dynamics: str = 
     s = dataclasses.replace(full, robots=full.robots[:robots])
     paths = [np.array([r.start, r.goal], float) for r in s.robots]
     wheels: list[np.ndarray] = []
+    step = {} if timestep is None else {"timestep_s": timestep}
     r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit,
-                  control_hook=lambda _t, w: wheels.append(w.copy()))
+                  control_hook=lambda _t, w: wheels.append(w.copy()), **step)
     out = {"robots": robots, "dynamics": dynamics, "sim_time_s": r.sim_time_s, "loop_cpu_s": r.loop_cpu_s,
            "sim_s_per_cpu_s": r.sim_time_s / max(r.loop_cpu_s, 1e-9)}
     if dynamics == "mujoco":
-        scene = build_scene(s)
+        scene = build_scene(s) if timestep is None else build_scene(s, timestep=timestep)
         h = scene.model.opt.timestep
         substeps = max(1, round(1.0 / (25.0 * h)))
         raw = replay(scene, wheels[: r.sim_steps // substeps], substeps)  # the last tick ended the loop unstepped
@@ -78,6 +84,8 @@ def bench_speed(time_limit: float, raw_steps: int, worker_trials: int, startup_r
     for n in ROBOT_COUNTS:
         out["loop"][str(n)] = loop_vs_raw(n, time_limit, raw_steps)
         tick_once(tick)
+    out["loop_previous_step"] = {str(n): loop_vs_raw(n, time_limit, raw_steps, timestep=PREVIOUS_TIMESTEP)
+                                 for n in LOOP_GOALS}
     out["twin"] = loop_vs_raw(3, time_limit, raw_steps, "kinematic")
     out["workers"] = None
     if worker_trials > 0:

@@ -37,13 +37,18 @@ def pool_context() -> multiprocessing.context.BaseContext:
     return multiprocessing.get_context("spawn")
 
 
+def _ready() -> None:
+    """A child that does nothing: forking it proves the forkserver has finished its preload."""
+
+
 def start_forkserver() -> None:
-    """Start the forkserver (importing PRELOAD) now rather than at the first trial."""
+    """Start the forkserver (importing PRELOAD) now rather than at the first trial, and wait until
+    its preload is done (it runs asynchronously; otherwise the first workers wait for it)."""
     ctx = pool_context()
     if ctx.get_start_method() == "forkserver":
-        from multiprocessing import forkserver
-
-        forkserver.ensure_running()
+        child = ctx.Process(target=_ready)
+        child.start()
+        child.join()
 
 
 @register_executor("local")
