@@ -33,34 +33,49 @@ STARTUP_GOAL_S = 0.3
 STARTUP_CMD = ("-m", "sim.cli", "validate", "thesis-env1")
 
 
-def loop_vs_raw(
-    robots: int, time_limit: float, raw_steps: int, dynamics: str = "mujoco", timestep: float | None = None
-) -> dict[str, Any]:
-    """One straight-path trial of the first ``robots`` of crossing-16 (at ``timestep``, None: the
-    default) and raw mj_step of its model doing the same work."""
-    from sim.scene import build_scene
+def straight_trial(s: Any, dynamics: str, time_limit: float, timestep: float | None) -> tuple[Any, list[np.ndarray]]:
+    """One trial of ``s`` on straight start-goal paths, and the wheel commands of every tick."""
     from sim.trial import run_trial
 
-    full = load_scenario("crossing-16")
-    s = dataclasses.replace(full, robots=full.robots[:robots])
     paths = [np.array([r.start, r.goal], float) for r in s.robots]
     wheels: list[np.ndarray] = []
     step = {} if timestep is None else {"timestep_s": timestep}
     r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit,
                   control_hook=lambda _t, w: wheels.append(w.copy()), **step)
-    out = {"robots": robots, "dynamics": dynamics, "sim_time_s": r.sim_time_s, "loop_cpu_s": r.loop_cpu_s,
-           "sim_s_per_cpu_s": r.sim_time_s / max(r.loop_cpu_s, 1e-9)}
+    return r, wheels
+
+
+def loop_vs_raw(  # noqa: PLR0913
+    robots: int, time_limit: float, raw_steps: int, dynamics: str = "mujoco", timestep: float | None = None,
+    repeats: int = 3,
+) -> dict[str, Any]:
+    """Straight-path trials of the first ``robots`` of crossing-16 (at ``timestep``, None: the default)
+    and raw mj_step of its model doing the same work, ``repeats`` pairs in turn (medians of CPU)."""
+    from sim.scene import build_scene
+
+    full = load_scenario("crossing-16")
+    s = dataclasses.replace(full, robots=full.robots[:robots])
+    scene = build_scene(s) if timestep is None else build_scene(s, timestep=timestep)
+    h = scene.model.opt.timestep
+    substeps = max(1, round(1.0 / (25.0 * h)))
+    loop_cpu, raw_cpu = [], []
+    for _ in range(max(1, repeats)):
+        r, wheels = straight_trial(s, dynamics, time_limit, timestep)
+        loop_cpu.append(r.loop_cpu_s)
+        if dynamics == "mujoco":
+            raw = replay(scene, wheels[: r.sim_steps // substeps], substeps)  # the last tick ended the loop unstepped
+            raw_cpu.append(raw.cpu_s)
+    cpu = statistics.median(loop_cpu)
+    out = {"robots": robots, "dynamics": dynamics, "sim_time_s": r.sim_time_s, "loop_cpu_s": cpu,
+           "sim_s_per_cpu_s": r.sim_time_s / max(cpu, 1e-9), "repeats": len(loop_cpu)}
     if dynamics == "mujoco":
-        scene = build_scene(s) if timestep is None else build_scene(s, timestep=timestep)
-        h = scene.model.opt.timestep
-        substeps = max(1, round(1.0 / (25.0 * h)))
-        raw = replay(scene, wheels[: r.sim_steps // substeps], substeps)  # the last tick ended the loop unstepped
         final = np.array([rb.final_position for rb in r.robots])
         phys = step_rate(scene, raw_steps, 0)
-        raw_rate = raw.steps / max(raw.cpu_s, 1e-9)
-        out.update(loop_steps_per_cpu_s=r.sim_steps / max(r.loop_cpu_s, 1e-9), raw_steps_per_cpu_s=raw_rate,
+        raw_s = statistics.median(raw_cpu)
+        raw_rate = raw.steps / max(raw_s, 1e-9)
+        out.update(loop_steps_per_cpu_s=r.sim_steps / max(cpu, 1e-9), raw_steps_per_cpu_s=raw_rate,
                    raw_sim_s_per_cpu_s=raw_rate * h, replay_final_diff_m=float(np.abs(raw.final_xy - final).max()),
-                   loop_python_us_per_tick=1e6 * (r.loop_cpu_s - raw.cpu_s) / max(raw.steps // substeps, 1),
+                   loop_python_us_per_tick=1e6 * (cpu - raw_s) / max(raw.steps // substeps, 1),
                    physics_us_per_robot_tick=1e6 * substeps / phys.cpu / robots, substeps=substeps)
     return out
 
@@ -80,7 +95,7 @@ def bench_speed(time_limit: float, raw_steps: int, worker_trials: int, startup_r
                 tick: Tick | None = None) -> dict[str, Any]:
     """Every figure of issue 12, measured in this run (worker_trials 0 skips the worker speedup)."""
     out: dict[str, Any] = {"loop": {}, "time_limit_s": time_limit}
-    loop_vs_raw(2, 0.5, 10)  # warm-up: compiled kernels load (or compile) outside the timings
+    loop_vs_raw(2, 0.5, 10, repeats=1)  # warm-up: compiled kernels load (or compile) outside the timings
     for n in ROBOT_COUNTS:
         out["loop"][str(n)] = loop_vs_raw(n, time_limit, raw_steps)
         tick_once(tick)
