@@ -95,7 +95,7 @@ def bench_speed(time_limit: float, raw_steps: int, worker_trials: int, startup_r
                 tick: Tick | None = None) -> dict[str, Any]:
     """Every figure of issue 12, measured in this run (worker_trials 0 skips the worker speedup)."""
     out: dict[str, Any] = {"loop": {}, "time_limit_s": time_limit}
-    loop_vs_raw(2, 0.5, 10, repeats=1)  # warm-up: compiled kernels load (or compile) outside the timings
+    loop_vs_raw(3, 16.0, 10, repeats=1)  # warm-up: every kernel loads (they meet at ~15 s: avoidance's too)
     for n in ROBOT_COUNTS:
         out["loop"][str(n)] = loop_vs_raw(n, time_limit, raw_steps)
         tick_once(tick)
