@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     for cls, name in STAGES:
         timed(cls, name)
-    trial("crossing-16", 2, args.planner, 4.0)  # warm-up: numba loads its kernels
+    trial("crossing-16", 3, args.planner, 16.0)  # warm-up: numba loads every kernel (they meet at ~15 s)
     SPENT.clear()
     r = trial(args.scenario, args.robots, args.planner, args.time)
     ticks = max(1, round(r.sim_time_s * float(r.parameters["trial"]["control_rate_hz"])))
