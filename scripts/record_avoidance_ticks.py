@@ -28,19 +28,11 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 STATE_FIELDS = ("yielding", "partner", "hold", "side", "offset", "phase", "turn_dir", "escape_left", "stopped",
                 "squeeze")
-CORRIDOR = {  # tests/test_robot_status.py's narrow corridor: 1.2 m wide, bays at both ends
-    "name": "corridor-narrow",
-    "world": {"width": 24, "height": 7},
-    "obstacles": [{"kind": "box", "name": "south", "min": [6, 1], "max": [18, 2.9]},
-                  {"kind": "box", "name": "north", "min": [6, 4.1], "max": [18, 6]}],
-    "robots": [{"name": "a", "start": [2, 3.5], "goal": [22, 3.5]},
-               {"name": "b", "start": [22, 3.5], "goal": [2, 3.5]}],
-}
 
 
 def _trials(mode: str) -> list[tuple[str, dict[str, Any]]]:
     """(label, run_trial keyword arguments incl. scenario/planner/seed) of the recorded trials."""
-    from golden_results import CROSS, CROSS_PATHS, SWAP, SWAP_PATHS
+    from golden_results import CORRIDOR, CROSS, CROSS_PATHS, SWAP, SWAP_PATHS
 
     from epso.planners import plan
     from epso.scenario import load_scenario, scenario_from_dict

@@ -48,6 +48,14 @@ WALL = {
     "world": {"width": 10, "height": 10},
     "robots": [{"name": "r1", "start": [5, 5], "goal": [8, 5], "heading_deg": 0}],
 }
+CORRIDOR = {  # 1.2 m wide, 12 m long, open bays at both ends (the passing places)
+    "name": "corridor-narrow",
+    "world": {"width": 24, "height": 7},
+    "obstacles": [{"kind": "box", "name": "south", "min": [6, 1], "max": [18, 2.9]},
+                  {"kind": "box", "name": "north", "min": [6, 4.1], "max": [18, 6]}],
+    "robots": [{"name": "a", "start": [2, 3.5], "goal": [22, 3.5]},
+               {"name": "b", "start": [22, 3.5], "goal": [2, 3.5]}],
+}
 SWAP_PATHS = ([[3, 5], [17, 5]], [[17, 5], [3, 5]])
 CROSS_PATHS = ([[27, 14], [3, 4]], [[3, 14], [27, 4]])
 WALL_PATHS = ([[5, 5], [9.8, 5]],)

@@ -92,20 +92,23 @@ def test_kernel_matches_the_bindings_and_reads_contacts() -> None:
     assert np.array_equal(got, want) and np.array_equal(d.qpos, ref.qpos)
 
 
+def stepped() -> dict[str, list]:
+    """Ten ticks of 20 compiled substeps from a fixed start: the final qpos and the last power rows."""
+    scene, d = _scene()
+    scene.index.set_wheel_speeds(d, np.array([[5.0, 6.0]]))
+    v = StepViews.of(scene.model, d)
+    flags = int(scene.model.opt.disableflags)
+    power = np.zeros((20, scene.model.nu))
+    for _ in range(10):
+        substeps_far(v.model, v.data, v.disableflags, flags, flags | SENSOR_OFF, v.force, v.velocity, power, 0, 20)
+    return {"qpos": d.qpos.tolist(), "power": power.tolist()}
+
+
 CHILD = """
 import json, sys
-import numpy as np
 sys.path.insert(0, {tests!r})
-from test_mujoco_kernel import _scene, SENSOR_OFF
-from sim.backends.mujoco_kernel import StepViews, substeps_far
-scene, d = _scene()
-scene.index.set_wheel_speeds(d, np.array([[5.0, 6.0]]))
-v = StepViews.of(scene.model, d)
-flags = int(scene.model.opt.disableflags)
-power = np.zeros((20, scene.model.nu))
-for _ in range(10):
-    substeps_far(v.model, v.data, v.disableflags, flags, flags | SENSOR_OFF, v.force, v.velocity, power, 0, 20)
-print(json.dumps({{"qpos": d.qpos.tolist(), "power": power.tolist()}}))
+from test_mujoco_kernel import stepped
+print(json.dumps(stepped()))
 """
 
 
@@ -115,11 +118,4 @@ def test_a_fresh_process_runs_the_cached_kernel_alike() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
                          env={**os.environ, "PYTHONPATH": str(ROOT)})
     child = json.loads(out.stdout.strip().splitlines()[-1])
-    scene, d = _scene()
-    scene.index.set_wheel_speeds(d, np.array([[5.0, 6.0]]))
-    v = StepViews.of(scene.model, d)
-    flags = int(scene.model.opt.disableflags)
-    power = np.zeros((20, scene.model.nu))
-    for _ in range(10):
-        substeps_far(v.model, v.data, v.disableflags, flags, flags | SENSOR_OFF, v.force, v.velocity, power, 0, 20)
-    assert child["qpos"] == d.qpos.tolist() and child["power"] == power.tolist()
+    assert child == stepped()

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from golden_results import CORRIDOR
 
 from sim.trial import TrialResult, load_result
 
@@ -32,14 +33,6 @@ TRAP = {  # r2's goal sits in a closed box: no plan reaches it
         {"kind": "box", "name": "e", "min": [16, 7], "max": [16.5, 9]},
     ],
     "robots": [{"name": "r1", "start": [2, 2.5], "goal": [18, 2.5]}, {"name": "r2", "start": [2, 8], "goal": [15, 8]}],
-}
-CORRIDOR = {  # 1.2 m wide, 12 m long, open bays at both ends (the passing places)
-    "name": "corridor-narrow",
-    "world": {"width": 24, "height": 7},
-    "obstacles": [{"kind": "box", "name": "south", "min": [6, 1], "max": [18, 2.9]},
-                  {"kind": "box", "name": "north", "min": [6, 4.1], "max": [18, 6]}],
-    "robots": [{"name": "a", "start": [2, 3.5], "goal": [22, 3.5]},
-               {"name": "b", "start": [22, 3.5], "goal": [2, 3.5]}],
 }
 
 
