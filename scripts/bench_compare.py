@@ -79,6 +79,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="bench --quick (about 15 s each)")
     ap.add_argument("--json", type=Path, help="also write both sets of reports here")
     args = ap.parse_args(argv)
+    known = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--verify", "-q", f"{args.before}^{{commit}}"],
+                           capture_output=True, text=True)
+    if known.returncode != 0:
+        print(f"error: {args.before}: before: not a commit of this repository", file=sys.stderr)
+        return 2
+    if args.rounds < 1:
+        print(f"error: --rounds: must be at least 1 (got {args.rounds})", file=sys.stderr)
+        return 2
     with tempfile.TemporaryDirectory(prefix="bench-before-") as tmp:
         tree = Path(tmp) / "tree"
         git = ["git", "-C", str(ROOT), "worktree"]

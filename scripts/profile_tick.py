@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import collections
 import dataclasses
+import sys
 import time
 from typing import Any
 
@@ -63,6 +64,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenario", default="crossing-16")
     ap.add_argument("--planner", default="epso-safe", help="for scenarios other than crossing-16")
     args = ap.parse_args(argv)
+    from epso.errors import InputError
+
+    try:
+        robots = len(load_scenario(args.scenario).robots)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if not 1 <= args.robots <= robots:
+        print(f"error: --robots: must be between 1 and {robots}, the robots of {args.scenario} (got {args.robots})",
+              file=sys.stderr)
+        return 2
     for cls, name in STAGES:
         timed(cls, name)
     trial("crossing-16", 3, args.planner, 16.0)  # warm-up: numba loads every kernel (they meet at ~15 s)
