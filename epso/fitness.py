@@ -6,7 +6,9 @@ F for a candidate next waypoint p of a robot at x (all robots' candidates as one
 * the unstated term of the thesis' fitness totals (``unstated_term``): ``constant`` adds
   ``unstated_weight`` per robot (it shifts the totals, not the search), ``inverse-clearance``
   adds ``unstated_weight / clearance(p)`` (the chapter 4 reading: a longer distance to the
-  surrounding obstacles is better), ``none`` adds nothing;
+  surrounding obstacles is better), ``hinge`` adds ``unstated_weight * max(0, 1/clearance(p) -
+  1/hinge_range_m)`` (the same repulsion felt only inside a short range), ``none`` adds nothing
+  (docs/planners.md "Readings" has the passages each rests on);
 * the tuned variants' soft terms: ``lambda_obstacle * max(0, radius + margin + influence -
   clearance(x->p))``, ``lambda_margin`` per metre short of the clearance margin and the
   repulsion from the robot's own earlier waypoints (``lambda_revisit``);
@@ -126,6 +128,9 @@ class Fitness:
             return p.unstated_weight
         if p.unstated_term == "inverse-clearance":
             return p.unstated_weight / np.maximum(point_clearance(self.grid, points), MIN_CLEARANCE_M)
+        if p.unstated_term == "hinge":
+            inv = 1.0 / np.maximum(point_clearance(self.grid, points), MIN_CLEARANCE_M)
+            return p.unstated_weight * np.maximum(inv - 1.0 / p.hinge_range_m, 0.0)
         return 0.0
 
     def revisit(self, points: np.ndarray) -> np.ndarray | float:

@@ -50,7 +50,7 @@ from epso.fitness import PENALTY_COLLISION, DistanceFn, Fitness, euclidean_dista
 from epso.occupancy import GridQueries
 from epso.params import param
 
-UNSTATED_TERMS = ("none", "constant", "inverse-clearance")
+UNSTATED_TERMS = ("none", "constant", "inverse-clearance", "hinge")
 
 
 @dataclass(frozen=True)
@@ -98,8 +98,14 @@ class SwarmParams:
     joint_particles: bool = param(False)
     """One particle holds every robot's candidate and is ranked by the sum of their fitness (eq. 3.6's sum)."""
     unstated_weight: float = param(100.0, 0.0, 1e6)
-    """Its weight: fitness x metres for ``inverse-clearance`` (100: the totals of Figures 4.12-4.48), per robot for
-    ``constant`` (10.74 adds the same 32.2 to a 3-robot total)."""
+    """Its weight: fitness x metres for ``inverse-clearance`` and ``hinge`` (100: the totals of Figures 4.12-4.48),
+    per robot for ``constant`` (10.74 adds the same 32.2 to a 3-robot total)."""
+    hinge_range_m: float = param(1.0, 0.01, 100.0)
+    """``hinge``: the clearance beyond which the obstacle term is zero (a short sensing range)."""
+    swarm_stream: str = param("shared", choices=("shared", "own"))
+    """Which random stream of the plan seed the swarm draws: ``shared`` the seed's own, so epso smooths mpso's
+    waypoints of the same seed (the ``shared`` design); ``own`` a stream keyed by the planner's name, so mpso and
+    epso run separate swarms as the thesis' separate runs did (the ``independent`` design)."""
 
 
 TUNED = {

@@ -17,6 +17,7 @@ Each config has three parts: the swarm (epso.pso.SwarmParams), the smoother
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -70,7 +71,7 @@ class PsoPlanner(Planner):
         radius = scenario.robot.radius + 0.5 * sw.resolution_m  # the field is accurate to about half a cell
         starts = np.array([r.start for r in scenario.robots], dtype=float)
         goals = np.array([r.goal for r in scenario.robots], dtype=float)
-        rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(seed if sw.swarm_stream == "shared" else [seed, zlib.crc32(self.name.encode())])
         distance: DistanceFn | None = None
         seed_fn: SeedFn | None = None
         if sw.geodesic:

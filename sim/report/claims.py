@@ -25,6 +25,8 @@ class Margin(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
     relative: float | None = Field(default=None, ge=0, le=1)
     absolute: float | None = Field(default=None, ge=0)
+    reason: str = ""
+    """Why the margin has this size (the smallest difference that matters, and to whom)."""
 
     @model_validator(mode="after")
     def _one(self) -> Margin:
@@ -36,6 +38,18 @@ class Margin(BaseModel):
     def of(self, baseline_mean: float) -> float:
         """The margin in the metric's unit for a baseline mean."""
         return self.absolute if self.absolute is not None else self.relative * abs(baseline_mean)
+
+
+DESIGNS = ("shared", "independent")
+"""How epso's waypoints relate to mpso's: the same swarm (``shared``) or its own (``independent``)."""
+
+
+class ByConstruction(BaseModel):
+    """Where geometry decides a claim's outcome: the designs it applies to and the reason."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    designs: tuple[Literal["shared", "independent"], ...] = Field(min_length=1)
+    reason: str = Field(min_length=1)
 
 
 class Claim(BaseModel):
@@ -56,6 +70,10 @@ class Claim(BaseModel):
     """Only trials of this sweep block (default: every block)."""
     statement: str = ""
     """The claim in words, with where the thesis makes it."""
+    quote: str = ""
+    """The thesis' own sentence the claim tests, verbatim."""
+    by_construction: ByConstruction | None = None
+    """Designs under which the outcome follows from geometry: verdict ``by construction``, not ``holds``."""
 
     @field_validator("id")
     @classmethod

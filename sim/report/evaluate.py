@@ -2,8 +2,11 @@
 
 A group is what the claim's ``per`` keeps apart (scenario, robot) within one context
 (avoidance, coordination, parameters, block). Replicates pair on (scenario, floor seed, seed,
-robot), so paired tests run wherever the two planners share seeds. Holm's correction runs
-across the whole claim family within each layer (planned, kinematic, physics).
+robot), so paired tests run wherever the two planners share seeds. One analysis is one
+parameter context and block (one reading of the thesis, one design); within it every claim,
+layer and group is one family for Holm's correction, since the kinematic and physics layers
+drive the planned layer's plans (docs/report.md "Verdicts"). Under a design a claim declares
+``by_construction`` for, its verdict is ``by construction`` whatever the test says.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from dataclasses import dataclass
 from sim.report.claims import Claim
 from sim.report.observations import UNCHECKED, Observation
 from sim.report.stats import Rate, wilson
-from sim.report.verdicts import Comparison, compare, holm, verdict
+from sim.report.verdicts import BY_CONSTRUCTION, Comparison, MarginTests, adjust, compare, margin_tests, verdict
 
 
 @dataclass(frozen=True)
@@ -32,10 +35,19 @@ class ClaimTest:
     comparison: Comparison
     margin: float
     p_better_adj: float
+    """Holm-adjusted p of superiority by the margin (H0: Δ ≤ δ)."""
     p_worse_adj: float
+    """Holm-adjusted p of inferiority beyond the margin (H0: Δ ≥ -δ)."""
     verdict: str
     note: str = ""
     """What a reader must know about the data behind the verdict (unverified plans)."""
+    p_equivalent_adj: float = float("nan")
+    """Holm-adjusted TOST p (within ±δ)."""
+    p_superior_raw: float = float("nan")
+    """Unadjusted superiority p, for the intersection-union verdict over cells."""
+    design: str = "shared"
+    analysis: str = "defaults"
+    """The parameter context and block the family was formed in (``params / block``)."""
 
 
 @dataclass(frozen=True)
@@ -87,24 +99,35 @@ def _note(obs: Sequence[Observation]) -> str:
     return f"{k} of {len(obs)} plans unverified ({UNCHECKED}): colliding plans may be counted" if k else ""
 
 
+def design_of(params_label: str) -> str:
+    """``independent`` when the planners drew their own swarm streams (planner.swarm_stream=own)."""
+    return "independent" if 'planner.swarm_stream="own"' in params_label else "shared"
+
+
 def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> list[ClaimTest]:
-    """Every claim × layer × group test with Holm-adjusted p-values (per layer) and its verdict."""
+    """Every claim × layer × group test; Holm-adjusted margin tests per analysis family; the verdicts."""
     pending = []
     for claim in claims:
         for g in _groups(claim, observations):
             comp = compare(_values(g.candidate, claim.metric), _values(g.baseline, claim.metric), claim.better)
-            pending.append((g, comp, _rate(g.candidate), _rate(g.baseline)))
-    adj: dict[int, tuple[float, float]] = {}
-    for layer in {g.layer for g, *_ in pending}:
-        idx = [i for i, (g, *_) in enumerate(pending) if g.layer == layer]
-        better = holm([pending[i][1].p_better for i in idx])
-        worse = holm([pending[i][1].p_worse for i in idx])
-        adj.update({i: (b, w) for i, b, w in zip(idx, better, worse, strict=True)})
+            margin = claim.margin_of(comp.mean_baseline)
+            pending.append((g, comp, margin, margin_tests(comp, margin), _rate(g.candidate), _rate(g.baseline)))
+    adj: dict[int, MarginTests] = {}
+    for fam in {_analysis(g) for g, *_ in pending}:
+        idx = [i for i, (g, *_) in enumerate(pending) if _analysis(g) == fam]
+        adj.update(zip(idx, adjust([pending[i][3] for i in idx]), strict=True))
     out = []
-    for i, (g, comp, rc, rb) in enumerate(pending):
-        margin = g.claim.margin_of(comp.mean_baseline)
-        pb, pw = adj[i]
-        v = verdict(comp, pb, pw, margin, rc.p, rb.p)
-        out.append(ClaimTest(g.claim, g.layer, g.scenario, g.robot, g.context, rc, rb, comp, margin, pb, pw, v,
-                             _note(g.candidate + g.baseline)))
+    for i, (g, comp, margin, raw, rc, rb) in enumerate(pending):
+        a = adj[i]
+        design = design_of(g.context)
+        bc = g.claim.by_construction
+        v = BY_CONSTRUCTION if bc is not None and design in bc.designs else verdict(comp, a, rc.p, rb.p)
+        out.append(ClaimTest(g.claim, g.layer, g.scenario, g.robot, g.context, rc, rb, comp, margin, a.superior,
+                             a.inferior, v, _note(g.candidate + g.baseline), a.equivalent, raw.superior, design,
+                             _analysis(g)))
     return out
+
+
+def _analysis(g: _Group) -> str:
+    """The group's analysis: its parameter context and block, without the layer-specific avoidance."""
+    return "/".join(g.context.split("/")[2:])

@@ -106,6 +106,12 @@ def _claims(d: ReportData) -> list[str]:
     if not d.claim_tests:
         return out + ["No claim could be tested: the store has no cells in which both planners of a claim ran.", ""]
     out += [table(tables.verdict_counts(d.claim_tests)), ""]
+    out += ["### Overall verdict per claim (intersection-union over every layer, map and robot)", "",
+            "A claim stated for every robot on every map holds overall only if it holds in every cell; each "
+            "column is one analysis (a reading of the thesis' unstated fitness term and a design: `shared` "
+            "epso smooths mpso's waypoints of the same seed, `independent` each planner runs its own swarm). "
+            "The last column says whether the conclusion survives the choice of reading and design.", "",
+            table(tables.overall_table(d.claim_tests)), ""]
     for layer in LAYERS:
         t = tables.verdict_table(d.claim_tests, layer)
         if t[1]:

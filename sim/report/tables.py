@@ -16,7 +16,7 @@ from sim.report.observations import Cell, Observation, Outcome
 from sim.report.stats import Rate, Summary, summarize, wilson
 from sim.report.studies import Study
 from sim.report.thesis import OwnTest, SideRow
-from sim.report.verdicts import VERDICTS, Comparison
+from sim.report.verdicts import BY_CONSTRUCTION, VERDICTS, Comparison, overall
 
 Table = tuple[list[str], list[list[str]]]
 
@@ -117,7 +117,8 @@ def _test_label(c: Comparison) -> str:
 def verdict_table(tests: Sequence[ClaimTest], layer: str) -> Table:
     """One row per tested group of the layer: reach rates, means, difference, tests, verdict."""
     header = ["claim", "scenario", "robot", "context", "reach cand.", "reach base.", "mean cand.", "mean base.",
-              "improvement", "95% CI", "test", "p Welch", "p paired", "p Holm", "margin", "verdict", "note"]
+              "improvement", "95% CI", "test", "p Welch", "p paired", "p Holm Δ>δ", "p Holm |Δ|<δ", "margin",
+              "verdict", "note"]
     rows = []
     for t in tests:
         if t.layer != layer:
@@ -126,9 +127,32 @@ def verdict_table(tests: Sequence[ClaimTest], layer: str) -> Table:
         rows.append([t.claim.id, t.scenario, t.robot, t.context, rate(t.reach_candidate), rate(t.reach_baseline),
                      f"{num(c.mean_candidate)} (n={c.n_candidate})", f"{num(c.mean_baseline)} (n={c.n_baseline})",
                      num(c.delta), interval(*c.ci), _test_label(c),
-                     pval(c.p_welch), pval(c.p_paired), pval(t.p_better_adj), num(t.margin), f"**{t.verdict}**",
-                     t.note or "–"])
+                     pval(c.p_welch), pval(c.p_paired), pval(t.p_better_adj), pval(t.p_equivalent_adj), num(t.margin),
+                     f"**{t.verdict}**", _note(t)])
     return header, rows
+
+
+def _note(t: ClaimTest) -> str:
+    """The test's note, or the by-construction reason where geometry decided."""
+    if t.verdict == BY_CONSTRUCTION and t.claim.by_construction is not None:
+        return t.claim.by_construction.reason
+    return t.note or "–"
+
+
+def overall_table(tests: Sequence[ClaimTest]) -> Table:
+    """Per claim, the intersection-union verdict over all its cells (layers, maps, robots) in each analysis,
+    and whether the conclusion is the same under every analysis (reading x design)."""
+    by: dict[str, dict[str, list[ClaimTest]]] = defaultdict(lambda: defaultdict(list))
+    for t in tests:
+        by[t.claim.id][f"{t.analysis} ({t.design})"].append(t)
+    analyses = sorted({a for v in by.values() for a in v})
+    rows = []
+    for cid, per in sorted(by.items()):
+        got = {a: overall([t.verdict for t in ts], [t.p_superior_raw for t in ts]) for a, ts in per.items()}
+        same = len({g.split(" (")[0] for g in got.values()}) == 1
+        rows.append([cid, *[got.get(a, "–") for a in analyses], "yes" if same and len(got) > 1 else
+                     ("–" if len(got) == 1 else "no")])
+    return ["claim", *analyses, "same under every analysis"], rows
 
 
 def verdict_counts(tests: Sequence[ClaimTest]) -> Table:
@@ -158,9 +182,9 @@ def own_table(tests: Sequence[OwnTest]) -> Table:
         c = t.comparison
         rows.append([t.env, t.robot, t.quantity, t.thesis_says, num(c.mean_candidate), num(c.mean_baseline),
                      num(c.delta), interval(*c.ci), pval(c.p_welch), pval(t.p_better_adj), num(t.margin),
-                     f"**{t.verdict}**"])
+                     f"**{t.verdict}**", t.note or "–"])
     return ["map", "robot", "quantity", "thesis' means say", "epso mean", "mpso mean", "improvement", "95% CI",
-            "p Welch", "p Holm", "margin", "verdict"], rows
+            "p Welch", "p Holm Δ>δ", "margin", "verdict", "effective n"], rows
 
 
 def study_table(study: Study) -> Table:

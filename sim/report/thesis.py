@@ -20,7 +20,7 @@ import yaml
 from epso.paths import THESIS_RESULTS
 from sim.report.observations import Observation
 from sim.report.stats import Summary, summarize
-from sim.report.verdicts import Comparison, compare, holm, verdict
+from sim.report.verdicts import Comparison, adjust, compare, margin_tests, verdict
 
 ENVS = {"thesis-env1": "env1", "thesis-env2": "env2", "thesis-env3": "env3"}
 ROBOTS = ("robot1", "robot2", "robot3")
@@ -69,6 +69,17 @@ class OwnTest:
     margin: float
     p_better_adj: float
     verdict: str
+    distinct: tuple[int, int] = (5, 5)
+    """Distinct values among epso's and mpso's runs: repeated exact values mean fewer effective runs."""
+
+    @property
+    def note(self) -> str:
+        """The effective-n caveat where the thesis' runs repeat exact values."""
+        n = (self.comparison.n_candidate, self.comparison.n_baseline)
+        if self.distinct == n:
+            return ""
+        return (f"runs repeat exact values: {self.distinct[0]}/{n[0]} epso, {self.distinct[1]}/{n[1]} mpso distinct; "
+                "the effective n is smaller and the test overstates its confidence")
 
 
 def load_reference(path: Path = THESIS_RESULTS) -> dict[str, Any]:
@@ -113,10 +124,12 @@ def own_tests(ref: Mapping[str, Any]) -> list[OwnTest]:
                 b = {("m", k): row[i] for k, row in enumerate(runs["mpso"][qty])}
                 says = "epso lower" if means["epso"][qty][i] < means["mpso"][qty][i] else "epso higher"
                 pending.append((env, robot, qty, says, compare(c, b, "lower")))
-    better = holm([p[4].p_better for p in pending])
-    worse = holm([p[4].p_worse for p in pending])
     out = []
-    for (env, robot, qty, says, comp), pb, pw in zip(pending, better, worse, strict=True):
-        margin = THESIS_MARGIN * abs(comp.mean_baseline)
-        out.append(OwnTest(env, robot, qty, says, comp, margin, pb, verdict(comp, pb, pw, margin, 1.0, 1.0)))
+    margins = [THESIS_MARGIN * abs(p[4].mean_baseline) for p in pending]
+    adjusted = adjust([margin_tests(p[4], m) for p, m in zip(pending, margins, strict=True)])
+    for (env, robot, qty, says, comp), margin, a in zip(pending, margins, adjusted, strict=True):
+        runs = ref["comparison"][env]["runs"]
+        i = ROBOTS.index(robot)
+        distinct = tuple(len({row[i] for row in runs[pl][qty]}) for pl in ("epso", "mpso"))
+        out.append(OwnTest(env, robot, qty, says, comp, margin, a.superior, verdict(comp, a, 1.0, 1.0), distinct))
     return out

@@ -1,10 +1,13 @@
-"""Hypothesis tests and verdicts: Welch and paired t-tests, Holm correction, equivalence margin.
+"""Hypothesis tests and verdicts: Welch and paired t-tests, tests against a margin, Holm, verdicts.
 
-``compare`` tests "candidate better than baseline" on two samples keyed by replicate (paired
+``compare`` estimates "candidate better than baseline" on two samples keyed by replicate (paired
 on the keys they share when there are at least two, Welch otherwise; both are reported).
-``holm`` adjusts a family's one-sided p-values. ``verdict`` turns a comparison, its adjusted
-p-values, the margin and the reach rates into holds / trivial / inconclusive / does not hold /
-undefined, in that order of precedence described on ``verdict``.
+``margin_tests`` tests the improvement Δ against the claim's margin δ: superiority by the
+margin (H0: Δ ≤ δ), equivalence within it (TOST: H0 Δ ≤ -δ or Δ ≥ δ) and inferiority beyond it
+(H0: Δ ≥ -δ). ``holm`` adjusts a family's p-values and ``adjust`` does so for each kind of test.
+``verdict`` turns them and the reach rates into holds / trivial / does not hold / inconclusive
+/ undefined (docs/report.md "Verdicts"); ``by construction`` is given by the caller where geometry
+decides the outcome.
 """
 
 from __future__ import annotations
@@ -20,7 +23,8 @@ from scipy import stats
 from sim.report.stats import FLAT_TOL
 
 ALPHA = 0.05
-VERDICTS = ("holds", "trivial", "inconclusive", "does not hold", "undefined")
+BY_CONSTRUCTION = "by construction"
+VERDICTS = ("holds", "trivial", "inconclusive", "does not hold", "undefined", BY_CONSTRUCTION)
 
 
 @dataclass(frozen=True)
@@ -40,6 +44,10 @@ class Comparison:
     p_paired: float
     p_better: float
     p_worse: float
+    se: float = math.nan
+    """Standard error of ``delta`` (0 for ``exact``), for the tests against a margin."""
+    df: float = math.nan
+    """Degrees of freedom of the t statistic behind ``delta``."""
 
 
 def _one_sided(res, sign: float) -> tuple[float, float]:  # noqa: ANN001
@@ -72,11 +80,11 @@ def compare(
     mc, mb = float(c.mean()), float(b.mean())
     delta = sign * (mc - mb)
     p_welch = p_paired = nan
-    test, ci, pb, pw = "none", (nan, nan), nan, nan
+    test, ci, pb, pw, se, df = "none", (nan, nan), nan, nan, nan, nan
     if c.size >= 2 and b.size >= 2:
         if _flat(c) and _flat(b):
             delta, pb, pw = _exact(delta, max(abs(mc), abs(mb)))
-            test, ci = "exact", (delta, delta)
+            test, ci, se, df = "exact", (delta, delta), 0.0, math.inf
         else:
             with warnings.catch_warnings():  # a constant group warns of cancellation; its variance is 0
                 warnings.simplefilter("ignore", RuntimeWarning)
@@ -84,18 +92,20 @@ def compare(
             pb, pw = _one_sided(res, sign)
             lo, hi = res.confidence_interval(0.95)
             test, ci, p_welch = "welch", _signed(lo, hi, sign), pb
+            se, df = float(np.sqrt(c.var(ddof=1) / c.size + b.var(ddof=1) / b.size)), float(res.df)
     if len(shared) >= 2:
         d = np.array([candidate[k] - baseline[k] for k in shared])
         dm = sign * float(d.mean())
         if _flat(d, scale=max(abs(mc), abs(mb))):
             delta, pb, pw = _exact(dm, max(abs(mc), abs(mb)))
-            test, ci = "exact", (delta, delta)
+            test, ci, se, df = "exact", (delta, delta), 0.0, math.inf
         else:
             res = stats.ttest_rel([candidate[k] for k in shared], [baseline[k] for k in shared])
             pb, pw = _one_sided(res, sign)
             lo, hi = res.confidence_interval(0.95)
             test, ci, p_paired, delta = "paired", _signed(lo, hi, sign), pb, dm
-    return Comparison(c.size, b.size, len(shared), mc, mb, delta, ci, test, p_welch, p_paired, pb, pw)
+            se, df = float(d.std(ddof=1) / np.sqrt(len(d))), float(len(d) - 1)
+    return Comparison(c.size, b.size, len(shared), mc, mb, delta, ci, test, p_welch, p_paired, pb, pw, se, df)
 
 
 def _flat(x: np.ndarray, scale: float | None = None) -> bool:
@@ -122,22 +132,63 @@ def holm(pvalues: Sequence[float]) -> list[float]:
     return out
 
 
-def verdict(
-    comp: Comparison, p_better_adj: float, p_worse_adj: float, margin: float,
-    reach_candidate: float, reach_baseline: float,
-) -> str:
-    """The verdict, first rule that applies: undefined (candidate reaches the goal less often);
-    inconclusive (no test possible); holds / trivial (significantly better, beyond / within the
-    margin); trivial (the whole 95% interval inside ±margin); does not hold / trivial
-    (significantly worse, beyond / within the margin); inconclusive."""
+@dataclass(frozen=True)
+class MarginTests:
+    """One-sided p-values of the improvement Δ against the margin δ (module docstring)."""
+
+    superior: float
+    """H0: Δ ≤ δ (rejected: better by more than the margin)."""
+    equivalent: float
+    """TOST, the larger of H0: Δ ≤ -δ and H0: Δ ≥ δ (rejected: within the margin)."""
+    inferior: float
+    """H0: Δ ≥ -δ (rejected: worse by more than the margin)."""
+
+
+def margin_tests(comp: Comparison, margin: float) -> MarginTests:
+    """Comparison ``comp`` tested against ``margin``; a difference without spread decides exactly."""
+    nan = math.nan
+    if comp.test == "none" or math.isnan(comp.se):
+        return MarginTests(nan, nan, nan)
+    d = comp.delta
+    if comp.se == 0:
+        flag = lambda ok: 0.0 if ok else 1.0  # noqa: E731
+        return MarginTests(flag(d > margin), flag(abs(d) < margin), flag(d < -margin))
+    t_hi, t_lo = (d - margin) / comp.se, (d + margin) / comp.se
+    upper = float(stats.t.sf(t_hi, comp.df))  # H0: Δ ≤ δ
+    lower = float(stats.t.sf(t_lo, comp.df))  # H0: Δ ≤ -δ
+    return MarginTests(upper, max(lower, 1.0 - upper), 1.0 - lower)
+
+
+def adjust(tests: Sequence[MarginTests]) -> list[MarginTests]:
+    """Holm-adjusted copies of a family's margin tests, each kind of test adjusted across the family."""
+    cols = [holm([getattr(t, k) for t in tests]) for k in ("superior", "equivalent", "inferior")]
+    return [MarginTests(*row) for row in zip(*cols, strict=True)]
+
+
+def verdict(comp: Comparison, adj: MarginTests, reach_candidate: float, reach_baseline: float) -> str:
+    """The verdict from family-adjusted margin tests, first rule that applies: undefined (candidate
+    reaches the goal less often); inconclusive (no test possible); holds (better by more than the
+    margin); trivial (equivalent within the margin); does not hold (worse by more than the margin);
+    inconclusive (none of these shown, e.g. better but not surely by the margin)."""
     if reach_candidate < reach_baseline:
         return "undefined"
-    if comp.test == "none" or math.isnan(p_better_adj):
+    if comp.test == "none" or math.isnan(adj.superior):
         return "inconclusive"
-    if p_better_adj < ALPHA:
-        return "holds" if comp.delta > margin else "trivial"
-    if -margin <= comp.ci[0] and comp.ci[1] <= margin:
+    if adj.superior < ALPHA:
+        return "holds"
+    if adj.equivalent < ALPHA:
         return "trivial"
-    if p_worse_adj < ALPHA:
-        return "does not hold" if -comp.delta > margin else "trivial"
+    if adj.inferior < ALPHA:
+        return "does not hold"
     return "inconclusive"
+
+
+def overall(verdicts: Sequence[str], raw_superior: Sequence[float]) -> str:
+    """The intersection-union verdict of a claim stated over every cell: it holds only if every cell's
+    unadjusted superiority test rejects at ALPHA (the IUT needs no multiplicity adjustment); by
+    construction when every cell is; otherwise ``not shown`` with how many cells hold."""
+    if verdicts and all(v == BY_CONSTRUCTION for v in verdicts):
+        return BY_CONSTRUCTION
+    if verdicts and all(not math.isnan(p) and p < ALPHA for p in raw_superior) and "undefined" not in verdicts:
+        return "holds"
+    return f"not shown ({sum(v == 'holds' for v in verdicts)}/{len(verdicts)} cells hold)"
