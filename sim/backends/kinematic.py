@@ -3,7 +3,8 @@
 Thesis eq. 3.9 integrated exactly over each control tick (sim.diffdrive: constant wheel
 speeds give a circular arc): no contacts, no slip, no actuator lag. The MuJoCo scene is used
 only to cast the same rangefinder rays from the twin's poses (sim.backends.mujoco.MjView).
-Touches are geometric overlaps; the energy is the ideal work to change the twist.
+Touches are geometric overlaps; the energy is the wheels' ∫|τ·ω|dt from a drive model of the
+same MuJoCo robot (sim.backends.drive_energy), the quantity the MuJoCo backend measures.
 """
 
 from __future__ import annotations
@@ -11,22 +12,12 @@ from __future__ import annotations
 import numpy as np
 
 from sim.backends.base import Observation, TouchFn
+from sim.backends.drive_energy import drive_model
 from sim.backends.mujoco import MjView
 from sim.backends.proximity import ContactGate, StaticField
 from sim.backends.registry import register_backend
 from sim.diffdrive import body_twist, quaternion_from_yaw, unicycle_step, yaw_from_quaternion
 from sim.scene import Scene
-
-
-def twist_work(
-    v_old: np.ndarray, w_old: np.ndarray, v_new: np.ndarray, w_new: np.ndarray, mass: float, inertia: float
-) -> np.ndarray:
-    """Ideal mechanical work (R,) to change the twist: |ΔKE| of translation plus rotation.
-
-    The twin has no friction, so this is all the energy it spends; it stands in for the
-    ∫|τ·ω|dt that MuJoCo measures at the wheels (which also pays rolling and contact losses).
-    """
-    return 0.5 * mass * np.abs(v_new**2 - v_old**2) + 0.5 * inertia * np.abs(w_new**2 - w_old**2)
 
 
 @register_backend("kinematic")
@@ -51,8 +42,9 @@ class KinematicBackend:
         self.v = np.zeros(R)
         self.w = np.zeros(R)
         self.energy_j = np.zeros(R)
-        # inertia about z of the whole robot, for the ideal work
-        self.inertia_z = float(m.body_subtreemass[ix.body[0]] * geo.radius**2 / 2.0)
+        self.wheels = np.zeros((R, 2))
+        self.drive = drive_model(m, int(ix.body[0]), ix.wheel_dof_adr[0], geo.wheel_radius, geo.track,
+                                 geo.max_wheel_torque)
         self._place()
 
     def _place(self) -> None:
@@ -78,7 +70,8 @@ class KinematicBackend:
     def advance(self, wheels: np.ndarray, touch: TouchFn, clearance: np.ndarray | None = None) -> np.ndarray | None:
         geo = self.geometry
         v, w = body_twist(wheels, geo.wheel_radius, geo.track)
-        self.energy_j += twist_work(self.v, self.w, v, w, float(geo.mass), self.inertia_z)
+        self.energy_j += self.drive.tick_work(self.wheels, wheels, self.dt)
+        self.wheels = np.array(wheels, dtype=float)
         self.pose = unicycle_step(self.pose, v, w, self.dt)
         self.v, self.w = v, w
         self.steps += 1
