@@ -7,7 +7,8 @@ For each reading (epso.planners.readings.READINGS), with mpso: R1 the total fitn
 on thesis-env1..3 against the thesis' 291.11; R2 robot 3's mean planned length over seeds 0-4
 against the thesis' mean; the share of thesis-map robots whose plan reaches the goal (seeds 0-4);
 R3 the share of robots whose plan reaches the goal on warehouse and thesis-pairs floors seeds
-0-19 (default family parameters, plan seed 0). About 2-4 minutes on one core.
+0-19 (default family parameters, plan seed 0), and the same on the tuning floors, seeds 100-119,
+on which the tuned readings' constants were chosen. About 5 minutes on one core.
 """
 
 from __future__ import annotations
@@ -23,12 +24,13 @@ from epso.fitness import Fitness, euclidean_distance
 from epso.generate import generate
 from epso.paths import ROOT, THESIS_RESULTS
 from epso.planners import map_cache, plan, resolve_params
-from epso.planners.readings import READINGS, reading_params
+from epso.planners.readings import READINGS, TUNED_ON_FLOORS, reading_params
 from epso.scenario import load_scenario
 
 ENVS = ("thesis-env1", "thesis-env2", "thesis-env3")
 FLOORS = ("warehouse", "thesis-pairs")
 THRESHOLD = {"warehouse": 0.95, "thesis-pairs": 0.90}
+TUNING_SEEDS = range(100, 120)
 DOC = ROOT / "docs" / "planners.md"
 BEGIN, END = "<!-- readings-study: begin -->", "<!-- readings-study: end -->"
 
@@ -42,6 +44,7 @@ class ReadingRow:
     robot3_ratio: tuple[float, ...]
     thesis_reach: float
     floor_reach: dict
+    tuning_reach: dict
 
     @property
     def r1(self) -> bool:
@@ -54,6 +57,10 @@ class ReadingRow:
     @property
     def r3(self) -> bool:
         return all(self.floor_reach[f] >= THRESHOLD[f] for f in FLOORS)
+
+    @property
+    def tuning_mean(self) -> float:
+        return float(np.mean([self.tuning_reach[f] for f in FLOORS]))
 
 
 def start_total(env: str, params: dict) -> float:
@@ -77,38 +84,47 @@ def measure(name: str, seeds: int, floors: int) -> ReadingRow:
         thesis_r3 = ref[env.removeprefix("thesis-")]["mean"]["mpso"]["length"][2]
         ratios.append(float(np.mean([p.robots[2].length_m for p in plans])) / thesis_r3)
         reach += [r.reached_goal for p in plans for r in p.robots]
-    floor_reach = {}
-    for family in FLOORS:
-        got = [r.reached_goal for s in range(floors) for r in plan(generate(family, s), "mpso", 0, **params).robots]
-        floor_reach[family] = float(np.mean(got))
-    return ReadingRow(name, tuple(totals), tuple(ratios), float(np.mean(reach)), floor_reach)
+    floor_reach = {f: floor_share(f, range(floors), params) for f in FLOORS}
+    tuning_reach = {f: floor_share(f, TUNING_SEEDS, params) for f in FLOORS}
+    return ReadingRow(name, tuple(totals), tuple(ratios), float(np.mean(reach)), floor_reach, tuning_reach)
+
+
+def floor_share(family: str, seeds: range, params: dict) -> float:
+    """Share of robots whose mpso plan (seed 0) reaches the goal on the family's floors ``seeds``."""
+    return float(np.mean([r.reached_goal for s in seeds for r in plan(generate(family, s), "mpso", 0, **params).robots]))
 
 
 def choose(rows: list[ReadingRow]) -> tuple[str, str]:
-    """The rule of docs/planners.md: the reading it picks and which criteria were needed."""
+    """The rule of docs/planners.md with its amendments: the reading it picks and by which step."""
     for need, label in ((("r1", "r2", "r3"), "R1-R3"), (("r2", "r3"), "R2-R3 (R1 dropped)"), (("r3",), "R3 only")):
         ok = [r for r in rows if all(getattr(r, c) for c in need)]
         if ok:
             best = max(ok, key=lambda r: (r.thesis_reach, -len(READINGS.get(r.name))))
             return best.name, label
-    return "", "none meets R3"
+    ok = [r for r in rows if r.tuning_reach["warehouse"] >= THRESHOLD["warehouse"]]
+    if not ok:
+        return "", "none meets R3 or the fallback"
+    best = max(ok, key=lambda r: (r.tuning_mean, r.name not in TUNED_ON_FLOORS))
+    return best.name, "no reading meets R3; second amendment: best mean reach on the tuning floors"
 
 
 def table(rows: list[ReadingRow], seeds: int, floors: int) -> list[str]:
     """The page's table and the rule's outcome."""
     out = [
         f"| reading | R1 start totals (thesis 291.11) | R2 robot 3 / thesis, seeds 0-{seeds - 1} | "
-        f"thesis-map robots reaching | R3 warehouse 0-{floors - 1} | R3 thesis-pairs 0-{floors - 1} | qualifies |",
-        "| --- | --- | --- | ---: | ---: | ---: | --- |",
+        f"thesis-map robots reaching | R3 warehouse 0-{floors - 1} | R3 thesis-pairs 0-{floors - 1} | "
+        "tuning warehouse 100-119 | tuning thesis-pairs 100-119 | qualifies |",
+        "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | --- |",
     ]
+    mark = lambda ok: "" if ok else " ✗"  # noqa: E731
     for r in rows:
-        mark = lambda ok: "" if ok else " ✗"  # noqa: E731
+        tuned = " (tuned on 100-119)" if r.name in TUNED_ON_FLOORS else ""
         out.append(
-            f"| `{r.name}` | {' / '.join(f'{t:.1f}' for t in r.start_totals)}{mark(r.r1)} | "
+            f"| `{r.name}`{tuned} | {' / '.join(f'{t:.1f}' for t in r.start_totals)}{mark(r.r1)} | "
             f"{' / '.join(f'{x:.3f}' for x in r.robot3_ratio)}{mark(r.r2)} | {100 * r.thesis_reach:.0f} % | "
-            f"{100 * r.floor_reach['warehouse']:.0f} %{mark(r.floor_reach['warehouse'] >= 0.95)} | "
-            f"{100 * r.floor_reach['thesis-pairs']:.0f} %{mark(r.floor_reach['thesis-pairs'] >= 0.90)} | "
-            f"{'yes' if r.r1 and r.r2 and r.r3 else 'no'} |"
+            + " | ".join(f"{100 * r.floor_reach[f]:.0f} %{mark(r.floor_reach[f] >= THRESHOLD[f])}" for f in FLOORS)
+            + " | " + " | ".join(f"{100 * r.tuning_reach[f]:.0f} %" for f in FLOORS)
+            + f" | {'yes' if r.r1 and r.r2 and r.r3 else 'no'} |"
         )
     name, label = choose(rows)
     out += ["", f"Rule outcome: **`{name}`** ({label})." if name else f"Rule outcome: {label}."]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from epso.scenario import scenario_from_dict
-from sim.backends.kinematic import twist_work
+from sim.backends.drive_energy import DriveModel
 from sim.diffdrive import quaternion_from_yaw, unicycle_step, wheel_step
 from sim.trial import run_trial
 
@@ -50,9 +50,14 @@ def test_quaternion_from_yaw_is_mujoco_order():
     np.testing.assert_allclose(q, [[1, 0, 0, 0], [0, 0, 0, 1]], atol=1e-12)
 
 
-def test_twist_work_is_kinetic_energy_change():
-    e = twist_work(np.zeros(1), np.zeros(1), np.array([1.0]), np.array([0.0]), 40.0, 2.0)
-    assert e[0] == pytest.approx(20.0)
+def test_drive_model_work_is_damping_rolling_and_inertia():
+    """Constant wheel rates pay damping and rolling resistance; a speed-up also pays the inertia."""
+    m = DriveModel(np.array([[0.5, 0.1], [0.1, 0.5]]), damping=0.02, rolling=0.01, max_torque=6.0)
+    steady = m.tick_work(np.full((1, 2), 10.0), np.full((1, 2), 10.0), 0.04)
+    assert steady[0] == pytest.approx(2 * (0.02 * 100 + 0.01 * 10) * 0.04)
+    up = m.tick_work(np.zeros((1, 2)), np.full((1, 2), 1.0), 1.0)  # tau = 0.6/1 + 0.02*0.5 + 0.01
+    assert up[0] == pytest.approx(2 * (0.6 + 0.01 + 0.01) * 0.5 * 1.0)
+    assert m.tick_work(np.zeros((1, 2)), np.full((1, 2), 100.0), 0.04)[0] == pytest.approx(2 * 6.0 * 50 * 0.04)
 
 
 def test_twin_agrees_with_mujoco_within_5_percent_on_an_easy_scene():
@@ -63,6 +68,7 @@ def test_twin_agrees_with_mujoco_within_5_percent_on_an_easy_scene():
     for p, k in zip(physics.robots, twin.robots, strict=True):
         assert k.executed_length_m == pytest.approx(p.executed_length_m, rel=0.05)
         assert k.time_to_goal_s == pytest.approx(p.time_to_goal_s, rel=0.05)
+        assert k.energy_j == pytest.approx(p.energy_j, rel=0.3)  # one quantity: the wheels' ∫|τ·ω|dt
         assert k.shelf_contacts == 0
     assert twin.dynamics == "kinematic"
     assert twin.sim_steps < physics.sim_steps  # the twin takes one step per control tick

@@ -22,9 +22,13 @@ def _reading(name: str, **params: Any) -> None:
 
 
 _reading("inverse-clearance", unstated_term="inverse-clearance", unstated_weight=100.0)
+_reading("weak-clearance", unstated_term="inverse-clearance", unstated_weight=1.0)
 _reading("constant", unstated_term="constant", unstated_weight=10.74)
 _reading("none", unstated_term="none")
 _reading("hinge", unstated_term="hinge", unstated_weight=100.0, hinge_range_m=1.0)
+
+TUNED_ON_FLOORS = frozenset({"weak-clearance", "hinge"})
+"""Readings whose free constant was chosen on the tuning floors (warehouse, thesis-pairs seeds 100-119)."""
 
 
 def reading_params(name: str) -> dict[str, Any]:
