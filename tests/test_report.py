@@ -22,7 +22,7 @@ from sim.report.claims import load_claims
 from sim.report.figures import SIZE_PX
 from sim.report.stats import summarize, wilson
 from sim.report.thesis import load_reference, own_tests
-from sim.report.verdicts import compare, holm, verdict
+from sim.report.verdicts import compare, holm, margin_tests, overall, verdict
 from sim.report.write import build_report, write_report
 
 SEEDS = (0, 1, 2)
@@ -171,7 +171,7 @@ def test_same_distribution_holds_no_more_often_than_alpha() -> None:
     for _ in range(200):
         a, b = rng.normal(100, 5, 5), rng.normal(100, 5, 5)
         c = compare(dict(enumerate(a)), {("b", i): v for i, v in enumerate(b)}, "lower")
-        verdicts.append(verdict(c, c.p_better, c.p_worse, 1.0, 1.0, 1.0))
+        verdicts.append(verdict(c, margin_tests(c, 1.0), 1.0, 1.0))
     k = verdicts.count("holds")
     assert sps.binomtest(k, len(verdicts), 0.05, alternative="greater").pvalue > 0.01, k
     assert verdicts.count("inconclusive") > 150
@@ -182,11 +182,16 @@ def test_verdict_rules_and_margin() -> None:
     tiny = {i: v - 0.3 for i, v in base.items()}  # significant 0.3 m, under a 1 m margin: trivial
     big = {i: v - 5.0 + 0.1 * (i % 2) for i, v in base.items()}
     worse = {i: v + 5.0 + 0.1 * (i % 2) for i, v in base.items()}
-    for cand, expect in ((tiny, "trivial"), (big, "holds"), (worse, "does not hold")):
+    # better by 1.5 on average but its one-sided 95 % bound is under the 1.0 margin: not superiority
+    noisy = {i: v - 1.5 + (1.0 if i % 2 else -1.0) for i, v in base.items()}
+    for cand, expect in ((tiny, "trivial"), (big, "holds"), (worse, "does not hold"), (noisy, "inconclusive")):
         c = compare(cand, base, "lower")
-        assert verdict(c, c.p_better, c.p_worse, 1.0, 1.0, 1.0) == expect
+        assert verdict(c, margin_tests(c, 1.0), 1.0, 1.0) == expect
+    c = compare(noisy, base, "lower")
+    assert c.delta == pytest.approx(1.5) and c.p_better < 0.05  # the old rule (significant vs 0, point > margin)
+    assert margin_tests(c, 1.0).superior == pytest.approx(sps.t.sf(0.5 / (c.se), 5))  # H0: Δ ≤ δ
     c = compare(big, base, "lower")
-    assert verdict(c, c.p_better, c.p_worse, 1.0, 0.8, 1.0) == "undefined"
+    assert verdict(c, margin_tests(c, 1.0), 0.8, 1.0) == "undefined"
     same = compare({i: 80.0 + 1e-8 * i for i in range(3)}, {i: 80.0 for i in range(3)}, "lower")
     assert (same.test, same.delta, same.p_better) == ("exact", 0.0, 1.0)  # rounding is not a difference
     assert c.test == "paired" and c.n_pairs == 6 and c.delta == pytest.approx(4.95)
