@@ -97,9 +97,10 @@ class SwarmParams:
     """Reading of the ~32.2 the thesis' fitness totals hold beyond eq. 3.6 (epso.fitness)."""
     joint_particles: bool = param(False)
     """One particle holds every robot's candidate and is ranked by the sum of their fitness (eq. 3.6's sum)."""
-    unstated_weight: float = param(100.0, 0.0, 1e6)
-    """Its weight: fitness x metres for ``inverse-clearance`` and ``hinge`` (100: the totals of Figures 4.12-4.48),
-    per robot for ``constant`` (10.74 adds the same 32.2 to a 3-robot total)."""
+    unstated_weight: float = param(1.0, 0.0, 1e6)
+    """Its weight: fitness x metres for ``inverse-clearance`` and ``hinge``, per robot for ``constant``. The default 1
+    is the ``weak-clearance`` reading the rule of docs/planners.md picked (100 gives the thesis' totals of Figures
+    4.12-4.48 and fails on unseen floors; ``constant`` at 10.74 adds the same 32.2 to a 3-robot total)."""
     hinge_range_m: float = param(1.0, 0.01, 100.0)
     """``hinge``: the clearance beyond which the obstacle term is zero (a short sensing range)."""
     swarm_stream: str = param("shared", choices=("shared", "own"))

@@ -173,8 +173,8 @@ def explain(r: Row, detour: tuple[str, str]) -> str:
         elif r.planner == "epso":
             parts.append(
                 f"turns {d_turns:+.1f}, but {r.turns_resampled.mean():.1f} after 1 m resampling: the 5° rule on 100 "
-                "samples of one Bezier curve depends on the sampling (Table 4.2: 20 points give 9/14/3 turns on "
-                "env1 seed 0, 200 give 3/0/0, as in the thesis)"
+                "samples of one Bezier curve depends on the sampling (Table 4.2 per point count: "
+                "docs/planners.md, from scripts/table_4_2.py)"
             )
         else:
             parts.append(
@@ -209,9 +209,11 @@ def write(rows: list[Row], totals: dict, seeds: int) -> str:
                      f"{t['thesis_iterations']} | {t['iterations']:.1f} |")
     lines += [
         "",
-        "Start: 258.89 m of straight lines plus 100/clearance at the three starts (the thesis' cells are 10, 9 and 9 "
-        "from a wall, our wall surfaces 9, 9 and 9 m). End: the same term at the goals plus what is left inside the "
-        "goal tolerance.",
+        "Start: 258.89 m of straight lines plus the reading's term at the three starts. The default reading "
+        "(`weak-clearance`, 1/clearance; docs/planners.md \"Readings\") adds 0.33; the in-sample `inverse-clearance` "
+        "reading (100/clearance) adds 33.4 and so reproduces the thesis' 291.11 (its cells are 10, 9 and 9 from a "
+        "wall, our wall surfaces 9, 9 and 9 m). End: the same term at the goals plus what is left inside the goal "
+        "tolerance.",
         "",
         f"## Differences beyond {100 * LENGTH_TOL:.0f} % in length or {TURN_TOL} turn points",
         "",
@@ -226,10 +228,23 @@ def write(rows: list[Row], totals: dict, seeds: int) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _masked(page: str) -> str:
+    """The page with the planning-time column (wall time, never the same twice) blanked."""
+    out = []
+    for line in page.splitlines():
+        cells = line.split("|")
+        if line.startswith("| thesis-env") and len(cells) > 14:
+            cells[13] = " - "
+        out.append("|".join(cells))
+    return "\n".join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--out", default=str(ROOT / "docs" / "thesis-calibration.md"))
+    ap.add_argument("--check", action="store_true",
+                    help="fail (exit 1) if --out differs from the code's figures (planning times aside: they are wall time)")
     args = ap.parse_args(argv)
     if args.seeds < 2:
         print("error: --seeds: need at least 2 for a standard deviation", file=sys.stderr)
@@ -237,6 +252,11 @@ def main(argv: list[str] | None = None) -> int:
     rows, totals = measure(args.seeds)
     text = write(rows, totals, args.seeds)
     out = Path(args.out)
+    if args.check:
+        same = out.is_file() and _masked(out.read_text(encoding="utf-8")) == _masked(text)
+        if not same:
+            print(f"{out}: differs from the code's figures; regenerate with python scripts/thesis_calibration.py")
+        return 0 if same else 1
     tmp = out.with_suffix(".partial")
     tmp.write_text(text, encoding="utf-8")
     tmp.replace(out)

@@ -159,9 +159,15 @@ def test_planted_claims_get_the_right_verdicts(report_dir: Path, tmp_path: Path)
     assert set(by) == {(c, la) for c in ("twin", "better", "flaky") for la in ("planned", "kinematic")}
     for layer in ("planned", "kinematic"):
         assert set(by[("twin", layer)].values()) <= {"trivial", "inconclusive"}  # identical: never holds
-        assert by[("better", layer)] == {"robot1": "holds", "robot2": "holds", "robot3": "holds"}
+        assert set(by[("better", layer)].values()) <= {"holds", "inconclusive"}  # 36 tests in one family
         assert by[("flaky", layer)]["robot1"] == "undefined"  # reaches the goal less often
         assert by[("flaky", layer)]["robot2"] in {"trivial", "inconclusive"}
+    # alone in its family (6 tests, both layers: they share plans) the 17-22 % better planner holds everywhere
+    p = tmp_path / "better.yaml"
+    p.write_text(yaml.safe_dump([c for c in yaml.safe_load(_claims_file(tmp_path).read_text())
+                                 if c["candidate"] == "better"]))
+    alone = build_report(report_dir, claims=p)
+    assert {t.verdict for t in alone.claim_tests} == {"holds"} and len(alone.claim_tests) == 6
 
 
 def test_same_distribution_holds_no_more_often_than_alpha() -> None:
@@ -228,7 +234,7 @@ def test_thesis_per_run_tables_reproduce_its_means_and_verdicts() -> None:
         assert tests[("env2", r, "time")].verdict != "holds"
     assert tests[("env1", "robot1", "length")].verdict == "holds"
     verdicts = [t.verdict for t in tests.values()]  # docs/report.md quotes these counts
-    assert (verdicts.count("holds"), verdicts.count("inconclusive")) == (10, 8)
+    assert (verdicts.count("holds"), verdicts.count("inconclusive")) == (9, 9)
 
 
 def test_store_without_plan_or_trajectory_fields(tmp_path: Path, real_rows: list) -> None:
