@@ -85,7 +85,8 @@ def _from_sqlite(d: Path, planner: str, field: str, robot: int, reached_only: bo
     for spec_text, result in con.execute("SELECT spec, result FROM trials WHERE result IS NOT NULL"):
         if json.loads(spec_text)["planner"] == planner:
             r = json.loads(result)["robots"][robot]
-            if r["reached"] or not reached_only:
+            clean = r["reached"] and not r["shelf_contacts"] and not r["robot_contacts"]  # reached_clean
+            if clean or not reached_only:
                 out.append(r[field])
     con.close()
     return out

@@ -79,11 +79,13 @@ def test_shared_waypoint_length_claim_is_by_construction(store: Path, tmp_path: 
     bc = {"by_construction": {"designs": ["shared"], "reason": "a Bezier curve is never longer than its polygon"}}
     d = build_report(store, claims=_claims(tmp_path, [_claim("shorter", "epso", 0.01, **bc)]))
     shared, independent = _verdicts(d, "shorter"), _verdicts(d, "shorter", "independent")
-    assert set(shared.values()) == {"by construction"}
+    # by construction wherever epso's plans are valid as often as mpso's (a corner-cutting curve that
+    # collides is not a valid plan: that cell is undefined, which geometry does not excuse)
+    assert set(shared.values()) <= {"by construction", "undefined"} and "by construction" in shared.values()
     assert set(independent) == {"robot1", "robot2", "robot3"}
     assert "by construction" not in independent.values()  # its own swarm: an empirical question
     for t in d.claim_tests:  # and under the shared design it really is: epso never longer than mpso
-        if t.design == "shared":
+        if t.design == "shared" and t.comparison.n_pairs:
             assert t.comparison.delta >= 0
 
 

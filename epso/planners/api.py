@@ -1,4 +1,8 @@
-"""``plan(scenario, planner, seed, **params)``: resolve the config, solve, time it, return a Plan.
+"""``plan(scenario, planner, seed, **params)``: resolve the config, set up, solve, time both, return a Plan.
+
+``planning_time_s`` is the planner's own work (``solve``); the one-time map set-up that the first
+plan on a map in a process pays (``Planner.prepare_map``: grids, distance fields, cached afterwards) is
+``setup_time_s``, so a planner's planning time does not depend on what ran before it.
 
 Parameters in force: the planner's ``default_config()`` < the scenario's ``planner:`` block
 (keys of other planners are skipped, keys of no planner are errors) < the caller's overrides.
@@ -52,12 +56,14 @@ def plan(scenario: Scenario | str | Path, planner: str, seed: int, **params: Any
     ``params`` override config fields by name; unknown names or bad values raise
     ParameterError naming the parameter.
     """
-    t0 = time.perf_counter()
     s = load_scenario(scenario)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ParameterError(f"seed: must be a non-negative integer (got {seed!r})")
     config = resolve_params(s, planner, params)
     solver = get_planner(planner)(config)
+    t0 = time.perf_counter()
+    solver.prepare_map(s)
+    t1 = time.perf_counter()
     out = solver.solve(s, int(seed))
-    return Plan(s.name, planner, int(seed), time.perf_counter() - t0, solver.parameters(), out.robots,
-                out.evaluations)
+    return Plan(s.name, planner, int(seed), time.perf_counter() - t1, solver.parameters(), out.robots,
+                out.evaluations, t1 - t0)

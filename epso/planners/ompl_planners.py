@@ -87,6 +87,10 @@ class OmplPlanner(Planner):
     Config = OmplConfig
     ompl_class: str = ""
 
+    def prepare_map(self, scenario: Scenario) -> None:
+        """The map's occupancy and distance raster (cached per geometry)."""
+        map_cache(scenario, self.config.ompl.resolution_m)
+
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         ob, og, ou = _ompl()
         c: OmplConfig = self.config

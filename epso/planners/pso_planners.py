@@ -64,6 +64,15 @@ class PsoPlanner(Planner):
         rank = {k: i for i, k in enumerate(PARAMETER_ORDER)}
         return dict(sorted(d.items(), key=lambda kv: rank.get(kv[0], len(rank))))
 
+    def prepare_map(self, scenario: Scenario) -> None:
+        """The map's distance field (and, for a geodesic fitness, each robot's geodesic field)."""
+        sw = self.config.swarm
+        cache = map_cache(scenario, sw.resolution_m)
+        if sw.geodesic:
+            radius = scenario.robot.radius + 0.5 * sw.resolution_m
+            for r in scenario.robots:
+                _robot_field(cache, radius, sw, tuple(r.start), tuple(r.goal))
+
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         c: PsoConfig = self.config
         sw = c.swarm

@@ -55,6 +55,10 @@ class Planner(ABC):
         """The parameters in force as one flat dict (the plan JSON's ``parameters``)."""
         return flat_dict(self.config)
 
+    def prepare_map(self, scenario: Scenario) -> None:
+        """Build the one-time map set-up a plan on ``scenario`` needs (grids, distance fields), cached in the
+        process; ``plan`` times it as ``setup_time_s``, apart from the planner's own ``planning_time_s``."""
+
     @abstractmethod
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         """Plan every robot of ``scenario``; all randomness from a Generator seeded with ``seed``."""

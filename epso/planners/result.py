@@ -126,6 +126,8 @@ class Plan:
     robots: tuple[RobotPlan, ...]
     evaluations: int = 0
     """Fitness evaluations the swarm made (not in the JSON; for benchmarks)."""
+    setup_time_s: float = 0.0
+    """One-time map set-up this plan paid (0 once the map is cached in the process); not in planning_time_s."""
 
     @property
     def convergence_total(self) -> np.ndarray:
@@ -160,6 +162,7 @@ class Plan:
             "planner": self.planner,
             "seed": int(self.seed),
             "planning_time_s": float(self.planning_time_s),
+            "setup_time_s": float(self.setup_time_s),
             "parameters": dict(self.parameters),
             "robots": [r.to_dict() for r in self.robots],
         }
@@ -179,4 +182,5 @@ class Plan:
             planning_time_s=float(d["planning_time_s"]),
             parameters=dict(d["parameters"]),
             robots=tuple(RobotPlan.from_dict(r) for r in d["robots"]),
+            setup_time_s=float(d.get("setup_time_s", 0.0)),
         )

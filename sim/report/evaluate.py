@@ -121,7 +121,9 @@ def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> li
         a = adj[i]
         design = design_of(g.context)
         bc = g.claim.by_construction
-        v = BY_CONSTRUCTION if bc is not None and design in bc.designs else verdict(comp, a, rc.p, rb.p)
+        v = verdict(comp, a, rc.p, rb.p)
+        if bc is not None and design in bc.designs and v != "undefined":  # fewer valid plans is not geometry
+            v = BY_CONSTRUCTION
         out.append(ClaimTest(g.claim, g.layer, g.scenario, g.robot, g.context, rc, rb, comp, margin, a.superior,
                              a.inferior, v, _note(g.candidate + g.baseline), a.equivalent, raw.superior, design,
                              _analysis(g)))

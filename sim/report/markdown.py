@@ -122,9 +122,11 @@ def _claims(d: ReportData) -> list[str]:
 def _thesis(d: ReportData) -> list[str]:
     """Our means beside the thesis', and the tests on the thesis' own runs."""
     out = ["## Against the thesis", "",
-           f"The thesis' time column is its {EXECUTION_TIME}. It is set beside two quantities of ours "
-           "that it mixes: travel time (`time_to_goal_s`, simulated motion) and planning time "
-           "(`planning_time_s`, computation); neither is the same quantity, so their ratios are labelled.", ""]
+           f"The thesis' time column is its {EXECUTION_TIME}. Its closest analogue here is "
+           "computation + travel (the plan's `planning_time_s` plus the robot's simulated `time_to_goal_s`), "
+           "set beside it first; travel time and planning time follow apart. None of them is the thesis' "
+           "quantity (its MATLAB wall time also paid the animation), so the ratios are labelled, and travel "
+           "time is never called execution time.", ""]
     if d.side:
         out += ["### Our means beside Tables 4.6, 4.9 and 4.12", "", table(tables.side_table(d.side)), ""]
     else:

@@ -53,8 +53,12 @@ METRICS: tuple[Metric, ...] = (
     Metric("max_curvature_1pm", "max curvature", "1/m", "plan", success_only=True, digits=3, **_PCT),
     Metric("plan_clearance_m", "planned min clearance", "m", "plan", success_only=True, **_PCT),
     Metric("planning_time_s", "planning time (computation, whole plan)", "s", "plan", digits=3, **_PCT),
+    Metric("setup_time_s", "map set-up time (one-time per map and process, not planning)", "s", "plan", digits=3,
+           **_PCT),
     Metric("executed_length_m", "driven length", "m", "drive", success_only=True, **_PCT),
     Metric("time_to_goal_s", "travel time (sim)", "s", "drive", success_only=True, **_PCT),
+    Metric("computation_plus_travel_s", "computation + travel (closest analogue of the thesis' execution time)", "s",
+           "drive", success_only=True, **_PCT),
     Metric("turn_points_executed", "driven turn points, 1 m resampled", "", "drive", success_only=True, **_TURN),
     Metric("tracking_error_rms_m", "tracking error rms", "m", "drive", margin_absolute=0.01, digits=3),
     Metric("tracking_error_max_m", "tracking error max", "m", "drive", margin_absolute=0.01, digits=3),
@@ -64,8 +68,8 @@ METRICS: tuple[Metric, ...] = (
     Metric("energy_j", "wheel energy", "J", "drive", success_only=True, **_PCT),
     Metric("avoidance_activations", "avoidance activations (events)", "", "drive", margin_absolute=1.0),
 )
-DERIVED = {"avoidance_activations"}
-"""Drive metrics counted from the robot's ``events`` rather than read from a field."""
+DERIVED = {"avoidance_activations", "computation_plus_travel_s"}
+"""Drive metrics derived from other fields (the robot's ``events``; planning plus travel time) rather than read."""
 BY_NAME: Mapping[str, Metric] = {m.name: m for m in METRICS}
 
 
@@ -84,6 +88,7 @@ def plan_values(robot: Mapping[str, Any], result: Mapping[str, Any]) -> dict[str
         "max_curvature_1pm": plan.get("max_curvature_1pm"),
         "plan_clearance_m": plan.get("min_clearance_m"),
         "planning_time_s": result.get("planning_time_s"),
+        "setup_time_s": result.get("setup_time_s"),
     }
     return {k: float(v) for k, v in raw.items() if _finite(v)}
 
@@ -95,9 +100,13 @@ def plan_record(robot: Mapping[str, Any]) -> Mapping[str, Any]:
     return robot if "length_m" in robot and "reached_goal" in robot else {}
 
 
-def drive_values(robot: Mapping[str, Any], arrived: bool) -> dict[str, float]:
-    """The drive metrics of one robot; arrived-only metrics are left out for a robot that did not arrive."""
+def drive_values(robot: Mapping[str, Any], arrived: bool, result: Mapping[str, Any] | None = None) -> dict[str, float]:
+    """The drive metrics of one robot; arrived-only metrics are left out for a robot that did not arrive.
+    ``computation_plus_travel_s`` is the trial's planning time plus the robot's travel time (with ``result``)."""
     out = {}
+    plan_s, travel = (result or {}).get("planning_time_s"), robot.get("time_to_goal_s")
+    if arrived and _finite(plan_s) and _finite(travel):
+        out["computation_plus_travel_s"] = float(plan_s) + float(travel)
     if isinstance(robot.get("events"), list):  # Table 4.9 blames the avoidance turns: count them
         out["avoidance_activations"] = float(sum(e.get("kind") == "avoid_on" for e in robot["events"]))
     for m in METRICS:

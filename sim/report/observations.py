@@ -115,10 +115,14 @@ def _plan_ok(robot: Mapping[str, Any]) -> tuple[bool, str]:
 
 
 def _drive_ok(robot: Mapping[str, Any]) -> tuple[bool, str]:
-    """Whether a robot arrived, and its status as the flag when it did not."""
-    if robot.get("reached"):
-        return True, ""
-    return False, str(robot.get("status") or "did not arrive")
+    """Whether a robot arrived *clean* (``reached_clean``: at its goal without touching a shelf or another
+    robot), and why not as the flag: a robot that touched something is not a clean arrival in any claim."""
+    if not robot.get("reached"):
+        return False, str(robot.get("status") or "did not arrive")
+    shelf, other = int(robot.get("shelf_contacts") or 0), int(robot.get("robot_contacts") or 0)
+    if shelf or other:
+        return False, f"reached with contacts (shelf {shelf}, robot {other}): not reached_clean"
+    return True, ""
 
 
 def trial_observations(t: StoredTrial, layer: str) -> tuple[Outcome, list[Observation]]:
@@ -133,7 +137,7 @@ def trial_observations(t: StoredTrial, layer: str) -> tuple[Outcome, list[Observ
             values = {k: v for k, v in plan_values(r, t.result).items() if ok or not BY_NAME[k].success_only}
         else:
             ok, flag = _drive_ok(r)
-            values = drive_values(r, ok)
+            values = drive_values(r, ok, t.result)
         name = str(r.get("name"))
         obs.append(Observation(cell, unit, name, ok, flag, values))
         robots.append((name, ok))

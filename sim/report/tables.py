@@ -81,8 +81,11 @@ def outcome_table(outcomes: Sequence[Outcome], observations: Sequence[Observatio
         robots = "; ".join(f"{r} {rate(wilson(sum(v), len(v)))}" for r, v in sorted(reach.items()))
         flagged = "; ".join(f"{k} ×{n}" for k, n in sorted(flags[cell].items())) or "–"
         succ = wilson(sum(o.status == "success" for o in ran), len(ran))
-        rows.append(cell_columns(cell) + [str(len(outs)), str(len(outs) - len(ran)), rate(succ), robots, flagged])
-    return CELL_HEADER + ["n", "errors", "success rate", "reach rate per robot", "not counted (why)"], rows
+        touched = sum(n for k, n in flags[cell].items() if "reached with contacts" in k)
+        rows.append(cell_columns(cell) + [str(len(outs)), str(len(outs) - len(ran)), rate(succ), robots,
+                                          str(touched), flagged])
+    return CELL_HEADER + ["n", "errors", "success rate", "reached_clean rate per robot",
+                          "reached, but with contacts", "not counted (why)"], rows
 
 
 def metric_tables(observations: Sequence[Observation]) -> list[tuple[Cell, Table, list[str]]]:

@@ -33,6 +33,8 @@ PAIRS: tuple[tuple[str, str, tuple[str, ...], str], ...] = (
     ("length", "planned_length_m", ("planned",), "planned length"),
     ("length", "executed_length_m", ("kinematic", "physics"), "driven length"),
     ("turns", "turn_points_planned", ("planned",), "turn points (thesis counting)"),
+    ("time", "computation_plus_travel_s", ("kinematic", "physics"),
+     "computation + travel: the closest analogue of its execution time (still not MATLAB wall time)"),
     ("time", "time_to_goal_s", ("kinematic", "physics"), "travel time (sim), not the same quantity"),
     ("time", "planning_time_s", ("planned",), "planning time (computation), not the same quantity"),
 )

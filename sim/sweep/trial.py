@@ -142,7 +142,8 @@ def planned_result(plan: Any, spec: Mapping[str, Any]) -> dict[str, Any]:
     status = "success" if all(r["status"] == "success" for r in robots) else "plan_failed"
     return {"schema": trial_module.SCHEMA, "scenario": plan.scenario, "planner": plan.planner,
             "seed": int(plan.seed), "dynamics": PLAN_ONLY, "status": status,
-            "planning_time_s": float(plan.planning_time_s), "wall_time_s": float(plan.planning_time_s),
+            "planning_time_s": float(plan.planning_time_s), "setup_time_s": float(plan.setup_time_s),
+            "wall_time_s": float(plan.planning_time_s + plan.setup_time_s),
             "sim_time_s": 0.0, "sim_steps": 0, "robots": robots, "parameters": dict(plan.parameters),
             "avoidance": spec["avoidance"]}
 

@@ -100,6 +100,8 @@ class TrialResult:
     """Wall time of the stepping loop alone, without planning and scene building (not in the JSON)."""
     loop_cpu_s: float = 0.0
     """CPU time of this process in the stepping loop (steadier than wall time on a busy machine)."""
+    setup_time_s: float = 0.0
+    """The plan's one-time map set-up (grids, distance fields), reported apart from ``planning_time_s``."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -110,6 +112,7 @@ class TrialResult:
             "dynamics": self.dynamics,
             "status": self.status,
             "planning_time_s": float(self.planning_time_s),
+            "setup_time_s": float(self.setup_time_s),
             "wall_time_s": float(self.wall_time_s),
             "sim_time_s": float(self.sim_time_s),
             "sim_steps": int(self.sim_steps),
@@ -144,6 +147,7 @@ class TrialResult:
             wall_time_s=float(d.get("wall_time_s", 0.0)), sim_time_s=float(d["sim_time_s"]),
             sim_steps=int(d["sim_steps"]), robots=tuple(RobotResult.from_dict(r, status) for r in d["robots"]),
             parameters=dict(d.get("parameters", {})), message=str(d.get("message", "")),
+            setup_time_s=float(d.get("setup_time_s", 0.0)),
         )
 
     def robot(self, name: str) -> RobotResult:

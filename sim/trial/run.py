@@ -200,7 +200,7 @@ def _result(  # noqa: PLR0913
         status=status, planning_time_s=tracks.planning_time_s, wall_time_s=wall_s,
         sim_time_s=round(backend.sim_time, 9), sim_steps=backend.steps, robots=tuple(robots),
         parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
-        loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s,
+        loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s, setup_time_s=tracks.setup_time_s,
     )
 
 

@@ -19,6 +19,8 @@ def results_table(results: Sequence[TrialResult]) -> str:
         ("status", [r.status for r in results]),
         ("sim time (s)", [f"{r.sim_time_s:.1f}" for r in results]),
         ("wall time (s)", [f"{r.wall_time_s:.2f}" for r in results]),
+        ("planning time (s)", [f"{r.planning_time_s:.3f}" for r in results]),
+        ("map set-up time (s)", [f"{r.setup_time_s:.3f}" for r in results]),
     ]
     for i, name in enumerate(rb.name for rb in head.robots):
         rs = [r.robots[i] for r in results]

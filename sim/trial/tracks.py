@@ -27,6 +27,8 @@ class Tracks:
     plan: Any
     plan_dicts: list[dict[str, Any]] | None = None
     """Per robot, its plan-JSON dict (RobotPlan.to_dict); explicit paths: the path alone."""
+    setup_time_s: float = 0.0
+    """The plan's one-time map set-up (epso.planners.plan), apart from its planning time."""
 
 
 def plan_tracks(
@@ -61,4 +63,5 @@ def plan_tracks(
         float(plan.planning_time_s),
         plan,
         [r.to_dict() for r in plan.robots],
+        float(getattr(plan, "setup_time_s", 0.0)),
     )
