@@ -150,7 +150,8 @@ def explain(r: Row, detour: tuple[str, str]) -> str:
             parts.append(
                 f"length {100 * d_len:+.0f} %: the thesis' MPSO routes for robots 1 and 2 run {detour[0]} m beyond "
                 f"the 89.4 m straight line even on env3, where that line is free; ours detour {detour[1]} m under the "
-                "same reading (eq. 3.6 + 100/clearance, one update per waypoint). The readings that lengthen ours "
+                "default reading (docs/planners.md \"Readings\"; a plan parked in a shelf pocket ends short and "
+                "counts here: see \"free & reached\"). The readings that lengthen ours "
                 "(joint particles over all robots, a 150/clearance term) double the turn points and miss goals, so "
                 "they match the thesis worse overall; the thesis' route figures are not in its text, so where its "
                 "extra length goes cannot be checked"

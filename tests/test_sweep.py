@@ -85,10 +85,28 @@ def test_thesis_sweep_has_the_comparison_and_the_parameter_studies():
     by_block = {b.name: sum(t.spec["block"] == b.name for t in trials) for b in sweep.blocks}
     planners = len(sweep.blocks[0].planners)
     assert by_block == {"comparison": 3 * planners * 5 * 3, "swarm-size": 25, "bezier-points": 25,
-                        "coefficients": 20}
+                        "coefficients": 25}  # Table 4.3's four constant settings and the linear schedules
     c = [t.spec for t in trials if t.spec["block"] == "coefficients"]
-    assert {(s["params"]["planner.c1_start"], s["params"]["planner.w_start"]) for s in c} == {
-        (2.0, 0.4), (2.0, 1.2), (0.0, 0.4), (0.0, 1.2)}
+    assert {(s["params"].get("planner.c1_start"), s["params"].get("planner.w_start")) for s in c} == {
+        (2.0, 0.4), (2.0, 1.2), (0.0, 0.4), (0.0, 1.2), (None, None)}
+    assert sum(s["params"]["planner.constant_coefficients"] is False for s in c) == 5
+
+
+def test_reproduce_runs_every_reading_under_both_designs():
+    from epso.planners.readings import DEFAULT_READING, READINGS
+    from sim.sweep.reproduce import thesis_sweep
+
+    blocks = {b.name: b for b in thesis_sweep(2).blocks}
+    assert blocks["comparison-independent"].params == {"planner.swarm_stream": "own"}
+    for name in READINGS.names():
+        if name == DEFAULT_READING:
+            continue
+        shared, own = blocks[f"reading-{name}"], blocks[f"reading-{name}-independent"]
+        assert shared.params == {f"planner.{k}": v for k, v in READINGS.get(name).items()}
+        assert own.params == {**shared.params, "planner.swarm_stream": "own"}
+        assert shared.planners == ["mpso", "epso"] and shared.dynamics == ["plan", "kinematic"]
+    assert {b.name for b in thesis_sweep(2, readings=False).blocks} == {
+        "comparison", "swarm-size", "bezier-points", "coefficients", "comparison-independent"}
 
 
 def test_store_rejects_a_duplicate_key_and_keeps_rows_whole(tmp_path):

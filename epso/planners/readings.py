@@ -27,6 +27,9 @@ _reading("constant", unstated_term="constant", unstated_weight=10.74)
 _reading("none", unstated_term="none")
 _reading("hinge", unstated_term="hinge", unstated_weight=100.0, hinge_range_m=1.0)
 
+DEFAULT_READING = "weak-clearance"
+"""The reading mpso/epso run by default (epso.pso.SwarmParams' defaults): picked by the rule of docs/planners.md."""
+
 TUNED_ON_FLOORS = frozenset({"weak-clearance", "hinge"})
 """Readings whose free constant was chosen on the tuning floors (warehouse, thesis-pairs seeds 100-119)."""
 

@@ -45,3 +45,4 @@ blocks:
       - {planner.c1_start: 2.0, planner.c2_start: 0.0, planner.w_start: 1.2}
       - {planner.c1_start: 0.0, planner.c2_start: 2.0, planner.w_start: 0.4}
       - {planner.c1_start: 0.0, planner.c2_start: 2.0, planner.w_start: 1.2}
+      - {planner.constant_coefficients: false}   # the linear schedules, for the claim that they beat the constants

@@ -25,13 +25,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "reproduce",
         help="run the thesis study (models/sweeps/thesis.yaml) and write the report",
-        description="Run the thesis' comparison (env1-3 x planners x kinematic and MuJoCo) and parameter "
+        description="Run the thesis' comparison (env1-3 x planners x kinematic and MuJoCo) under every reading of "
+                    "its unstated fitness term and both designs (shared and independent swarms), and the parameter "
                     "studies (Tables 4.1-4.3, planned only) into DIR/results.sqlite, then write DIR/report.md.",
     )
     add_run_options(p)
     p.add_argument("--runs", type=run_count, default=5, help="seeds per setting (default 5, as in the thesis)")
     p.add_argument("--with-generated", action="store_true",
                    help="add the generated-floor block (models/sweeps/generalisation.yaml)")
+    p.add_argument("--readings", choices=("all", "default"), default="all",
+                   help="all (default): the comparison under every reading of the thesis' unstated fitness term "
+                        "and both designs; default: the default reading's two designs only (docs/report.md)")
     p.add_argument("--no-report", action="store_true", help="run the sweep only")
     p.add_argument("--dry-run", action="store_true", help="print the trial count and the first trials, run nothing")
     p.set_defaults(func=run)
@@ -45,13 +49,14 @@ def run(args: argparse.Namespace) -> int:
     from sim.sweep.reproduce import thesis_sweep, write_report
 
     started = time.perf_counter()
-    sweep = thesis_sweep(args.runs, args.with_generated)
+    sweep = thesis_sweep(args.runs, args.with_generated, readings=args.readings == "all")
     trials = expand(sweep)
     check_output_dir(args.out, "--out")  # a dry run says now that the real run's --out is unusable
     if args.dry_run:
         print_dry_run(sweep, trials)
         return EXIT_OK
-    command = ["reproduce", "--runs", str(args.runs), *(["--with-generated"] if args.with_generated else [])]
+    command = ["reproduce", "--runs", str(args.runs), *(["--with-generated"] if args.with_generated else []),
+               *(["--readings", "default"] if args.readings == "default" else [])]
     code, summary = run_study(sweep, trials, args, command)
     if code != EXIT_OK or args.no_report:
         return code

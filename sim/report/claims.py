@@ -57,10 +57,13 @@ class Claim(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     id: str
+    kind: Literal["compare", "trend", "setting", "safety"] = "compare"
+    """compare: candidate vs baseline planner; trend: one planner's metric against a swept parameter;
+    setting: one planner under two parameter settings; safety: no contact of the metric's kind at all."""
     candidate: str
-    baseline: str
+    baseline: str = ""
     metric: str
-    better: Literal["lower", "higher"]
+    better: Literal["lower", "higher"] = "lower"
     per: tuple[Literal["scenario", "robot"], ...] = ("scenario", "robot")
     margin: Margin | None = None
     layers: tuple[Literal["planned", "kinematic", "physics"], ...] | None = None
@@ -74,6 +77,19 @@ class Claim(BaseModel):
     """The thesis' own sentence the claim tests, verbatim."""
     by_construction: ByConstruction | None = None
     """Designs under which the outcome follows from geometry: verdict ``by construction``, not ``holds``."""
+    parameter: str | None = None
+    """trend: the swept ``planner.K`` parameter."""
+    expect: Literal["increasing", "decreasing", "flat"] | None = None
+    """trend: the metric's change over the parameter's range (flat: within ± the margin)."""
+    values: tuple[float, ...] | None = None
+    """trend: only these parameter values (e.g. Table 4.2's 100 and 200 points)."""
+    where: dict[str, float | bool | str] = Field(default_factory=dict)
+    """trend / setting: only cells whose parameters include these (e.g. ``planner.c1_start: 2.0``)."""
+    candidate_params: dict[str, float | bool | str] | None = None
+    baseline_params: dict[str, float | bool | str] | None = None
+    """setting: the parameters of the candidate's and the baseline's cells (both of planner ``candidate``)."""
+    max_rate: float = Field(default=0.2, gt=0, le=1)
+    """safety: holds when no contact is seen and the 95 % upper bound of the contact rate is under this."""
 
     @field_validator("id")
     @classmethod
@@ -93,9 +109,16 @@ class Claim(BaseModel):
 
     @model_validator(mode="after")
     def _check(self) -> Claim:
-        """Two different planners; layers where the metric exists."""
-        if self.candidate == self.baseline:
-            raise ValueError("candidate and baseline are the same planner")
+        """Two different planners (compare); what each kind needs; layers where the metric exists."""
+        if self.kind == "compare" and (not self.baseline or self.candidate == self.baseline):
+            raise ValueError("candidate and baseline are the same planner" if self.baseline else
+                             "baseline: a compare claim needs a baseline planner")
+        if self.kind == "trend" and (self.parameter is None or self.expect is None):
+            raise ValueError("a trend claim needs parameter and expect")
+        if self.kind == "setting" and (self.candidate_params is None or self.baseline_params is None):
+            raise ValueError("a setting claim needs candidate_params and baseline_params")
+        if self.kind == "safety" and self.metric not in ("robot_contacts", "shelf_contacts"):
+            raise ValueError("a safety claim's metric is robot_contacts or shelf_contacts")
         bad = set(self.layers or ()) - set(BY_NAME[self.metric].layers())
         if bad:
             raise ValueError(f"layers: {self.metric} does not exist in {sorted(bad)}")

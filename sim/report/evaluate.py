@@ -13,8 +13,9 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+from sim.report import kinds
 from sim.report.claims import Claim
 from sim.report.observations import UNCHECKED, Observation
 from sim.report.stats import Rate, wilson
@@ -104,28 +105,54 @@ def design_of(params_label: str) -> str:
     return "independent" if 'planner.swarm_stream="own"' in params_label else "shared"
 
 
+def _pending(claim: Claim, observations: Sequence[Observation]) -> list[tuple]:
+    """(group, comparison, reach candidate, reach baseline, fixed verdict or '') of every cell of the claim."""
+    if claim.kind == "compare":
+        out = []
+        for g in _groups(claim, observations):
+            comp = compare(_values(g.candidate, claim.metric), _values(g.baseline, claim.metric), claim.better)
+            out.append((g, comp, _rate(g.candidate), _rate(g.baseline), ""))
+        return out
+    nan = float("nan")
+    none = Comparison(0, 0, 0, nan, nan, nan, (nan, nan), "none", nan, nan, nan, nan)
+
+    def group(key: tuple) -> _Group:
+        return _Group(claim, key[0], key[1], key[2], key[3], (), ())
+
+    if claim.kind == "trend":
+        return [(group(k), comp, rate, rate, "") for k, comp, rate in kinds.trend_groups(claim, observations)]
+    if claim.kind == "setting":
+        return [(group(k), comp, rc, rb, "") for k, comp, rc, rb in kinds.setting_groups(claim, observations)]
+    return [(group(k), replace(none, n_candidate=r.n, mean_candidate=r.p), r, r, v)
+            for k, r, v in kinds.safety_groups(claim, observations)]
+
+
 def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> list[ClaimTest]:
     """Every claim × layer × group test; Holm-adjusted margin tests per analysis family; the verdicts."""
     pending = []
     for claim in claims:
-        for g in _groups(claim, observations):
-            comp = compare(_values(g.candidate, claim.metric), _values(g.baseline, claim.metric), claim.better)
-            margin = claim.margin_of(comp.mean_baseline)
-            pending.append((g, comp, margin, margin_tests(comp, margin), _rate(g.candidate), _rate(g.baseline)))
+        for g, comp, rc, rb, fixed in _pending(claim, observations):
+            margin = claim.margin_of(comp.mean_baseline) if claim.kind != "safety" else 0.0
+            pending.append((g, comp, margin, margin_tests(comp, margin), rc, rb, fixed))
     adj: dict[int, MarginTests] = {}
     for fam in {_analysis(g) for g, *_ in pending}:
-        idx = [i for i, (g, *_) in enumerate(pending) if _analysis(g) == fam]
+        idx = [i for i, (g, *_, fixed) in enumerate(pending) if _analysis(g) == fam and not fixed]
         adj.update(zip(idx, adjust([pending[i][3] for i in idx]), strict=True))
     out = []
-    for i, (g, comp, margin, raw, rc, rb) in enumerate(pending):
-        a = adj[i]
+    for i, (g, comp, margin, raw, rc, rb, fixed) in enumerate(pending):
+        a = adj.get(i, raw)
         design = design_of(g.context)
+        v = fixed or verdict(comp, a, rc.p, rb.p)
+        if g.claim.kind == "trend" and g.claim.expect == "flat" and not fixed:
+            v = kinds.FLAT_VERDICTS.get(v, v)
         bc = g.claim.by_construction
-        v = verdict(comp, a, rc.p, rb.p)
         if bc is not None and design in bc.designs and v != "undefined":  # fewer valid plans is not geometry
             v = BY_CONSTRUCTION
+        raw_sup = raw.superior if g.claim.kind != "safety" else (0.0 if v == "holds" else 1.0)
+        if g.claim.expect == "flat":
+            raw_sup = raw.equivalent
         out.append(ClaimTest(g.claim, g.layer, g.scenario, g.robot, g.context, rc, rb, comp, margin, a.superior,
-                             a.inferior, v, _note(g.candidate + g.baseline), a.equivalent, raw.superior, design,
+                             a.inferior, v, _note(g.candidate + g.baseline), a.equivalent, raw_sup, design,
                              _analysis(g)))
     return out
 
