@@ -1,8 +1,11 @@
-"""epso-sim bench: the JSON report's structure and sanity (not speed goals: tests check correctness).
+"""epso-sim bench: the JSON report's structure and arithmetic (tests check correctness, never timings).
 
-One ``epso-sim bench --quick --json`` run (about 10 s) feeds every test: rates positive and
-finite, every ratio computed from the printed value and baseline, the per-particle loop
-found the same best waypoints as the vectorised swarm, and the table shows the goals.
+One ``epso-sim bench --quick --json`` run (about 10 s) feeds every test: every figure has a
+finite value, a baseline and a ratio equal to value / baseline, goals are applied as stated,
+the per-particle loop found the same best waypoints as the vectorised swarm, the raw baseline
+replayed exactly the trial's physics, and the table shows the goals. No test relates two
+timings to each other (on a loaded machine any ordering of two measurements can flip); a
+figure that is a difference of timings carries its spread and a within-noise flag instead.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import contextlib
 import io
 import json
 import math
+import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -53,6 +57,10 @@ def _positive(x: float) -> bool:
     return isinstance(x, int | float) and math.isfinite(x) and x > 0
 
 
+def _finite(x: float) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+
+
 def test_schema_and_machine(report: dict) -> None:
     assert report["schema"] == 1
     assert set(SECTIONS) <= set(report)
@@ -69,7 +77,7 @@ def test_every_figure_has_a_baseline_and_a_consistent_ratio(report: dict) -> Non
         figures = report[name]["figures"]
         assert figures, name
         for f in figures:
-            assert _positive(f["value"]) and _positive(f["baseline"]), f
+            assert _finite(f["value"]) and _finite(f["baseline"]) and f["baseline"] != 0, f
             assert f["baseline_name"], f
             assert f["ratio"] == pytest.approx(f["value"] / f["baseline"], rel=1e-12), f
             if f["goal"]:
@@ -99,13 +107,35 @@ def test_speed_figures_are_measured_in_this_run(report: dict) -> None:
     for n, r in sp["loop"].items():
         assert r["robots"] == int(n) and r["sim_time_s"] == pytest.approx(sp["time_limit_s"])
         assert r["replay_final_diff_m"] == 0.0  # the raw baseline replayed exactly the trial's physics
-        assert 0.1 < r["loop_steps_per_cpu_s"] / r["raw_steps_per_cpu_s"] < 1.05  # the loop adds work, never less
-        assert r["loop_python_us_per_tick"] > 0
-        assert 10 < r["physics_us_per_robot_tick"] < 10_000
+        assert len(r["loop_cpu_s_rounds"]) == len(r["raw_cpu_s_rounds"]) == r["repeats"] == 3
+        assert r["loop_cpu_s"] == statistics.median(r["loop_cpu_s_rounds"])
+        for key in ("loop_steps_per_cpu_s", "raw_steps_per_cpu_s", "physics_us_per_robot_tick"):
+            assert _positive(r[key]), key  # a rate of one measurement is positive; relations are not tested
+        _check_difference_noise(r, "loop_python_us_per_tick")
     assert sp["twin"]["dynamics"] == "kinematic" and sp["twin"]["sim_s_per_cpu_s"] > 0
     w = sp["workers"]
     assert w["trials"] == 6 and w["wall_1_s"] > 0 and w["speedup"] == pytest.approx(w["wall_1_s"] / w["wall_2_s"])
-    assert 0 < sp["startup"]["python_pass_cpu_s"] < sp["startup"]["validate_cpu_s"]
+    assert _positive(sp["startup"]["python_pass_cpu_s"]) and _positive(sp["startup"]["validate_cpu_s"])
+
+
+def _check_difference_noise(r: dict, name: str) -> None:
+    """A difference of timings is the difference of the medians, with its rounds, noise and flag consistent."""
+    rounds, noise, within = r[f"{name}_rounds"], r[f"{name}_noise"], r[f"{name}_within_noise"]
+    assert len(rounds) == r["repeats"] and all(_finite(x) for x in rounds)
+    assert noise == pytest.approx((max(rounds) - min(rounds)) / 2)
+    assert within == (r[name] <= 0 or abs(r[name]) <= noise)
+
+
+def test_a_difference_that_noise_made_negative_is_flagged_not_refused() -> None:
+    """The arithmetic of the within-noise flag on planted timings (no clock involved)."""
+    from sim.bench.speed import difference_noise
+
+    negative = difference_noise([1.00, 1.02, 0.98], [1.01, 1.00, 1.00], 1e6 / 100, "x")
+    assert negative["x_rounds"] == pytest.approx([-100.0, 200.0, -200.0])
+    assert negative["x_noise"] == pytest.approx(200.0) and negative["x_within_noise"]
+    clear = difference_noise([2.0, 2.1, 2.05], [1.0, 1.0, 1.01], 1.0, "x")
+    assert not clear["x_within_noise"] and clear["x_noise"] == pytest.approx(0.05)
+    assert difference_noise([1.0], [2.0], 1.0, "x")["x_noise"] is None
 
 
 def test_planning_loop_baseline_is_the_same_search(report: dict) -> None:
@@ -149,7 +179,6 @@ def test_trial_loop_against_raw_steps_of_the_same_model(report: dict) -> None:
     for key in ("loop_steps_per_cpu_s", "raw_sensors_per_cpu_s", "raw_control_rate_per_cpu_s",
                 "raw_physics_per_cpu_s", "raw_control_rate_per_wall_s", "wall_s", "loop_wall_s"):
         assert _positive(t[key]), key
-    assert t["loop_wall_s"] < t["wall_s"]
     by_base = {f["baseline_name"]: f for f in t["figures"]}
     goal = by_base[f"same controls, rays every {CONTROL_SUBSTEPS}"]
     assert goal["value"] == t["loop_steps_per_cpu_s"] and goal["baseline"] == t["raw_control_rate_per_cpu_s"]
@@ -164,7 +193,7 @@ def test_recording_overhead_and_file(report: dict) -> None:
     assert r["overhead_record_vs_none"] == pytest.approx(w["record"] / w["none"] - 1, abs=2e-3)
     assert r["file_bytes"] > 10_000 and r["recorded_steps"] > 0
     assert r["bytes_per_recorded_step"] == pytest.approx(r["file_bytes"] / r["recorded_steps"], abs=0.1)
-    assert 0 < r["recorder_own_share_of_wall"] < 1
+    assert _finite(r["recorder_own_share_of_wall"]) and r["recorder_own_share_of_wall"] >= 0
     assert len(r["wall_s_all"]["record"]) == r["repeats"] == 3
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from sim.bench.common import PLANNING_SHARE_GOAL, PSO_PLANNERS
@@ -21,6 +21,8 @@ class Figure:
     goal: str = ""
     """'>= X' or '<= X' on the ratio; empty when the figure has no goal."""
     met: bool | None = None
+    note: str = ""
+    """Caveat printed beside the figure, e.g. 'within noise' for a difference of timings."""
 
 
 def figure(
@@ -114,8 +116,11 @@ def speed_figures(sp: dict[str, Any]) -> list[Figure]:
                           "same controls, raw mj_step"))
     for n, r in loop.items():
         per_tick = 1e6 * r["substeps"] / r["raw_steps_per_cpu_s"]
-        out.append(figure(f"loop Python per tick, {n}", r["loop_python_us_per_tick"], "us", per_tick,
-                          "raw physics per tick"))
+        f = figure(f"loop Python per tick, {n}", r["loop_python_us_per_tick"], "us", per_tick, "raw physics per tick")
+        noise = r.get("loop_python_us_per_tick_noise")
+        if r.get("loop_python_us_per_tick_within_noise"):
+            f = replace(f, note=f"within noise (±{noise:.3g} us over rounds)" if noise is not None else "within noise")
+        out.append(f)
     one = loop["1"]["physics_us_per_robot_tick"]
     for n, r in loop.items():
         out.append(figure(f"physics per robot-tick, {n}", r["physics_us_per_robot_tick"], "us", one, "1 robot"))

@@ -154,6 +154,7 @@ def format_report(report: dict[str, Any]) -> str:
             lines.append(
                 f"  {f['name']:<28} {_num(f['value']):>12} {f['unit']:<8} {_num(f['baseline']):>12}  "
                 f"{f['baseline_name']:<30} {_ratio(f['ratio']):>8} {f['goal']:>7}  {met}"
+                + (f"  [{f['note']}]" if f.get("note") else "")
             )
         lines.extend(_notes(name, sec))
     return "\n".join(lines)

@@ -67,17 +67,35 @@ def loop_vs_raw(  # noqa: PLR0913
             raw_cpu.append(raw.cpu_s)
     cpu = statistics.median(loop_cpu)
     out = {"robots": robots, "dynamics": dynamics, "sim_time_s": r.sim_time_s, "loop_cpu_s": cpu,
+           "loop_cpu_s_rounds": loop_cpu,
            "sim_s_per_cpu_s": r.sim_time_s / max(cpu, 1e-9), "repeats": len(loop_cpu)}
     if dynamics == "mujoco":
         final = np.array([rb.final_position for rb in r.robots])
         phys = step_rate(scene, raw_steps, 0)
         raw_s = statistics.median(raw_cpu)
         raw_rate = raw.steps / max(raw_s, 1e-9)
+        ticks = max(raw.steps // substeps, 1)
         out.update(loop_steps_per_cpu_s=r.sim_steps / max(cpu, 1e-9), raw_steps_per_cpu_s=raw_rate,
                    raw_sim_s_per_cpu_s=raw_rate * h, replay_final_diff_m=float(np.abs(raw.final_xy - final).max()),
-                   loop_python_us_per_tick=1e6 * (cpu - raw_s) / max(raw.steps // substeps, 1),
+                   raw_cpu_s_rounds=raw_cpu, loop_python_us_per_tick=1e6 * (cpu - raw_s) / ticks,
                    physics_us_per_robot_tick=1e6 * substeps / phys.cpu / robots, substeps=substeps)
+        out.update(difference_noise(loop_cpu, raw_cpu, 1e6 / ticks, "loop_python_us_per_tick"))
     return out
+
+
+def difference_noise(a: list[float], b: list[float], scale: float, name: str) -> dict[str, Any]:
+    """The noise of a figure that is a difference of two timings (median(a) - median(b), times ``scale``).
+
+    Each round's difference is kept; the noise is half their range, or, with one round, the
+    larger of the two timings' own spreads (unknown: None). A figure whose magnitude does not
+    clear its noise (or that is not positive, as an overhead must be) is flagged
+    ``<name>_within_noise``: it is reported as measured, never trusted for its sign.
+    """
+    rounds = [scale * (x - y) for x, y in zip(a, b, strict=True)]
+    value = scale * (statistics.median(a) - statistics.median(b))
+    noise = (max(rounds) - min(rounds)) / 2 if len(rounds) > 1 else None
+    within = value <= 0 or (noise is not None and abs(value) <= noise)
+    return {f"{name}_rounds": rounds, f"{name}_noise": noise, f"{name}_within_noise": within}
 
 
 def child_seconds(args: tuple[str, ...], runs: int) -> float:
