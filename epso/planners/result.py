@@ -17,6 +17,7 @@ import numpy as np
 from epso import metrics
 from epso.errors import ParameterError
 from epso.scenario import Scenario
+from epso.versions import dependency_versions
 
 SCHEMA = 1
 
@@ -162,6 +163,7 @@ class Plan:
             "planning_time_s": float(self.planning_time_s),
             "parameters": dict(self.parameters),
             "robots": [r.to_dict() for r in self.robots],
+            "versions": dependency_versions(),
         }
 
     def to_json(self, indent: int | None = None) -> str:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from sim.cli.args import EXIT_OK, check_output_dir
 from sim.cli.sweep import add_run_options, print_dry_run, run_study
@@ -37,6 +38,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+def warn_if_off_lock(lock: Path | None = None) -> None:
+    """Say on stderr when the installed result dependencies differ from requirements.lock (numbers move)."""
+    from epso.versions import LOCK_FILE, lock_differences
+
+    lock = LOCK_FILE if lock is None else lock
+    differ = lock_differences(lock)
+    if differ:
+        print(f"reproduce: note: installed versions differ from {lock.name}: {', '.join(differ)}; results "
+              f"may differ from the goldens by ulps (pip install -c {lock.name} -e . for the tested set)",
+              file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     """Sweep, then report when the sweep is complete."""
     import time
@@ -52,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
         print_dry_run(sweep, trials)
         return EXIT_OK
     command = ["reproduce", "--runs", str(args.runs), *(["--with-generated"] if args.with_generated else [])]
+    warn_if_off_lock()
     code, summary = run_study(sweep, trials, args, command)
     if code != EXIT_OK or args.no_report:
         return code

@@ -73,10 +73,24 @@ def _header(d: ReportData) -> list[str]:
            "The store's meta table does not record the command that wrote it.",
            f"Claims: `{shown_path(d.claims_path)}`. Project versions: {', '.join(versions)}; "
            f"commits: {', '.join(commits)}.",
+           *_versions_lines(d),
            "Every number below is computed from the store by that command.", ""]
     if meta.get("created_at"):
         out.insert(4, f"Sweep created at {_utc(meta['created_at'])}.")
     return out
+
+
+def _versions_lines(d: ReportData) -> list[str]:
+    """The dependency versions the trials ran on; a warning when the store mixes sets."""
+    from epso.versions import describe
+
+    sets = sorted({describe(t.versions) if t.versions else "not recorded" for t in d.store.trials})
+    if len(sets) == 1:
+        return [f"Dependencies: {sets[0]}."]
+    counts = {s: sum((describe(t.versions) if t.versions else "not recorded") == s for t in d.store.trials)
+              for s in sets}
+    listed = "; ".join(f"{s} ({n} trials)" for s, n in counts.items())
+    return [f"**Warning: the store mixes dependency versions** (numbers may differ by ulps between them): {listed}."]
 
 
 def _utc(stamp: str) -> str:

@@ -9,6 +9,7 @@ the trials whose keys are not in the store.
 
 from __future__ import annotations
 
+import json
 import shlex
 import signal
 import subprocess
@@ -21,6 +22,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from epso import __version__
+from epso.versions import dependency_versions
 from sim.sweep.executor import ExecutorOptions, WorkerLost, make_executor
 from sim.sweep.expand import Trial, canonical_json, group_trials
 from sim.sweep.store import (
@@ -182,12 +184,18 @@ def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[Out
     return stop.signal if (queue or in_flight) else None
 
 
+def _versions_json(o: Outcome) -> str:
+    """The dependency versions of the worker that ran the trial (from its result), else the driver's."""
+    versions = json.loads(o.result).get("versions") if o.result else None
+    return canonical_json(versions or dependency_versions())
+
+
 def _store(conn: Any, t: Trial, o: Outcome, sweep: str, commit: str | None, counts: dict, bar: Any) -> None:
     """Commit one trial (its own transaction) and advance the bar."""
     insert_trial(conn, {
         "key": t.key, "sweep": sweep, "spec": canonical_json(t.spec), "status": o.status, "result": o.result,
         "error": o.error, "started_at": o.started_at, "finished_at": o.finished_at, "host": o.host,
-        "worker": o.worker, "git_commit": commit, "version": __version__,
+        "worker": o.worker, "git_commit": commit, "version": __version__, "versions": _versions_json(o),
     })
     counts["stored"] += 1
     counts["cpu_s"] += o.cpu_s

@@ -25,12 +25,15 @@ CREATE TABLE IF NOT EXISTS trials (
   status TEXT NOT NULL,
   result TEXT,
   error TEXT,
-  started_at REAL, finished_at REAL, host TEXT, worker TEXT, git_commit TEXT, version TEXT
+  started_at REAL, finished_at REAL, host TEXT, worker TEXT, git_commit TEXT, version TEXT,
+  versions TEXT
 );
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
 """
 COLUMNS = ("key", "sweep", "spec", "status", "result", "error", "started_at", "finished_at",
-           "host", "worker", "git_commit", "version")
+           "host", "worker", "git_commit", "version", "versions")
+"""``versions``: JSON of the dependency versions the trial ran on (epso.versions); NULL in stores
+written before it was recorded (the column is added when such a store is opened for writing)."""
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,7 @@ class StoredTrial:
     worker: str | None
     git_commit: str | None
     version: str | None
+    versions: dict[str, str] | None = None
 
 
 def store_path(path: str | Path) -> Path:
@@ -68,7 +72,14 @@ def open_store(path: str | Path, create: bool = False) -> sqlite3.Connection:
     conn.execute("PRAGMA synchronous=FULL")
     if create:
         conn.executescript(SCHEMA)
+        if "versions" not in _columns(conn):
+            conn.execute("ALTER TABLE trials ADD COLUMN versions TEXT")
     return conn
+
+
+def _columns(conn: sqlite3.Connection) -> set[str]:
+    """Column names of the trials table (older stores lack ``versions``)."""
+    return {row[1] for row in conn.execute("PRAGMA table_info(trials)")}
 
 
 def write_meta(conn: sqlite3.Connection, values: Mapping[str, str]) -> None:
@@ -125,7 +136,9 @@ def read_trials(path: str | Path, statuses: Iterable[str] | None = None) -> list
     """Every trial in the store of DIR (optionally only some statuses), in insertion order."""
     conn = open_store(path)
     try:
-        rows = conn.execute(f"SELECT {', '.join(COLUMNS)} FROM trials ORDER BY rowid").fetchall()
+        present = _columns(conn)
+        select = ", ".join(c if c in present else f"NULL AS {c}" for c in COLUMNS)
+        rows = conn.execute(f"SELECT {select} FROM trials ORDER BY rowid").fetchall()
     finally:
         conn.close()
     wanted = set(statuses) if statuses is not None else None
@@ -137,6 +150,7 @@ def _stored(row: tuple) -> StoredTrial:
     d = dict(zip(COLUMNS, row, strict=True))
     d["spec"] = json.loads(d["spec"])
     d["result"] = json.loads(d["result"]) if d["result"] is not None else None
+    d["versions"] = json.loads(d["versions"]) if d["versions"] is not None else None
     return StoredTrial(**d)
 
 

@@ -22,6 +22,7 @@ from typing import Any
 import epso.planners as planners
 import sim.trial as trial_module
 from epso.scenario import Scenario, load_scenario, parse_scenario
+from epso.versions import dependency_versions
 from sim.sweep.expand import Trial
 from sim.sweep.schema import PLAN_ONLY
 
@@ -144,7 +145,7 @@ def planned_result(plan: Any, spec: Mapping[str, Any]) -> dict[str, Any]:
             "seed": int(plan.seed), "dynamics": PLAN_ONLY, "status": status,
             "planning_time_s": float(plan.planning_time_s), "wall_time_s": float(plan.planning_time_s),
             "sim_time_s": 0.0, "sim_steps": 0, "robots": robots, "parameters": dict(plan.parameters),
-            "avoidance": spec["avoidance"]}
+            "avoidance": spec["avoidance"], "versions": dependency_versions()}
 
 
 def _error(t: Trial, exc: BaseException, started: float) -> Outcome:

@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from epso.versions import dependency_versions
+
 SCHEMA = 1
 STATUSES = ("success", "collision", "timeout", "stuck", "unstable", "plan_failed")
 ROBOT_STATUSES = ("success", "collision", "stuck", "plan_failed", "timeout", "unstable")
@@ -100,6 +102,8 @@ class TrialResult:
     """Wall time of the stepping loop alone, without planning and scene building (not in the JSON)."""
     loop_cpu_s: float = 0.0
     """CPU time of this process in the stepping loop (steadier than wall time on a busy machine)."""
+    versions: dict[str, str] | None = None
+    """The dependency versions the result was made with (None: this process's, filled in to_dict)."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -117,6 +121,7 @@ class TrialResult:
             "sum_of_travel_s": self.sum_of_travel_s,
             "robots": [r.to_dict() for r in self.robots],
             "parameters": self.parameters,
+            "versions": dict(self.versions) if self.versions is not None else dependency_versions(),
         }
 
     @property
@@ -144,6 +149,7 @@ class TrialResult:
             wall_time_s=float(d.get("wall_time_s", 0.0)), sim_time_s=float(d["sim_time_s"]),
             sim_steps=int(d["sim_steps"]), robots=tuple(RobotResult.from_dict(r, status) for r in d["robots"]),
             parameters=dict(d.get("parameters", {})), message=str(d.get("message", "")),
+            versions=dict(d.get("versions", {})),
         )
 
     def robot(self, name: str) -> RobotResult:
