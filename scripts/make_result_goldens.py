@@ -8,7 +8,8 @@ documented behaviour change (a planner, controller, avoidance or metric change t
 describe, or a new result field), and only in a commit whose message says so and why, e.g.
 "Regenerate result goldens: result.json gains per-robot status". A refactor must not need it.
 
-``--check`` writes nothing and exits 1 if any golden differs (what the test does, for all seeds).
+``--check`` writes nothing and exits 1 if any golden fails golden_results.compare (what the test
+does, for all seeds; ``--exact`` demands byte identity, as ``pytest --exact-goldens``).
 ``--drift`` writes nothing and says how far each differing case moved: whether every status is
 the same, and the largest absolute difference of any number in the result (with its key), so a
 numerics change (a compiled kernel, a reordered sum) can be judged before regenerating.
@@ -24,7 +25,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from golden_results import GOLDEN_DIR, all_cases, run_case  # noqa: E402
+from golden_results import GOLDEN_DIR, all_cases, compare, run_case  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,21 +33,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", default="", help="only cases whose name contains this")
     ap.add_argument("--check", action="store_true", help="compare instead of writing")
     ap.add_argument("--drift", action="store_true", help="compare numerically instead of writing")
+    ap.add_argument("--exact", action="store_true", help="with --check: byte identity, not the tolerances")
     args = ap.parse_args(argv)
     GOLDEN_DIR.mkdir(parents=True, exist_ok=True)
-    differ = 0
+    differ = failing = 0
     cases = [c for c in all_cases() if args.only in c.name]
     for i, case in enumerate(cases, 1):
         text = run_case(case)
         old = case.path.read_text() if case.path.is_file() else None
         same = old == text
+        problems = [] if old is None else compare(case, old, text, exact=args.exact)
         differ += not same
+        failing += bool(problems)
+        state = "same" if same else "new" if old is None else "FAILS" if problems else "within tolerance"
         note = "" if same or old is None or not args.drift else " " + drift(json.loads(old), json.loads(text))
-        print(f"[{i}/{len(cases)}] {case.name}: {'same' if same else 'DIFFERS' if old else 'new'}{note}", flush=True)
+        if problems and (args.check or args.drift):
+            note += f" [{problems[0]}{f' +{len(problems) - 1}' if len(problems) > 1 else ''}]"
+        print(f"[{i}/{len(cases)}] {case.name}: {state}{note}", flush=True)
         if not (args.check or args.drift) and not same:
             case.path.write_text(text)
-    print(f"{differ} of {len(cases)} differ{'ed' if not args.check else ''}")
-    return 1 if (args.check or args.drift) and differ else 0
+    print(f"{differ} of {len(cases)} differ{'ed' if not (args.check or args.drift) else ''} byte-wise; "
+          f"{failing} fail the comparison")
+    return 1 if (args.check or args.drift) and failing else 0
 
 
 def _leaves(x: Any, key: str = "") -> dict[str, Any]:

@@ -18,9 +18,21 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         default=False,
         help="rewrite the reference images in tests/golden/ from the current renders",
     )
+    parser.addoption(
+        "--exact-goldens",
+        action="store_true",
+        default=False,
+        help="result goldens must be byte-identical (for refactors that promise it); also EPSO_EXACT_GOLDENS=1",
+    )
 
 
 @pytest.fixture
 def update_goldens(request: pytest.FixtureRequest) -> bool:
     """True when the run was asked to rewrite golden images (never done otherwise)."""
     return bool(request.config.getoption("--update-goldens"))
+
+
+@pytest.fixture
+def exact_goldens(request: pytest.FixtureRequest) -> bool:
+    """True when result goldens must match byte for byte (--exact-goldens or EPSO_EXACT_GOLDENS=1)."""
+    return bool(request.config.getoption("--exact-goldens")) or os.environ.get("EPSO_EXACT_GOLDENS") == "1"

@@ -2,8 +2,16 @@
 
 Every thesis map x planner x seed 0-2 x dynamics x avoidance mode, plus the hidden-style
 cases of tests/test_trial.py (head-on swap, x-crossing, wall drive, injected NaN, timeout).
-A case's golden is its result JSON with ``wall_time_s`` and ``planning_time_s`` removed,
-written compactly (no spaces) in the result's own key order, so a comparison is byte-for-byte.
+A case's golden is its result JSON with ``wall_time_s``, ``planning_time_s`` and the
+``versions`` block removed, written compactly (no spaces) in the result's own key order.
+
+``compare`` is how a golden is judged (docs/design.md "Goldens"): strings, booleans, integers
+(statuses, reasons, event kinds, contact and turn counts) and the JSON's shape exactly; floats
+within what the physics allows across dependency versions (relative ``KINEMATIC_RTOL`` for the
+twin, ``MUJOCO_RTOL`` under MuJoCo, never looser than that absolute below 1); the CHAOTIC cases
+(robots pushing each other for a minute, where an ulp grows into seconds) compare only the
+statuses and each robot's first contact (time and place). ``exact=True`` is byte identity, for
+refactors that promise it (``pytest --exact-goldens`` or ``EPSO_EXACT_GOLDENS=1``).
 """
 
 from __future__ import annotations
@@ -26,6 +34,25 @@ SEEDS = (0, 1, 2)
 DYNAMICS = ("mujoco", "kinematic")
 AVOIDANCE = ("yield", "thesis", "none")
 TIMINGS = ("wall_time_s", "planning_time_s")
+UNSTABLE = (*TIMINGS, "versions")
+"""Keys dropped from a golden: timings, and the dependency versions (they name the machine's set)."""
+KINEMATIC_RTOL = 1e-8
+"""The twin's numbers moved by up to 3.6e-9 relative from numpy 2.x to 2.4.6 (min_clearance_m of
+thesis-env2 epso-safe: a sum over thousands of ticks of sin/cos that SVML rounds differently)."""
+MUJOCO_RTOL = 1e-6
+"""Non-chaotic MuJoCo cases moved by up to 6.8e-7 relative (mujoco 4.2.0 against the previous set)."""
+ROUNDED_QUANTUM = 1e-4
+"""Trajectory points and event places are rounded to 4 decimals: a tiny move can flip the last digit."""
+CHAOTIC: frozenset[str] = frozenset({
+    "case-head-on-swap-none",
+    "thesis-env2-epso-s0-mujoco-none", "thesis-env2-epso-s0-mujoco-thesis", "thesis-env2-epso-s1-mujoco-none",
+    "thesis-env2-mpso-s1-mujoco-none", "thesis-env2-mpso-s1-mujoco-thesis",
+    "thesis-env3-epso-s0-mujoco-thesis", "thesis-env3-mpso-s0-mujoco-none", "thesis-env3-mpso-s0-mujoco-thesis",
+})
+"""MuJoCo cases where robots push each other after a first robot contact (no avoidance, or the
+thesis' reactive mode) and ulps grow chaotically: the regeneration against mujoco 4.2.0 moved them
+by 3.9e-4 to 2e-2 relative or changed their later event lists (statuses and first contacts held).
+They compare statuses and each robot's first contact only; tests check each has a robot contact."""
 
 EASY = {
     "name": "easy",
@@ -172,6 +199,53 @@ def run_case(case: Case) -> str:
         finally:
             os.chdir(cwd)
     d = result.to_dict()
-    for key in TIMINGS:
+    for key in UNSTABLE:
         d.pop(key, None)
     return json.dumps(d, separators=(",", ":")) + "\n"
+
+
+def compare(case: Case, expected: str, got: str, *, exact: bool = False) -> list[str]:
+    """Why ``got`` does not match the golden text ``expected`` (empty: it matches); see the module doc."""
+    if got == expected:
+        return []
+    if exact:
+        return ["not byte-identical (exact mode)"]
+    old, new = json.loads(expected), json.loads(got)
+    if case.name in CHAOTIC:
+        return _compare_chaotic(_outline(old), _outline(new))
+    rtol = KINEMATIC_RTOL if dict(case.kwargs).get("dynamics") == "kinematic" else MUJOCO_RTOL
+    return _compare_values(old, new, rtol, "")
+
+
+def _compare_values(a: Any, b: Any, rtol: float, key: str) -> list[str]:
+    """Recursive comparison: shape and non-floats exactly, floats within ``rtol`` (absolute below 1)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        if list(a) != list(b):
+            return [f"{key or '.'}: keys differ ({sorted(set(a) ^ set(b))})"]
+        return [p for k in a for p in _compare_values(a[k], b[k], rtol, f"{key}.{k}" if key else k)]
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [f"{key}: length {len(a)} -> {len(b)}"]
+        pairs = enumerate(zip(a, b, strict=True))
+        return [p for i, (x, y) in pairs for p in _compare_values(x, y, rtol, f"{key}[{i}]")]
+    if isinstance(a, float) and isinstance(b, float):
+        quantum = ROUNDED_QUANTUM if ("trajectory" in key or ".xy[" in key) else 0.0
+        if abs(a - b) <= rtol * max(abs(a), abs(b), 1.0) + quantum * (1 + 1e-9):
+            return []
+        return [f"{key}: {a!r} -> {b!r} (beyond {rtol:g})"]
+    if type(a) is not type(b) or a != b:
+        return [f"{key}: {a!r} -> {b!r}"]
+    return []
+
+
+def _outline(d: dict) -> dict:
+    """What a chaotic case keeps: statuses and each robot's first contact (time, place, with)."""
+    def first_contact(r: dict) -> Any:
+        return next(({k: e.get(k) for k in ("t", "xy", "with")} for e in r["events"] if e["kind"] == "contact"), None)
+
+    robots = [{"name": r["name"], "status": r["status"], "first_contact": first_contact(r)} for r in d["robots"]]
+    return {"status": d["status"], "robots": robots}
+
+
+def _compare_chaotic(a: dict, b: dict) -> list[str]:
+    return _compare_values(a, b, MUJOCO_RTOL, "")

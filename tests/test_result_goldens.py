@@ -1,16 +1,21 @@
-"""Result JSON stays byte-identical: every golden case of tests/golden_results.py, re-run.
+"""Result JSON matches its golden: every golden case of tests/golden_results.py, re-run.
 
 The default run covers seed 0 of every (map, planner) in one avoidance mode per dynamics (a
 Latin square: every map and planner meets every mode in both dynamics) plus the hidden-style
 cases (about 30 s on 2 cores); the rest, every seed and mode, is marked slow.
+The comparison is golden_results.compare: statuses, reasons, event kinds and counts exactly,
+numbers within what physics allows across dependency versions; ``--exact-goldens`` (or
+EPSO_EXACT_GOLDENS=1) demands byte identity, for refactors that promise it.
 A difference means a behaviour change: fix it, or regenerate with scripts/make_result_goldens.py
 in a commit that says which documented change it is.
 """
 
 from __future__ import annotations
 
+import json
+
 import pytest
-from golden_results import all_cases, run_case
+from golden_results import CHAOTIC, all_cases, compare, run_case
 
 CASES = all_cases()
 
@@ -20,16 +25,12 @@ def _param(case):
 
 
 @pytest.mark.parametrize("case", [_param(c) for c in CASES])
-def test_result_json_matches_its_golden(case):
+def test_result_json_matches_its_golden(case, exact_goldens: bool):
     assert case.path.is_file(), f"missing golden {case.path.name}: run scripts/make_result_goldens.py"
-    expected = case.path.read_text()
-    got = run_case(case)
-    if got != expected:
-        import json
-
-        old, new = json.loads(expected), json.loads(got)
-        diffs = [k for k in old if old.get(k) != new.get(k)] + [k for k in new if k not in old]
-        pytest.fail(f"{case.name}: result JSON differs from its golden in {diffs}")
+    problems = compare(case, case.path.read_text(), run_case(case), exact=exact_goldens)
+    if problems:
+        more = f" (and {len(problems) - 5} more)" if len(problems) > 5 else ""
+        pytest.fail(f"{case.name}: result differs from its golden: {'; '.join(problems[:5])}{more}")
 
 
 def test_the_golden_set_covers_every_combination():
@@ -38,5 +39,62 @@ def test_the_golden_set_covers_every_combination():
     fast = [c for c in CASES if not c.slow and isinstance(c.scenario, str)]
     assert len(fast) == 9 + 9
     assert {dict(c.kwargs)["avoidance"] for c in fast} == {"yield", "thesis", "none"}
+    assert CHAOTIC <= names, "every chaotic case is a golden case"
+    for c in CASES:
+        if c.name in CHAOTIC:  # only pushing robots may be compared loosely
+            d = json.loads(c.path.read_text())
+            assert d["dynamics"] == "mujoco" and any(r["robot_contacts"] > 0 for r in d["robots"]), c.name
     for c in CASES:
         assert c.path.is_file(), c.name
+
+
+def _planted(case, mutate) -> str:
+    d = json.loads(case.path.read_text())
+    mutate(d)
+    return json.dumps(d, separators=(",", ":")) + "\n"
+
+
+@pytest.mark.parametrize("name", ["thesis-env1-mpso-s0-mujoco-yield", "thesis-env1-epso-s0-kinematic-yield"])
+def test_a_tiny_numeric_change_passes_by_default_and_fails_exact(name):
+    case = next(c for c in CASES if c.name == name)
+    golden = case.path.read_text()
+
+    def nudge(d):
+        d["robots"][0]["executed_length_m"] *= 1 + 1e-12
+
+    planted = _planted(case, nudge)
+    assert planted != golden
+    assert compare(case, golden, planted) == []
+    assert compare(case, golden, planted, exact=True)
+
+
+@pytest.mark.parametrize("name", ["thesis-env1-mpso-s0-mujoco-yield", "thesis-env1-epso-s0-kinematic-yield"])
+def test_a_status_change_or_a_real_numeric_change_fails_both_modes(name):
+    case = next(c for c in CASES if c.name == name)
+    golden = case.path.read_text()
+
+    def fail_robot(d):
+        d["robots"][0]["status"] = "collision"
+
+    def lengthen(d):
+        d["robots"][0]["executed_length_m"] *= 1 + 1e-4
+
+    for mutate in (fail_robot, lengthen):
+        planted = _planted(case, mutate)
+        assert compare(case, golden, planted), mutate.__name__
+        assert compare(case, golden, planted, exact=True), mutate.__name__
+
+
+def test_a_chaotic_case_still_fails_on_its_status_and_first_contact():
+    case = next(c for c in CASES if c.name == sorted(CHAOTIC)[0])
+    golden = case.path.read_text()
+
+    def later_first_contact(d):
+        robot = next(r for r in d["robots"] if any(e["kind"] == "contact" for e in r["events"]))
+        next(e for e in robot["events"] if e["kind"] == "contact")["t"] += 0.04
+
+    def status(d):
+        d["status"] = "success" if d["status"] != "success" else "collision"
+
+    for mutate in (later_first_contact, status):
+        assert compare(case, golden, _planted(case, mutate)), mutate.__name__
