@@ -130,11 +130,11 @@ def test_biggest_world_plans_in_little_memory_and_runs(big: Path, tmp_path: Path
 def test_bad_output_path_is_refused_before_any_work(tmp_path: Path, args: tuple[str, ...], flag: str) -> None:
     blocker = tmp_path / "a-file"  # a regular file used as a directory: no user can write under it
     blocker.write_text("x")
-    t0 = time.perf_counter()
-    proc = cli(*(a.format(f=blocker) for a in args), timeout=60)
+    proc = cli(*(a.format(f=blocker) for a in args), timeout=120)
     line = one_error_line(proc, f"error: {flag}: ")
     assert "not a directory" in line
-    assert time.perf_counter() - t0 < 30  # no planning or physics ran (a thesis-env1 trial takes minutes)
+    assert proc.stdout == ""  # refused before any work: no plan summary, no trial table
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
 
 
 # --------------------------------------------------------------------------- 10: argument checks

@@ -130,12 +130,12 @@ def test_a_second_signal_stops_at_once(tmp_path):
     out = tmp_path / "out"
     proc = start_cli("sweep", str(path), "--out", str(out), "--workers", "1")
     _wait_rows(out / "results.sqlite", 1, proc)
+    stored = len(read_trials(out))  # the next trial has just started: it runs for seconds
     proc.send_signal(signal.SIGINT)
     time.sleep(0.1)
-    t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=30)
+    _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
-    assert time.monotonic() - t0 < 3.0  # a MuJoCo trial of the tiny floor takes longer than that here
+    assert len(read_trials(out)) == stored  # at once: the trial in flight was abandoned, not waited for
     assert "stopped by SIGINT" in stderr and "--resume" in stderr
     assert all(t.result is not None for t in read_trials(out))

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -115,8 +114,11 @@ def test_thesis_maps_are_reachable(name: str) -> None:
     assert unreachable_robots(load_scenario(name)) == []
 
 
-def test_check_stays_fast_on_a_500_m_world() -> None:
-    big = {**BASE, "name": "big", "world": {"width": 500, "height": 500}, "obstacles": []}
-    t0 = time.perf_counter()
-    assert unreachable_robots(scenario_from_dict(big)) == []
-    assert time.perf_counter() - t0 < 10.0
+def test_check_stays_bounded_on_a_500_m_world() -> None:
+    """The check coarsens its raster on huge worlds (at most MAX_CHECK_CELLS cells), so it stays cheap."""
+    from epso.reachability import MAX_CHECK_CELLS, check_resolution
+
+    big = scenario_from_dict({**BASE, "name": "big", "world": {"width": 500, "height": 500}, "obstacles": []})
+    res = check_resolution(big.world)
+    assert res > 0.1 and (500 / res) ** 2 <= MAX_CHECK_CELLS * 1.0001
+    assert unreachable_robots(big) == []
