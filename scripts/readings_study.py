@@ -91,7 +91,8 @@ def measure(name: str, seeds: int, floors: int) -> ReadingRow:
 
 def floor_share(family: str, seeds: range, params: dict) -> float:
     """Share of robots whose mpso plan (seed 0) reaches the goal on the family's floors ``seeds``."""
-    return float(np.mean([r.reached_goal for s in seeds for r in plan(generate(family, s), "mpso", 0, **params).robots]))
+    plans = [plan(generate(family, s), "mpso", 0, **params) for s in seeds]
+    return float(np.mean([r.reached_goal for p in plans for r in p.robots]))
 
 
 def choose(rows: list[ReadingRow]) -> tuple[str, str]:

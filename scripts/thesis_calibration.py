@@ -245,7 +245,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--out", default=str(ROOT / "docs" / "thesis-calibration.md"))
     ap.add_argument("--check", action="store_true",
-                    help="fail (exit 1) if --out differs from the code's figures (planning times aside: they are wall time)")
+                    help="fail (exit 1) if --out differs from the code's figures (planning times aside: wall time)")
     args = ap.parse_args(argv)
     if args.seeds < 2:
         print("error: --seeds: need at least 2 for a standard deviation", file=sys.stderr)

@@ -22,7 +22,7 @@ from sim.report.claims import load_claims
 from sim.report.figures import SIZE_PX
 from sim.report.stats import summarize, wilson
 from sim.report.thesis import load_reference, own_tests
-from sim.report.verdicts import compare, holm, margin_tests, overall, verdict
+from sim.report.verdicts import compare, holm, margin_tests, verdict
 from sim.report.write import build_report, write_report
 
 SEEDS = (0, 1, 2)

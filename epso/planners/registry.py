@@ -58,6 +58,7 @@ class Planner(ABC):
     def prepare_map(self, scenario: Scenario) -> None:
         """Build the one-time map set-up a plan on ``scenario`` needs (grids, distance fields), cached in the
         process; ``plan`` times it as ``setup_time_s``, apart from the planner's own ``planning_time_s``."""
+        return None  # a planner without map data to build
 
     @abstractmethod
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:

@@ -60,7 +60,7 @@ def with_analyses(sweep: Sweep, readings: bool = True) -> Sweep:
             blocks.append(base.model_copy(update={
                 **pair, "name": f"reading-{name}{suffix}", "params": {**params, **extra},
                 "dynamics": list(LIGHT_DYNAMICS),
-                "description": f"the comparison under the {name} reading, {'independent' if extra else 'shared'} design"}))
+                "description": f"the comparison, {name} reading, {'independent' if extra else 'shared'} design"}))
     blocks = [BlockModel.model_validate(b.model_dump()) for b in blocks]
     text = sweep.text + "\n# --- analysis blocks (sim.sweep.reproduce.with_analyses): " + ", ".join(
         b.name for b in blocks) + "\n"
