@@ -21,7 +21,9 @@ from sim.sweep.store import read_trials
 def trial_length(result: dict) -> float | None:
     """Mean planned length over the trial's robots (None without a result)."""
     robots = (result or {}).get("robots") or []
-    lengths = [r["planned_length_m"] for r in robots if r.get("planned_length_m") is not None]
+    # the path each robot tracks: epso's smoothed curve where there is one, not mpso's shared polyline
+    lengths = [r["smoothed_length_m"] if r.get("smoothed_length_m") is not None else r["planned_length_m"]
+               for r in robots if r.get("planned_length_m") is not None]
     return statistics.fmean(lengths) if lengths else None
 
 
