@@ -116,25 +116,36 @@ def success_figure(outcomes: Sequence[Outcome], path: Path) -> Path | None:
     return save(fig, path)
 
 
+def _is_swarm(planner: str) -> bool:
+    """PSO planners record fitness per waypoint step; the sampling planners record path cost per iteration."""
+    return "pso" in planner
+
+
 def convergence_figure(curves: Mapping[tuple[str, str], Sequence[Sequence[float]]],
                        thesis: Mapping[str, Mapping[str, float]], path: Path) -> Path | None:
-    """Mean total best fitness (summed over robots) per PSO step, per scenario panel and planner;
-    the thesis' start and end totals (Figures 4.12, 4.18, ...) as markers where known."""
+    """Mean total best fitness (summed over robots) per PSO step, per scenario panel and planner, on the left
+    axis; the sampling planners' path cost per recorded iteration on a separate right axis (a cost in metres
+    is not a PSO fitness); the thesis' start and end totals (Figures 4.12, 4.18, ...) as markers where known."""
     if not curves:
         return None
     scenarios = sorted({k[0] for k in curves})
     planners = sorted({k[1] for k in curves})
-    fig, axes = _panels(len(scenarios), "total best fitness per PSO step (mean over seeds)")
+    fig, axes = _panels(len(scenarios), "convergence, mean over seeds: PSO fitness (left), sampling cost (right)")
     for ax, scen in zip(axes, scenarios, strict=False):
+        cost_ax = None
         for pl in planners:
             runs = curves.get((scen, pl))
             if not runs:
                 continue
+            if not _is_swarm(pl) and cost_ax is None:
+                cost_ax = ax.twinx()
+                cost_ax.set_ylabel("sampling planners: total path cost (m)")
+            target = ax if _is_swarm(pl) else cost_ax
             n = max(len(c) for c in runs)
             padded = np.array([list(c) + [c[-1]] * (n - len(c)) for c in runs if len(c)])
-            ax.plot(np.arange(1, n + 1), padded.mean(axis=0), color=planner_color(pl),
-                    ls=("-", "--", ":", "-.")[planners.index(pl) % 4],
-                    label=f"{pl} (n={len(padded)})")
+            target.plot(np.arange(1, n + 1), padded.mean(axis=0), color=planner_color(pl),
+                        ls=("-", "--", ":", "-.")[planners.index(pl) % 4],
+                        label=f"{pl} (n={len(padded)})" + ("" if _is_swarm(pl) else ", right axis"))
         ref = thesis.get(scen)
         if ref:
             ax.plot([1], [ref["start"]], "k^", label="thesis start")
@@ -143,10 +154,14 @@ def convergence_figure(curves: Mapping[tuple[str, str], Sequence[Sequence[float]
                     ax.plot([ref[f"{key}_iteration"]], [ref[f"{key}_end"]], mark, markersize=10,
                             label=f"thesis {key} end")
         ax.set_title(scen)
-        ax.set_xlabel("PSO step (waypoint)")
-        ax.set_ylabel("total best fitness")
+        ax.set_xlabel("PSO step (waypoint) / sampling checkpoint")
+        ax.set_ylabel("PSO: total best fitness")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize="x-small")
+        handles, labels = ax.get_legend_handles_labels()
+        if cost_ax is not None:
+            more = cost_ax.get_legend_handles_labels()
+            handles, labels = handles + more[0], labels + more[1]
+        ax.legend(handles, labels, fontsize="x-small")
     return save(fig, path)
 
 

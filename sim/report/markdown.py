@@ -179,7 +179,8 @@ CAPTIONS = {
     "errorbars-travel-time": "Travel time (simulated) of robots that arrived, mean ± 1 std "
                              "(the motion part of the thesis' 'execution time', Figure 4.20).",
     "success-rates": "Success rate per scenario, planner and layer, Wilson 95% interval.",
-    "convergence": "Total best fitness (robots summed) per PSO step, mean over seeds; thesis start/end as markers.",
+    "convergence": "Total best fitness (robots summed) per PSO step, mean over seeds, left axis; the sampling "
+                   "planners' path cost on their own right axis (not a fitness); thesis start/end as markers.",
     "overlay": "Planned (dashed) vs driven (solid) paths, lowest seed per planner, MuJoCo where stored.",
 }
 
