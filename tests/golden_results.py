@@ -2,7 +2,7 @@
 
 Every thesis map x planner x seed 0-2 x dynamics x avoidance mode, plus the hidden-style
 cases of tests/test_trial.py (head-on swap, x-crossing, wall drive, injected NaN, timeout).
-A case's golden is its result JSON with ``wall_time_s``, ``planning_time_s`` and the
+A case's golden is its result JSON with ``wall_time_s``, ``planning_time_s``, ``setup_time_s`` and the
 ``versions`` block removed, written compactly (no spaces) in the result's own key order.
 
 ``compare`` is how a golden is judged (docs/design.md "Goldens"): strings, booleans, integers
@@ -33,7 +33,7 @@ PLANNERS = ("mpso", "epso", "epso-safe")
 SEEDS = (0, 1, 2)
 DYNAMICS = ("mujoco", "kinematic")
 AVOIDANCE = ("yield", "thesis", "none")
-TIMINGS = ("wall_time_s", "planning_time_s")
+TIMINGS = ("wall_time_s", "planning_time_s", "setup_time_s")
 UNSTABLE = (*TIMINGS, "versions")
 """Keys dropped from a golden: timings, and the dependency versions (they name the machine's set)."""
 KINEMATIC_RTOL = 1e-8

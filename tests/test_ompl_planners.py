@@ -39,7 +39,8 @@ def test_baseline_plans_every_thesis_map_free_to_every_goal(planner):
 def test_same_seed_same_plan_and_the_plan_contract(planner):
     a, b = plan("thesis-env2", planner, 3), plan("thesis-env2", planner, 3)
     da, db = a.to_dict(), b.to_dict()
-    da.pop("planning_time_s"), db.pop("planning_time_s")
+    for d in (da, db):
+        d.pop("planning_time_s"), d.pop("setup_time_s")
     assert da == db
     for r in da["robots"]:
         assert {"waypoints", "path", "length_m", "turn_points", "turn_points_resampled", "max_curvature_1pm"} <= set(r)

@@ -99,7 +99,7 @@ def test_epso_safe_reports_an_unreachable_goal_honestly():
 
 def _content(p: Plan) -> dict:
     d = p.to_dict()
-    d.pop("planning_time_s")
+    d.pop("planning_time_s"), d.pop("setup_time_s")  # timings: the only fields that may differ between runs
     return d
 
 
@@ -169,7 +169,8 @@ def test_scenario_planner_block_overrides_and_is_validated():
 
 # --------------------------------------------------------------------------- JSON and CLI
 
-CONTRACT_TOP = ["schema", "scenario", "planner", "seed", "planning_time_s", "parameters", "robots"]
+CONTRACT_TOP = ["schema", "scenario", "planner", "seed", "planning_time_s", "setup_time_s", "parameters", "robots",
+                "versions"]
 CONTRACT_ROBOT = [
     "name", "reached_goal", "collision_free", "waypoints", "path", "length_m", "turn_points", "turn_points_resampled",
     "min_clearance_m", "max_curvature_1pm", "aol_rad_per_m", "convergence",

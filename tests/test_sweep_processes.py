@@ -20,7 +20,7 @@ from sim.sweep.runner import run_sweep
 from sim.sweep.schema import load_sweep
 from sim.sweep.store import read_trials
 
-TIMING = ("wall_time_s", "planning_time_s")
+TIMING = ("wall_time_s", "planning_time_s", "setup_time_s")
 
 
 def _same(result: dict) -> dict:

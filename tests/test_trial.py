@@ -25,8 +25,8 @@ ROBOT_KEYS = [
     "final_position", "status", "reason", "trajectory", "events", "plan",
 ]
 TOP_KEYS = [
-    "schema", "scenario", "planner", "seed", "dynamics", "status", "planning_time_s", "wall_time_s",
-    "sim_time_s", "sim_steps", "makespan_s", "sum_of_travel_s", "robots", "parameters",
+    "schema", "scenario", "planner", "seed", "dynamics", "status", "planning_time_s", "setup_time_s", "wall_time_s",
+    "sim_time_s", "sim_steps", "makespan_s", "sum_of_travel_s", "robots", "parameters", "versions",
 ]
 
 
@@ -138,7 +138,7 @@ def test_same_seed_gives_identical_result_json(tmp_path):
     def strip(path):
         d = json.loads(path.read_text())
         d.pop("wall_time_s")  # timings are the only fields that may differ between runs
-        d.pop("planning_time_s")
+        d.pop("planning_time_s"), d.pop("setup_time_s")
         return d
 
     s = scenario_from_dict(EASY)
