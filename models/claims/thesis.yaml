@@ -105,6 +105,7 @@
   candidate: epso
   metric: robot_contacts
   max_rate: 0.2
+  per: []   # the claim is about every robot on every map: one pooled contact rate per layer and analysis
   layers: [kinematic, physics]
 - id: epso-collision-avoidance-achievable
   kind: safety
@@ -115,6 +116,7 @@
   candidate: epso
   metric: shelf_contacts
   max_rate: 0.2
+  per: []   # the claim is about every robot on every map: one pooled contact rate per layer and analysis
   layers: [kinematic, physics]
 
 # --- Table 4.1: swarm size --------------------------------------------------------------------------------

@@ -146,13 +146,13 @@ def overall_table(tests: Sequence[ClaimTest]) -> Table:
     """Per claim, the intersection-union verdict over all its cells (layers, maps, robots) in each analysis,
     and whether the conclusion is the same under every analysis (reading x design)."""
     by: dict[str, dict[str, list[ClaimTest]]] = defaultdict(lambda: defaultdict(list))
-    for t in tests:
-        by[t.claim.id][f"{t.analysis} ({t.design})"].append(t)
+    for t in tests:  # one column per block: reproduce gives each reading x design its own block
+        by[t.claim.id][f"{t.analysis.rsplit('/', 1)[-1]} ({t.design})"].append(t)
     analyses = sorted({a for v in by.values() for a in v})
     rows = []
     for cid, per in sorted(by.items()):
         got = {a: overall([t.verdict for t in ts], [t.p_superior_raw for t in ts]) for a, ts in per.items()}
-        same = len({g.split(" (")[0] for g in got.values()}) == 1
+        same = len({g.split(" (")[0] for g in got.values()}) == 1  # the verdict word, not the cell counts
         rows.append([cid, *[got.get(a, "–") for a in analyses], "yes" if same and len(got) > 1 else
                      ("–" if len(got) == 1 else "no")])
     return ["claim", *analyses, "same under every analysis"], rows

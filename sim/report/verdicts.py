@@ -186,9 +186,11 @@ def verdict(comp: Comparison, adj: MarginTests, reach_candidate: float, reach_ba
 def overall(verdicts: Sequence[str], raw_superior: Sequence[float]) -> str:
     """The intersection-union verdict of a claim stated over every cell: it holds only if every cell's
     unadjusted superiority test rejects at ALPHA (the IUT needs no multiplicity adjustment); by
-    construction when every cell is; otherwise ``not shown`` with how many cells hold."""
+    construction when every cell is; ``does not hold`` when some cell does not; otherwise ``not shown``, each
+    with how many cells hold."""
     if verdicts and all(v == BY_CONSTRUCTION for v in verdicts):
         return BY_CONSTRUCTION
     if verdicts and all(not math.isnan(p) and p < ALPHA for p in raw_superior) and "undefined" not in verdicts:
         return "holds"
-    return f"not shown ({sum(v == 'holds' for v in verdicts)}/{len(verdicts)} cells hold)"
+    counts = f"({sum(v == 'holds' for v in verdicts)}/{len(verdicts)} cells hold)"
+    return f"does not hold {counts}" if "does not hold" in verdicts else f"not shown {counts}"
