@@ -169,7 +169,7 @@ def test_scenario_planner_block_overrides_and_is_validated():
 
 # --------------------------------------------------------------------------- JSON and CLI
 
-CONTRACT_TOP = ["schema", "scenario", "planner", "seed", "planning_time_s", "parameters", "robots"]
+CONTRACT_TOP = ["schema", "scenario", "planner", "seed", "planning_time_s", "parameters", "robots", "versions"]
 CONTRACT_ROBOT = [
     "name", "reached_goal", "collision_free", "waypoints", "path", "length_m", "turn_points", "turn_points_resampled",
     "min_clearance_m", "max_curvature_1pm", "aol_rad_per_m", "convergence",

@@ -127,6 +127,8 @@ class Plan:
     robots: tuple[RobotPlan, ...]
     evaluations: int = 0
     """Fitness evaluations the swarm made (not in the JSON; for benchmarks)."""
+    versions: dict[str, str] | None = None
+    """Dependency versions the plan was made with (None: this process's, filled in by to_dict)."""
 
     @property
     def convergence_total(self) -> np.ndarray:
@@ -163,7 +165,7 @@ class Plan:
             "planning_time_s": float(self.planning_time_s),
             "parameters": dict(self.parameters),
             "robots": [r.to_dict() for r in self.robots],
-            "versions": dependency_versions(),
+            "versions": dict(self.versions) if self.versions is not None else dependency_versions(),
         }
 
     def to_json(self, indent: int | None = None) -> str:
@@ -181,4 +183,5 @@ class Plan:
             planning_time_s=float(d["planning_time_s"]),
             parameters=dict(d["parameters"]),
             robots=tuple(RobotPlan.from_dict(r) for r in d["robots"]),
+            versions=dict(d["versions"]) if "versions" in d else None,
         )
