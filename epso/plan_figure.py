@@ -21,7 +21,7 @@ from matplotlib.patches import Rectangle  # noqa: E402
 from epso.metrics import turn_point_indices  # noqa: E402
 from epso.palette import hex_color, robot_rgb  # noqa: E402
 from epso.planners import Plan  # noqa: E402
-from epso.scenario import Box, Scenario  # noqa: E402
+from epso.scenario.model import Box, Scenario  # noqa: E402
 
 
 def draw_map(ax: plt.Axes, scenario: Scenario) -> None:

@@ -8,7 +8,7 @@
   acceleration pitches it back (it never touches on the default robot).
 
   The numbers below are the defaults of the scenario's `robot:` block (epso.scenario.RobotConfig:
-  radius 0.35 m, wheel radius 0.1 m, track 0.5 m, mass 40 kg, max speed 1.5 m/s). sim/robot.py
+  radius 0.35 m, wheel radius 0.1 m, track 0.5 m, mass 40 kg, max speed 1.5 m/s). sim/scene/robot.py
   loads this file and rewrites dimensions, masses, ctrlrange and forcerange from that block, and
   adds the rangefinder fan (sectors x rays per sector, ray sites on the chassis rim above the
   wheels) which therefore is not written here. The file also loads on its own (stock MuJoCo).
@@ -17,7 +17,7 @@
   collision geoms (one contact each, no edge scrub in turns); caster condim=1 priority=1 so it
   never drags; light joint damping and rotor armature; velocity servos with kv and a forcerange.
 
-  Collision bits (sim/scene.py gives the floor and obstacles theirs): 1 floor, 2 shelves and
+  Collision bits (sim/scene/build.py gives the floor and obstacles theirs): 1 floor, 2 shelves and
   walls, 4 chassis. Wheels and casters (contype 0, conaffinity 1) touch only the floor; the
   chassis (contype 4, conaffinity 7) touches shelves, walls, other chassis and the floor (a
   robot tipped in a collision lands on its rim); no other pair

@@ -5,7 +5,7 @@
 Records the tracker's inputs on crossing-16 (straight paths, yield avoidance, the kinematic
 twin: the inputs are what matter) with scripts/record_pursuit_ticks.py's recorder, then times
 both implementations in this process on the first 1, 3 and 16 robots of the same ticks
-(median of every call, the two interleaved). ``--old`` is the commit whose sim/controller.py is
+(median of every call, the two interleaved). ``--old`` is the commit whose sim/control/pursuit.py is
 the numpy tracker (default: the newest such commit). ``--compile`` also times, in fresh
 processes with an empty and then a filled numba cache, the import plus the first tick.
 """
@@ -30,12 +30,12 @@ sys.path.insert(0, str(ROOT))
 
 import record_pursuit_ticks as rec  # noqa: E402
 
-import sim.controller as new  # noqa: E402
+import sim.control.pursuit as new  # noqa: E402
 
 
 def numpy_rev() -> str:
-    """The newest commit whose sim/controller.py is the numpy tracker (no compiled kernel)."""
-    revs = subprocess.run(["git", "log", "--format=%H", "--", "sim/controller.py"], cwd=ROOT, check=True,
+    """The newest commit whose sim/control/pursuit.py is the numpy tracker (no compiled kernel)."""
+    revs = subprocess.run(["git", "log", "--format=%H", "--", "sim/control/pursuit.py"], cwd=ROOT, check=True,
                           capture_output=True, text=True).stdout.split()
     for rev in revs:
         if "pursuit_kernel" not in _source(rev):
@@ -44,15 +44,15 @@ def numpy_rev() -> str:
 
 
 def _source(rev: str) -> str:
-    return subprocess.run(["git", "show", f"{rev}:sim/controller.py"], cwd=ROOT, check=True,
+    return subprocess.run(["git", "show", f"{rev}:sim/control/pursuit.py"], cwd=ROOT, check=True,
                           capture_output=True, text=True).stdout
 
 
 def load_old(rev: str) -> types.ModuleType:
-    """sim/controller.py of ``rev`` as a module of its own."""
+    """sim/control/pursuit.py of ``rev`` as a module of its own."""
     mod = types.ModuleType("old_controller")
     sys.modules[mod.__name__] = mod  # dataclasses look their module up
-    exec(compile(_source(rev), f"{rev[:8]}:sim/controller.py", "exec"), mod.__dict__)  # noqa: S102
+    exec(compile(_source(rev), f"{rev[:8]}:sim/control/pursuit.py", "exec"), mod.__dict__)  # noqa: S102
     return mod
 
 
@@ -96,7 +96,7 @@ def time_both(old: types.ModuleType, paths: list, calls: list, n: int, repeat: i
 FIRST_TICK = """
 import time; t0 = time.perf_counter()
 import numpy as np
-import sim.controller as c
+import sim.control.pursuit as c
 t1 = time.perf_counter()
 ps = c.pack_paths([np.array([[0, 0], [10, 0.0]])])
 c.pursuit_step(c.PursuitParams(), ps, c.initial_state(ps), np.zeros((1, 3)), np.zeros(1), 0.04, np.zeros(1))
@@ -134,7 +134,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{n:6d}  {a:13.1f}  {b:16.1f}  {a / b:7.1f}x")
     if args.compile:
         for label, imp, first in compile_cost():
-            print(f"{label}: import sim.controller {imp:.3f} s, first tick {first:.3f} s")
+            print(f"{label}: import sim.control.pursuit {imp:.3f} s, first tick {first:.3f} s")
     return 0
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 def main() -> None:
     """Time the trial plain, then with video; print the figures."""
     from sim.trial import run_trial
-    from sim.video import VideoRecorder
+    from sim.viz.video import VideoRecorder
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--scenario", default="thesis-env1")

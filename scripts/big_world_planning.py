@@ -4,7 +4,7 @@
 
 Plans the 500 x 500 m, 3-robot world of tests/data/big500.yaml (also the CLI tests') in this process and
 prints ``plan()``'s CPU and wall seconds and the process's peak RSS (VmHWM). ``dense`` raises
-epso.tiled_grid.DENSE_MAX_CELLS so the whole 0.1 m field is one raster (the old behaviour);
+epso.maps.tiled.DENSE_MAX_CELLS so the whole 0.1 m field is one raster (the old behaviour);
 run each mode in its own process, as peak RSS is per process.
 """
 
@@ -14,7 +14,7 @@ import argparse
 import time
 from pathlib import Path
 
-import epso.tiled_grid as tiled_grid
+import epso.maps.tiled as tiled_grid
 from epso.planners import plan
 from epso.scenario import load_scenario
 

@@ -4,7 +4,7 @@
 
 Runs the thesis maps with the mpso, epso and epso-safe plans (seed 0, MuJoCo, yield
 avoidance), the head-on swap and the x-crossing of tests/golden_results.py and one
-coordinated (timed) trial, wrapping ``sim.controller.pursuit_step`` where the trackers call it.
+coordinated (timed) trial, wrapping ``sim.control.pursuit.pursuit_step`` where the trackers call it.
 Every call's inputs (pose, speed, lateral offset, dt, state, params) and outputs (command and
 new state) are kept, then per case a sample of ticks: every tick where a discrete flag changes
 (rotating, arrived), ticks with a lateral offset, the first and last ticks and evenly spaced
@@ -28,8 +28,8 @@ sys.path.insert(0, str(ROOT))
 
 import golden_results as gr  # noqa: E402
 
-import sim.controller as ctl  # noqa: E402
-import sim.timed_tracking as tt  # noqa: E402
+import sim.control.pursuit as ctl  # noqa: E402
+import sim.control.timed as tt  # noqa: E402
 import sim.trial.coordination as coord  # noqa: E402
 import sim.trial.loop as loop  # noqa: E402
 

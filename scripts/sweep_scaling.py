@@ -2,7 +2,7 @@
 
 Runs the chosen trials of a sweep file through the real driver (local executor, a fresh
 SQLite store each time) with each worker count and prints wall time, trials per second and
-the speedup over the first count (sim.sweep.scaling, which ``epso-sim bench`` can call). Run:
+the speedup over the first count (sim.bench.scaling, which ``epso-sim bench`` can call). Run:
 
     python scripts/sweep_scaling.py models/sweeps/thesis.yaml --runs 1 --block comparison --workers 1,2
 """
@@ -12,8 +12,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from sim.bench.scaling import worker_scaling
 from sim.sweep.expand import expand
-from sim.sweep.scaling import worker_scaling
 from sim.sweep.schema import load_sweep
 
 

@@ -20,9 +20,9 @@ import numpy as np
 import yaml
 from scipy import stats
 
-from epso.fitness import Fitness, euclidean_distance
 from epso.paths import ROOT, THESIS_RESULTS
 from epso.planners import map_cache, plan, resolve_params
+from epso.planners.pso.fitness import Fitness, euclidean_distance
 from epso.scenario import load_scenario
 
 ENVS = ("thesis-env1", "thesis-env2", "thesis-env3")

@@ -1,7 +1,7 @@
 """Rangefinder avoidance: yield, safety stop and the thesis' random turn on synthetic ray readings.
 
 Readings come from an exact 2-D ray caster (discs for robots, boxes for shelves) laid out
-like the robot model's fan (sim.robot.ray_layout), so the numbers are what MuJoCo's
+like the robot model's fan (sim.scene.robot.ray_layout), so the numbers are what MuJoCo's
 rangefinders would report.
 """
 
@@ -22,7 +22,7 @@ from sim.avoidance import (
     hit_points,
     initial_avoidance,
 )
-from sim.robot import ray_layout
+from sim.scene.robot import ray_layout
 
 CFG = RobotConfig()
 LAYOUT = ray_layout(CFG)

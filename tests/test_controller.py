@@ -8,8 +8,8 @@ from dataclasses import fields, replace
 import numpy as np
 import pytest
 
-from sim import pursuit_kernel as kernel
-from sim.controller import (
+import sim.control.pursuit_kernel as kernel
+from sim.control.pursuit import (
     PursuitParams,
     initial_state,
     pack_paths,
@@ -19,7 +19,7 @@ from sim.controller import (
     resample_uniform,
     track_progress,
 )
-from sim.diffdrive import body_twist, wheel_speeds, wheel_step
+from sim.scene.diffdrive import body_twist, wheel_speeds, wheel_step
 
 R_WHEEL, TRACK, W_MAX = 0.1, 0.5, 15.0
 P = PursuitParams()

@@ -112,7 +112,7 @@ def test_crossing_16_is_the_generated_floor() -> None:
     from dataclasses import replace
 
     from epso.generate import generate
-    from epso.scenario_dump import dump_scenario
+    from epso.scenario.dump import dump_scenario
 
     shipped = load_scenario("crossing-16")
     made = replace(generate("crossing", 0, robots=16, size=60), name="crossing-16")

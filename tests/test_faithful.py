@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 import yaml
 
-from epso.fitness import Fitness, euclidean_distance
 from epso.paths import THESIS_RESULTS
 from epso.planners import PLANNERS, Plan, map_cache, plan, resolve_params
-from epso.pso import coefficient_schedule, swarm_search
-from epso.pso_reference import RecordingRng, reference_swarm
+from epso.planners.pso.config import coefficient_schedule
+from epso.planners.pso.fitness import Fitness, euclidean_distance
+from epso.planners.pso.reference import RecordingRng, reference_swarm
+from epso.planners.pso.swarm import swarm_search
 from epso.scenario import load_scenario
 from sim.cli import main
 

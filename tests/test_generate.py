@@ -16,9 +16,9 @@ from hypothesis import strategies as st
 
 from epso.errors import GenerationError, InputError, ParameterError
 from epso.generate import default_config, family_names, generate, get_family, register_family
-from epso.reachability import unreachable_robots
+from epso.maps.reachability import unreachable_robots
 from epso.scenario import Box, Scenario, load_scenario, parse_scenario
-from epso.scenario_dump import dump_scenario
+from epso.scenario.dump import dump_scenario
 
 GOLDEN_DIR = Path(__file__).parent / "golden"
 
@@ -257,7 +257,7 @@ def _runs(mask: np.ndarray, min_len: int = 3) -> int:
 
 
 def test_render_of_a_generated_warehouse_matches_its_golden(tmp_path: Path, update_goldens: bool) -> None:
-    from sim.render import load_png, save_png
+    from sim.viz.renderer import load_png, save_png
 
     floor, png = tmp_path / "floor.yaml", tmp_path / "warehouse.png"
     assert run_cli("generate", "warehouse", "--seed", "1", "--param", "robots=6", "-o", str(floor)).returncode == 0
@@ -275,7 +275,7 @@ def test_render_of_a_generated_warehouse_matches_its_golden(tmp_path: Path, upda
     # between them; along a shelf row, 3 blocks with 2 cross-aisles (plus the station columns).
     shelf = _shelf_coloured(image)
     s = generate("warehouse", 1, robots=6)
-    from sim.render import top_view_pixels
+    from sim.scene.cameras import top_view_pixels
 
     block = next(o for o in s.obstacles if o.name == "shelf-1-1")
     row1 = next(o for o in s.obstacles if o.name == "shelf-3-2")

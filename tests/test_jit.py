@@ -1,9 +1,9 @@
-"""The first-run note: the CLI says when the per-tick kernels are about to compile (sim.jit)."""
+"""The first-run note: the CLI says when the per-tick kernels are about to compile (sim.cli.first_run)."""
 
 from __future__ import annotations
 
 from sim.cli import main
-from sim.jit import FIRST_RUN_NOTE, kernels_cached
+from sim.cli.first_run import FIRST_RUN_NOTE, kernels_cached
 
 
 def test_cache_index_beside_the_source_counts_as_compiled(monkeypatch, tmp_path):

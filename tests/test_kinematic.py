@@ -9,7 +9,7 @@ import pytest
 
 from epso.scenario import scenario_from_dict
 from sim.backends.kinematic import twist_work
-from sim.diffdrive import quaternion_from_yaw, unicycle_step, wheel_step
+from sim.scene.diffdrive import quaternion_from_yaw, unicycle_step, wheel_step
 from sim.trial import run_trial
 
 EASY = {

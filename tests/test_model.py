@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from epso.scenario import builtin_scenarios
-from sim.robot import DIFFDRIVE_XML
 from sim.scene import MAX_TIMESTEP, build_scene
+from sim.scene.robot import DIFFDRIVE_XML
 
 SCENARIOS = sorted(builtin_scenarios())
 

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from epso.errors import ParameterError
-from epso.occupancy import build_grid
+from epso.maps.occupancy import build_grid
 from epso.scenario import load_scenario, scenario_from_dict
 
 W, H = 30.0, 20.0

@@ -1,4 +1,4 @@
-"""ORCA math (sim.orca) against the paper's properties: reciprocity, no contact head-on and in
+"""ORCA math (sim.avoidance.orca_solver) against the paper's properties: reciprocity, no contact head-on and in
 the antipodal circle, obstacle lines, the 3-D fallback, and the diff-drive point mapping."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from sim import orca
-from sim.orca import OrcaParams
+import sim.avoidance.orca_solver as orca
+from sim.avoidance.orca_solver import OrcaParams
 
 R = 0.35
 NO_BOXES = np.zeros((0, 4))

@@ -12,7 +12,7 @@ from PIL import Image
 from epso import metrics
 from epso.errors import ParameterError, ScenarioError
 from epso.planners import PLANNERS, Plan, map_cache, plan, resolve_params, validate_planner_block
-from epso.pso import SwarmParams, coefficient_schedule
+from epso.planners.pso.config import SwarmParams, coefficient_schedule
 from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 
@@ -272,7 +272,7 @@ def test_thesis_envs_table_and_invariants(thesis_plans):
 
 def test_swarm_segment_clearance_is_a_lower_bound_of_the_exact_one():
     """The swarm's fast lookup may be pessimistic, never optimistic: 'free' means free."""
-    from epso.fitness import segment_clearance
+    from epso.planners.pso.fitness import segment_clearance
 
     s = load_scenario("thesis-env2")
     grid = map_cache(s, 0.1).grid

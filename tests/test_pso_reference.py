@@ -1,5 +1,5 @@
 """The vectorised swarm is the textbook PSO update: for the same random draws the per-particle
-oracle (epso.pso_reference) finds the same best positions and fitness."""
+oracle (epso.planners.pso.reference) finds the same best positions and fitness."""
 
 from __future__ import annotations
 
@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from epso.planners import map_cache, resolve_params
-from epso.pso import Fitness, euclidean_distance, swarm_search
-from epso.pso_reference import RecordingRng, reference_swarm
+from epso.planners.pso.fitness import Fitness, euclidean_distance
+from epso.planners.pso.reference import RecordingRng, reference_swarm
+from epso.planners.pso.swarm import swarm_search
 from epso.scenario import load_scenario
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sim.controller import ControllerState, PursuitParams, pack_paths, pursuit_step
+from sim.control.pursuit import ControllerState, PursuitParams, pack_paths, pursuit_step
 
 DATA = Path(__file__).resolve().parent / "data" / "pursuit_ticks.npz"
 ATOL = 1e-12

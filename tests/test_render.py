@@ -10,8 +10,9 @@ import pytest
 from epso.errors import InputError
 from epso.palette import rgba01, robot_rgb
 from epso.scenario import load_scenario
-from sim.render import load_png, render_image, render_snapshot, save_png, top_view_pixels
 from sim.scene import build_scene
+from sim.scene.cameras import top_view_pixels
+from sim.viz.renderer import load_png, render_image, render_snapshot, save_png
 
 GOLDEN_DIR = Path(__file__).parent / "golden"
 SIZE = (400, 300)
@@ -150,7 +151,7 @@ def test_default_top_view_has_the_worlds_aspect_so_no_empty_side_margins(env1) -
 
 def test_top_view_has_a_scale_bar_and_robot_labels(env1) -> None:
     """Drawn over the render: a black bar with its length bottom-left, names beside the robots."""
-    from sim.annotate import scale_bar_length
+    from sim.viz.annotate import scale_bar_length
 
     plain = render_image(env1, width=600, annotate=False)
     marked = render_image(env1, width=600)
@@ -252,7 +253,7 @@ def test_renders_headless_even_when_mujoco_was_imported_first(tmp_path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM")}
     code = (
         "import mujoco\n"  # picks GLFW: no MUJOCO_GL yet
-        "from sim.render import render_snapshot\n"
+        "from sim.viz.renderer import render_snapshot\n"
         f"render_snapshot('thesis-env1', {str(tmp_path / 'x.png')!r}, width=64, height=48)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from epso.scenario import scenario_from_dict
-from sim.robot import NO_HIT, ray_layout, robot_geometry
 from sim.scene import MAX_TIMESTEP, build_scene
+from sim.scene.robot import NO_HIT, ray_layout, robot_geometry
 
 
 def _bare(robot: dict | None = None, obstacles: list | None = None, heading: float = 0.0,

@@ -10,9 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from epso import metrics
-from epso.occupancy import build_grid
+from epso.maps.occupancy import build_grid
+from epso.planners.pso.smoothing import bernstein_basis, corner_curve, global_bezier, round_corners, shortcut
 from epso.scenario import scenario_from_dict
-from epso.smoothing import bernstein_basis, corner_curve, global_bezier, round_corners, shortcut
 
 coord = st.floats(-100, 100, allow_nan=False, allow_infinity=False)
 waypoint_lists = st.lists(st.tuples(coord, coord), min_size=2, max_size=30).map(lambda p: np.array(p, dtype=float))

@@ -174,7 +174,7 @@ def test_reproduce_dry_run_lists_the_thesis_study(tmp_path, capsys):
 
 
 def test_worker_scaling_reports_throughput_per_worker_count(tmp_path):
-    from sim.sweep.scaling import worker_scaling
+    from sim.bench.scaling import worker_scaling
 
     trials = expand(load_sweep(write_sweep(tmp_path, block(seeds=4, dynamics="[plan]"))))
     rows = worker_scaling(trials, (1, 2))

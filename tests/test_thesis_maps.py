@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from epso.occupancy import rasterize
+from epso.maps.occupancy import rasterize
 from epso.scenario import load_scenario
 
 END = 100

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from epso.geodesic import MAX_GRAPH_CELLS, graph_resolution
-from epso.occupancy import OccupancyGrid, build_grid
+from epso.maps.geodesic import MAX_GRAPH_CELLS, graph_resolution
+from epso.maps.occupancy import OccupancyGrid, build_grid
+from epso.maps.tiled import FAR_M, TILE_CELLS, TiledGrid, planning_grid
 from epso.scenario import scenario_from_dict
-from epso.tiled_grid import FAR_M, TILE_CELLS, TiledGrid, planning_grid
 
 YARD = {
     "name": "yard",

@@ -1,4 +1,4 @@
-"""Timed tracking (sim.timed_tracking): the speed law, cusp splitting, and a unicycle that
+"""Timed tracking (sim.control.timed): the speed law, cusp splitting, and a unicycle that
 keeps to a schedule with a wait and a cusp (into a bay and out again)."""
 
 from __future__ import annotations
@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sim.controller import PursuitParams
-from sim.timed_tracking import Reference, TimedTracker, TimingParams, cusps, timed_speed
+from sim.control.pursuit import PursuitParams
+from sim.control.timed import Reference, TimedTracker, TimingParams, cusps, timed_speed
 
 
 def test_speed_law_catches_up_waits_and_keeps_curvature() -> None:

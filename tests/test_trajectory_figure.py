@@ -13,7 +13,7 @@ from PIL import Image
 
 from epso.palette import robot_rgb
 from epso.scenario import scenario_from_dict
-from sim.trajectory_figure import FIGURE_DPI, draw_trial, plot_trial, tracks_from_result
+from sim.viz.trial_figure import FIGURE_DPI, draw_trial, plot_trial, tracks_from_result
 
 SCENARIO = {
     "name": "figure-test",

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from epso.reachability import unreachable_robots
+from epso.maps.reachability import unreachable_robots
 from epso.scenario import load_scenario, scenario_from_dict
 
 BASE = {

@@ -10,7 +10,7 @@ import yaml
 from epso.errors import InputError
 from epso.palette import robot_rgb
 from epso.scenario import scenario_from_dict
-from sim.video import Mp4Writer, VideoRecorder
+from sim.viz.video import Mp4Writer, VideoRecorder
 
 SMALL = {
     "name": "video-small",
@@ -57,7 +57,7 @@ def test_writer_refuses_odd_sizes_and_bad_paths(tmp_path):
 
 @pytest.mark.parametrize("camera", ["top", "follow:b"])
 def test_trial_video_has_a_frame_per_frame_time_and_shows_the_robots(tmp_path, camera):
-    from sim.render import top_view_pixels
+    from sim.scene.cameras import top_view_pixels
     from sim.trial import run_trial
 
     scenario = scenario_from_dict(SMALL)

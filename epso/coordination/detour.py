@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from epso.coordination.trajectory import along
-from epso.occupancy import OccupancyGrid
+from epso.maps.occupancy import OccupancyGrid
 
 SHIFTS = (-1.0, 1.0, -2.0, 2.0)
 """Lateral shifts in separations (negative: to the right of the direction of travel)."""

@@ -16,7 +16,7 @@ import numpy as np
 from epso.coordination.priority import Coordination, CoordinationParams, coordinate
 from epso.metrics import MetricParams
 from epso.planners import Plan, RobotPlan, measure_robot
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 
 
 def coordinate_plan(

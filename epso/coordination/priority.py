@@ -23,9 +23,9 @@ from epso.coordination.profile import Blocked, time_along_path
 from epso.coordination.spacetime import search
 from epso.coordination.trajectory import Trajectory, min_separation
 from epso.errors import ParameterError
-from epso.geodesic import FreeSpaceGraph, free_space
-from epso.occupancy import OccupancyGrid, build_grid
-from epso.scenario import Scenario
+from epso.maps.geodesic import FreeSpaceGraph, free_space
+from epso.maps.occupancy import OccupancyGrid, build_grid
+from epso.scenario.model import Scenario
 
 PRIORITIES = ("scenario", "longest-first")
 

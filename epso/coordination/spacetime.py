@@ -18,7 +18,7 @@ import numpy as np
 
 from epso.coordination.profile import Blocked
 from epso.coordination.trajectory import Trajectory
-from epso.geodesic import CENTRE_WEIGHT, FreeSpaceGraph, geodesic_field
+from epso.maps.geodesic import CENTRE_WEIGHT, FreeSpaceGraph, geodesic_field
 
 MOVES = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1))
 """(drow, dcol): wait first, then the 4 straight and 4 diagonal moves."""

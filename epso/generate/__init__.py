@@ -4,7 +4,7 @@ Owns the family registry (``register_family``), ``generate(family, seed, **param
 Scenario`` and the four built-in families (warehouse, clutter, thesis-pairs, crossing), each
 with its parameters in a frozen dataclass. Every generated scenario passes the same
 validation as a loaded file plus the guarantees in ``epso.generate.guarantees``.
-May import epso.scenario, epso.scenario_dump, epso.occupancy, epso.reachability, epso.errors
+May import epso.scenario.model, epso.scenario.dump, epso.maps.occupancy, epso.maps.reachability, epso.errors
 and numpy/scipy; never mujoco, rerun or sim.
 """
 

@@ -18,9 +18,9 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.generate.placement import draft_scenario, free_candidates, mm, place_pairs, robot_entries
 from epso.generate.registry import param, register_family
-from epso.reachability import blocked_cells
-from epso.scenario import Box, Circle, Obstacle, RobotConfig, World
-from epso.scenario_dump import obstacle_to_dict
+from epso.maps.reachability import blocked_cells
+from epso.scenario.dump import obstacle_to_dict
+from epso.scenario.model import Box, Circle, Obstacle, RobotConfig, World
 
 WALL_M = 0.5
 GAP_SLACK_M = 0.2

@@ -4,7 +4,7 @@
   geometry);
 * starts are at least 2 radii plus ``margin`` apart, and so are goals;
 * every goal is reachable from its start for the robot inflated by radius plus ``margin`` on
-  the occupancy grid (``epso.reachability``).
+  the occupancy grid (``epso.maps.reachability``).
 
 A miss raises GenerationError, which ``generate`` answers by building again.
 """
@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from epso.errors import GenerationError
-from epso.reachability import unreachable_robots
-from epso.scenario import Scenario
+from epso.maps.reachability import unreachable_robots
+from epso.scenario.model import Scenario
 
 
 def clearance_misses(s: Scenario, margin: float) -> list[str]:

@@ -12,8 +12,8 @@ from collections.abc import Iterable
 import numpy as np
 
 from epso.errors import GenerationError
-from epso.reachability import free_regions
-from epso.scenario import Obstacle, Scenario, World
+from epso.maps.reachability import free_regions
+from epso.scenario.model import Obstacle, Scenario, World
 
 GRID_M = 0.1
 """Raster used to find free space (the reachability check's resolution on floors up to 200 m)."""

@@ -20,7 +20,7 @@ import numpy as np
 
 from epso.errors import GenerationError, ParameterError
 from epso.generate.guarantees import check_guarantees
-from epso.scenario import Scenario, scenario_from_dict
+from epso.scenario.model import Scenario, scenario_from_dict
 
 MAX_SEED = 2**63 - 1
 """Largest floor seed (the CLI's seed bound: numpy takes it, rerun stores seeds as int64)."""

@@ -15,8 +15,8 @@ import numpy as np
 
 from epso.generate.placement import draft_scenario, free_candidates, place_pairs, robot_entries
 from epso.generate.registry import param, register_family
-from epso.scenario import RobotConfig, load_scenario
-from epso.scenario_dump import obstacle_to_dict
+from epso.scenario.dump import obstacle_to_dict
+from epso.scenario.model import RobotConfig, load_scenario
 
 THESIS_MAPS = ("thesis-env1", "thesis-env2", "thesis-env3")
 

@@ -18,7 +18,7 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.generate.placement import mm, robot_entries
 from epso.generate.registry import param, register_family
-from epso.scenario import RobotConfig
+from epso.scenario.model import RobotConfig
 
 WALL_M = 0.5
 STATION_DEPTH_M = 0.8

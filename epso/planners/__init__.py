@@ -2,7 +2,8 @@
 
 Owns: the registry (registry.py), the plan values and their metrics (result.py), the
 per-map cache (mapcache.py), ``plan()`` and parameter resolution (api.py), and the
-planners themselves, one module per family (pso_planners.py: mpso, epso, epso-safe).
+planners themselves, one module or package per family (pso/: mpso, epso, epso-safe and the swarm
+they share; ompl_planners.py: the OMPL baselines).
 May import: epso.* (scenario, occupancy, geodesic, pso, smoothing, metrics, params,
 geometry); never mujoco, rerun or sim.
 
@@ -13,7 +14,8 @@ geometry); never mujoco, rerun or sim.
 
 from __future__ import annotations
 
-from epso.planners import ompl_planners, pso_planners  # noqa: F401  (registers the planners)
+import epso.planners.ompl_planners  # noqa: F401  (registers the planners)
+import epso.planners.pso  # noqa: F401
 from epso.planners.api import plan, resolve_params, validate_planner_block
 from epso.planners.mapcache import MapCache, map_cache
 from epso.planners.registry import (

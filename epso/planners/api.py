@@ -17,7 +17,7 @@ from epso.errors import ParameterError, ScenarioError
 from epso.params import flat_fields, with_overrides
 from epso.planners.registry import PLANNERS, get_planner
 from epso.planners.result import Plan
-from epso.scenario import Scenario, load_scenario
+from epso.scenario.model import Scenario, load_scenario
 
 
 def resolve_params(scenario: Scenario, planner: str, overrides: Mapping[str, Any] | None = None) -> Any:

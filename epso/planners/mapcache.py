@@ -10,10 +10,10 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
-from epso.geodesic import FreeSpaceGraph, GeodesicField, free_space, geodesic_field
-from epso.occupancy import GridQueries
-from epso.scenario import Scenario
-from epso.tiled_grid import planning_grid
+from epso.maps.geodesic import FreeSpaceGraph, GeodesicField, free_space, geodesic_field
+from epso.maps.occupancy import GridQueries
+from epso.maps.tiled import planning_grid
+from epso.scenario.model import Scenario
 
 
 @dataclass
@@ -21,7 +21,7 @@ class MapCache:
     """Per-geometry data shared by every plan on the same map (built lazily, then reused)."""
 
     grid: GridQueries
-    """Dense for ordinary worlds, tiled for huge ones (epso.tiled_grid.planning_grid)."""
+    """Dense for ordinary worlds, tiled for huge ones (epso.maps.tiled.planning_grid)."""
     spaces: dict[tuple[float, float], FreeSpaceGraph] = field(default_factory=dict)
     fields: dict[tuple[float, float, float, float], GeodesicField] = field(default_factory=dict)
 

@@ -21,13 +21,13 @@ from typing import Any
 import numpy as np
 
 from epso.errors import InputError
+from epso.maps.occupancy import OccupancyGrid
 from epso.metrics import MetricParams
-from epso.occupancy import OccupancyGrid
 from epso.params import param
 from epso.planners.mapcache import map_cache
 from epso.planners.registry import Planner, PlannerOutput, register_planner
 from epso.planners.result import measure_robot
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 
 
 @dataclass(frozen=True)

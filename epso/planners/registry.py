@@ -24,7 +24,7 @@ from typing import Any, ClassVar
 from epso.errors import ParameterError
 from epso.params import flat_dict
 from epso.planners.result import RobotPlan
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 
 
 @dataclass(frozen=True)

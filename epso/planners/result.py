@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from epso import metrics
+import epso.metrics as metrics
 from epso.errors import ParameterError
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 
 SCHEMA = 1
 

@@ -1,10 +1,10 @@
 """``orca``: Optimal Reciprocal Collision Avoidance (van den Berg et al. 2011) on top of the tracker.
 
-Each robot's offset point (sim.orca) is steered by ORCA against the other robots (their
+Each robot's offset point (sim.avoidance.orca_solver) is steered by ORCA against the other robots (their
 positions and last ORCA velocities shared, as in a fleet) and the shelves and walls near it
 (hard half-planes of their nearest points). Where the tracker's own command is safe it is
 kept exactly; where not, ORCA aims at the tracker's look-ahead point at cruise speed. The
-math is sim.orca; this module only adapts it to the avoidance registry.
+math is sim.avoidance.orca_solver; this module only adapts it to the avoidance registry.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from dataclasses import replace
 import numpy as np
 
 from sim.avoidance.common import AvoidanceMode, AvoidanceParams, AvoidanceState, RayGeometry
+from sim.avoidance.orca_solver import OrcaParams, orca_step
 from sim.avoidance.registry import register_avoidance
-from sim.orca import OrcaParams, orca_step
 
 
 @register_avoidance("orca")

@@ -38,7 +38,7 @@ class Observation(NamedTuple):
 class Backend(Protocol):
     """A physics engine behind the trial loop (registered by name in sim.backends.registry).
 
-    Constructed as ``cls(scene, field, substeps)``: a compiled sim.scene.Scene, the
+    Constructed as ``cls(scene, field, substeps)``: a compiled sim.scene.build.Scene, the
     StaticField of shelves and walls, and the physics steps per control tick.
     """
 
@@ -50,7 +50,7 @@ class Backend(Protocol):
     """Steps taken so far (the result's sim_steps)."""
     sim_time: float
     model: Any
-    """The MuJoCo model the backend draws from (for observers: sim.observer.on_attach)."""
+    """The MuJoCo model the backend draws from (for observers: sim.trial.observer.on_attach)."""
     data: Any
     """The MuJoCo data that holds the robots' current poses."""
 

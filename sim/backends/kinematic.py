@@ -1,6 +1,6 @@
 """The kinematic twin backend: an ideal unicycle per robot driven by the same wheel commands.
 
-Thesis eq. 3.9 integrated exactly over each control tick (sim.diffdrive: constant wheel
+Thesis eq. 3.9 integrated exactly over each control tick (sim.scene.diffdrive: constant wheel
 speeds give a circular arc): no contacts, no slip, no actuator lag. The MuJoCo scene is used
 only to cast the same rangefinder rays from the twin's poses (sim.backends.mujoco.MjView).
 Touches are geometric overlaps; the energy is the ideal work to change the twist.
@@ -14,8 +14,8 @@ from sim.backends.base import Observation, TouchFn
 from sim.backends.mujoco import MjView
 from sim.backends.proximity import ContactGate, StaticField
 from sim.backends.registry import register_backend
-from sim.diffdrive import body_twist, quaternion_from_yaw, unicycle_step, yaw_from_quaternion
-from sim.scene import Scene
+from sim.scene.build import Scene
+from sim.scene.diffdrive import body_twist, quaternion_from_yaw, unicycle_step, yaw_from_quaternion
 
 
 def twist_work(

@@ -20,8 +20,8 @@ from sim.backends.base import Observation, TouchFn
 from sim.backends.mujoco_kernel import StepViews, observe_state, substeps_far, substeps_near
 from sim.backends.proximity import ContactGate, StaticField
 from sim.backends.registry import register_backend
-from sim.robot import RayFrameIndex, ray_distances
-from sim.scene import GEOM_SHELF, GEOM_WALL, Scene
+from sim.scene.build import GEOM_SHELF, GEOM_WALL, Scene
+from sim.scene.robot import RayFrameIndex, ray_distances
 
 ENERGY_BATCH_TICKS = 25
 """Ticks of per-substep actuator power buffered before they are summed into the energy."""

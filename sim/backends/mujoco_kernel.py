@@ -41,8 +41,8 @@ from llvmlite import binding as llvm
 from numba import njit, types
 
 from sim.backends.base import ROBOT, STATIC
-from sim.diffdrive import yaw_from_wxyz
-from sim.robot import ray_distances
+from sim.scene.diffdrive import yaw_from_wxyz
+from sim.scene.robot import ray_distances
 
 PROBE_BYTES = 1024
 """Bytes scanned when probing an int field: disableflags lies ~0.2 KB after opt.gravity, ncon
@@ -219,7 +219,7 @@ def substeps_near(  # noqa: PLR0913
 
 
 _yaw = njit(cache=True)(yaw_from_wxyz)
-"""sim.diffdrive's heading, compiled (its one home; sim.robot.ray_distances is compiled where it lives)."""
+"""sim.scene.diffdrive's heading, compiled (its one home; sim.scene.robot.ray_distances is compiled where it lives)."""
 
 
 @njit(cache=True)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from epso.geometry import box_signed_distance, circle_signed_distance
-from epso.scenario import Box, Circle, Scenario
+from epso.scenario.model import Box, Circle, Scenario
 from sim.backends.base import ROBOT, STATIC
 
 

@@ -14,7 +14,7 @@ set on ratios. One module per part, also run alone by ``scripts/bench_*.py``:
 * ``figures`` turns each part's numbers into Figures; ``report`` runs them all (``run_bench``)
   and formats the table of ``epso-sim bench``.
 
-The package may import epso, sim.scene, sim.trial, sim.observer and sim.recording; nothing
+The package may import epso, sim.scene.build, sim.trial, sim.trial.observer and sim.recording; nothing
 outside imports its modules' private names.
 """
 

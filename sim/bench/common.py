@@ -8,8 +8,8 @@ from collections.abc import Callable
 import mujoco
 
 from epso.planners import PLANNERS
-from epso.planners.pso_planners import PsoPlanner
-from sim.scene import DEFAULT_TIMESTEP
+from epso.planners.pso.planners import PsoPlanner
+from sim.scene.build import DEFAULT_TIMESTEP
 from sim.trial.settings import TrialSettings
 
 Tick = Callable[[], None]

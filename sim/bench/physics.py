@@ -10,7 +10,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from epso.scenario import load_scenario
+from epso.scenario.model import load_scenario
 from sim.bench.common import SCENARIO, SENSOR_OFF, Tick, tick_once
 
 
@@ -102,7 +102,7 @@ def bench_physics(
     The variants are timed interleaved so background load affects them alike; rates per CPU
     second are steadier than wall time on a busy machine and are what the ratios use.
     """
-    from sim.scene import DEFAULT_TIMESTEP, build_scene
+    from sim.scene.build import DEFAULT_TIMESTEP, build_scene
 
     timestep = DEFAULT_TIMESTEP if timestep is None else timestep
     s = load_scenario(scenario)

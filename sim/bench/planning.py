@@ -6,11 +6,12 @@ import time
 
 import numpy as np
 
-from epso.fitness import Fitness, euclidean_distance
 from epso.planners import map_cache, plan, resolve_params
-from epso.pso import SwarmParams, swarm_search
-from epso.pso_reference import RecordingRng, reference_swarm
-from epso.scenario import load_scenario
+from epso.planners.pso.config import SwarmParams
+from epso.planners.pso.fitness import Fitness, euclidean_distance
+from epso.planners.pso.reference import RecordingRng, reference_swarm
+from epso.planners.pso.swarm import swarm_search
+from epso.scenario.model import load_scenario
 from sim.bench.common import PSO_PLANNERS, SCENARIO, Tick, tick_once
 
 

@@ -8,7 +8,7 @@ import time
 from typing import Any
 
 from epso.planners import plan
-from epso.scenario import load_scenario
+from epso.scenario.model import load_scenario
 from sim.bench.common import SCENARIO, Tick, tick_once
 
 VARIANTS = ("none", "null", "record")
@@ -134,7 +134,7 @@ def _run_variants(
 ) -> tuple[dict[str, list[dict]], list[float], Any]:
     """Each variant ``repeats`` times in rotating order; the recorder's own share of wall time per
     recorded run; the last recorder (for its step count)."""
-    from sim.observer import NullObserver
+    from sim.trial.observer import NullObserver
 
     runs: dict[str, list[dict]] = {v: [] for v in VARIANTS}
     own: list[float] = []

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from epso.scenario import load_scenario
+from epso.scenario.model import load_scenario
 from sim.bench.common import Tick, tick_once
 from sim.bench.physics import replay, step_rate
 
@@ -51,7 +51,7 @@ def loop_vs_raw(  # noqa: PLR0913
 ) -> dict[str, Any]:
     """Straight-path trials of the first ``robots`` of crossing-16 (at ``timestep``, None: the default)
     and raw mj_step of its model doing the same work, ``repeats`` pairs in turn (medians of CPU)."""
-    from sim.scene import build_scene
+    from sim.scene.build import build_scene
 
     full = load_scenario("crossing-16")
     s = dataclasses.replace(full, robots=full.robots[:robots])
@@ -104,7 +104,7 @@ def bench_speed(time_limit: float, raw_steps: int, worker_trials: int, startup_r
     out["twin"] = loop_vs_raw(3, time_limit, raw_steps, "kinematic")
     out["workers"] = None
     if worker_trials > 0:
-        from sim.sweep.scaling import thesis_trials, worker_scaling
+        from sim.bench.scaling import thesis_trials, worker_scaling
 
         t0 = time.perf_counter()
         rows = worker_scaling(thesis_trials()[:worker_trials], (1, 2))

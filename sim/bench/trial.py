@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from epso.planners import plan
-from epso.scenario import load_scenario
+from epso.scenario.model import load_scenario
 from sim.bench.common import SCENARIO, Tick, tick_once
 from sim.bench.physics import replay, step_rate
 
@@ -88,7 +88,7 @@ def bench_trial(
     tick: Tick | None = None,
 ) -> dict[str, Any]:
     """Medians of ``repeats`` trials of one plan against raw mj_step on the same compiled model."""
-    from sim.scene import build_scene
+    from sim.scene.build import build_scene
 
     s = load_scenario(scenario)
     p = plan(s, planner, seed)

@@ -160,8 +160,8 @@ def _check_writable_dir(d: Path, flag: str, shown: Path) -> None:
 
 
 def warn_first_run() -> None:
-    """Say on stderr that the per-tick kernels are about to compile, when this install has not yet (sim.jit)."""
-    from sim.jit import FIRST_RUN_NOTE, kernels_cached
+    """Say on stderr that the per-tick kernels are about to compile, when this install has not yet (first_run)."""
+    from sim.cli.first_run import FIRST_RUN_NOTE, kernels_cached
 
     if not kernels_cached():
         print(FIRST_RUN_NOTE, file=sys.stderr, flush=True)

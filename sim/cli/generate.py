@@ -38,8 +38,8 @@ def run(args: argparse.Namespace) -> int:
 
     from epso import __version__
     from epso.generate import generate
-    from epso.scenario import scenario_summary
-    from epso.scenario_dump import dump_scenario
+    from epso.scenario.dump import dump_scenario
+    from epso.scenario.model import scenario_summary
 
     if args.seed is None:
         raise InputError("--seed: required (the floor's seed)")

@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     record = check_output_file(args.record, "--record", (".rrd",)) if args.record else None
 
     from epso.planners import plan
-    from epso.scenario import load_scenario
+    from epso.scenario.model import load_scenario
     from sim.cli.locks import locked_outputs
 
     s = load_scenario(args.scenario)

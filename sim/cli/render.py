@@ -53,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Check every output first; then plan if asked, write the snapshot and/or the video."""
-    from epso.scenario import load_scenario
+    from epso.scenario.model import load_scenario
 
     if not args.out and not args.video:
         raise InputError("-o/--out or --video: give a PNG snapshot path, a video path, or both")
@@ -66,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
     if args.video:
         check_output_file(args.video, "--video", (".mp4",))
     s = load_scenario(args.scenario)
-    from sim.render import parse_camera
+    from sim.viz.renderer import parse_camera
 
     parse_camera(args.camera, s)  # a bad camera fails before planning
     seed = 0 if args.seed is None else args.seed
@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _snapshot(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
-    from sim.render import DEFAULT_WIDTH, render_snapshot
+    from sim.viz.renderer import DEFAULT_WIDTH, render_snapshot
 
     paths = None
     if args.planner:
@@ -90,7 +90,7 @@ def _snapshot(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
                               paths=paths, time=args.time)  # fmt: skip
     except OSError as exc:
         raise InputError(f"{args.out}: cannot write ({exc.strerror})") from None
-    from sim.render import load_png
+    from sim.viz.renderer import load_png
 
     h, w = load_png(out).shape[:2]
     what = f", paths of {args.planner} seed {seed}" if paths else ""
@@ -102,7 +102,7 @@ def _video(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
 
     from sim.cli.progress import sim_time_bar
     from sim.trial import run_trial
-    from sim.video import DEFAULT_VIDEO_WIDTH, VideoRecorder
+    from sim.viz.video import DEFAULT_VIDEO_WIDTH, VideoRecorder
 
     video = VideoRecorder(args.video, camera=args.camera, fps=args.fps, width=args.width or DEFAULT_VIDEO_WIDTH,
                           height=args.height, speed=args.speed)  # fmt: skip

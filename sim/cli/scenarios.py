@@ -16,7 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print one line per built-in scenario."""
-    from epso.scenario import builtin_scenarios, load_scenario
+    from epso.scenario.model import builtin_scenarios, load_scenario
 
     print(f"{'name':<22} {'size (m)':<12} {'robots':>6} {'obstacles':>9}  description")
     for name in builtin_scenarios():

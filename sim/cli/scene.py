@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     """Build the scene and write its XML (or print it for ``-o -``)."""
     out = None if args.out == "-" else check_output_file(args.out, "--out")
 
-    from sim.scene import DEFAULT_TIMESTEP, build_scene
+    from sim.scene.build import DEFAULT_TIMESTEP, build_scene
 
     timestep = DEFAULT_TIMESTEP if args.timestep is None else args.timestep
     scene = build_scene(args.scenario, with_rays=not args.no_rays, timestep=timestep)

@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     outs = result_paths(args.out, planners)
 
     from epso.planners import planner_spec
-    from epso.scenario import load_scenario
+    from epso.scenario.model import load_scenario
     from sim.cli.locks import locked_outputs
 
     for name in planners:
@@ -146,7 +146,7 @@ def plot_paths(plot: str | None, planners: list[str]) -> dict[str, Path] | None:
 
 def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
     """Draw the trial figure from the result JSON (what a stored result.json holds)."""
-    from sim.trajectory_figure import plot_trial
+    from sim.viz.trial_figure import plot_trial
 
     try:
         plot_trial(result.to_dict(), scenario, path)

@@ -24,8 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load (which checks) and summarise the scenario."""
-    from epso.reachability import check_reachable, unreachable_robots
-    from epso.scenario import load_scenario, scenario_summary
+    from epso.maps.reachability import check_reachable, unreachable_robots
+    from epso.scenario.model import load_scenario, scenario_summary
 
     s = load_scenario(args.scenario)
     if s.planner:  # the loader checks geometry; the planners check their block (none: no planner to import)

@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 import rerun.blueprint as rrb
 import rerun.blueprint.components as rrbc
 
-from epso.scenario import RobotConfig, Scenario
+from epso.scenario.model import RobotConfig, Scenario
 from sim.recording.names import entity_name
 
 FOV_Y_DEG = 55.0

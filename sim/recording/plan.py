@@ -13,8 +13,8 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from epso.scenario import Scenario, load_scenario
-from sim.recording import style
+import sim.recording.style as style
+from epso.scenario.model import Scenario, load_scenario
 from sim.recording.blueprint import plan_blueprint
 from sim.recording.names import check_recording_path, entity_name, trial_recording_id
 from sim.recording.scene import PATH_Z, log_scene

@@ -1,4 +1,4 @@
-"""``TrialRecorder``: a ``sim.observer.TrialObserver`` that writes a trial to a .rrd file.
+"""``TrialRecorder``: a ``sim.trial.observer.TrialObserver`` that writes a trial to a .rrd file.
 
 Per-step data goes through ``sim.recording.buffers`` (sent in blocks of ``flush_every``
 steps); only events are logged one call at a time. The file is written by ``RrdWriter``
@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
+import sim.recording.style as style
 from epso.errors import ParameterError
-from epso.scenario import Scenario, load_scenario
-from sim.recording import style
+from epso.scenario.model import Scenario, load_scenario
 from sim.recording.blueprint import DEFAULT_TRAIL_SECONDS, metric_range, trial_blueprint
 from sim.recording.buffers import RayBuffer, StepBuffer, send_rays, send_steps
 from sim.recording.names import check_recording_path, entity_name, partial_path, trial_recording_id

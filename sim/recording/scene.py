@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from epso.scenario import Box, Circle, Scenario
-from sim.recording import style
+import sim.recording.style as style
+from epso.scenario.model import Box, Circle, Scenario
 from sim.recording.names import entity_name
 
 FLOOR_THICKNESS = 0.05

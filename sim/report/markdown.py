@@ -10,8 +10,8 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from pathlib import Path
 
+import sim.report.tables as tables
 from epso.paths import ROOT
-from sim.report import tables
 from sim.report.data import ReportData
 from sim.report.metrics import LAYERS
 from sim.report.thesis import EXECUTION_TIME

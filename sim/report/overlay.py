@@ -2,7 +2,7 @@
 
 One figure per scenario: a panel per planner (its lowest seed at default parameters,
 MuJoCo's trial when there is one, else the kinematic twin's), each robot's planned path
-dashed and its driven trajectory solid on the map, drawn by ``sim.trajectory_figure.draw_trial``
+dashed and its driven trajectory solid on the map, drawn by ``sim.viz.trial_figure.draw_trial``
 (the same drawing as ``epso-sim trial --plot``).
 """
 
@@ -14,11 +14,11 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from epso.scenario import Scenario, load_scenario
+from epso.scenario.model import Scenario, load_scenario
 from sim.report.figures import DPI, FIGSIZE_IN, save
 from sim.report.load import StoredTrial
 from sim.report.observations import cell_of, layer_of, unit_of
-from sim.trajectory_figure import draw_trial
+from sim.viz.trial_figure import draw_trial
 
 PREFERRED = {"physics": 0, "kinematic": 1}
 

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
+import sim.report.figures as figs
 from epso.paths import CLAIMS_DIR
-from sim.report import figures as figs
 from sim.report.claims import load_claims
 from sim.report.data import ReportData
 from sim.report.evaluate import evaluate

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from epso import __version__
-from epso.scenario import builtin_scenarios, resolve_scenario_path
+from epso.scenario.model import builtin_scenarios, resolve_scenario_path
 from sim.sweep.schema import MAX_TRIALS, BlockModel, Sweep, SweepError
 
 

@@ -24,7 +24,7 @@ robots:
 def warm_up() -> None:
     """Plan and drive one short trial per dynamics (results thrown away)."""
     from epso.planners import plan
-    from epso.scenario import parse_scenario
+    from epso.scenario.model import parse_scenario
     from sim.trial import run_trial
 
     scenario = parse_scenario(WARM_FLOOR, source="<warm-up>")

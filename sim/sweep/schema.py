@@ -16,7 +16,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from epso.errors import InputError, ParameterError
-from epso.scenario import NAME_PATTERN, describe_validation_error, resolve_scenario_path
+from epso.scenario.model import NAME_PATTERN, describe_validation_error, resolve_scenario_path
 
 MAX_SEEDS = 100_000
 MAX_TRIALS = 1_000_000

@@ -21,7 +21,7 @@ from typing import Any
 
 import epso.planners as planners
 import sim.trial as trial_module
-from epso.scenario import Scenario, load_scenario, parse_scenario
+from epso.scenario.model import Scenario, load_scenario, parse_scenario
 from sim.sweep.expand import Trial
 from sim.sweep.schema import PLAN_ONLY
 

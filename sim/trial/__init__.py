@@ -10,8 +10,9 @@ Owns: ``result`` (RobotResult, TrialResult, write_result), ``settings`` (TrialSe
 their checks), ``tracks`` (what each robot tracks), ``loop`` (the tick: observe -> track ->
 avoid -> monitor -> observer -> advance), ``monitor`` (goals, progress, stuck, touches,
 status), ``feed`` (the observer stage), ``metrics`` (per-robot numbers from the buffers),
-``outcome`` (the status rules), ``tables`` (the CLI's text table), ``run`` (run_trial). May import epso, sim.backends,
-sim.avoidance, sim.controller, sim.diffdrive, sim.scene, sim.robot; never sim.cli or sim.recording.
+``outcome`` (the status rules), ``tables`` (the CLI's text table), ``run`` (run_trial), ``observer`` (the
+TrialObserver protocol). May import epso, sim.backends, sim.avoidance, sim.control, sim.scene; never sim.cli,
+sim.recording or sim.viz.
 """
 
 from sim.trial.loop import ControlHook

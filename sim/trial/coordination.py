@@ -10,16 +10,13 @@ robots in conflict.
 
 from __future__ import annotations
 
-from dataclasses import asdict, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from epso.errors import ParameterError
-from epso.scenario import Scenario
-from sim.controller import PursuitParams, pack_paths
-from sim.timed_tracking import TimedTracker, TimingParams
-from sim.trial.loop import Tracker
+from epso.scenario.model import Scenario
 from sim.trial.tracks import Tracks
 
 COORDINATION = ("none", "priority")
@@ -72,15 +69,6 @@ def timings(tracks: Tracks) -> list[Any] | None:
     if plan is None or not plan.robots or any(getattr(r, "timing", None) is None for r in plan.robots):
         return None
     return [r.timing for r in plan.robots]
-
-
-def make_tracker(pp: PursuitParams, tracks: Tracks, dt: float) -> tuple[Tracker | TimedTracker, dict[str, Any]]:
-    """Pure pursuit, or the timed tracker for a timed plan; plus the parameters to record."""
-    times = timings(tracks)
-    if times is None:
-        return Tracker(pp, pack_paths(tracks.paths), dt), {}
-    tp = TimingParams()
-    return TimedTracker(tp, pp, tracks.paths, times, dt), {"timing": asdict(tp)}
 
 
 def timed_time_limit(tracks: Tracks, default: float) -> float:

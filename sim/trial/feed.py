@@ -1,4 +1,4 @@
-"""The observer stage of a tick: step metrics and rays for sim.observer (events come from the monitor)."""
+"""The observer stage of a tick: step metrics and rays for sim.trial.observer (events come from the monitor)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from sim.backends import Backend, Observation, StaticField
-from sim.controller import Command
+from sim.control.pursuit import Command
 
 
 class ObserverFeed:

@@ -15,36 +15,16 @@ import numpy as np
 
 from sim.avoidance import AvoidanceMode, AvoidanceState
 from sim.backends import Backend
-from sim.controller import Command, ControllerState, PathSet, PursuitParams, initial_state, pursuit_step, reacquire
-from sim.diffdrive import wheel_speeds
-from sim.robot import RobotGeometry
+from sim.control.pursuit import Command
+from sim.control.tracker import Tracker
+from sim.scene.diffdrive import wheel_speeds
+from sim.scene.robot import RobotGeometry
 from sim.trial.feed import ObserverFeed
 from sim.trial.monitor import Monitor
 
 ControlHook = Callable[[float, np.ndarray], None]
 """Called each tick with (sim_time, wheel commands (R, 2)); may edit the commands in place."""
 Progress = Callable[[float, float], None]
-
-
-class Tracker:
-    """Stage 2: pure pursuit of every robot's path (sim.controller). A coordinated plan uses
-    sim.timed_tracking.TimedTracker instead (the same calls, held to the plan's timing)."""
-
-    def __init__(self, params: PursuitParams, paths: PathSet, dt: float) -> None:
-        self.params, self.paths, self.dt = params, paths, dt
-        self.state: ControllerState = initial_state(paths)
-
-    def __call__(self, pose: np.ndarray, speed: np.ndarray, offset: np.ndarray) -> Command:
-        cmd, self.state = pursuit_step(self.params, self.paths, self.state, pose, speed, self.dt, offset)
-        return cmd
-
-    def reacquire(self, pose: np.ndarray, mask: np.ndarray) -> None:
-        """Robots that avoidance drove back along their path: find their progress again."""
-        self.state = reacquire(self.paths, self.state, pose, mask)
-
-    def excused(self) -> np.ndarray | None:
-        """Robots whose standing still is planned (None: none; the timed tracker's waits are)."""
-        return None
 
 
 class Avoider:
@@ -78,13 +58,12 @@ def run_loop(  # noqa: PLR0913
     """Step until the monitor says the trial is over."""
     t0, c0 = time.perf_counter(), time.process_time()
     next_report = 0.0
-    rewind = getattr(track, "reacquire", None)
     while True:
         o = backend.observe()  # 1. observe: poses, speeds, rays
         if monitor.unstable(o, backend):
             break
-        if rewind is not None and np.count_nonzero(avoid.state.squeeze):
-            rewind(o.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
+        if np.count_nonzero(avoid.state.squeeze):
+            track.reacquire(o.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
         cmd = track(o.pose, o.speed, avoid.state.offset)  # 2. track the path
         wheels = avoid(o.rays, o.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
         monitor.hold(wheels)

@@ -21,7 +21,7 @@ import numpy as np
 
 from sim.avoidance import TRACK, AvoidanceState
 from sim.backends import STATIC, Backend, Observation
-from sim.controller import ControllerState
+from sim.control.pursuit import ControllerState
 from sim.trial.metrics import TouchCounter, TrialBuffers
 from sim.trial.settings import TrialSettings
 

@@ -12,22 +12,22 @@ from typing import Any
 import numpy as np
 
 from epso.metrics import path_length
-from epso.scenario import Scenario, load_scenario
+from epso.scenario.model import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
-from sim.controller import PursuitParams
-from sim.scene import build_scene
-from sim.timed_tracking import TimedTracker
+from sim.control.pursuit import PursuitParams
+from sim.control.tracker import Tracker, make_tracker
+from sim.scene.build import build_scene
 from sim.trial.coordination import (
     check_coordination,
     coordinate_tracks,
     coordination_failure,
     hold_at_start,
-    make_tracker,
     timed_time_limit,
+    timings,
 )
 from sim.trial.feed import ObserverFeed
-from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, Tracker, run_loop
+from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
@@ -64,7 +64,7 @@ def run_trial(
     array per robot, scenario order; ``planner`` is then only a label).
 
     ``timestep_s`` is the MuJoCo step (None: the documented default, TrialSettings.timestep_s).
-    ``observer`` (sim.observer.TrialObserver) hears about the run; ``control_hook`` may edit
+    ``observer`` (sim.trial.observer.TrialObserver) hears about the run; ``control_hook`` may edit
     the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
     is called about once per simulated second. ``coordination="priority"`` times the plan in
     space-time first (epso.coordination, planning order ``priority``: scenario or
@@ -101,7 +101,7 @@ class _Setup:
     parameters: dict[str, Any]
     field: StaticField
     backend: Any
-    track: Tracker | TimedTracker
+    track: Tracker
     avoid: Avoider
     monitor: Monitor
     feed: ObserverFeed | None
@@ -145,7 +145,7 @@ def _setup(  # noqa: PLR0913
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
     mode.attach(field.boxes, field.circles, cruise)
-    track, timing_params = make_tracker(pp, tracks, dt)
+    track, timing_params = make_tracker(pp, tracks.paths, timings(tracks), dt)
     parameters.update(timing_params)
     feed = None if obs is None else ObserverFeed(obs, backend, field)
     monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,

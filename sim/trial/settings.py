@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from epso.errors import ParameterError
 from sim.avoidance import check_avoidance
 from sim.backends import backend_names
-from sim.scene import DEFAULT_TIMESTEP, MAX_TIMESTEP
+from sim.scene.build import DEFAULT_TIMESTEP, MAX_TIMESTEP
 
 MAX_TIME_LIMIT_S = 36_000.0
 """Longest trial accepted (10 sim-hours): buffers are preallocated for the whole limit."""

@@ -10,7 +10,7 @@ import numpy as np
 
 from epso.errors import ParameterError
 from epso.metrics import path_length, turn_points
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ class TrialObserver(Protocol):
     def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
         """Once, after planning and scene building: static geometry and the planned paths.
 
-        ``scenario`` is an ``epso.scenario.Scenario``; ``plans`` the planner's result
+        ``scenario`` is an ``epso.scenario.model.Scenario``; ``plans`` the planner's result
         (``epso.planners.Plan``) or None when planning failed.
         """
 

@@ -1,6 +1,6 @@
 """The pure-pursuit tracker's per-robot arithmetic, compiled with numba (plain loops over robots).
 
-sim.controller owns the tracker's values and set-up (PursuitParams, PathSet, Command) and calls
+sim.control.pursuit owns the tracker's values and set-up (PursuitParams, PathSet, Command) and calls
 these kernels once per tick. They work on a path set's plain arrays: points (R, N, 2), unit
 tangents (R, N, 2), arc length (R, N), total length (R,), last real point (R,), the resampling
 step ``ds``, and the tuning as one float vector in the order of PARAM_NAMES (index constants

@@ -20,7 +20,7 @@ from functools import lru_cache
 import numpy as np
 
 from epso.errors import ScenarioError
-from epso.scenario import Box, Obstacle, Scenario, World, wall_boxes
+from epso.scenario.model import Box, Obstacle, Scenario, World, wall_boxes
 
 RESOLUTION_M = 0.1
 """Raster cell size for the check on ordinary worlds (the planners' resolution)."""

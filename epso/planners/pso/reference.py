@@ -1,10 +1,10 @@
-"""The per-particle reference swarm: the oracle the vectorised swarm (epso.pso.swarm_search) is checked against.
+"""The per-particle reference swarm: the oracle the vectorised swarm (swarm.swarm_search) is checked against.
 
 The same PSO update (eq. 3.1-3.2) written the naive way, one robot and one particle at a
 time, replaying the random numbers the vectorised search drew (``RecordingRng``), so for
 the same draws both must find the same best positions. Tests use it to prove the array
 code is the textbook update; ``epso-sim bench`` uses it as the evaluations-per-second
-baseline. Imports epso.pso only.
+baseline. Imports epso.planners.pso.swarm only.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from epso.fitness import DistanceFn, Fitness
-from epso.pso import SwarmParams, coefficient_schedule
+from epso.planners.pso.config import SwarmParams, coefficient_schedule
+from epso.planners.pso.fitness import DistanceFn, Fitness
 
 
 class RecordingRng:

@@ -2,7 +2,7 @@
 
 The MuJoCo render stays the base; ``annotate_top_view`` adds each robot's name beside its
 mark, in its palette colour with a white outline, and a metric scale bar in the bottom-left
-corner. Pixel positions come from ``sim.render.top_view_pixels``, the camera's own mapping.
+corner. Pixel positions come from ``sim.scene.cameras.top_view_pixels``, the camera's own mapping.
 """
 
 from __future__ import annotations
@@ -11,7 +11,8 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from epso.palette import robot_rgb
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
+from sim.scene.cameras import top_view_pixels
 
 NICE_LENGTHS_M = (0.5, 1, 2, 5, 10, 20, 25, 50, 100, 200, 500, 1000)
 SCALE_BAR_FRACTION = 0.2
@@ -33,8 +34,6 @@ def annotate_top_view(
     image: np.ndarray, scenario: Scenario, poses_xy: np.ndarray, *, labels: bool = True, scale_bar: bool = True
 ) -> np.ndarray:
     """A copy of the (H, W, 3) top-view ``image`` with robot labels and a scale bar drawn on."""
-    from sim.render import top_view_pixels
-
     h, w = image.shape[:2]
     im = Image.fromarray(np.asarray(image, dtype=np.uint8), mode="RGB")
     draw = ImageDraw.Draw(im)

@@ -13,7 +13,7 @@ import numpy as np
 
 from epso.errors import InputError
 from epso.palette import rgba01, robot_rgb
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 
 MAX_PATH_SEGMENTS = 150
 """Per robot; longer paths are resampled (keeping their ends): each segment is a capsule, and

@@ -4,10 +4,10 @@
 a video renders frame after frame without setting up GL again; ``render_image`` renders one
 (H, W, 3) uint8 image and ``render_snapshot`` writes it as PNG (Pillow). Cameras: ``top``
 (orthographic, straight down, the whole world in frame, world +y up in the image;
-``top_view_pixels`` maps world points to its pixels), ``perspective`` and ``follow:<robot>``
+``sim.scene.cameras.top_view_pixels`` maps world points to its pixels), ``perspective`` and ``follow:<robot>``
 (tracks one robot from behind and above). Paths, goals and top-view robot discs are scene
-geoms (``sim.render_marks``); top views also get robot labels and a scale bar drawn on
-(``sim.annotate``).
+geoms (``sim.viz.marks``); top views also get robot labels and a scale bar drawn on
+(``sim.viz.annotate``).
 
 Headless: MuJoCo picks its GL backend when first imported; ``sim/__init__`` sets
 ``MUJOCO_GL=egl`` when no ``DISPLAY`` is present and the user has not chosen a backend, and
@@ -26,9 +26,11 @@ import numpy as np
 from PIL import Image
 
 from epso.errors import InputError
-from epso.scenario import Scenario, load_scenario
-from sim.render_marks import check_paths, draw_marks, extra_geoms
-from sim.scene import Scene, build_scene, top_camera_fovy
+from epso.scenario.model import Scenario, load_scenario
+from sim.scene.build import Scene, build_scene
+from sim.scene.cameras import top_camera_fovy
+from sim.viz.annotate import annotate_top_view
+from sim.viz.marks import check_paths, draw_marks, extra_geoms
 
 CAMERAS = ("top", "perspective", "follow:<robot>")
 DEFAULT_WIDTH = 1280
@@ -111,8 +113,6 @@ class SceneRenderer:
         mujoco.mjr_readPixels(self._pixels, None, self._rect, self._ctx)
         image = np.flipud(self._pixels).copy()
         if self.annotate:
-            from sim.annotate import annotate_top_view
-
             image = annotate_top_view(image, scene.scenario, poses[:, :2])
         return image
 
@@ -225,16 +225,6 @@ def load_png(path: str | Path) -> np.ndarray:
     """Read a PNG as an (H, W, 3) uint8 array."""
     with Image.open(path) as im:
         return np.asarray(im.convert("RGB"))
-
-
-def top_view_pixels(scenario: Scenario, points: np.ndarray, width: int, height: int) -> np.ndarray:
-    """(N, 2) pixel (column, row) of world points (N, 2) in the ``top`` camera's image."""
-    w, h = scenario.world.width, scenario.world.height
-    metres_per_px = top_camera_fovy(scenario, width / height) / height
-    pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    col = width / 2 + (pts[:, 0] - w / 2) / metres_per_px
-    row = height / 2 - (pts[:, 1] - h / 2) / metres_per_px
-    return np.column_stack([col, row])
 
 
 def _check_size(width: int, height: int) -> None:

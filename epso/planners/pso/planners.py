@@ -1,6 +1,6 @@
 """The thesis' planners and ours, as registered classes: ``mpso``, ``epso``, ``mpso-tuned``, ``epso-safe``.
 
-* ``mpso``: the thesis' baseline, faithful (epso.pso's module docstring): one PSO update
+* ``mpso``: the thesis' baseline, faithful (epso.planners.pso.swarm's module docstring): one PSO update
   per waypoint over the outer 30 iterations, waypoints joined by straight lines.
 * ``epso``: the thesis' method: the same waypoints smoothed by one global Bezier curve
   (Appendix A), kept faithful: it may cut corners or collide, and the metrics say so.
@@ -11,8 +11,8 @@
   step is at least as good as following the shortest free path), then line-of-sight
   pruning and G1 corner rounding checked against the inflated map.
 
-Each config has three parts: the swarm (epso.pso.SwarmParams), the smoother
-(epso.smoothing.SmootherParams) and the metrics (epso.metrics.MetricParams).
+Each config has three parts: the swarm (epso.planners.pso.swarm.SwarmParams), the smoother
+(epso.planners.pso.smoothing.SmootherParams) and the metrics (epso.metrics.MetricParams).
 """
 
 from __future__ import annotations
@@ -22,17 +22,18 @@ from typing import Any
 
 import numpy as np
 
-from epso.fitness import DistanceFn, segment_clearance
-from epso.geodesic import GeodesicField
+from epso.maps.geodesic import GeodesicField
+from epso.maps.occupancy import GridQueries
 from epso.metrics import MetricParams
-from epso.occupancy import GridQueries
 from epso.params import flat_dict
 from epso.planners.mapcache import MapCache, map_cache
+from epso.planners.pso.config import TUNED, SwarmParams
+from epso.planners.pso.fitness import DistanceFn, segment_clearance
+from epso.planners.pso.smoothing import SmootherParams, global_bezier, round_corners, shortcut
+from epso.planners.pso.swarm import SeedFn, plan_waypoints
 from epso.planners.registry import Planner, PlannerOutput, register_planner
 from epso.planners.result import measure_robot
-from epso.pso import TUNED, SeedFn, SwarmParams, plan_waypoints
-from epso.scenario import Scenario
-from epso.smoothing import SmootherParams, global_bezier, round_corners, shortcut
+from epso.scenario.model import Scenario
 
 PARAMETER_ORDER = (
     "swarm_size", "max_waypoints", "inner_iterations", "w_start", "w_end", "c1_start", "c1_end", "c2_start",
@@ -106,7 +107,7 @@ class Epso(PsoPlanner):
 
 @register_planner("mpso-tuned")
 class MpsoTuned(PsoPlanner):
-    """Our tuned swarm (the module docstring of epso.pso), waypoints joined by straight lines."""
+    """Our tuned swarm (the module docstring of epso.planners.pso.swarm), waypoints joined by straight lines."""
 
     description = "ours: tuned swarm (10 updates per waypoint, margin, revisit term), straight segments"
 

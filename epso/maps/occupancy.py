@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from epso.errors import ParameterError
-from epso.scenario import Box, Obstacle, Scenario
+from epso.scenario.model import Box, Obstacle, Scenario
 
 MAX_CELLS = 40_000_000
 """Raster size limit (cells); a finer resolution on a big world is refused, not swapped to death."""
@@ -22,7 +22,7 @@ class GridQueries:
     """The queries every raster answers (points, segments, polylines), from per-cell signed distances.
 
     Subclasses give ``resolution``, ``width``, ``height``, ``shape`` and ``cell_distance``:
-    ``OccupancyGrid`` holds the whole field, ``epso.tiled_grid.TiledGrid`` computes it in
+    ``OccupancyGrid`` holds the whole field, ``epso.maps.tiled.TiledGrid`` computes it in
     tiles where it is asked (worlds too big for one raster).
     """
 

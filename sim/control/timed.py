@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sim.controller import Command, ControllerState, PursuitParams, initial_state, pack_paths, pursuit_step
+from sim.control.pursuit import Command, ControllerState, PursuitParams, initial_state, pack_paths, pursuit_step
 
 
 @dataclass(frozen=True)
@@ -180,6 +180,9 @@ class TimedTracker:
         """What the loop reads: progress along the whole path, arrived for good at the last piece."""
         st = self.inner
         return ControllerState(self.progress, st.rotating, self.arrived, st.v_cmd)
+
+    def reacquire(self, pose: np.ndarray, mask: np.ndarray) -> None:
+        """Nothing to refind: progress follows the plan's reference, piece by piece (the Tracker protocol)."""
 
     def excused(self) -> np.ndarray:
         """(R,) bool: robots on schedule as of the last tick (a planned wait is not being stuck)."""

@@ -2,11 +2,11 @@
 
 No MuJoCo here: the trial loop feeds poses read from MuJoCo (or from the kinematic twin) and
 gets a body twist back. This module holds the values and the set-up; the per-robot arithmetic
-is sim.pursuit_kernel (numba, plain loops over robots). Features follow Nav2's Regulated Pure
+is sim.control.pursuit_kernel (numba, plain loops over robots). Features follow Nav2's Regulated Pure
 Pursuit: look-ahead scaled with speed and clamped, curvature κ = 2·sin(α)/L_d,
 curvature-regulated speed, approach slow-down with a minimum speed, rotate-to-heading in
 place when the path lies behind, and a latched stop inside the goal tolerance. The wheel
-speeds for a twist (the inverted thesis eq. 3.9) come from sim.diffdrive.
+speeds for a twist (the inverted thesis eq. 3.9) come from sim.scene.diffdrive.
 
 Paths are resampled at a uniform arc-length step and packed into one padded (R, N, 2)
 array, so progress along a path is an index and the nearest-point search looks only at a
@@ -22,8 +22,8 @@ from functools import cached_property
 
 import numpy as np
 
+import sim.control.pursuit_kernel as kernel
 from epso.geometry import resample_arc
-from sim import pursuit_kernel as kernel
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ class PursuitParams:
 
     @cached_property
     def vector(self) -> np.ndarray:
-        """The fields as the compiled kernels' parameter vector (sim.pursuit_kernel.PARAM_NAMES order),
+        """The fields as the compiled kernels' parameter vector (sim.control.pursuit_kernel.PARAM_NAMES order),
         built once per instance (a frozen dataclass: the values cannot change under it)."""
         return np.array([float(getattr(self, name)) for name in kernel.PARAM_NAMES])
 
@@ -183,7 +183,7 @@ def pursuit_step(
     """One control tick for all robots: pose (R, 3) = x, y, yaw; speed (R,) measured forward
     speed. ``lateral_offset`` (R,) shifts the look-ahead point to the left of the path
     (negative: right), which is how avoidance steps aside without editing the path.
-    One compiled call (sim.pursuit_kernel.tick) writes every output into fresh arrays."""
+    One compiled call (sim.control.pursuit_kernel.tick) writes every output into fresh arrays."""
     R = paths.n_robots
     out, target, flags = np.empty((6, R)), np.empty((R, 2)), np.empty((2, R), dtype=np.bool_)
     offset = np.zeros(R) if lateral_offset is None else lateral_offset

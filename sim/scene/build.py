@@ -2,7 +2,7 @@
 
 ``build_scene(scenario)`` makes a floor sized to the world, the walls, one geom per obstacle
 (box -> box, circle -> cylinder, class ``shelf``), two cameras (``top``: orthographic, framing
-the whole world; ``perspective``) and one robot (models/diffdrive.xml via ``sim.robot``)
+the whole world; ``perspective``) and one robot (models/diffdrive.xml via ``sim.scene.robot``)
 per scenario robot, attached with the prefix ``<name>/`` at its start, facing its heading.
 
 ``Scene.index`` (a ``SceneIndex``) holds numpy int arrays in scenario robot order, so a trial
@@ -29,8 +29,9 @@ import numpy as np
 
 from epso.errors import InputError
 from epso.palette import FLOOR_RGB, SHELF_RGB, WALL_RGB, rgba01, robot_rgb
-from epso.scenario import Box, Circle, Scenario, load_scenario
-from sim.robot import (
+from epso.scenario.model import Box, Circle, Scenario, load_scenario
+from sim.scene.cameras import OFFSCREEN_SIZE, add_cameras, top_camera_fovy
+from sim.scene.robot import (
     RobotGeometry,
     planar_poses,
     planar_twists,
@@ -48,9 +49,6 @@ DEFAULT_TIMESTEP = 0.004
 counts, times and lengths (within 1 %) in scripts/timestep_study.py (docs/trials.md "Timestep")."""
 MAX_TIMESTEP = 0.005
 """Largest step the robot is tested stable at (implicitfast, elliptic cones)."""
-OFFSCREEN_SIZE = (1920, 1440)
-"""Offscreen framebuffer (width, height) written into the model (and its MJCF); sim.render
-enlarges the compiled model's buffer for bigger snapshots."""
 FLOOR_TILE_M = 5.0
 
 SHELF_RGBA = rgba01(SHELF_RGB)
@@ -161,7 +159,7 @@ def build_scene(
 
     ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
     ``timestep`` must lie in (0, MAX_TIMESTEP] (InputError otherwise). A robot block outside
-    the model's tested envelope raises ScenarioError (see ``sim.robot.check_buildable``).
+    the model's tested envelope raises ScenarioError (see ``sim.scene.robot.check_buildable``).
     """
     scenario = load_scenario(scenario)
     if not 0 < timestep <= MAX_TIMESTEP:
@@ -170,7 +168,7 @@ def build_scene(
     _add_floor(spec, scenario)
     wall_names = _add_obstacles(spec, scenario.walls, "wall", WALL_RGBA)
     shelf_names = _add_obstacles(spec, scenario.obstacles, "shelf", SHELF_RGBA)
-    _add_cameras(spec, scenario)
+    add_cameras(spec, scenario)
     for i, r in enumerate(scenario.robots):
         child = robot_spec(scenario.robot, with_rays=with_rays, rgba=rgba01(robot_rgb(i)))
         child.option.timestep = timestep  # the scene's options rule; equal values do not conflict
@@ -273,50 +271,6 @@ def _add_obstacles(
             raise TypeError(f"unknown obstacle {o!r}")
         names.append(name)
     return names
-
-
-def top_camera_fovy(scenario: Scenario, aspect: float, margin: float = 1.02) -> float:
-    """Vertical extent (m) of the orthographic top camera that shows the whole world at ``aspect`` (w/h)."""
-    w, h = scenario.world.width, scenario.world.height
-    return margin * max(h, w / aspect)
-
-
-MAX_COMPILED_FOVY = 179.0
-"""MuJoCo's compiler refuses a camera fovy of 180 or more even for an orthographic camera, where it is
-metres of view, not degrees; the model's ``cam_fovy`` takes any extent at run time."""
-
-
-def _add_cameras(spec: mujoco.MjSpec, scenario: Scenario) -> None:
-    """``top``: orthographic, straight down, image up = world +y. ``perspective``: from above the south wall.
-
-    Worlds over ~176 m: the top camera compiles at MAX_COMPILED_FOVY and ``build_scene`` sets
-    the full extent on the compiled model (sim.render sets it again for each image's aspect).
-    """
-    w, h = scenario.world.width, scenario.world.height
-    size = max(w, h)
-    spec.worldbody.add_camera(
-        name="top",
-        pos=[0.5 * w, 0.5 * h, 2.0 * size],
-        quat=[1.0, 0.0, 0.0, 0.0],
-        proj=mujoco.mjtProjection.mjPROJ_ORTHOGRAPHIC,
-        fovy=min(top_camera_fovy(scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]), MAX_COMPILED_FOVY),
-    )
-    target = np.array([0.5 * w, 0.47 * h, 0.0])
-    eye = np.array([0.5 * w - 0.06 * size, -0.46 * size, 0.78 * size])
-    spec.worldbody.add_camera(name="perspective", pos=eye.tolist(), quat=_look_at(eye, target), fovy=45.0)
-
-
-def _look_at(eye: np.ndarray, target: np.ndarray) -> list[float]:
-    """Camera quaternion looking from ``eye`` at ``target`` with world z up (camera looks along -z)."""
-    back = eye - target
-    back /= np.linalg.norm(back)
-    right = np.cross([0.0, 0.0, 1.0], back)
-    right /= np.linalg.norm(right)
-    up = np.cross(back, right)
-    mat = np.column_stack([right, up, back]).ravel()
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, mat)
-    return quat.tolist()
 
 
 def _id(model: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:

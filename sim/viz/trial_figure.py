@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from epso.palette import hex_color, robot_rgb
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 
 EVENT_MARKERS = {
     "avoid_on": {"marker": "^", "ms": 8, "mfc": "white", "mew": 1.5, "zorder": 5, "label": "avoidance on"},

@@ -21,7 +21,7 @@ def cache_dirs() -> list[Path]:
     """Where numba may keep this package's kernels: beside the source, NUMBA_CACHE_DIR, the user cache."""
     if os.environ.get("NUMBA_CACHE_DIR"):  # numba then keeps everything there and nowhere else
         return [Path(os.environ["NUMBA_CACHE_DIR"])]
-    return [Path(__file__).resolve().parent / "trial" / "__pycache__",
+    return [Path(__file__).resolve().parents[1] / "trial" / "__pycache__",
             Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "numba"]
 
 

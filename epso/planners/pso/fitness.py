@@ -18,14 +18,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from epso.occupancy import GridQueries
-
-if TYPE_CHECKING:
-    from epso.pso import SwarmParams
+from epso.maps.occupancy import GridQueries
+from epso.planners.pso.config import SwarmParams
 
 PENALTY_COLLISION = 1.0e6
 """Fitness added when the inflated robot would touch an obstacle along the segment."""

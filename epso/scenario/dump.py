@@ -1,4 +1,4 @@
-"""Scenario values back to ordinary scenario YAML (the inverse of ``epso.scenario.parse_scenario``).
+"""Scenario values back to ordinary scenario YAML (the inverse of ``epso.scenario.model.parse_scenario``).
 
 Generated floors are saved with this, so the text must be stable: keys in schema order,
 one flow-style line per obstacle and robot, floats written exactly (``repr``), and a
@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from epso.scenario import Box, Obstacle, RobotConfig, RobotSpec, Scenario
+from epso.scenario.model import Box, Obstacle, RobotConfig, RobotSpec, Scenario
 
 
 def obstacle_to_dict(o: Obstacle) -> dict[str, Any]:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epso.occupancy import GridQueries
+from epso.maps.occupancy import GridQueries
 
 CENTRE_WEIGHT = 2.0
 """Extra cost per metre, at zero spare clearance, of cells near obstacles (falls to 0 at

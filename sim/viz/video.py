@@ -1,9 +1,9 @@
 """Videos of trials: the MuJoCo scene rendered offscreen while the trial runs, written as H.264 MP4.
 
-``VideoRecorder`` is a ``sim.observer.TrialObserver``. It keeps its own copy of the scene
+``VideoRecorder`` is a ``sim.trial.observer.TrialObserver``. It keeps its own copy of the scene
 (no rays) and, at each frame time, poses the robots from the step the trial reports
 (positions and quaternions, the same arrays a recording gets) and renders it with a
-``sim.render.SceneRenderer``; so it works for either physics backend and never touches the
+``sim.viz.renderer.SceneRenderer``; so it works for either physics backend and never touches the
 trial's own MjData. Frame i shows the latest control tick at or before sim time
 ``i * speed / fps``: with 25 Hz control and 30 fps, about every tick is rendered and a few
 frames repeat. ``Mp4Writer`` encodes through imageio-ffmpeg (its wheel ships ffmpeg) to
@@ -21,7 +21,7 @@ import mujoco
 import numpy as np
 
 from epso.errors import InputError
-from epso.scenario import load_scenario
+from epso.scenario.model import load_scenario
 
 DEFAULT_FPS = 30.0
 DEFAULT_VIDEO_WIDTH = 960
@@ -88,7 +88,7 @@ class VideoRecorder:
     """Renders a running trial to MP4; a ``TrialObserver``.
 
     ``camera``: ``top``, ``perspective`` or ``follow:<robot>``; ``width``/``height`` in pixels
-    (height defaults to ``sim.render.fitted_height``); ``speed``: sim seconds per video second.
+    (height defaults to ``sim.viz.renderer.fitted_height``); ``speed``: sim seconds per video second.
     After the run, ``frames``, ``renders`` (images actually rendered), ``render_s`` and
     ``encode_s`` tell what the video cost.
     """
@@ -115,8 +115,8 @@ class VideoRecorder:
 
     def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
         """Build the scene copy and the renderer (planned paths and goals drawn) and open the file."""
-        from sim.render import SceneRenderer, fitted_height
-        from sim.scene import build_scene
+        from sim.scene.build import build_scene
+        from sim.viz.renderer import SceneRenderer, fitted_height
 
         scenario = load_scenario(scenario)
         self._scene = build_scene(scenario, with_rays=False)

@@ -23,8 +23,8 @@ from numba import njit
 
 from epso.errors import ScenarioError
 from epso.paths import MODELS_DIR
-from epso.scenario import RobotConfig
-from sim.diffdrive import body_twist, quaternion_from_yaw, wheel_speeds, yaw_from_quaternion
+from epso.scenario.model import RobotConfig
+from sim.scene.diffdrive import body_twist, quaternion_from_yaw, wheel_speeds, yaw_from_quaternion
 
 DIFFDRIVE_XML = MODELS_DIR / "diffdrive.xml"
 NO_HIT = -1.0
@@ -73,11 +73,11 @@ class RobotGeometry:
 
     def wheel_speeds(self, v: np.ndarray | float, omega: np.ndarray | float) -> np.ndarray:
         """Wheel rates (..., 2) = (left, right) in rad/s for body speed v and yaw rate omega
-        (eq. 3.9 inverted, unsaturated; sim.diffdrive)."""
+        (eq. 3.9 inverted, unsaturated; sim.scene.diffdrive)."""
         return wheel_speeds(np.asarray(v, dtype=float), np.asarray(omega, dtype=float), self.wheel_radius, self.track)
 
     def twist(self, wheels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Body speed and yaw rate from wheel rates (..., 2) = (left, right) (eq. 3.9; sim.diffdrive)."""
+        """Body speed and yaw rate from wheel rates (..., 2) = (left, right) (eq. 3.9; sim.scene.diffdrive)."""
         return body_twist(np.asarray(wheels, dtype=float), self.wheel_radius, self.track)
 
 

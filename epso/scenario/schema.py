@@ -1,6 +1,6 @@
 """The scenario YAML schema (pydantic models) and how its validation errors are worded.
 
-Kept apart from epso.scenario, which turns a validated model into the immutable Scenario
+Kept apart from epso.scenario.model, which turns a validated model into the immutable Scenario
 value and checks its geometry. Imports only pydantic.
 """
 

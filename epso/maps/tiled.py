@@ -12,7 +12,7 @@ shares the pool's far-field block instead of storing one.
 
 ``planning_grid`` picks the dense ``OccupancyGrid`` for ordinary worlds (the thesis maps,
 whose plans stay as they were) and a ``TiledGrid`` above ``DENSE_MAX_CELLS``.
-May import: numpy, scipy (through epso.occupancy), epso.scenario, epso.occupancy.
+May import: numpy, scipy (through epso.maps.occupancy), epso.scenario.model, epso.maps.occupancy.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ import math
 
 import numpy as np
 
-from epso.occupancy import GridQueries, OccupancyGrid, build_grid, grid_shape, rasterize, signed_field
-from epso.scenario import Box, Scenario
+from epso.maps.occupancy import GridQueries, OccupancyGrid, build_grid, grid_shape, rasterize, signed_field
+from epso.scenario.model import Box, Scenario
 
 DENSE_MAX_CELLS = 4_000_000
 """Worlds up to this many cells at the planning resolution get one dense field (200 x 200 m at 0.1 m)."""

@@ -25,7 +25,7 @@ from epso.geometry import (  # noqa: F401  (the two distance functions are re-ex
     signed_distance,
 )
 from epso.paths import SCENARIOS_DIR
-from epso.scenario_schema import (  # noqa: F401  (limits re-exported: callers read them here)
+from epso.scenario.schema import (  # noqa: F401  (limits re-exported: callers read them here)
     MAX_OBSTACLES,
     MAX_ROBOTS,
     MAX_WORLD_M,

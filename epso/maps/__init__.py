@@ -1,0 +1,19 @@
+"""Maps of a scenario's free space: occupancy rasters, distance fields, geodesics and reachability.
+
+Owns: ``occupancy`` (the raster and signed distance field every planner queries), ``tiled``
+(the same field computed in tiles for big worlds), ``geodesic`` (distance-to-goal around
+inflated obstacles) and ``reachability`` (connected free space: can each robot reach its goal).
+May import epso.scenario, epso.errors, epso.geometry and numpy (scipy inside functions only, so
+``validate`` starts without it); never epso.planners, mujoco or sim.
+"""
+
+from epso.maps.geodesic import FreeSpaceGraph, GeodesicField, free_space, geodesic_field, graph_resolution
+from epso.maps.occupancy import GridQueries, OccupancyGrid, build_grid, grid_shape, rasterize, signed_field
+from epso.maps.reachability import check_reachable, free_regions, unreachable_robots
+from epso.maps.tiled import TiledGrid, planning_grid
+
+__all__ = [
+    "FreeSpaceGraph", "GeodesicField", "GridQueries", "OccupancyGrid", "TiledGrid", "build_grid", "check_reachable",
+    "free_regions", "free_space", "geodesic_field", "graph_resolution", "grid_shape", "planning_grid", "rasterize",
+    "signed_field", "unreachable_robots",
+]  # fmt: skip
