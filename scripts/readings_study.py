@@ -20,10 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from epso.fitness import Fitness, euclidean_distance
 from epso.generate import generate
 from epso.paths import ROOT, THESIS_RESULTS
 from epso.planners import map_cache, plan, resolve_params
+from epso.planners.pso.fitness import Fitness, euclidean_distance
 from epso.planners.readings import READINGS, TUNED_ON_FLOORS, reading_params
 from epso.scenario import load_scenario
 

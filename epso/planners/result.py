@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from epso import metrics
+import epso.metrics as metrics
 from epso.errors import ParameterError
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
 from epso.versions import dependency_versions
 
 SCHEMA = 1
@@ -129,6 +129,8 @@ class Plan:
     """Fitness evaluations the swarm made (not in the JSON; for benchmarks)."""
     setup_time_s: float = 0.0
     """One-time map set-up this plan paid (0 once the map is cached in the process); not in planning_time_s."""
+    versions: dict[str, str] | None = None
+    """Dependency versions the plan was made with (None: this process's, filled in by to_dict)."""
 
     @property
     def convergence_total(self) -> np.ndarray:
@@ -166,7 +168,7 @@ class Plan:
             "setup_time_s": float(self.setup_time_s),
             "parameters": dict(self.parameters),
             "robots": [r.to_dict() for r in self.robots],
-            "versions": dependency_versions(),
+            "versions": dict(self.versions) if self.versions is not None else dependency_versions(),
         }
 
     def to_json(self, indent: int | None = None) -> str:
@@ -185,4 +187,5 @@ class Plan:
             parameters=dict(d["parameters"]),
             robots=tuple(RobotPlan.from_dict(r) for r in d["robots"]),
             setup_time_s=float(d.get("setup_time_s", 0.0)),
+            versions=dict(d["versions"]) if "versions" in d else None,
         )

@@ -15,8 +15,8 @@ from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
-from sim.report import kinds
 from sim.report.claims import Claim
+from sim.report.kinds import FLAT_VERDICTS, safety_groups, setting_groups, trend_groups
 from sim.report.observations import UNCHECKED, Observation
 from sim.report.stats import Rate, wilson
 from sim.report.verdicts import BY_CONSTRUCTION, Comparison, MarginTests, adjust, compare, margin_tests, verdict
@@ -120,11 +120,11 @@ def _pending(claim: Claim, observations: Sequence[Observation]) -> list[tuple]:
         return _Group(claim, key[0], key[1], key[2], key[3], (), ())
 
     if claim.kind == "trend":
-        return [(group(k), comp, rate, rate, "") for k, comp, rate in kinds.trend_groups(claim, observations)]
+        return [(group(k), comp, rate, rate, "") for k, comp, rate in trend_groups(claim, observations)]
     if claim.kind == "setting":
-        return [(group(k), comp, rc, rb, "") for k, comp, rc, rb in kinds.setting_groups(claim, observations)]
+        return [(group(k), comp, rc, rb, "") for k, comp, rc, rb in setting_groups(claim, observations)]
     return [(group(k), replace(none, n_candidate=r.n, mean_candidate=r.p), r, r, v)
-            for k, r, v in kinds.safety_groups(claim, observations)]
+            for k, r, v in safety_groups(claim, observations)]
 
 
 def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> list[ClaimTest]:
@@ -144,7 +144,7 @@ def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> li
         design = design_of(g.context)
         v = fixed or verdict(comp, a, rc.p, rb.p)
         if g.claim.kind == "trend" and g.claim.expect == "flat" and not fixed:
-            v = kinds.FLAT_VERDICTS.get(v, v)
+            v = FLAT_VERDICTS.get(v, v)
         bc = g.claim.by_construction
         if bc is not None and design in bc.designs and v != "undefined":  # fewer valid plans is not geometry
             v = BY_CONSTRUCTION
