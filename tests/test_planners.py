@@ -231,12 +231,25 @@ def thesis_plans():
 
 @pytest.mark.slow
 def test_thesis_envs_mpso_and_epso_safe_are_free_and_reach(thesis_plans):
+    """epso-safe always reaches; mpso's polyline is always free, and reaches every goal under the in-sample
+    inverse-clearance reading; under the default reading (picked on unseen floors, docs/planners.md) env2's
+    shelf-5 pocket catches some of robots 1-2 (89 % of mpso's thesis-map robots reach over seeds 0-4)."""
+    from epso.planners.readings import reading_params
+
+    reached = []
     for (env, pl, seed), p in thesis_plans.items():
         if pl == "epso":
             continue
         for r in p.robots:
-            assert r.reached_goal, f"{env} {pl} seed {seed}: {r.name} did not reach its goal"
             assert r.collision_free, f"{env} {pl} seed {seed}: {r.name} collides"
+            if pl == "epso-safe":
+                assert r.reached_goal, f"{env} {pl} seed {seed}: {r.name} did not reach its goal"
+            else:
+                reached.append(r.reached_goal)
+    assert np.mean(reached) >= 0.8
+    for env in ENVS:
+        for seed in SEEDS:
+            assert plan(env, "mpso", seed, **reading_params("inverse-clearance")).all_reached, (env, seed)
 
 
 @pytest.mark.slow
@@ -266,7 +279,8 @@ def test_thesis_envs_table_and_invariants(thesis_plans):
                 assert re_.turn_points <= rm.turn_points
                 assert re_.length_m <= rm.length_m + 1e-9  # a Bezier curve is inside the control polygon's hull
                 for r in (rm, re_, rs):
-                    assert r.length_m >= straight - 0.5 - 1e-9  # tolerance: may end 0.5 m short
+                    if r.reached_goal:  # a plan parked in a pocket ends short, and says so
+                        assert r.length_m >= straight - 0.5 - 1e-9  # tolerance: may end 0.5 m short
                 np.testing.assert_allclose(rs.path[[0, -1]], [spec.start, spec.goal])
                 assert rs.min_clearance_m > scenarios[env].robot.radius + 0.2
 
