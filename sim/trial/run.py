@@ -204,4 +204,17 @@ def _result(  # noqa: PLR0913
     )
 
 
-__all__ = ["run_trial"]
+def trial_stages(  # noqa: PLR0913
+    scenario: Scenario, planner: str, seed: int, *, dynamics: str = "mujoco", avoidance: str = "yield",
+    time_limit: float | None = None, plan: Any = None, paths: Sequence[np.ndarray] | None = None,
+    control_rate_hz: float = 25.0, stuck_time_s: float = 20.0, timestep_s: float | None = None,
+) -> tuple[Tracks, _Setup]:
+    """The tracks and the built, wired stages of one trial without running its loop: what
+    sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator)."""
+    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, False,
+                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
+    return tracks, _setup(scenario, seed, settings, tracks, None, None, None)
+
+
+__all__ = ["run_trial", "trial_stages"]

@@ -1,0 +1,126 @@
+"""The Gymnasium and PettingZoo environments (sim.envs): the ecosystems' own checkers, determinism,
+rewards and endings with real MuJoCo and the twin, and long random rollouts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+pytest.importorskip("pettingzoo")
+
+import sim.envs  # noqa: E402  (registers epso-sim/Warehouse-v0)
+from epso.errors import ParameterError  # noqa: E402
+
+OPEN_FLOOR = """
+name: open-floor
+world: {width: 12, height: 12, walls: true}
+obstacles: []
+robots:
+  - {name: robot1, start: [2, 6], goal: [9, 6], heading_deg: 0}
+"""
+
+
+def _go_to_goal(obs: np.ndarray | dict) -> np.ndarray:
+    """A twist policy that turns towards the goal and drives at 1 m/s."""
+    gx, gy = obs["goal"]
+    return np.array([1.0 if abs(np.arctan2(gy, gx)) < 0.5 else 0.0, 2.0 * np.arctan2(gy, gx)])
+
+
+def test_check_env_thesis_env1_and_generated_floor() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make("epso-sim/Warehouse-v0").unwrapped, skip_render_check=True)
+    check_env(gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 3},
+                       observation="flat", action="twist", dynamics="kinematic").unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("robots", [3, 8])
+def test_parallel_api(robots: int) -> None:
+    from pettingzoo.test import parallel_api_test
+
+    env = sim.envs.parallel_env(family="warehouse", family_params={"robots": robots}, dynamics="kinematic")
+    assert len(env.possible_agents) == robots
+    parallel_api_test(env, num_cycles=200)
+
+
+def test_same_seed_same_200_steps() -> None:
+    env = gym.make("epso-sim/Warehouse-v0", observation="flat")
+    runs = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=7)
+        env.action_space.seed(3)
+        seen = [obs]
+        for _ in range(200):
+            obs, *_ = env.step(env.action_space.sample())
+            seen.append(obs)
+        runs.append(np.array(seen))
+    assert np.array_equal(runs[0], runs[1])
+    assert np.ptp(runs[0][:, -2]) > 0.1  # the robot did move: the comparison sees a changing state
+
+
+def test_driving_to_the_goal_terminates_with_the_goal_reward(tmp_path) -> None:
+    floor = tmp_path / "open-floor.yaml"
+    floor.write_text(OPEN_FLOOR)
+    env = gym.make("epso-sim/Warehouse-v0", scenario=str(floor), action="twist", reward={"goal": 50.0})
+    obs, info = env.reset(seed=0)
+    assert info["distance_m"] == pytest.approx(7.0)
+    total, steps = 0.0, 0
+    while True:
+        obs, r, term, trunc, info = env.step(_go_to_goal(obs))
+        total, steps = total + r, steps + 1
+        if term or trunc:
+            break
+    assert term and info["reached"] and not info["collision"]
+    # progress sums to the distance covered (7 m less what is left), plus the goal and the time terms
+    assert total == pytest.approx(7.0 - info["distance_m"] + 50.0 - 0.01 * steps, abs=1e-6)
+    assert info["distance_m"] <= 0.5
+
+
+@pytest.mark.parametrize("dynamics", ["mujoco", "kinematic"])
+def test_driving_into_the_wall_is_a_collision(tmp_path, dynamics: str) -> None:
+    floor = tmp_path / "open-floor.yaml"
+    floor.write_text(OPEN_FLOOR.replace("heading_deg: 0", "heading_deg: 180"))
+    env = gym.make("epso-sim/Warehouse-v0", scenario=str(floor), action="twist", dynamics=dynamics)
+    env.reset(seed=0)
+    for _ in range(200):
+        obs, r, term, trunc, info = env.step(np.array([1.0, 0.0]))  # straight back into the wall at x=0
+        if term or trunc:
+            break
+    assert term and info["collision"] and not info["reached"]
+    assert r < -9.0  # the collision term (-10) dominates
+
+
+def test_bad_keywords_are_one_message() -> None:
+    with pytest.raises(ParameterError, match="env.observation: must be one of dict, flat"):
+        gym.make("epso-sim/Warehouse-v0", observation="image")
+    with pytest.raises(ParameterError, match="env.reward.goal: must be a number"):
+        gym.make("epso-sim/Warehouse-v0", reward={"goal": "lots"})
+    with pytest.raises(ParameterError, match="env.speed: unknown environment parameter"):
+        gym.make("epso-sim/Warehouse-v0", speed=2)
+
+
+def test_options_pick_a_new_floor_each_episode() -> None:
+    env = gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 2}, planner="mpso")
+    _, a = env.reset(seed=1, options={"floor_seed": 4})
+    _, b = env.reset(seed=1, options={"floor_seed": 5})
+    _, c = env.reset(seed=1, options={"floor_seed": 4})
+    assert a["scenario"] == c["scenario"] == "warehouse-4" and b["scenario"] == "warehouse-5"
+    assert a["distance_m"] == c["distance_m"] != b["distance_m"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dynamics", ["mujoco", "kinematic"])
+def test_random_rollout_10000_steps(dynamics: str) -> None:
+    env = gym.make("epso-sim/Warehouse-v0", dynamics=dynamics)
+    env.action_space.seed(0)
+    obs, _ = env.reset(seed=0)
+    episodes = 0
+    for _ in range(10_000):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs) and np.isfinite(r)
+        assert info["failure"] is None
+        if term or trunc:
+            episodes += 1
+            obs, _ = env.reset()
+    assert episodes >= 1
