@@ -206,3 +206,12 @@ def test_bench_trial_script_prints_medians() -> None:
                            "--raw-steps", "500"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "median: loop" in proc.stdout and "rays at the control rate" in proc.stdout
+
+
+def test_env_steps_per_second_for_1_and_8_robots_mujoco_and_twin(report: dict) -> None:
+    envs = report["envs"]
+    assert [f["name"] for f in envs["figures"]] == [
+        "env steps/s, mujoco 1", "env steps/s, mujoco 8", "env steps/s, kinematic 1", "env steps/s, kinematic 8"]
+    for run in envs["runs"].values():
+        # the env was fed the loop's own commands: it drives the same ticks (the last the loop never stepped)
+        assert run["env_steps"] in (run["loop_ticks"] - 1, run["loop_ticks"])

@@ -11,6 +11,7 @@ import mujoco
 import numpy as np
 
 from sim.bench.common import CONTROL_SUBSTEPS, PSO_PLANNERS, SCENARIO, cpu_count
+from sim.bench.envs import bench_envs, env_figures
 from sim.bench.figures import (
     Figure,
     physics_figures,
@@ -56,17 +57,20 @@ class BenchSettings:
     """Thesis-sweep trials timed on 1 and 2 workers (0: skip the worker speedup). Trials sharing a plan
     run as one group on one worker (3 per group here), so fewer than 6 cannot use a second worker."""
     startup_runs: int = 7
+    env_time_limit: float = 20.0
+    """Sim seconds of each env-vs-loop run of the envs part (1 and 8 robots, MuJoCo and the twin)."""
+    env_repeats: int = 3
 
     def ticks(self) -> int:
         """Progress ticks run_bench makes with these settings."""
         plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
-        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5
+        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4
 
 
 QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
-    speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3,
+    speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -91,7 +95,7 @@ def _section(figures: list[Figure], seconds: float, **details: Any) -> dict[str,
 
 
 def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dict[str, Any]:
-    """All four parts; the JSON object of ``epso-sim bench --json``.
+    """Every part; the JSON object of ``epso-sim bench --json``.
 
     ``bar`` (a tqdm bar or anything with ``update(n)`` and ``set_description(str)``) is told
     about every finished repeat; its total is ``settings.ticks()``.
@@ -123,8 +127,12 @@ def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dic
     t = start("speed")
     sp = bench_speed(c.speed_time_limit, c.speed_raw_steps, c.worker_trials, c.startup_runs, tick)
     speed = _section(speed_figures(sp), time.perf_counter() - t, **sp)
+    t = start("envs")
+    ev = bench_envs(c.env_time_limit, c.env_repeats, tick)
+    envs = _section(env_figures(ev), time.perf_counter() - t, **(ev or {"skipped": "no gymnasium/pettingzoo"}))
     return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
-            "physics": physics, "trial": trial, "recording": recording, "speed": speed}
+            "physics": physics, "trial": trial, "recording": recording, "speed": speed,
+            "envs": envs}
 
 
 def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
@@ -133,7 +141,7 @@ def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
     return asdict(settings)
 
 
-SECTIONS = ("planning", "physics", "trial", "recording", "speed")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs")
 
 
 def format_report(report: dict[str, Any]) -> str:
@@ -183,6 +191,11 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
         return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
                 f"{sec['sim_steps']} steps at {sec['control_rate_hz']:g} Hz control; median of {sec['repeats']}; "
                 f"rates per CPU second"]
+    if name == "envs":
+        if "skipped" in sec:
+            return ["  skipped: install the rl extra (pip install -e '.[rl]')"]
+        return [f"  {sec['floor']} on straight paths, {sec['time_limit_s']:g} sim-s; the loop's wheel commands fed to "
+                f"the PettingZoo env as actions; median of {sec['repeats']}; rates per CPU second"]
     if name == "speed":
         w = sec["workers"]
         diff = max(r["replay_final_diff_m"] for r in sec["loop"].values())

@@ -81,9 +81,11 @@ class Fleet:
 
         return generate(family, floor_seed, **{**self.cfg.family_params, **params})
 
-    def reset(self, seed: int, options: Mapping[str, Any] | None, learners: Sequence[int] | None) -> Observation:
-        """Build the episode on its floor (``learners`` None: every robot learns); returns the first observation."""
-        scenario = self.scenario = self.floor(seed, options)
+    def reset(self, seed: int, options: Mapping[str, Any] | None, learners: Sequence[int] | None,
+              scenario: Scenario | None = None) -> Observation:
+        """Build the episode on its floor (``scenario``, else the one ``options`` pick; ``learners`` None:
+        every robot learns); returns the first observation."""
+        scenario = self.scenario = scenario or self.floor(seed, options)
         R = len(scenario.robots)
         self.learners = np.arange(R) if learners is None else np.asarray(learners, dtype=int)
         plan_seed = int((options or {}).get("plan_seed", seed))

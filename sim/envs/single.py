@@ -55,7 +55,7 @@ class WarehouseEnv(gym.Env):
         episode = int(seed) if seed is not None else int(self.np_random.integers(SEED_RANGE))
         self.fleet.scenario = self.fleet.floor(episode, options)
         self._index = self._learner()
-        self.fleet.reset(episode, options, [self._index])
+        self.fleet.reset(episode, options, [self._index], self.fleet.scenario)
         self.seed_used = episode
         info = {**step_info(self.fleet, self._index), "scenario": self.fleet.scenario.name, "seed": episode}
         return observe(self.fleet, self._index, self.cfg.observation), info
