@@ -73,3 +73,45 @@ class NullObserver:
 
     def on_finish(self, result: Any) -> None:
         pass
+
+
+class Observers:
+    """Several observers heard as one (``trial --record`` and ``--mcap`` together), in the order given.
+
+    ``on_finish`` reaches every observer even when one raises (each finalises its file); the first
+    error is raised after all were told.
+    """
+
+    def __init__(self, *observers: Any) -> None:
+        self.observers = [o for o in observers if o is not None]
+
+    def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
+        for o in self.observers:
+            o.on_start(scenario, plans, parameters)
+
+    def on_attach(self, backend: Any) -> None:
+        for o in self.observers:
+            if hasattr(o, "on_attach"):
+                o.on_attach(backend)
+
+    def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
+        for o in self.observers:
+            o.on_step(step, sim_time, positions, quaternions, metrics)
+
+    def on_rays(self, step, sim_time, origins, directions, distances) -> None:  # noqa: ANN001
+        for o in self.observers:
+            o.on_rays(step, sim_time, origins, directions, distances)
+
+    def on_event(self, step: int, sim_time: float, text: str, level: str = "INFO") -> None:
+        for o in self.observers:
+            o.on_event(step, sim_time, text, level)
+
+    def on_finish(self, result: Any) -> None:
+        error: BaseException | None = None
+        for o in self.observers:
+            try:
+                o.on_finish(result)
+            except Exception as exc:  # noqa: BLE001 (re-raised below, after every observer finalised)
+                error = error or exc
+        if error is not None:
+            raise error

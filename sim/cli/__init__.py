@@ -32,7 +32,7 @@ from epso.errors import InputError
 from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
 COMMANDS = ["scenarios", "validate", "plan", "scene", "render", "trial", "generate", "sweep", "results", "reproduce",
-            "report", "bench"]  # fmt: skip
+            "report", "bench", "export"]  # fmt: skip
 """The commands in --help order; each is the module ``sim.cli.<name>`` with ``register(sub)`` and ``run(args)``."""
 
 

@@ -60,6 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="drive robots whose plan does not reach the goal (default: they stay put and the "
                    "trial reports plan_failed for them before any physics)")
     p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
+    p.add_argument("--mcap", metavar="PATH.mcap",
+                   help="write the trial as MCAP with Foxglove schemas (open in Foxglove, PlotJuggler or "
+                   "`rerun mcap convert`; docs/mcap.md)")
     p.add_argument("--plot", metavar="TRIAL.png",
                    help="write a figure of the map: each robot's planned path dashed, its driven trajectory "
                    "solid, where avoidance switched on, contacts and stops (several planners: one PNG each)")
@@ -72,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
     planners = planner_list(args.planner)
     overrides = parse_params(args.param)
     records = record_paths(args.record, planners)
+    mcaps = mcap_paths(args.mcap, planners)
     plots = plot_paths(args.plot, planners)
     outs = result_paths(args.out, planners)
 
@@ -84,8 +88,9 @@ def run(args: argparse.Namespace) -> int:
     s = load_scenario(args.scenario)
     warn_first_run()
     locks = [("--out", p) for p in (outs or {}).values()] + [("--record", p) for p in (records or {}).values()]
+    locks += [("--mcap", p) for p in (mcaps or {}).values()]
     with locked_outputs(locks):
-        results = [_one_trial(args, s, name, records, outs, overrides, plots) for name in planners]
+        results = [_one_trial(args, s, name, records, outs, overrides, plots, mcaps) for name in planners]
     from sim.trial import results_table
 
     print(results_table(results))
@@ -93,13 +98,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"results: {args.out}")
     for name, path in (records or {}).items():
         print(f"recording ({name}): {path}")
+    for name, path in (mcaps or {}).items():
+        print(f"mcap ({name}): {path}")
     for name, path in (plots or {}).items():
         print(f"figure ({name}): {path}")
     return _report_failures(results)
 
 
-def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None):  # noqa: ANN001, ANN202
-    """Run one planner's trial (with its recorder and progress bar); write its figure and result.json."""
+def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, mcaps=None):  # noqa: ANN001, ANN202
+    """Run one planner's trial (with its recorders and progress bar); write its figure and result.json."""
     from sim.cli.progress import sim_time_bar
     from sim.trial import run_trial, write_result
 
@@ -108,6 +115,11 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
         from sim.recording import TrialRecorder
 
         observer = TrialRecorder(records[name])
+    if mcaps:
+        from sim.export.mcap_recorder import McapRecorder
+        from sim.observer import Observers
+
+        observer = Observers(observer, McapRecorder(mcaps[name]))
     with sim_time_bar(f"{name} seed {args.seed}") as progress:
         result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
                            timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
@@ -163,6 +175,17 @@ def record_paths(record: str | None, planners: list[str]) -> dict[str, Path] | N
         return {planners[0]: Path(record)}
     stem = record[: -len(".rrd")]
     return {name: check_output_file(f"{stem}-{name}.rrd", "--record", (".rrd",)) for name in planners}
+
+
+def mcap_paths(mcap: str | None, planners: list[str]) -> dict[str, Path] | None:
+    """One .mcap per planner: PATH itself for one planner, PATH with -<planner> before .mcap for several."""
+    if not mcap:
+        return None
+    check_output_file(mcap, "--mcap", (".mcap",))
+    if len(planners) == 1:
+        return {planners[0]: Path(mcap)}
+    stem = mcap[: -len(".mcap")]
+    return {name: check_output_file(f"{stem}-{name}.mcap", "--mcap", (".mcap",)) for name in planners}
 
 
 def result_paths(out: str | None, planners: list[str]) -> dict[str, Path] | None:

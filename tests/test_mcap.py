@@ -1,0 +1,121 @@
+"""MCAP export (sim.export): trial --mcap and `export mcap` read back with the mcap reader; rerun loads it."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mcap_protobuf")
+from mcap.reader import make_reader  # noqa: E402
+from mcap_protobuf.decoder import DecoderFactory  # noqa: E402
+
+from sim.cli import main  # noqa: E402
+from sim.export.mcap_recorder import McapRecorder  # noqa: E402
+from sim.trial import run_trial, write_result  # noqa: E402
+
+ROBOTS = ("robot1", "robot2", "robot3")
+TICKED = ("/tf", "/robots/poses", "/metrics", *(f"/robots/{r}/scan" for r in ROBOTS))
+SCHEMAS = {"/scene": "foxglove.SceneUpdate", "/tf": "foxglove.FrameTransforms", "/robots/poses": "foxglove.PosesInFrame",
+           "/metrics": "epso-sim metrics", "/events": "foxglove.Log", "/result": "epso-sim result",
+           **{f"/robots/{r}/scan": "foxglove.LaserScan" for r in ROBOTS}}
+
+
+def _read(path):
+    """Per topic: schema name and the list of (log_time, decoded message)."""
+    out: dict[str, tuple[str, list]] = {}
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            if channel.message_encoding == "json":
+                value = json.loads(message.data)
+            else:
+                value = DecoderFactory().decoder_for(channel.message_encoding, schema)(message.data)
+            out.setdefault(channel.topic, (schema.name, []))[1].append((message.log_time, value))
+    return out
+
+
+@pytest.fixture(scope="module")
+def live(tmp_path_factory):
+    """A thesis-env1 trial under MuJoCo (40 sim-s) with the MCAP recorder, and its result dir."""
+    d = tmp_path_factory.mktemp("mcap")
+    r = run_trial("thesis-env1", "epso-safe", 0, time_limit=40.0, observer=McapRecorder(d / "live.mcap"))
+    write_result(r, d / "out" / "result.json")
+    return d, r
+
+
+def test_channels_schemas_counts_and_timestamps(live) -> None:
+    d, r = live
+    assert not list(d.glob("*.partial"))
+    got = _read(d / "live.mcap")
+    assert {t: s for t, (s, _) in got.items()} == SCHEMAS
+    ticks = len(r.trajectory)
+    for topic in TICKED:
+        times = [t for t, _ in got[topic][1]]
+        assert len(times) == ticks, topic
+        assert times[0] == 0 and times[-1] == round(r.sim_time_s * 1e9), topic
+        assert np.all(np.diff(times) > 0), topic  # one message per tick, strictly later each tick
+    assert len(got["/scene"][1]) == 1 and len(got["/result"][1]) == 1
+    assert got["/result"][1][0][1]["status"] == r.status
+    last = got["/robots/poses"][1][-1][1]
+    xy = np.array([(p.position.x, p.position.y) for p in last.poses])
+    assert np.allclose(xy, [rb.final_position for rb in r.robots], rtol=0, atol=1e-9)
+    logs = [m.message for _, m in got["/events"][1]]
+    assert logs[-1].startswith(f"status: {r.status}")
+    scan = got["/robots/robot1/scan"][1][0][1]
+    assert scan.frame_id == "robot1" and len(scan.ranges) == 15 and scan.start_angle < 0 < scan.end_angle
+
+
+def test_export_from_the_result_dir_is_the_same_trial(live, tmp_path) -> None:
+    d, r = live
+    assert main(["export", "mcap", str(d / "out"), "-o", str(tmp_path / "again.mcap")]) == 0
+    a, b = _read(d / "live.mcap"), _read(tmp_path / "again.mcap")
+    assert {t: len(m) for t, (_, m) in a.items()} == {t: len(m) for t, (_, m) in b.items()}
+    pa, pb = a["/robots/poses"][1][-1][1].poses, b["/robots/poses"][1][-1][1].poses
+    assert [p.position.x for p in pa] == pytest.approx([p.position.x for p in pb], abs=1e-4)
+
+
+def test_a_trial_that_raises_still_leaves_a_complete_file(tmp_path) -> None:
+    def hook(t: float, wheels: np.ndarray) -> None:
+        if t > 1.0:
+            raise RuntimeError("boom")
+
+    with pytest.raises(RuntimeError):
+        run_trial("thesis-env1", "mpso", 0, dynamics="kinematic", observer=McapRecorder(tmp_path / "x.mcap"),
+                  control_hook=hook)
+    got = _read(tmp_path / "x.mcap")
+    assert got["/result"][1][0][1] == {"status": "error", "message": "RuntimeError: boom"}
+    assert not (tmp_path / "x.mcap.partial").exists()
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys) -> None:
+    assert main(["export", "mcap", str(tmp_path / "none"), "-o", str(tmp_path / "a.mcap")]) == 2
+    assert main(["trial", "thesis-env1", "--planner", "mpso", "--mcap", str(tmp_path / "a.rrd")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"error: {tmp_path / 'none'}: no result.json (write one with `epso-sim trial ... --out "
+                   f"{tmp_path / 'none'}`)", f"error: --mcap: {tmp_path / 'a.rrd'}: must end in .mcap"]
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.skipif(shutil.which("rerun") is None, reason="no rerun CLI")
+def test_rerun_converts_it_to_a_valid_rrd(live, tmp_path) -> None:
+    d, _ = live
+    out = tmp_path / "from-mcap.rrd"
+    subprocess.run(["rerun", "mcap", "convert", str(d / "live.mcap"), "-o", str(out)], check=True,
+                   capture_output=True)
+    proc = subprocess.run(["rerun", "rrd", "verify", str(out)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+@pytest.mark.slow
+def test_16_robot_mcap_is_at_most_twice_its_rrd(tmp_path) -> None:
+    from sim.observer import Observers
+    from sim.recording import TrialRecorder
+
+    obs = Observers(TrialRecorder(tmp_path / "c.rrd"), McapRecorder(tmp_path / "c.mcap"))
+    run_trial("crossing-16", "epso-safe", 0, dynamics="kinematic", time_limit=30.0, observer=obs)
+    mcap, rrd = (tmp_path / "c.mcap").stat().st_size, (tmp_path / "c.rrd").stat().st_size
+    assert mcap <= 2 * rrd, (mcap, rrd)
