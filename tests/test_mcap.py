@@ -19,8 +19,9 @@ from sim.trial import run_trial, write_result  # noqa: E402
 
 ROBOTS = ("robot1", "robot2", "robot3")
 TICKED = ("/tf", "/robots/poses", "/metrics", *(f"/robots/{r}/scan" for r in ROBOTS))
-SCHEMAS = {"/scene": "foxglove.SceneUpdate", "/tf": "foxglove.FrameTransforms", "/robots/poses": "foxglove.PosesInFrame",
-           "/metrics": "epso-sim metrics", "/events": "foxglove.Log", "/result": "epso-sim result",
+SCHEMAS = {"/scene": "foxglove.SceneUpdate", "/tf": "foxglove.FrameTransforms",
+           "/robots/poses": "foxglove.PosesInFrame", "/metrics": "epso-sim metrics", "/events": "foxglove.Log",
+           "/result": "epso-sim result",
            **{f"/robots/{r}/scan": "foxglove.LaserScan" for r in ROBOTS}}
 
 

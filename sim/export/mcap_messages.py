@@ -66,7 +66,7 @@ def _line(points: Any, rgb: Any, width: float, z: float) -> LinePrimitive:
 
 
 def scene_update(scenario: Any, plan_dicts: list[dict[str, Any]] | None, t_ns: int = 0) -> SceneUpdate:
-    """The map (floor, shelves, walls), each robot's body (locked to its frame), planned path, smoothed path and goal."""
+    """The map (floor, shelves, walls), each robot's body (locked to its frame), planned and smoothed paths, goal."""
     ts, world = stamp(t_ns), scenario.world
     grey, shelf = rgba01(FLOOR_RGB[0]), (0.55, 0.45, 0.35)
     floor = SceneEntity(timestamp=ts, frame_id=WORLD, id="floor", cubes=[CubePrimitive(
