@@ -29,17 +29,23 @@ class TrialBuffers:
 
     positions: np.ndarray  # (T, R, 2)
     cross_track: np.ndarray  # (T, R)
+    yaw: np.ndarray  # (T, R) heading, for the standard metrics' jerk (sim.trial.standard_metrics)
+    speed: np.ndarray  # (T, R) forward speed, likewise
     count: int = 0
 
     @classmethod
     def allocate(cls, capacity: int, n_robots: int) -> TrialBuffers:
-        return cls(np.zeros((capacity, n_robots, 2)), np.zeros((capacity, n_robots)))
+        return cls(np.zeros((capacity, n_robots, 2)), np.zeros((capacity, n_robots)), np.zeros((capacity, n_robots)),
+                   np.zeros((capacity, n_robots)))
 
-    def record(self, positions: np.ndarray, cross_track: np.ndarray) -> None:
+    def record(self, positions: np.ndarray, cross_track: np.ndarray, yaw: np.ndarray | float = 0.0,
+               speed: np.ndarray | float = 0.0) -> None:
         """Store one tick (no allocation); silently keeps the last row when full."""
         i = min(self.count, len(self.positions) - 1)
         self.positions[i] = positions
         self.cross_track[i] = cross_track
+        self.yaw[i] = yaw
+        self.speed[i] = speed
         self.count = i + 1
 
     def trajectory(self) -> np.ndarray:

@@ -110,8 +110,9 @@ class Monitor:
         b.count = row + 1
         flags = _bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
                           av.squeeze, speed, self._no_excuse if excused is None else excused, b.positions[row],
-                          b.cross_track[row], self.reached, self.stuck, self.best, self.last_progress_t, self.active,
-                          self._active_now, self._idle, self.settings.progress_epsilon_m, self.settings.stuck_time_s)
+                          b.cross_track[row], b.yaw[row], b.speed[row], self.reached, self.stuck, self.best,
+                          self.last_progress_t, self.active, self._active_now, self._idle,
+                          self.settings.progress_epsilon_m, self.settings.stuck_time_s)
         if not self._started:
             self._start(pose)
         if flags & AVOIDANCE_CHANGED:
@@ -201,15 +202,16 @@ class Monitor:
 @numba.njit(cache=True)
 def _bookkeep(  # noqa: PLR0913
     t, pose, cross, progress, arrived, yielding, phase, stopped, squeeze, speed, excused, pos_row, cross_row,
-    reached, stuck, best, last_t, active, active_now, idle, eps, stuck_time,
+    yaw_row, speed_row, reached, stuck, best, last_t, active, active_now, idle, eps, stuck_time,
 ):  # pragma: no cover (compiled)
-    """One tick for every robot: store its position and cross-track error in the buffers' row, move
+    """One tick for every robot: store its position, cross-track error, heading and speed in the buffers' row, move
     its best progress and last-progress time on (progress beyond ``eps``, arrived, a narrow-passage
     yielder driving out of the way, or ``excused``), and flag what Python must handle."""
     flags = ALL_DONE
     for i in range(len(progress)):
         pos_row[i, 0], pos_row[i, 1] = pose[i, 0], pose[i, 1]
         cross_row[i] = cross[i]
+        yaw_row[i], speed_row[i] = pose[i, 2], speed[i]
         active_now[i] = yielding[i] or phase[i] != TRACK or stopped[i]
         if active_now[i] != active[i]:
             flags |= AVOIDANCE_CHANGED

@@ -47,6 +47,21 @@ class RobotResult:
     """This robot's outcome (ROBOT_STATUSES); "" only in results from before the field."""
     reason: str = ""
     """One line on why."""
+    optimal_length_m: float | None = None
+    """Standard navigation metrics (sim.trial.standard_metrics, docs/trials.md); None in older results.
+    The geodesic optimum start to goal for the robot's disc ..."""
+    spl: float | None = None
+    """... success weighted by path length, optimal / max(optimal, executed) (Anderson et al. 2018) ..."""
+    barn_score: float | None = None
+    """... 1_success x OT / clip(time to goal, 2 OT, 8 OT), OT = optimal / max speed (the BARN Challenge) ..."""
+    jerk_linear: float | None = None
+    """... integral of |d2v/dt2| (m/s^2) ..."""
+    jerk_angular: float | None = None
+    """... integral of |d2w/dt2| (rad/s^2) ..."""
+    min_ttc_s: float | None = None
+    """... least time-to-collision with another robot at constant velocity (30 s: never on course) ..."""
+    proximity_time_s: float | None = None
+    """... seconds within 0.5 m (surface gap) of another robot."""
     trajectory: tuple[tuple[float, float], ...] = ()
     """Driven positions, at most one point per 0.25 m of travel, plus the final point."""
     events: tuple[dict[str, Any], ...] = ()

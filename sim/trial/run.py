@@ -33,6 +33,7 @@ from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
+from sim.trial.standard_metrics import standard_metrics
 from sim.trial.tracks import Tracks, plan_tracks
 
 
@@ -165,6 +166,9 @@ def _result(  # noqa: PLR0913
     outcomes = robot_outcomes(monitor, end.pose, ends, setup.settings.drive_anyway)
     status, message = trial_outcome(monitor, outcomes)
     metrics = robot_metrics(monitor.buffers, setup.field)
+    standard = standard_metrics(scenario, monitor.buffers, float(backend.dt), float(scenario.robot.radius),
+                                float(scenario.robot.max_speed), np.array([o[0] == "success" for o in outcomes]),
+                                monitor.time_to_goal, metrics.executed_length_m)
     traj = monitor.buffers.trajectory()
     energy = backend.energy()
     cap = float(max(scenario.world.width, scenario.world.height))
@@ -188,6 +192,7 @@ def _result(  # noqa: PLR0913
             shelf_contacts=int(events[i, STATIC]),
             robot_contacts=int(events[i, ROBOT]),
             energy_j=float(energy[i]),
+            **standard.robot(i),
             final_position=(float(end.pose[i, 0]), float(end.pose[i, 1])),
             status=outcomes[i][0],
             reason=outcomes[i][1],
