@@ -63,6 +63,13 @@ METRICS: tuple[Metric, ...] = (
     Metric("robot_contacts", "robot contacts", "", "drive", margin_absolute=0.5),
     Metric("energy_j", "wheel energy", "J", "drive", success_only=True, **_PCT),
     Metric("avoidance_activations", "avoidance activations (events)", "", "drive", margin_absolute=1.0),
+    # the navigation benchmarks' standard metrics (sim.trial.standard_metrics, docs/trials.md)
+    Metric("spl", "SPL (success weighted by path length)", "1", "drive", margin_absolute=0.01, digits=3),
+    Metric("barn_score", "BARN score", "1", "drive", margin_absolute=0.01, digits=3),
+    Metric("jerk_linear", "integrated linear jerk", "m/s2", "drive", success_only=True, **_PCT),
+    Metric("jerk_angular", "integrated angular jerk", "rad/s2", "drive", success_only=True, **_PCT),
+    Metric("min_ttc_s", "min time-to-collision (robots)", "s", "drive", margin_absolute=0.1),
+    Metric("proximity_time_s", "time within 0.5 m of a robot", "s", "drive", margin_absolute=0.1),
 )
 DERIVED = {"avoidance_activations"}
 """Drive metrics counted from the robot's ``events`` rather than read from a field."""
