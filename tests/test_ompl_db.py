@@ -1,0 +1,81 @@
+"""`results --format ompl-db`: Planner Arena's database, checked against the schema and the views of
+OMPL's own benchmark-statistics code (ompl.tools), on a store of real trials."""
+
+from __future__ import annotations
+
+import sqlite3
+
+import pytest
+from report_store import run_result, spec, write_store
+
+from sim.cli import main
+
+tools = pytest.importorskip("ompl.tools")
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    """Real kinematic trials: thesis-env1 x {mpso, epso} x seeds {0, 1}, one of them also under another
+    avoidance, and an errored trial (no result: not a run)."""
+    d = tmp_path_factory.mktemp("ompl")
+    rows = []
+    for planner in ("mpso", "epso"):
+        for seed in (0, 1):
+            rows.append((spec("thesis-env1", planner, seed), "x", run_result("thesis-env1", planner, seed)))
+    rows = [(s, r["status"], r) for s, _, r in rows]
+    errored = {**spec("thesis-env1", "epso", 2), "avoidance": "none"}
+    rows.append((errored, "error", None))
+    return write_store(d, rows), rows
+
+
+def _columns(conn: sqlite3.Connection, table: str) -> dict[str, tuple[str, int]]:
+    return {r[1]: (r[2], r[5]) for r in conn.execute(f"PRAGMA table_info({table})")}
+
+
+def test_the_database_has_ompls_tables_columns_and_views(store, tmp_path) -> None:
+    d, rows = store
+    db = tmp_path / "benchmark.db"
+    assert main(["results", str(d), "--format", "ompl-db", "-o", str(db)]) == 0
+    ref = tmp_path / "ompl.db"
+    tools.readBenchmarkLog(str(ref), [], False)  # OMPL's reader creates its (empty) schema
+    ours, theirs = sqlite3.connect(db), sqlite3.connect(ref)
+    for table in ("experiments", "plannerConfigs", "enums", "runs", "progress"):
+        want, got = _columns(theirs, table), _columns(ours, table)
+        assert {k: got.get(k) for k in want} == want, table
+    views = {r[0] for r in ours.execute("SELECT name FROM sqlite_master WHERE type='view'")}
+    assert views == {"bestPlannerConfigs", "bestPlannerConfigsPerExperiment"}
+    tools.computeViews(str(db), False)  # OMPL's own queries run on it (again)
+    best = ours.execute("SELECT plannerid, avg_solved, avg_total_time FROM bestPlannerConfigs").fetchall()
+    assert len(best) == 2 and all(0.0 <= s <= 1.0 and t > 0 for _, s, t in best)
+
+
+def test_one_experiment_per_scenario_one_run_per_planning_trial(store, tmp_path) -> None:
+    d, rows = store
+    db = tmp_path / "b.db"
+    assert main(["results", str(d), "--format", "ompl-db", "-o", str(db)]) == 0
+    c = sqlite3.connect(db)
+    assert c.execute("SELECT name, runcount FROM experiments").fetchall() == [("thesis-env1", 4)]
+    assert sorted(r[0] for r in c.execute("SELECT name FROM plannerConfigs")) == ["epso", "mpso"]
+    runs = c.execute("SELECT p.name, r.seed, r.time, r.solved, r.solution_length, r.spl, r.trial_status, r.id "
+                     "FROM runs r JOIN plannerConfigs p ON p.id = r.plannerid ORDER BY r.id").fetchall()
+    assert len(runs) == 4
+    statuses = [d for (d,) in c.execute("SELECT description FROM enums WHERE name='trial_status' ORDER BY value")]
+    for (name, seed, time, solved, length, spl, status, rid), (s, _, r) in zip(runs, rows, strict=False):
+        assert (name, seed) == (s["planner"], s["seed"])
+        assert time == pytest.approx(r["planning_time_s"])
+        assert solved == all(rb["plan"]["reached_goal"] and rb["plan"]["collision_free"] for rb in r["robots"])
+        assert length == pytest.approx(sum(rb["plan"]["length_m"] for rb in r["robots"]))
+        assert spl == pytest.approx(sum(rb["spl"] for rb in r["robots"]) / len(r["robots"]))
+        assert statuses[status] == r["status"]
+        steps = max(len(rb["plan"]["convergence"]) for rb in r["robots"])
+        prog = c.execute("SELECT time, iterations FROM progress WHERE runid=? ORDER BY time", (rid,)).fetchall()
+        assert len(prog) == steps and prog[-1] == (pytest.approx(r["planning_time_s"]), steps)
+
+
+def test_bad_outputs_are_one_line(store, tmp_path, capsys) -> None:
+    d, _ = store
+    assert main(["results", str(d), "--format", "ompl-db", "-o", "-"]) == 2
+    assert main(["results", str(d), "--format", "ompl-db", "-o", str(tmp_path / "b.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["error: --output: ompl-db is an SQLite file; name one (e.g. -o benchmark.db)",
+                   f"error: --output: {tmp_path / 'b.csv'}: must end in .db or .sqlite"]
