@@ -124,3 +124,12 @@ def test_random_rollout_10000_steps(dynamics: str) -> None:
             episodes += 1
             obs, _ = env.reset()
     assert episodes >= 1
+
+
+def test_the_docs_example_runs() -> None:
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
+    code = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)[0]
+    exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own example)
