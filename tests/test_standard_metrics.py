@@ -40,7 +40,8 @@ def test_shortest_length_is_the_any_angle_detour(tmp_path) -> None:
     from sim.trial.nav_metrics import optimal_length
 
     any_angle = shortest_free_length(open_world, r.start, r.goal, c)
-    assert math.dist(r.start, r.goal) <= any_angle < optimal_length(open_world, r.start, r.goal, c)
+    # never above the grid path pulled taut (sim.trial.nav_metrics), never below the straight line
+    assert math.dist(r.start, r.goal) <= any_angle <= optimal_length(open_world, r.start, r.goal, c) + 1e-9
 
 
 def _buffers(pos: np.ndarray, yaw: np.ndarray, speed: np.ndarray) -> TrialBuffers:
