@@ -22,7 +22,8 @@ ROBOT_KEYS = [
     "name", "reached", "time_to_goal_s", "planned_length_m", "smoothed_length_m", "executed_length_m",
     "turn_points_planned", "turn_points_executed", "tracking_error_rms_m", "tracking_error_max_m",
     "min_clearance_m", "min_robot_separation_m", "shelf_contacts", "robot_contacts", "energy_j",
-    "final_position", "status", "reason", "trajectory", "events", "plan",
+    "final_position", "status", "reason", "optimal_length_m", "spl", "barn_score", "jerk_linear", "jerk_angular",
+    "min_ttc_s", "proximity_time_s", "trajectory", "events", "plan",
 ]
 TOP_KEYS = [
     "schema", "scenario", "planner", "seed", "dynamics", "status", "planning_time_s", "wall_time_s",
