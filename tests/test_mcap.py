@@ -113,8 +113,8 @@ def test_rerun_converts_it_to_a_valid_rrd(live, tmp_path) -> None:
 
 @pytest.mark.slow
 def test_16_robot_mcap_is_at_most_twice_its_rrd(tmp_path) -> None:
-    from sim.observer import Observers
     from sim.recording import TrialRecorder
+    from sim.trial.observer import Observers
 
     obs = Observers(TrialRecorder(tmp_path / "c.rrd"), McapRecorder(tmp_path / "c.mcap"))
     run_trial("crossing-16", "epso-safe", 0, dynamics="kinematic", time_limit=30.0, observer=obs)

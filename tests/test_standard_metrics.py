@@ -1,4 +1,4 @@
-"""The standard navigation metrics (sim.trial.standard_metrics, epso.shortest): worked numbers, and
+"""The standard navigation metrics (sim.trial.standard_metrics, epso.maps.shortest): worked numbers, and
 their place in result.json, the results export and the report's metrics."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
+from epso.maps.shortest import shortest_free_length
 from epso.scenario import load_scenario
-from epso.shortest import shortest_free_length
 from sim.trial import run_trial
 from sim.trial.metrics import TrialBuffers
 from sim.trial.standard_metrics import standard_metrics

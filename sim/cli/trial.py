@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     outs = result_paths(args.out, planners)
 
     from epso.planners import planner_spec
-    from epso.scenario import load_scenario
+    from epso.scenario.model import load_scenario
     from sim.cli.locks import locked_outputs
 
     for name in planners:
@@ -117,7 +117,7 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, m
         observer = TrialRecorder(records[name])
     if mcaps:
         from sim.export.mcap_recorder import McapRecorder
-        from sim.observer import Observers
+        from sim.trial.observer import Observers
 
         observer = Observers(observer, McapRecorder(mcaps[name]))
     with sim_time_bar(f"{name} seed {args.seed}") as progress:
@@ -158,7 +158,7 @@ def plot_paths(plot: str | None, planners: list[str]) -> dict[str, Path] | None:
 
 def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
     """Draw the trial figure from the result JSON (what a stored result.json holds)."""
-    from sim.trajectory_figure import plot_trial
+    from sim.viz.trial_figure import plot_trial
 
     try:
         plot_trial(result.to_dict(), scenario, path)

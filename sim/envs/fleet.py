@@ -20,9 +20,8 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.scenario import Scenario, load_scenario
 from sim.backends import Observation
-from sim.diffdrive import wheel_speeds
 from sim.envs.config import EnvConfig
-from sim.robot import ray_layout, robot_geometry
+from sim.scene import ray_layout, robot_geometry, wheel_speeds
 from sim.trial.run import trial_stages
 
 GOAL_BOUND_M = 1000.0
@@ -46,7 +45,7 @@ class Limits:
 
 
 def limits_for(scenario: Scenario) -> Limits:
-    """The learners' limits for the scenario's robot block (sim.robot: the model is built from it)."""
+    """The learners' limits for the scenario's robot block (sim.scene.robot: the model is built from it)."""
     geo, w = robot_geometry(scenario.robot), scenario.robot.max_speed / scenario.robot.wheel_radius
     return Limits(float(w), float(geo.max_speed), float(2.0 * geo.wheel_radius * w / geo.track),
                   float(geo.ray_range), int(ray_layout(scenario.robot).n_rays), GOAL_BOUND_M,

@@ -30,7 +30,7 @@ from google.protobuf.timestamp_pb2 import Timestamp
 
 from epso.palette import FLOOR_RGB, rgba01, robot_rgb
 from epso.scenario import wall_boxes
-from sim.robot import ray_layout, robot_geometry
+from sim.scene import ray_layout, robot_geometry
 
 WORLD = "world"
 LEVELS = {"DEBUG": Log.DEBUG, "INFO": Log.INFO, "WARN": Log.WARNING, "WARNING": Log.WARNING, "ERROR": Log.ERROR}
@@ -120,7 +120,7 @@ def poses(positions: np.ndarray, quats: np.ndarray, t_ns: int) -> PosesInFrame:
 
 
 def scan_geometry(scenario: Any) -> tuple[float, float, float, float]:
-    """(start_angle, end_angle, rim radius, ray height): the rangefinder fan, evenly spaced (sim.robot.ray_layout)."""
+    """(start_angle, end_angle, rim radius, ray height) of the rangefinder fan, evenly spaced (sim.scene.ray_layout)."""
     lay, geo = ray_layout(scenario.robot), robot_geometry(scenario.robot)
     return float(lay.angles[0]), float(lay.angles[-1]), float(geo.radius), float(geo.ray_height)
 

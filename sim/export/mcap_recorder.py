@@ -24,9 +24,9 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from mcap_protobuf.schema import register_schema
 
+import sim.export.mcap_messages as msg
 from epso.errors import ParameterError
 from epso.scenario import load_scenario
-from sim.export import mcap_messages as msg
 
 PROFILE = ""
 """MCAP profile: none (the messages are protobuf and JSON, not ROS 1/2)."""

@@ -65,7 +65,7 @@ def stored_paths(file: Path, data: dict[str, Any], scenario: Any) -> tuple[list[
 def export_trial_mcap(source: str | Path, output: str | Path, scenario: str | None = None) -> str:
     """Re-drive the trial in ``source`` with the MCAP recorder on ``output``; a one-line summary."""
     from sim.avoidance import AvoidanceParams
-    from sim.controller import PursuitParams
+    from sim.control import PursuitParams
     from sim.export.mcap_recorder import McapRecorder
     from sim.trial import run_trial
 

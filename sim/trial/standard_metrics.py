@@ -6,7 +6,7 @@ Definitions (docs/trials.md "Standard navigation metrics", with sources): SPL, A
 ``1_success * OT / clip(AT, 2 OT, 8 OT)``); integrated jerk as Nav2's controller benchmark; TTC
 under constant velocity. The formulas live in sim.trial.nav_metrics (shared with the realism
 trials); this module applies them to the monitor's per-tick buffers and to the any-angle optimum
-of epso.shortest (a visibility graph, cached per floor: sweeps run many seeds on one floor).
+of epso.maps.shortest (a visibility graph, cached per floor: sweeps run many seeds on one floor).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.trial import nav_metrics as nm
+import sim.trial.nav_metrics as nm
 from sim.trial.metrics import TrialBuffers
 
 PROXIMITY_GAP_M = 0.5
@@ -50,8 +50,8 @@ CACHE_SIZE = 64
 
 
 def optimal_lengths(scenario: Any, radius: float) -> np.ndarray:
-    """(R,) shortest free length of each robot, start to goal, for its disc (epso.shortest), graphs cached."""
-    from epso.shortest import VisibilityGraph, shortest_free_length
+    """(R,) shortest free length of each robot, start to goal, for its disc (epso.maps.shortest), graphs cached."""
+    from epso.maps.shortest import VisibilityGraph, shortest_free_length
 
     key = (_floor_key(scenario), float(radius))
     if key not in _GRAPHS:
@@ -63,7 +63,7 @@ def optimal_lengths(scenario: Any, radius: float) -> np.ndarray:
 
 def _floor_key(scenario: Any) -> str:
     """A key naming the floor's free space: its world and obstacles (the robots do not change it)."""
-    from epso.scenario_dump import scenario_to_dict
+    from epso.scenario import scenario_to_dict
 
     d = scenario_to_dict(scenario)
     return json.dumps({"world": d.get("world"), "obstacles": d.get("obstacles")}, sort_keys=True, default=str)
