@@ -1,4 +1,4 @@
-"""Regenerate requirements.lock: exact versions of everything `pip install -e ".[test,ray]"` installs.
+"""Regenerate requirements.lock: exact versions of everything `pip install -e ".[test]"` and every extra installs.
 
 Results depend on the versions of mujoco, numpy, numba, scipy and ompl (ulps move with them), so
 installs go through this lock: `pip install -c requirements.lock -e ".[test]"`. Run this after
@@ -15,7 +15,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMAND = [
-    "uv", "pip", "compile", "pyproject.toml", "--extra", "test", "--extra", "ray",
+    "uv", "pip", "compile", "pyproject.toml", "--all-extras",
     "--python-version", "3.11", "--python-platform", "x86_64-manylinux_2_28",
     "--custom-compile-command", "python scripts/lock.py", "-q", "-o", "requirements.lock",
 ]
