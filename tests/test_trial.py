@@ -27,7 +27,7 @@ ROBOT_KEYS = [
 ]
 TOP_KEYS = [
     "schema", "scenario", "planner", "seed", "dynamics", "status", "planning_time_s", "wall_time_s",
-    "sim_time_s", "sim_steps", "makespan_s", "sum_of_travel_s", "robots", "parameters",
+    "sim_time_s", "sim_steps", "makespan_s", "sum_of_travel_s", "robots", "parameters", "versions",
 ]
 
 
