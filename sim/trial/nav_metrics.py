@@ -84,7 +84,7 @@ def localisation_error(truth: np.ndarray, estimate: np.ndarray) -> dict[str, np.
 def optimal_length(scenario: Any, start: tuple[float, float], goal: tuple[float, float], clearance: float,
                    resolution: float = 0.2) -> float:
     """Shortest free length (m) from start to goal for a disc of ``clearance``: Dijkstra over epso's
-    8-connected free-space graph with pure edge lengths (epso.geodesic weighs edges near shelves up),
+    8-connected free-space graph with pure edge lengths (epso.maps.geodesic weighs edges near shelves up),
     then the cell path pulled taut (each point joined to the farthest later one in free line of sight
     on epso's distance field), so the 8-connected detour (up to ~8 %) is gone; inf when unreachable."""
     key = (scenario.world, scenario.obstacles, tuple(start), tuple(goal), float(clearance), float(resolution))
