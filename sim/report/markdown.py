@@ -18,26 +18,26 @@ from sim.report.thesis import EXECUTION_TIME
 
 METHODS = """\
 - **Rates**: success = every robot of the trial succeeded (trial status `success`; in the planned
-  layer: every robot's plan is collision-free and reaches the goal). Reach = a robot arrived
-  (planned layer: its plan counts). Intervals are Wilson score 95% intervals (scipy `binomtest`).
+  layer: every robot's plan is collision-free and reaches the goal). Reach = a robot arrived clean
+  (`reached_clean`: at its goal without a shelf or robot contact; those that touched are counted
+  apart) or, in the planned layer, its plan counts. Intervals are Wilson score 95% intervals.
 - **Metrics**: mean, sample std (ddof = 1) and the t-based 95% interval of the mean, with n.
-  Driven length, travel time, driven turn points and energy count only robots that arrived; planned
-  metrics count only plans that are collision-free and reach the goal. The rest are counted in the
-  outcome table's "not counted" column. A spread of exactly zero over two or more seeds is flagged:
-  there the seeds are not replicates (the planner is deterministic on that map); use generated
-  scenario families (a sweep's `family:` scenarios) for real replicates.
-- **Claims**: one-sided tests of "candidate better than baseline". Paired t-test on the replicates
-  both planners share (same scenario, floor seed, seed and robot; epso reuses mpso's waypoints for a
-  seed) when there are at least two, else Welch's t-test; both p-values are shown. A difference with
-  no spread at all is exact (`exact`). Holm's correction runs across the claim file within each layer.
-  The improvement is baseline − candidate for `lower` claims (candidate − baseline for `higher`), with
-  its 95% interval. The margin is the claim's equivalence margin (default 1% of the baseline mean for
-  lengths and times, 1 turn point).
-- **Verdicts**, first rule that applies: *undefined* when the candidate reaches the goal less often
-  than the baseline; *inconclusive* when there is too little data to test; *holds* when significant
-  after Holm and the improvement exceeds the margin, *trivial* when significant but within it;
-  *trivial* when the whole 95% interval lies within ± margin; *does not hold* when the candidate is
-  significantly worse (Holm) by more than the margin (*trivial* if within it); else *inconclusive*.
+  Driven length, travel time, driven turn points and energy count only robots that arrived clean;
+  planned metrics count only plans that are collision-free and reach the goal. The rest are counted
+  in the outcome table's "not counted" column. A spread of exactly zero over two or more seeds is
+  flagged: there the seeds are not replicates; use generated scenario families for real replicates.
+- **Claims**: the improvement Δ (baseline − candidate for `lower` claims) from a paired t-test on
+  the replicates both planners share, else Welch's; tested against the claim's declared margin δ:
+  superiority H0: Δ ≤ δ, equivalence (TOST) within ±δ, inferiority H0: Δ ≥ −δ. One analysis (a
+  reading of the thesis' unstated term × a design × block) is one family: Holm across all its claims,
+  layers and groups, for each kind of test. Trend claims test an OLS effect over a swept parameter;
+  safety claims a pooled contact rate.
+- **Verdicts**, first rule that applies: *undefined* when the candidate reaches the goal less often;
+  *by construction* where the claim declares geometry decides under this design; *inconclusive*
+  without a test; *holds* when superiority by the margin is shown after Holm (the one-sided bound
+  clears δ, not 0); *trivial* when equivalence is shown; *does not hold* when inferiority beyond δ
+  is shown; else *inconclusive*. Per claim, the overall verdict is the intersection-union test over
+  every cell of a block (docs/report.md "Verdicts").
 """
 
 
