@@ -10,7 +10,7 @@ epso.errors.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from typing import Any, Generic, TypeVar
 
 from epso.errors import ParameterError
@@ -29,7 +29,8 @@ class Registry(Generic[T]):
         """Add ``entry`` under ``name`` (or, with no entry, return a decorator that adds it).
 
         A name taken by a different entry is refused (ValueError): two modules claiming one
-        name is a programming error, not a user's.
+        name is a programming error, not a user's. A lazy entry is replaced by the object it names
+        when that object's module registers it on import.
         """
         if entry is None:
             def add(obj: T) -> T:
@@ -38,7 +39,7 @@ class Registry(Generic[T]):
 
             return add
         old = self._entries.get(name)
-        if old is not None and old is not entry:
+        if old is not None and old is not entry and not _names(old, entry):
             raise ValueError(f"{self.kind} {name!r} is already registered ({_describe(old)})")
         self._entries[name] = entry
         return entry
@@ -56,10 +57,14 @@ class Registry(Generic[T]):
     def __len__(self) -> int:
         return len(self._entries)
 
-    def check(self, name: str) -> str:
-        """``name`` if registered, else ParameterError with the one wording."""
+    def __getitem__(self, name: str) -> T:
+        return self.get(name)
+
+    def check(self, name: str, where: str | None = None) -> str:
+        """``name`` if registered, else ParameterError with the one wording (``where`` replaces the kind
+        at the front: a file's field, ``blocks[0].planners[1]``, or a flag, ``--executor``)."""
         if name not in self._entries:
-            raise ParameterError(f"{self.kind}: must be one of {', '.join(self._entries)} (got {name!r})")
+            raise unknown_name(where or self.kind, name, self._entries)
         return name
 
     def get(self, name: str) -> T:
@@ -75,13 +80,24 @@ class Registry(Generic[T]):
         return [(name, self.get(name)) for name in self._entries]
 
 
+def unknown_name(where: str, name: object, choices: Iterable[str]) -> ParameterError:
+    """The one wording of a name that is not among ``choices``: ``where: must be one of a, b (got 'x')``."""
+    return ParameterError(f"{where}: must be one of {', '.join(choices)} (got {name!r})")
+
+
 def _load(entry_point: str) -> Any:
-    """Import ``"package.module:attr"``."""
+    """Import ``"package.module:attr"`` (``"package.module:"``, no attribute: the module itself)."""
     module, _, attr = entry_point.partition(":")
     obj: Any = importlib.import_module(module)
     for part in attr.split(".") if attr else ():
         obj = getattr(obj, part)
     return obj
+
+
+def _names(lazy: Any, obj: Any) -> bool:
+    """True when ``lazy`` is the ``"module:attr"`` entry point of ``obj`` (the module registering what it named)."""
+    where = f"{getattr(obj, '__module__', '')}:{getattr(obj, '__qualname__', '')}"
+    return isinstance(lazy, str) and lazy == where
 
 
 def _describe(entry: Any) -> str:

@@ -75,7 +75,7 @@ def family_params(draw: st.DrawFn) -> tuple[str, int, dict]:
 
 
 def test_every_family_has_draws_and_a_frozen_default_config() -> None:
-    assert family_names() == sorted(DRAWS) == ["clutter", "crossing", "thesis-pairs", "warehouse"]
+    assert list(family_names()) == sorted(DRAWS) == ["clutter", "crossing", "thesis-pairs", "warehouse"]
     for name in family_names():
         config = default_config(name)
         assert type(config).default_config() == config
@@ -125,7 +125,7 @@ def test_defaults_generate_for_several_seeds_and_seeds_differ(family: str) -> No
         ("warehouse", {"robots": 2.5}, ["warehouse: robots: must be an integer"]),
         ("warehouse", {"heading": "north"}, ["warehouse: heading: must be one of goal, station, random"]),
         ("warehouse", {"robot": 3}, ["warehouse: robot: unknown parameter", "robots"]),
-        ("no-such", {}, ["no-such: no such scenario family", "warehouse"]),
+        ("no-such", {}, ["family: must be one of clutter, crossing, thesis-pairs, warehouse (got 'no-such')"]),
     ],
 )
 def test_impossible_parameters_fail_with_one_clear_error(family: str, params: dict, words: list[str]) -> None:
@@ -159,7 +159,7 @@ def test_register_family_adds_a_family_through_the_same_checks() -> None:
     register_family("test-one-robot", "one robot going north", OneRobot)(build)
     s = generate("test-one-robot", 5)
     assert s.name == "test-one-robot-5" and s.robots[0].start[1] == 2.0
-    with pytest.raises(ValueError, match="twice"):
+    with pytest.raises(ValueError, match="family 'test-one-robot' is already registered"):
         register_family("test-one-robot", "again", OneRobot)(build)
 
 
@@ -210,7 +210,7 @@ def test_same_command_twice_writes_identical_files(tmp_path: Path) -> None:
         (["warehouse", "--seed", "0", "--param", "robots=40"], "warehouse: robots: must be between 1 and 16"),
         (["warehouse", "--seed", "0", "--param", "height=10", "--param", "robots=16"], "warehouse: robots: 16"),
         (["warehouse", "--seed", "0", "--param", "robots"], "--param: expected KEY=VALUE"),
-        (["mazes", "--seed", "0"], "mazes: no such scenario family"),
+        (["mazes", "--seed", "0"], "family: must be one of clutter, crossing, thesis-pairs, warehouse (got 'mazes')"),
         (["warehouse"], "--seed: required"),
     ],
 )

@@ -21,19 +21,19 @@ BAD = [
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 1, colour: red}]",
      "blocks[0].colour: unknown key"),
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [nope], seeds: 1}]",
-     "blocks[0].planners[0]: unknown planner 'nope'"),
+     "blocks[0].planners[0]: must be one of "),
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 0}]",
      "blocks[0].seeds.count"),
     ("name: x\nblocks: [{name: a, scenarios: [no-such-floor], planners: [mpso], seeds: 1}]",
      "blocks[0].scenarios[0]"),
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 1, dynamics: [warp]}]",
-     "blocks[0].dynamics[0]"),
+     "blocks[0].dynamics[0]: must be one of mujoco, kinematic, "),
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 1, "
      "grid: {planner.swarm_size: [0]}}]", "blocks[0].grid.planner.swarm_size[0]: planner mpso: must be between"),
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 1, "
      "params: {trial.speed: 2}}]", "blocks[0].params.trial.speed: unknown parameter"),
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 1, avoidance: [push]}]",
-     "blocks[0].avoidance[0]: unknown avoidance mode"),
+     "blocks[0].avoidance[0]: must be one of yield, thesis, none, orca"),
     ("name: x\nblocks: [{name: a, scenarios: [thesis-env1], planners: [mpso], seeds: 1, record: some}]",
      "blocks[0].record"),
     ("name: x\nblocks: [{name: a, planners: [mpso], seeds: 1}]", "blocks[0].scenarios: give at least one"),
@@ -185,7 +185,7 @@ def test_worker_scaling_reports_throughput_per_worker_count(tmp_path):
 
 def test_an_executor_that_does_not_start_writes_no_store(tmp_path):
     trials = expand(load_sweep(write_sweep(tmp_path, block(seeds=1, dynamics="[plan]"))))
-    with pytest.raises(InputError, match="unknown executor 'nope'"):
+    with pytest.raises(InputError, match=r"^--executor: must be one of local, ray \(got 'nope'\)$"):
         run_sweep(trials, tmp_path / "out", sweep_name="tiny-sweep", executor="nope",
                   options=ExecutorOptions(workers=1), progress=False)
     assert not (tmp_path / "out").exists()

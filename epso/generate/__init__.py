@@ -10,6 +10,7 @@ and numpy/scipy; never mujoco, rerun or sim.
 
 from epso.generate import clutter, crossing, thesis_pairs, warehouse  # noqa: F401  (registers the families)
 from epso.generate.registry import (
+    FAMILIES,
     Family,
     default_config,
     family_names,
@@ -19,4 +20,6 @@ from epso.generate.registry import (
     register_family,
 )
 
-__all__ = ["Family", "default_config", "family_names", "generate", "get_family", "make_config", "register_family"]
+__all__ = [
+    "FAMILIES", "Family", "default_config", "family_names", "generate", "get_family", "make_config", "register_family",
+]

@@ -20,6 +20,7 @@ import numpy as np
 
 from epso.errors import GenerationError, ParameterError
 from epso.generate.guarantees import check_guarantees
+from epso.registry import Registry
 from epso.scenario.model import Scenario, scenario_from_dict
 
 MAX_SEED = 2**63 - 1
@@ -52,7 +53,8 @@ class Family:
         return list(dataclasses.fields(self.config_type))
 
 
-_FAMILIES: dict[str, Family] = {}
+FAMILIES: Registry[Family] = Registry("family")
+"""Registered scenario families by name, in registration order."""
 
 
 def register_family(name: str, description: str, config_type: type) -> Callable:
@@ -60,24 +62,16 @@ def register_family(name: str, description: str, config_type: type) -> Callable:
 
     def wrap(build: Callable[[Any, np.random.Generator, str], dict[str, Any]]) -> Callable:
         """Register ``build`` under ``name`` (twice is a bug, not an override)."""
-        if name in _FAMILIES:
-            raise ValueError(f"scenario family {name!r} registered twice")
-        _FAMILIES[name] = Family(name, description, config_type, build)
+        FAMILIES.register(name, Family(name, description, config_type, build))
         return build
 
     return wrap
 
 
-def family_names() -> list[str]:
-    """Registered family names, sorted."""
-    return sorted(_FAMILIES)
-
-
-def get_family(name: str) -> Family:
-    """The family called ``name``; ParameterError listing the known ones otherwise."""
-    if name not in _FAMILIES:
-        raise ParameterError(f"{name}: no such scenario family (families: {', '.join(family_names())})")
-    return _FAMILIES[name]
+family_names = FAMILIES.names
+"""Registered family names, in registration order (the registry's own listing)."""
+get_family = FAMILIES.get
+"""The family called ``name``; ParameterError in the registry's one wording otherwise."""
 
 
 def default_config(family: str) -> Any:

@@ -41,7 +41,7 @@ def validate_planner_block(scenario: Scenario) -> None:
                 raise ParameterError(f"planner.{key}: unknown planner parameter (got {value!r}; known: "
                                      f"{', '.join(known)})")
             for name in owners:
-                with_overrides(PLANNERS[name].default_config(), {key: value}, "planner.")
+                with_overrides(PLANNERS.get(name).default_config(), {key: value}, "planner.")
         except ParameterError as exc:
             raise ScenarioError(f"{where}: {exc}") from None
 

@@ -21,9 +21,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from epso.errors import ParameterError
 from epso.params import flat_dict
 from epso.planners.result import RobotPlan
+from epso.registry import Registry
 from epso.scenario.model import Scenario
 
 
@@ -60,7 +60,7 @@ class Planner(ABC):
         """Plan every robot of ``scenario``; all randomness from a Generator seeded with ``seed``."""
 
 
-PLANNERS: dict[str, type[Planner]] = {}
+PLANNERS: Registry[type[Planner]] = Registry("planner")
 """Registered planner classes by name, in registration order."""
 
 
@@ -68,26 +68,16 @@ def register_planner(name: str) -> Callable[[type[Planner]], type[Planner]]:
     """Class decorator: register a Planner subclass under ``name`` (refuses a name taken by another class)."""
 
     def add(cls: type[Planner]) -> type[Planner]:
-        if name in PLANNERS and PLANNERS[name] is not cls:
-            raise ValueError(f"planner {name!r} is already registered by {PLANNERS[name].__qualname__}")
+        PLANNERS.register(name, cls)
         cls.name = name
-        PLANNERS[name] = cls
         return cls
 
     return add
 
 
-def planner_names() -> list[str]:
-    """Names of every registered planner, in registration order."""
-    return list(PLANNERS)
-
-
-def get_planner(name: str) -> type[Planner]:
-    """The planner class called ``name``; ParameterError listing the known ones otherwise."""
-    if name not in PLANNERS:
-        raise ParameterError(f"planner: unknown planner {name!r} (known: {', '.join(PLANNERS)})")
-    return PLANNERS[name]
-
-
+planner_names = PLANNERS.names
+"""Names of every registered planner, in registration order (the registry's own listing)."""
+get_planner = PLANNERS.get
+"""The planner class called ``name``; ParameterError in the registry's one wording otherwise."""
 planner_spec = get_planner
 """Older name of ``get_planner`` (sim's CLI checks planner names with it)."""

@@ -34,7 +34,7 @@ from sim.avoidance.common import (
     hit_points,
     initial_avoidance,
 )
-from sim.avoidance.registry import avoidance_names, check_avoidance, make_avoidance, register_avoidance
+from sim.avoidance.registry import MODES, avoidance_names, check_avoidance, make_avoidance, register_avoidance
 
 # registration order is the order avoidance_names() lists
 # isort: off
@@ -63,7 +63,7 @@ def avoid_step(
 
 
 __all__ = [
-    "ESCAPE", "SQ_ASIDE", "SQ_REVERSE", "SQ_WAIT",
+    "ESCAPE", "MODES", "SQ_ASIDE", "SQ_REVERSE", "SQ_WAIT",
     "TRACK", "TURN", "AvoidanceMode", "AvoidanceParams", "AvoidanceState", "RayGeometry",
     "avoid_step", "avoidance_names", "check_avoidance", "classify_hits", "corridor_gap", "hit_points",
     "initial_avoidance", "make_avoidance", "register_avoidance",

@@ -6,37 +6,30 @@ from collections.abc import Callable
 
 import numpy as np
 
-from epso.errors import ParameterError
+from epso.registry import Registry
 from sim.avoidance.common import AvoidanceMode, AvoidanceParams, RayGeometry
 
-_MODES: dict[str, type[AvoidanceMode]] = {}
+MODES: Registry[type[AvoidanceMode]] = Registry("avoidance")
+"""Registered avoidance mode classes by name, in registration order."""
 
 
 def register_avoidance(name: str) -> Callable[[type[AvoidanceMode]], type[AvoidanceMode]]:
     """Class decorator: make an AvoidanceMode subclass available as ``--avoidance name``."""
 
     def add(cls: type[AvoidanceMode]) -> type[AvoidanceMode]:
-        if name in _MODES and _MODES[name] is not cls:
-            raise ValueError(f"avoidance mode {name!r} is already registered")
-        _MODES[name] = cls
+        MODES.register(name, cls)
         cls.name = name
         return cls
 
     return add
 
 
-def avoidance_names() -> tuple[str, ...]:
-    """Registered mode names, in registration order."""
-    return tuple(_MODES)
-
-
-def check_avoidance(name: str) -> str:
-    """``name`` if it is registered, else an InputError naming the choices."""
-    if name not in _MODES:
-        raise ParameterError(f"avoidance: must be one of {', '.join(_MODES)} (got {name!r})")
-    return name
+avoidance_names = MODES.names
+"""Registered mode names, in registration order (the registry's own listing)."""
+check_avoidance = MODES.check
+"""``name`` if it is registered, else a ParameterError in the registry's one wording."""
 
 
 def make_avoidance(params: AvoidanceParams, rays: RayGeometry, rng: np.random.Generator) -> AvoidanceMode:
     """The mode ``params.mode``, built for one trial (the trial then ``attach``es the map)."""
-    return _MODES[check_avoidance(params.mode)](params, rays, rng)
+    return MODES.get(params.mode)(params, rays, rng)

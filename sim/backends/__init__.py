@@ -10,7 +10,7 @@ Adding a backend = one module that registers a class, plus one import line below
 
 from sim.backends.base import ROBOT, STATIC, Backend, Observation, TouchFn
 from sim.backends.proximity import ContactGate, StaticField
-from sim.backends.registry import backend_names, make_backend, register_backend
+from sim.backends.registry import BACKENDS, backend_names, make_backend, register_backend
 
 # registration order is the order backend_names() lists
 # isort: off
@@ -19,6 +19,6 @@ from sim.backends import kinematic as _kinematic  # noqa: F401  (registers "kine
 # isort: on
 
 __all__ = [
-    "ROBOT", "STATIC", "Backend", "ContactGate", "Observation", "StaticField", "TouchFn",
+    "BACKENDS", "ROBOT", "STATIC", "Backend", "ContactGate", "Observation", "StaticField", "TouchFn",
     "backend_names", "make_backend", "register_backend",
 ]

@@ -5,32 +5,27 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from epso.errors import ParameterError
+from epso.registry import Registry
 
-_BACKENDS: dict[str, type] = {}
+BACKENDS: Registry[type] = Registry("dynamics")
+"""Registered backend classes by name (the ``dynamics`` a trial is driven with), in registration order."""
 
 
 def register_backend(name: str) -> Callable[[type], type]:
     """Class decorator: make ``cls(scene, field, substeps)`` available as dynamics ``name``."""
 
     def add(cls: type) -> type:
-        if name in _BACKENDS and _BACKENDS[name] is not cls:
-            raise ValueError(f"physics backend {name!r} is already registered")
-        _BACKENDS[name] = cls
+        BACKENDS.register(name, cls)
         cls.name = name
         return cls
 
     return add
 
 
-def backend_names() -> tuple[str, ...]:
-    """Registered backend names, in registration order."""
-    return tuple(_BACKENDS)
+backend_names = BACKENDS.names
+"""Registered backend names, in registration order (the registry's own listing)."""
 
 
 def make_backend(name: str, scene: Any, field: Any, substeps: int) -> Any:
-    """A fresh backend ``name`` on ``scene`` (InputError for an unknown name)."""
-    cls = _BACKENDS.get(name)
-    if cls is None:
-        raise ParameterError(f"dynamics: must be one of {', '.join(_BACKENDS)} (got {name!r})")
-    return cls(scene, field, substeps)
+    """A fresh backend ``name`` on ``scene`` (ParameterError in the registry's wording for an unknown name)."""
+    return BACKENDS.get(name)(scene, field, substeps)

@@ -8,18 +8,19 @@ Exit codes: 0 done, 1 a trial that did not succeed (or a plan that does not reac
 2 bad input (one ``error: ...`` line on stderr), 130 interrupted (SIGINT), 143 terminated
 (SIGTERM, handled like SIGINT: recordings are finalised), 141 stdout closed early (``| head``).
 
-Adding a command = one module with ``register(sub)`` and ``run(args)`` plus its name in ``COMMANDS``.
+Adding a command = one module with ``register(sub)`` and ``run(args)`` plus its name in ``COMMANDS``
+(registered in ``COMMAND_MODULES``, the command registry).
 """
 
 from __future__ import annotations
 
 import contextlib
-import importlib
 import os
 import signal
 import sys
 import threading
 from collections.abc import Iterator, Sequence
+from typing import Any
 
 # numpy's OpenBLAS starts its worker threads at import, and an idle worker busy-waits 2**28 cycles (its
 # default) before it sleeps: ~50 ms of CPU in a process that does no big matrix work (validate, scenarios).
@@ -29,11 +30,16 @@ os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", "4")
 
 from epso import __version__
 from epso.errors import InputError
+from epso.registry import Registry
 from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
 COMMANDS = ["scenarios", "validate", "plan", "scene", "render", "trial", "generate", "sweep", "results", "reproduce",
             "report", "bench"]  # fmt: skip
 """The commands in --help order; each is the module ``sim.cli.<name>`` with ``register(sub)`` and ``run(args)``."""
+COMMAND_MODULES: Registry[Any] = Registry("command")
+"""The command registry: each name a lazy ``"sim.cli.<name>:"`` entry, imported only when that command is built."""
+for _name in COMMANDS:
+    COMMAND_MODULES.register(_name, f"sim.cli.{_name}:")
 
 
 class Terminated(KeyboardInterrupt):
@@ -49,8 +55,8 @@ def build_parser(only: str | None = None) -> InputParser:
     )
     parser.add_argument("--version", action="version", version=f"epso-sim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=InputParser)
-    for name in [only] if only in COMMANDS else COMMANDS:
-        importlib.import_module(f"sim.cli.{name}").register(sub)
+    for name in [only] if only in COMMAND_MODULES else COMMAND_MODULES.names():
+        COMMAND_MODULES.get(name).register(sub)
     return parser
 
 

@@ -125,11 +125,10 @@ def run_study(sweep: Any, trials: list[Any], args: argparse.Namespace, command: 
     """Run the trials into --out, print the summary (and the --resume command when stopped)."""
     import time
 
-    from sim.sweep.executor import ExecutorOptions, executor_names
+    from sim.sweep.executor import EXECUTORS, ExecutorOptions
     from sim.sweep.runner import run_sweep
 
-    if args.executor not in executor_names():
-        raise InputError(f"--executor: unknown executor {args.executor!r} (known: {', '.join(executor_names())})")
+    EXECUTORS.check(args.executor)
     out = check_out(args, sweep.name)
     warn_first_run()
     workers = args.workers or (None if args.address else default_workers())

@@ -8,12 +8,11 @@ a class with this shape and one ``register_executor`` call.
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
-from epso.errors import ParameterError
+from epso.registry import Registry
 from sim.sweep.expand import Trial
 from sim.sweep.trial import Outcome
 
@@ -47,35 +46,21 @@ class Executor(Protocol):
 
 
 ExecutorFactory = Callable[[ExecutorOptions], Executor]
-EXECUTORS: dict[str, ExecutorFactory | str] = {
-    "local": "sim.sweep.local:LocalExecutor",
-    "ray": "sim.sweep.ray_executor:RayExecutor",
-}
-"""Name -> factory, or "module:attribute" of a built-in factory imported when first used."""
+EXECUTORS: Registry[ExecutorFactory] = Registry("--executor")
+"""Name -> factory; the built-in ones are "module:attribute" entries imported when first used."""
+EXECUTORS.register("local", "sim.sweep.local:LocalExecutor")
+EXECUTORS.register("ray", "sim.sweep.ray_executor:RayExecutor")
 
 
 def register_executor(name: str) -> Callable[[ExecutorFactory], ExecutorFactory]:
     """Decorator: make an executor class available as ``--executor name``."""
-
-    def add(factory: ExecutorFactory) -> ExecutorFactory:
-        """Register ``factory`` under ``name``."""
-        EXECUTORS[name] = factory
-        return factory
-
-    return add
+    return EXECUTORS.register(name)
 
 
-def executor_names() -> tuple[str, ...]:
-    """Registered executor names."""
-    return tuple(EXECUTORS)
+executor_names = EXECUTORS.names
+"""Registered executor names (the registry's own listing)."""
 
 
 def make_executor(name: str, options: ExecutorOptions) -> Executor:
-    """Start the executor called ``name``; ParameterError naming the known ones otherwise."""
-    if name not in EXECUTORS:
-        raise ParameterError(f"--executor: unknown executor {name!r} (known: {', '.join(EXECUTORS)})")
-    factory = EXECUTORS[name]
-    if isinstance(factory, str):
-        module, _, attr = factory.partition(":")
-        factory = getattr(importlib.import_module(module), attr)
-    return factory(options)
+    """Start the executor called ``name``; ParameterError in the registry's one wording otherwise."""
+    return EXECUTORS.get(name)(options)

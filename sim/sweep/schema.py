@@ -16,6 +16,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from epso.errors import InputError, ParameterError
+from epso.registry import Registry, unknown_name
 from epso.scenario.model import NAME_PATTERN, describe_validation_error, resolve_scenario_path
 
 MAX_SEEDS = 100_000
@@ -176,8 +177,9 @@ def _check_unique_blocks(blocks: list[BlockModel], where: str) -> None:
 
 def _with_optional(b: BlockModel) -> list[str]:
     """The block's planners plus its optional planners that are registered here."""
-    known = set(registered_planners())
-    return list(dict.fromkeys([*b.planners, *(p for p in b.optional_planners if p in known)]))
+    from epso.planners import PLANNERS
+
+    return list(dict.fromkeys([*b.planners, *(p for p in b.optional_planners if p in PLANNERS)]))
 
 
 def _check_block(b: BlockModel, where: str) -> list[str]:
@@ -190,34 +192,29 @@ def _check_block(b: BlockModel, where: str) -> list[str]:
         except InputError as exc:
             raise SweepError(f"{where}.scenarios[{i}]: {exc}") from None
     _check_families(b, where)
-    known = registered_planners()
+    from epso.planners import PLANNERS
+    from sim.avoidance import MODES
+    from sim.backends import BACKENDS
+
     for i, p in enumerate(b.planners):
-        if p not in known:
-            raise SweepError(f"{where}.planners[{i}]: unknown planner {p!r} (registered: {', '.join(known)})")
-    known_dynamics = (*backend_names(), PLAN_ONLY)
+        _known(PLANNERS, p, f"{where}.planners[{i}]")
     for i, d in enumerate(b.dynamics):
-        if d not in known_dynamics:
-            raise SweepError(f"{where}.dynamics[{i}]: unknown dynamics {d!r} (known: {', '.join(known_dynamics)})")
-    modes = avoidance_modes()
+        if d != PLAN_ONLY and d not in BACKENDS:
+            raise SweepError(str(unknown_name(f"{where}.dynamics[{i}]", d, (*BACKENDS.names(), PLAN_ONLY))))
     for i, a in enumerate(b.avoidance):
-        if a not in modes:
-            raise SweepError(f"{where}.avoidance[{i}]: unknown avoidance mode {a!r} (known: {', '.join(modes)})")
+        _known(MODES, a, f"{where}.avoidance[{i}]")
     _check_params(b, where)
-    return [p for p in b.optional_planners if p not in known]
+    return [p for p in b.optional_planners if p not in PLANNERS]
 
 
 def _check_families(b: BlockModel, where: str) -> None:
     """Generated families exist and their parameters are valid."""
     if not b.families:
         return
-    names = family_names()
-    for i, f in enumerate(b.families):
-        if names is None:
-            raise SweepError(f"{where}.families[{i}].family: generated floors need epso.generate (not installed)")
-        if f.family not in names:
-            raise SweepError(f"{where}.families[{i}].family: unknown family {f.family!r} (known: {', '.join(names)})")
-        from epso.generate import make_config
+    from epso.generate import FAMILIES, make_config
 
+    for i, f in enumerate(b.families):
+        _known(FAMILIES, f.family, f"{where}.families[{i}].family")
         try:
             make_config(f.family, f.params)
         except ParameterError as exc:
@@ -226,7 +223,9 @@ def _check_families(b: BlockModel, where: str) -> None:
 
 def _check_params(b: BlockModel, where: str) -> None:
     """Every ``planner.K`` / ``trial.K`` in params, grid and cases is known and in range for each planner."""
-    planners = [p for p in [*b.planners, *b.optional_planners] if p in registered_planners()]
+    from epso.planners import PLANNERS
+
+    planners = [p for p in [*b.planners, *b.optional_planners] if p in PLANNERS]
     for key, value in b.params.items():
         check_param(key, value, f"{where}.params.{key}", planners)
     for key, values in b.grid.items():
@@ -258,31 +257,9 @@ def check_param(key: str, value: Any, where: str, planners: list[str]) -> None:
         raise SweepError(f"{where}: unknown parameter (use planner.K or trial.K with K in {', '.join(TRIAL_PARAMS)})")
 
 
-def registered_planners() -> tuple[str, ...]:
-    """Names in the planner registry (``planner_names()`` once the registry has it)."""
-    from epso.planners import planner_names
-
-    return tuple(planner_names())
-
-
-def avoidance_modes() -> tuple[str, ...]:
-    """Names of the registered avoidance modes."""
-    from sim.avoidance import avoidance_names
-
-    return tuple(avoidance_names())
-
-
-def backend_names() -> tuple[str, ...]:
-    """Names of the registered physics backends (the ``dynamics`` a trial can be driven with)."""
-    from sim.backends import backend_names as names
-
-    return tuple(names())
-
-
-def family_names() -> tuple[str, ...] | None:
-    """Generated scenario families, or None while epso.generate is not there."""
+def _known(registry: Registry, name: str, where: str) -> None:
+    """SweepError in the registry's one wording when ``name`` is not registered."""
     try:
-        from epso.generate import family_names as names
-    except ImportError:
-        return None
-    return tuple(names())
+        registry.check(name, where)
+    except ParameterError as exc:
+        raise SweepError(str(exc)) from None
