@@ -1,12 +1,13 @@
 """Parameter dataclasses and the one place their overrides are validated.
 
-Every tunable part of a planner (the swarm, the smoother, the metrics, an OMPL baseline)
-is a frozen dataclass whose fields are declared with ``param(default, lo, hi)`` or
-``param(default, choices=...)``. ``with_overrides(obj, overrides, prefix)`` checks names,
+Every tunable part (of a planner: the swarm, the smoother, the metrics, an OMPL baseline; of a
+scenario family; of a trial: its settings, pursuit, avoidance, timing) is a frozen dataclass whose
+fields are declared with ``param(default, lo, hi, help=...)`` or ``param(default, choices=...)``
+(a tuple, or a ``Registry`` whose names are the choices). ``with_overrides(obj, overrides, prefix)`` checks names,
 types and ranges from those declarations and returns a new value; its errors name
 ``prefix + key`` (``planner.swarm_size: must be between 1 and 10000 (got 0)``).
 A composite (a planner's config made of parts) is flattened: each key lives in exactly one
-part. Imports only epso.errors.
+part. Imports only epso.errors and epso.registry.
 """
 
 from __future__ import annotations
@@ -17,11 +18,23 @@ from collections.abc import Mapping
 from typing import Any
 
 from epso.errors import ParameterError
+from epso.registry import Registry, unknown_name
 
 
-def param(default: Any, lo: float | None = None, hi: float | None = None, choices: tuple[str, ...] = ()) -> Any:
-    """A dataclass field with its allowed range (numbers) or choices (strings) in the metadata."""
-    return dataclasses.field(default=default, metadata={"range": (lo, hi), "choices": tuple(choices)})
+def param(default: Any, lo: float | None = None, hi: float | None = None,
+          choices: tuple[str, ...] | Registry = (), *, help: str = "") -> Any:
+    """A dataclass field with its allowed range (numbers) or choices (strings) and a line of help."""
+    return dataclasses.field(default=default, metadata={
+        "range": (lo, hi), "choices": choices if isinstance(choices, Registry) else tuple(choices), "help": help})
+
+
+def describe_param(f: dataclasses.Field) -> str:
+    """What a field admits, for listings: ``one of a|b``, ``lo..hi`` or nothing."""
+    choices = f.metadata.get("choices", ())
+    if choices:
+        return f"one of {'|'.join(choices.names() if isinstance(choices, Registry) else choices)}"
+    lo, hi = f.metadata.get("range", (None, None))
+    return f"{lo:g}..{hi:g}" if lo is not None and hi is not None else ""
 
 
 def is_part(value: Any) -> bool:
@@ -58,7 +71,7 @@ def with_overrides(obj: Any, overrides: Mapping[str, Any], prefix: str = "", *, 
         if key not in leaves:
             if skip_unknown:
                 continue
-            raise ParameterError(f"{where}: unknown planner parameter (got {value!r}; known: {', '.join(leaves)})")
+            raise ParameterError(f"{where}: unknown parameter (got {value!r}; known: {', '.join(leaves)})")
         owner, f = leaves[key]
         updates.setdefault(id(owner), {})[key] = coerce(where, f, value)
     return _rebuild(obj, updates)
@@ -79,17 +92,23 @@ def _rebuild(obj: Any, updates: dict[int, dict[str, Any]]) -> Any:
 def coerce(where: str, f: dataclasses.Field, value: Any) -> Any:
     """One value checked against its field's type, range or choices; returned as the field's type."""
     kind = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", str(f.type))
+    if value is None and kind.replace(" ", "").endswith("|None"):
+        return None
+    kind = kind.replace(" ", "").removesuffix("|None")
     if kind == "bool":
         if not isinstance(value, bool):
             raise ParameterError(f"{where}: must be true or false (got {value!r})")
         return value
     if kind == "str":
         choices = f.metadata.get("choices", ())
+        if isinstance(choices, Registry):
+            return choices.check(value, where)
         if value not in choices:
-            raise ParameterError(f"{where}: must be one of {', '.join(choices)} (got {value!r})")
+            raise unknown_name(where, value, choices)
         return value
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ParameterError(f"{where}: must be a number (got {value!r})")
+    given = value
     if kind == "int":
         if isinstance(value, float) and not value.is_integer():
             raise ParameterError(f"{where}: must be a whole number (got {value!r})")
@@ -100,5 +119,5 @@ def coerce(where: str, f: dataclasses.Field, value: Any) -> Any:
             raise ParameterError(f"{where}: must be finite (got {value!r})")
     lo, hi = f.metadata.get("range", (None, None))
     if (lo is not None and value < lo) or (hi is not None and value > hi):
-        raise ParameterError(f"{where}: must be between {lo:g} and {hi:g} (got {value!r})")
+        raise ParameterError(f"{where}: must be between {lo:g} and {hi:g} (got {given!r})")
     return value

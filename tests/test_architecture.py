@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("epso", "sim")
 MAX_MODULE_LINES = 400
@@ -189,3 +191,14 @@ def test_the_graph_sees_imports_inside_functions() -> None:
     top = {t for t, _n, _l in _imports("sim.trial.coordination", top_level_only=True)}
     assert "epso.coordination" in inside - top
     assert "epso.coordination" in _graph()["sim.trial.coordination"]
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_module_and_function_sizes(module: str) -> None:
+    src = MODULES[module].read_text()
+    lines = src.count("\n")
+    assert lines <= MAX_MODULE_LINES, f"{module}: {lines} lines (max {MAX_MODULE_LINES})"
+    functions = [n for n in ast.walk(ast.parse(src)) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
+    long = [f"{n.name} ({n.end_lineno - n.lineno + 1} lines)" for n in functions
+            if n.end_lineno - n.lineno + 1 > MAX_FUNCTION_LINES]
+    assert not long, f"{module}: functions over {MAX_FUNCTION_LINES} lines: {', '.join(long)}"

@@ -122,7 +122,7 @@ def test_defaults_generate_for_several_seeds_and_seeds_differ(family: str) -> No
         ("clutter", {"fill": 0.4, "max_size": 1.0}, ["clutter: fill: reached"]),
         ("clutter", {"width": 6, "height": 6, "fill": 0, "robots": 16}, ["clutter: robots: 16 pairs", "robot"]),
         ("warehouse", {"robots": 17}, ["warehouse: robots: must be between 1 and 16 (got 17)"]),
-        ("warehouse", {"robots": 2.5}, ["warehouse: robots: must be an integer"]),
+        ("warehouse", {"robots": 2.5}, ["warehouse: robots: must be a whole number"]),
         ("warehouse", {"heading": "north"}, ["warehouse: heading: must be one of goal, station, random"]),
         ("warehouse", {"robot": 3}, ["warehouse: robot: unknown parameter", "robots"]),
         ("no-such", {}, ["family: must be one of clutter, crossing, thesis-pairs, warehouse (got 'no-such')"]),

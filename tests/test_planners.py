@@ -161,7 +161,7 @@ def test_scenario_planner_block_overrides_and_is_validated():
     assert plan(s, "mpso", 0).parameters["swarm_size"] == 20
     # The loader checks geometry only; the planners package checks the block when planning.
     typo = scenario_from_dict({**U_TRAP, "planner": {"swarm_sise": 20}})
-    with pytest.raises(ScenarioError, match=r"^u-trap: planner\.swarm_sise: unknown planner parameter"):
+    with pytest.raises(ScenarioError, match=r"^u-trap: planner\.swarm_sise: unknown parameter"):
         plan(typo, "mpso", 0)
     with pytest.raises(ScenarioError, match=r"planner\.goal_tolerance_m"):
         validate_planner_block(scenario_from_dict({**U_TRAP, "planner": {"goal_tolerance_m": -1.0}}))
@@ -294,7 +294,7 @@ def test_cli_validate_checks_the_planner_block(tmp_path, capsys):
     bad.write_text(json.dumps({**U_TRAP, "planner": {"swarm_sise": 20}}))
     assert main(["validate", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [err[0]] and err[0].startswith(f"error: {bad}: planner.swarm_sise: unknown planner parameter")
+    assert err == [err[0]] and err[0].startswith(f"error: {bad}: planner.swarm_sise: unknown parameter")
     good = tmp_path / "ok.yaml"
     good.write_text(json.dumps({**U_TRAP, "planner": {"swarm_size": 20}}))
     assert main(["validate", str(good)]) == 0

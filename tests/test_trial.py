@@ -169,7 +169,7 @@ def test_bad_arguments_are_input_errors():
         run_trial(s, "epso-safe", 0, avoidance="polite")
     with pytest.raises(InputError, match="time_limit"):
         run_trial(s, "epso-safe", 0, time_limit=-1)
-    with pytest.raises(InputError, match="time_limit: .* up to"):
+    with pytest.raises(InputError, match="time_limit_s: must be between 0.01 and 36000"):
         run_trial(s, "epso-safe", 0, time_limit=1e12)  # would preallocate petabytes
     with pytest.raises(InputError, match="planner"):
         run_trial(s, "astar", 0)

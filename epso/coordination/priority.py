@@ -25,6 +25,7 @@ from epso.coordination.trajectory import Trajectory, min_separation
 from epso.errors import ParameterError
 from epso.maps.geodesic import FreeSpaceGraph, free_space
 from epso.maps.occupancy import OccupancyGrid, build_grid
+from epso.params import param
 from epso.scenario.model import Scenario
 
 PRIORITIES = ("scenario", "longest-first")
@@ -35,13 +36,13 @@ class CoordinationParams:
     """Tuning: the reference speed (a share of cruise, so the tracker can catch up), the
     margin on top of two radii, clock and raster steps, and how many repairs to try."""
 
-    speed_fraction: float = 0.7
-    margin_m: float = 0.4
-    dt_s: float = 0.1
-    grid_resolution_m: float = 0.25
-    static_margin_m: float = 0.1
+    speed_fraction: float = param(0.7, 0.05, 1.0)
+    margin_m: float = param(0.4, 0.0, 10.0)
+    dt_s: float = param(0.1, 0.01, 10.0)
+    grid_resolution_m: float = param(0.25, 0.02, 10.0)
+    static_margin_m: float = param(0.1, 0.0, 10.0)
     """Space-time search cells must clear shelves by radius + this."""
-    max_repairs: int = 32
+    max_repairs: int = param(32, 0, 10000)
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,8 +17,9 @@ import numpy as np
 
 from epso.errors import ParameterError
 from epso.generate.placement import draft_scenario, free_candidates, mm, place_pairs, robot_entries
-from epso.generate.registry import param, register_family
+from epso.generate.registry import register_family
 from epso.maps.reachability import blocked_cells
+from epso.params import param
 from epso.scenario.dump import obstacle_to_dict
 from epso.scenario.model import Box, Circle, Obstacle, RobotConfig, World
 
@@ -35,15 +36,15 @@ FILL_GRID_M = 0.1
 class ClutterConfig:
     """Parameters of the clutter family."""
 
-    width: float = param(30.0, "floor width (m)", 5.0, 200.0)
-    height: float = param(20.0, "floor height (m)", 5.0, 200.0)
-    fill: float = param(0.15, "obstacle area / floor area inside the walls", 0.0, 0.4)
-    circle_fraction: float = param(0.4, "share of obstacles that are circles", 0.0, 1.0)
-    min_size: float = param(0.5, "smallest obstacle side or diameter (m)", 0.2, 20.0)
-    max_size: float = param(3.0, "largest obstacle side or diameter (m)", 0.2, 50.0)
-    robots: int = param(4, "number of robots", 1, 16)
-    min_distance: float = param(8.0, "least straight-line start-goal distance (m)", 0.0, 250.0)
-    margin: float = param(0.3, "clearance beyond the robot radius at starts, goals and passages (m)", 0.0, 1.0)
+    width: float = param(30.0, 5.0, 200.0, help="floor width (m)")
+    height: float = param(20.0, 5.0, 200.0, help="floor height (m)")
+    fill: float = param(0.15, 0.0, 0.4, help="obstacle area / floor area inside the walls")
+    circle_fraction: float = param(0.4, 0.0, 1.0, help="share of obstacles that are circles")
+    min_size: float = param(0.5, 0.2, 20.0, help="smallest obstacle side or diameter (m)")
+    max_size: float = param(3.0, 0.2, 50.0, help="largest obstacle side or diameter (m)")
+    robots: int = param(4, 1, 16, help="number of robots")
+    min_distance: float = param(8.0, 0.0, 250.0, help="least straight-line start-goal distance (m)")
+    margin: float = param(0.3, 0.0, 1.0, help="clearance beyond the robot radius at starts, goals and passages (m)")
 
     @classmethod
     def default_config(cls) -> ClutterConfig:

@@ -15,7 +15,8 @@ import numpy as np
 
 from epso.errors import ParameterError
 from epso.generate.placement import mm, robot_entries
-from epso.generate.registry import param, register_family
+from epso.generate.registry import register_family
+from epso.params import param
 from epso.scenario.model import RobotConfig
 
 WALL_M = 0.5
@@ -27,12 +28,12 @@ EDGE_M = 1.0
 class CrossingConfig:
     """Parameters of the crossing family."""
 
-    layout: str = param("circle", "circle, or two facing lines", choices=("circle", "lines"))
-    robots: int = param(6, "number of robots", 2, 16)
-    size: float = param(20.0, "side of the square floor (m)", 6.0, 200.0)
-    jitter: float = param(0.3, "largest random shift of each start (m)", 0.0, 2.0)
-    pillar: float = param(0.0, "radius of a round pillar in the centre, 0 for none (m)", 0.0, 20.0)
-    margin: float = param(0.3, "clearance beyond the robot radius at starts, goals and passages (m)", 0.0, 1.0)
+    layout: str = param("circle", choices=("circle", "lines"), help="circle, or two facing lines")
+    robots: int = param(6, 2, 16, help="number of robots")
+    size: float = param(20.0, 6.0, 200.0, help="side of the square floor (m)")
+    jitter: float = param(0.3, 0.0, 2.0, help="largest random shift of each start (m)")
+    pillar: float = param(0.0, 0.0, 20.0, help="radius of a round pillar in the centre, 0 for none (m)")
+    margin: float = param(0.3, 0.0, 1.0, help="clearance beyond the robot radius at starts, goals and passages (m)")
 
     @classmethod
     def default_config(cls) -> CrossingConfig:

@@ -1,17 +1,16 @@
 """The family registry and ``generate``: parameters checked, floor built, guarantees checked.
 
-A family is a frozen config dataclass (its parameters, each a ``param`` field with bounds
-and help) plus a build function ``build(config, rng, name) -> dict`` returning a raw
-scenario dict. ``generate`` validates that dict exactly as a loaded file is validated and
-then checks the guarantees; a build that misses them is retried with the same generator
-(deterministic), and a family that cannot meet them raises one clear GenerationError.
+A family is a frozen config dataclass (its parameters, each an ``epso.params.param`` field with
+bounds and help, validated by ``epso.params.with_overrides`` as every parameter is) plus a build
+function ``build(config, rng, name) -> dict`` returning a raw scenario dict. ``generate``
+validates that dict exactly as a loaded file is validated and then checks the guarantees; a
+build that misses them is retried with the same generator (deterministic), and a family that
+cannot meet them raises one clear GenerationError.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
-import typing
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -20,6 +19,7 @@ import numpy as np
 
 from epso.errors import GenerationError, ParameterError
 from epso.generate.guarantees import check_guarantees
+from epso.params import with_overrides
 from epso.registry import Registry
 from epso.scenario.model import Scenario, scenario_from_dict
 
@@ -27,12 +27,6 @@ MAX_SEED = 2**63 - 1
 """Largest floor seed (the CLI's seed bound: numpy takes it, rerun stores seeds as int64)."""
 ATTEMPTS = 6
 """Builds tried per seed before a family gives up with a GenerationError."""
-
-
-def param(default: Any, help: str, lo: float | None = None, hi: float | None = None,
-          choices: tuple[str, ...] | None = None) -> Any:
-    """A family parameter: a dataclass field with its default, bounds or choices, and help text."""
-    return dataclasses.field(default=default, metadata={"help": help, "lo": lo, "hi": hi, "choices": choices})
 
 
 @dataclass(frozen=True)
@@ -80,41 +74,8 @@ def default_config(family: str) -> Any:
 
 
 def make_config(family: str, params: dict[str, Any]) -> Any:
-    """The family's config with ``params`` applied, each coerced to its field's type and bounds-checked."""
-    fam = get_family(family)
-    fields = {f.name: f for f in fam.params()}
-    hints = typing.get_type_hints(fam.config_type)
-    values = {}
-    for key, value in params.items():
-        if key not in fields:
-            raise ParameterError(f"{family}: {key}: unknown parameter (parameters: {', '.join(fields)})")
-        values[key] = coerce(f"{family}: {key}", value, hints[key], fields[key].metadata)
-    return fam.config_type(**values)
-
-
-def coerce(where: str, value: Any, kind: type, meta: typing.Mapping[str, Any]) -> Any:
-    """``value`` as ``kind`` (int, float, str or bool) within the field's bounds or choices."""
-    if kind is bool:
-        if not isinstance(value, bool):
-            raise ParameterError(f"{where}: must be true or false (got {value!r})")
-        return value
-    if kind is str:
-        choices = meta.get("choices")
-        if not isinstance(value, str) or (choices and value not in choices):
-            raise ParameterError(f"{where}: must be one of {', '.join(choices or ())} (got {value!r})")
-        return value
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ParameterError(f"{where}: must be a number (got {value!r})")
-    if kind is int:
-        if value != int(value):
-            raise ParameterError(f"{where}: must be an integer (got {value!r})")
-        value = int(value)
-    else:
-        value = float(value)
-    lo, hi = meta.get("lo"), meta.get("hi")
-    if (lo is not None and value < lo) or (hi is not None and value > hi):
-        raise ParameterError(f"{where}: must be between {lo:g} and {hi:g} (got {value!r})")
-    return value
+    """The family's config with ``params`` applied, validated by epso.params (the one validator)."""
+    return with_overrides(get_family(family).default_config(), params, f"{family}: ")
 
 
 def check_seed(seed: Any) -> int:

@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from epso.generate.placement import draft_scenario, free_candidates, place_pairs, robot_entries
-from epso.generate.registry import param, register_family
+from epso.generate.registry import register_family
+from epso.params import param
 from epso.scenario.dump import obstacle_to_dict
 from epso.scenario.model import RobotConfig, load_scenario
 
@@ -25,10 +26,10 @@ THESIS_MAPS = ("thesis-env1", "thesis-env2", "thesis-env3")
 class ThesisPairsConfig:
     """Parameters of the thesis-pairs family."""
 
-    map: str = param("thesis-env1", "which thesis map", choices=THESIS_MAPS)
-    robots: int = param(3, "number of robots", 1, 16)
-    min_distance: float = param(30.0, "least straight-line start-goal distance (m)", 0.0, 120.0)
-    margin: float = param(0.3, "clearance beyond the robot radius at starts, goals and passages (m)", 0.0, 1.0)
+    map: str = param("thesis-env1", choices=THESIS_MAPS, help="which thesis map")
+    robots: int = param(3, 1, 16, help="number of robots")
+    min_distance: float = param(30.0, 0.0, 120.0, help="least straight-line start-goal distance (m)")
+    margin: float = param(0.3, 0.0, 1.0, help="clearance beyond the robot radius at starts, goals and passages (m)")
 
     @classmethod
     def default_config(cls) -> ThesisPairsConfig:

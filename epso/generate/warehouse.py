@@ -17,7 +17,8 @@ import numpy as np
 
 from epso.errors import ParameterError
 from epso.generate.placement import mm, robot_entries
-from epso.generate.registry import param, register_family
+from epso.generate.registry import register_family
+from epso.params import param
 from epso.scenario.model import RobotConfig
 
 WALL_M = 0.5
@@ -40,17 +41,17 @@ BLOCK_SPREAD = 0.3
 class WarehouseConfig:
     """Parameters of the warehouse family."""
 
-    width: float = param(40.0, "floor width (m)", 10.0, 200.0)
-    height: float = param(30.0, "floor height (m)", 10.0, 200.0)
-    aisle_width: float = param(2.5, "width of aisles and cross-aisles (m)", 1.4, 10.0)
-    shelf_length: float = param(7.5, "mean length of a shelf block between cross-aisles (m)", 2.0, 100.0)
-    shelf_depth: float = param(1.5, "depth of a shelf row (m)", 0.5, 6.0)
-    cross_aisles: int = param(2, "cross-aisles cutting every row", 0, 10)
-    pallets: int = param(3, "pallets left in aisles against shelf faces", 0, 30)
-    robots: int = param(4, "number of robots", 1, 16)
-    heading: str = param("goal", "start heading: face the goal, face away from the station, or random",
-                         choices=("goal", "station", "random"))
-    margin: float = param(0.3, "clearance beyond the robot radius at starts, goals and passages (m)", 0.0, 1.0)
+    width: float = param(40.0, 10.0, 200.0, help="floor width (m)")
+    height: float = param(30.0, 10.0, 200.0, help="floor height (m)")
+    aisle_width: float = param(2.5, 1.4, 10.0, help="width of aisles and cross-aisles (m)")
+    shelf_length: float = param(7.5, 2.0, 100.0, help="mean length of a shelf block between cross-aisles (m)")
+    shelf_depth: float = param(1.5, 0.5, 6.0, help="depth of a shelf row (m)")
+    cross_aisles: int = param(2, 0, 10, help="cross-aisles cutting every row")
+    pallets: int = param(3, 0, 30, help="pallets left in aisles against shelf faces")
+    robots: int = param(4, 1, 16, help="number of robots")
+    heading: str = param("goal", choices=("goal", "station", "random"),
+                         help="start heading: face the goal, face away from the station, or random")
+    margin: float = param(0.3, 0.0, 1.0, help="clearance beyond the robot radius at starts, goals and passages (m)")
 
     @classmethod
     def default_config(cls) -> WarehouseConfig:

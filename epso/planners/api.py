@@ -38,7 +38,7 @@ def validate_planner_block(scenario: Scenario) -> None:
         try:
             if not owners:
                 known = sorted({k for fs in leaves.values() for k in fs})
-                raise ParameterError(f"planner.{key}: unknown planner parameter (got {value!r}; known: "
+                raise ParameterError(f"planner.{key}: unknown parameter (got {value!r}; known: "
                                      f"{', '.join(known)})")
             for name in owners:
                 with_overrides(PLANNERS.get(name).default_config(), {key: value}, "planner.")

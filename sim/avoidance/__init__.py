@@ -5,7 +5,7 @@ geometry, the ``AvoidanceMode`` base class), ``registry`` (``register_avoidance`
 ``avoidance_names``, ``make_avoidance``) and one module per mode: ``yielding`` (``yield``,
 the default; its pair stages in ``yield_pairs``, the map's room and shelf guard in ``room``),
 ``thesis`` (thesis 3.3.2), ``none``, ``orca`` (ORCA, the math in sim.avoidance.orca_solver).
-May import numpy, numba, epso.errors, epso.geometry and sim.avoidance.orca_solver only (no MuJoCo, nothing of
+May import numpy, numba, epso.errors, epso.params, epso.registry, epso.geometry only (no MuJoCo, nothing of
 sim.trial). The per-tick work of ``yield`` and the ray geometry are plain per-robot loops compiled
 with ``numba.njit(cache=True)``. Numba's cache checks only the file of the function it compiled:
 after editing a compiled helper that another module's kernel calls (common's ray helpers, room's,

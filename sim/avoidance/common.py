@@ -17,6 +17,8 @@ from typing import ClassVar
 import numba
 import numpy as np
 
+from epso.params import param
+
 TRACK, TURN, ESCAPE = 0, 1, 2
 """Phases of the thesis behaviour."""
 SQ_REVERSE, SQ_ASIDE, SQ_WAIT = 1, 2, 3
@@ -28,36 +30,36 @@ class AvoidanceParams:
     """Distances in metres (gaps from the robot's surface), speeds m/s, rates rad/s."""
 
     mode: str = "yield"
-    robot_radius: float = 0.35
-    stop_gap: float = 0.3
+    robot_radius: float = param(0.35, 0.01, 10.0)
+    stop_gap: float = param(0.3, 0.0, 50.0)
     """Safety stop: something this close ahead inside the footprint corridor."""
-    slow_gap: float = 1.0
+    slow_gap: float = param(1.0, 0.0, 50.0)
     """Speed ramps down linearly from slow_gap to stop_gap for obstacles in the corridor."""
-    yield_range: float = 4.5
+    yield_range: float = param(4.5, 0.0, 100.0)
     """A higher-priority robot closer than this, ahead, makes a robot yield."""
-    yield_offset: float = 1.1
+    yield_offset: float = param(1.1, 0.0, 10.0)
     """Lateral step aside (m) when meeting head-on."""
-    offset_rate: float = 0.8
+    offset_rate: float = param(0.8, 0.0, 10.0)
     """How fast the lateral offset builds up and decays (m/s)."""
-    creep_speed: float = 0.3
-    wait_gap: float = 1.5
+    creep_speed: float = param(0.3, 0.0, 10.0)
+    wait_gap: float = param(1.5, 0.0, 50.0)
     """Crossing or following: wait when the other robot is closer than this."""
-    hold_time: float = 1.0
+    hold_time: float = param(1.0, 0.0, 600.0)
     """Keep yielding this long after the other robot was last seen ahead."""
-    conflict_horizon: float = 5.0
+    conflict_horizon: float = param(5.0, 0.0, 600.0)
     """Yield when the closest approach at the intended velocities comes within this time (s) ..."""
-    backoff_speed: float = 0.2
+    backoff_speed: float = param(0.2, 0.0, 10.0)
     """... and back off at this speed when the other robot's safety stop is because of us."""
-    backout_speed: float = 0.4
+    backout_speed: float = param(0.4, 0.0, 10.0)
     """Head-on in a passage too narrow to step aside (by the map): reverse out at this speed ..."""
-    pass_gap: float = 0.1
+    pass_gap: float = param(0.1, 0.0, 10.0)
     """... until there is room for a sidestep of 2 x robot_radius + pass_gap beside and ahead."""
-    thesis_range: float = 1.5
-    thesis_clear: float = 2.0
+    thesis_range: float = param(1.5, 0.0, 50.0)
+    thesis_clear: float = param(2.0, 0.0, 50.0)
     """Thesis mode: turn until the front sector reads nothing closer than this."""
-    turn_rate: float = 0.8
-    escape_distance: float = 1.5
-    escape_speed: float = 0.5
+    turn_rate: float = param(0.8, 0.0, 20.0)
+    escape_distance: float = param(1.5, 0.0, 50.0)
+    escape_speed: float = param(0.5, 0.0, 10.0)
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from epso.params import param
+
 EPS = 1e-9
 
 
@@ -35,19 +37,19 @@ EPS = 1e-9
 class OrcaParams:
     """ORCA tuning (SI units): horizons, the neighbour range and the speed disc."""
 
-    time_horizon: float = 3.0
+    time_horizon: float = param(3.0, 0.01, 60.0)
     """tau for other robots: avoid collisions within this many seconds."""
-    obstacle_horizon: float = 1.0
+    obstacle_horizon: float = param(1.0, 0.01, 60.0)
     """tau for static obstacles (shorter: a robot may drive towards a wall it will turn from)."""
-    neighbour_range: float = 6.0
+    neighbour_range: float = param(6.0, 0.0, 100.0)
     """Robots and obstacles farther than this (centre to centre / surface) are ignored."""
-    max_speed: float = 1.0
+    max_speed: float = param(1.0, 0.05, 10.0)
     """Radius of the speed disc of the reference point."""
-    offset: float = 0.1
+    offset: float = param(0.1, 0.0, 5.0)
     """Diff drive: the reference point's distance ahead of the axle, added to the radius."""
-    safety: float = 0.05
+    safety: float = param(0.05, 0.0, 5.0)
     """Extra radius (m) on top of radius + offset, against tracking and sensing lag."""
-    keep_right_rad: float = 0.4
+    keep_right_rad: float = param(0.4, 0.0, 3.1416)
     """When the preferred velocity is not safe, it is turned this far clockwise before the
     program runs (a keep-right convention): exact symmetry (robots meeting dead centre in a
     circle) otherwise stalls ORCA in a standoff."""

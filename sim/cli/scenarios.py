@@ -30,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
 def print_families() -> None:
     """The generated-scenario families, each with its parameters, defaults, bounds and meaning."""
     from epso.generate import family_names, get_family
+    from epso.params import describe_param
 
     print("\nfamilies (epso-sim generate FAMILY --seed N [--param KEY=VALUE ...] -o floor.yaml):")
     for name in family_names():
@@ -37,9 +38,5 @@ def print_families() -> None:
         print(f"{name:<22} {fam.description}")
         defaults = fam.default_config()
         for f in fam.params():
-            meta = f.metadata
-            if meta.get("choices"):
-                bounds = f"one of {'|'.join(meta['choices'])}"
-            else:
-                bounds = f"{meta['lo']:g}..{meta['hi']:g}" if meta.get("lo") is not None else ""
-            print(f"  {f.name + '=' + str(getattr(defaults, f.name)):<26} {bounds:<22} {meta.get('help', '')}")
+            bounds = describe_param(f)
+            print(f"  {f.name + '=' + str(getattr(defaults, f.name)):<26} {bounds:<22} {f.metadata.get('help', '')}")

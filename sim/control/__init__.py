@@ -3,7 +3,7 @@
 Owns: ``pursuit`` (pure pursuit: PursuitParams, the packed paths, the controller state and step),
 ``pursuit_kernel`` (its numba kernels), ``timed`` (pure pursuit held to a coordinated plan's
 timing) and ``tracker`` (the ``Tracker`` stage the trial loop calls, and the choice between
-pure and timed tracking). May import numpy, numba and epso.geometry only: no MuJoCo (the loop
+pure and timed tracking). May import numpy, numba, epso.params and epso.geometry only: no MuJoCo (the loop
 feeds poses it read), nothing of sim.trial.
 """
 

@@ -24,38 +24,39 @@ import numpy as np
 
 import sim.control.pursuit_kernel as kernel
 from epso.geometry import resample_arc
+from epso.params import param
 
 
 @dataclass(frozen=True)
 class PursuitParams:
     """Tuning of the tracker (SI units). Defaults suit the 1 m/s warehouse AMR."""
 
-    cruise_speed: float = 1.0
-    max_speed: float = 1.5
-    lookahead_time: float = 1.2
+    cruise_speed: float = param(1.0, 0.05, 10.0)
+    max_speed: float = param(1.5, 0.05, 10.0)
+    lookahead_time: float = param(1.2, 0.0, 10.0)
     """Look-ahead distance = lookahead_time x current speed, clamped to [min, max]."""
-    lookahead_min: float = 0.6
-    lookahead_max: float = 2.0
-    min_turn_radius: float = 1.5
+    lookahead_min: float = param(0.6, 0.05, 50.0)
+    lookahead_max: float = param(2.0, 0.05, 50.0)
+    min_turn_radius: float = param(1.5, 0.0, 50.0)
     """Below this radius of the pursuit arc the speed is scaled down by radius / min_turn_radius."""
-    regulated_min_speed: float = 0.25
-    approach_distance: float = 1.5
+    regulated_min_speed: float = param(0.25, 0.0, 10.0)
+    approach_distance: float = param(1.5, 0.0, 50.0)
     """Within this distance of the path end the speed ramps down linearly ..."""
-    min_approach_speed: float = 0.1
+    min_approach_speed: float = param(0.1, 0.0, 10.0)
     """... but not below this speed, so the robot does arrive."""
-    goal_tolerance: float = 0.2
+    goal_tolerance: float = param(0.2, 0.0, 10.0)
     """Distance to the path end at which the robot stops for good (latched)."""
-    rotate_enter_rad: float = 0.785
+    rotate_enter_rad: float = param(0.785, 0.0, 3.1416)
     """Rotate in place when the look-ahead point is further than this off the heading ..."""
-    rotate_exit_rad: float = 0.15
+    rotate_exit_rad: float = param(0.15, 0.0, 3.1416)
     """... until it is within this angle again (hysteresis, no chattering)."""
-    rotate_speed: float = 1.2
+    rotate_speed: float = param(1.2, 0.0, 20.0)
     """Yaw rate (rad/s) of the in-place rotation, reduced near the target angle."""
-    max_accel: float = 1.0
-    max_decel: float = 2.0
-    window_back: float = 0.3
+    max_accel: float = param(1.0, 0.01, 100.0)
+    max_decel: float = param(2.0, 0.01, 100.0)
+    window_back: float = param(0.3, 0.0, 50.0)
     """The nearest-point search looks this far behind the last progress ..."""
-    window_ahead: float = 1.5
+    window_ahead: float = param(1.5, 0.0, 50.0)
     """... and this far ahead of it (arc length, metres)."""
 
     @cached_property

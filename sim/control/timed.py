@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from epso.params import param
 from sim.control.pursuit import Command, ControllerState, PursuitParams, initial_state, pack_paths, pursuit_step
 
 
@@ -30,11 +31,11 @@ from sim.control.pursuit import Command, ControllerState, PursuitParams, initial
 class TimingParams:
     """How hard the tracker holds to the reference's progress."""
 
-    gain: float = 1.5
+    gain: float = param(1.5, 0.0, 100.0)
     """1/s: extra speed per metre of lag behind the reference."""
-    catch_up_speed: float = 1.3
+    catch_up_speed: float = param(1.3, 0.05, 10.0)
     """m/s: the most a lagging robot may drive (the pursuit's cruise speed while timed)."""
-    lag_tolerance: float = 0.75
+    lag_tolerance: float = param(0.75, 0.0, 50.0)
     """m: a robot within this of its reference is on schedule (waiting is not being stuck)."""
 
 

@@ -21,8 +21,6 @@ from epso.scenario.model import NAME_PATTERN, describe_validation_error, resolve
 
 MAX_SEEDS = 100_000
 MAX_TRIALS = 1_000_000
-TRIAL_PARAMS = ("time_limit", "control_rate_hz", "stuck_time_s")
-"""``trial.K`` keys a grid may set: the run_trial keyword arguments that change a result."""
 PLAN_ONLY = "plan"
 """The ``dynamics`` value that plans only (no driving): the thesis' parameter studies are planning figures."""
 
@@ -250,11 +248,13 @@ def check_param(key: str, value: Any, where: str, planners: list[str]) -> None:
                 with_overrides(get_planner(p).default_config(), {name: value})
             except ParameterError as exc:
                 raise SweepError(f"{where}: planner {p}: {str(exc).partition(': ')[2]}") from None
-    elif kind == "trial" and name in TRIAL_PARAMS:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
-            raise SweepError(f"{where}: must be a positive number (got {value!r})")
-    else:
-        raise SweepError(f"{where}: unknown parameter (use planner.K or trial.K with K in {', '.join(TRIAL_PARAMS)})")
+    else:  # trial.K (or a key of neither kind, which the trial side refuses with the list of K)
+        from sim.trial.settings import check_trial_param
+
+        try:
+            check_trial_param(name if kind == "trial" else key, value, where)
+        except ParameterError as exc:
+            raise SweepError(str(exc)) from None
 
 
 def _known(registry: Registry, name: str, where: str) -> None:

@@ -72,8 +72,9 @@ def run_trial(
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
     """
     scenario = load_scenario(scenario)
-    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway,
-                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
+                              control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=drive_anyway,
+                              timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
     result: TrialResult | None = None
     try:

@@ -1,13 +1,19 @@
-"""What besides the plan decides a trial, checked once: dynamics, avoidance, rates, limits."""
+"""What besides the plan decides a trial, declared once with epso.params and checked by its one validator.
+
+``TrialSettings`` is a frozen dataclass of ``epso.params.param`` fields (bounds, registry choices,
+help), so ``run_trial``'s arguments, a sweep's ``trial.K`` values and any future scenario block
+are validated by ``epso.params.with_overrides`` with one wording.
+"""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import Any
 
 from epso.errors import ParameterError
-from sim.avoidance import check_avoidance
-from sim.backends import backend_names
+from epso.params import param, with_overrides
+from sim.avoidance import MODES
+from sim.backends import BACKENDS
 from sim.scene.build import DEFAULT_TIMESTEP, MAX_TIMESTEP
 
 MAX_TIME_LIMIT_S = 36_000.0
@@ -18,41 +24,36 @@ MAX_TIME_LIMIT_S = 36_000.0
 class TrialSettings:
     """Everything besides the plan that decides a trial (stored in the result's parameters)."""
 
-    dynamics: str = "mujoco"
-    avoidance: str = "yield"
-    control_rate_hz: float = 25.0
+    dynamics: str = param("mujoco", choices=BACKENDS, help="physics backend (sim.backends)")
+    avoidance: str = param("yield", choices=MODES, help="reactive avoidance mode (sim.avoidance)")
+    control_rate_hz: float = param(25.0, 1.0, 500.0, help="control ticks per simulated second")
     """Nav2's controller default is 20 Hz; 25 Hz keeps the loop well under the physics cost."""
-    timestep_s: float = DEFAULT_TIMESTEP
+    timestep_s: float = param(DEFAULT_TIMESTEP, 1e-4, MAX_TIMESTEP, help="MuJoCo step (s) of a stable robot")
     """MuJoCo step; chosen by scripts/timestep_study.py (docs/trials.md "Timestep")."""
-    time_limit_s: float | None = None
+    time_limit_s: float | None = param(None, 0.01, MAX_TIME_LIMIT_S, help="simulated seconds before a timeout")
     """None: 3 x the longest path at cruise speed (at least 10 s)."""
-    stuck_time_s: float = 20.0
-    progress_epsilon_m: float = 0.1
-    goal_tolerance_m: float = 0.5
+    stuck_time_s: float = param(20.0, 0.01, MAX_TIME_LIMIT_S, help="seconds without progress that make a robot stuck")
+    progress_epsilon_m: float = param(0.1, 0.0, 10.0, help="least progress (m) that counts as moving")
+    goal_tolerance_m: float = param(0.5, 0.01, 10.0, help="a robot stopped this close to its goal has reached it")
     """A robot has reached its goal when it stops within this distance of it."""
-    drive_anyway: bool = False
+    drive_anyway: bool = param(False, help="drive robots whose plan does not reach the goal")
     """Drive robots whose plan does not reach the goal (default: they stay put, status plan_failed)."""
 
 
-def check_settings(  # noqa: PLR0913
-    dynamics: str, avoidance: str, time_limit: float | None, rate: float, stuck: float, drive_anyway: bool = False,
-    timestep: float = DEFAULT_TIMESTEP,
-) -> TrialSettings:
-    """TrialSettings from run_trial's arguments; InputError naming the first bad one."""
-    names = backend_names()
-    if dynamics not in names:
-        raise ParameterError(f"dynamics: must be one of {', '.join(names)} (got {dynamics!r})")
-    check_avoidance(avoidance)
-    if time_limit is not None and not (math.isfinite(time_limit) and 0 < time_limit <= MAX_TIME_LIMIT_S):
-        raise ParameterError(
-            f"time_limit: must be a positive number of seconds up to {MAX_TIME_LIMIT_S:g} (got {time_limit!r})"
-        )
-    if not (1.0 <= rate <= 500.0):
-        raise ParameterError(f"control_rate_hz: must be between 1 and 500 (got {rate!r})")
-    if not stuck > 0:
-        raise ParameterError(f"stuck_time_s: must be positive (got {stuck!r})")
-    if not (isinstance(timestep, (int, float)) and 0 < timestep <= MAX_TIMESTEP):
-        raise ParameterError(f"timestep_s: must be in (0, {MAX_TIMESTEP:g}] s for a stable robot (got {timestep!r})")
-    return TrialSettings(dynamics=dynamics, avoidance=avoidance, control_rate_hz=float(rate),
-                         timestep_s=float(timestep), time_limit_s=time_limit, stuck_time_s=float(stuck),
-                         drive_anyway=bool(drive_anyway))
+TRIAL_KEYS = {"time_limit": "time_limit_s", "control_rate_hz": "control_rate_hz", "stuck_time_s": "stuck_time_s"}
+"""``trial.K`` keys a sweep may set (run_trial's keyword names) -> the TrialSettings field each sets."""
+
+
+def check_settings(**values: Any) -> TrialSettings:
+    """TrialSettings with ``values`` (field names) applied; ParameterError naming the first bad one."""
+    return with_overrides(TrialSettings(), values)
+
+
+def check_trial_param(key: str, value: Any, where: str) -> None:
+    """One ``trial.K`` value of a sweep, checked by the same validator; ParameterError at ``where`` otherwise."""
+    if key not in TRIAL_KEYS:
+        raise ParameterError(f"{where}: unknown parameter (use planner.K or trial.K with K in {', '.join(TRIAL_KEYS)})")
+    try:
+        with_overrides(TrialSettings(), {TRIAL_KEYS[key]: value})
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {str(exc).partition(': ')[2]}") from None
