@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sim.control.pursuit import PursuitParams
-from sim.control.timed import Reference, TimedTracker, TimingParams, cusps, timed_speed
+from sim.control.timed import Reference, TimedTracker, TimingParams, cusp_indices, timed_speed
 
 
 def test_speed_law_catches_up_waits_and_keeps_curvature() -> None:
@@ -35,10 +35,10 @@ def test_reference_progress_with_a_wait() -> None:
 
 def test_cusps_found_where_the_path_turns_back_only() -> None:
     bay = np.array([[0, 0], [1, 0], [2, 0], [2, 1], [2, 1], [2.2, 0.2], [3, 0], [4, 0]])
-    assert cusps(bay) == [4]  # the last point of the wait in the bay
-    assert cusps(np.array([[0, 0], [1, 0], [1, 1], [2, 1]])) == []  # right angles are not cusps
+    assert cusp_indices(bay) == [4]  # the last point of the wait in the bay
+    assert cusp_indices(np.array([[0, 0], [1, 0], [1, 1], [2, 1]])) == []  # right angles are not cusps
     zigzag = np.array([[0, 0], [0.25, 0.25], [0.5, 0], [0.75, 0.25], [1.0, 0]])  # grid steps
-    assert cusps(zigzag) == []
+    assert cusp_indices(zigzag) == []
 
 
 def _drive(tracker: TimedTracker, pose: np.ndarray, seconds: float, dt: float = 0.04) -> tuple[list, np.ndarray]:

@@ -91,7 +91,7 @@ def on_schedule(params: TimingParams, s_ref: np.ndarray, progress: np.ndarray) -
     return s_ref - progress < params.lag_tolerance
 
 
-def cusps(points: np.ndarray, angle_deg: float = 100.0, reach: float = 0.3) -> list[int]:
+def cusp_indices(points: np.ndarray, angle_deg: float = 100.0, reach: float = 0.3) -> list[int]:
     """Indices of the points where the path turns back by more than ``angle_deg``, judged
     between the directions over ``reach`` metres before and after (grid steps do not count)."""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -132,7 +132,7 @@ class TimedTracker:
         self.offsets: list[np.ndarray] = []
         for p in paths:
             pts = np.asarray(p, dtype=float).reshape(-1, 2)
-            cuts = [0, *cusps(pts), len(pts) - 1]
+            cuts = [0, *cusp_indices(pts), len(pts) - 1]
             arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
             self.pieces.append([pts[a:b + 1] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
             self.offsets.append(arc[cuts])

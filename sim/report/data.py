@@ -8,7 +8,7 @@ from pathlib import Path
 from sim.report.claims import Claim
 from sim.report.evaluate import ClaimTest
 from sim.report.load import Store
-from sim.report.observations import Observation, Outcome
+from sim.report.observations import ReplicateOutcome, RobotObservation
 from sim.report.studies import Study
 from sim.report.thesis import OwnTest, SideRow
 
@@ -18,8 +18,8 @@ class ReportData:
     """Everything report.md shows, computed from one store."""
 
     store: Store
-    outcomes: tuple[Outcome, ...]
-    observations: tuple[Observation, ...]
+    outcomes: tuple[ReplicateOutcome, ...]
+    observations: tuple[RobotObservation, ...]
     claims_path: Path
     claims: tuple[Claim, ...]
     claim_tests: tuple[ClaimTest, ...]

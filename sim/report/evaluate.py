@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from sim.report.claims import Claim
-from sim.report.observations import UNCHECKED, Observation
+from sim.report.observations import UNCHECKED, RobotObservation
 from sim.report.stats import Rate, wilson
 from sim.report.verdicts import Comparison, compare, holm, verdict
 
@@ -47,13 +47,13 @@ class _Group:
     scenario: str
     robot: str
     context: str
-    candidate: tuple[Observation, ...]
-    baseline: tuple[Observation, ...]
+    candidate: tuple[RobotObservation, ...]
+    baseline: tuple[RobotObservation, ...]
 
 
-def _groups(claim: Claim, observations: Sequence[Observation]) -> list[_Group]:
+def _groups(claim: Claim, observations: Sequence[RobotObservation]) -> list[_Group]:
     """Split the claim's two planners' observations into its test groups."""
-    buckets: dict[tuple, dict[str, list[Observation]]] = defaultdict(lambda: {"c": [], "b": []})
+    buckets: dict[tuple, dict[str, list[RobotObservation]]] = defaultdict(lambda: {"c": [], "b": []})
     for o in observations:
         cell = o.cell
         if cell.layer not in claim.in_layers() or cell.planner not in (claim.candidate, claim.baseline):
@@ -71,23 +71,23 @@ def _groups(claim: Claim, observations: Sequence[Observation]) -> list[_Group]:
     ]
 
 
-def _values(obs: Iterable[Observation], metric: str) -> dict[tuple, float]:
+def _values(obs: Iterable[RobotObservation], metric: str) -> dict[tuple, float]:
     """Metric values keyed by replicate (scenario, unit, robot) for pairing."""
     return {(o.cell.scenario, o.unit, o.robot): o.values[metric] for o in obs if metric in o.values}
 
 
-def _rate(obs: Sequence[Observation]) -> Rate:
+def _rate(obs: Sequence[RobotObservation]) -> Rate:
     """Share of observations that count as successes in their layer."""
     return wilson(sum(o.ok for o in obs), len(obs))
 
 
-def _note(obs: Sequence[Observation]) -> str:
+def _note(obs: Sequence[RobotObservation]) -> str:
     """A warning when some plans of the group could not be checked (results without plan records)."""
     k = sum(o.flag == UNCHECKED for o in obs)
     return f"{k} of {len(obs)} plans unverified ({UNCHECKED}): colliding plans may be counted" if k else ""
 
 
-def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> list[ClaimTest]:
+def evaluate(claims: Sequence[Claim], observations: Sequence[RobotObservation]) -> list[ClaimTest]:
     """Every claim × layer × group test with Holm-adjusted p-values (per layer) and its verdict."""
     pending = []
     for claim in claims:

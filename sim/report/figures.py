@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from sim.report.metrics import BY_NAME
-from sim.report.observations import Observation, Outcome
+from sim.report.observations import ReplicateOutcome, RobotObservation
 from sim.report.stats import summarize, wilson
 
 FIGSIZE_IN = (12.0, 6.0)
@@ -51,7 +51,7 @@ def _panels(n: int, title: str) -> tuple[Figure, list]:
     return fig, list(axes)
 
 
-def errorbar_figure(observations: Sequence[Observation], metric: str, layer: str, path: Path) -> Path | None:
+def errorbar_figure(observations: Sequence[RobotObservation], metric: str, layer: str, path: Path) -> Path | None:
     """Mean ± 1 std of ``metric`` per map (panel), robot (x) and planner (offset), default parameters."""
     vals: dict[tuple[str, str, str], list[float]] = defaultdict(list)
     for o in observations:
@@ -83,7 +83,7 @@ def errorbar_figure(observations: Sequence[Observation], metric: str, layer: str
     return save(fig, path)
 
 
-def success_figure(outcomes: Sequence[Outcome], path: Path) -> Path | None:
+def success_figure(outcomes: Sequence[ReplicateOutcome], path: Path) -> Path | None:
     """Success rate with its Wilson 95% interval per scenario (group) and planner × layer (bar)."""
     groups: dict[tuple[str, str, str], list[bool]] = defaultdict(list)
     for o in outcomes:

@@ -46,7 +46,7 @@ class Cell:
 
 
 @dataclass(frozen=True)
-class Observation:
+class RobotObservation:
     """One robot of one replicate (floor seed, seed) in a cell."""
 
     cell: Cell
@@ -58,7 +58,7 @@ class Observation:
 
 
 @dataclass(frozen=True)
-class Outcome:
+class ReplicateOutcome:
     """One replicate of a cell: its status and each robot's success there."""
 
     cell: Cell
@@ -121,11 +121,11 @@ def _drive_ok(robot: Mapping[str, Any]) -> tuple[bool, str]:
     return False, str(robot.get("status") or "did not arrive")
 
 
-def trial_observations(t: StoredTrial, layer: str) -> tuple[Outcome, list[Observation]]:
+def trial_observations(t: StoredTrial, layer: str) -> tuple[ReplicateOutcome, list[RobotObservation]]:
     """The outcome and per-robot observations of one stored trial in ``layer``."""
     cell, unit = cell_of(t.spec, layer), unit_of(t.spec)
     if t.result is None:
-        return Outcome(cell, unit, "error", ()), []
+        return ReplicateOutcome(cell, unit, "error", ()), []
     obs, robots = [], []
     for r in t.result.get("robots", []):
         if layer == "planned":
@@ -135,22 +135,22 @@ def trial_observations(t: StoredTrial, layer: str) -> tuple[Outcome, list[Observ
             ok, flag = _drive_ok(r)
             values = drive_values(r, ok)
         name = str(r.get("name"))
-        obs.append(Observation(cell, unit, name, ok, flag, values))
+        obs.append(RobotObservation(cell, unit, name, ok, flag, values))
         robots.append((name, ok))
     if layer == "planned":
         status = "success" if all(ok for _, ok in robots) else "plan_failed"
     else:
         status = t.status
-    return Outcome(cell, unit, status, tuple(robots)), obs
+    return ReplicateOutcome(cell, unit, status, tuple(robots)), obs
 
 
-def collect(trials: Iterable[StoredTrial]) -> tuple[list[Outcome], list[Observation]]:
+def collect(trials: Iterable[StoredTrial]) -> tuple[list[ReplicateOutcome], list[RobotObservation]]:
     """Outcomes and observations of every trial in every layer it belongs to. Plans count once
     per seed: the trials of a seed share one plan; a trial with a result is preferred over an
     error, and one with stored plan records (checkable) over one without."""
-    outcomes: list[Outcome] = []
-    observations: list[Observation] = []
-    planned: dict[tuple, tuple[tuple[bool, bool], Outcome, list[Observation]]] = {}
+    outcomes: list[ReplicateOutcome] = []
+    observations: list[RobotObservation] = []
+    planned: dict[tuple, tuple[tuple[bool, bool], ReplicateOutcome, list[RobotObservation]]] = {}
     for t in trials:
         plan_only = str(t.spec.get("dynamics")) == PLAN_ONLY
         if not plan_only:

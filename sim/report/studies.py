@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from sim.report.observations import Cell, Observation
+from sim.report.observations import Cell, RobotObservation
 from sim.report.stats import Summary, summarize
 
 STUDY_METRICS = ("planned_length_m", "turn_points_planned", "planning_time_s")
@@ -76,9 +76,9 @@ def _thesis_rows(varied: Sequence[str], settings: Sequence[Mapping[str, Any]],
                    for m, f in fields.items()}
 
 
-def find_studies(observations: Sequence[Observation], ref: Mapping[str, Any]) -> list[Study]:
+def find_studies(observations: Sequence[RobotObservation], ref: Mapping[str, Any]) -> list[Study]:
     """Every parameter study in the planned layer, with the thesis' values where they match."""
-    by_group: dict[tuple, dict[Cell, list[Observation]]] = defaultdict(lambda: defaultdict(list))
+    by_group: dict[tuple, dict[Cell, list[RobotObservation]]] = defaultdict(lambda: defaultdict(list))
     for o in observations:
         c = o.cell
         if c.layer == "planned":

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 from sim.report.evaluate import ClaimTest
 from sim.report.metrics import METRICS
-from sim.report.observations import Cell, Observation, Outcome
+from sim.report.observations import Cell, ReplicateOutcome, RobotObservation
 from sim.report.stats import Rate, Summary, summarize, wilson
 from sim.report.studies import Study
 from sim.report.thesis import OwnTest, SideRow
@@ -60,10 +60,10 @@ def cell_columns(c: Cell) -> list[str]:
 CELL_HEADER = ["layer", "scenario", "planner", "avoidance", "parameters", "block"]
 
 
-def outcome_table(outcomes: Sequence[Outcome], observations: Sequence[Observation]) -> Table:
+def outcome_table(outcomes: Sequence[ReplicateOutcome], observations: Sequence[RobotObservation]) -> Table:
     """Per cell: replicates, errors, success rate and each robot's reach rate (Wilson 95%), and the
     robots whose plan or drive did not count, with why."""
-    by_cell: dict[Cell, list[Outcome]] = defaultdict(list)
+    by_cell: dict[Cell, list[ReplicateOutcome]] = defaultdict(list)
     for o in outcomes:
         by_cell[o.cell].append(o)
     flags: dict[Cell, dict[str, int]] = defaultdict(lambda: defaultdict(int))
@@ -85,9 +85,9 @@ def outcome_table(outcomes: Sequence[Outcome], observations: Sequence[Observatio
     return CELL_HEADER + ["n", "errors", "success rate", "reach rate per robot", "not counted (why)"], rows
 
 
-def metric_tables(observations: Sequence[Observation]) -> list[tuple[Cell, Table, list[str]]]:
+def metric_tables(observations: Sequence[RobotObservation]) -> list[tuple[Cell, Table, list[str]]]:
     """Per cell: a table of metric × robot summaries and the zero-spread warnings."""
-    by_cell: dict[Cell, dict[str, list[Observation]]] = defaultdict(lambda: defaultdict(list))
+    by_cell: dict[Cell, dict[str, list[RobotObservation]]] = defaultdict(lambda: defaultdict(list))
     for o in observations:
         by_cell[o.cell][o.robot].append(o)
     out = []

@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from epso.paths import THESIS_RESULTS
-from sim.report.observations import Observation
+from sim.report.observations import RobotObservation
 from sim.report.stats import Summary, summarize
 from sim.report.verdicts import Comparison, compare, holm, verdict
 
@@ -76,7 +76,7 @@ def load_reference(path: Path = THESIS_RESULTS) -> dict[str, Any]:
     return yaml.safe_load(path.read_text(encoding="utf-8"))
 
 
-def side_by_side(observations: Sequence[Observation], ref: Mapping[str, Any]) -> list[SideRow]:
+def side_by_side(observations: Sequence[RobotObservation], ref: Mapping[str, Any]) -> list[SideRow]:
     """Our default-parameter means on thesis-env1..3 beside the thesis' Tables 4.6, 4.9, 4.12."""
     values: dict[tuple, list[float]] = defaultdict(list)
     for o in observations:

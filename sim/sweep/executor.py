@@ -1,6 +1,6 @@
 """The executor protocol and registry: where a sweep's trial groups run.
 
-An executor takes groups of trials (``sim.sweep.trial.run_group`` runs each), keeps up to
+An executor takes groups of trials (``sim.sweep.worker.run_group`` runs each), keeps up to
 ``slots`` of them in flight, and hands back finished outcomes. ``local`` (a process pool on
 this machine) and ``ray`` (a Ray cluster, or a local Ray) are registered here; a new one is
 a class with this shape and one ``register_executor`` call.
@@ -14,7 +14,7 @@ from typing import Protocol
 
 from epso.registry import Registry
 from sim.sweep.expand import Trial
-from sim.sweep.trial import Outcome
+from sim.sweep.worker import WorkerResult
 
 
 class WorkerLost(RuntimeError):
@@ -38,7 +38,7 @@ class Executor(Protocol):
     def submit(self, group: Sequence[Trial]) -> None:
         """Start one group (the runner never submits more than ``slots`` unfinished groups)."""
 
-    def wait(self, timeout: float) -> list[list[Outcome]]:
+    def wait(self, timeout: float) -> list[list[WorkerResult]]:
         """Outcomes of groups finished within ``timeout`` s (maybe none); WorkerLost if a worker died."""
 
     def close(self, now: bool = False) -> None:

@@ -17,7 +17,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from sim.sweep.executor import ExecutorOptions, WorkerLost, register_executor
 from sim.sweep.expand import Trial
-from sim.sweep.trial import Outcome, run_group
+from sim.sweep.worker import WorkerResult, run_group
 
 PRELOAD = ["sim.sweep.preload"]
 """Modules the forkserver imports once, before it forks any worker (sim.sweep.preload warms the trial stack)."""
@@ -70,7 +70,7 @@ class LocalExecutor:
         except BrokenProcessPool as exc:
             raise WorkerLost(f"a worker process died ({exc})") from None
 
-    def wait(self, timeout: float) -> list[list[Outcome]]:
+    def wait(self, timeout: float) -> list[list[WorkerResult]]:
         """Outcomes of the groups that finish within ``timeout`` seconds."""
         if not self.pending:
             return []

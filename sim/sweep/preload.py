@@ -1,6 +1,6 @@
 """What the local executor's forkserver imports before it forks any worker: the trial stack, warmed.
 
-Importing this module imports sim.sweep.trial (planners, sim.trial) and then plans and drives
+Importing this module imports sim.sweep.worker (planners, sim.trial) and then plans and drives
 a one-second trial on a small floor with each dynamics, so the modules the trial loads lazily
 (scipy parts, MuJoCo's model compiler, the backends) and the compiled per-tick kernels (numba:
 loading them costs a fresh process about half a second) are loaded once in the forkserver and

@@ -14,7 +14,7 @@ from typing import Any
 from epso.errors import InputError
 from sim.sweep.executor import ExecutorOptions, WorkerLost, register_executor
 from sim.sweep.expand import Trial
-from sim.sweep.trial import Outcome, run_group
+from sim.sweep.worker import WorkerResult, run_group
 
 
 @register_executor("ray")
@@ -46,7 +46,7 @@ class RayExecutor:
         """Send one group to the cluster."""
         self.pending.append(self.task.remote(list(group), self.record_dir))
 
-    def wait(self, timeout: float) -> list[list[Outcome]]:
+    def wait(self, timeout: float) -> list[list[WorkerResult]]:
         """Outcomes of the groups that finish within ``timeout`` seconds."""
         if not self.pending:
             return []

@@ -34,7 +34,7 @@ from sim.sweep.store import (
     stored_keys,
     write_meta,
 )
-from sim.sweep.trial import Outcome
+from sim.sweep.worker import WorkerResult
 
 POLL_S = 0.2
 COST = {"mujoco": 3.0, "kinematic": 1.0, "plan": 0.3}
@@ -160,7 +160,7 @@ def _stored_keys(out_dir: str | Path, without_errors: bool) -> set[str]:
         conn.close()
 
 
-def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[Outcome, Trial], None]) -> str | None:
+def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[WorkerResult, Trial], None]) -> str | None:
     """Submit groups while slots are free and no stop was asked; store outcomes as they come."""
     queue = list(reversed(groups))
     in_flight: dict[str, Trial] = {}
@@ -184,13 +184,13 @@ def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[Out
     return stop.signal if (queue or in_flight) else None
 
 
-def _versions_json(o: Outcome) -> str:
+def _versions_json(o: WorkerResult) -> str:
     """The dependency versions of the worker that ran the trial (from its result), else the driver's."""
     versions = json.loads(o.result).get("versions") if o.result else None
     return canonical_json(versions or dependency_versions())
 
 
-def _store(conn: Any, t: Trial, o: Outcome, sweep: str, commit: str | None, counts: dict, bar: Any) -> None:
+def _store(conn: Any, t: Trial, o: WorkerResult, sweep: str, commit: str | None, counts: dict, bar: Any) -> None:
     """Commit one trial (its own transaction) and advance the bar."""
     insert_trial(conn, {
         "key": t.key, "sweep": sweep, "spec": canonical_json(t.spec), "status": o.status, "result": o.result,

@@ -1,7 +1,7 @@
 """The trial function every executor runs: rebuild a trial from its spec, run it, never raise.
 
 ``run_group`` plans once for trials that share a plan (the same trial with kinematic, MuJoCo
-and plan-only dynamics) and returns one ``Outcome`` per trial. A trial that raises becomes
+and plan-only dynamics) and returns one ``WorkerResult`` per trial. A trial that raises becomes
 status ``error`` with its traceback's last line; the sweep goes on. Importing this module
 imports the whole trial stack, so a worker that preloads it starts each trial warm.
 """
@@ -28,7 +28,7 @@ from sim.sweep.schema import PLAN_ONLY
 
 
 @dataclass(frozen=True)
-class Outcome:
+class WorkerResult:
     """What a worker sends back for one trial: the store row minus the driver's columns."""
 
     key: str
@@ -44,8 +44,8 @@ class Outcome:
     """CPU seconds the worker spent on this trial (not stored; the driver sums it)."""
 
 
-def run_group(trials: Sequence[Trial], record_dir: str | None = None) -> list[Outcome]:
-    """Run trials that share a plan (see ``Trial.plan_group``); one Outcome each, in order."""
+def run_group(trials: Sequence[Trial], record_dir: str | None = None) -> list[WorkerResult]:
+    """Run trials that share a plan (see ``Trial.plan_group``); one WorkerResult each, in order."""
     started, cpu = time.time(), time.process_time()
     try:
         scenario = build_scenario(trials[0])
@@ -58,14 +58,14 @@ def run_group(trials: Sequence[Trial], record_dir: str | None = None) -> list[Ou
     return [first, *outcomes[1:]]  # the first trial's times include planning
 
 
-def run_one(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None = None) -> Outcome:
+def run_one(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None = None) -> WorkerResult:
     """Run one trial from its plan; an exception becomes an ``error`` outcome."""
     started, cpu = time.time(), time.process_time()
     try:
         result = _drive(t, scenario, plan, record_dir)
     except Exception as exc:  # noqa: BLE001
         return _error(t, exc, started)
-    return Outcome(t.key, str(result["status"]), json.dumps(result), None, started, time.time(),
+    return WorkerResult(t.key, str(result["status"]), json.dumps(result), None, started, time.time(),
                    socket.gethostname(), worker_name(), time.process_time() - cpu)
 
 
@@ -148,10 +148,10 @@ def planned_result(plan: Any, spec: Mapping[str, Any]) -> dict[str, Any]:
             "avoidance": spec["avoidance"], "versions": dependency_versions()}
 
 
-def _error(t: Trial, exc: BaseException, started: float) -> Outcome:
+def _error(t: Trial, exc: BaseException, started: float) -> WorkerResult:
     """An ``error`` outcome carrying the last line of the traceback."""
     last = traceback.format_exception_only(type(exc), exc)[-1].strip()
-    return Outcome(t.key, "error", None, last, started, time.time(), socket.gethostname(), worker_name())
+    return WorkerResult(t.key, "error", None, last, started, time.time(), socket.gethostname(), worker_name())
 
 
 def worker_name() -> str:
