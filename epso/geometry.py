@@ -93,6 +93,12 @@ def densify(path: Any, max_step: float = 0.1) -> np.ndarray:
     return np.concatenate(pieces)
 
 
+def arc_lengths(points: Any) -> np.ndarray:
+    """Arc length (N,) at each vertex of an (N, 2) polyline, 0 at the first: the one home of the idiom."""
+    p = np.asarray(points, dtype=float)
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+
+
 def resample_arc(path: Any, step: float) -> np.ndarray:
     """Points every ``step`` metres of arc length along a polyline (plus its end point).
 
@@ -102,7 +108,7 @@ def resample_arc(path: Any, step: float) -> np.ndarray:
     p = np.asarray(path, dtype=float).reshape(-1, 2)
     if len(p) < 2:
         return p.copy()
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    s = arc_lengths(p)
     if s[-1] <= 0:
         return p[:1].copy()
     s_new = np.arange(0.0, s[-1], step)

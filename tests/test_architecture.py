@@ -15,8 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("epso", "sim")
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 60
-EPSO_GROUND_FLOOR = frozenset({"errors", "geometry", "metrics", "palette", "params", "paths", "plan_figure",
-                               "registry", "versions"})
+EPSO_GROUND_FLOOR = frozenset({"errors", "files", "geometry", "metrics", "palette", "params", "paths",
+                               "plan_figure", "registry", "versions"})
 """The only modules at the root of epso/: what every room of epso shares (docs/design.md "Layout")."""
 
 

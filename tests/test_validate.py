@@ -116,7 +116,7 @@ def test_thesis_maps_are_reachable(name: str) -> None:
 
 def test_check_stays_bounded_on_a_500_m_world() -> None:
     """The check coarsens its raster on huge worlds (at most MAX_CHECK_CELLS cells), so it stays cheap."""
-    from epso.reachability import MAX_CHECK_CELLS, check_resolution
+    from epso.maps.reachability import MAX_CHECK_CELLS, check_resolution
 
     big = scenario_from_dict({**BASE, "name": "big", "world": {"width": 500, "height": 500}, "obstacles": []})
     res = check_resolution(big.world)

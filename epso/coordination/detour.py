@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from epso.coordination.trajectory import along
+from epso.geometry import arc_lengths
 from epso.maps.occupancy import OccupancyGrid
 
 SHIFTS = (-1.0, 1.0, -2.0, 2.0)
@@ -24,7 +25,7 @@ def detours(path: np.ndarray, grid: OccupancyGrid, separation: float, clearance:
     pts = along(path, ds)
     if len(pts) < 3:
         return []
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    arc = arc_lengths(pts)
     total = arc[-1]
     ramp = min(ramp_m, total / 3.0)
     weight = np.clip(np.minimum(arc, total - arc) / max(ramp, 1e-9), 0.0, 1.0)

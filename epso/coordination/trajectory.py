@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from epso.geometry import arc_lengths
+
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
@@ -45,8 +47,7 @@ class Trajectory:
     @property
     def arc(self) -> np.ndarray:
         """Arc length (N,) at each point (waits add nothing)."""
-        seg = np.linalg.norm(np.diff(self.points, axis=0), axis=1)
-        return np.concatenate([[0.0], np.cumsum(seg)])
+        return arc_lengths(self.points)
 
     @property
     def length(self) -> float:
@@ -78,7 +79,7 @@ class Trajectory:
 def along(path: np.ndarray, ds: float) -> np.ndarray:
     """Points every ``ds`` metres of arc length along a polyline, plus its end point."""
     p = np.asarray(path, dtype=float).reshape(-1, 2)
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    s = arc_lengths(p)
     if s[-1] <= 1e-12:
         return p[:1].copy()
     q = np.arange(0.0, s[-1], ds)

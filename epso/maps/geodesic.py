@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from epso.geometry import arc_lengths
 from epso.maps.occupancy import GridQueries
 
 CENTRE_WEIGHT = 2.0
@@ -108,7 +109,7 @@ class GeodesicField:
                 break
             cells.append(nxt)
         pts = self.space.center_of(np.array(cells))
-        along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        along = arc_lengths(pts)
         pts = pts[along <= max_length]
         if self.predecessor[cells[len(pts) - 1]] < 0 and self.distance[cells[len(pts) - 1]] < UNREACHABLE:
             pts = np.vstack([pts, np.asarray(self.goal)[None]])  # the chain ended at the goal cell

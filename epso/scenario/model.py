@@ -14,10 +14,10 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import ValidationError
 
 from epso.errors import ScenarioError
+from epso.files import parse_yaml, read_text
 from epso.geometry import (  # noqa: F401  (the two distance functions are re-exported: callers import them here)
     as_points,
     box_signed_distance,
@@ -203,25 +203,13 @@ def load_scenario(name_or_path: str | Path | Scenario) -> Scenario:
     if isinstance(name_or_path, Scenario):
         return name_or_path
     path = resolve_scenario_path(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read file ({exc})") from None
-    return parse_scenario(text, source=path)
+    return parse_scenario(read_text(path, ScenarioError), source=path)
 
 
 def parse_scenario(text: str, source: Path | str | None = None) -> Scenario:
     """Parse YAML text into a checked Scenario; ``source`` names the file in error messages."""
     where = str(source) if source is not None else "<scenario>"
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(f"{where}: malformed YAML{at}: {problem}") from None
-    if not isinstance(raw, dict):
-        raise ScenarioError(f"{where}: expected a mapping at the top level, got {type(raw).__name__}")
+    raw = parse_yaml(text, where, ScenarioError)
     return scenario_from_dict(raw, where=where, source=Path(source) if source else None)
 
 

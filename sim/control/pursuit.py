@@ -23,7 +23,7 @@ from functools import cached_property
 import numpy as np
 
 import sim.control.pursuit_kernel as kernel
-from epso.geometry import resample_arc
+from epso.geometry import arc_lengths, resample_arc
 from epso.params import param
 
 
@@ -125,7 +125,7 @@ def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
         n = len(r)
         pts[i, :n] = r
         pts[i, n:] = r[-1]
-        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(r, axis=0), axis=1))])
+        s = arc_lengths(r)
         arc[i, :n] = s
         arc[i, n:] = s[-1]
         last[i] = n - 1

@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from epso.geometry import arc_lengths
 from epso.params import param
 from sim.control.pursuit import Command, ControllerState, PursuitParams, initial_state, pack_paths, pursuit_step
 
@@ -55,9 +56,8 @@ class Reference:
             tt = np.asarray(t, dtype=float)
             if len(tt) != len(pts):
                 raise ValueError(f"timing: {len(tt)} times for {len(pts)} path points")
-            seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
             times.append(tt + np.arange(len(tt)) * 1e-9)  # strictly increasing for interpolation
-            arcs.append(np.concatenate([[0.0], np.cumsum(seg)]))
+            arcs.append(arc_lengths(pts))
         return cls(tuple(times), tuple(arcs))
 
     @property
@@ -95,7 +95,7 @@ def cusp_indices(points: np.ndarray, angle_deg: float = 100.0, reach: float = 0.
     """Indices of the points where the path turns back by more than ``angle_deg``, judged
     between the directions over ``reach`` metres before and after (grid steps do not count)."""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    arc = arc_lengths(pts)
     out: list[int] = []
     cos_max = np.cos(np.radians(angle_deg))
 
@@ -133,7 +133,7 @@ class TimedTracker:
         for p in paths:
             pts = np.asarray(p, dtype=float).reshape(-1, 2)
             cuts = [0, *cusp_indices(pts), len(pts) - 1]
-            arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+            arc = arc_lengths(pts)
             self.pieces.append([pts[a:b + 1] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
             self.offsets.append(arc[cuts])
         self.piece = np.zeros(len(paths), dtype=int)

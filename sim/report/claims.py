@@ -12,10 +12,10 @@ import re
 from pathlib import Path
 from typing import Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from epso.errors import InputError
+from epso.files import read_yaml
 from sim.report.metrics import BY_NAME, LAYERS
 
 
@@ -103,10 +103,7 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: no such claim file")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except yaml.YAMLError as e:
-        raise InputError(f"{p}: not valid YAML ({str(e).splitlines()[0]})") from None
+    data = read_yaml(p, InputError, "claim file", mapping=False)
     if not isinstance(data, list) or not data:
         raise InputError(f"{p}: top level: expected a non-empty list of claims")
     claims = []

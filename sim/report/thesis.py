@@ -15,8 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from epso.files import read_yaml
 from epso.paths import THESIS_RESULTS
 from sim.report.observations import RobotObservation
 from sim.report.stats import Summary, summarize
@@ -73,7 +72,7 @@ class OwnTest:
 
 def load_reference(path: Path = THESIS_RESULTS) -> dict[str, Any]:
     """The project's copy of the thesis' tables."""
-    return yaml.safe_load(path.read_text(encoding="utf-8"))
+    return read_yaml(path, what="thesis tables")
 
 
 def side_by_side(observations: Sequence[RobotObservation], ref: Mapping[str, Any]) -> list[SideRow]:
