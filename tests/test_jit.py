@@ -19,7 +19,7 @@ def test_an_empty_numba_cache_dir_means_a_first_run(monkeypatch, tmp_path, capsy
     main(["trial", "thesis-env1", "--planner", "mpso", "--time-limit", "1"])
     assert FIRST_RUN_NOTE in capsys.readouterr().err.splitlines()
     (tmp_path / "work" / "sim" / "trial").mkdir(parents=True)
-    (tmp_path / "work" / "sim" / "trial" / "monitor._bookkeep-201.py311.nbi").write_bytes(b"")
+    (tmp_path / "work" / "sim" / "trial" / "monitor.bookkeep-201.py311.nbi").write_bytes(b"")
     assert kernels_cached()
     main(["trial", "thesis-env1", "--planner", "mpso", "--time-limit", "1"])
     assert FIRST_RUN_NOTE not in capsys.readouterr().err

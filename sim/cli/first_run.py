@@ -11,8 +11,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-SENTINEL = "monitor._bookkeep-*.nbi"
-"""The cache index of a kernel every tick calls (the monitor's bookkeeping): present means compiled."""
+SENTINEL = "monitor.bookkeep-*.nbi"
+"""The cache index of a public kernel every tick calls (sim.trial.monitor.bookkeep): present means compiled."""
 FIRST_RUN_NOTE = ("note: first run after install: compiling the per-tick kernels "
                   "(numba, about 15-30 s, once; later runs reuse them)")
 

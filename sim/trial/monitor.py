@@ -7,7 +7,7 @@ per-tick buffers the metrics come from and the per-robot event list of the resul
 does not reach the goal are held still from the start unless the settings say drive_anyway.
 
 The per-tick bookkeeping (record the tick, progress clocks, which robots changed avoidance,
-arrived or went idle) is one compiled loop over robots (``_bookkeep``, numba); the rare
+arrived or went idle) is one compiled loop over robots (``bookkeep``, numba); the rare
 events it flags (and only those) are handled in Python.
 """
 
@@ -28,7 +28,7 @@ from sim.trial.settings import TrialSettings
 Emit = Callable[[str, str], None]
 """Tell the observer about an event: (text, level)."""
 AVOIDANCE_CHANGED, ARRIVED, IDLE, ALL_DONE = 1, 2, 4, 8
-"""Flags ``_bookkeep`` returns: some robot's avoidance went on/off, a robot newly arrived, one is
+"""Flags ``bookkeep`` returns: some robot's avoidance went on/off, a robot newly arrived, one is
 idle, every robot is arrived or stuck."""
 
 
@@ -69,7 +69,7 @@ class Monitor:
         self._no_excuse = np.zeros(R, bool)
         self._active_now = np.zeros(R, bool)
         self._idle = np.zeros(R, bool)
-        """Scratch (R,) arrays ``_bookkeep`` writes: this tick's avoidance flags and idle robots."""
+        """Scratch (R,) arrays ``bookkeep`` writes: this tick's avoidance flags and idle robots."""
         self._any_stuck = bool(self.stuck.any())
         self._all_done = False
         """Every robot arrived or stuck as of the last ``update``."""
@@ -108,7 +108,7 @@ class Monitor:
         b = self.buffers
         row = min(b.count, len(b.positions) - 1)
         b.count = row + 1
-        flags = _bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
+        flags = bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
                           av.squeeze, speed, self._no_excuse if excused is None else excused, b.positions[row],
                           b.cross_track[row], self.reached, self.stuck, self.best, self.last_progress_t, self.active,
                           self._active_now, self._idle, self.settings.progress_epsilon_m, self.settings.stuck_time_s)
@@ -199,7 +199,7 @@ class Monitor:
 
 
 @numba.njit(cache=True)
-def _bookkeep(  # noqa: PLR0913
+def bookkeep(  # noqa: PLR0913
     t, pose, cross, progress, arrived, yielding, phase, stopped, squeeze, speed, excused, pos_row, cross_row,
     reached, stuck, best, last_t, active, active_now, idle, eps, stuck_time,
 ):  # pragma: no cover (compiled)
