@@ -25,11 +25,12 @@ import numpy as np
 import sim.trial.loop as loop
 from epso.scenario import load_scenario
 from sim.backends.mujoco import MujocoBackend
+from sim.control.tracker import PursuitTracker
 from sim.trial import run_trial
 from sim.trial.monitor import Monitor
 
 STAGES = [(MujocoBackend, "observe"), (MujocoBackend, "advance"), (MujocoBackend, "check_commands"),
-          (loop.Tracker, "__call__"), (loop.Avoider, "__call__"), (Monitor, "update"), (Monitor, "unstable"),
+          (PursuitTracker, "__call__"), (loop.Avoider, "__call__"), (Monitor, "update"), (Monitor, "unstable"),
           (Monitor, "hold"), (Monitor, "finished"), (Monitor, "contacts")]
 SPENT: collections.Counter = collections.Counter()
 
