@@ -31,6 +31,7 @@ from sim.recording import (
     record_plan,
     trial_recording_id,
 )
+from sim.trial.observer import TrialObserver
 
 RERUN = Path(sys.executable).with_name("rerun")
 METRICS = ("speed", "tracking_error", "clearance", "wheel_speed_left", "wheel_speed_right")
@@ -629,7 +630,7 @@ def test_unknown_metric_names_are_recorded_too(env1, tmp_path):
 # --------------------------------------------------------------------------- real trials
 
 
-class CountingObserver:
+class CountingObserver(TrialObserver):
     """Forwards every hook to a recorder and counts the steps and ray ticks the trial logged."""
 
     def __init__(self, inner: TrialRecorder) -> None:

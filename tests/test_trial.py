@@ -17,6 +17,7 @@ from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 from sim.scene import DEFAULT_TIMESTEP
 from sim.trial import STATUSES, TrialResult, run_trial, write_result
+from sim.trial.observer import TrialObserver
 
 ROBOT_KEYS = [
     "name", "reached", "time_to_goal_s", "planned_length_m", "smoothed_length_m", "executed_length_m",
@@ -175,7 +176,7 @@ def test_bad_arguments_are_input_errors():
         run_trial(s, "astar", 0)
 
 
-class Recorder:
+class Recorder(TrialObserver):
     """A real observer that keeps what it is told."""
 
     def __init__(self, fail_at_step: int | None = None) -> None:

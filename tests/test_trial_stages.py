@@ -15,6 +15,7 @@ from sim.backends import backend_names, register_backend
 from sim.backends.kinematic import KinematicBackend
 from sim.cli import main
 from sim.trial import run_trial
+from sim.trial.observer import TrialObserver
 
 OPEN = {
     "name": "open",
@@ -80,7 +81,7 @@ def test_a_backend_registered_in_this_file_runs_the_same_loop():
     assert 1.6 < ratio < 2.2
 
 
-class Attached:
+class Attached(TrialObserver):
     """An observer that checks, every step, that the backend's MuJoCo data holds the observed poses."""
 
     def __init__(self) -> None:

@@ -10,11 +10,12 @@ from typing import Any
 from epso.planners import plan
 from epso.scenario.model import load_scenario
 from sim.bench.common import SCENARIO, Tick, tick_once
+from sim.trial.observer import TrialObserver
 
 VARIANTS = ("none", "null", "record")
 
 
-class _HookTimer:
+class _HookTimer(TrialObserver):
     """Forwards every observer hook to a recorder and adds up the wall seconds spent inside them."""
 
     def __init__(self, inner: Any) -> None:

@@ -26,6 +26,7 @@ from sim.recording.plan import log_plan, plan_convergence
 from sim.recording.scene import log_robot_bodies, log_scene
 from sim.recording.values import named, property_values, result_dict
 from sim.recording.writer import RrdWriter
+from sim.trial.observer import TrialObserver
 
 DEFAULT_FLUSH_EVERY = 8192
 """Steps buffered before a send: ~1 MB for 3 robots, and few enough sends to stay cheap."""
@@ -37,7 +38,7 @@ METRICS = ("speed", "tracking_error", "clearance", "wheel_speed_left", "wheel_sp
 _LEVELS = {"TRACE", "DEBUG", "INFO", "WARN", "ERROR", "CRITICAL"}
 
 
-class TrialRecorder:
+class TrialRecorder(TrialObserver):
     """Records one trial to a .rrd file; a ``TrialObserver`` and a context manager.
 
     ``keep_every`` keeps every n-th step (and rays of every n-th control tick); the last step

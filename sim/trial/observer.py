@@ -5,8 +5,9 @@ no extra MuJoCo queries. ``sim.recording`` implements it for rerun; ``NullObserv
 All arrays are per robot in scenario order; positions are world metres, quaternions are
 MuJoCo's (w, x, y, z).
 
-Optional hook: an observer may define ``on_attach(backend)``; the trial calls it once, right
-after ``on_start``, with its physics backend (sim.backends). ``backend.model`` and
+``on_attach(backend)``: the trial calls it once, right after ``on_start``, with its physics
+backend (sim.backends). An observer that subclasses ``TrialObserver`` inherits a no-op for
+every hook it does not define (``on_attach`` included). ``backend.model`` and
 ``backend.data`` are the MuJoCo model and data that hold the robots' current poses at every
 later call (under the kinematic twin too: it places its poses there), so an observer can
 render frames (mujoco.Renderer) from them in ``on_step``. Read them; never step or edit them.
@@ -28,6 +29,9 @@ class TrialObserver(Protocol):
         ``scenario`` is an ``epso.scenario.model.Scenario``; ``plans`` the planner's result
         (``epso.planners.Plan``) or None when planning failed.
         """
+
+    def on_attach(self, backend: Any) -> None:
+        """Once, right after ``on_start``: the physics backend whose MuJoCo model and data hold the poses."""
 
     def on_step(
         self,
@@ -53,14 +57,14 @@ class TrialObserver(Protocol):
         """Once, always (also after an exception): the TrialResult, or None if the trial raised."""
 
 
-class NullObserver:
+class NullObserver(TrialObserver):
     """An observer that ignores everything (the default)."""
 
     def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
         pass
 
     def on_attach(self, backend: Any) -> None:
-        """Optional hook (see the module docstring): the trial's physics backend."""
+        pass
 
     def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
         pass

@@ -141,7 +141,7 @@ def _setup(  # noqa: PLR0913
         obs.on_start(scenario, tracks.plan, parameters)
     field = StaticField(scenario)
     backend = make_backend(settings.dynamics, scene, field, substeps)
-    if obs is not None and hasattr(obs, "on_attach"):
+    if obs is not None:
         obs.on_attach(backend)
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))

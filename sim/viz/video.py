@@ -22,6 +22,7 @@ import numpy as np
 
 from epso.errors import InputError
 from epso.scenario.model import load_scenario
+from sim.trial.observer import TrialObserver
 
 DEFAULT_FPS = 30.0
 DEFAULT_VIDEO_WIDTH = 960
@@ -84,7 +85,7 @@ class Mp4Writer:
             self.partial_path.unlink(missing_ok=True)
 
 
-class VideoRecorder:
+class VideoRecorder(TrialObserver):
     """Renders a running trial to MP4; a ``TrialObserver``.
 
     ``camera``: ``top``, ``perspective`` or ``follow:<robot>``; ``width``/``height`` in pixels
