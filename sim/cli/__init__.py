@@ -34,7 +34,7 @@ from epso.registry import Registry
 from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
 COMMANDS = ["scenarios", "validate", "plan", "scene", "render", "trial", "generate", "sweep", "results", "reproduce",
-            "report", "bench"]  # fmt: skip
+            "report", "bench", "export"]  # fmt: skip
 """The commands in --help order; each is the module ``sim.cli.<name>`` with ``register(sub)`` and ``run(args)``."""
 COMMAND_MODULES: Registry[Any] = Registry("command")
 """The command registry: each name a lazy ``"sim.cli.<name>:"`` entry, imported only when that command is built."""

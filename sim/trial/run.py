@@ -33,6 +33,7 @@ from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
+from sim.trial.standard_metrics import standard_metrics
 from sim.trial.tracks import Tracks, plan_tracks
 
 
@@ -166,6 +167,9 @@ def _result(  # noqa: PLR0913
     outcomes = robot_outcomes(monitor, end.pose, ends, setup.settings.drive_anyway)
     status, message = trial_outcome(monitor, outcomes)
     metrics = robot_metrics(monitor.buffers, setup.field)
+    standard = standard_metrics(scenario, monitor.buffers, float(backend.dt), float(scenario.robot.radius),
+                                float(scenario.robot.max_speed), np.array([o[0] == "success" for o in outcomes]),
+                                monitor.time_to_goal, metrics.executed_length_m)
     traj = monitor.buffers.trajectory()
     energy = backend.energy()
     cap = float(max(scenario.world.width, scenario.world.height))
@@ -189,6 +193,7 @@ def _result(  # noqa: PLR0913
             shelf_contacts=int(events[i, STATIC]),
             robot_contacts=int(events[i, ROBOT]),
             energy_j=float(energy[i]),
+            **standard.robot(i),
             final_position=(float(end.pose[i, 0]), float(end.pose[i, 1])),
             status=outcomes[i][0],
             reason=outcomes[i][1],
@@ -205,4 +210,17 @@ def _result(  # noqa: PLR0913
     )
 
 
-__all__ = ["run_trial"]
+def trial_stages(  # noqa: PLR0913
+    scenario: Scenario, planner: str, seed: int, *, dynamics: str = "mujoco", avoidance: str = "yield",
+    time_limit: float | None = None, plan: Any = None, paths: Sequence[np.ndarray] | None = None,
+    control_rate_hz: float = 25.0, stuck_time_s: float = 20.0, timestep_s: float | None = None,
+) -> tuple[Tracks, _Setup]:
+    """The tracks and the built, wired stages of one trial without running its loop: what
+    sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator)."""
+    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, False,
+                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
+    return tracks, _setup(scenario, seed, settings, tracks, None, None, None)
+
+
+__all__ = ["run_trial", "trial_stages"]
