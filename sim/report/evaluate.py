@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 
 from sim.report.claims import Claim
 from sim.report.kinds import FLAT_VERDICTS, safety_groups, setting_groups, trend_groups
-from sim.report.observations import UNCHECKED, Observation
+from sim.report.observations import UNCHECKED, RobotObservation
 from sim.report.stats import Rate, wilson
 from sim.report.verdicts import BY_CONSTRUCTION, Comparison, MarginTests, adjust, compare, margin_tests, verdict
 
@@ -60,13 +60,13 @@ class _Group:
     scenario: str
     robot: str
     context: str
-    candidate: tuple[Observation, ...]
-    baseline: tuple[Observation, ...]
+    candidate: tuple[RobotObservation, ...]
+    baseline: tuple[RobotObservation, ...]
 
 
-def _groups(claim: Claim, observations: Sequence[Observation]) -> list[_Group]:
+def _groups(claim: Claim, observations: Sequence[RobotObservation]) -> list[_Group]:
     """Split the claim's two planners' observations into its test groups."""
-    buckets: dict[tuple, dict[str, list[Observation]]] = defaultdict(lambda: {"c": [], "b": []})
+    buckets: dict[tuple, dict[str, list[RobotObservation]]] = defaultdict(lambda: {"c": [], "b": []})
     for o in observations:
         cell = o.cell
         if cell.layer not in claim.in_layers() or cell.planner not in (claim.candidate, claim.baseline):
@@ -84,17 +84,17 @@ def _groups(claim: Claim, observations: Sequence[Observation]) -> list[_Group]:
     ]
 
 
-def _values(obs: Iterable[Observation], metric: str) -> dict[tuple, float]:
+def _values(obs: Iterable[RobotObservation], metric: str) -> dict[tuple, float]:
     """Metric values keyed by replicate (scenario, unit, robot) for pairing."""
     return {(o.cell.scenario, o.unit, o.robot): o.values[metric] for o in obs if metric in o.values}
 
 
-def _rate(obs: Sequence[Observation]) -> Rate:
+def _rate(obs: Sequence[RobotObservation]) -> Rate:
     """Share of observations that count as successes in their layer."""
     return wilson(sum(o.ok for o in obs), len(obs))
 
 
-def _note(obs: Sequence[Observation]) -> str:
+def _note(obs: Sequence[RobotObservation]) -> str:
     """A warning when some plans of the group could not be checked (results without plan records)."""
     k = sum(o.flag == UNCHECKED for o in obs)
     return f"{k} of {len(obs)} plans unverified ({UNCHECKED}): colliding plans may be counted" if k else ""
@@ -105,7 +105,7 @@ def design_of(params_label: str) -> str:
     return "independent" if 'planner.swarm_stream="own"' in params_label else "shared"
 
 
-def _pending(claim: Claim, observations: Sequence[Observation]) -> list[tuple]:
+def _pending(claim: Claim, observations: Sequence[RobotObservation]) -> list[tuple]:
     """(group, comparison, reach candidate, reach baseline, fixed verdict or '') of every cell of the claim."""
     if claim.kind == "compare":
         out = []
@@ -127,7 +127,7 @@ def _pending(claim: Claim, observations: Sequence[Observation]) -> list[tuple]:
             for k, r, v in safety_groups(claim, observations)]
 
 
-def evaluate(claims: Sequence[Claim], observations: Sequence[Observation]) -> list[ClaimTest]:
+def evaluate(claims: Sequence[Claim], observations: Sequence[RobotObservation]) -> list[ClaimTest]:
     """Every claim × layer × group test; Holm-adjusted margin tests per analysis family; the verdicts."""
     pending = []
     for claim in claims:

@@ -23,7 +23,7 @@ import numpy as np
 from scipy import stats
 
 from sim.report.claims import Claim
-from sim.report.observations import Cell, Observation
+from sim.report.observations import Cell, RobotObservation
 from sim.report.stats import Rate, wilson
 from sim.report.verdicts import Comparison, compare
 
@@ -42,7 +42,7 @@ def matches(cell: Cell, want: dict) -> bool:
     return all(k in have and have[k] == v for k, v in want.items())
 
 
-def selected(claim: Claim, o: Observation) -> bool:
+def selected(claim: Claim, o: RobotObservation) -> bool:
     """The observation is of the claim's planner, layer, scenario and block, and matches ``where``."""
     c = o.cell
     return (c.planner == claim.candidate and c.layer in claim.in_layers()
@@ -50,7 +50,7 @@ def selected(claim: Claim, o: Observation) -> bool:
             and not (claim.block and c.block != claim.block) and matches(c, claim.where))
 
 
-def group_key(claim: Claim, o: Observation, drop: set[str]) -> tuple[str, str, str, str]:
+def group_key(claim: Claim, o: RobotObservation, drop: set[str]) -> tuple[str, str, str, str]:
     """(layer, scenario, robot, context) with the parameters in ``drop`` left out of the context."""
     c = o.cell
     label = ", ".join(f"{k}={v}" for k, v in c.params if k not in drop) or "defaults"
@@ -78,7 +78,7 @@ def trend_comparison(x: np.ndarray, y: np.ndarray, expect: str) -> Comparison:
                       nan, nan, p_better, 1.0 - p_better, se, df)
 
 
-def trend_groups(claim: Claim, observations: Sequence[Observation]) -> list[tuple[tuple, Comparison, Rate]]:
+def trend_groups(claim: Claim, observations: Sequence[RobotObservation]) -> list[tuple[tuple, Comparison, Rate]]:
     """Per group: the trend Comparison of the claim's metric over its parameter, and the reach rate."""
     pts: dict[tuple, list[tuple[float, float]]] = defaultdict(list)
     seen: dict[tuple, list[bool]] = defaultdict(list)
@@ -100,10 +100,10 @@ def trend_groups(claim: Claim, observations: Sequence[Observation]) -> list[tupl
     return out
 
 
-def setting_groups(claim: Claim, observations: Sequence[Observation]) -> list[tuple[tuple, Comparison, Rate, Rate]]:
+def setting_groups(claim: Claim, observations: Sequence[RobotObservation]) -> list[tuple[tuple, Comparison, Rate, Rate]]:
     """Per group: the candidate setting against the baseline setting of the same planner."""
     drop = set(claim.candidate_params or {}) | set(claim.baseline_params or {})
-    sides: dict[tuple, dict[str, list[Observation]]] = defaultdict(lambda: {"c": [], "b": []})
+    sides: dict[tuple, dict[str, list[RobotObservation]]] = defaultdict(lambda: {"c": [], "b": []})
     for o in observations:
         if not selected(claim, o):
             continue
@@ -120,7 +120,7 @@ def setting_groups(claim: Claim, observations: Sequence[Observation]) -> list[tu
     return out
 
 
-def safety_groups(claim: Claim, observations: Sequence[Observation]) -> list[tuple[tuple, Rate, str]]:
+def safety_groups(claim: Claim, observations: Sequence[RobotObservation]) -> list[tuple[tuple, Rate, str]]:
     """Per group: the contact rate (robot-runs with a contact of the metric's kind) and the verdict."""
     hits: dict[tuple, list[bool]] = defaultdict(list)
     for o in observations:

@@ -73,8 +73,9 @@ def run_trial(
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
     """
     scenario = load_scenario(scenario)
-    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway,
-                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
+                              control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=drive_anyway,
+                              timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
     result: TrialResult | None = None
     try:
@@ -141,7 +142,7 @@ def _setup(  # noqa: PLR0913
         obs.on_start(scenario, tracks.plan, parameters)
     field = StaticField(scenario)
     backend = make_backend(settings.dynamics, scene, field, substeps)
-    if obs is not None and hasattr(obs, "on_attach"):
+    if obs is not None:
         obs.on_attach(backend)
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
@@ -216,8 +217,9 @@ def trial_stages(  # noqa: PLR0913
 ) -> tuple[Tracks, _Setup]:
     """The tracks and the built, wired stages of one trial without running its loop: what
     sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator)."""
-    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, False,
-                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
+                              control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=False,
+                              timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
     tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
     return tracks, _setup(scenario, seed, settings, tracks, None, None, None)
 
