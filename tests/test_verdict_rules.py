@@ -13,7 +13,7 @@ from report_store import relabel, spec, write_store
 
 from epso.planners import plan
 from sim.report.write import build_report
-from sim.sweep.trial import planned_result
+from sim.sweep.worker import planned_result
 
 SEEDS = (0, 1, 2)
 SCALES = {0: 0.80, 1: 0.83, 2: 0.78}

@@ -100,7 +100,9 @@ def trend_groups(claim: Claim, observations: Sequence[RobotObservation]) -> list
     return out
 
 
-def setting_groups(claim: Claim, observations: Sequence[RobotObservation]) -> list[tuple[tuple, Comparison, Rate, Rate]]:
+def setting_groups(
+    claim: Claim, observations: Sequence[RobotObservation]
+) -> list[tuple[tuple, Comparison, Rate, Rate]]:
     """Per group: the candidate setting against the baseline setting of the same planner."""
     drop = set(claim.candidate_params or {}) | set(claim.baseline_params or {})
     sides: dict[tuple, dict[str, list[RobotObservation]]] = defaultdict(lambda: {"c": [], "b": []})
