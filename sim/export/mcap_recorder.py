@@ -27,6 +27,7 @@ from mcap_protobuf.schema import register_schema
 import sim.export.mcap_messages as msg
 from epso.errors import ParameterError
 from epso.scenario import load_scenario
+from sim.trial.observer import TrialObserver
 
 PROFILE = ""
 """MCAP profile: none (the messages are protobuf and JSON, not ROS 1/2)."""
@@ -100,7 +101,7 @@ class McapFile:
             self.partial.unlink(missing_ok=True)
 
 
-class McapRecorder:
+class McapRecorder(TrialObserver):
     """The TrialObserver of ``--mcap``: streams every control tick into an McapFile, finalises on finish."""
 
     def __init__(self, path: str | Path, plans: list[dict[str, Any]] | None = None) -> None:

@@ -79,7 +79,7 @@ class NullObserver(TrialObserver):
         pass
 
 
-class Observers:
+class Observers(TrialObserver):
     """Several observers heard as one (``trial --record`` and ``--mcap`` together), in the order given.
 
     ``on_finish`` reaches every observer even when one raises (each finalises its file); the first
@@ -95,8 +95,7 @@ class Observers:
 
     def on_attach(self, backend: Any) -> None:
         for o in self.observers:
-            if hasattr(o, "on_attach"):
-                o.on_attach(backend)
+            o.on_attach(backend)
 
     def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
         for o in self.observers:

@@ -217,8 +217,9 @@ def trial_stages(  # noqa: PLR0913
 ) -> tuple[Tracks, _Setup]:
     """The tracks and the built, wired stages of one trial without running its loop: what
     sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator)."""
-    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, False,
-                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
+                              control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s,
+                              timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
     tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
     return tracks, _setup(scenario, seed, settings, tracks, None, None, None)
 
