@@ -11,6 +11,7 @@ anything else is a static obstacle. ``AvoidanceMode`` is the base class a mode e
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -108,6 +109,27 @@ class AvoidanceState:
     def active(self) -> np.ndarray:
         """(R,) bool: avoidance is changing what the tracker commanded."""
         return self.yielding | (self.phase != TRACK) | self.stopped
+
+    def why_held(self, i: int, names: Sequence[str], stuck: np.ndarray) -> str:
+        """What avoidance was doing to robot ``i`` when the trial gave it up as stuck (names the deadlock
+        partner), for the monitor's stuck reason: the monitor reads no mode's fields."""
+        j = int(self.partner[i])
+        if self.yielding[i] and j >= 0 and self.backing[i]:
+            return f": deadlocked head-on with {names[j]} (it cannot reverse out of the passage)"
+        if self.yielding[i] and j >= 0:
+            other = names[j]
+            if stuck[j] or self.stopped[j]:
+                return f": deadlocked with {other} (yielding to it; it cannot pass either)"
+            return f": yielding to {other}"
+        yielders = [names[k] for k in np.flatnonzero(self.yielding & (self.partner == i))]
+        squeezed = [names[k] for k in np.flatnonzero(self.backing & self.yielding & (self.partner == i))]
+        if squeezed:
+            return f": deadlocked head-on with {', '.join(squeezed)} (no passing place it could back out to)"
+        if yielders and self.stopped[i]:
+            return f": deadlocked with {', '.join(yielders)} (its safety stop holds it; they yield to it)"
+        if self.stopped[i]:
+            return ": its safety stop holds it (something within 0.3 m ahead)"
+        return ""
 
 
 def initial_avoidance(n_robots: int) -> AvoidanceState:

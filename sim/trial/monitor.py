@@ -174,29 +174,9 @@ class Monitor:
         for i in np.flatnonzero(newly_stuck):
             self.stuck[i] = self._any_stuck = True
             self.stuck_reason[i] = f"made no progress for {limit:g} s, given up at {t:.1f} s at " \
-                                   f"({pose[i, 0]:.2f}, {pose[i, 1]:.2f}){self._why_held(int(i), av)}"
+                                   f"({pose[i, 0]:.2f}, {pose[i, 1]:.2f}){av.why_held(int(i), self.names, self.stuck)}"
             self._record(int(i), t, "stop", pose)
             self._event(f"{self.names[i]}: stuck (no progress for {limit:g} s)", "WARN")
-
-    def _why_held(self, i: int, av: AvoidanceState) -> str:
-        """What the avoidance was doing to a robot given up as stuck (names the deadlock partner)."""
-        j = int(av.partner[i])
-        if av.yielding[i] and j >= 0 and av.backing[i]:
-            return f": deadlocked head-on with {self.names[j]} (it cannot reverse out of the passage)"
-        if av.yielding[i] and j >= 0:
-            other = self.names[j]
-            if self.stuck[j] or av.stopped[j]:
-                return f": deadlocked with {other} (yielding to it; it cannot pass either)"
-            return f": yielding to {other}"
-        yielders = [self.names[k] for k in np.flatnonzero(av.yielding & (av.partner == i))]
-        squeezed = [self.names[k] for k in np.flatnonzero(av.backing & av.yielding & (av.partner == i))]
-        if squeezed:
-            return f": deadlocked head-on with {', '.join(squeezed)} (no passing place it could back out to)"
-        if yielders and av.stopped[i]:
-            return f": deadlocked with {', '.join(yielders)} (its safety stop holds it; they yield to it)"
-        if av.stopped[i]:
-            return ": its safety stop holds it (something within 0.3 m ahead)"
-        return ""
 
 
 @numba.njit(cache=True)
