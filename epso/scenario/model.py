@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any, Literal
 
@@ -122,6 +123,12 @@ class Scenario:
         """Walls then obstacles: everything a robot can hit."""
         return self.walls + self.obstacles
 
+    @cached_property
+    def obstacle_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Walls and obstacles packed once: boxes (M, 4) = xmin, ymin, xmax, ymax; circles (K, 3) = cx, cy, r.
+        The one packing every distance field uses (the scenario's queries, sim's static field); read, never edit."""
+        return _primitive_arrays(self.all_obstacles)
+
     def is_occupied(self, points: Any) -> np.ndarray:
         """True where a point lies inside (or on) any raw, uninflated obstacle or wall."""
         return self.signed_distance(points) <= 0.0
@@ -132,7 +139,7 @@ class Scenario:
 
     def signed_distance(self, points: Any) -> np.ndarray:
         """Signed distance to the nearest obstacle surface: negative inside, positive in free space."""
-        return signed_distance(points, *_primitive_arrays(self.all_obstacles))
+        return signed_distance(points, *self.obstacle_arrays)
 
     def in_world(self, points: Any) -> np.ndarray:
         """True where a point lies inside the world rectangle."""

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from epso.geometry import box_signed_distance, circle_signed_distance
-from epso.scenario.model import Box, Circle, Scenario
+from epso.scenario.model import Scenario
 from sim.backends.base import ROBOT, STATIC
 
 
@@ -21,9 +21,7 @@ class StaticField:
     """Shelves and walls as arrays, for the signed distance of robot centres (negative inside)."""
 
     def __init__(self, scenario: Scenario) -> None:
-        obs = scenario.all_obstacles
-        self.boxes = np.array([(*o.min, *o.max) for o in obs if isinstance(o, Box)], float).reshape(-1, 4)
-        self.circles = np.array([(*o.center, o.radius) for o in obs if isinstance(o, Circle)], float).reshape(-1, 3)
+        self.boxes, self.circles = scenario.obstacle_arrays
         self.center = 0.5 * (self.boxes[:, :2] + self.boxes[:, 2:])
         self.half = 0.5 * (self.boxes[:, 2:] - self.boxes[:, :2])
 
