@@ -156,6 +156,20 @@ def test_no_import_cycles_counting_imports_inside_functions() -> None:
     assert cycle is None, " -> ".join(cycle or [])
 
 
+def _room(module: str) -> str:
+    """The package a module belongs to (``sim.trial``, ``epso.maps``; a ground-floor module is its own)."""
+    return ".".join(module.split(".")[:2])
+
+
+def test_no_two_packages_import_each_other() -> None:
+    """Packages form floors: sim.sweep may use sim.trial, never the reverse (nor sweep <-> report)."""
+    rooms: dict[str, set[str]] = {}
+    for module, deps in _graph().items():
+        rooms.setdefault(_room(module), set()).update(_room(d) for d in deps if _room(d) != _room(module))
+    both = sorted({tuple(sorted((a, b))) for a, bs in rooms.items() for b in bs if a in rooms.get(b, ())})
+    assert not both, f"packages importing each other: {both}"
+
+
 def test_no_submodule_imports_its_own_package_init() -> None:
     """A package's __init__ re-exports its submodules; a submodule importing it back is a circle."""
     bad = []

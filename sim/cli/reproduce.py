@@ -54,8 +54,9 @@ def run(args: argparse.Namespace) -> int:
     """Sweep, then report when the sweep is complete."""
     import time
 
+    from sim.report import write_report
     from sim.sweep.expand import expand
-    from sim.sweep.reproduce import thesis_sweep, write_report
+    from sim.sweep.reproduce import thesis_sweep
 
     started = time.perf_counter()
     sweep = thesis_sweep(args.runs, args.with_generated)
@@ -69,10 +70,6 @@ def run(args: argparse.Namespace) -> int:
     code, summary = run_study(sweep, trials, args, command)
     if code != EXIT_OK or args.no_report:
         return code
-    report = write_report(args.out)
-    if report is None:
-        print("report: sim.report is not installed here; the store is complete", file=sys.stderr)
-    else:
-        print(f"report: {report}")
+    print(f"report: {write_report(args.out)}")
     print(f"reproduce: {time.perf_counter() - started:.1f} s in all (sweep {summary.wall_s:.1f} s)")
     return EXIT_OK

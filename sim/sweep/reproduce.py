@@ -1,8 +1,7 @@
-"""The thesis study: models/sweeps/thesis.yaml (plus generated floors when asked), then the report."""
+"""The thesis study's sweep: models/sweeps/thesis.yaml (plus the generated floors when asked); the CLI's
+``reproduce`` then writes the report (sim.report), so sim.sweep never imports sim.report."""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 from epso.errors import InputError
 from epso.paths import SWEEPS_DIR
@@ -20,12 +19,3 @@ def thesis_sweep(runs: int, with_generated: bool = False) -> Sweep:
             raise InputError(f"--with-generated: {GENERALISATION_SWEEP}: not there (needs epso.generate)")
         sweep = merge_sweeps(sweep, load_sweep(GENERALISATION_SWEEP))
     return sweep.with_runs(runs)
-
-
-def write_report(store_dir: str | Path) -> Path | None:
-    """``sim.report.write_report(store_dir)`` when the report package is there, else None."""
-    try:
-        from sim.report import write_report as report
-    except ImportError:
-        return None
-    return report(store_dir)
