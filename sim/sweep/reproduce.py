@@ -1,16 +1,15 @@
-"""The thesis study: models/sweeps/thesis.yaml plus its analysis blocks (plus generated floors when asked), then
-the report.
+"""The thesis study's sweep: models/sweeps/thesis.yaml plus its analysis blocks (plus generated floors when
+asked).
 
 The analysis blocks repeat the thesis comparison (mpso against epso on thesis-env1..3) under every reading of
 the thesis' unstated fitness term (epso.planners.readings) and both designs: ``shared`` (epso smooths mpso's
 waypoints of the same seed) and ``independent`` (``planner.swarm_stream: own``: each planner its own swarm).
 The default reading's shared design is the sweep file's own ``comparison`` block; its independent design runs
 the same dynamics; the other readings run planned and kinematic layers only, to keep the study's cost down.
+The CLI's ``reproduce`` writes the report (sim.report), so sim.sweep never imports sim.report.
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 from epso.errors import InputError
 from epso.paths import SWEEPS_DIR
@@ -35,15 +34,6 @@ def thesis_sweep(runs: int, with_generated: bool = False, readings: bool = True)
             raise InputError(f"--with-generated: {GENERALISATION_SWEEP}: not there (needs epso.generate)")
         sweep = merge_sweeps(sweep, load_sweep(GENERALISATION_SWEEP))
     return sweep.with_runs(runs)
-
-
-def write_report(store_dir: str | Path) -> Path | None:
-    """``sim.report.write_report(store_dir)`` when the report package is there, else None."""
-    try:
-        from sim.report import write_report as report
-    except ImportError:
-        return None
-    return report(store_dir)
 
 
 def with_analyses(sweep: Sweep, readings: bool = True) -> Sweep:
