@@ -13,7 +13,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 MAX_WORLD_M = 500.0
 """Largest world side accepted: keeps a 0.1 m raster (and its distance field) in memory."""
 MAX_OBSTACLES = 10_000
-MAX_ROBOTS = 16
+MAX_ROBOTS = 1000
+"""Largest fleet accepted (MAPF benchmarks run hundreds; memory grows linearly with it)."""
 NAME_PATTERN = r"^[a-z0-9][a-z0-9-]*$"
 
 Vec2 = tuple[float, float]

@@ -18,6 +18,7 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.scenario import Scenario
 from sim.controller import PursuitParams, pack_paths
+from sim.execution import EXECUTIONS, ExecutionContext
 from sim.timed_tracking import TimedTracker, TimingParams
 from sim.trial.loop import Tracker
 from sim.trial.tracks import Tracks
@@ -74,18 +75,36 @@ def timings(tracks: Tracks) -> list[Any] | None:
     return [r.timing for r in plan.robots]
 
 
-def make_tracker(pp: PursuitParams, tracks: Tracks, dt: float) -> tuple[Tracker | TimedTracker, dict[str, Any]]:
-    """Pure pursuit, or the timed tracker for a timed plan; plus the parameters to record."""
+def make_tracker(pp: PursuitParams, tracks: Tracks, dt: float,
+                 ctx: ExecutionContext | None = None) -> tuple[Tracker | TimedTracker, dict[str, Any]]:
+    """Pure pursuit, or the executor of a timed plan (sim.execution: ``auto`` is the ADG for a grid
+    plan and the clock for any other, so --coordination priority runs as before); plus its parameters."""
     times = timings(tracks)
     if times is None:
         return Tracker(pp, pack_paths(tracks.paths), dt), {}
-    tp = TimingParams()
-    return TimedTracker(tp, pp, tracks.paths, times, dt), {"timing": asdict(tp)}
+    ctx = ctx or ExecutionContext(mode="auto")
+    mode = ctx.mode
+    if mode == "auto":
+        mode = "adg" if tracks.plan.parameters.get("step_s") is not None else "clock"
+    if mode == "clock" and not ctx.delays.active and ctx.mode == "auto":
+        tp = TimingParams()
+        return TimedTracker(tp, pp, tracks.paths, times, dt), {"timing": asdict(tp)}
+    return EXECUTIONS.get(mode)(pp, tracks, dt, replace(ctx, mode=mode))
 
 
 def timed_time_limit(tracks: Tracks, default: float) -> float:
-    """A time limit that leaves a timed plan room: at least 1.5 x its makespan + 20 s."""
+    """A time limit that leaves a timed plan room: at least 1.5 x its makespan + 20 s; a grid plan
+    (its steps are cells, each a stop, a turn in place and a drive) also GRID_STEP_S per step + 60 s."""
     times = timings(tracks)
     if times is None:
         return default
-    return max(default, 1.5 * max(float(t[-1]) for t in times) + 20.0)
+    limit = max(default, 1.5 * max(float(t[-1]) for t in times) + 20.0)
+    step = tracks.plan.parameters.get("step_s")
+    if step is not None:
+        steps = max(len(t) for t in times)
+        limit = max(limit, GRID_STEP_S * steps + 60.0)
+    return limit
+
+
+GRID_STEP_S = 6.0
+"""Sim seconds allowed per grid-plan step (a 1 m cell driven from a stop plus a quarter turn: ~3.5 s)."""

@@ -100,6 +100,8 @@ class TrialResult:
     """Wall time of the stepping loop alone, without planning and scene building (not in the JSON)."""
     loop_cpu_s: float = 0.0
     """CPU time of this process in the stepping loop (steadier than wall time on a busy machine)."""
+    execution: dict[str, Any] | None = None
+    """A timed plan's execution numbers (sim.execution.timed.execution_summary); in the JSON only when set."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -117,7 +119,7 @@ class TrialResult:
             "sum_of_travel_s": self.sum_of_travel_s,
             "robots": [r.to_dict() for r in self.robots],
             "parameters": self.parameters,
-        }
+        } | ({} if self.execution is None else {"execution": self.execution})
 
     @property
     def makespan_s(self) -> float | None:
@@ -144,6 +146,7 @@ class TrialResult:
             wall_time_s=float(d.get("wall_time_s", 0.0)), sim_time_s=float(d["sim_time_s"]),
             sim_steps=int(d["sim_steps"]), robots=tuple(RobotResult.from_dict(r, status) for r in d["robots"]),
             parameters=dict(d.get("parameters", {})), message=str(d.get("message", "")),
+            execution=d.get("execution"),
         )
 
     def robot(self, name: str) -> RobotResult:

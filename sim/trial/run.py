@@ -16,6 +16,8 @@ from epso.scenario import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
 from sim.controller import PursuitParams
+from sim.execution import EXECUTIONS, Delays, ExecutionContext
+from sim.execution.timed import execution_summary
 from sim.scene import build_scene
 from sim.timed_tracking import TimedTracker
 from sim.trial.coordination import (
@@ -57,6 +59,8 @@ def run_trial(
     coordination: str = "none",
     priority: str = "scenario",
     drive_anyway: bool = False,
+    execution: str = "auto",
+    delays: Delays | None = None,
     **params: Any,
 ) -> TrialResult:
     """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
@@ -68,19 +72,23 @@ def run_trial(
     the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
     is called about once per simulated second. ``coordination="priority"`` times the plan in
     space-time first (epso.coordination, planning order ``priority``: scenario or
-    longest-first) and tracks it with its timing (sim.trial.coordination). A robot whose plan
+    longest-first) and tracks it with its timing (sim.trial.coordination). A timed plan runs with the
+    ``execution`` executor (sim.execution: auto, adg, clock) and injected ``delays``. A robot whose plan
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
     """
     scenario = load_scenario(scenario)
     settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway,
                               TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
+    if execution != "auto":
+        EXECUTIONS.check(execution)
+    ctx = ExecutionContext(execution, delays or Delays(), int(seed), scenario.robot.radius)
     result: TrialResult | None = None
     try:
         t_wall = time.perf_counter()
         tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
                                    coordination, priority)
-        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer)
+        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer, ctx)
         end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
                        progress, float(setup.settings.time_limit_s))
         result = _result(scenario, planner, seed, setup, tracks, end, time.perf_counter() - t_wall)
@@ -109,7 +117,7 @@ class _Setup:
 
 def _setup(  # noqa: PLR0913
     scenario: Scenario, seed: int, settings: TrialSettings, tracks: Tracks, pursuit: PursuitParams | None,
-    avoidance_params: AvoidanceParams | None, obs: Any,
+    avoidance_params: AvoidanceParams | None, obs: Any, ctx: ExecutionContext,
 ) -> _Setup:
     """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
     robot_cfg = scenario.robot
@@ -145,7 +153,7 @@ def _setup(  # noqa: PLR0913
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
     mode.attach(field.boxes, field.circles, cruise)
-    track, timing_params = make_tracker(pp, tracks, dt)
+    track, timing_params = make_tracker(pp, tracks, dt, ctx)
     parameters.update(timing_params)
     feed = None if obs is None else ObserverFeed(obs, backend, field)
     monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,
@@ -201,6 +209,7 @@ def _result(  # noqa: PLR0913
         sim_time_s=round(backend.sim_time, 9), sim_steps=backend.steps, robots=tuple(robots),
         parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
         loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s,
+        execution=execution_summary(setup.track, tracks, [r.time_to_goal_s for r in robots]),
     )
 
 

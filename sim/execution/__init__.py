@@ -1,0 +1,73 @@
+"""How a timed plan is executed: the registry of executors (``--execution adg|clock``) and injected delays.
+
+* ``adg`` (default for timed plans): the action dependency graph of Hönig et al. (2019); robots
+  wait at cell boundaries for the robots scheduled before them (sim.execution.adg). Collision-free
+  under any delays as long as the robots stay on their paths.
+* ``clock``: today's timed tracking against an absolute clock (sim.timed_tracking): fast, but a
+  robot that falls behind is not waited for.
+
+An executor is a factory ``make(pursuit, tracks, dt, context) -> (tracker, parameters)`` registered in
+``EXECUTIONS``; the tracker is a trial-loop stage (sim.trial.loop.Tracker's calls). ``--delays P,S``:
+at each action every robot stalls S seconds with probability P, drawn from the trial seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from epso.errors import ParameterError
+from epso.registry import Registry
+
+EXECUTIONS: Registry = Registry("execution")
+EXECUTIONS.register("adg", "sim.execution.timed:make_adg")
+EXECUTIONS.register("clock", "sim.execution.timed:make_clock")
+
+
+@dataclass(frozen=True)
+class Delays:
+    """Injected stalls: at each action, with probability ``p``, the robot stalls ``seconds``."""
+
+    p: float = 0.0
+    seconds: float = 0.0
+
+    @property
+    def active(self) -> bool:
+        return self.p > 0 and self.seconds > 0
+
+    def draw(self, counts: list[int], seed: int) -> list[np.ndarray]:
+        """Per robot, the stall (s) before each of its ``counts[i]`` actions (0: none); seeded."""
+        rng = np.random.default_rng([int(seed), 25])
+        out = []
+        for n in counts:
+            hit = rng.random(n) < self.p if self.active else np.zeros(n, bool)
+            hit[:1] = False  # point 0 is the start, not an action
+            out.append(np.where(hit, float(self.seconds), 0.0))
+        return out
+
+
+def parse_delays(text: str | None) -> Delays:
+    """``P,S`` (probability 0..1, seconds >= 0) as Delays; ParameterError naming --delays otherwise."""
+    if text is None or text == "":
+        return Delays()
+    try:
+        p, s = (float(v) for v in str(text).split(","))
+    except ValueError:
+        raise ParameterError(f"--delays: expected P,S (a probability and seconds, e.g. 0.05,3) (got {text!r})") from None
+    if not (0.0 <= p <= 1.0) or not (0.0 <= s <= 600.0):
+        raise ParameterError(f"--delays: P must be 0..1 and S 0..600 s (got {text!r})")
+    return Delays(p, s)
+
+
+@dataclass(frozen=True)
+class ExecutionContext:
+    """What an executor needs beyond the tracks: the mode, delays, seed and robot radius."""
+
+    mode: str = "adg"
+    delays: Delays = Delays()
+    seed: int = 0
+    robot_radius: float = 0.35
+
+
+__all__ = ["EXECUTIONS", "Delays", "ExecutionContext", "parse_delays"]
