@@ -363,10 +363,16 @@ def scenario_summary(s: Scenario) -> str:
         f"scenario {s.name}: {w.width:g} x {w.height:g} m, walls {'on' if w.walls else 'off'}, "
         f"{n_box} box and {n_circle} round obstacle(s), {len(s.robots)} robot(s)",
     ]
-    for r in s.robots:
+    for r in s.robots[:SUMMARY_ROBOTS]:
         dist = math.dist(r.start, r.goal)
         lines.append(
             f"  {r.name}: start ({r.start[0]:g}, {r.start[1]:g}) -> goal ({r.goal[0]:g}, {r.goal[1]:g}), "
             f"straight line {dist:.2f} m, heading {math.degrees(r.heading):.0f} deg"
         )
+    if len(s.robots) > SUMMARY_ROBOTS:
+        lines.append(f"  ... and {len(s.robots) - SUMMARY_ROBOTS} more robot(s)")
     return "\n".join(lines)
+
+
+SUMMARY_ROBOTS = 20
+"""The summary lists this many robots (a MAPF fleet of hundreds is summarised)."""

@@ -32,8 +32,12 @@ from epso.errors import InputError
 from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
 COMMANDS = ["scenarios", "validate", "plan", "scene", "render", "trial", "generate", "sweep", "results", "reproduce",
-            "report", "bench"]  # fmt: skip
+            "report", "bench", "import"]  # fmt: skip
 """The commands in --help order; each is the module ``sim.cli.<name>`` with ``register(sub)`` and ``run(args)``."""
+
+
+MODULES = {"import": "import_cmd"}
+"""Commands whose module is not named after them (``import`` is a Python keyword)."""
 
 
 class Terminated(KeyboardInterrupt):
@@ -50,7 +54,7 @@ def build_parser(only: str | None = None) -> InputParser:
     parser.add_argument("--version", action="version", version=f"epso-sim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=InputParser)
     for name in [only] if only in COMMANDS else COMMANDS:
-        importlib.import_module(f"sim.cli.{name}").register(sub)
+        importlib.import_module(f"sim.cli.{MODULES.get(name, name)}").register(sub)
     return parser
 
 

@@ -34,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(DIR/<planner>/result.json for a comma list of planners). Exit 1 if a trial does not succeed.",
     )
     add_scenario(p)
-    p.add_argument("--planner", required=True, help=PLANNERS_HELP + "; or a comma list of them")
+    p.add_argument("--planner", help=PLANNERS_HELP + "; or a comma list of them (required unless --plan-file)")
     add_seed(p)
     p.add_argument("--out", metavar="DIR", help="write DIR/result.json (default: print only)")
     p.add_argument("--dynamics", default="mujoco", metavar="NAME",
@@ -45,8 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--timestep", type=positive_float, default=None, metavar="S",
                    help="MuJoCo step in seconds, at most 0.005 (default: the documented step, "
                    "docs/trials.md \"Timestep\")")
-    p.add_argument("--avoidance", default="yield", metavar="MODE",
-                   help="yield (the default: lower priority waits), thesis, none or orca ("
+    p.add_argument("--avoidance", default=None, metavar="MODE",
+                   help="yield (the default; none for a MAPF plan: --plan-file or a mapf- planner), thesis, none or orca ("
                    "thesis: random turn, thesis 3.3.2; orca: optimal reciprocal collision avoidance); "
                    "any registered with sim.avoidance.register_avoidance (the registry is not imported "
                    "for --help: start-up stays light)")
@@ -56,6 +56,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--priority", choices=("scenario", "longest-first"), default="scenario",
                    help="planning order for --coordination priority: scenario order (default) or the "
                    "longest path first")
+    p.add_argument("--plan-file", metavar="FILE",
+                   help="execute a MAPF plan made elsewhere (checked against the map first; docs/mapf.md)")
+    p.add_argument("--plan-format", choices=("smart", "json"), default=None,
+                   help="smart: SMART's 'Agent i:(x,y,t)->...' lines; json: our plan JSON (default: json for "
+                   "a .json file, else smart)")
+    p.add_argument("--plan-flip", action="store_true",
+                   help="the SMART plan's pairs are (row, column), not (x, y)")
+    p.add_argument("--execution", default="auto", metavar="MODE",
+                   help="how a timed plan is executed: adg (action dependency graph: robots wait for the "
+                   "robots scheduled before them), clock (absolute timing) or auto (default: adg for MAPF "
+                   "grid plans, clock for --coordination priority)")
+    p.add_argument("--delays", default=None, metavar="P,S",
+                   help="inject stalls: at each action each robot stalls S seconds with probability P (seeded)")
     p.add_argument("--drive-anyway", action="store_true",
                    help="drive robots whose plan does not reach the goal (default: they stay put and the "
                    "trial reports plan_failed for them before any physics)")
@@ -69,7 +82,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Check every output, then run one trial per planner; print the table; exit 1 if any failed."""
-    planners = planner_list(args.planner)
+    planners = _planners(args)
     overrides = parse_params(args.param)
     records = record_paths(args.record, planners)
     plots = plot_paths(args.plot, planners)
@@ -79,9 +92,10 @@ def run(args: argparse.Namespace) -> int:
     from epso.scenario import load_scenario
     from sim.cli.locks import locked_outputs
 
-    for name in planners:
+    for name in planners if not args.plan_file else ():
         planner_spec(name)
     s = load_scenario(args.scenario)
+    args.plan = _read_plan(args, s)
     warn_first_run()
     locks = [("--out", p) for p in (outs or {}).values()] + [("--record", p) for p in (records or {}).values()]
     with locked_outputs(locks):
@@ -112,7 +126,8 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
         result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
                            timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
                            progress=progress, coordination=args.coordination, priority=args.priority,
-                           drive_anyway=args.drive_anyway, **overrides)
+                           drive_anyway=args.drive_anyway, plan=args.plan, execution=args.execution,
+                           delays=args.delays_value, **overrides)
     if plots:
         _plot(result, s, plots[name])
     if outs:
@@ -121,6 +136,37 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
         except OSError as exc:
             raise InputError(f"{outs[name]}: cannot write ({exc.strerror})") from None
     return result
+
+
+def _planners(args: argparse.Namespace) -> list[str]:
+    """The planners to run (``plan-file`` for a given plan); the execution options checked."""
+    from sim.execution import EXECUTIONS, parse_delays
+
+    if args.execution != "auto":
+        EXECUTIONS.check(args.execution)
+    args.delays_value = parse_delays(args.delays)
+    if args.plan_file:
+        if args.planner:
+            raise InputError("--planner: not with --plan-file (the plan is given)")
+        planners = ["plan-file"]
+    elif not args.planner:
+        raise InputError("--planner: required (or --plan-file)")
+    else:
+        planners = planner_list(args.planner)
+    if args.avoidance is None:
+        mapf = args.plan_file or all(n.startswith("mapf-") for n in planners)
+        args.avoidance = "none" if mapf else "yield"
+    return planners
+
+
+def _read_plan(args: argparse.Namespace, scenario):  # noqa: ANN001, ANN202
+    """The --plan-file's checked, timed plan (None without one)."""
+    if not args.plan_file:
+        return None
+    from epso.mapf import read_plan_file
+
+    fmt = args.plan_format or ("json" if args.plan_file.endswith(".json") else "smart")
+    return read_plan_file(Path(args.plan_file), fmt, scenario, args.plan_flip)
 
 
 def _report_failures(results: list) -> int:

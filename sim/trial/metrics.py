@@ -109,24 +109,55 @@ def tracking_errors(cross_track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.sqrt(np.mean(cross_track**2, axis=0)), cross_track.max(axis=0)
 
 
+CHUNK_ELEMENTS = 4_000_000
+"""Work arrays of the distance metrics hold at most about this many floats (memory linear in ticks x robots)."""
+
+
 def min_separations(traj: np.ndarray) -> np.ndarray:
-    """Smallest centre-to-centre distance (R,) from each robot to any other over the run (inf alone)."""
+    """Smallest centre-to-centre distance (R,) from each robot to any other over the run (inf alone).
+    Chunked over ticks; beyond 64 robots each tick's nearest neighbours come from a k-d tree."""
     T, R, _ = traj.shape
     if R < 2 or T == 0:
         return np.full(R, np.inf)
-    d = np.linalg.norm(traj[:, :, None, :] - traj[:, None, :, :], axis=3)
-    d[:, np.arange(R), np.arange(R)] = np.inf
-    return d.min(axis=(0, 2))
+    if R > 64:
+        return _min_separations_tree(traj)
+    out = np.full(R, np.inf)
+    step = max(1, CHUNK_ELEMENTS // (R * R))
+    for a in range(0, T, step):
+        c = traj[a:a + step]
+        d = np.linalg.norm(c[:, :, None, :] - c[:, None, :, :], axis=3)
+        d[:, np.arange(R), np.arange(R)] = np.inf
+        out = np.minimum(out, d.min(axis=(0, 2)))
+    return out
+
+
+def _min_separations_tree(traj: np.ndarray) -> np.ndarray:
+    """min_separations for large fleets: each tick's nearest other robot by a k-d tree."""
+    from scipy.spatial import cKDTree
+
+    out = np.full(traj.shape[1], np.inf)
+    for pts in traj:
+        d, _ = cKDTree(pts).query(pts, k=2)
+        out = np.minimum(out, d[:, 1])
+    return out
 
 
 def min_clearances(traj: np.ndarray, field: object) -> np.ndarray:
     """Smallest clearance (R,) of each robot centre to shelves and walls; ``field`` answers
-    ``signed_distance(points)`` (a Scenario), negative values clipped to 0."""
+    ``signed_distance(points)`` (a Scenario), negative values clipped to 0. Chunked over ticks so the
+    (points x obstacles) work array stays bounded."""
     T, R, _ = traj.shape
     if T == 0:
         return np.full(R, np.inf)
-    sd = field.signed_distance(traj.reshape(-1, 2)).reshape(T, R)  # type: ignore[attr-defined]
-    return np.maximum(sd, 0.0).min(axis=0)
+    boxes, circles = getattr(field, "boxes", ()), getattr(field, "circles", ())
+    n_obs = max(1, len(boxes) + len(circles) if hasattr(field, "boxes") else len(getattr(field, "all_obstacles", ())))
+    step = max(1, CHUNK_ELEMENTS // (R * n_obs))
+    out = np.full(R, np.inf)
+    for a in range(0, T, step):
+        c = traj[a:a + step]
+        sd = field.signed_distance(c.reshape(-1, 2)).reshape(len(c), R)  # type: ignore[attr-defined]
+        out = np.minimum(out, np.maximum(sd, 0.0).min(axis=0))
+    return out
 
 
 @dataclass(frozen=True)
