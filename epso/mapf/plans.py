@@ -99,6 +99,12 @@ def check_grid_plan(plan: GridPlan, grid: Grid, scenario: Scenario, where: str) 
     if len(plan.cells) != R:
         raise InputError(f"{where}: agents: {len(plan.cells)} in the plan, the scenario has {R} robots")
     for i, (cells, r) in enumerate(zip(plan.cells, scenario.robots, strict=True)):
+        for key, c in (("start", cells[0]), ("goal", cells[-1])):
+            want = grid.cell_of(getattr(r, key))
+            if c != want:
+                raise InputError(f"{where}: agent {i}: {key}: plan cell {c}, robot {r.name}'s {key} is cell {want}"
+                                 f" (try --plan-flip if the plan is (row, column))" if key == "start" else
+                                 f"{where}: agent {i}: {key}: plan ends at cell {c}, robot {r.name}'s goal is {want}")
         for t, c in enumerate(cells):
             if not grid.free(c):
                 what = "off the map" if not grid.inside(c) else "blocked"
@@ -106,12 +112,6 @@ def check_grid_plan(plan: GridPlan, grid: Grid, scenario: Scenario, where: str) 
             if t and abs(c[0] - cells[t - 1][0]) + abs(c[1] - cells[t - 1][1]) > 1:
                 raise InputError(f"{where}: agent {i}: step {t}: {cells[t - 1]} -> {c} is not a move to a "
                                  f"4-neighbour or a wait")
-        for key, c in (("start", cells[0]), ("goal", cells[-1])):
-            want = grid.cell_of(getattr(r, key))
-            if c != want:
-                raise InputError(f"{where}: agent {i}: {key}: plan cell {c}, robot {r.name}'s {key} is cell {want}"
-                                 f" (try --plan-flip if the plan is (row, column))" if key == "start" else
-                                 f"{where}: agent {i}: {key}: plan ends at cell {c}, robot {r.name}'s goal is {want}")
     conflict = first_conflict(plan)
     if conflict:
         raise InputError(f"{where}: {conflict}")
