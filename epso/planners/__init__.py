@@ -26,7 +26,7 @@ from epso.planners.registry import (
     register_planner,
 )
 from epso.planners.result import SCHEMA, Plan, RobotPlan, measure_robot
-from epso.mapf import prioritized  # noqa: F401, E402  (registers mapf-prioritized; after the registry)
+import epso.mapf.prioritized  # noqa: F401, E402  (registers mapf-prioritized; after the registry)
 
 __all__ = [
     "PLANNERS", "SCHEMA", "MapCache", "Plan", "Planner", "PlannerOutput", "RobotPlan", "get_planner", "map_cache",

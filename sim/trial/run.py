@@ -80,9 +80,7 @@ def run_trial(
     settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway,
                               TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
-    if execution != "auto":
-        EXECUTIONS.check(execution)
-    ctx = ExecutionContext(execution, delays or Delays(), int(seed), scenario.robot.radius)
+    ctx = _execution(execution, delays, seed, scenario)
     result: TrialResult | None = None
     try:
         t_wall = time.perf_counter()
@@ -99,6 +97,13 @@ def run_trial(
     finally:
         if observer is not None:
             observer.on_finish(result)
+
+
+def _execution(execution: str, delays: Delays | None, seed: int, scenario: Scenario) -> ExecutionContext:
+    """The checked executor choice of a timed plan (sim.execution)."""
+    if execution != "auto":
+        EXECUTIONS.check(execution)
+    return ExecutionContext(execution, delays or Delays(), int(seed), scenario.robot.radius)
 
 
 @dataclass(frozen=True, eq=False)
