@@ -6,8 +6,9 @@ runs A* over (cell, step) with moves to 4-neighbours and waits, cost one per ste
 distance-to-goal (a breadth-first search) as the heuristic, around the cells and moves the robots
 before it reserved: no vertex conflict, no swap, and no one through a finished robot's goal. A robot
 may only stop for good at its goal once no earlier robot passes there later. When a robot finds no
-path within the expansion budget, planning restarts with that robot first in a seeded shuffle
-(at most ``restarts`` times). The plan is timed at ``step_s`` per step and executed by the trial
+path within the expansion budget, planning restarts with that robot first (and, every fifth
+restart, the others in a seeded shuffle; at most ``restarts`` times). The first order plans robots
+that start in a corridor first and robots whose goal is in one last. The plan is timed at ``step_s`` per step and executed by the trial
 (``--execution adg`` by default). Pure Python and numpy; no MuJoCo.
 """
 
@@ -38,9 +39,9 @@ class PrioritizedConfig:
     """Cell size of the MAPF grid (imported MovingAI scenarios set it)."""
     step_s: float = param(STEP_S, 0.1, 60.0)
     """Seconds per plan step (the clock of --execution clock; ADG ignores it)."""
-    max_expansions: int = param(200_000, 100, 100_000_000)
+    max_expansions: int = param(50_000, 100, 100_000_000)
     """A* expansions per robot before it counts as failed."""
-    restarts: int = param(5, 0, 100)
+    restarts: int = param(20, 0, 1000)
     """Re-plans with the failed robot first before the plan gives up."""
 
 
@@ -123,14 +124,25 @@ def space_time_astar(nbr: list[list[int]], h: np.ndarray, start: int, goal: int,
     return None
 
 
+def initial_order(nbr: list[list[int]], starts: list[int], goals: list[int]) -> list[int]:
+    """Robots that start in a corridor (at most two free neighbours) first, robots whose goal is in one
+    last: a robot parked at its goal seals a corridor for the robots planned after it."""
+    narrow = [len(n) <= 2 for n in nbr]
+    return sorted(range(len(starts)), key=lambda i: (int(narrow[goals[i]]) - int(narrow[starts[i]]), i))
+
+
 def plan_prioritized(grid: Grid, starts: list[int], goals: list[int], order: list[int],
-                     budget: int) -> tuple[list[list[int]] | None, int]:
-    """Paths in ``order`` (None and the failing robot when one has no path)."""
+                     budget: int, cache: dict[int, np.ndarray] | None = None) -> tuple[list[list[int]] | None, int]:
+    """Paths in ``order`` (None and the failing robot when one has no path); ``cache`` keeps the
+    distance fields between restarts."""
     nbr = neighbours(grid)
     res = Reservations()
+    cache = {} if cache is None else cache
     paths: list[list[int]] = [[] for _ in starts]
     for i in order:
-        path = space_time_astar(nbr, distances(nbr, goals[i]), starts[i], goals[i], res, budget)
+        if goals[i] not in cache:
+            cache[goals[i]] = distances(nbr, goals[i])
+        path = space_time_astar(nbr, cache[goals[i]], starts[i], goals[i], res, budget)
         if path is None:
             return None, i
         paths[i] = path
@@ -158,13 +170,14 @@ class Prioritized(Planner):
         starts = [s[1] * W + s[0] for s, _ in cells]
         goals = [g[1] * W + g[0] for _, g in cells]
         rng = np.random.default_rng(seed)
-        order = list(range(len(starts)))
-        for _ in range(cfg.restarts + 1):
-            paths, failed = plan_prioritized(grid, starts, goals, order, cfg.max_expansions)
+        order, cache = initial_order(neighbours(grid), starts, goals), {}
+        for attempt in range(cfg.restarts + 1):
+            paths, failed = plan_prioritized(grid, starts, goals, order, cfg.max_expansions, cache)
             if paths is not None:
                 break
             rest = [i for i in order if i != failed]
-            rng.shuffle(rest)
+            if attempt % 5 == 4:
+                rng.shuffle(rest)  # the same failures over and over: shake the order
             order = [failed, *rest]
         if paths is None:
             return PlannerOutput(_unplanned(scenario, grid, starts, W))

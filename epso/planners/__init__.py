@@ -26,6 +26,8 @@ from epso.planners.registry import (
     register_planner,
 )
 from epso.planners.result import SCHEMA, Plan, RobotPlan, measure_robot
+import epso.mapf.lacam  # noqa: F401, E402  (registers mapf-lacam; after the registry)
+import epso.mapf.pibt  # noqa: F401, E402  (registers mapf-pibt; after the registry)
 import epso.mapf.prioritized  # noqa: F401, E402  (registers mapf-prioritized; after the registry)
 
 __all__ = [

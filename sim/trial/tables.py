@@ -7,6 +7,31 @@ from collections.abc import Sequence
 from sim.trial.result import TrialResult
 
 
+TABLE_ROBOTS = 16
+"""Beyond this many robots the table summarises the fleet instead of listing every robot."""
+
+
+def _fleet_rows(results: Sequence[TrialResult]) -> list[tuple[str, list[str]]]:
+    """Fleet summary rows: robots reached, contacts, separation and clearance, times, MAPF numbers."""
+    def ex(r: TrialResult, key: str) -> str:
+        v = (r.execution or {}).get(key)
+        return "-" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
+
+    return [
+        ("robots reached", [f"{sum(x.reached for x in r.robots)}/{len(r.robots)}" for r in results]),
+        ("contacts shelf/robot", [f"{sum(x.shelf_contacts for x in r.robots)}/{sum(x.robot_contacts for x in r.robots)}"
+                                  for r in results]),
+        ("min clear/sep (m)", [f"{min(x.min_clearance_m for x in r.robots):.2f}/"
+                               f"{min(x.min_robot_separation_m for x in r.robots):.2f}" for r in results]),
+        ("makespan (s)", ["-" if r.makespan_s is None else f"{r.makespan_s:.1f}" for r in results]),
+        ("sum of costs (s)", ["-" if r.sum_of_travel_s is None else f"{r.sum_of_travel_s:.1f}" for r in results]),
+        ("plan cost (steps)", [ex(r, "plan_cost_steps") for r in results]),
+        ("throughput (goals/min)", [ex(r, "throughput_goals_per_min") for r in results]),
+        ("waiting mean/max (s)", [f"{ex(r, 'waiting_s_mean')}/{ex(r, 'waiting_s_max')}" for r in results]),
+        ("loop CPU (s)", [f"{r.loop_cpu_s:.1f}" for r in results]),
+    ]
+
+
 def results_table(results: Sequence[TrialResult]) -> str:
     """A short text table, one column per trial (planners side by side), rows per robot metric."""
     if not results:
@@ -20,7 +45,10 @@ def results_table(results: Sequence[TrialResult]) -> str:
         ("sim time (s)", [f"{r.sim_time_s:.1f}" for r in results]),
         ("wall time (s)", [f"{r.wall_time_s:.2f}" for r in results]),
     ]
-    for i, name in enumerate(rb.name for rb in head.robots):
+    if len(head.robots) > TABLE_ROBOTS:
+        rows += _fleet_rows(results)
+    listed = [] if len(head.robots) > TABLE_ROBOTS else [rb.name for rb in head.robots]
+    for i, name in enumerate(listed):
         rs = [r.robots[i] for r in results]
         rows += [
             (f"{name} reached", ["yes" if x.reached else "no" for x in rs]),
