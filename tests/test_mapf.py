@@ -169,3 +169,43 @@ def test_cli_import_and_bad_map(tmp_path: Path) -> None:
     cmd[4] = str(bad)
     r = subprocess.run(cmd, capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("error: ")
+
+
+@pytest.mark.parametrize("planner", ["mapf-lacam", "mapf-pibt"])
+def test_pibt_and_lacam_conflict_free(tmp_path: Path, planner: str) -> None:
+    from epso.planners import plan
+
+    rows = ["@@.@@@", "......", "@@@@@@"] if planner == "mapf-lacam" else ["......"] * 4
+    tasks = [(0, 1, 5, 1), (5, 1, 0, 1)] if planner == "mapf-lacam" else [(0, 0, 5, 3), (5, 3, 0, 0), (0, 3, 5, 0)]
+    m, s = write_map(tmp_path, rows, tasks)
+    sc = movingai_scenario(m, s, len(tasks), 1.0)
+    p = plan(sc, planner, 0)
+    assert p.all_reached
+    grid = grid_of(sc)
+    cells = GridPlan(tuple(tuple(grid.cell_of(tuple(q)) for q in r.path) for r in p.robots))
+    assert first_conflict(cells) is None
+    assert all(c[0] == grid.cell_of(r.start) and c[-1] == grid.cell_of(r.goal) for c, r in zip(cells.cells, sc.robots))
+
+
+def test_cli_trial_plan_file(tmp_path: Path) -> None:
+    m, s = write_map(tmp_path, ["....", "....", "...."], [(0, 1, 3, 1), (3, 0, 0, 0)])
+    floor = tmp_path / "floor.yaml"
+    base = [sys.executable, "-m", "sim.cli"]
+    assert subprocess.run([*base, "import", "movingai", str(m), "--scen", str(s), "-o", str(floor)],
+                          capture_output=True).returncode == 0
+    plan = tmp_path / "plan.txt"
+    plan.write_text("Agent 0:(0,1,0)->(1,1,1)->(2,1,2)->(3,1,3)\nAgent 1:(3,0,0)->(2,0,1)->(1,0,2)->(0,0,3)\n")
+    out = tmp_path / "run"
+    r = subprocess.run([*base, "trial", str(floor), "--plan-file", str(plan), "--dynamics", "kinematic",
+                        "--delays", "0.5,1", "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    from sim.trial.result import load_result
+
+    res = load_result(out / "result.json")
+    assert res.status == "success" and res.execution["plan_cost_steps"] == 6
+    assert res.parameters["execution"]["mode"] == "adg" and res.parameters["avoidance"]["mode"] == "none"
+    plan.write_text("Agent 0:(0,1)->(1,1)->(2,1)->(3,1)\nAgent 1:(3,0)->(2,0)->(2,1)->(1,1)->(1,0)->(0,0)\n")
+    r = subprocess.run([*base, "trial", str(floor), "--plan-file", str(plan), "--dynamics", "kinematic"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.strip().count("\n") == 0
+    assert "vertex conflict: agents 0 and 1 both in cell (2, 1) at step 2" in r.stderr

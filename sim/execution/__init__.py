@@ -70,4 +70,13 @@ class ExecutionContext:
     robot_radius: float = 0.35
 
 
-__all__ = ["EXECUTIONS", "Delays", "ExecutionContext", "parse_delays"]
+def skip_rangefinders(model: object) -> None:
+    """Stop MuJoCo computing sensors (the rangefinders) for a run nobody reads them in: ADG execution
+    without avoidance or observer. At 500 robots (7500 rays) a 4 ms step costs 163 ms with them and
+    2.8 ms without; the dynamics do not change (sensors only read the state)."""
+    import mujoco
+
+    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SENSOR)  # type: ignore[attr-defined]
+
+
+__all__ = ["EXECUTIONS", "Delays", "ExecutionContext", "parse_delays", "skip_rangefinders"]

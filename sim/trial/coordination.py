@@ -83,13 +83,20 @@ def make_tracker(pp: PursuitParams, tracks: Tracks, dt: float,
     if times is None:
         return Tracker(pp, pack_paths(tracks.paths), dt), {}
     ctx = ctx or ExecutionContext(mode="auto")
-    mode = ctx.mode
-    if mode == "auto":
-        mode = "adg" if tracks.plan.parameters.get("step_s") is not None else "clock"
+    mode = execution_mode(tracks, ctx)
     if mode == "clock" and not ctx.delays.active and ctx.mode == "auto":
         tp = TimingParams()
         return TimedTracker(tp, pp, tracks.paths, times, dt), {"timing": asdict(tp)}
     return EXECUTIONS.get(mode)(pp, tracks, dt, replace(ctx, mode=mode))
+
+
+def execution_mode(tracks: Tracks, ctx: ExecutionContext) -> str | None:
+    """The executor a trial's plan runs with: None for an untimed plan; ``auto`` is adg for a grid plan."""
+    if timings(tracks) is None:
+        return None
+    if ctx.mode != "auto":
+        return ctx.mode
+    return "adg" if tracks.plan.parameters.get("step_s") is not None else "clock"
 
 
 def timed_time_limit(tracks: Tracks, default: float) -> float:

@@ -16,7 +16,7 @@ from epso.scenario import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
 from sim.controller import PursuitParams
-from sim.execution import EXECUTIONS, Delays, ExecutionContext
+from sim.execution import EXECUTIONS, Delays, ExecutionContext, skip_rangefinders
 from sim.execution.timed import execution_summary
 from sim.scene import build_scene
 from sim.timed_tracking import TimedTracker
@@ -24,6 +24,7 @@ from sim.trial.coordination import (
     check_coordination,
     coordinate_tracks,
     coordination_failure,
+    execution_mode,
     hold_at_start,
     make_tracker,
     timed_time_limit,
@@ -127,6 +128,8 @@ def _setup(  # noqa: PLR0913
     """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
     robot_cfg = scenario.robot
     scene = build_scene(scenario, timestep=settings.timestep_s)
+    if obs is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg":
+        skip_rangefinders(scene.model)  # nothing reads the rays: at 500 robots they are 98% of a step
     ix = scene.index
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
