@@ -113,5 +113,5 @@ def timed_time_limit(tracks: Tracks, default: float) -> float:
     return limit
 
 
-GRID_STEP_S = 6.0
+GRID_STEP_S = 5.0
 """Sim seconds allowed per grid-plan step (a 1 m cell driven from a stop plus a quarter turn: ~3.5 s)."""

@@ -23,6 +23,11 @@ EXECUTED_TURN_STEP_M = 1.0
 """Executed paths are resampled at this arc length before counting turn points."""
 
 
+GROW_ABOVE = 4_000_000
+"""Buffers of more ticks x robots than this start at this size and grow (a 500-robot run's time limit
+would otherwise reserve ~1 GB up front)."""
+
+
 @dataclass
 class TrialBuffers:
     """Preallocated per-tick records for R robots and at most ``capacity`` ticks."""
@@ -30,13 +35,29 @@ class TrialBuffers:
     positions: np.ndarray  # (T, R, 2)
     cross_track: np.ndarray  # (T, R)
     count: int = 0
+    capacity: int = 0
+    """Rows the buffers may grow to (0: as allocated)."""
 
     @classmethod
     def allocate(cls, capacity: int, n_robots: int) -> TrialBuffers:
-        return cls(np.zeros((capacity, n_robots, 2)), np.zeros((capacity, n_robots)))
+        """Buffers for up to ``capacity`` ticks; big fleets start smaller and grow as the run goes on,
+        so memory follows the ticks run, not the time limit."""
+        first = capacity if capacity * n_robots <= GROW_ABOVE else max(1, GROW_ABOVE // max(n_robots, 1))
+        return cls(np.zeros((first, n_robots, 2)), np.zeros((first, n_robots)), 0, capacity)
+
+    def reserve(self, rows: int) -> None:
+        """Grow (by half, up to ``capacity``) so ``rows`` rows fit."""
+        n = len(self.positions)
+        if rows <= n or n >= self.capacity:
+            return
+        m = min(self.capacity, max(rows, n + n // 2))
+        pos, cross = np.zeros((m, *self.positions.shape[1:])), np.zeros((m, self.cross_track.shape[1]))
+        pos[:n], cross[:n] = self.positions, self.cross_track
+        self.positions, self.cross_track = pos, cross
 
     def record(self, positions: np.ndarray, cross_track: np.ndarray) -> None:
-        """Store one tick (no allocation); silently keeps the last row when full."""
+        """Store one tick; silently keeps the last row when full."""
+        self.reserve(self.count + 1)
         i = min(self.count, len(self.positions) - 1)
         self.positions[i] = positions
         self.cross_track[i] = cross_track

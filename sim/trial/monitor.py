@@ -106,6 +106,7 @@ class Monitor:
         """Record the tick, then avoidance on/off, goals reached, progress and robots now stuck
         (robots ``excused`` are waiting as planned: that counts as progress)."""
         b = self.buffers
+        b.reserve(b.count + 1)
         row = min(b.count, len(b.positions) - 1)
         b.count = row + 1
         flags = _bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
