@@ -4,8 +4,8 @@ throughput, waiting time per robot).
 
 A grid plan (its parameters carry ``grid_cell_m``) builds its ADG on cells (locations within half a
 cell are one) and is cut into pieces at every turn; any other timed plan (``--coordination
-priority``) is resampled every 0.25 m, locations within two robot radii plus 0.15 m count as one,
-and it is cut only at cusps.
+priority``) is resampled every 0.2 m, locations within two robot radii plus 0.35 m count as one
+(the margin covers the points' spacing and the tracking error), and it is cut only at cusps.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from sim.execution import ExecutionContext
 from sim.execution.adg import AdgTracker
 from sim.timed_tracking import TimedTracker, TimingParams
 
-RESAMPLE_M = 0.25
-CONTINUOUS_MARGIN_M = 0.15
+RESAMPLE_M = 0.2
+CONTINUOUS_MARGIN_M = 0.35
 
 
 def timed_paths(tracks: Any) -> tuple[list[np.ndarray], list[np.ndarray], float | None]:
