@@ -16,9 +16,9 @@ from hypothesis import strategies as st
 
 from epso.errors import GenerationError, InputError, ParameterError
 from epso.generate import default_config, family_names, generate, get_family, register_family
-from epso.reachability import unreachable_robots
+from epso.maps.reachability import unreachable_robots
 from epso.scenario import Box, Scenario, load_scenario, parse_scenario
-from epso.scenario_dump import dump_scenario
+from epso.scenario.dump import dump_scenario
 
 GOLDEN_DIR = Path(__file__).parent / "golden"
 
@@ -75,7 +75,7 @@ def family_params(draw: st.DrawFn) -> tuple[str, int, dict]:
 
 
 def test_every_family_has_draws_and_a_frozen_default_config() -> None:
-    assert family_names() == sorted(DRAWS) == ["clutter", "crossing", "thesis-pairs", "warehouse"]
+    assert list(family_names()) == sorted(DRAWS) == ["clutter", "crossing", "thesis-pairs", "warehouse"]
     for name in family_names():
         config = default_config(name)
         assert type(config).default_config() == config
@@ -122,10 +122,10 @@ def test_defaults_generate_for_several_seeds_and_seeds_differ(family: str) -> No
         ("clutter", {"fill": 0.4, "max_size": 1.0}, ["clutter: fill: reached"]),
         ("clutter", {"width": 6, "height": 6, "fill": 0, "robots": 16}, ["clutter: robots: 16 pairs", "robot"]),
         ("warehouse", {"robots": 17}, ["warehouse: robots: must be between 1 and 16 (got 17)"]),
-        ("warehouse", {"robots": 2.5}, ["warehouse: robots: must be an integer"]),
+        ("warehouse", {"robots": 2.5}, ["warehouse: robots: must be a whole number"]),
         ("warehouse", {"heading": "north"}, ["warehouse: heading: must be one of goal, station, random"]),
         ("warehouse", {"robot": 3}, ["warehouse: robot: unknown parameter", "robots"]),
-        ("no-such", {}, ["no-such: no such scenario family", "warehouse"]),
+        ("no-such", {}, ["family: must be one of clutter, crossing, thesis-pairs, warehouse (got 'no-such')"]),
     ],
 )
 def test_impossible_parameters_fail_with_one_clear_error(family: str, params: dict, words: list[str]) -> None:
@@ -159,7 +159,7 @@ def test_register_family_adds_a_family_through_the_same_checks() -> None:
     register_family("test-one-robot", "one robot going north", OneRobot)(build)
     s = generate("test-one-robot", 5)
     assert s.name == "test-one-robot-5" and s.robots[0].start[1] == 2.0
-    with pytest.raises(ValueError, match="twice"):
+    with pytest.raises(ValueError, match="family 'test-one-robot' is already registered"):
         register_family("test-one-robot", "again", OneRobot)(build)
 
 
@@ -210,7 +210,7 @@ def test_same_command_twice_writes_identical_files(tmp_path: Path) -> None:
         (["warehouse", "--seed", "0", "--param", "robots=40"], "warehouse: robots: must be between 1 and 16"),
         (["warehouse", "--seed", "0", "--param", "height=10", "--param", "robots=16"], "warehouse: robots: 16"),
         (["warehouse", "--seed", "0", "--param", "robots"], "--param: expected KEY=VALUE"),
-        (["mazes", "--seed", "0"], "mazes: no such scenario family"),
+        (["mazes", "--seed", "0"], "family: must be one of clutter, crossing, thesis-pairs, warehouse (got 'mazes')"),
         (["warehouse"], "--seed: required"),
     ],
 )
@@ -257,7 +257,7 @@ def _runs(mask: np.ndarray, min_len: int = 3) -> int:
 
 
 def test_render_of_a_generated_warehouse_matches_its_golden(tmp_path: Path, update_goldens: bool) -> None:
-    from sim.render import load_png, save_png
+    from sim.viz.renderer import load_png, save_png
 
     floor, png = tmp_path / "floor.yaml", tmp_path / "warehouse.png"
     assert run_cli("generate", "warehouse", "--seed", "1", "--param", "robots=6", "-o", str(floor)).returncode == 0
@@ -275,7 +275,7 @@ def test_render_of_a_generated_warehouse_matches_its_golden(tmp_path: Path, upda
     # between them; along a shelf row, 3 blocks with 2 cross-aisles (plus the station columns).
     shelf = _shelf_coloured(image)
     s = generate("warehouse", 1, robots=6)
-    from sim.render import top_view_pixels
+    from sim.scene.cameras import top_view_pixels
 
     block = next(o for o in s.obstacles if o.name == "shelf-1-1")
     row1 = next(o for o in s.obstacles if o.name == "shelf-3-2")

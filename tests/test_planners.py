@@ -12,7 +12,7 @@ from PIL import Image
 from epso import metrics
 from epso.errors import ParameterError, ScenarioError
 from epso.planners import PLANNERS, Plan, map_cache, plan, resolve_params, validate_planner_block
-from epso.pso import SwarmParams, coefficient_schedule
+from epso.planners.pso.config import SwarmParams, coefficient_schedule
 from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 
@@ -161,7 +161,7 @@ def test_scenario_planner_block_overrides_and_is_validated():
     assert plan(s, "mpso", 0).parameters["swarm_size"] == 20
     # The loader checks geometry only; the planners package checks the block when planning.
     typo = scenario_from_dict({**U_TRAP, "planner": {"swarm_sise": 20}})
-    with pytest.raises(ScenarioError, match=r"^u-trap: planner\.swarm_sise: unknown planner parameter"):
+    with pytest.raises(ScenarioError, match=r"^u-trap: planner\.swarm_sise: unknown parameter"):
         plan(typo, "mpso", 0)
     with pytest.raises(ScenarioError, match=r"planner\.goal_tolerance_m"):
         validate_planner_block(scenario_from_dict({**U_TRAP, "planner": {"goal_tolerance_m": -1.0}}))
@@ -169,7 +169,7 @@ def test_scenario_planner_block_overrides_and_is_validated():
 
 # --------------------------------------------------------------------------- JSON and CLI
 
-CONTRACT_TOP = ["schema", "scenario", "planner", "seed", "planning_time_s", "parameters", "robots"]
+CONTRACT_TOP = ["schema", "scenario", "planner", "seed", "planning_time_s", "parameters", "robots", "versions"]
 CONTRACT_ROBOT = [
     "name", "reached_goal", "collision_free", "waypoints", "path", "length_m", "turn_points", "turn_points_resampled",
     "min_clearance_m", "max_curvature_1pm", "aol_rad_per_m", "convergence",
@@ -272,7 +272,7 @@ def test_thesis_envs_table_and_invariants(thesis_plans):
 
 def test_swarm_segment_clearance_is_a_lower_bound_of_the_exact_one():
     """The swarm's fast lookup may be pessimistic, never optimistic: 'free' means free."""
-    from epso.fitness import segment_clearance
+    from epso.planners.pso.fitness import segment_clearance
 
     s = load_scenario("thesis-env2")
     grid = map_cache(s, 0.1).grid
@@ -294,7 +294,7 @@ def test_cli_validate_checks_the_planner_block(tmp_path, capsys):
     bad.write_text(json.dumps({**U_TRAP, "planner": {"swarm_sise": 20}}))
     assert main(["validate", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [err[0]] and err[0].startswith(f"error: {bad}: planner.swarm_sise: unknown planner parameter")
+    assert err == [err[0]] and err[0].startswith(f"error: {bad}: planner.swarm_sise: unknown parameter")
     good = tmp_path / "ok.yaml"
     good.write_text(json.dumps({**U_TRAP, "planner": {"swarm_size": 20}}))
     assert main(["validate", str(good)]) == 0

@@ -20,7 +20,7 @@ from epso.errors import ParameterError
 from epso.mapf.grid import DEFAULT_CELL_M, grid_of
 from epso.mapf.pibt import NIL, Pibt
 from epso.mapf.plans import STEP_S, GridPlan, first_conflict, grid_plan_to_plan
-from epso.mapf.prioritized import INF, _unplanned, _with_cell, distances, neighbours
+from epso.mapf.prioritized import INF, unplanned, with_cell, distances, neighbours
 from epso.params import param
 from epso.planners.registry import Planner, PlannerOutput, register_planner
 from epso.scenario import Scenario
@@ -146,7 +146,7 @@ class LacamPlanner(Planner):
 
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         cfg = self.config
-        grid = grid_of(_with_cell(scenario, cfg.grid_cell_m))
+        grid = grid_of(with_cell(scenario, cfg.grid_cell_m))
         W = grid.width
         cells = [(grid.cell_of(r.start), grid.cell_of(r.goal)) for r in scenario.robots]
         for r, (s, g) in zip(scenario.robots, cells, strict=True):
@@ -158,10 +158,10 @@ class LacamPlanner(Planner):
         starts = [s[1] * W + s[0] for s, _ in cells]
         goals = [g[1] * W + g[0] for _, g in cells]
         if any(distances(nbr, g)[s] >= INF for s, g in zip(starts, goals, strict=True)):
-            return PlannerOutput(_unplanned(scenario, grid, starts, W))
+            return PlannerOutput(unplanned(scenario, grid, starts, W))
         configs = run_lacam(nbr, starts, goals, cfg.max_nodes, np.random.default_rng(seed))
         if configs is None:
-            return PlannerOutput(_unplanned(scenario, grid, starts, W))
+            return PlannerOutput(unplanned(scenario, grid, starts, W))
         gp = GridPlan(tuple(tuple((q[i] % W, q[i] // W) for q in configs) for i in range(len(starts))))
         assert first_conflict(gp) is None, first_conflict(gp)
         plan = grid_plan_to_plan(gp, grid, scenario, self.name, cfg.step_s)

@@ -19,7 +19,7 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.mapf.grid import DEFAULT_CELL_M, grid_of
 from epso.mapf.plans import STEP_S, GridPlan, first_conflict, grid_plan_to_plan
-from epso.mapf.prioritized import INF, distances, neighbours, _unplanned, _with_cell
+from epso.mapf.prioritized import INF, distances, neighbours, unplanned, with_cell
 from epso.params import param
 from epso.planners.registry import Planner, PlannerOutput, register_planner
 from epso.scenario import Scenario
@@ -111,7 +111,7 @@ class PibtPlanner(Planner):
 
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         cfg = self.config
-        grid = grid_of(_with_cell(scenario, cfg.grid_cell_m))
+        grid = grid_of(with_cell(scenario, cfg.grid_cell_m))
         W = grid.width
         cells = [(grid.cell_of(r.start), grid.cell_of(r.goal)) for r in scenario.robots]
         for r, (s, g) in zip(scenario.robots, cells, strict=True):
@@ -124,10 +124,10 @@ class PibtPlanner(Planner):
         goals = [g[1] * W + g[0] for _, g in cells]
         dist0 = [distances(nbr, g)[s] for s, g in zip(starts, goals, strict=True)]
         if any(d >= INF for d in dist0):
-            return PlannerOutput(_unplanned(scenario, grid, starts, W))
+            return PlannerOutput(unplanned(scenario, grid, starts, W))
         configs, done = run_pibt(nbr, starts, goals, cfg.max_steps, np.random.default_rng(seed))
         if not done:
-            return PlannerOutput(_unplanned(scenario, grid, starts, W))
+            return PlannerOutput(unplanned(scenario, grid, starts, W))
         gp = GridPlan(tuple(tuple((q[i] % W, q[i] // W) for q in configs) for i in range(len(starts))))
         assert first_conflict(gp) is None, first_conflict(gp)
         plan = grid_plan_to_plan(gp, grid, scenario, self.name, cfg.step_s)

@@ -159,7 +159,7 @@ class Prioritized(Planner):
 
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         cfg = self.config
-        grid = grid_of(_with_cell(scenario, cfg.grid_cell_m))
+        grid = grid_of(with_cell(scenario, cfg.grid_cell_m))
         W = grid.width
         cells = [(grid.cell_of(r.start), grid.cell_of(r.goal)) for r in scenario.robots]
         for r, (s, g) in zip(scenario.robots, cells, strict=True):
@@ -180,21 +180,21 @@ class Prioritized(Planner):
                 rng.shuffle(rest)  # the same failures over and over: shake the order
             order = [failed, *rest]
         if paths is None:
-            return PlannerOutput(_unplanned(scenario, grid, starts, W))
+            return PlannerOutput(unplanned(scenario, grid, starts, W))
         gp = GridPlan(tuple(tuple((c % W, c // W) for c in p) for p in paths))
         assert first_conflict(gp) is None, first_conflict(gp)
         plan = grid_plan_to_plan(gp, grid, scenario, self.name, cfg.step_s)
         return PlannerOutput(plan.robots, evaluations=len(starts))
 
 
-def _with_cell(scenario: Scenario, cell: float) -> Scenario:
+def with_cell(scenario: Scenario, cell: float) -> Scenario:
     """The scenario with the grid cell the planner is configured with."""
     from dataclasses import replace
 
     return replace(scenario, planner={**scenario.planner, "grid_cell_m": cell})
 
 
-def _unplanned(scenario: Scenario, grid: Grid, starts: list[int], W: int) -> tuple[RobotPlan, ...]:
+def unplanned(scenario: Scenario, grid: Grid, starts: list[int], W: int) -> tuple[RobotPlan, ...]:
     """Every robot standing at its start, not reaching its goal (the trial says plan_failed)."""
     gp = GridPlan(tuple(((s % W, s // W),) for s in starts))
     robots = grid_plan_to_plan(gp, grid, scenario, "mapf-prioritized").robots

@@ -17,7 +17,7 @@ from epso.errors import ParameterError, ScenarioError
 from epso.params import flat_fields, with_overrides
 from epso.planners.registry import PLANNERS, get_planner
 from epso.planners.result import Plan
-from epso.scenario import Scenario, load_scenario
+from epso.scenario.model import Scenario, load_scenario
 
 
 def resolve_params(scenario: Scenario, planner: str, overrides: Mapping[str, Any] | None = None) -> Any:
@@ -38,10 +38,10 @@ def validate_planner_block(scenario: Scenario) -> None:
         try:
             if not owners:
                 known = sorted({k for fs in leaves.values() for k in fs})
-                raise ParameterError(f"planner.{key}: unknown planner parameter (got {value!r}; known: "
+                raise ParameterError(f"planner.{key}: unknown parameter (got {value!r}; known: "
                                      f"{', '.join(known)})")
             for name in owners:
-                with_overrides(PLANNERS[name].default_config(), {key: value}, "planner.")
+                with_overrides(PLANNERS.get(name).default_config(), {key: value}, "planner.")
         except ParameterError as exc:
             raise ScenarioError(f"{where}: {exc}") from None
 

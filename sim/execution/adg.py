@@ -3,7 +3,7 @@ starts an action only when the action dependency graph (epso.mapf.adg, Hönig et
 
 A robot's distinct plan points are cut into straight pieces at every turn (grid plans: every corner,
 so a robot stops on the cell centre and turns in place) and each piece is tracked by the existing
-pure pursuit (sim.controller) to its end, precisely (tight goal tolerance). Within a piece the
+pure pursuit (sim.control.pursuit) to its end, precisely (tight goal tolerance). Within a piece the
 forward speed is capped so the robot stops on the furthest point it may enter (its *frontier*):
 the next actions whose precedences are met (the robots before it have left those locations). Waits
 at the frontier are planned standing (excused from the stuck rule) and summed per robot as waiting
@@ -18,8 +18,8 @@ from dataclasses import replace
 import numpy as np
 
 from epso.mapf.adg import ADG
-from sim.controller import Command, ControllerState, PathSet, PursuitParams, pack_paths, pursuit_step
-from sim.execution import adg_kernel as kernel
+from sim.control.pursuit import Command, ControllerState, PathSet, PursuitParams, pack_paths, pursuit_step
+import sim.execution.adg_kernel as kernel
 
 REACH_TOL_M = 0.05
 """A point counts as reached when the robot's progress is within this of it (above the pursuit's tolerance)."""

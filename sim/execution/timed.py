@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 
 from epso.mapf.adg import build_adg, compress
-from sim.controller import Command, ControllerState, PursuitParams
-from sim.execution import ExecutionContext
+from sim.control.pursuit import Command, ControllerState, PursuitParams
+from sim.execution.context import ExecutionContext
 from sim.execution.adg import AdgTracker
-from sim.timed_tracking import TimedTracker, TimingParams
+from sim.control.timed import TimedTracker, TimingParams
 
 RESAMPLE_M = 0.2
 CONTINUOUS_MARGIN_M = 0.35

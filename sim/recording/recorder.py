@@ -1,4 +1,4 @@
-"""``TrialRecorder``: a ``sim.observer.TrialObserver`` that writes a trial to a .rrd file.
+"""``TrialRecorder``: a ``sim.trial.observer.TrialObserver`` that writes a trial to a .rrd file.
 
 Per-step data goes through ``sim.recording.buffers`` (sent in blocks of ``flush_every``
 steps); only events are logged one call at a time. The file is written by ``RrdWriter``
@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
+import sim.recording.style as style
 from epso.errors import ParameterError
-from epso.scenario import Scenario, load_scenario
-from sim.recording import style
+from epso.scenario.model import Scenario, load_scenario
 from sim.recording.blueprint import DEFAULT_TRAIL_SECONDS, metric_range, trial_blueprint
 from sim.recording.buffers import RayBuffer, StepBuffer, send_rays, send_steps
 from sim.recording.names import check_recording_path, entity_name, partial_path, trial_recording_id
@@ -26,6 +26,7 @@ from sim.recording.plan import log_plan, plan_convergence
 from sim.recording.scene import log_robot_bodies, log_scene
 from sim.recording.values import named, property_values, result_dict
 from sim.recording.writer import RrdWriter
+from sim.trial.observer import TrialObserver
 
 DEFAULT_FLUSH_EVERY = 8192
 """Steps buffered before a send: ~1 MB for 3 robots, and few enough sends to stay cheap."""
@@ -37,7 +38,7 @@ METRICS = ("speed", "tracking_error", "clearance", "wheel_speed_left", "wheel_sp
 _LEVELS = {"TRACE", "DEBUG", "INFO", "WARN", "ERROR", "CRITICAL"}
 
 
-class TrialRecorder:
+class TrialRecorder(TrialObserver):
     """Records one trial to a .rrd file; a ``TrialObserver`` and a context manager.
 
     ``keep_every`` keeps every n-th step (and rays of every n-th control tick); the last step

@@ -10,17 +10,16 @@ robots in conflict.
 
 from __future__ import annotations
 
-from dataclasses import asdict, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from epso.errors import ParameterError
-from epso.scenario import Scenario
-from sim.controller import PursuitParams, pack_paths
+from epso.scenario.model import Scenario
+from sim.control.pursuit import PursuitParams
+from sim.control.tracker import Tracker, make_tracker
 from sim.execution import EXECUTIONS, ExecutionContext
-from sim.timed_tracking import TimedTracker, TimingParams
-from sim.trial.loop import Tracker
 from sim.trial.tracks import Tracks
 
 COORDINATION = ("none", "priority")
@@ -75,18 +74,14 @@ def timings(tracks: Tracks) -> list[Any] | None:
     return [r.timing for r in plan.robots]
 
 
-def make_tracker(pp: PursuitParams, tracks: Tracks, dt: float,
-                 ctx: ExecutionContext | None = None) -> tuple[Tracker | TimedTracker, dict[str, Any]]:
+def make_executor(pp: PursuitParams, tracks: Tracks, dt: float,
+                  ctx: ExecutionContext | None = None) -> tuple[Tracker, dict[str, Any]]:
     """Pure pursuit, or the executor of a timed plan (sim.execution: ``auto`` is the ADG for a grid
     plan and the clock for any other, so --coordination priority runs as before); plus its parameters."""
-    times = timings(tracks)
-    if times is None:
-        return Tracker(pp, pack_paths(tracks.paths), dt), {}
     ctx = ctx or ExecutionContext(mode="auto")
     mode = execution_mode(tracks, ctx)
-    if mode == "clock" and not ctx.delays.active and ctx.mode == "auto":
-        tp = TimingParams()
-        return TimedTracker(tp, pp, tracks.paths, times, dt), {"timing": asdict(tp)}
+    if mode is None or (mode == "clock" and not ctx.delays.active and ctx.mode == "auto"):
+        return make_tracker(pp, tracks.paths, timings(tracks), dt)
     return EXECUTIONS.get(mode)(pp, tracks, dt, replace(ctx, mode=mode))
 
 

@@ -34,6 +34,8 @@ class TrialBuffers:
 
     positions: np.ndarray  # (T, R, 2)
     cross_track: np.ndarray  # (T, R)
+    yaw: np.ndarray  # (T, R) heading, for the standard metrics' jerk (sim.trial.standard_metrics)
+    speed: np.ndarray  # (T, R) forward speed, likewise
     count: int = 0
     capacity: int = 0
     """Rows the buffers may grow to (0: as allocated)."""
@@ -43,7 +45,8 @@ class TrialBuffers:
         """Buffers for up to ``capacity`` ticks; big fleets start smaller and grow as the run goes on,
         so memory follows the ticks run, not the time limit."""
         first = capacity if capacity * n_robots <= GROW_ABOVE else max(1, GROW_ABOVE // max(n_robots, 1))
-        return cls(np.zeros((first, n_robots, 2)), np.zeros((first, n_robots)), 0, capacity)
+        return cls(np.zeros((first, n_robots, 2)), np.zeros((first, n_robots)), np.zeros((first, n_robots)),
+                   np.zeros((first, n_robots)), 0, capacity)
 
     def reserve(self, rows: int) -> None:
         """Grow (by half, up to ``capacity``) so ``rows`` rows fit."""
@@ -51,16 +54,21 @@ class TrialBuffers:
         if rows <= n or n >= self.capacity:
             return
         m = min(self.capacity, max(rows, n + n // 2))
-        pos, cross = np.zeros((m, *self.positions.shape[1:])), np.zeros((m, self.cross_track.shape[1]))
-        pos[:n], cross[:n] = self.positions, self.cross_track
-        self.positions, self.cross_track = pos, cross
+        for name in ("positions", "cross_track", "yaw", "speed"):
+            old = getattr(self, name)
+            new = np.zeros((m, *old.shape[1:]))
+            new[:n] = old
+            setattr(self, name, new)
 
-    def record(self, positions: np.ndarray, cross_track: np.ndarray) -> None:
+    def record(self, positions: np.ndarray, cross_track: np.ndarray, yaw: np.ndarray | float = 0.0,
+               speed: np.ndarray | float = 0.0) -> None:
         """Store one tick; silently keeps the last row when full."""
         self.reserve(self.count + 1)
         i = min(self.count, len(self.positions) - 1)
         self.positions[i] = positions
         self.cross_track[i] = cross_track
+        self.yaw[i] = yaw
+        self.speed[i] = speed
         self.count = i + 1
 
     def trajectory(self) -> np.ndarray:

@@ -7,7 +7,7 @@ per-tick buffers the metrics come from and the per-robot event list of the resul
 does not reach the goal are held still from the start unless the settings say drive_anyway.
 
 The per-tick bookkeeping (record the tick, progress clocks, which robots changed avoidance,
-arrived or went idle) is one compiled loop over robots (``_bookkeep``, numba); the rare
+arrived or went idle) is one compiled loop over robots (``bookkeep``, numba); the rare
 events it flags (and only those) are handled in Python.
 """
 
@@ -21,14 +21,14 @@ import numpy as np
 
 from sim.avoidance import TRACK, AvoidanceState
 from sim.backends import STATIC, Backend, Observation
-from sim.controller import ControllerState
+from sim.control.pursuit import ControllerState
 from sim.trial.metrics import TouchCounter, TrialBuffers
 from sim.trial.settings import TrialSettings
 
 Emit = Callable[[str, str], None]
 """Tell the observer about an event: (text, level)."""
 AVOIDANCE_CHANGED, ARRIVED, IDLE, ALL_DONE = 1, 2, 4, 8
-"""Flags ``_bookkeep`` returns: some robot's avoidance went on/off, a robot newly arrived, one is
+"""Flags ``bookkeep`` returns: some robot's avoidance went on/off, a robot newly arrived, one is
 idle, every robot is arrived or stuck."""
 
 
@@ -69,7 +69,7 @@ class Monitor:
         self._no_excuse = np.zeros(R, bool)
         self._active_now = np.zeros(R, bool)
         self._idle = np.zeros(R, bool)
-        """Scratch (R,) arrays ``_bookkeep`` writes: this tick's avoidance flags and idle robots."""
+        """Scratch (R,) arrays ``bookkeep`` writes: this tick's avoidance flags and idle robots."""
         self._any_stuck = bool(self.stuck.any())
         self._all_done = False
         """Every robot arrived or stuck as of the last ``update``."""
@@ -109,10 +109,11 @@ class Monitor:
         b.reserve(b.count + 1)
         row = min(b.count, len(b.positions) - 1)
         b.count = row + 1
-        flags = _bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
+        flags = bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
                           av.squeeze, speed, self._no_excuse if excused is None else excused, b.positions[row],
-                          b.cross_track[row], self.reached, self.stuck, self.best, self.last_progress_t, self.active,
-                          self._active_now, self._idle, self.settings.progress_epsilon_m, self.settings.stuck_time_s)
+                          b.cross_track[row], b.yaw[row], b.speed[row], self.reached, self.stuck, self.best,
+                          self.last_progress_t, self.active, self._active_now, self._idle,
+                          self.settings.progress_epsilon_m, self.settings.stuck_time_s)
         if not self._started:
             self._start(pose)
         if flags & AVOIDANCE_CHANGED:
@@ -200,17 +201,18 @@ class Monitor:
 
 
 @numba.njit(cache=True)
-def _bookkeep(  # noqa: PLR0913
+def bookkeep(  # noqa: PLR0913
     t, pose, cross, progress, arrived, yielding, phase, stopped, squeeze, speed, excused, pos_row, cross_row,
-    reached, stuck, best, last_t, active, active_now, idle, eps, stuck_time,
+    yaw_row, speed_row, reached, stuck, best, last_t, active, active_now, idle, eps, stuck_time,
 ):  # pragma: no cover (compiled)
-    """One tick for every robot: store its position and cross-track error in the buffers' row, move
+    """One tick for every robot: store its position, cross-track error, heading and speed in the buffers' row, move
     its best progress and last-progress time on (progress beyond ``eps``, arrived, a narrow-passage
     yielder driving out of the way, or ``excused``), and flag what Python must handle."""
     flags = ALL_DONE
     for i in range(len(progress)):
         pos_row[i, 0], pos_row[i, 1] = pose[i, 0], pose[i, 1]
         cross_row[i] = cross[i]
+        yaw_row[i], speed_row[i] = pose[i, 2], speed[i]
         active_now[i] = yielding[i] or phase[i] != TRACK or stopped[i]
         if active_now[i] != active[i]:
             flags |= AVOIDANCE_CHANGED
