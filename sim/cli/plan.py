@@ -60,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
         _print_summary(result, plot, record)
     missed = [r.name for r in result.robots if not r.reached_goal]
     if missed:
-        print(f"plan does not reach the goal: {', '.join(missed)}", file=sys.stderr)
+        more = f" and {len(missed) - 20} more" if len(missed) > 20 else ""
+        print(f"plan does not reach the goal: {', '.join(missed[:20])}{more}", file=sys.stderr)
         return EXIT_FAILURE
     return EXIT_OK
 
