@@ -56,10 +56,16 @@ def _robot(monitor: Monitor, i: int, pose: np.ndarray, path_ends: np.ndarray, dr
     return "timeout", f"still driving at the time limit ({s.time_limit_s:g} s), {off:.2f} m from its goal"
 
 
+MESSAGE_ROBOTS = 16
+"""The trial message names at most this many failing robots (then a count)."""
+
+
 def trial_outcome(monitor: Monitor, robots: list[tuple[str, str]]) -> tuple[str, str]:
     """(status, message): the first rule that matches; the message names every robot that failed."""
     names = monitor.names
     failing = [f"{names[i]} {st}: {why}" for i, (st, why) in enumerate(robots) if st != "success"]
+    if len(failing) > MESSAGE_ROBOTS:  # a fleet: the first ones and a count
+        failing = [*failing[:MESSAGE_ROBOTS], f"and {len(failing) - MESSAGE_ROBOTS} more robot(s) did not succeed"]
     if monitor.failure:
         return "unstable", "; ".join([monitor.failure, *failing])
     statuses = {st for st, _ in robots}
