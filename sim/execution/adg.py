@@ -28,8 +28,11 @@ BRAKE_MPS2 = 1.0
 
 
 def tight_pursuit(pp: PursuitParams) -> PursuitParams:
-    """Pursuit for cell-to-cell driving: stop within 2.5 cm, align within 3 degrees before driving."""
-    return replace(pp, goal_tolerance=0.025, rotate_exit_rad=0.05, approach_distance=0.5, min_approach_speed=0.08)
+    """Pursuit for cell-to-cell driving: stop within 2.5 cm; turn in place whenever the path lies more than
+    7 degrees off the heading (an arc to join it would cut into a one-cell aisle's shelves) and align
+    within 3 degrees before driving."""
+    return replace(pp, goal_tolerance=0.025, rotate_enter_rad=0.12, rotate_exit_rad=0.05, approach_distance=0.5,
+                   min_approach_speed=0.08)
 
 
 def piece_cuts(points: np.ndarray, turn_deg: float) -> list[int]:
