@@ -13,7 +13,7 @@ from epso.errors import InputError
 from epso.mapf import build_adg, check_grid_plan, first_conflict, grid_of, merge_boxes, parse_map, parse_smart
 from epso.mapf.adg import ADG, check_acyclic
 from epso.mapf.movingai import movingai_scenario, parse_scen
-from epso.mapf.plans import GridPlan, grid_plan_to_plan, read_plan_file
+from epso.mapf.plans import GridPlan, read_plan_file
 from epso.scenario import load_scenario
 
 DATA = Path(__file__).parent / "data" / "movingai"
@@ -184,7 +184,8 @@ def test_pibt_and_lacam_conflict_free(tmp_path: Path, planner: str) -> None:
     grid = grid_of(sc)
     cells = GridPlan(tuple(tuple(grid.cell_of(tuple(q)) for q in r.path) for r in p.robots))
     assert first_conflict(cells) is None
-    assert all(c[0] == grid.cell_of(r.start) and c[-1] == grid.cell_of(r.goal) for c, r in zip(cells.cells, sc.robots))
+    for c, r in zip(cells.cells, sc.robots, strict=True):
+        assert c[0] == grid.cell_of(r.start) and c[-1] == grid.cell_of(r.goal)
 
 
 def test_cli_trial_plan_file(tmp_path: Path) -> None:

@@ -77,7 +77,7 @@ def build_adg(paths: Sequence[np.ndarray], timings: Sequence[Sequence[float]], r
     first = (arr[a] < arr[b]) | ((arr[a] == arr[b]) & (owner[a] < owner[b]))
     early, late = np.where(first, a, b), np.where(first, b, a)
     latest: dict[tuple[int, int], dict[int, int]] = {}
-    for e, l in zip(early.tolist(), late.tolist()):
+    for e, l in zip(early.tolist(), late.tolist(), strict=True):
         i, k, j, m = int(owner[e]), int(index[e]), int(owner[l]), int(index[l])
         if not np.isfinite(dep[e]):
             raise InputError(f"plan: agent {names[j]} reaches {tuple(np.round(pts[l], 3))} at t={arr[l]:g} after "

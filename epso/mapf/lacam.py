@@ -20,7 +20,7 @@ from epso.errors import ParameterError
 from epso.mapf.grid import DEFAULT_CELL_M, grid_of
 from epso.mapf.pibt import NIL, Pibt
 from epso.mapf.plans import STEP_S, GridPlan, first_conflict, grid_plan_to_plan
-from epso.mapf.prioritized import INF, unplanned, with_cell, distances, neighbours
+from epso.mapf.prioritized import INF, distances, neighbours, unplanned, with_cell
 from epso.params import param
 from epso.planners.registry import Planner, PlannerOutput, register_planner
 from epso.scenario import Scenario

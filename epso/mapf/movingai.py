@@ -18,7 +18,7 @@ import numpy as np
 
 from epso.errors import InputError
 from epso.mapf.grid import GRID_KEY, Cell
-from epso.scenario import MAX_ROBOTS, Box, RobotConfig, RobotSpec, Scenario, World, scenario_from_dict
+from epso.scenario import MAX_ROBOTS, RobotConfig, Scenario, scenario_from_dict
 
 PASSABLE = frozenset(".GS")
 BLOCKED = frozenset("@OTW")
@@ -162,7 +162,8 @@ def movingai_scenario(map_path: Path, scen_path: Path | None, agents: int | None
                        + (f", first {n} tasks of {scen_path.name}" if scen_path else ""),
         "world": {"width": W * cell, "height": H * cell, "walls": False},
         "obstacles": boxes,
-        "robots": [{"name": f"a{i}", "start": centre(t.start), "goal": centre(t.goal)} for i, t in enumerate(tasks[:n])],
+        "robots": [{"name": f"a{i}", "start": centre(t.start), "goal": centre(t.goal)}
+                   for i, t in enumerate(tasks[:n])],
         "planner": {GRID_KEY: float(cell)},
     }
     if robot != RobotConfig():

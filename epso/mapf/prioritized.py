@@ -8,8 +8,8 @@ before it reserved: no vertex conflict, no swap, and no one through a finished r
 may only stop for good at its goal once no earlier robot passes there later. When a robot finds no
 path within the expansion budget, planning restarts with that robot first (and, every fifth
 restart, the others in a seeded shuffle; at most ``restarts`` times). The first order plans robots
-that start in a corridor first and robots whose goal is in one last. The plan is timed at ``step_s`` per step and executed by the trial
-(``--execution adg`` by default). Pure Python and numpy; no MuJoCo.
+that start in a corridor first and robots whose goal is in one last. The plan is timed at ``step_s``
+per step and executed by the trial (``--execution adg`` by default). Pure Python and numpy; no MuJoCo.
 """
 
 from __future__ import annotations

@@ -34,8 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Check the output, import, write atomically (temp file, fsync, rename), summarise."""
     from epso.mapf.movingai import movingai_scenario
-    from epso.scenario import scenario_summary
-    from epso.scenario import dump_scenario
+    from epso.scenario import dump_scenario, scenario_summary
 
     out = check_output_file(args.out, "-o", (".yaml", ".yml"))
     scen = Path(args.scen) if args.scen else None

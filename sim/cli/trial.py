@@ -46,7 +46,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="MuJoCo step in seconds, at most 0.005 (default: the documented step, "
                    "docs/trials.md \"Timestep\")")
     p.add_argument("--avoidance", default=None, metavar="MODE",
-                   help="yield (the default; none for a MAPF plan: --plan-file or a mapf- planner), thesis, none or orca ("
+                   help="yield (the default; none for a MAPF plan: --plan-file or a mapf- planner), thesis, "
+                   "none or orca ("
                    "thesis: random turn, thesis 3.3.2; orca: optimal reciprocal collision avoidance); "
                    "any registered with sim.avoidance.register_avoidance (the registry is not imported "
                    "for --help: start-up stays light)")

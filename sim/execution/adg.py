@@ -17,9 +17,9 @@ from dataclasses import replace
 
 import numpy as np
 
+import sim.execution.adg_kernel as kernel
 from epso.mapf.adg import ADG
 from sim.control.pursuit import Command, ControllerState, PathSet, PursuitParams, pack_paths, pursuit_step
-import sim.execution.adg_kernel as kernel
 
 REACH_TOL_M = 0.05
 """A point counts as reached when the robot's progress is within this of it (above the pursuit's tolerance)."""
@@ -53,7 +53,8 @@ class AdgTracker:
     """The trial loop's tracking stage (``tracker(pose, speed, offset)``, ``state``, ``excused()``)
     driving every robot through the ADG; ``stall_s`` per ADG node (0: no stall)."""
 
-    def __init__(self, pursuit: PursuitParams, adg: ADG, dt: float, stall_s: np.ndarray, turn_deg: float = 30.0) -> None:
+    def __init__(self, pursuit: PursuitParams, adg: ADG, dt: float, stall_s: np.ndarray,
+                 turn_deg: float = 30.0) -> None:
         self.pursuit, self.adg, self.dt, self.ticks = tight_pursuit(pursuit), adg, dt, 0
         self.offset, self.ptr, self.dep_robot, self.dep_point = adg.csr()
         self.stall_s = np.ascontiguousarray(stall_s, dtype=float)

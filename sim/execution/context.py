@@ -39,7 +39,8 @@ def parse_delays(text: str | None) -> Delays:
     try:
         p, s = (float(v) for v in str(text).split(","))
     except ValueError:
-        raise ParameterError(f"--delays: expected P,S (a probability and seconds, e.g. 0.05,3) (got {text!r})") from None
+        raise ParameterError(f"--delays: expected P,S (a probability and seconds, e.g. 0.05,3) (got {text!r})"
+                             ) from None
     if not (0.0 <= p <= 1.0) or not (0.0 <= s <= 600.0):
         raise ParameterError(f"--delays: P must be 0..1 and S 0..600 s (got {text!r})")
     return Delays(p, s)

@@ -17,9 +17,9 @@ import numpy as np
 
 from epso.mapf.adg import build_adg, compress
 from sim.control.pursuit import Command, ControllerState, PursuitParams
-from sim.execution.context import ExecutionContext
-from sim.execution.adg import AdgTracker
 from sim.control.timed import TimedTracker, TimingParams
+from sim.execution.adg import AdgTracker
+from sim.execution.context import ExecutionContext
 
 RESAMPLE_M = 0.2
 CONTINUOUS_MARGIN_M = 0.35

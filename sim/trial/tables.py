@@ -6,7 +6,6 @@ from collections.abc import Sequence
 
 from sim.trial.result import TrialResult
 
-
 TABLE_ROBOTS = 16
 """Beyond this many robots the table summarises the fleet instead of listing every robot."""
 
