@@ -28,12 +28,14 @@ from epso.planners.registry import (
     register_planner,
 )
 from epso.planners.result import SCHEMA, Plan, RobotPlan, measure_robot
-import epso.mapf.lacam  # noqa: F401, E402  (registers mapf-lacam; after the registry)
-import epso.mapf.pibt  # noqa: F401, E402  (registers mapf-pibt; after the registry)
-import epso.mapf.prioritized  # noqa: F401, E402  (registers mapf-prioritized; after the registry)
 
 __all__ = [
     "PLANNERS", "SCHEMA", "MapCache", "Plan", "Planner", "PlannerOutput", "RobotPlan", "get_planner", "map_cache",
     "measure_robot", "plan", "planner_names", "planner_spec", "register_planner", "resolve_params",
     "validate_planner_block",
 ]  # fmt: skip
+
+# The MAPF planners register after the others (registration order is the listing order).
+import epso.mapf.lacam  # noqa: F401, E402  (registers mapf-lacam; after the registry)
+import epso.mapf.pibt  # noqa: F401, E402  (registers mapf-pibt; after the registry)
+import epso.mapf.prioritized  # noqa: F401, E402  (registers mapf-prioritized; after the registry)
