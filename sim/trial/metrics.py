@@ -138,7 +138,7 @@ def tracking_errors(cross_track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.sqrt(np.mean(cross_track**2, axis=0)), cross_track.max(axis=0)
 
 
-CHUNK_ELEMENTS = 4_000_000
+CHUNK_ELEMENTS = 1_000_000
 """Work arrays of the distance metrics hold at most about this many floats (memory linear in ticks x robots)."""
 
 

@@ -85,11 +85,26 @@ def standard_metrics(  # noqa: PLR0913
         barn = np.where(success & np.isfinite(at), ot / np.clip(at, BARN_LOW * ot, BARN_HIGH * ot), 0.0)
     jl, ja = nm.integrated_jerk(speed, yaw, dt)
     vel = nm.velocities(pos, dt) if n else pos
-    ttc = nm.min_ttc(pos, vel, pos, vel, np.full(R, 2 * radius), same=True)
-    if R > 1 and n:
-        gaps = np.linalg.norm(pos[:, :, None, :] - pos[:, None, :, :], axis=3) - 2 * radius
-        gaps[:, np.arange(R), np.arange(R)] = np.inf
-        near = nm.time_near(gaps, dt, PROXIMITY_GAP_M)
-    else:
-        near = np.zeros(R)
+    ttc, near = _pairwise(pos, vel, radius, dt)
     return StandardMetrics(opt, spl, barn, jl, ja, ttc, near)
+
+
+PAIR_CHUNK = 1_000_000
+"""Robot pairs x ticks per chunk of the pairwise metrics: memory stays linear in ticks x robots."""
+
+
+def _pairwise(pos: np.ndarray, vel: np.ndarray, radius: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Least time-to-collision and time near another robot (R,), over chunks of ticks (a min and a sum
+    over time, so the chunks give the whole run's values)."""
+    n, R = pos.shape[0], pos.shape[1]
+    ttc = nm.min_ttc(pos[:0], vel[:0], pos[:0], vel[:0], np.full(R, 2 * radius), same=True)
+    near = np.zeros(R)
+    step = max(1, PAIR_CHUNK // max(R * R, 1))
+    for a in range(0, n, step):
+        p, v = pos[a:a + step], vel[a:a + step]
+        ttc = np.minimum(ttc, nm.min_ttc(p, v, p, v, np.full(R, 2 * radius), same=True))
+        if R > 1:
+            gaps = np.linalg.norm(p[:, :, None, :] - p[:, None, :, :], axis=3) - 2 * radius
+            gaps[:, np.arange(R), np.arange(R)] = np.inf
+            near += nm.time_near(gaps, dt, PROXIMITY_GAP_M)
+    return ttc, near
