@@ -2,15 +2,15 @@
 
 Every thesis map x planner x seed 0-2 x dynamics x avoidance mode, plus the hidden-style
 cases of tests/test_trial.py (head-on swap, x-crossing, wall drive, injected NaN, timeout).
-A case's golden is its result JSON with ``wall_time_s``, ``planning_time_s`` and the
+A case's golden is its result JSON with ``wall_time_s``, ``planning_time_s``, ``setup_time_s`` and the
 ``versions`` block removed, written compactly (no spaces) in the result's own key order.
 
 ``compare`` is how a golden is judged (docs/design.md "Goldens"): strings, booleans, integers
 (statuses, reasons, event kinds, contact and turn counts) and the JSON's shape exactly; floats
 within what the physics allows across dependency versions (relative ``KINEMATIC_RTOL`` for the
-twin, ``MUJOCO_RTOL`` under MuJoCo, never looser than that absolute below 1); the CHAOTIC cases
-(robots pushing each other for a minute, where an ulp grows into seconds) compare only the
-statuses and each robot's first contact (time and place). ``exact=True`` is byte identity, for
+twin, ``MUJOCO_RTOL`` under MuJoCo, never looser than that absolute below 1); the chaotic cases
+(``is_chaotic``: MuJoCo cases where two robots touched and push each other, where an ulp grows into
+seconds) compare only the statuses and each robot's first contact (time and place). ``exact=True`` is byte identity, for
 refactors that promise it (``pytest --exact-goldens`` or ``EPSO_EXACT_GOLDENS=1``).
 """
 
@@ -33,7 +33,7 @@ PLANNERS = ("mpso", "epso", "epso-safe")
 SEEDS = (0, 1, 2)
 DYNAMICS = ("mujoco", "kinematic")
 AVOIDANCE = ("yield", "thesis", "none")
-TIMINGS = ("wall_time_s", "planning_time_s")
+TIMINGS = ("wall_time_s", "planning_time_s", "setup_time_s")
 UNSTABLE = (*TIMINGS, "versions")
 """Keys dropped from a golden: timings, and the dependency versions (they name the machine's set)."""
 KINEMATIC_RTOL = 1e-8
@@ -43,16 +43,14 @@ MUJOCO_RTOL = 1e-6
 """Non-chaotic MuJoCo cases moved by up to 6.8e-7 relative (mujoco 4.2.0 against the previous set)."""
 ROUNDED_QUANTUM = 1e-4
 """Trajectory points and event places are rounded to 4 decimals: a tiny move can flip the last digit."""
-CHAOTIC: frozenset[str] = frozenset({
-    "case-head-on-swap-none",
-    "thesis-env2-epso-s0-mujoco-none", "thesis-env2-epso-s0-mujoco-thesis", "thesis-env2-epso-s1-mujoco-none",
-    "thesis-env2-mpso-s1-mujoco-none", "thesis-env2-mpso-s1-mujoco-thesis",
-    "thesis-env3-epso-s0-mujoco-thesis", "thesis-env3-mpso-s0-mujoco-none", "thesis-env3-mpso-s0-mujoco-thesis",
-})
-"""MuJoCo cases where robots push each other after a first robot contact (no avoidance, or the
-thesis' reactive mode) and ulps grow chaotically: the regeneration against mujoco 4.2.0 moved them
-by 3.9e-4 to 2e-2 relative or changed their later event lists (statuses and first contacts held).
-They compare statuses and each robot's first contact only; tests check each has a robot contact."""
+def is_chaotic(golden: dict) -> bool:
+    """A MuJoCo golden in which two robots touched: after a robot-robot contact the robots push each
+    other (no avoidance, or the thesis' reactive mode) and ulps grow chaotically, so such a case
+    compares only statuses and each robot's first contact. Measured when the goldens were regenerated
+    for mujoco 4.2.0: the 9 cases that moved beyond MUJOCO_RTOL (3.9e-4 to 2e-2 relative, or later
+    events changed) are all such cases; the 6 other such cases moved less that time. A regression
+    that adds a contact still fails (the golden has none), and one that removes it changes a status."""
+    return golden.get("dynamics") == "mujoco" and any(r.get("robot_contacts", 0) > 0 for r in golden["robots"])
 
 EASY = {
     "name": "easy",
@@ -211,7 +209,7 @@ def compare(case: Case, expected: str, got: str, *, exact: bool = False) -> list
     if exact:
         return ["not byte-identical (exact mode)"]
     old, new = json.loads(expected), json.loads(got)
-    if case.name in CHAOTIC:
+    if is_chaotic(old):
         return _compare_chaotic(_outline(old), _outline(new))
     rtol = KINEMATIC_RTOL if dict(case.kwargs).get("dynamics") == "kinematic" else MUJOCO_RTOL
     return _compare_values(old, new, rtol, "")

@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from golden_results import CHAOTIC, all_cases, compare, run_case
+from golden_results import all_cases, compare, is_chaotic, run_case
 
 CASES = all_cases()
 
@@ -39,11 +39,9 @@ def test_the_golden_set_covers_every_combination():
     fast = [c for c in CASES if not c.slow and isinstance(c.scenario, str)]
     assert len(fast) == 9 + 9
     assert {dict(c.kwargs)["avoidance"] for c in fast} == {"yield", "thesis", "none"}
-    assert CHAOTIC <= names, "every chaotic case is a golden case"
-    for c in CASES:
-        if c.name in CHAOTIC:  # only pushing robots may be compared loosely
-            d = json.loads(c.path.read_text())
-            assert d["dynamics"] == "mujoco" and any(r["robot_contacts"] > 0 for r in d["robots"]), c.name
+    chaotic = [c.name for c in CASES if is_chaotic(json.loads(c.path.read_text()))]
+    assert "case-head-on-swap-none" in chaotic and not any("kinematic" in n for n in chaotic)
+    assert len(chaotic) <= len(CASES) // 4, chaotic  # loose comparison stays the exception
     for c in CASES:
         assert c.path.is_file(), c.name
 
@@ -86,7 +84,7 @@ def test_a_status_change_or_a_real_numeric_change_fails_both_modes(name):
 
 
 def test_a_chaotic_case_still_fails_on_its_status_and_first_contact():
-    case = next(c for c in CASES if c.name == sorted(CHAOTIC)[0])
+    case = next(c for c in CASES if is_chaotic(json.loads(c.path.read_text())))
     golden = case.path.read_text()
 
     def later_first_contact(d):

@@ -8,7 +8,6 @@ prioritized.py (the planner). Imports numpy, scipy and epso; never mujoco or sim
 
 from __future__ import annotations
 
-import epso.planners  # noqa: F401  (first: it registers mapf-prioritized, which imports this package's modules)
 from epso.mapf.adg import ADG, build_adg, check_acyclic
 from epso.mapf.grid import GRID_KEY, Grid, grid_of
 from epso.mapf.movingai import merge_boxes, movingai_scenario, parse_map, parse_scen

@@ -22,7 +22,7 @@ from epso.mapf.pibt import NIL, Pibt
 from epso.mapf.plans import STEP_S, GridPlan, first_conflict, grid_plan_to_plan
 from epso.mapf.prioritized import INF, distances, neighbours, unplanned, with_cell
 from epso.params import param
-from epso.planners.registry import Planner, PlannerOutput, register_planner
+from epso.planners.registry import Planner, PlannerOutput
 from epso.scenario import Scenario
 
 
@@ -137,9 +137,10 @@ def run_lacam(nbr: list[list[int]], starts: list[int], goals: list[int], max_nod
     return None
 
 
-@register_planner("mapf-lacam")
 class LacamPlanner(Planner):
     """LaCAM on the scenario's grid (module docstring)."""
+
+    name = "mapf-lacam"  # registered lazily in epso.planners (no package import cycle)
 
     description = "MAPF: LaCAM, PIBT under lazily added constraints (Okumura 2023), timed, run with the ADG"
     Config = LacamConfig

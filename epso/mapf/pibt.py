@@ -21,7 +21,7 @@ from epso.mapf.grid import DEFAULT_CELL_M, grid_of
 from epso.mapf.plans import STEP_S, GridPlan, first_conflict, grid_plan_to_plan
 from epso.mapf.prioritized import INF, distances, neighbours, unplanned, with_cell
 from epso.params import param
-from epso.planners.registry import Planner, PlannerOutput, register_planner
+from epso.planners.registry import Planner, PlannerOutput
 from epso.scenario import Scenario
 
 NIL = -1
@@ -102,9 +102,10 @@ def run_pibt(nbr: list[list[int]], starts: list[int], goals: list[int], max_step
     return configs, False
 
 
-@register_planner("mapf-pibt")
 class PibtPlanner(Planner):
     """PIBT on the scenario's grid (module docstring)."""
+
+    name = "mapf-pibt"  # registered lazily in epso.planners (no package import cycle)
 
     description = "MAPF: PIBT, priority inheritance with backtracking (Okumura et al. 2022), timed, run with the ADG"
     Config = PibtConfig

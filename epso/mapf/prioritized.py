@@ -24,7 +24,7 @@ from epso.errors import ParameterError
 from epso.mapf.grid import DEFAULT_CELL_M, Grid, grid_of
 from epso.mapf.plans import STEP_S, GridPlan, first_conflict, grid_plan_to_plan
 from epso.params import param
-from epso.planners.registry import Planner, PlannerOutput, register_planner
+from epso.planners.registry import Planner, PlannerOutput
 from epso.planners.result import RobotPlan
 from epso.scenario import Scenario
 
@@ -150,9 +150,10 @@ def plan_prioritized(grid: Grid, starts: list[int], goals: list[int], order: lis
     return paths, -1
 
 
-@register_planner("mapf-prioritized")
 class Prioritized(Planner):
     """Prioritized planning with space-time A* on the scenario's grid (module docstring)."""
+
+    name = "mapf-prioritized"  # registered lazily in epso.planners (no package import cycle)
 
     description = "MAPF: prioritized space-time A* on the grid (Silver 2005), timed, executed with the ADG"
     Config = PrioritizedConfig

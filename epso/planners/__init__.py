@@ -35,7 +35,7 @@ __all__ = [
     "validate_planner_block",
 ]  # fmt: skip
 
-# The MAPF planners register after the others (registration order is the listing order).
-import epso.mapf.lacam  # noqa: F401, E402  (registers mapf-lacam; after the registry)
-import epso.mapf.pibt  # noqa: F401, E402  (registers mapf-pibt; after the registry)
-import epso.mapf.prioritized  # noqa: F401, E402  (registers mapf-prioritized; after the registry)
+# The MAPF planners (epso.mapf), lazily: listed after the others, imported on first use.
+PLANNERS.register("mapf-prioritized", "epso.mapf.prioritized:Prioritized")
+PLANNERS.register("mapf-pibt", "epso.mapf.pibt:PibtPlanner")
+PLANNERS.register("mapf-lacam", "epso.mapf.lacam:LacamPlanner")

@@ -18,26 +18,26 @@ from sim.report.thesis import EXECUTION_TIME
 
 METHODS = """\
 - **Rates**: success = every robot of the trial succeeded (trial status `success`; in the planned
-  layer: every robot's plan is collision-free and reaches the goal). Reach = a robot arrived
-  (planned layer: its plan counts). Intervals are Wilson score 95% intervals (scipy `binomtest`).
+  layer: every robot's plan is collision-free and reaches the goal). Reach = a robot arrived clean
+  (`reached_clean`: at its goal without a shelf or robot contact; those that touched are counted
+  apart) or, in the planned layer, its plan counts. Intervals are Wilson score 95% intervals.
 - **Metrics**: mean, sample std (ddof = 1) and the t-based 95% interval of the mean, with n.
-  Driven length, travel time, driven turn points and energy count only robots that arrived; planned
-  metrics count only plans that are collision-free and reach the goal. The rest are counted in the
-  outcome table's "not counted" column. A spread of exactly zero over two or more seeds is flagged:
-  there the seeds are not replicates (the planner is deterministic on that map); use generated
-  scenario families (a sweep's `family:` scenarios) for real replicates.
-- **Claims**: one-sided tests of "candidate better than baseline". Paired t-test on the replicates
-  both planners share (same scenario, floor seed, seed and robot; epso reuses mpso's waypoints for a
-  seed) when there are at least two, else Welch's t-test; both p-values are shown. A difference with
-  no spread at all is exact (`exact`). Holm's correction runs across the claim file within each layer.
-  The improvement is baseline − candidate for `lower` claims (candidate − baseline for `higher`), with
-  its 95% interval. The margin is the claim's equivalence margin (default 1% of the baseline mean for
-  lengths and times, 1 turn point).
-- **Verdicts**, first rule that applies: *undefined* when the candidate reaches the goal less often
-  than the baseline; *inconclusive* when there is too little data to test; *holds* when significant
-  after Holm and the improvement exceeds the margin, *trivial* when significant but within it;
-  *trivial* when the whole 95% interval lies within ± margin; *does not hold* when the candidate is
-  significantly worse (Holm) by more than the margin (*trivial* if within it); else *inconclusive*.
+  Driven length, travel time, driven turn points and energy count only robots that arrived clean;
+  planned metrics count only plans that are collision-free and reach the goal. The rest are counted
+  in the outcome table's "not counted" column. A spread of exactly zero over two or more seeds is
+  flagged: there the seeds are not replicates; use generated scenario families for real replicates.
+- **Claims**: the improvement Δ (baseline − candidate for `lower` claims) from a paired t-test on
+  the replicates both planners share, else Welch's; tested against the claim's declared margin δ:
+  superiority H0: Δ ≤ δ, equivalence (TOST) within ±δ, inferiority H0: Δ ≥ −δ. One analysis (a
+  reading of the thesis' unstated term × a design × block) is one family: Holm across all its claims,
+  layers and groups, for each kind of test. Trend claims test an OLS effect over a swept parameter;
+  safety claims a pooled contact rate.
+- **Verdicts**, first rule that applies: *undefined* when the candidate reaches the goal less often;
+  *by construction* where the claim declares geometry decides under this design; *inconclusive*
+  without a test; *holds* when superiority by the margin is shown after Holm (the one-sided bound
+  clears δ, not 0); *trivial* when equivalence is shown; *does not hold* when inferiority beyond δ
+  is shown; else *inconclusive*. Per claim, the overall verdict is the intersection-union test over
+  every cell of a block (docs/report.md "Verdicts").
 """
 
 
@@ -120,6 +120,12 @@ def _claims(d: ReportData) -> list[str]:
     if not d.claim_tests:
         return out + ["No claim could be tested: the store has no cells in which both planners of a claim ran.", ""]
     out += [table(tables.verdict_counts(d.claim_tests)), ""]
+    out += ["### Overall verdict per claim (intersection-union over every layer, map and robot)", "",
+            "A claim stated for every robot on every map holds overall only if it holds in every cell; each "
+            "column is one analysis (a reading of the thesis' unstated fitness term and a design: `shared` "
+            "epso smooths mpso's waypoints of the same seed, `independent` each planner runs its own swarm). "
+            "The last column says whether the conclusion survives the choice of reading and design.", "",
+            table(tables.overall_table(d.claim_tests)), ""]
     for layer in LAYERS:
         t = tables.verdict_table(d.claim_tests, layer)
         if t[1]:
@@ -130,9 +136,11 @@ def _claims(d: ReportData) -> list[str]:
 def _thesis(d: ReportData) -> list[str]:
     """Our means beside the thesis', and the tests on the thesis' own runs."""
     out = ["## Against the thesis", "",
-           f"The thesis' time column is its {EXECUTION_TIME}. It is set beside two quantities of ours "
-           "that it mixes: travel time (`time_to_goal_s`, simulated motion) and planning time "
-           "(`planning_time_s`, computation); neither is the same quantity, so their ratios are labelled.", ""]
+           f"The thesis' time column is its {EXECUTION_TIME}. Its closest analogue here is "
+           "computation + travel (the plan's `planning_time_s` plus the robot's simulated `time_to_goal_s`), "
+           "set beside it first; travel time and planning time follow apart. None of them is the thesis' "
+           "quantity (its MATLAB wall time also paid the animation), so the ratios are labelled, and travel "
+           "time is never called execution time.", ""]
     if d.side:
         out += ["### Our means beside Tables 4.6, 4.9 and 4.12", "", table(tables.side_table(d.side)), ""]
     else:
@@ -171,7 +179,8 @@ CAPTIONS = {
     "errorbars-travel-time": "Travel time (simulated) of robots that arrived, mean ± 1 std "
                              "(the motion part of the thesis' 'execution time', Figure 4.20).",
     "success-rates": "Success rate per scenario, planner and layer, Wilson 95% interval.",
-    "convergence": "Total best fitness (robots summed) per PSO step, mean over seeds; thesis start/end as markers.",
+    "convergence": "Total best fitness (robots summed) per PSO step, mean over seeds, left axis; the sampling "
+                   "planners' path cost on their own right axis (not a fitness); thesis start/end as markers.",
     "overlay": "Planned (dashed) vs driven (solid) paths, lowest seed per planner, MuJoCo where stored.",
 }
 

@@ -17,6 +17,7 @@ Each config has three parts: the swarm (epso.planners.pso.swarm.SwarmParams), th
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -64,6 +65,15 @@ class PsoPlanner(Planner):
         rank = {k: i for i, k in enumerate(PARAMETER_ORDER)}
         return dict(sorted(d.items(), key=lambda kv: rank.get(kv[0], len(rank))))
 
+    def prepare_map(self, scenario: Scenario) -> None:
+        """The map's distance field (and, for a geodesic fitness, each robot's geodesic field)."""
+        sw = self.config.swarm
+        cache = map_cache(scenario, sw.resolution_m)
+        if sw.geodesic:
+            radius = scenario.robot.radius + 0.5 * sw.resolution_m
+            for r in scenario.robots:
+                _robot_field(cache, radius, sw, tuple(r.start), tuple(r.goal))
+
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         c: PsoConfig = self.config
         sw = c.swarm
@@ -71,7 +81,7 @@ class PsoPlanner(Planner):
         radius = scenario.robot.radius + 0.5 * sw.resolution_m  # the field is accurate to about half a cell
         starts = np.array([r.start for r in scenario.robots], dtype=float)
         goals = np.array([r.goal for r in scenario.robots], dtype=float)
-        rng = np.random.default_rng(seed)
+        rng = np.random.default_rng(seed if sw.swarm_stream == "shared" else [seed, zlib.crc32(self.name.encode())])
         distance: DistanceFn | None = None
         seed_fn: SeedFn | None = None
         if sw.geodesic:
