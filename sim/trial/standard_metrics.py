@@ -76,7 +76,6 @@ def standard_metrics(  # noqa: PLR0913
     """Every standard metric of one trial from the monitor's buffers (positions, yaw, speed per tick)."""
     n = buffers.count
     pos, yaw, speed = buffers.positions[:n], buffers.yaw[:n], buffers.speed[:n]
-    R = pos.shape[1]
     opt = optimal_lengths(scenario, radius)
     spl = nm.spl(success, opt, executed_length)
     ot = opt / max_speed
