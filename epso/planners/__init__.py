@@ -34,3 +34,8 @@ __all__ = [
     "measure_robot", "plan", "planner_names", "planner_spec", "register_planner", "resolve_params",
     "validate_planner_block",
 ]  # fmt: skip
+
+# The MAPF planners (epso.mapf), lazily: listed after the others, imported on first use.
+PLANNERS.register("mapf-prioritized", "epso.mapf.prioritized:Prioritized")
+PLANNERS.register("mapf-pibt", "epso.mapf.pibt:PibtPlanner")
+PLANNERS.register("mapf-lacam", "epso.mapf.lacam:LacamPlanner")

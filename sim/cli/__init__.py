@@ -34,12 +34,14 @@ from epso.registry import Registry
 from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
 COMMANDS = ["scenarios", "validate", "plan", "scene", "render", "trial", "generate", "sweep", "results", "reproduce",
-            "report", "bench", "export"]  # fmt: skip
+            "report", "bench", "export", "import"]  # fmt: skip
 """The commands in --help order; each is the module ``sim.cli.<name>`` with ``register(sub)`` and ``run(args)``."""
 COMMAND_MODULES: Registry[Any] = Registry("command")
 """The command registry: each name a lazy ``"sim.cli.<name>:"`` entry, imported only when that command is built."""
+MODULES = {"import": "import_cmd"}
+"""Commands whose module is not named after them (``import`` is a Python keyword)."""
 for _name in COMMANDS:
-    COMMAND_MODULES.register(_name, f"sim.cli.{_name}:")
+    COMMAND_MODULES.register(_name, f"sim.cli.{MODULES.get(_name, _name)}:")
 
 
 class Terminated(KeyboardInterrupt):

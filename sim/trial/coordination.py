@@ -17,6 +17,9 @@ import numpy as np
 
 from epso.errors import ParameterError
 from epso.scenario.model import Scenario
+from sim.control.pursuit import PursuitParams
+from sim.control.tracker import Tracker, make_tracker
+from sim.execution import EXECUTIONS, ExecutionContext
 from sim.trial.tracks import Tracks
 
 COORDINATION = ("none", "priority")
@@ -71,9 +74,39 @@ def timings(tracks: Tracks) -> list[Any] | None:
     return [r.timing for r in plan.robots]
 
 
+def make_executor(pp: PursuitParams, tracks: Tracks, dt: float,
+                  ctx: ExecutionContext | None = None) -> tuple[Tracker, dict[str, Any]]:
+    """Pure pursuit, or the executor of a timed plan (sim.execution: ``auto`` is the ADG for a grid
+    plan and the clock for any other, so --coordination priority runs as before); plus its parameters."""
+    ctx = ctx or ExecutionContext(mode="auto")
+    mode = execution_mode(tracks, ctx)
+    if mode is None or (mode == "clock" and not ctx.delays.active and ctx.mode == "auto"):
+        return make_tracker(pp, tracks.paths, timings(tracks), dt)
+    return EXECUTIONS.get(mode)(pp, tracks, dt, replace(ctx, mode=mode))
+
+
+def execution_mode(tracks: Tracks, ctx: ExecutionContext) -> str | None:
+    """The executor a trial's plan runs with: None for an untimed plan; ``auto`` is adg for a grid plan."""
+    if timings(tracks) is None:
+        return None
+    if ctx.mode != "auto":
+        return ctx.mode
+    return "adg" if tracks.plan.parameters.get("step_s") is not None else "clock"
+
+
 def timed_time_limit(tracks: Tracks, default: float) -> float:
-    """A time limit that leaves a timed plan room: at least 1.5 x its makespan + 20 s."""
+    """A time limit that leaves a timed plan room: at least 1.5 x its makespan + 20 s; a grid plan
+    (its steps are cells, each a stop, a turn in place and a drive) also GRID_STEP_S per step + 60 s."""
     times = timings(tracks)
     if times is None:
         return default
-    return max(default, 1.5 * max(float(t[-1]) for t in times) + 20.0)
+    limit = max(default, 1.5 * max(float(t[-1]) for t in times) + 20.0)
+    step = tracks.plan.parameters.get("step_s")
+    if step is not None:
+        steps = max(len(t) for t in times)
+        limit = max(limit, GRID_STEP_S * steps + 60.0)
+    return limit
+
+
+GRID_STEP_S = 5.0
+"""Sim seconds allowed per grid-plan step (a 1 m cell driven from a stop plus a quarter turn: ~3.5 s)."""

@@ -121,6 +121,8 @@ class TrialResult:
     """The plan's one-time map set-up (grids, distance fields), reported apart from ``planning_time_s``."""
     versions: dict[str, str] | None = None
     """The dependency versions the result was made with (None: this process's, filled in to_dict)."""
+    execution: dict[str, Any] | None = None
+    """A timed plan's execution numbers (sim.execution.timed.execution_summary); in the JSON only when set."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -140,7 +142,7 @@ class TrialResult:
             "robots": [r.to_dict() for r in self.robots],
             "parameters": self.parameters,
             "versions": dict(self.versions) if self.versions is not None else dependency_versions(),
-        }
+        } | ({} if self.execution is None else {"execution": self.execution})
 
     @property
     def makespan_s(self) -> float | None:
@@ -169,6 +171,7 @@ class TrialResult:
             parameters=dict(d.get("parameters", {})), message=str(d.get("message", "")),
             setup_time_s=float(d.get("setup_time_s", 0.0)),
             versions=dict(d.get("versions", {})),
+            execution=d.get("execution"),
         )
 
     def robot(self, name: str) -> RobotResult:

@@ -16,15 +16,18 @@ from epso.scenario.model import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
 from sim.control.pursuit import PursuitParams
-from sim.control.tracker import Tracker, make_tracker
+from sim.control.tracker import Tracker
+from sim.execution import EXECUTIONS, Delays, ExecutionContext, skip_rangefinders
+from sim.execution.timed import execution_summary
 from sim.scene.build import build_scene
 from sim.trial.coordination import (
     check_coordination,
     coordinate_tracks,
     coordination_failure,
+    execution_mode,
     hold_at_start,
+    make_executor,
     timed_time_limit,
-    timings,
 )
 from sim.trial.feed import ObserverFeed
 from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
@@ -58,6 +61,8 @@ def run_trial(
     coordination: str = "none",
     priority: str = "scenario",
     drive_anyway: bool = False,
+    execution: str = "auto",
+    delays: Delays | None = None,
     **params: Any,
 ) -> TrialResult:
     """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
@@ -69,7 +74,8 @@ def run_trial(
     the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
     is called about once per simulated second. ``coordination="priority"`` times the plan in
     space-time first (epso.coordination, planning order ``priority``: scenario or
-    longest-first) and tracks it with its timing (sim.trial.coordination). A robot whose plan
+    longest-first) and tracks it with its timing (sim.trial.coordination). A timed plan runs with the
+    ``execution`` executor (sim.execution: auto, adg, clock) and injected ``delays``. A robot whose plan
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
     """
     scenario = load_scenario(scenario)
@@ -77,12 +83,13 @@ def run_trial(
                               control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=drive_anyway,
                               timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
+    ctx = _execution(execution, delays, seed, scenario)
     result: TrialResult | None = None
     try:
         t_wall = time.perf_counter()
         tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
                                    coordination, priority)
-        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer)
+        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer, ctx)
         end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
                        progress, float(setup.settings.time_limit_s))
         result = _result(scenario, planner, seed, setup, tracks, end, time.perf_counter() - t_wall)
@@ -93,6 +100,13 @@ def run_trial(
     finally:
         if observer is not None:
             observer.on_finish(result)
+
+
+def _execution(execution: str, delays: Delays | None, seed: int, scenario: Scenario) -> ExecutionContext:
+    """The checked executor choice of a timed plan (sim.execution)."""
+    if execution != "auto":
+        EXECUTIONS.check(execution)
+    return ExecutionContext(execution, delays or Delays(), int(seed), scenario.robot.radius)
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,11 +125,13 @@ class _Setup:
 
 def _setup(  # noqa: PLR0913
     scenario: Scenario, seed: int, settings: TrialSettings, tracks: Tracks, pursuit: PursuitParams | None,
-    avoidance_params: AvoidanceParams | None, obs: Any,
+    avoidance_params: AvoidanceParams | None, obs: Any, ctx: ExecutionContext,
 ) -> _Setup:
     """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
     robot_cfg = scenario.robot
     scene = build_scene(scenario, timestep=settings.timestep_s)
+    if obs is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg":
+        skip_rangefinders(scene.model)  # nothing reads the rays: at 500 robots they are 98% of a step
     ix = scene.index
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
@@ -147,7 +163,7 @@ def _setup(  # noqa: PLR0913
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
     mode.attach(field.boxes, field.circles, cruise)
-    track, timing_params = make_tracker(pp, tracks.paths, timings(tracks), dt)
+    track, timing_params = make_executor(pp, tracks, dt, ctx)
     parameters.update(timing_params)
     feed = None if obs is None else ObserverFeed(obs, backend, field)
     monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,
@@ -207,6 +223,7 @@ def _result(  # noqa: PLR0913
         sim_time_s=round(backend.sim_time, 9), sim_steps=backend.steps, robots=tuple(robots),
         parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
         loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s, setup_time_s=tracks.setup_time_s,
+        execution=execution_summary(setup.track, tracks, [r.time_to_goal_s for r in robots]),
     )
 
 
