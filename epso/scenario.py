@@ -9,14 +9,15 @@ checks geometry only: the ``planner:`` block is kept as given and checked by eps
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import ValidationError
 
+from epso import safe_yaml
 from epso.errors import ScenarioError
 from epso.geometry import (  # noqa: F401  (the two distance functions are re-exported: callers import them here)
     as_points,
@@ -34,6 +35,7 @@ from epso.scenario_schema import (  # noqa: F401  (limits re-exported: callers r
     ScenarioModel,
     Vec2,
     describe_validation_error,
+    validation_problems,
 )
 
 # --------------------------------------------------------------------------- values
@@ -187,10 +189,8 @@ def resolve_scenario_path(name_or_path: str | Path) -> Path:
     """A path that exists, or the file of a built-in scenario name; InputError otherwise."""
     text = str(name_or_path)
     path = Path(text)
-    if path.suffix in (".yaml", ".yml") or path.exists() or "/" in text:
-        if not path.is_file():
-            raise ScenarioError(f"{text}: scenario file not found")
-        return path
+    if path.suffix in (".yaml", ".yml") or os.path.lexists(path) or "/" in text:
+        return path  # read_text says why it cannot be read (missing, a directory, a symlink loop)
     builtins = builtin_scenarios()
     if text in builtins:
         return builtins[text]
@@ -203,26 +203,36 @@ def load_scenario(name_or_path: str | Path | Scenario) -> Scenario:
     if isinstance(name_or_path, Scenario):
         return name_or_path
     path = resolve_scenario_path(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read file ({exc})") from None
+    text = safe_yaml.read_text(path, "scenario file", ScenarioError)
     return parse_scenario(text, source=path)
 
 
 def parse_scenario(text: str, source: Path | str | None = None) -> Scenario:
     """Parse YAML text into a checked Scenario; ``source`` names the file in error messages."""
     where = str(source) if source is not None else "<scenario>"
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(f"{where}: malformed YAML{at}: {problem}") from None
+    raw = safe_yaml.load(text, where, ScenarioError, {"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}: expected a mapping at the top level, got {type(raw).__name__}")
     return scenario_from_dict(raw, where=where, source=Path(source) if source else None)
+
+
+def scenario_problems(name_or_path: str | Path) -> list[str]:
+    """Every problem of a scenario file, one line each (``validate --all-errors``): all schema errors,
+    or the first geometric one when the schema passes; empty when the scenario loads."""
+    path = resolve_scenario_path(name_or_path)
+    raw = safe_yaml.load(safe_yaml.read_text(path, "scenario file", ScenarioError), str(path), ScenarioError,
+                         {"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
+    if not isinstance(raw, dict):
+        return [f"{path}: expected a mapping at the top level, got {type(raw).__name__}"]
+    try:
+        ScenarioModel.model_validate(raw)
+    except ValidationError as exc:
+        return [f"{path}: {line}" for line in validation_problems(exc)]
+    try:
+        scenario_from_dict(raw, where=str(path), source=path)
+    except ScenarioError as exc:
+        return [str(exc)]
+    return []
 
 
 def scenario_from_dict(

@@ -6,6 +6,7 @@ value and checks its geometry. Imports only pydantic.
 
 from __future__ import annotations
 
+import reprlib
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
@@ -75,7 +76,7 @@ class RobotConfigModel(_Strict):
 
 class ScenarioModel(_Strict):
     name: str = Field(pattern=NAME_PATTERN, max_length=64)
-    description: str | None = None
+    description: str | None = Field(default=None, max_length=10_000)
     world: WorldModel
     # default=[] / {} rather than default_factory=list / dict: pydantic copies mutable defaults per
     # instance, and a factory makes it inspect the builtin's signature (~3 ms of every start-up)
@@ -88,19 +89,24 @@ class ScenarioModel(_Strict):
 
 
 def describe_validation_error(exc: ValidationError) -> str:
-    """First pydantic error as 'field.path: message (got value)', plus a count of the rest.
+    """The first pydantic error as 'field.path: message (got value)', plus a count of the rest.
 
-    Public so every pydantic-validated file (scenarios, sweep files) words its errors alike."""
-    errors = exc.errors()
-    first = errors[0]
-    loc = _format_loc(first["loc"])
-    msg = first["msg"]
-    if first["type"] == "extra_forbidden":
-        msg = "unknown key"
-    got = first.get("input")
-    got_text = "" if first["type"] == "missing" else f" (got {_short(got)})"
-    more = f" (and {len(errors) - 1} more problem(s))" if len(errors) > 1 else ""
-    return f"{loc}: {msg}{got_text}{more}"
+    An unknown key is named first (a typo ``robotz:`` also makes ``robots`` missing, and the typo
+    is the news). Public so every pydantic-validated file (scenarios, sweep files) words its errors alike."""
+    lines = validation_problems(exc)
+    more = f" (and {len(lines) - 1} more problem(s))" if len(lines) > 1 else ""
+    return f"{lines[0]}{more}"
+
+
+def validation_problems(exc: ValidationError) -> list[str]:
+    """Every pydantic error as 'field.path: message (got value)', unknown keys first."""
+    errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
+    lines = []
+    for e in errors:
+        msg = "unknown key" if e["type"] == "extra_forbidden" else e["msg"]
+        got_text = "" if e["type"] == "missing" else f" (got {_short(e.get('input'))})"
+        lines.append(f"{_format_loc(e['loc'])}: {msg}{got_text}")
+    return lines
 
 
 def _format_loc(loc: tuple[Any, ...]) -> str:
@@ -116,6 +122,11 @@ def _format_loc(loc: tuple[Any, ...]) -> str:
     return out or "<top level>"
 
 
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxdict, _REPR.maxstring, _REPR.maxother = 3, 4, 4, 50, 50
+
+
 def _short(value: Any) -> str:
-    text = repr(value)
+    """A bounded repr: a huge or deeply nested value costs the same as a small one."""
+    text = _REPR.repr(value)
     return text if len(text) <= 60 else text[:57] + "..."

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
-from sim.cli.args import EXIT_OK, add_scenario
+from sim.cli.args import EXIT_BAD_INPUT, EXIT_OK, add_scenario
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,6 +20,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_scenario(p)
     p.add_argument("--allow-unreachable", action="store_true",
                    help="report unreachable goals instead of failing (for deliberate trap scenarios)")
+    p.add_argument("--all-errors", action="store_true",
+                   help="list every problem of the file, one per line (default: the first, and a count)")
     p.set_defaults(func=run)
 
 
@@ -27,6 +30,14 @@ def run(args: argparse.Namespace) -> int:
     from epso.reachability import check_reachable, unreachable_robots
     from epso.scenario import load_scenario, scenario_summary
 
+    if args.all_errors:
+        from epso.scenario import scenario_problems
+
+        problems = scenario_problems(args.scenario)
+        for line in problems:
+            print(f"error: {line}", file=sys.stderr)
+        if problems:
+            return EXIT_BAD_INPUT
     s = load_scenario(args.scenario)
     if s.planner:  # the loader checks geometry; the planners check their block (none: no planner to import)
         from epso.planners import validate_planner_block

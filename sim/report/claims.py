@@ -12,9 +12,9 @@ import re
 from pathlib import Path
 from typing import Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from epso import safe_yaml
 from epso.errors import InputError
 from sim.report.metrics import BY_NAME, LAYERS
 
@@ -101,12 +101,7 @@ class Claim(BaseModel):
 def load_claims(path: str | Path) -> tuple[Claim, ...]:
     """Validated claims of a claim file; InputError ``file: [i].field: what`` on a bad one."""
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such claim file")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except yaml.YAMLError as e:
-        raise InputError(f"{p}: not valid YAML ({str(e).splitlines()[0]})") from None
+    data = safe_yaml.load(safe_yaml.read_text(p, "claim file"), str(p))
     if not isinstance(data, list) or not data:
         raise InputError(f"{p}: top level: expected a non-empty list of claims")
     claims = []

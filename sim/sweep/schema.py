@@ -12,9 +12,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
+from epso import safe_yaml
 from epso.errors import InputError, ParameterError
 from epso.scenario import NAME_PATTERN, describe_validation_error, resolve_scenario_path
 
@@ -132,16 +132,8 @@ def load_sweep(path: str | Path, _seen: tuple[Path, ...] = ()) -> Sweep:
     """Load and check a sweep file; SweepError (one line naming file and field) otherwise."""
     path = Path(path)
     where = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SweepError(f"{where}: cannot read sweep file ({exc.__class__.__name__})") from None
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise SweepError(f"{where}: malformed YAML{at}: {getattr(exc, 'problem', None) or exc}") from None
+    text = safe_yaml.read_text(path, "sweep file", SweepError)
+    raw = safe_yaml.load(text, where, SweepError)
     if not isinstance(raw, dict):
         raise SweepError(f"{where}: expected a mapping at the top level, got {type(raw).__name__}")
     try:
