@@ -111,6 +111,23 @@ def resample_uniform(path: np.ndarray, ds: float) -> np.ndarray:
     return resample_arc(p[np.concatenate([[True], seg > 1e-12])], ds)
 
 
+def unit_directions(r: np.ndarray) -> np.ndarray:
+    """Unit direction of each segment of an (n >= 2, 2) polyline. A zero-length segment (a path that
+    doubles back between two samples lands twice on one point) takes its predecessor's direction
+    (the first non-zero one at the start; +x when all are zero) instead of 0/0 = NaN."""
+    d = np.diff(r, axis=0)
+    norm = np.linalg.norm(d, axis=1)
+    ok = norm > 0
+    if ok.all():
+        return d / norm[:, None]
+    if not ok.any():
+        return np.tile([1.0, 0.0], (len(d), 1))
+    d[ok] /= norm[ok, None]
+    src = np.maximum.accumulate(np.where(ok, np.arange(len(d)), -1))
+    src[src < 0] = int(np.flatnonzero(ok)[0])
+    return d[src]
+
+
 def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
     """Resample each (N_i, 2) path at ``ds`` and pack them; a one-point path is a zero-length path."""
     res = [resample_uniform(p, ds) for p in paths]
@@ -129,8 +146,7 @@ def pack_paths(paths: Sequence[np.ndarray], ds: float = 0.1) -> PathSet:
         arc[i, n:] = s[-1]
         last[i] = n - 1
         if n >= 2:
-            d = np.diff(r, axis=0)
-            d /= np.linalg.norm(d, axis=1, keepdims=True)
+            d = unit_directions(r)
             tan[i, : n - 1] = d
             tan[i, n - 1 :] = d[-1]
         else:

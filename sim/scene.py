@@ -48,6 +48,8 @@ DEFAULT_TIMESTEP = 0.004
 counts, times and lengths (within 1 %) in scripts/timestep_study.py (docs/trials.md "Timestep")."""
 MAX_TIMESTEP = 0.005
 """Largest step the robot is tested stable at (implicitfast, elliptic cones)."""
+MIN_TIMESTEP = 0.0001
+"""Smallest step accepted: 40 x the default's cost already; 1e-9 asked for 45 GiB of buffers."""
 OFFSCREEN_SIZE = (1920, 1440)
 """Offscreen framebuffer (width, height) written into the model (and its MJCF); sim.render
 enlarges the compiled model's buffer for bigger snapshots."""
@@ -160,12 +162,12 @@ def build_scene(
     """Build and compile the scene of ``scenario`` (a Scenario, path or built-in name).
 
     ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
-    ``timestep`` must lie in (0, MAX_TIMESTEP] (InputError otherwise). A robot block outside
+    ``timestep`` must lie in [MIN_TIMESTEP, MAX_TIMESTEP] (InputError otherwise). A robot block outside
     the model's tested envelope raises ScenarioError (see ``sim.robot.check_buildable``).
     """
     scenario = load_scenario(scenario)
-    if not 0 < timestep <= MAX_TIMESTEP:
-        raise InputError(f"timestep: must be in (0, {MAX_TIMESTEP}] s for a stable robot (got {timestep})")
+    if not MIN_TIMESTEP <= timestep <= MAX_TIMESTEP:
+        raise InputError(f"timestep: must be in [{MIN_TIMESTEP:g}, {MAX_TIMESTEP:g}] s (got {timestep})")
     spec = _base_spec(scenario, timestep)
     _add_floor(spec, scenario)
     wall_names = _add_obstacles(spec, scenario.walls, "wall", WALL_RGBA)

@@ -191,7 +191,8 @@ def test_sixteen_robot_plot_is_a_grid_not_a_strip(tmp_path: Path) -> None:
     png = tmp_path / "p16.png"
     proc = cli("plan", "crossing-16", "--planner", "mpso", "--plot", str(png), *FAST)
     assert proc.returncode in (0, 1) and png.exists(), proc.stderr
-    w, h = Image.open(png).size
+    with Image.open(png) as im:  # closed: the suite runs with warnings (ResourceWarning) as errors
+        w, h = im.size
     assert h > 1000 and w / h < 2 and w < 4000, (w, h)  # was 9152 x 594: one row of 16 panels
 
 

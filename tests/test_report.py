@@ -300,7 +300,8 @@ def test_parameter_study_is_found_matched_to_table_4_1_and_drawn(tmp_path: Path,
     base = np.mean(_from_sqlite(write_store(tmp_path / "ref", real_rows[:3]), "mpso", "planned_length_m", 0, False))
     assert lengths[0] == pytest.approx(base * 1.011, rel=1e-3)  # swarm 20 was stored second (i = 1)
     png = parameter_figure("t", study.labels(), list(study.summaries.items()), study.thesis, tmp_path / "s.png")
-    assert Image.open(png).size == SIZE_PX
+    with Image.open(png) as im:  # closed: the suite runs with warnings (ResourceWarning) as errors
+        assert im.size == SIZE_PX
 
 
 def test_generated_floors_are_replicates_of_one_cell(real_rows: list) -> None:

@@ -93,7 +93,7 @@ def test_sigkill_mid_sweep_then_resume_stores_every_trial_exactly_once(tmp_path)
     proc = start_cli("sweep", str(path), "--out", str(out), "--workers", "2")
     _wait_rows(out / "results.sqlite", 2, proc)
     os.killpg(proc.pid, signal.SIGKILL)  # the driver and its workers, mid-run
-    proc.wait(timeout=10)
+    proc.communicate(timeout=30)  # reaps it and closes the pipes (ResourceWarning is an error)
     with sqlite3.connect(out / "results.sqlite") as conn:
         assert conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
     before = {t.key: t.finished_at for t in read_trials(out)}

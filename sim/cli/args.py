@@ -105,6 +105,32 @@ def positive_float(text: str) -> float:
     return value
 
 
+TIMESTEP_HELP = "MuJoCo step in seconds, 0.0001 to 0.005"
+"""--timestep help (a literal: sim.scene's MIN/MAX_TIMESTEP import mujoco; tests compare the two)."""
+IMAGE_SIDE_HELP = "pixels, 16 to 4096"
+"""--width/--height help (a literal of sim.render.MAX_SIDE; tests compare the two)."""
+
+
+def timestep_seconds(text: str) -> float:
+    """An argparse type: a physics step within sim.scene's [MIN_TIMESTEP, MAX_TIMESTEP]."""
+    value = positive_float(text)
+    from sim.scene import MAX_TIMESTEP, MIN_TIMESTEP
+
+    if not MIN_TIMESTEP <= value <= MAX_TIMESTEP:
+        raise argparse.ArgumentTypeError(f"must be between {MIN_TIMESTEP:g} and {MAX_TIMESTEP:g} s, got {text}")
+    return value
+
+
+def image_side(text: str) -> int:
+    """An argparse type: an image side within sim.render's 16 .. MAX_SIDE pixels."""
+    value = positive_int(text)
+    from sim.render import MAX_SIDE
+
+    if not 16 <= value <= MAX_SIDE:
+        raise argparse.ArgumentTypeError(f"must be between 16 and {MAX_SIDE} pixels, got {text}")
+    return value
+
+
 def positive_int(text: str) -> int:
     """An argparse type: an integer >= 1 (image sizes, counts)."""
     try:
@@ -129,23 +155,38 @@ def planner_list(text: str, flag: str = "--planner") -> list[str]:
 def check_output_file(path: str | Path, flag: str, suffixes: tuple[str, ...] | None = None) -> Path:
     """Fail now, not after the work, if ``path`` cannot be written as a file (parent made if needed)."""
     p = Path(path)
+    _check_link(p, flag)
     if suffixes and p.suffix.lower() not in suffixes:
         raise InputError(f"{flag}: {p}: must end in {' or '.join(suffixes)}")
     if p.is_dir():
         raise InputError(f"{flag}: {p}: is a directory, expected a file path")
     _check_writable_dir(p.parent, flag, p)
     if p.exists() and not os.access(p, os.W_OK):
-        raise InputError(f"{flag}: {p}: cannot write (permission denied)")
+        why = "read-only file system" if os.statvfs(p).f_flag & os.ST_RDONLY else "permission denied"
+        raise InputError(f"{flag}: {p}: cannot write ({why})")
     return p
 
 
 def check_output_dir(path: str | Path, flag: str) -> Path:
     """Fail now if ``path`` cannot be used as an output directory (made later if missing)."""
     p = Path(path)
+    _check_link(p, flag)
     if p.exists() and not p.is_dir():
         raise InputError(f"{flag}: {p}: exists and is not a directory")
     _check_writable_dir(p, flag, p)
     return p
+
+
+def _check_link(p: Path, flag: str) -> None:
+    """A symbolic link that leads nowhere (a loop, or a missing target) is named, not a traceback later."""
+    if os.path.lexists(p) and not os.path.exists(p):
+        try:
+            os.stat(p)
+        except OSError as exc:
+            import errno
+
+            what = "a symbolic link loop" if exc.errno == errno.ELOOP else "a symbolic link to nothing"
+            raise InputError(f"{flag}: {p}: is {what}") from None
 
 
 def _check_writable_dir(d: Path, flag: str, shown: Path) -> None:
@@ -156,7 +197,8 @@ def _check_writable_dir(d: Path, flag: str, shown: Path) -> None:
     if not probe.is_dir():
         raise InputError(f"{flag}: {shown}: {probe} is not a directory")
     if not os.access(probe, os.W_OK | os.X_OK):
-        raise InputError(f"{flag}: {shown}: cannot write in {probe} (permission denied)")
+        why = "read-only file system" if os.statvfs(probe).f_flag & os.ST_RDONLY else "permission denied"
+        raise InputError(f"{flag}: {shown}: cannot write in {probe} ({why})")
 
 
 def warn_first_run() -> None:

@@ -2,7 +2,8 @@
 
 A run takes an exclusive ``flock`` on ``<output>.lock`` beside each output before any work;
 a second run that finds one held exits 2 naming the output and the holder's pid. The kernel
-drops the lock when a process dies, so a killed run never leaves a stale lock behind.
+drops the lock when a process dies, so a killed run never leaves a stale lock behind. Folders
+made for a lock are removed again when the run leaves them empty (a refused run creates nothing).
 """
 
 from __future__ import annotations
@@ -26,16 +27,33 @@ def lock_path(output: Path) -> Path:
 @contextlib.contextmanager
 def locked_outputs(outputs: Iterable[tuple[str, Path]]) -> Iterator[None]:
     """Hold an exclusive lock on every (flag, path) output for the duration of the block."""
-    with contextlib.ExitStack() as stack:
-        for flag, path in outputs:
-            stack.enter_context(_locked(flag, path))
-        yield
+    made: list[Path] = []
+    try:
+        with contextlib.ExitStack() as stack:
+            for flag, path in outputs:
+                made += _make_parents(path.parent)
+                stack.enter_context(_locked(flag, path))
+            yield
+    finally:
+        for d in reversed(made):  # deepest first; a folder the run wrote into is kept
+            with contextlib.suppress(OSError):
+                d.rmdir()
+
+
+def _make_parents(d: Path) -> list[Path]:
+    """Make ``d`` and its missing parents; returns the folders made, outermost first."""
+    missing = []
+    probe = d.absolute()
+    while not probe.exists():
+        missing.append(probe)
+        probe = probe.parent
+    d.mkdir(parents=True, exist_ok=True)
+    return missing[::-1]
 
 
 @contextlib.contextmanager
 def _locked(flag: str, output: Path) -> Iterator[None]:
     """One output's lock; the lock file is removed again when the block ends."""
-    output.parent.mkdir(parents=True, exist_ok=True)
     path = lock_path(output)
     while True:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)

@@ -7,13 +7,14 @@ import argparse
 from epso.errors import InputError
 from sim.cli.args import (
     EXIT_OK,
+    IMAGE_SIDE_HELP,
     IMAGE_SUFFIXES,
     PLANNERS_HELP,
     add_scenario,
     add_seed,
     check_output_file,
+    image_side,
     positive_float,
-    positive_int,
 )
 
 
@@ -33,9 +34,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--camera", default="top", metavar="top|perspective|follow:ROBOT",
                    help="top: orthographic, whole world; perspective: from above the south wall; "
                    "follow:ROBOT: tracks that robot from behind and above (default top)")
-    p.add_argument("--width", type=positive_int, default=None, help="pixels (default 1280 for a PNG, 960 for a video)")
-    p.add_argument("--height", type=positive_int, default=None,
-                   help="pixels (default: the world's aspect for the top camera, 3:4 of the width otherwise)")
+    p.add_argument("--width", type=image_side, default=None,
+                   help=IMAGE_SIDE_HELP + " (default 1280 for a PNG, 960 for a video)")
+    p.add_argument("--height", type=image_side, default=None,
+                   help=IMAGE_SIDE_HELP + " (default: the world's aspect for the top camera, else 3:4 of the width)")
     p.add_argument("--planner", help="overlay this planner's paths; the trial's for --video (" + PLANNERS_HELP + ")")
     add_seed(p, default=None, help="planner seed (default 0; needs --planner)")
     p.add_argument("--time", type=float, default=None, metavar="T",

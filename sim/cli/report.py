@@ -40,6 +40,10 @@ def run(args: argparse.Namespace) -> int:
     from sim.report.load import store_path
     from sim.report.write import write_report
 
+    if args.claims:  # a bad claim file is said before the store is read
+        from sim.report.claims import load_claims
+
+        load_claims(args.claims)
     store_path(args.dir)
     check_output_dir(args.dir, "DIR")
     path = write_report(args.dir, claims=args.claims, figures=not args.no_figures, command=command_line(args))

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from epso.errors import InputError
-from sim.cli.args import EXIT_OK, add_scenario, check_output_file, positive_float
+from sim.cli.args import EXIT_OK, TIMESTEP_HELP, add_scenario, check_output_file, timestep_seconds
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,8 +19,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_scenario(p)
     p.add_argument("-o", "--out", required=True, metavar="SCENE.xml", help="output file ('-' for stdout)")
     p.add_argument("--no-rays", action="store_true", help="leave out the rangefinders")
-    p.add_argument("--timestep", type=positive_float, default=None,
-                   help="physics step in s (default 0.004, at most 0.005)")
+    p.add_argument("--timestep", type=timestep_seconds, default=None, metavar="S",
+                   help=TIMESTEP_HELP + " (default 0.004)")
     p.set_defaults(func=run)
 
 

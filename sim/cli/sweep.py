@@ -114,25 +114,44 @@ def check_out(args: argparse.Namespace, sweep_name: str) -> Path:
             conn.close()
         if stored not in (None, sweep_name):
             raise InputError(f"--out: {out}: holds sweep {stored!r}, not {sweep_name!r}")
-    if args.retry_errors and not args.resume:
-        raise InputError("--retry-errors: only with --resume")
-    if args.address and args.executor != "ray":
-        raise InputError("--address: only with --executor ray")
     return out
 
 
 def run_study(sweep: Any, trials: list[Any], args: argparse.Namespace, command: list[str]) -> tuple[int, Any]:
-    """Run the trials into --out, print the summary (and the --resume command when stopped)."""
-    import time
-
-    from sim.sweep.executor import ExecutorOptions, executor_names
-    from sim.sweep.runner import run_sweep
+    """Run the trials into --out, print the summary (and the --resume command when stopped). DIR is
+    locked first (DIR/results.sqlite.lock, as ``trial`` locks its outputs): a second sweep exits 2."""
+    from sim.cli.locks import locked_outputs
+    from sim.sweep.executor import executor_names
+    from sim.sweep.store import store_path
 
     if args.executor not in executor_names():
         raise InputError(f"--executor: unknown executor {args.executor!r} (known: {', '.join(executor_names())})")
+
+    if args.retry_errors and not args.resume:
+        raise InputError("--retry-errors: only with --resume")
+    if args.address and args.executor != "ray":
+        raise InputError("--address: only with --executor ray")
+    out = check_output_dir(args.out, "--out")
+    with locked_outputs([("--out", store_path(out))]):  # a second sweep into DIR is refused, not merged
+        return _locked_study(sweep, trials, args, command)
+
+
+def _locked_study(sweep: Any, trials: list[Any], args: argparse.Namespace, command: list[str]) -> tuple[int, Any]:
+    """run_study's body, with DIR's lock held."""
+    import time
+
+    from sim.sweep.executor import ExecutorOptions
+    from sim.sweep.runner import run_sweep
+
     out = check_out(args, sweep.name)
     warn_first_run()
     workers = args.workers or (None if args.address else default_workers())
+    if args.workers and not args.address and args.workers > default_workers():
+        from sim.sweep.expand import group_trials
+
+        print(f"warning: --workers {args.workers} is more than the {default_workers()} cores here: trials share "
+              f"cores (slower, results unchanged); one per plan group, at most {len(group_trials(trials))} start",
+              file=sys.stderr)
     options = ExecutorOptions(workers=workers, address=args.address, record_dir=str(out / "recordings"))
     again = resume_command(command, args)
     meta = {"sweep_file": sweep.text, "command": shlex.join(["epso-sim", *command]), "resume_command": again,

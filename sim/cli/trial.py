@@ -12,6 +12,7 @@ from sim.cli.args import (
     EXIT_OK,
     IMAGE_SUFFIXES,
     PLANNERS_HELP,
+    TIMESTEP_HELP,
     add_params,
     add_scenario,
     add_seed,
@@ -20,6 +21,7 @@ from sim.cli.args import (
     parse_params,
     planner_list,
     positive_float,
+    timestep_seconds,
     warn_first_run,
 )
 
@@ -42,8 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "any registered with sim.backends.register_backend")
     p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
                    help="sim seconds (default: 3 x the longest path at cruise speed)")
-    p.add_argument("--timestep", type=positive_float, default=None, metavar="S",
-                   help="MuJoCo step in seconds, at most 0.005 (default: the documented step, "
+    p.add_argument("--timestep", type=timestep_seconds, default=None, metavar="S",
+                   help=TIMESTEP_HELP + " (default: the documented step, "
                    "docs/trials.md \"Timestep\")")
     p.add_argument("--avoidance", default="yield", metavar="MODE",
                    help="yield (the default: lower priority waits), thesis, none or orca ("

@@ -4,6 +4,10 @@ Workers fork from a forkserver that has imported the trial stack once and run a 
 warm-up trial (sim.sweep.preload: mujoco, scipy, the planners, the backends), then each runs
 many trial groups with the planners' map caches warm. Workers ignore SIGINT: Ctrl-C reaches
 the whole process group, and it is the driver that decides to stop after the trials in flight.
+
+Workers die with their driver, even a ``kill -9``'d one: the forkserver asks the kernel for
+SIGKILL when the driver goes (PR_SET_PDEATHSIG, set in sim.sweep.preload), and each worker for
+SIGKILL when the forkserver goes; the resource tracker then sees its pipe close and exits.
 """
 
 from __future__ import annotations
@@ -21,11 +25,33 @@ from sim.sweep.trial import Outcome, run_group
 
 PRELOAD = ["sim.sweep.preload"]
 """Modules the forkserver imports once, before it forks any worker (sim.sweep.preload warms the trial stack)."""
+DRIVER_ENV = "EPSO_SIM_SWEEP_DRIVER"
+"""Environment variable holding the driver's pid: the forkserver (the driver's child) dies with it."""
+_PR_SET_PDEATHSIG = 1
 
 
-def _worker_init() -> None:
-    """In each worker: leave Ctrl-C to the driver (it stops after the trials in flight)."""
+def die_with_parent(expected_parent: int | None = None) -> None:
+    """Ask Linux to SIGKILL this process when its parent exits (PR_SET_PDEATHSIG); exit now if the
+    parent is already gone. Elsewhere (no prctl) this does nothing."""
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):
+        return
+    if expected_parent is not None and os.getppid() != expected_parent:
+        os._exit(1)  # the parent died before the request took effect
+
+
+def _worker_init(forkserver: int) -> None:
+    """In each worker: leave Ctrl-C to the driver (it stops after the trials in flight), and die
+    with the forkserver (which dies with the driver)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent(forkserver if forkserver > 0 else None)
 
 
 def pool_context() -> multiprocessing.context.BaseContext:
@@ -41,10 +67,18 @@ def _ready() -> None:
     """A child that does nothing: forking it proves the forkserver has finished its preload."""
 
 
+def _forkserver_pid() -> int:
+    """The running forkserver's pid (a worker's parent), or 0 when there is none (spawn)."""
+    from multiprocessing import forkserver
+
+    return int(getattr(forkserver._forkserver, "_forkserver_pid", None) or 0)
+
+
 def start_forkserver() -> None:
     """Start the forkserver (importing PRELOAD) now rather than at the first trial, and wait until
     its preload is done (it runs asynchronously; otherwise the first workers wait for it)."""
     ctx = pool_context()
+    os.environ[DRIVER_ENV] = str(os.getpid())  # read by sim.sweep.preload in the forkserver
     if ctx.get_start_method() == "forkserver":
         child = ctx.Process(target=_ready)
         child.start()
@@ -60,7 +94,8 @@ class LocalExecutor:
         self.slots = max(1, int(options.workers or os.cpu_count() or 1))
         self.record_dir = options.record_dir
         start_forkserver()
-        self.pool = ProcessPoolExecutor(self.slots, mp_context=pool_context(), initializer=_worker_init)
+        self.pool = ProcessPoolExecutor(self.slots, mp_context=pool_context(), initializer=_worker_init,
+                                        initargs=(_forkserver_pid(),))
         self.pending: set[Future] = set()
 
     def submit(self, group: Sequence[Trial]) -> None:

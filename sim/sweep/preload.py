@@ -33,6 +33,18 @@ def warm_up() -> None:
         run_trial(scenario, "mpso", 0, dynamics=dynamics, plan=p, time_limit=1.0)
 
 
+def _die_with_driver() -> None:
+    """In the forkserver (the sweep driver's direct child): SIGKILL when the driver exits, even by kill -9."""
+    import os
+
+    from sim.sweep.local import DRIVER_ENV, die_with_parent
+
+    driver = os.environ.get(DRIVER_ENV, "")
+    if driver.isdigit() and int(driver) == os.getppid():
+        die_with_parent(int(driver))
+
+
+_die_with_driver()
 try:
     warm_up()
 except Exception:  # noqa: BLE001,S110 - a cold worker is slower, not wrong

@@ -16,7 +16,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -110,6 +110,8 @@ def run_sweep(  # noqa: PLR0913
     done = _stored_keys(out_dir, retry_errors)
     todo = [t for t in trials if t.key not in done]
     groups = sorted(group_trials(todo), key=lambda g: -sum(COST.get(t.spec["dynamics"], 3.0) for t in g))
+    if options.workers and options.workers > len(groups) > 0:  # a worker per plan group at most: no idle processes
+        options = replace(options, workers=len(groups))
     ex = make_executor(executor, options) if groups else None  # first: a failed start writes nothing
     try:
         conn = _prepare_store(out_dir, sweep_name, meta, [t.key for t in todo] if retry_errors else [])

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 from epso.errors import ParameterError
 from sim.avoidance import check_avoidance
 from sim.backends import backend_names
-from sim.scene import DEFAULT_TIMESTEP, MAX_TIMESTEP
+from sim.scene import DEFAULT_TIMESTEP, MAX_TIMESTEP, MIN_TIMESTEP
 
 MAX_TIME_LIMIT_S = 36_000.0
 """Longest trial accepted (10 sim-hours): buffers are preallocated for the whole limit."""
@@ -51,8 +51,8 @@ def check_settings(  # noqa: PLR0913
         raise ParameterError(f"control_rate_hz: must be between 1 and 500 (got {rate!r})")
     if not stuck > 0:
         raise ParameterError(f"stuck_time_s: must be positive (got {stuck!r})")
-    if not (isinstance(timestep, (int, float)) and 0 < timestep <= MAX_TIMESTEP):
-        raise ParameterError(f"timestep_s: must be in (0, {MAX_TIMESTEP:g}] s for a stable robot (got {timestep!r})")
+    if not (isinstance(timestep, (int, float)) and MIN_TIMESTEP <= timestep <= MAX_TIMESTEP):
+        raise ParameterError(f"timestep_s: must be in [{MIN_TIMESTEP:g}, {MAX_TIMESTEP:g}] s (got {timestep!r})")
     return TrialSettings(dynamics=dynamics, avoidance=avoidance, control_rate_hz=float(rate),
                          timestep_s=float(timestep), time_limit_s=time_limit, stuck_time_s=float(stuck),
                          drive_anyway=bool(drive_anyway))
