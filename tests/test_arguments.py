@@ -23,8 +23,8 @@ def test_timestep_outside_its_range_names_the_flag(tmp_path: Path, value: str) -
 
 
 def test_help_states_the_ranges_the_code_checks() -> None:
-    from sim.render import MAX_SIDE
-    from sim.scene import MAX_TIMESTEP, MIN_TIMESTEP
+    from sim.scene.build import MAX_TIMESTEP, MIN_TIMESTEP
+    from sim.viz.renderer import MAX_SIDE
 
     render = " ".join(cli("render", "--help").stdout.split())
     assert f"pixels, 16 to {MAX_SIDE}" in render

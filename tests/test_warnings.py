@@ -8,7 +8,7 @@ import sys
 
 DOUBLE_BACK = """
 import numpy as np
-from sim.controller import pack_paths
+from sim.control.pursuit import pack_paths
 # out 1.05 m and back: the samples at 1.0 m and 1.1 m of arc land on one point (a zero-length direction)
 ps = pack_paths([np.array([[0.0, 0.0], [1.05, 0.0], [0.0, 0.0]]), np.array([[1.0, 1.0], [1.0, 1.0]])])
 assert np.isfinite(ps.tangents).all(), ps.tangents

@@ -14,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from epso import metrics
+import epso.metrics as metrics
 from epso.errors import ParameterError
-from epso.scenario import Scenario
+from epso.scenario.model import Scenario
+from epso.versions import dependency_versions
 
 SCHEMA = 1
 
@@ -126,6 +127,8 @@ class Plan:
     robots: tuple[RobotPlan, ...]
     evaluations: int = 0
     """Fitness evaluations the swarm made (not in the JSON; for benchmarks)."""
+    versions: dict[str, str] | None = None
+    """Dependency versions the plan was made with (None: this process's, filled in by to_dict)."""
 
     @property
     def convergence_total(self) -> np.ndarray:
@@ -162,6 +165,7 @@ class Plan:
             "planning_time_s": float(self.planning_time_s),
             "parameters": dict(self.parameters),
             "robots": [r.to_dict() for r in self.robots],
+            "versions": dict(self.versions) if self.versions is not None else dependency_versions(),
         }
 
     def to_json(self, indent: int | None = None) -> str:
@@ -179,4 +183,5 @@ class Plan:
             planning_time_s=float(d["planning_time_s"]),
             parameters=dict(d["parameters"]),
             robots=tuple(RobotPlan.from_dict(r) for r in d["robots"]),
+            versions=dict(d["versions"]) if "versions" in d else None,
         )

@@ -106,15 +106,15 @@ def positive_float(text: str) -> float:
 
 
 TIMESTEP_HELP = "MuJoCo step in seconds, 0.0001 to 0.005"
-"""--timestep help (a literal: sim.scene's MIN/MAX_TIMESTEP import mujoco; tests compare the two)."""
+"""--timestep help (a literal: sim.scene.build MIN/MAX_TIMESTEP import mujoco; tests compare the two)."""
 IMAGE_SIDE_HELP = "pixels, 16 to 4096"
-"""--width/--height help (a literal of sim.render.MAX_SIDE; tests compare the two)."""
+"""--width/--height help (a literal of sim.viz.renderer.MAX_SIDE; tests compare the two)."""
 
 
 def timestep_seconds(text: str) -> float:
     """An argparse type: a physics step within sim.scene's [MIN_TIMESTEP, MAX_TIMESTEP]."""
     value = positive_float(text)
-    from sim.scene import MAX_TIMESTEP, MIN_TIMESTEP
+    from sim.scene.build import MAX_TIMESTEP, MIN_TIMESTEP
 
     if not MIN_TIMESTEP <= value <= MAX_TIMESTEP:
         raise argparse.ArgumentTypeError(f"must be between {MIN_TIMESTEP:g} and {MAX_TIMESTEP:g} s, got {text}")
@@ -122,9 +122,9 @@ def timestep_seconds(text: str) -> float:
 
 
 def image_side(text: str) -> int:
-    """An argparse type: an image side within sim.render's 16 .. MAX_SIDE pixels."""
+    """An argparse type: an image side within sim.viz.renderer.s 16 .. MAX_SIDE pixels."""
     value = positive_int(text)
-    from sim.render import MAX_SIDE
+    from sim.viz.renderer import MAX_SIDE
 
     if not 16 <= value <= MAX_SIDE:
         raise argparse.ArgumentTypeError(f"must be between 16 and {MAX_SIDE} pixels, got {text}")
@@ -202,8 +202,8 @@ def _check_writable_dir(d: Path, flag: str, shown: Path) -> None:
 
 
 def warn_first_run() -> None:
-    """Say on stderr that the per-tick kernels are about to compile, when this install has not yet (sim.jit)."""
-    from sim.jit import FIRST_RUN_NOTE, kernels_cached
+    """Say on stderr that the per-tick kernels are about to compile, when this install has not yet (first_run)."""
+    from sim.cli.first_run import FIRST_RUN_NOTE, kernels_cached
 
     if not kernels_cached():
         print(FIRST_RUN_NOTE, file=sys.stderr, flush=True)

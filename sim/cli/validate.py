@@ -27,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load (which checks) and summarise the scenario."""
-    from epso.reachability import check_reachable, unreachable_robots
-    from epso.scenario import load_scenario, scenario_summary
+    from epso.maps.reachability import check_reachable, unreachable_robots
+    from epso.scenario.model import load_scenario, scenario_summary
 
     if args.all_errors:
         from epso.scenario import scenario_problems

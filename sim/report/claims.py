@@ -14,8 +14,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from epso import safe_yaml
 from epso.errors import InputError
+from epso.scenario.safe_yaml import load_yaml, read_text
 from sim.report.metrics import BY_NAME, LAYERS
 
 
@@ -101,7 +101,7 @@ class Claim(BaseModel):
 def load_claims(path: str | Path) -> tuple[Claim, ...]:
     """Validated claims of a claim file; InputError ``file: [i].field: what`` on a bad one."""
     p = Path(path)
-    data = safe_yaml.load(safe_yaml.read_text(p, "claim file"), str(p))
+    data = load_yaml(read_text(p, "claim file"), str(p))
     if not isinstance(data, list) or not data:
         raise InputError(f"{p}: top level: expected a non-empty list of claims")
     claims = []

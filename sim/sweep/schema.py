@@ -14,9 +14,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from epso import safe_yaml
 from epso.errors import InputError, ParameterError
-from epso.scenario import NAME_PATTERN, describe_validation_error, resolve_scenario_path
+from epso.scenario.model import NAME_PATTERN, describe_validation_error, resolve_scenario_path
+from epso.scenario.safe_yaml import load_yaml, read_text
 
 MAX_SEEDS = 100_000
 MAX_TRIALS = 1_000_000
@@ -132,8 +132,8 @@ def load_sweep(path: str | Path, _seen: tuple[Path, ...] = ()) -> Sweep:
     """Load and check a sweep file; SweepError (one line naming file and field) otherwise."""
     path = Path(path)
     where = str(path)
-    text = safe_yaml.read_text(path, "sweep file", SweepError)
-    raw = safe_yaml.load(text, where, SweepError)
+    text = read_text(path, "sweep file", SweepError)
+    raw = load_yaml(text, where, SweepError)
     if not isinstance(raw, dict):
         raise SweepError(f"{where}: expected a mapping at the top level, got {type(raw).__name__}")
     try:

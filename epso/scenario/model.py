@@ -17,7 +17,6 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import ValidationError
 
-from epso import safe_yaml
 from epso.errors import ScenarioError
 from epso.geometry import (  # noqa: F401  (the two distance functions are re-exported: callers import them here)
     as_points,
@@ -26,7 +25,8 @@ from epso.geometry import (  # noqa: F401  (the two distance functions are re-ex
     signed_distance,
 )
 from epso.paths import SCENARIOS_DIR
-from epso.scenario_schema import (  # noqa: F401  (limits re-exported: callers read them here)
+from epso.scenario.safe_yaml import load_yaml, read_text
+from epso.scenario.schema import (  # noqa: F401  (limits re-exported: callers read them here)
     MAX_OBSTACLES,
     MAX_ROBOTS,
     MAX_WORLD_M,
@@ -203,14 +203,14 @@ def load_scenario(name_or_path: str | Path | Scenario) -> Scenario:
     if isinstance(name_or_path, Scenario):
         return name_or_path
     path = resolve_scenario_path(name_or_path)
-    text = safe_yaml.read_text(path, "scenario file", ScenarioError)
+    text = read_text(path, "scenario file", ScenarioError)
     return parse_scenario(text, source=path)
 
 
 def parse_scenario(text: str, source: Path | str | None = None) -> Scenario:
     """Parse YAML text into a checked Scenario; ``source`` names the file in error messages."""
     where = str(source) if source is not None else "<scenario>"
-    raw = safe_yaml.load(text, where, ScenarioError, {"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
+    raw = load_yaml(text, where, ScenarioError, {"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
     if not isinstance(raw, dict):
         raise ScenarioError(f"{where}: expected a mapping at the top level, got {type(raw).__name__}")
     return scenario_from_dict(raw, where=where, source=Path(source) if source else None)
@@ -220,7 +220,7 @@ def scenario_problems(name_or_path: str | Path) -> list[str]:
     """Every problem of a scenario file, one line each (``validate --all-errors``): all schema errors,
     or the first geometric one when the schema passes; empty when the scenario loads."""
     path = resolve_scenario_path(name_or_path)
-    raw = safe_yaml.load(safe_yaml.read_text(path, "scenario file", ScenarioError), str(path), ScenarioError,
+    raw = load_yaml(read_text(path, "scenario file", ScenarioError), str(path), ScenarioError,
                          {"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
     if not isinstance(raw, dict):
         return [f"{path}: expected a mapping at the top level, got {type(raw).__name__}"]

@@ -1,7 +1,8 @@
 """Reading user YAML files with limits checked before the work: file size, encoding, alias
 expansion, string length and list lengths, each refused in one line naming the file.
 
-One home for every user-written YAML file (scenarios, sweeps, claims). PyYAML's safe loader
+One home for every user-written YAML file (scenarios, sweeps, claims; it lives with the scenario
+files, the first of them). PyYAML's safe loader
 shares aliased nodes, so an "alias bomb" is cheap to parse but explodes wherever the value is
 walked (pydantic, its error formatting, repr); here the composed node graph is measured as it
 would expand before any Python value is built. Imports only PyYAML and ``epso.errors``.
@@ -71,7 +72,7 @@ def _why_unreadable(exc: OSError, what: str) -> str:
     return f"cannot read ({os.strerror(exc.errno or 0) or exc.__class__.__name__})"
 
 
-def load(text: str, where: str, error: type[InputError] = InputError,
+def load_yaml(text: str, where: str, error: type[InputError] = InputError,
          max_items: dict[str, int] | None = None) -> Any:
     """Safe-load one YAML document within the limits; ``max_items`` caps top-level list lengths
     (``{"obstacles": 10000}``) before any value is built. Malformed YAML names line and column."""
