@@ -259,7 +259,7 @@ def test_bad_input_fails_before_anything_is_written(tmp_path: Path, real_rows: l
         write_report(tmp_path)
     (tmp_path / "junk").mkdir()
     (tmp_path / "junk" / "results.sqlite").write_text("not a database")
-    with pytest.raises(InputError, match="not a results store"):
+    with pytest.raises(InputError, match="results store is damaged"):
         write_report(tmp_path / "junk")
     assert len(load_claims(CLAIMS_DIR / "thesis.yaml")) >= 6
     assert all(load_claims(f) for f in CLAIMS_DIR.glob("*.yaml"))  # every shipped claim file loads

@@ -22,6 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--claims", metavar="FILE", default=None,
                    help="claim file to test (default: models/claims/thesis.yaml)")
     p.add_argument("--no-figures", action="store_true", help="write report.md only (faster)")
+    p.add_argument("--out", metavar="OUT", default=None,
+                   help="write OUT/report.md and OUT/figures (default: DIR; for a store on read-only media)")
     p.set_defaults(func=run)
 
 
@@ -32,6 +34,8 @@ def command_line(args: argparse.Namespace) -> str:
         parts += ["--claims", args.claims]
     if args.no_figures:
         parts.append("--no-figures")
+    if args.out:
+        parts += ["--out", args.out]
     return shlex.join(parts)
 
 
@@ -45,8 +49,9 @@ def run(args: argparse.Namespace) -> int:
 
         load_claims(args.claims)
     store_path(args.dir)
-    check_output_dir(args.dir, "DIR")
-    path = write_report(args.dir, claims=args.claims, figures=not args.no_figures, command=command_line(args))
+    check_output_dir(args.out or args.dir, "--out" if args.out else "DIR")
+    path = write_report(args.dir, claims=args.claims, figures=not args.no_figures, command=command_line(args),
+                        out_dir=args.out)
     print(f"wrote {path}")
     lines = path.read_text(encoding="utf-8").splitlines()
     start = next((i for i, ln in enumerate(lines) if ln.startswith("| claim | layer |")), None)

@@ -110,10 +110,12 @@ def _slug(text: str) -> str:
 
 
 def write_report(store_dir: str | Path, *, claims: str | Path | None = None, figures: bool = True,
-                 command: str | None = None) -> Path:
-    """Write STORE_DIR/report.md and STORE_DIR/figures/*.png; returns the report's path."""
+                 command: str | None = None, out_dir: str | Path | None = None) -> Path:
+    """Write OUT_DIR/report.md and OUT_DIR/figures/*.png (OUT_DIR: STORE_DIR unless given, so a store
+    on read-only media can be reported elsewhere); returns the report's path."""
     d = build_report(store_dir, claims=claims, command=command)
-    out = Path(store_dir)
+    out = Path(out_dir if out_dir is not None else store_dir)
+    out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".report-", dir=out))
     try:
         made = draw_figures(d, tmp / FIGURES_DIR) if figures else {}

@@ -3,18 +3,23 @@
 The sweep's driver is the only writer and commits each trial in its own transaction
 (synchronous=FULL), so a killed sweep loses at most the trials in flight, the primary key
 makes a duplicate impossible, and a row is either all there or not there. Readers (the
-report, ``epso-sim results``) may read while a sweep writes. Schema: docs/sweeps.md.
+report, ``epso-sim results``) may read while a sweep writes; they open it read-only and never
+change it. Every open of an existing store checks it whole first. Schema: docs/sweeps.md.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
+
+from epso.errors import InputError
 
 STORE_NAME = "results.sqlite"
 SCHEMA = """
@@ -62,19 +67,73 @@ def store_path(path: str | Path) -> Path:
 
 
 def open_store(path: str | Path, create: bool = False) -> sqlite3.Connection:
-    """A connection to the store in DIR (or the .sqlite file); FileNotFoundError unless ``create``."""
+    """A connection to the store in DIR (or the .sqlite file); FileNotFoundError unless ``create``.
+
+    Without ``create`` the store is opened read-only (``mode=ro``; ``immutable`` on read-only media),
+    so readers never change a byte of it. An existing store is checked first (PRAGMA integrity_check
+    and its two tables): a damaged one is StoreDamaged (one line, exit 2), never a traceback."""
     file = store_path(path)
-    if not create and not file.is_file():
+    exists = file.is_file()
+    if not create and not exists:
         raise FileNotFoundError(f"{file}: no results store")
-    file.parent.mkdir(parents=True, exist_ok=True)
-    conn = sqlite3.connect(file, timeout=30.0, isolation_level=None)
-    conn.execute("PRAGMA journal_mode=WAL")
-    conn.execute("PRAGMA synchronous=FULL")
     if create:
-        conn.executescript(SCHEMA)
-        if "versions" not in _columns(conn):
-            conn.execute("ALTER TABLE trials ADD COLUMN versions TEXT")
+        file.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        conn = sqlite3.connect(file, timeout=30.0, isolation_level=None) if create else _read_only(file)
+    except sqlite3.DatabaseError as e:
+        raise StoreDamaged(f"{file}: results store is damaged ({e}); {_FIX}") from None
+    try:
+        if exists:
+            _check_intact(conn, file)
+        if create:
+            conn.execute("PRAGMA journal_mode=WAL")
+            conn.execute("PRAGMA synchronous=FULL")
+            conn.executescript(SCHEMA)
+            if "versions" not in _columns(conn):
+                conn.execute("ALTER TABLE trials ADD COLUMN versions TEXT")
+    except BaseException:
+        conn.close()
+        raise
     return conn
+
+
+_FIX = "restore it from a copy, or run the sweep again into a new --out"
+
+
+class StoreDamaged(InputError):
+    """A results store that SQLite cannot read whole (truncated, garbled, zeroed, no tables)."""
+
+
+def _read_only(file: Path) -> sqlite3.Connection:
+    """A read-only connection that creates no file beside the store. With no ``-wal`` beside it no
+    sweep is writing (a WAL writer keeps one while open), so the store is opened immutable; else
+    ``mode=ro`` (reading while a sweep writes), and immutable again on read-only media."""
+    uri = f"file:{quote(str(file.absolute()))}?mode=ro"
+    if not file.with_name(file.name + "-wal").exists():
+        return sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
+    conn = sqlite3.connect(uri, uri=True, timeout=30.0, isolation_level=None)
+    try:
+        conn.execute("SELECT count(*) FROM sqlite_master").fetchone()
+        return conn
+    except sqlite3.OperationalError:
+        conn.close()
+        if os.access(file.parent, os.W_OK):
+            raise
+    return sqlite3.connect(uri + "&immutable=1", uri=True, isolation_level=None)
+
+
+def _check_intact(conn: sqlite3.Connection, file: Path) -> None:
+    """StoreDamaged unless the file is a whole SQLite database holding the trials and meta tables."""
+    try:
+        problems = [row[0] for row in conn.execute("PRAGMA integrity_check(3)")]
+        tables = {row[0] for row in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+    except sqlite3.DatabaseError as e:
+        raise StoreDamaged(f"{file}: results store is damaged ({e}); {_FIX}") from None
+    if problems != ["ok"]:
+        first = next((ln for p in problems for ln in p.splitlines() if not ln.startswith("***")), problems[0])
+        raise StoreDamaged(f"{file}: results store is damaged (integrity check: {first.strip()}); {_FIX}")
+    if not {"trials", "meta"} <= tables:
+        raise StoreDamaged(f"{file}: results store is damaged (no trials table: empty or not a store); {_FIX}")
 
 
 def _columns(conn: sqlite3.Connection) -> set[str]:
