@@ -20,6 +20,7 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 from epso.metrics import turn_point_indices  # noqa: E402
 from epso.palette import hex_color, robot_rgb  # noqa: E402
+from epso.paths import atomic_output
 from epso.planners import Plan  # noqa: E402
 from epso.scenario.model import Box, Scenario  # noqa: E402
 
@@ -68,9 +69,11 @@ def plot_plan(plan: Plan, scenario: Scenario, out: str | Path, turn_threshold_de
     fig.suptitle(f"{plan.scenario}: {plan.planner}", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.98) if overview else (0, 0, 1, 1))
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    try:
+        with atomic_output(out) as tmp:
+            fig.savefig(tmp, dpi=110, format="png")
+    finally:
+        plt.close(fig)
     return out
 
 

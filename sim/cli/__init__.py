@@ -5,7 +5,8 @@ anything, but command modules import heavy packages (mujoco, scipy, ray, matplot
 ``run`` so ``--help``, ``validate`` and ``scenarios`` start fast.
 
 Exit codes: 0 done, 1 a trial that did not succeed (or a plan that does not reach its goal),
-2 bad input (one ``error: ...`` line on stderr), 130 interrupted (SIGINT), 143 terminated
+2 bad input (one ``error: ...`` line on stderr), 1 also for a full disk (one line; partial files
+removed, finished outputs kept), 130 interrupted (SIGINT), 143 terminated
 (SIGTERM, handled like SIGINT: recordings are finalised), 141 stdout closed early (``| head``).
 
 Adding a command = one module with ``register(sub)`` and ``run(args)`` plus its name in ``COMMANDS``.
@@ -14,9 +15,11 @@ Adding a command = one module with ``register(sub)`` and ``run(args)`` plus its 
 from __future__ import annotations
 
 import contextlib
+import errno
 import importlib
 import os
 import signal
+import sqlite3
 import sys
 import threading
 from collections.abc import Iterator, Sequence
@@ -29,7 +32,7 @@ os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", "4")
 
 from epso import __version__
 from epso.errors import InputError
-from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
+from sim.cli.args import EXIT_BAD_INPUT, EXIT_BROKEN_PIPE, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_TERMINATED, InputParser
 
 COMMANDS = ["scenarios", "validate", "plan", "scene", "render", "trial", "generate", "sweep", "results", "reproduce",
             "report", "bench"]  # fmt: skip
@@ -79,6 +82,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         _silence_stdout()
         return EXIT_BROKEN_PIPE
+    except (OSError, sqlite3.OperationalError) as exc:
+        if getattr(exc, "errno", None) != errno.ENOSPC and "disk is full" not in str(exc):
+            raise
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        print(f"error: no space left on device{where}; finished outputs are kept, partial files removed",
+              file=sys.stderr)
+        return EXIT_FAILURE
 
 
 @contextlib.contextmanager

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from pathlib import Path
 
@@ -121,6 +122,8 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
         try:
             write_result(result, outs[name])
         except OSError as exc:
+            if exc.errno == errno.ENOSPC:
+                raise
             raise InputError(f"{outs[name]}: cannot write ({exc.strerror})") from None
     return result
 
@@ -153,6 +156,8 @@ def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
     try:
         plot_trial(result.to_dict(), scenario, path)
     except OSError as exc:
+        if exc.errno == errno.ENOSPC:  # a full disk is not bad input: exit 1 (sim.cli)
+            raise
         raise InputError(f"{path}: cannot write ({exc.strerror})") from None
 
 

@@ -8,6 +8,8 @@ still leaves a complete file. A killed process leaves only ``PATH.partial`` (no 
 
 from __future__ import annotations
 
+import errno
+import os
 import weakref
 from pathlib import Path
 
@@ -16,13 +18,42 @@ import rerun.blueprint as rrb
 
 from sim.recording.names import APPLICATION_ID, check_recording_path, partial_path
 
+FULL_DISK_BYTES = 256 * 1024
+"""Free space below which a just-written recording is taken as cut short: rerun writes from a
+background thread and drops write errors, so a full disk is seen here, not as an exception."""
+
 
 def _finalise(rec: rr.RecordingStream, partial: Path, final: Path) -> None:
-    """Write the footer and move the finished file into place."""
-    rec.flush()
-    rec.disconnect()
-    if partial.exists():
-        partial.replace(final)
+    """Write the footer, check the bytes reached the disk, and move the finished file into place;
+    on a full disk the partial file is deleted and OSError(ENOSPC) raised (``final`` untouched)."""
+    try:
+        rec.flush()  # RuntimeError when rerun's file-writer thread died (a full disk, say)
+    finally:
+        rec.disconnect()
+    if not partial.exists():
+        return
+    fd = os.open(partial, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+        free = os.fstatvfs(fd)
+    finally:
+        os.close(fd)
+    if free.f_bavail * free.f_frsize < FULL_DISK_BYTES:
+        partial.unlink(missing_ok=True)
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(final))
+    partial.replace(final)
+
+
+def _finalise_checked(rec: rr.RecordingStream, partial: Path, final: Path) -> None:
+    """``_finalise``; a failed flush leaves no partial file, and on a full disk is OSError(ENOSPC)."""
+    try:
+        _finalise(rec, partial, final)
+    except RuntimeError:
+        full = partial.exists() and os.statvfs(partial).f_bavail * os.statvfs(partial).f_frsize < FULL_DISK_BYTES
+        partial.unlink(missing_ok=True)
+        if full:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(final)) from None
+        raise
 
 
 class RrdWriter:
@@ -38,7 +69,7 @@ class RrdWriter:
         rec.set_log_time_enabled(False)
         rec.save(self.partial_path, default_blueprint=blueprint)
         self.stream = rec
-        self._finalizer = weakref.finalize(self, _finalise, rec, self.partial_path, self.path)
+        self._finalizer = weakref.finalize(self, _finalise_checked, rec, self.partial_path, self.path)
 
     @property
     def closed(self) -> bool:

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from epso.errors import InputError
+from epso.paths import atomic_output
 from sim.sweep.store import StoredTrial, read_trials
 
 FORMATS = ("csv", "parquet", "jsonl")
@@ -90,22 +91,20 @@ def export(store_dir: str | Path, fmt: str, out: str | Path) -> int:
         raise InputError(f"--format: must be one of {', '.join(FORMATS)} (got {fmt!r})")
     rows = list(flat_rows(read_trials(store_dir)))
     columns = column_order(rows)
-    out = Path(out)
-    tmp = out.with_name(f".{out.name}.partial")
-    if fmt == "csv":
-        with tmp.open("w", newline="", encoding="utf-8") as f:
-            writer = csv.DictWriter(f, fieldnames=columns, restval="")
-            writer.writeheader()
-            writer.writerows(rows)
-    elif fmt == "jsonl":
-        with tmp.open("w", encoding="utf-8") as f:
-            for row in rows:
-                f.write(json.dumps(row) + "\n")
-    else:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
+    with atomic_output(out) as tmp:
+        if fmt == "csv":
+            with tmp.open("w", newline="", encoding="utf-8") as f:
+                writer = csv.DictWriter(f, fieldnames=columns, restval="")
+                writer.writeheader()
+                writer.writerows(rows)
+        elif fmt == "jsonl":
+            with tmp.open("w", encoding="utf-8") as f:
+                for row in rows:
+                    f.write(json.dumps(row) + "\n")
+        else:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
 
-        table = pa.Table.from_pylist([{c: row.get(c) for c in columns} for row in rows])
-        pq.write_table(table, tmp)
-    tmp.replace(out)
+            table = pa.Table.from_pylist([{c: row.get(c) for c in columns} for row in rows])
+            pq.write_table(table, tmp)
     return len(rows)

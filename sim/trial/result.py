@@ -168,6 +168,8 @@ def write_result(result: TrialResult, path: Path | str) -> Path:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(result.to_json())
             f.write("\n")
+            f.flush()
+            os.fsync(f.fileno())  # on the disk (or ENOSPC raised) before the rename
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; results are for sharing

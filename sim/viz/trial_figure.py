@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from epso.palette import hex_color, robot_rgb
+from epso.paths import atomic_output
 from epso.scenario.model import Scenario
 
 EVENT_MARKERS = {
@@ -140,6 +141,6 @@ def plot_trial(result: Mapping[str, Any], scenario: Scenario, out: str | Path) -
     draw_tracks(ax, scenario, tracks)
     ax.set_title(status_title(result, tracks), fontsize=9)
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
+    with atomic_output(out) as tmp:
+        fig.savefig(tmp, format="png")
     return out

@@ -72,7 +72,12 @@ class Mp4Writer:
         """Finish encoding and move the file into place (idempotent); returns its path."""
         if self._open:
             self._open = False
-            self._gen.close()
+            try:
+                self._gen.close()
+                _check_mp4(self.partial_path, self.path)
+            except BaseException:
+                self.partial_path.unlink(missing_ok=True)
+                raise
             self.partial_path.replace(self.path)
         return self.path
 
@@ -82,6 +87,32 @@ class Mp4Writer:
             self._open = False
             self._gen.close()
             self.partial_path.unlink(missing_ok=True)
+
+
+def _check_mp4(partial: Path, final: Path) -> None:
+    """The encoded file is whole: its top-level MP4 boxes tile the file and one is ``moov`` (ffmpeg
+    writes it last; on a full disk it is missing). OSError(ENOSPC) when the disk is full, else ValueError."""
+    import errno
+    import os
+
+    with partial.open("rb") as f:
+        os.fsync(f.fileno())
+        size, at, boxes = os.fstat(f.fileno()).st_size, 0, set()
+        while at + 8 <= size:
+            f.seek(at)
+            head = f.read(16)
+            n, kind = int.from_bytes(head[:4], "big"), head[4:8]
+            n = int.from_bytes(head[8:16], "big") if n == 1 else (size - at if n == 0 else n)
+            if n < 8:
+                break
+            boxes.add(kind)
+            at += n
+        free = os.fstatvfs(f.fileno())
+    if b"moov" in boxes and at == size:
+        return
+    if free.f_bavail * free.f_frsize < 1024 * 1024:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(final))
+    raise ValueError(f"{final}: the encoder left an incomplete MP4 (no moov box)")
 
 
 class VideoRecorder:
