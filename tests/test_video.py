@@ -29,6 +29,9 @@ def read_back(path) -> tuple[list[np.ndarray], tuple[int, int]]:
     return frames, (w, h)
 
 
+# imageio-ffmpeg's read_frames leaves ffmpeg's stdin/stdout pipes to the garbage collector (a
+# ResourceWarning pytest reports as unraisable); third-party, and only in this read-back helper.
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 def test_writer_frame_count_size_and_colours_read_back(tmp_path):
     path = tmp_path / "out" / "flat.mp4"
     writer = Mp4Writer(path, 64, 48, fps=10)

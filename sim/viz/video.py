@@ -73,7 +73,7 @@ class Mp4Writer:
         if self._open:
             self._open = False
             try:
-                self._gen.close()
+                self._close_encoder()
                 _check_mp4(self.partial_path, self.path)
             except BaseException:
                 self.partial_path.unlink(missing_ok=True)
@@ -81,11 +81,21 @@ class Mp4Writer:
             self.partial_path.replace(self.path)
         return self.path
 
+    def _close_encoder(self) -> None:
+        """End imageio-ffmpeg's generator and close ffmpeg's pipes, which it leaves open when ffmpeg
+        has already exited (a ResourceWarning, an error under the suite's warnings-as-errors)."""
+        frame = self._gen.gi_frame
+        proc = frame.f_locals.get("p") if frame is not None else None
+        self._gen.close()
+        for pipe in (getattr(proc, "stdin", None), getattr(proc, "stdout", None)):
+            if pipe is not None and not pipe.closed:
+                pipe.close()
+
     def abort(self) -> None:
         """Stop encoding and delete the partial file."""
         if self._open:
             self._open = False
-            self._gen.close()
+            self._close_encoder()
             self.partial_path.unlink(missing_ok=True)
 
 
