@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import gc
+import warnings
+
 import imageio_ffmpeg
 import numpy as np
 import pytest
@@ -22,16 +25,16 @@ SMALL = {
 
 def read_back(path) -> tuple[list[np.ndarray], tuple[int, int]]:
     """Every decoded frame (H, W, 3) and the (width, height) ffmpeg reports."""
-    gen = imageio_ffmpeg.read_frames(str(path))
-    meta = gen.__next__()
-    w, h = meta["size"]
-    frames = [np.frombuffer(f, dtype=np.uint8).reshape(h, w, 3) for f in gen]
+    with warnings.catch_warnings():  # imageio-ffmpeg's reader drops ffmpeg's pipes unclosed (third-party)
+        warnings.simplefilter("ignore", ResourceWarning)
+        gen = imageio_ffmpeg.read_frames(str(path))
+        meta = gen.__next__()
+        w, h = meta["size"]
+        frames = [np.frombuffer(f, dtype=np.uint8).reshape(h, w, 3) for f in gen]
+        gc.collect()
     return frames, (w, h)
 
 
-# imageio-ffmpeg's read_frames leaves ffmpeg's stdin/stdout pipes to the garbage collector (a
-# ResourceWarning pytest reports as unraisable); third-party, and only in this read-back helper.
-@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 def test_writer_frame_count_size_and_colours_read_back(tmp_path):
     path = tmp_path / "out" / "flat.mp4"
     writer = Mp4Writer(path, 64, 48, fps=10)
