@@ -111,11 +111,15 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
         from sim.recording import TrialRecorder
 
         observer = TrialRecorder(records[name])
-    with sim_time_bar(f"{name} seed {args.seed}") as progress:
+    from sim.trial.jit_clock import JitClock
+
+    with sim_time_bar(f"{name} seed {args.seed}") as progress, JitClock() as jit:
         result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
                            timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
                            progress=progress, coordination=args.coordination, priority=args.priority,
                            drive_anyway=args.drive_anyway, **overrides)
+    if jit.seconds > 0.5:
+        print(f"note: {jit.seconds:.1f} s of numba kernel compile/load, left out of wall_time_s", file=sys.stderr)
     if plots:
         _plot(result, s, plots[name])
     if outs:

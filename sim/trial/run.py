@@ -27,6 +27,7 @@ from sim.trial.coordination import (
     timings,
 )
 from sim.trial.feed import ObserverFeed
+from sim.trial.jit_clock import JitClock
 from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
@@ -77,13 +78,15 @@ def run_trial(
     check_coordination(coordination, priority)
     result: TrialResult | None = None
     try:
-        t_wall = time.perf_counter()
-        tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
-                                   coordination, priority)
-        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer)
-        end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
-                       progress, float(setup.settings.time_limit_s))
-        result = _result(scenario, planner, seed, setup, tracks, end, time.perf_counter() - t_wall)
+        with JitClock() as jit:  # numba compile/load time is the install's, not the trial's: left out
+            t_wall = time.perf_counter()
+            tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
+                                       coordination, priority)
+            setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer)
+            end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
+                           progress, float(setup.settings.time_limit_s))
+            wall = time.perf_counter() - t_wall - jit.seconds
+        result = _result(scenario, planner, seed, setup, tracks, end, wall)
         if setup.feed is not None:
             setup.feed.event(f"status: {result.status} ({result.message})",
                              "INFO" if result.status == "success" else "WARN")
