@@ -15,7 +15,7 @@ for the swarm planners. ``ompl`` is imported when a baseline plans, not at impor
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -73,7 +73,20 @@ class FreeCells:
     def __init__(self, grid: OccupancyGrid, need: float) -> None:
         self.inv = 1.0 / grid.resolution
         self.ny, self.nx = grid.distance.shape
-        self.free = (grid.distance > need + 0.5 * grid.resolution * np.sqrt(2.0)).ravel().tolist()
+        self.mask = grid.distance > need + 0.5 * grid.resolution * np.sqrt(2.0)
+        self.free = self.mask.ravel().tolist()
+        self._labels: np.ndarray | None = None
+
+    def connects(self, start: Any, goal: Any) -> bool:
+        """True when start and goal are valid and in one 8-connected free region (labelled once)."""
+        if not (self(start) and self(goal)):
+            return False
+        if self._labels is None:
+            from scipy import ndimage
+
+            self._labels = ndimage.label(self.mask, structure=np.ones((3, 3), dtype=bool))[0]
+        cell = [(int(p[1] * self.inv), int(p[0] * self.inv)) for p in (start, goal)]
+        return bool(self._labels[cell[0]] == self._labels[cell[1]])
 
     def __call__(self, state: Any) -> bool:
         j = int(state[0] * self.inv)
@@ -92,13 +105,27 @@ class OmplPlanner(Planner):
         c: OmplConfig = self.config
         grid = map_cache(scenario, c.ompl.resolution_m).grid
         ou.RNG.setSeed(int(seed) + 1)  # OMPL ignores seed 0; every RNG made after this is seeded from it
-        valid = FreeCells(grid, scenario.robot.radius + c.ompl.clearance_margin_m)
+        radius, margin = scenario.robot.radius, c.ompl.clearance_margin_m
+        margins = [margin] + ([margin / 2, 0.0] if margin > 0 else [])
+        cells = {m: FreeCells(grid, radius + m) for m in margins[:1]}
         robots, checks = [], 0
         for i, r in enumerate(scenario.robots):
-            path, conv, n = self.plan_one(ob, og, scenario, valid, r.start, r.goal)
+            used, note = margin, None
+            for m in margins:  # the smallest margin the robot fits through, when the asked one closes the way
+                valid = cells.setdefault(m, FreeCells(grid, radius + m))
+                if valid.connects(r.start, r.goal):
+                    used = m
+                    break
+            if used != margin:
+                note = (f"clearance_margin_m {margin:g}: radius {radius:g} + margin closes the way from start to "
+                        f"goal; planned with margin {used:g}")
+            elif not valid.connects(r.start, r.goal):
+                note = f"no way from start to goal for radius {radius:g} even with clearance_margin_m 0"
+            path, conv, n = self.plan_one(ob, og, scenario, cells[used], r.start, r.goal)
             checks += n
             waypoints = path if len(path) else np.array([r.start], dtype=float)
-            robots.append(measure_robot(scenario, i, waypoints, waypoints.copy(), c.metrics, conv))
+            plan = measure_robot(scenario, i, waypoints, waypoints.copy(), c.metrics, conv)
+            robots.append(replace(plan, note=note) if note else plan)
         return PlannerOutput(tuple(robots), checks)
 
     def setup(self, ob: Any, og: Any, scenario: Scenario, valid: FreeCells, start: Any, goal: Any) -> Any:

@@ -41,6 +41,8 @@ class RobotPlan:
     """Turn points after resampling the path every 1 m of arc (the thesis' rule, sampling-independent)."""
     timing: tuple[float, ...] | None = None
     """Arrival time (s) at each path point when a coordinator timed the plan; None otherwise."""
+    note: str | None = None
+    """Why the plan differs from what the parameters asked (an OMPL baseline's margin fallback); None otherwise."""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict in the contract's key order (``timing`` only when set)."""
@@ -60,6 +62,8 @@ class RobotPlan:
         }
         if self.timing is not None:
             d["timing"] = [float(t) for t in self.timing]
+        if self.note is not None:
+            d["note"] = self.note
         return d
 
     @classmethod
@@ -81,6 +85,7 @@ class RobotPlan:
             convergence=tuple(float(c) for c in d["convergence"]),
             turn_points_resampled=int(resampled) if resampled is not None else metrics.turn_points_resampled(path),
             timing=None if d.get("timing") is None else tuple(float(t) for t in d["timing"]),
+            note=None if d.get("note") is None else str(d["note"]),
         )
 
 

@@ -86,6 +86,9 @@ def _print_summary(result, plot: Path | None, record: Path | None) -> None:  # n
             f"{r.name:<10} {str(r.reached_goal):>7} {str(r.collision_free):>5} {r.length_m:>9.2f} "
             f"{r.turn_points:>5} {len(r.waypoints):>6} {r.min_clearance_m:>11.2f}"
         )
+    for r in result.robots:
+        if getattr(r, "note", None):
+            print(f"note: {r.name}: {r.note}")
     if plot:
         print(f"figure: {plot}")
     if record:
