@@ -17,16 +17,18 @@ from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 from sim.scene import DEFAULT_TIMESTEP
 from sim.trial import STATUSES, TrialResult, run_trial, write_result
+from sim.trial.observer import TrialObserver
 
 ROBOT_KEYS = [
     "name", "reached", "time_to_goal_s", "planned_length_m", "smoothed_length_m", "executed_length_m",
     "turn_points_planned", "turn_points_executed", "tracking_error_rms_m", "tracking_error_max_m",
     "min_clearance_m", "min_robot_separation_m", "shelf_contacts", "robot_contacts", "energy_j",
-    "final_position", "status", "reason", "trajectory", "events", "plan",
+    "final_position", "status", "reason", "optimal_length_m", "spl", "barn_score", "jerk_linear", "jerk_angular",
+    "min_ttc_s", "proximity_time_s", "trajectory", "events", "plan",
 ]
 TOP_KEYS = [
     "schema", "scenario", "planner", "seed", "dynamics", "status", "planning_time_s", "wall_time_s",
-    "sim_time_s", "sim_steps", "makespan_s", "sum_of_travel_s", "robots", "parameters",
+    "sim_time_s", "sim_steps", "makespan_s", "sum_of_travel_s", "robots", "parameters", "versions",
 ]
 
 
@@ -169,13 +171,13 @@ def test_bad_arguments_are_input_errors():
         run_trial(s, "epso-safe", 0, avoidance="polite")
     with pytest.raises(InputError, match="time_limit"):
         run_trial(s, "epso-safe", 0, time_limit=-1)
-    with pytest.raises(InputError, match="time_limit: .* up to"):
+    with pytest.raises(InputError, match="time_limit_s: must be between 0.01 and 36000"):
         run_trial(s, "epso-safe", 0, time_limit=1e12)  # would preallocate petabytes
     with pytest.raises(InputError, match="planner"):
         run_trial(s, "astar", 0)
 
 
-class Recorder:
+class Recorder(TrialObserver):
     """A real observer that keeps what it is told."""
 
     def __init__(self, fail_at_step: int | None = None) -> None:

@@ -2,7 +2,8 @@
 
 Owns: ``occupancy`` (the raster and signed distance field every planner queries), ``tiled``
 (the same field computed in tiles for big worlds), ``geodesic`` (distance-to-goal around
-inflated obstacles) and ``reachability`` (connected free space: can each robot reach its goal).
+inflated obstacles), ``reachability`` (connected free space: can each robot reach its goal) and
+``shortest`` (the any-angle shortest free length start to goal: the optimum of SPL).
 May import epso.scenario, epso.errors, epso.geometry and numpy (scipy inside functions only, so
 ``validate`` starts without it); never epso.planners, mujoco or sim.
 """
@@ -10,10 +11,11 @@ May import epso.scenario, epso.errors, epso.geometry and numpy (scipy inside fun
 from epso.maps.geodesic import FreeSpaceGraph, GeodesicField, free_space, geodesic_field, graph_resolution
 from epso.maps.occupancy import GridQueries, OccupancyGrid, build_grid, grid_shape, rasterize, signed_field
 from epso.maps.reachability import check_reachable, free_regions, unreachable_robots
+from epso.maps.shortest import VisibilityGraph, shortest_free_length
 from epso.maps.tiled import TiledGrid, planning_grid
 
 __all__ = [
     "FreeSpaceGraph", "GeodesicField", "GridQueries", "OccupancyGrid", "TiledGrid", "build_grid", "check_reachable",
     "free_regions", "free_space", "geodesic_field", "graph_resolution", "grid_shape", "planning_grid", "rasterize",
-    "signed_field", "unreachable_robots",
+    "signed_field", "shortest_free_length", "unreachable_robots", "VisibilityGraph",
 ]  # fmt: skip

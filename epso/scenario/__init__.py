@@ -2,8 +2,7 @@
 
 Owns: ``schema`` (the pydantic models and the limits of a scenario file), ``model`` (the frozen
 Scenario value, ``load_scenario`` / ``parse_scenario`` / ``scenario_from_dict``, the built-in
-scenarios), ``dump`` (a Scenario back to ordinary YAML), ``safe_yaml`` (reading any user YAML file
-within size, encoding and alias-expansion limits: scenarios, sweeps, claims). May import epso.errors, epso.geometry,
+scenarios), ``dump`` (a Scenario back to ordinary YAML). May import epso.errors, epso.geometry,
 epso.paths, numpy, pyyaml and pydantic only: every other room of epso reads scenarios, so this
 one reads none of them.
 

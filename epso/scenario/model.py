@@ -18,6 +18,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from epso.errors import ScenarioError
+from epso.files import parse_yaml, read_text
 from epso.geometry import (  # noqa: F401  (the two distance functions are re-exported: callers import them here)
     as_points,
     box_signed_distance,
@@ -25,7 +26,6 @@ from epso.geometry import (  # noqa: F401  (the two distance functions are re-ex
     signed_distance,
 )
 from epso.paths import SCENARIOS_DIR
-from epso.scenario.safe_yaml import load_yaml, read_text
 from epso.scenario.schema import (  # noqa: F401  (limits re-exported: callers read them here)
     MAX_OBSTACLES,
     MAX_ROBOTS,
@@ -203,16 +203,13 @@ def load_scenario(name_or_path: str | Path | Scenario) -> Scenario:
     if isinstance(name_or_path, Scenario):
         return name_or_path
     path = resolve_scenario_path(name_or_path)
-    text = read_text(path, "scenario file", ScenarioError)
-    return parse_scenario(text, source=path)
+    return parse_scenario(read_text(path, ScenarioError, "scenario file"), source=path)
 
 
 def parse_scenario(text: str, source: Path | str | None = None) -> Scenario:
     """Parse YAML text into a checked Scenario; ``source`` names the file in error messages."""
     where = str(source) if source is not None else "<scenario>"
-    raw = load_yaml(text, where, ScenarioError, {"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
-    if not isinstance(raw, dict):
-        raise ScenarioError(f"{where}: expected a mapping at the top level, got {type(raw).__name__}")
+    raw = parse_yaml(text, where, ScenarioError, max_items={"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
     return scenario_from_dict(raw, where=where, source=Path(source) if source else None)
 
 
@@ -220,10 +217,8 @@ def scenario_problems(name_or_path: str | Path) -> list[str]:
     """Every problem of a scenario file, one line each (``validate --all-errors``): all schema errors,
     or the first geometric one when the schema passes; empty when the scenario loads."""
     path = resolve_scenario_path(name_or_path)
-    raw = load_yaml(read_text(path, "scenario file", ScenarioError), str(path), ScenarioError,
-                         {"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
-    if not isinstance(raw, dict):
-        return [f"{path}: expected a mapping at the top level, got {type(raw).__name__}"]
+    raw = parse_yaml(read_text(path, ScenarioError, "scenario file"), str(path), ScenarioError,
+                     max_items={"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
     try:
         ScenarioModel.model_validate(raw)
     except ValidationError as exc:

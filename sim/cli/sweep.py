@@ -121,11 +121,10 @@ def run_study(sweep: Any, trials: list[Any], args: argparse.Namespace, command: 
     """Run the trials into --out, print the summary (and the --resume command when stopped). DIR is
     locked first (DIR/results.sqlite.lock, as ``trial`` locks its outputs): a second sweep exits 2."""
     from sim.cli.locks import locked_outputs
-    from sim.sweep.executor import executor_names
+    from sim.sweep.executor import EXECUTORS
     from sim.sweep.store import store_path
 
-    if args.executor not in executor_names():
-        raise InputError(f"--executor: unknown executor {args.executor!r} (known: {', '.join(executor_names())})")
+    EXECUTORS.check(args.executor)
 
     if args.retry_errors and not args.resume:
         raise InputError("--retry-errors: only with --resume")

@@ -23,6 +23,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from epso.geometry import arc_lengths
+from epso.params import param
 from sim.control.pursuit import Command, ControllerState, PursuitParams, initial_state, pack_paths, pursuit_step
 
 
@@ -30,11 +32,11 @@ from sim.control.pursuit import Command, ControllerState, PursuitParams, initial
 class TimingParams:
     """How hard the tracker holds to the reference's progress."""
 
-    gain: float = 1.5
+    gain: float = param(1.5, 0.0, 100.0)
     """1/s: extra speed per metre of lag behind the reference."""
-    catch_up_speed: float = 1.3
+    catch_up_speed: float = param(1.3, 0.05, 10.0)
     """m/s: the most a lagging robot may drive (the pursuit's cruise speed while timed)."""
-    lag_tolerance: float = 0.75
+    lag_tolerance: float = param(0.75, 0.0, 50.0)
     """m: a robot within this of its reference is on schedule (waiting is not being stuck)."""
 
 
@@ -54,9 +56,8 @@ class Reference:
             tt = np.asarray(t, dtype=float)
             if len(tt) != len(pts):
                 raise ValueError(f"timing: {len(tt)} times for {len(pts)} path points")
-            seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
             times.append(tt + np.arange(len(tt)) * 1e-9)  # strictly increasing for interpolation
-            arcs.append(np.concatenate([[0.0], np.cumsum(seg)]))
+            arcs.append(arc_lengths(pts))
         return cls(tuple(times), tuple(arcs))
 
     @property
@@ -90,11 +91,11 @@ def on_schedule(params: TimingParams, s_ref: np.ndarray, progress: np.ndarray) -
     return s_ref - progress < params.lag_tolerance
 
 
-def cusps(points: np.ndarray, angle_deg: float = 100.0, reach: float = 0.3) -> list[int]:
+def cusp_indices(points: np.ndarray, angle_deg: float = 100.0, reach: float = 0.3) -> list[int]:
     """Indices of the points where the path turns back by more than ``angle_deg``, judged
     between the directions over ``reach`` metres before and after (grid steps do not count)."""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    arc = arc_lengths(pts)
     out: list[int] = []
     cos_max = np.cos(np.radians(angle_deg))
 
@@ -131,8 +132,8 @@ class TimedTracker:
         self.offsets: list[np.ndarray] = []
         for p in paths:
             pts = np.asarray(p, dtype=float).reshape(-1, 2)
-            cuts = [0, *cusps(pts), len(pts) - 1]
-            arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+            cuts = [0, *cusp_indices(pts), len(pts) - 1]
+            arc = arc_lengths(pts)
             self.pieces.append([pts[a:b + 1] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
             self.offsets.append(arc[cuts])
         self.piece = np.zeros(len(paths), dtype=int)

@@ -15,7 +15,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from epso.errors import InputError
-from epso.scenario.safe_yaml import load_yaml, read_text
+from epso.files import read_yaml
 from sim.report.metrics import BY_NAME, LAYERS
 
 
@@ -101,7 +101,7 @@ class Claim(BaseModel):
 def load_claims(path: str | Path) -> tuple[Claim, ...]:
     """Validated claims of a claim file; InputError ``file: [i].field: what`` on a bad one."""
     p = Path(path)
-    data = load_yaml(read_text(p, "claim file"), str(p))
+    data = read_yaml(p, InputError, "claim file", mapping=False)
     if not isinstance(data, list) or not data:
         raise InputError(f"{p}: top level: expected a non-empty list of claims")
     claims = []

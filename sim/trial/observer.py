@@ -5,8 +5,9 @@ no extra MuJoCo queries. ``sim.recording`` implements it for rerun; ``NullObserv
 All arrays are per robot in scenario order; positions are world metres, quaternions are
 MuJoCo's (w, x, y, z).
 
-Optional hook: an observer may define ``on_attach(backend)``; the trial calls it once, right
-after ``on_start``, with its physics backend (sim.backends). ``backend.model`` and
+``on_attach(backend)``: the trial calls it once, right after ``on_start``, with its physics
+backend (sim.backends). An observer that subclasses ``TrialObserver`` inherits a no-op for
+every hook it does not define (``on_attach`` included). ``backend.model`` and
 ``backend.data`` are the MuJoCo model and data that hold the robots' current poses at every
 later call (under the kinematic twin too: it places its poses there), so an observer can
 render frames (mujoco.Renderer) from them in ``on_step``. Read them; never step or edit them.
@@ -28,6 +29,9 @@ class TrialObserver(Protocol):
         ``scenario`` is an ``epso.scenario.model.Scenario``; ``plans`` the planner's result
         (``epso.planners.Plan``) or None when planning failed.
         """
+
+    def on_attach(self, backend: Any) -> None:
+        """Once, right after ``on_start``: the physics backend whose MuJoCo model and data hold the poses."""
 
     def on_step(
         self,
@@ -53,14 +57,14 @@ class TrialObserver(Protocol):
         """Once, always (also after an exception): the TrialResult, or None if the trial raised."""
 
 
-class NullObserver:
+class NullObserver(TrialObserver):
     """An observer that ignores everything (the default)."""
 
     def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
         pass
 
     def on_attach(self, backend: Any) -> None:
-        """Optional hook (see the module docstring): the trial's physics backend."""
+        pass
 
     def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
         pass
@@ -73,3 +77,45 @@ class NullObserver:
 
     def on_finish(self, result: Any) -> None:
         pass
+
+
+class Observers:
+    """Several observers heard as one (``trial --record`` and ``--mcap`` together), in the order given.
+
+    ``on_finish`` reaches every observer even when one raises (each finalises its file); the first
+    error is raised after all were told.
+    """
+
+    def __init__(self, *observers: Any) -> None:
+        self.observers = [o for o in observers if o is not None]
+
+    def on_start(self, scenario: Any, plans: Any, parameters: dict[str, Any]) -> None:
+        for o in self.observers:
+            o.on_start(scenario, plans, parameters)
+
+    def on_attach(self, backend: Any) -> None:
+        for o in self.observers:
+            if hasattr(o, "on_attach"):
+                o.on_attach(backend)
+
+    def on_step(self, step, sim_time, positions, quaternions, metrics) -> None:  # noqa: ANN001
+        for o in self.observers:
+            o.on_step(step, sim_time, positions, quaternions, metrics)
+
+    def on_rays(self, step, sim_time, origins, directions, distances) -> None:  # noqa: ANN001
+        for o in self.observers:
+            o.on_rays(step, sim_time, origins, directions, distances)
+
+    def on_event(self, step: int, sim_time: float, text: str, level: str = "INFO") -> None:
+        for o in self.observers:
+            o.on_event(step, sim_time, text, level)
+
+    def on_finish(self, result: Any) -> None:
+        error: BaseException | None = None
+        for o in self.observers:
+            try:
+                o.on_finish(result)
+            except Exception as exc:  # noqa: BLE001 (re-raised below, after every observer finalised)
+                error = error or exc
+        if error is not None:
+            raise error

@@ -22,6 +22,7 @@ import numpy as np
 
 from epso.errors import InputError
 from epso.scenario.model import load_scenario
+from sim.trial.observer import TrialObserver
 
 DEFAULT_FPS = 30.0
 DEFAULT_VIDEO_WIDTH = 960
@@ -125,7 +126,7 @@ def _check_mp4(partial: Path, final: Path) -> None:
     raise ValueError(f"{final}: the encoder left an incomplete MP4 (no moov box)")
 
 
-class VideoRecorder:
+class VideoRecorder(TrialObserver):
     """Renders a running trial to MP4; a ``TrialObserver``.
 
     ``camera``: ``top``, ``perspective`` or ``follow:<robot>``; ``width``/``height`` in pixels

@@ -1,11 +1,16 @@
-"""Reading user YAML files with limits checked before the work: file size, encoding, alias
-expansion, string length and list lengths, each refused in one line naming the file.
+"""Reading the user's YAML files: safe YAML only, limits checked before the work, and one wording
+for a file that does not read.
 
-One home for every user-written YAML file (scenarios, sweeps, claims; it lives with the scenario
-files, the first of them). PyYAML's safe loader
-shares aliased nodes, so an "alias bomb" is cheap to parse but explodes wherever the value is
-walked (pydantic, its error formatting, repr); here the composed node graph is measured as it
-would expand before any Python value is built. Imports only PyYAML and ``epso.errors``.
+``read_yaml(path, error)``, ``read_text`` and ``parse_yaml(text, where, error)`` are the one home
+of the checks every file format shares (scenarios, sweeps, claims): the path is a regular file
+(a directory, a symlink loop, a missing file are named), at most 4 MiB, UTF-8 (UTF-16 is named);
+the text is well-formed YAML (``where: malformed YAML at line L, column C: problem``) whose
+aliases expand to at most a million values (PyYAML shares aliased nodes, so an "alias bomb" is
+cheap to parse but explodes wherever the value is walked: the composed node graph is measured
+before any Python value is built), with no string over 64 KB and, with ``max_items``, no
+top-level list over its cap; with ``mapping=True`` its top level is a mapping. ``error`` is the
+InputError subclass of the format (ScenarioError, SweepError), so the CLI prints one line and
+exits 2. Imports pyyaml and epso.errors only.
 """
 
 from __future__ import annotations
@@ -30,7 +35,7 @@ MAX_SCALAR_CHARS = 65_536
 _Loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def read_text(path: str | Path, what: str = "file", error: type[InputError] = InputError) -> str:
+def read_text(path: str | Path, error: type[InputError] = InputError, what: str = "file") -> str:
     """The UTF-8 text of ``path``; a missing file, a directory, a symlink loop, an oversized or
     non-UTF-8 file is one ``error`` naming it (checked before any byte is parsed)."""
     p = Path(path)
@@ -72,10 +77,11 @@ def _why_unreadable(exc: OSError, what: str) -> str:
     return f"cannot read ({os.strerror(exc.errno or 0) or exc.__class__.__name__})"
 
 
-def load_yaml(text: str, where: str, error: type[InputError] = InputError,
-         max_items: dict[str, int] | None = None) -> Any:
+def parse_yaml(text: str, where: str, error: type[InputError] = InputError, *, mapping: bool = True,
+               max_items: dict[str, int] | None = None) -> Any:
     """Safe-load one YAML document within the limits; ``max_items`` caps top-level list lengths
-    (``{"obstacles": 10000}``) before any value is built. Malformed YAML names line and column."""
+    (``{"obstacles": 10000}``) before any value is built; with ``mapping`` the top level must be a
+    mapping. Malformed YAML names line and column."""
     if len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
         raise error(f"{where}: YAML text over the {MAX_FILE_BYTES // 2**20} MiB limit")
     loader = _Loader(text)
@@ -84,7 +90,7 @@ def load_yaml(text: str, where: str, error: type[InputError] = InputError,
         if node is None:
             raise error(f"{where}: empty file, expected a YAML mapping")
         _check_limits(node, where, error, max_items or {})
-        return loader.construct_document(node)
+        raw = loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -94,6 +100,15 @@ def load_yaml(text: str, where: str, error: type[InputError] = InputError,
         raise error(f"{where}: YAML nested too deeply") from None
     finally:
         loader.dispose()
+    if mapping and not isinstance(raw, dict):
+        raise error(f"{where}: expected a mapping at the top level, got {type(raw).__name__}")
+    return raw
+
+
+def read_yaml(path: str | Path, error: type[InputError] = InputError, what: str = "file", *,
+              mapping: bool = True) -> Any:
+    """The file's YAML value (safe YAML, within the limits), with ``error`` in the one wording."""
+    return parse_yaml(read_text(path, error, what), str(path), error, mapping=mapping)
 
 
 def _check_limits(root: yaml.Node, where: str, error: type[InputError], max_items: dict[str, int]) -> None:
