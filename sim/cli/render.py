@@ -108,7 +108,7 @@ def _video(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
 
     video = VideoRecorder(args.video, camera=args.camera, fps=args.fps, width=args.width or DEFAULT_VIDEO_WIDTH,
                           height=args.height, speed=args.speed)  # fmt: skip
-    with sim_time_bar(f"{args.planner} seed {seed} (video)") as progress:
+    with sim_time_bar(f"{args.planner} seed {seed} (video)", lines=True) as progress:
         result = run_trial(s, args.planner, seed, dynamics=args.dynamics, time_limit=args.time_limit,
                            observer=video, progress=progress)  # fmt: skip
     if video.frames == 0:
