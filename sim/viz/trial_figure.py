@@ -122,11 +122,18 @@ def draw_tracks(ax: Any, scenario: Scenario, tracks: Sequence[RobotTrack], *, le
     return drawn
 
 
+TITLE_ROBOTS_PER_LINE = 4
+"""Robot statuses per title line: four 'robot12: plan_failed' fit the narrowest (square-world) figure."""
+
+
 def status_title(result: Mapping[str, Any], tracks: Sequence[RobotTrack]) -> str:
-    """Trial name and status, then each robot's status."""
+    """Trial name and status, then each robot's status, wrapped (at most four robots a line) so no
+    status is clipped off the figure at 8 or 16 robots."""
     head = f"{result.get('scenario', '?')}: {result.get('planner', '?')} seed {result.get('seed', '?')}"
     head += f" ({result.get('dynamics', '?')}) - {result.get('status', '?')}"
-    return head + "\n" + ", ".join(f"{t.name}: {t.status}" for t in tracks)
+    items = [f"{t.name}: {t.status}" for t in tracks]
+    rows = [", ".join(items[i:i + TITLE_ROBOTS_PER_LINE]) for i in range(0, len(items), TITLE_ROBOTS_PER_LINE)]
+    return "\n".join([head, *rows])
 
 
 def plot_trial(result: Mapping[str, Any], scenario: Scenario, out: str | Path) -> Path:
