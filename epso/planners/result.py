@@ -132,6 +132,8 @@ class Plan:
     robots: tuple[RobotPlan, ...]
     evaluations: int = 0
     """Fitness evaluations the swarm made (not in the JSON; for benchmarks)."""
+    setup_time_s: float = 0.0
+    """One-time map set-up this plan paid (0 once the map is cached in the process); not in planning_time_s."""
     versions: dict[str, str] | None = None
     """Dependency versions the plan was made with (None: this process's, filled in by to_dict)."""
 
@@ -168,6 +170,7 @@ class Plan:
             "planner": self.planner,
             "seed": int(self.seed),
             "planning_time_s": float(self.planning_time_s),
+            "setup_time_s": float(self.setup_time_s),
             "parameters": dict(self.parameters),
             "robots": [r.to_dict() for r in self.robots],
             "versions": dict(self.versions) if self.versions is not None else dependency_versions(),
@@ -188,5 +191,6 @@ class Plan:
             planning_time_s=float(d["planning_time_s"]),
             parameters=dict(d["parameters"]),
             robots=tuple(RobotPlan.from_dict(r) for r in d["robots"]),
+            setup_time_s=float(d.get("setup_time_s", 0.0)),
             versions=dict(d["versions"]) if "versions" in d else None,
         )
