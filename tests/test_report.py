@@ -271,7 +271,7 @@ def test_bad_input_fails_before_anything_is_written(tmp_path: Path, real_rows: l
         write_report(tmp_path)
     (tmp_path / "junk").mkdir()
     (tmp_path / "junk" / "results.sqlite").write_text("not a database")
-    with pytest.raises(InputError, match="not a results store"):
+    with pytest.raises(InputError, match="results store is damaged"):
         write_report(tmp_path / "junk")
     assert len(load_claims(CLAIMS_DIR / "thesis.yaml")) >= 6
     assert all(load_claims(f) for f in CLAIMS_DIR.glob("*.yaml"))  # every shipped claim file loads
@@ -312,7 +312,8 @@ def test_parameter_study_is_found_matched_to_table_4_1_and_drawn(tmp_path: Path,
     base = np.mean(_from_sqlite(write_store(tmp_path / "ref", real_rows[:3]), "mpso", "planned_length_m", 0, False))
     assert lengths[0] == pytest.approx(base * 1.011, rel=1e-3)  # swarm 20 was stored second (i = 1)
     png = parameter_figure("t", study.labels(), list(study.summaries.items()), study.thesis, tmp_path / "s.png")
-    assert Image.open(png).size == SIZE_PX
+    with Image.open(png) as im:  # closed: the suite runs with warnings (ResourceWarning) as errors
+        assert im.size == SIZE_PX
 
 
 def test_generated_floors_are_replicates_of_one_cell(real_rows: list) -> None:

@@ -30,6 +30,7 @@ from epso.scenario.model import (
     parse_scenario,
     resolve_scenario_path,
     scenario_from_dict,
+    scenario_problems,
     scenario_summary,
     signed_distance,
     wall_boxes,
@@ -39,5 +40,5 @@ __all__ = [
     "MAX_OBSTACLES", "MAX_ROBOTS", "MAX_WORLD_M", "NAME_PATTERN", "Box", "Circle", "Obstacle", "RobotConfig",
     "RobotSpec", "Scenario", "World", "box_signed_distance", "builtin_scenarios", "circle_signed_distance",
     "dump_scenario", "load_scenario", "obstacle_to_dict", "parse_scenario", "resolve_scenario_path", "robot_to_dict",
-    "scenario_from_dict", "scenario_to_dict", "scenario_summary", "signed_distance", "wall_boxes",
+    "scenario_from_dict", "scenario_problems", "scenario_to_dict", "scenario_summary", "signed_distance", "wall_boxes",
 ]  # fmt: skip

@@ -9,6 +9,7 @@ checks geometry only: the ``planner:`` block is kept as given and checked by eps
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -35,6 +36,7 @@ from epso.scenario.schema import (  # noqa: F401  (limits re-exported: callers r
     ScenarioModel,
     Vec2,
     describe_validation_error,
+    validation_problems,
 )
 
 # --------------------------------------------------------------------------- values
@@ -194,10 +196,8 @@ def resolve_scenario_path(name_or_path: str | Path) -> Path:
     """A path that exists, or the file of a built-in scenario name; InputError otherwise."""
     text = str(name_or_path)
     path = Path(text)
-    if path.suffix in (".yaml", ".yml") or path.exists() or "/" in text:
-        if not path.is_file():
-            raise ScenarioError(f"{text}: scenario file not found")
-        return path
+    if path.suffix in (".yaml", ".yml") or os.path.lexists(path) or "/" in text:
+        return path  # read_text says why it cannot be read (missing, a directory, a symlink loop)
     builtins = builtin_scenarios()
     if text in builtins:
         return builtins[text]
@@ -210,14 +210,31 @@ def load_scenario(name_or_path: str | Path | Scenario) -> Scenario:
     if isinstance(name_or_path, Scenario):
         return name_or_path
     path = resolve_scenario_path(name_or_path)
-    return parse_scenario(read_text(path, ScenarioError), source=path)
+    return parse_scenario(read_text(path, ScenarioError, "scenario file"), source=path)
 
 
 def parse_scenario(text: str, source: Path | str | None = None) -> Scenario:
     """Parse YAML text into a checked Scenario; ``source`` names the file in error messages."""
     where = str(source) if source is not None else "<scenario>"
-    raw = parse_yaml(text, where, ScenarioError)
+    raw = parse_yaml(text, where, ScenarioError, max_items={"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
     return scenario_from_dict(raw, where=where, source=Path(source) if source else None)
+
+
+def scenario_problems(name_or_path: str | Path) -> list[str]:
+    """Every problem of a scenario file, one line each (``validate --all-errors``): all schema errors,
+    or the first geometric one when the schema passes; empty when the scenario loads."""
+    path = resolve_scenario_path(name_or_path)
+    raw = parse_yaml(read_text(path, ScenarioError, "scenario file"), str(path), ScenarioError,
+                     max_items={"obstacles": MAX_OBSTACLES, "robots": MAX_ROBOTS})
+    try:
+        ScenarioModel.model_validate(raw)
+    except ValidationError as exc:
+        return [f"{path}: {line}" for line in validation_problems(exc)]
+    try:
+        scenario_from_dict(raw, where=str(path), source=path)
+    except ScenarioError as exc:
+        return [str(exc)]
+    return []
 
 
 def scenario_from_dict(

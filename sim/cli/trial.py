@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 from pathlib import Path
 
@@ -12,6 +13,7 @@ from sim.cli.args import (
     EXIT_OK,
     IMAGE_SUFFIXES,
     PLANNERS_HELP,
+    TIMESTEP_HELP,
     add_params,
     add_scenario,
     add_seed,
@@ -20,6 +22,7 @@ from sim.cli.args import (
     parse_params,
     planner_list,
     positive_float,
+    timestep_seconds,
     warn_first_run,
 )
 
@@ -42,8 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "any registered with sim.backends.register_backend")
     p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
                    help="sim seconds (default: 3 x the longest path at cruise speed)")
-    p.add_argument("--timestep", type=positive_float, default=None, metavar="S",
-                   help="MuJoCo step in seconds, at most 0.005 (default: the documented step, "
+    p.add_argument("--timestep", type=timestep_seconds, default=None, metavar="S",
+                   help=TIMESTEP_HELP + " (default: the documented step, "
                    "docs/trials.md \"Timestep\")")
     p.add_argument("--avoidance", default=None, metavar="MODE",
                    help="yield (the default; none for a MAPF plan: --plan-file or a mapf- planner), thesis, "
@@ -135,18 +138,24 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, m
         from sim.trial.observer import Observers
 
         observer = Observers(observer, McapRecorder(mcaps[name]))
-    with sim_time_bar(f"{name} seed {args.seed}") as progress:
+    from sim.trial.jit_clock import JitClock
+
+    with sim_time_bar(f"{name} seed {args.seed}") as progress, JitClock() as jit:
         result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
                            timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
                            progress=progress, coordination=args.coordination, priority=args.priority,
                            drive_anyway=args.drive_anyway, plan=args.plan, execution=args.execution,
                            delays=args.delays_value, **overrides)
+    if jit.seconds > 0.5:
+        print(f"note: {jit.seconds:.1f} s of numba kernel compile/load, left out of wall_time_s", file=sys.stderr)
     if plots:
         _plot(result, s, plots[name])
     if outs:
         try:
             write_result(result, outs[name])
         except OSError as exc:
+            if exc.errno == errno.ENOSPC:
+                raise
             raise InputError(f"{outs[name]}: cannot write ({exc.strerror})") from None
     return result
 
@@ -210,6 +219,8 @@ def _plot(result, scenario, path: str) -> None:  # noqa: ANN001
     try:
         plot_trial(result.to_dict(), scenario, path)
     except OSError as exc:
+        if exc.errno == errno.ENOSPC:  # a full disk is not bad input: exit 1 (sim.cli)
+            raise
         raise InputError(f"{path}: cannot write ({exc.strerror})") from None
 
 

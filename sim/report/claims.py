@@ -142,8 +142,6 @@ class Claim(BaseModel):
 def load_claims(path: str | Path) -> tuple[Claim, ...]:
     """Validated claims of a claim file; InputError ``file: [i].field: what`` on a bad one."""
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such claim file")
     data = read_yaml(p, InputError, "claim file", mapping=False)
     if not isinstance(data, list) or not data:
         raise InputError(f"{p}: top level: expected a non-empty list of claims")

@@ -14,7 +14,7 @@ from epso.errors import ParameterError
 from epso.params import param, with_overrides
 from sim.avoidance import MODES
 from sim.backends import BACKENDS
-from sim.scene.build import DEFAULT_TIMESTEP, MAX_TIMESTEP
+from sim.scene.build import DEFAULT_TIMESTEP, MAX_TIMESTEP, MIN_TIMESTEP
 
 MAX_TIME_LIMIT_S = 36_000.0
 """Longest trial accepted (10 sim-hours): buffers are preallocated for the whole limit."""
@@ -28,7 +28,7 @@ class TrialSettings:
     avoidance: str = param("yield", choices=MODES, help="reactive avoidance mode (sim.avoidance)")
     control_rate_hz: float = param(25.0, 1.0, 500.0, help="control ticks per simulated second")
     """Nav2's controller default is 20 Hz; 25 Hz keeps the loop well under the physics cost."""
-    timestep_s: float = param(DEFAULT_TIMESTEP, 1e-4, MAX_TIMESTEP, help="MuJoCo step (s) of a stable robot")
+    timestep_s: float = param(DEFAULT_TIMESTEP, MIN_TIMESTEP, MAX_TIMESTEP, help="MuJoCo step (s) of a stable robot")
     """MuJoCo step; chosen by scripts/timestep_study.py (docs/trials.md "Timestep")."""
     time_limit_s: float | None = param(None, 0.01, MAX_TIME_LIMIT_S, help="simulated seconds before a timeout")
     """None: 3 x the longest path at cruise speed (at least 10 s)."""
