@@ -50,3 +50,8 @@ def rgba01(rgb: tuple[int, int, int], alpha: float = 1.0) -> tuple[float, float,
 def hex_color(rgb: tuple[int, int, int]) -> str:
     """A 0-255 RGB colour as matplotlib's ``#rrggbb``."""
     return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+ACTOR_RGB = (230, 120, 30)
+"""Vehicles and custom actors (sim.actors): orange, apart from shelves, walls and robots."""
+PERSON_RGB = (200, 60, 140)
+"""People (sim.actors): magenta."""

@@ -17,6 +17,7 @@ import numpy as np
 import yaml
 from pydantic import ValidationError
 
+from epso.actors import ActorSpec, actor_from_model, check_actor
 from epso.errors import ScenarioError
 from epso.geometry import (  # noqa: F401  (the two distance functions are re-exported: callers import them here)
     as_points,
@@ -111,6 +112,9 @@ class Scenario:
     planner: dict[str, Any] = field(default_factory=dict)
     description: str | None = None
     source: Path | None = None
+    realism: dict[str, Any] = field(default_factory=dict)
+    """The ``realism:`` block as given (checked by sim.realism when a trial runs)."""
+    actors: tuple[ActorSpec, ...] = ()
 
     @property
     def walls(self) -> tuple[Box, ...]:
@@ -263,6 +267,8 @@ def _build(model: ScenarioModel, source: Path | None) -> Scenario:
         planner=dict(model.planner),
         description=model.description,
         source=source,
+        realism=dict(model.realism),
+        actors=tuple(actor_from_model(a) for a in model.actors),
     )
 
 
@@ -282,6 +288,8 @@ def _check_semantics(s: Scenario, where: str) -> None:
             _check_free_point(s, getattr(r, key), f"robots[{i}].{key}", where)
     for key in ("start", "goal"):
         _check_no_overlap(s, key, where)
+    for i, a in enumerate(s.actors):
+        check_actor(s, i, a, where)
     if s.robot.max_speed < s.robot.cruise_speed:
         raise ScenarioError(
             f"{where}: robot.max_speed: below cruise_speed {s.robot.cruise_speed} (got {s.robot.max_speed})"

@@ -73,6 +73,20 @@ class RobotConfigModel(_Strict):
     ray_range: float = Field(default=5.0, gt=0.1, le=100.0)
 
 
+class ActorModel(_Strict):
+    """One person, forklift or custom actor (epso.actors)."""
+
+    name: str = Field(pattern=NAME_PATTERN, max_length=32)
+    kind: Literal["person", "forklift", "custom"] = "person"
+    path: list[Vec2] = Field(min_length=1, max_length=256)
+    behaviour: Literal["waypoints", "social-force", "orca"] = "waypoints"
+    loop: bool = True
+    pause_s: float = Field(default=0.0, ge=0, le=3600.0)
+    speed: float | None = Field(default=None, gt=0, le=10.0)
+    radius: float | None = Field(default=None, gt=0, le=5.0)
+    size: Vec2 | None = None
+
+
 class ScenarioModel(_Strict):
     name: str = Field(pattern=NAME_PATTERN, max_length=64)
     description: str | None = None
@@ -85,6 +99,8 @@ class ScenarioModel(_Strict):
     robots: list[RobotEntryModel] = Field(min_length=1, max_length=MAX_ROBOTS)
     robot: RobotConfigModel = Field(default_factory=RobotConfigModel)
     planner: dict[str, float | int | str | bool | list[float]] = Field(default={})
+    realism: dict[str, float | int | str | bool] = Field(default={})
+    actors: list[ActorModel] = Field(default=[], max_length=64)
 
 
 def describe_validation_error(exc: ValidationError) -> str:

@@ -22,7 +22,7 @@ The model compiles as written to MJCF (``Scene.to_xml``) that stock MuJoCo loads
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -30,6 +30,8 @@ import numpy as np
 from epso.errors import InputError
 from epso.palette import FLOOR_RGB, SHELF_RGB, WALL_RGB, rgba01, robot_rgb
 from epso.scenario import Box, Circle, Scenario, load_scenario
+from sim.actors.scene import add_actors
+from sim.realism.imu import add_gyro, gyro_rows
 from sim.robot import (
     RobotGeometry,
     planar_poses,
@@ -96,6 +98,8 @@ class SceneIndex:
     geom_robot: np.ndarray
     geom_kind: np.ndarray
     geometry: RobotGeometry
+    gyro_rows: np.ndarray | None = None
+    """(R,) sensordata rows of each chassis gyro's z (yaw rate), when the scene has gyros (sim.realism)."""
 
     @property
     def n_robots(self) -> int:
@@ -156,10 +160,12 @@ def build_scene(
     *,
     with_rays: bool = True,
     timestep: float = DEFAULT_TIMESTEP,
+    gyro: bool = False,
 ) -> Scene:
     """Build and compile the scene of ``scenario`` (a Scenario, path or built-in name).
 
-    ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
+    ``gyro=True`` fits each chassis with a MuJoCo gyro (sim.realism's IMU). The scenario's actors
+    become mocap bodies (sim.actors.scene). ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
     ``timestep`` must lie in (0, MAX_TIMESTEP] (InputError otherwise). A robot block outside
     the model's tested envelope raises ScenarioError (see ``sim.robot.check_buildable``).
     """
@@ -174,13 +180,18 @@ def build_scene(
     for i, r in enumerate(scenario.robots):
         child = robot_spec(scenario.robot, with_rays=with_rays, rgba=rgba01(robot_rgb(i)))
         child.option.timestep = timestep  # the scene's options rule; equal values do not conflict
+        if gyro:
+            add_gyro(child)
         frame = spec.worldbody.add_frame(pos=[r.start[0], r.start[1], 0.0], quat=yaw_quat(r.heading))
         spec.attach(child, frame=frame, prefix=f"{r.name}/")
+    add_actors(spec, scenario.actors)
     model = spec.compile()
     model.cam_fovy[_id(model, mujoco.mjtObj.mjOBJ_CAMERA, "top")] = top_camera_fovy(
         scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]
     )  # the full extent, also where the compiler's limit clipped it
     index = _index(scenario, model, shelf_names, wall_names, with_rays)
+    if gyro:
+        index = replace(index, gyro_rows=gyro_rows(model, index.robot_names))
     return Scene(scenario=scenario, spec=spec, model=model, index=index)
 
 

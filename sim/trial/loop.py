@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -73,9 +74,11 @@ class LoopEnd:
 
 def run_loop(  # noqa: PLR0913
     backend: Backend, track: Tracker, avoid: Avoider, monitor: Monitor, feed: ObserverFeed | None,
-    hook: ControlHook | None, progress: Progress | None, limit: float,
+    hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None,
 ) -> LoopEnd:
-    """Step until the monitor says the trial is over."""
+    """Step until the monitor says the trial is over. ``real`` (sim.realism.runtime.Reality, or None
+    for today's perfect robot) gives the tracker and the avoidance what a real robot senses and
+    limits the motors; the monitor keeps judging the true state."""
     t0, c0 = time.perf_counter(), time.process_time()
     next_report = 0.0
     rewind = getattr(track, "reacquire", None)
@@ -83,10 +86,11 @@ def run_loop(  # noqa: PLR0913
         o = backend.observe()  # 1. observe: poses, speeds, rays
         if monitor.unstable(o, backend):
             break
+        seen = o if real is None else real.sense(o, backend)  # what the robot believes it sees
         if rewind is not None and np.count_nonzero(avoid.state.squeeze):
-            rewind(o.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
-        cmd = track(o.pose, o.speed, avoid.state.offset)  # 2. track the path
-        wheels = avoid(o.rays, o.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
+            rewind(seen.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
+        cmd = track(seen.pose, seen.speed, avoid.state.offset)  # 2. track the path
+        wheels = avoid(seen.rays, seen.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
         monitor.hold(wheels)
         if hook is not None:
             hook(backend.sim_time, wheels)
@@ -98,6 +102,8 @@ def run_loop(  # noqa: PLR0913
             next_report += 1.0
         if monitor.finished(backend.sim_time):
             break
+        if real is not None:
+            real.actuate(wheels, backend, wheels)
         refused = backend.check_commands(wheels)
         if refused:
             monitor.fail(refused)

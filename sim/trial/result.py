@@ -53,9 +53,13 @@ class RobotResult:
     """{"t", "kind" (EVENT_KINDS), "xy"} in time order; contacts also say "with" (shelf or robot)."""
     plan: dict[str, Any] | None = None
     """This robot's plan-JSON dict (epso.planners.RobotPlan.to_dict); explicit paths: path and waypoints only."""
+    navigation: dict[str, Any] | None = None
+    """Realism trials only (sim.realism): localisation error, actor contacts, TTC, jerk, SPL; absent otherwise."""
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
+        if self.navigation is None:
+            del d["navigation"]
         d["final_position"] = [float(self.final_position[0]), float(self.final_position[1])]
         d["trajectory"] = [[float(x), float(y)] for x, y in self.trajectory]
         d["events"] = [dict(e) for e in self.events]

@@ -34,6 +34,9 @@ from sim.trial.outcome import robot_outcomes, trial_outcome
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
 from sim.trial.tracks import Tracks, plan_tracks
+from sim.realism.config import realism_config
+from sim.realism.runtime import RealismConfig, Reality
+from sim.realism.variation import apply_variation
 
 
 def run_trial(
@@ -57,6 +60,9 @@ def run_trial(
     coordination: str = "none",
     priority: str = "scenario",
     drive_anyway: bool = False,
+    realism: str | None = None,
+    localisation: str | None = None,
+    realism_params: dict[str, Any] | None = None,
     **params: Any,
 ) -> TrialResult:
     """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
@@ -70,19 +76,23 @@ def run_trial(
     space-time first (epso.coordination, planning order ``priority``: scenario or
     longest-first) and tracks it with its timing (sim.trial.coordination). A robot whose plan
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
+    ``realism`` (a preset: none, nominal, double, harsh), ``realism_params`` (flat overrides) and
+    ``localisation`` (truth, odometry, ekf, amcl) make the robot a real one (sim.realism); None
+    takes the scenario's ``realism:`` block, else today's perfect robot.
     """
     scenario = load_scenario(scenario)
     settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway,
                               TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
+    real_cfg = realism_config(scenario, realism, localisation, realism_params)
     result: TrialResult | None = None
     try:
         t_wall = time.perf_counter()
         tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
                                    coordination, priority)
-        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer)
+        setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer, real_cfg)
         end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
-                       progress, float(setup.settings.time_limit_s))
+                       progress, float(setup.settings.time_limit_s), setup.real)
         result = _result(scenario, planner, seed, setup, tracks, end, time.perf_counter() - t_wall)
         if setup.feed is not None:
             setup.feed.event(f"status: {result.status} ({result.message})",
@@ -105,15 +115,20 @@ class _Setup:
     avoid: Avoider
     monitor: Monitor
     feed: ObserverFeed | None
+    real: Reality | None = None
 
 
 def _setup(  # noqa: PLR0913
     scenario: Scenario, seed: int, settings: TrialSettings, tracks: Tracks, pursuit: PursuitParams | None,
-    avoidance_params: AvoidanceParams | None, obs: Any,
+    avoidance_params: AvoidanceParams | None, obs: Any, real_cfg: RealismConfig | None = None,
 ) -> _Setup:
     """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
     robot_cfg = scenario.robot
-    scene = build_scene(scenario, timestep=settings.timestep_s)
+    real_cfg = real_cfg if real_cfg is not None and real_cfg.needed(scenario) else None
+    scene = build_scene(scenario, timestep=settings.timestep_s,
+                        gyro=bool(real_cfg and real_cfg.settings.imu.gyro))
+    drawn = {} if real_cfg is None or not real_cfg.settings.variation.active else apply_variation(
+        scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]))
     ix = scene.index
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
@@ -136,10 +151,13 @@ def _setup(  # noqa: PLR0913
         "avoidance": asdict(ap),
         "robot": asdict(robot_cfg),
     }
-    if obs is not None:
-        obs.on_start(scenario, tracks.plan, parameters)
     field = StaticField(scenario)
     backend = make_backend(settings.dynamics, scene, field, substeps)
+    real = None if real_cfg is None else Reality(real_cfg, scene, backend.data, field, seed, dt)
+    if real is not None:
+        parameters["realism"] = real.parameters(drawn)
+    if obs is not None:
+        obs.on_start(scenario, tracks.plan, parameters)
     if obs is not None and hasattr(obs, "on_attach"):
         obs.on_attach(backend)
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
@@ -153,7 +171,7 @@ def _setup(  # noqa: PLR0913
                       ap.mode)
     monitor.plan_failed_msg = failure
     return _Setup(settings, parameters, field, backend, track,
-                  Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed)
+                  Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed, real)
 
 
 def _result(  # noqa: PLR0913
@@ -169,6 +187,8 @@ def _result(  # noqa: PLR0913
     energy = backend.energy()
     cap = float(max(scenario.world.width, scenario.world.height))
     events = monitor.touches.events
+    extras = None if setup.real is None else setup.real.robot_extras(
+        scenario, np.array([o[0] == "success" for o in outcomes]), metrics.executed_length_m)
     robots = []
     for i, spec in enumerate(scenario.robots):
         ttg = monitor.time_to_goal[i]
@@ -194,6 +214,7 @@ def _result(  # noqa: PLR0913
             trajectory=tuple(decimate(traj[:, i])),
             events=tuple(monitor.events[i]),
             plan=None if tracks.plan_dicts is None else tracks.plan_dicts[i],
+            navigation=None if extras is None else extras[i],
         ))
     return TrialResult(
         scenario=scenario.name, planner=planner, seed=int(seed), dynamics=setup.settings.dynamics,

@@ -1,0 +1,151 @@
+"""A real robot in the trial loop: what the stages see (noisy rays, the estimated pose) and what the
+motors get (delayed, limited commands), plus the actors; built only when something is not perfect.
+
+``Reality.sense(o, backend)`` turns the exact Observation into the one the tracker and the
+avoidance act on and records truth and estimate; ``Reality.actuate(wheels, backend)`` edits the
+wheel commands in place; ``Reality.robot_extras`` gives each robot's localisation error, actor
+contacts and navigation metrics (sim.trial.nav_metrics) for the result. The monitor and the
+metrics keep reading the truth. Every draw comes from generators seeded by the trial seed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sim.actors.runtime import Actors
+from sim.backends.base import Observation
+from sim.estimation import ESTIMATORS, EstimatorContext, Measurements
+from sim.realism.actuation import Actuator
+from sim.realism.sensors import Encoders, Gyro, noisy_rays
+from sim.realism.settings import Realism
+from sim.trial import nav_metrics as nm
+
+
+@dataclass(frozen=True)
+class RealismConfig:
+    """What a trial was asked for: the settings, the estimator and the preset they came from."""
+
+    settings: Realism
+    localisation: str = "truth"
+    preset: str = "none"
+
+    def needed(self, scenario: Any) -> bool:
+        """False when the trial is today's perfect one (no Reality object is built at all)."""
+        return not (self.settings.perfect and self.localisation == "truth" and not scenario.actors)
+
+
+class Reality:
+    """The per-trial realism state (R robots)."""
+
+    def __init__(self, cfg: RealismConfig, scene: Any, data: Any, field: Any, seed: int, dt: float) -> None:
+        s, ix, geo = cfg.settings, scene.index, scene.index.geometry
+        R = ix.n_robots
+        self.cfg, self.s, self.ix, self.dt, self.data = cfg, s, ix, dt, data
+        rng = [np.random.default_rng([int(seed), 24, k]) for k in range(5)]
+        self.ray_rng = rng[0]
+        self.encoders = Encoders(s.odometry, R, rng[1])
+        self.gyro = Gyro(s.imu, R, rng[2]) if s.imu.gyro else None
+        self.gyro_rows = getattr(ix, "gyro_rows", None)
+        self.actuator = Actuator(s.actuation, geo, R, dt)
+        start = np.array([[r.start[0], r.start[1], r.heading] for r in scene.scenario.robots], dtype=float)
+        ctx = EstimatorContext(
+            start=start, wheel_radius=geo.wheel_radius * self.encoders.scale, track=geo.track * self.encoders.track_scale,
+            robot_radius=geo.radius, ray_angle=ix.ray_angle, ray_range=ix.ray_range, scenario=scene.scenario, rng=rng[3],
+            noise={"range": s.rangefinder.range_sigma_m, "encoder": s.odometry.encoder_sigma_rad,
+                   "calibration": max(s.odometry.radius_error, s.odometry.track_error),
+                   "gyro": s.imu.gyro_noise, "gyro_bias": s.imu.gyro_bias_sigma})
+        self.estimator = ESTIMATORS.get(cfg.localisation)(ctx)
+        self.actors = (Actors(scene.scenario.actors, scene.model, data, geo.radius, field.boxes, field.circles, R)
+                       if scene.scenario.actors else None)
+        self.wheel_angle = np.zeros((R, 2))
+        self.last_yaw: np.ndarray | None = None
+        self.truth: list[np.ndarray] = []
+        self.estimate: list[np.ndarray] = []
+        self.speed: list[np.ndarray] = []
+        self.rays: tuple[np.ndarray, np.ndarray] | None = None
+        """(exact, measured) readings of the last tick (for observers and the noise test)."""
+
+    def sense(self, o: Observation, backend: Any) -> Observation:
+        """The observation the stages act on: estimated pose and speed, measured rays; steps the actors."""
+        rays = o.rays
+        if self.s.rangefinder.active:
+            rays = noisy_rays(o.rays, self.s.rangefinder, self.ix.ray_range, self.ray_rng)
+        self.rays = (o.rays, rays)
+        delta = self.encoders.increments(self._wheel_angles(backend))
+        gyro = None if self.gyro is None else self.gyro.read(self._yaw_rate(o, backend))
+        pose = self.estimator.update(Measurements(self.dt, delta, gyro, rays, o.pose))
+        ds = 0.5 * (delta * self.encoders.scale * self.ix.geometry.wheel_radius).sum(axis=1)
+        speed = o.speed if self.cfg.localisation == "truth" else ds / self.dt
+        self.truth.append(o.pose.copy())
+        self.estimate.append(np.array(pose, dtype=float))
+        self.speed.append(o.speed.copy())
+        if self.actors is not None:
+            vel = np.column_stack([o.speed * np.cos(o.pose[:, 2]), o.speed * np.sin(o.pose[:, 2])])
+            self.actors.step(o.pose[:, :2], vel, self.dt)
+        return Observation(np.asarray(pose, dtype=float), speed, o.qpos, rays)
+
+    def actuate(self, wheels: np.ndarray, backend: Any, commanded: np.ndarray) -> None:
+        """Latency, acceleration and torque-speed limits on the wheel commands (R, 2), in place."""
+        if self.s.actuation != type(self.s.actuation)():
+            self.actuator(wheels, backend.measured_wheel_rates(commanded))
+
+    def _wheel_angles(self, backend: Any) -> np.ndarray:
+        """True wheel joint angles (R, 2): MuJoCo's joints, or the twin's rates integrated."""
+        if backend.name == "mujoco":
+            return backend.data.qpos[self.ix.wheel_qpos_adr]
+        self.wheel_angle = self.wheel_angle + backend.measured_wheel_rates(np.zeros_like(self.wheel_angle)) * self.dt
+        return self.wheel_angle
+
+    def _yaw_rate(self, o: Observation, backend: Any) -> np.ndarray:
+        """True yaw rate (R,): the MuJoCo gyro sensor's z, or the twin's yaw difference."""
+        if backend.name == "mujoco" and self.gyro_rows is not None:
+            return backend.data.sensordata[self.gyro_rows]
+        last, self.last_yaw = self.last_yaw, o.pose[:, 2].copy()
+        return np.zeros(len(o.pose)) if last is None else np.angle(np.exp(1j * (o.pose[:, 2] - last))) / self.dt
+
+    def robot_extras(self, scenario: Any, success: np.ndarray, driven: np.ndarray) -> list[dict[str, Any]]:
+        """Per robot: localisation error, actor contacts and the navigation metrics."""
+        truth = np.array(self.truth).reshape(-1, self.ix.n_robots, 3)
+        est = np.array(self.estimate).reshape(truth.shape)
+        loc = nm.localisation_error(truth, est)
+        dt, radius = self.dt, self.ix.geometry.radius
+        pos = truth[..., :2]
+        vel = nm.velocities(pos, dt)
+        R = self.ix.n_robots
+        ttc_r = nm.min_ttc(pos, vel, pos, vel, np.full(R, 2 * radius), same=True)
+        ttc_a, near = np.full(R, nm.TTC_HORIZON_S), np.zeros(R)
+        if self.actors is not None:
+            ap = self.actors.trajectory()[: len(pos)]
+            ttc_a = nm.min_ttc(pos[: len(ap)], vel[: len(ap)], ap, nm.velocities(ap, dt), radius + self.actors.reach,
+                               same=False)
+            gaps = np.array([self.actors.gaps(p) for p in pos[: len(ap)]]).reshape(len(ap), R, -1)
+            near = nm.time_near(gaps[..., self.actors.person], dt)
+        jl, ja = nm.integrated_jerk(np.array(self.speed).reshape(-1, R), truth[..., 2], dt)
+        opt = np.array([nm.optimal_length(scenario, r.start, r.goal, radius) for r in scenario.robots])
+        spl = nm.spl(success, opt, driven)
+        contacts = self.actors.contacts if self.actors is not None else np.zeros(R, int)
+        return [{
+            "localisation": self.cfg.localisation,
+            "localisation_rms_m": round(float(loc["rms_m"][i]), 6),
+            "localisation_max_m": round(float(loc["max_m"][i]), 6),
+            "localisation_final_m": round(float(loc["final_m"][i]), 6),
+            "actor_contacts": int(contacts[i]),
+            "min_ttc_robots_s": round(float(ttc_r[i]), 6),
+            "min_ttc_actors_s": round(float(ttc_a[i]), 6),
+            "near_person_s": round(float(near[i]), 6),
+            "jerk_linear": round(float(jl[i]), 6),
+            "jerk_angular": round(float(ja[i]), 6),
+            "optimal_length_m": round(float(opt[i]), 6),
+            "spl": round(float(spl[i]), 6),
+        } for i in range(R)]
+
+    def parameters(self, drawn: dict[str, Any]) -> dict[str, Any]:
+        """What the result's parameters record about realism."""
+        return {"preset": self.cfg.preset, "localisation": self.cfg.localisation, **self.s.to_dict(),
+                "drawn": drawn, "actors": [a.name for a in self.ix_actors()]}
+
+    def ix_actors(self) -> tuple:
+        return () if self.actors is None else self.actors.specs
