@@ -63,14 +63,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="TRIAL.png",
                    help="write a figure of the map: each robot's planned path dashed, its driven trajectory "
                    "solid, where avoidance switched on, contacts and stops (several planners: one PNG each)")
-    add_params(p)
+    p.add_argument("--realism", default=None, metavar="LEVEL",
+                   help="real-robot sensing and actuation: none (default: the perfect robot), nominal, double or "
+                   "harsh (sim.realism presets; the scenario's realism: block otherwise); tune one part with "
+                   "--param realism.KEY=VALUE")
+    p.add_argument("--localisation", default=None, metavar="NAME",
+                   help="what the controller believes the pose is: truth (default), odometry, ekf or amcl")
+    add_params(p, "a planner parameter, or realism.KEY a realism one")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Check every output, then run one trial per planner; print the table; exit 1 if any failed."""
     planners = planner_list(args.planner)
-    overrides = parse_params(args.param)
+    from sim.realism.config import split_realism_params
+
+    overrides, realism_params = split_realism_params(parse_params(args.param))
     records = record_paths(args.record, planners)
     plots = plot_paths(args.plot, planners)
     outs = result_paths(args.out, planners)
@@ -85,7 +93,10 @@ def run(args: argparse.Namespace) -> int:
     warn_first_run()
     locks = [("--out", p) for p in (outs or {}).values()] + [("--record", p) for p in (records or {}).values()]
     with locked_outputs(locks):
-        results = [_one_trial(args, s, name, records, outs, overrides, plots) for name in planners]
+        from sim.realism.config import realism_config
+
+        realism_config(s, args.realism, args.localisation, realism_params)  # bad input: before any work
+        results = [_one_trial(args, s, name, records, outs, overrides, plots, realism_params) for name in planners]
     from sim.trial import results_table
 
     print(results_table(results))
@@ -98,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     return _report_failures(results)
 
 
-def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None):  # noqa: ANN001, ANN202
+def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, realism_params=None):  # noqa: ANN001, ANN202
     """Run one planner's trial (with its recorder and progress bar); write its figure and result.json."""
     from sim.cli.progress import sim_time_bar
     from sim.trial import run_trial, write_result
@@ -112,7 +123,8 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None): 
         result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
                            timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
                            progress=progress, coordination=args.coordination, priority=args.priority,
-                           drive_anyway=args.drive_anyway, **overrides)
+                           drive_anyway=args.drive_anyway, realism=args.realism, localisation=args.localisation,
+                           realism_params=realism_params, **overrides)
     if plots:
         _plot(result, s, plots[name])
     if outs:

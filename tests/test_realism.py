@@ -1,0 +1,106 @@
+"""Realism (issue 24): presets and their checks, the ray-noise model, determinism, the perfect path
+unchanged, estimator drift ordering, and actors that robots stop for but never push."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from epso.errors import ParameterError, ScenarioError
+from epso.scenario import scenario_from_dict
+from sim.realism import PRESETS, realism_settings
+from sim.realism.sensors import noisy_rays
+from sim.scene import build_scene
+from sim.trial import run_trial
+
+EASY = {
+    "name": "easy",
+    "world": {"width": 20, "height": 20},
+    "obstacles": [{"kind": "box", "name": "shelf", "min": [8, 7], "max": [12, 13]}],
+    "robots": [{"name": "r1", "start": [3, 10], "goal": [17, 10]}],
+}
+AISLE = {  # a 1.5 m aisle between two shelves with a person standing in it
+    "name": "aisle",
+    "world": {"width": 24, "height": 8},
+    "obstacles": [{"kind": "box", "name": "south", "min": [4, 1], "max": [20, 3.25]},
+                  {"kind": "box", "name": "north", "min": [4, 4.75], "max": [20, 7]}],
+    "robots": [{"name": "r1", "start": [2, 4], "goal": [22, 4]}],
+    "actors": [{"name": "alice", "kind": "person", "path": [[12, 4]]}],
+}
+
+
+def _json(result) -> str:
+    d = result.to_dict()
+    for k in ("wall_time_s", "planning_time_s"):
+        d.pop(k)
+    return json.dumps(d)
+
+
+def test_presets_and_overrides_are_checked() -> None:
+    assert PRESETS.names() == ("none", "nominal", "double", "harsh")
+    assert realism_settings("none").perfect
+    s = realism_settings("nominal", {"range_sigma_m": 0.1})
+    assert s.rangefinder.range_sigma_m == 0.1 and s.imu.gyro
+    with pytest.raises(ParameterError, match="realism.range_sigma_m: must be between"):
+        realism_settings("none", {"range_sigma_m": -1})
+    with pytest.raises(ParameterError, match="realism: must be one of"):
+        realism_settings("fancy")
+
+
+def test_ray_noise_matches_sigma_on_real_rays() -> None:
+    """σ measured on 3000 real MuJoCo readings (thesis-env1's fans) within 10 % of the setting."""
+    scene = build_scene("thesis-env1")
+    exact = scene.index.ray_distances(scene.make_data())
+    s = realism_settings("none", {"range_sigma_m": 0.05})
+    rng = np.random.default_rng(0)
+    err = []
+    for _ in range(200):
+        meas = noisy_rays(exact, s, scene.index.ray_range, rng)
+        both = (exact >= 0) & (meas >= 0)
+        err.append((meas - exact)[both])
+    err = np.concatenate(err)
+    assert len(err) >= 1000
+    assert abs(err.std() / 0.05 - 1) < 0.1 and abs(err.mean()) < 0.01
+
+
+def test_perfect_realism_is_todays_trial() -> None:
+    sc = scenario_from_dict(EASY)
+    assert _json(run_trial(sc, "epso-safe", 0, realism="none", localisation="truth")) == _json(
+        run_trial(sc, "epso-safe", 0))
+
+
+def test_same_seed_same_result_under_realism() -> None:
+    sc = scenario_from_dict(EASY)
+    a = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
+    b = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
+    assert _json(a) == _json(b)
+    nav = a.robots[0].navigation
+    assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == "harsh"
+
+
+def test_person_in_aisle_stops_the_robot_never_pushed() -> None:
+    sc = scenario_from_dict(AISLE)
+    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], stuck_time_s=5)
+    robot = r.robots[0]
+    assert robot.navigation["actor_contacts"] == 0
+    assert not robot.reached and robot.final_position[0] < 12 - 0.3 - 0.35
+    assert robot.navigation["min_ttc_actors_s"] < 30
+
+
+def test_actor_paths_are_validated() -> None:
+    bad = dict(AISLE, actors=[{"name": "bob", "kind": "forklift", "path": [[2, 4], [12, 2]]}])
+    with pytest.raises(ScenarioError, match=r"actors\[0\]\.path\[1\]"):
+        scenario_from_dict(bad)
+
+
+@pytest.mark.slow
+def test_drift_ordering_odometry_worse_than_ekf_and_amcl() -> None:
+    """Calibration errors: dead reckoning drifts more than the gyro-fused ekf and than amcl."""
+    params = {"radius_error": 0.005, "track_error": 0.02, "gyro": True, "gyro_noise": 0.005}
+    rms = {}
+    for loc in ("odometry", "ekf", "amcl"):
+        r = run_trial("thesis-env1", "epso-safe", 0, localisation=loc, realism_params=params, time_limit=60)
+        rms[loc] = float(np.mean([x.navigation["localisation_rms_m"] for x in r.robots]))
+    assert rms["odometry"] > rms["ekf"] and rms["odometry"] > rms["amcl"], rms
