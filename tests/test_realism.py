@@ -50,14 +50,14 @@ def test_presets_and_overrides_are_checked() -> None:
 
 
 def test_ray_noise_matches_sigma_on_real_rays() -> None:
-    """σ measured on 3000 real MuJoCo readings (thesis-env1's fans) within 10 % of the setting."""
-    scene = build_scene("thesis-env1")
+    """σ measured on 3000 real MuJoCo readings (the aisle robot's fan) within 10 % of the setting."""
+    scene = build_scene(scenario_from_dict(AISLE))
     exact = scene.index.ray_distances(scene.make_data())
     s = realism_settings("none", {"range_sigma_m": 0.05})
     rng = np.random.default_rng(0)
     err = []
     for _ in range(200):
-        meas = noisy_rays(exact, s, scene.index.ray_range, rng)
+        meas = noisy_rays(exact, s.rangefinder, scene.index.ray_range, rng)
         both = (exact >= 0) & (meas >= 0)
         err.append((meas - exact)[both])
     err = np.concatenate(err)
