@@ -21,7 +21,6 @@ from sim.estimation import ESTIMATORS, EstimatorContext, Measurements
 from sim.realism.actuation import Actuator
 from sim.realism.sensors import Encoders, Gyro, noisy_rays
 from sim.realism.settings import Realism
-from sim.trial import nav_metrics as nm
 
 
 @dataclass(frozen=True)
@@ -108,6 +107,8 @@ class Reality:
 
     def robot_extras(self, scenario: Any, success: np.ndarray, driven: np.ndarray) -> list[dict[str, Any]]:
         """Per robot: localisation error, actor contacts and the navigation metrics."""
+        from sim.trial import nav_metrics as nm  # here: sim.trial imports this module
+
         truth = np.array(self.truth).reshape(-1, self.ix.n_robots, 3)
         est = np.array(self.estimate).reshape(truth.shape)
         loc = nm.localisation_error(truth, est)
