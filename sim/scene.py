@@ -31,7 +31,7 @@ from epso.errors import InputError
 from epso.palette import FLOOR_RGB, SHELF_RGB, WALL_RGB, rgba01, robot_rgb
 from epso.scenario import Box, Circle, Scenario, load_scenario
 from sim.actors.scene import add_actors
-from sim.realism.imu import add_gyro, gyro_rows
+from sim.realism.imu import add_gyro, add_lidar, gyro_rows, lidar_rows
 from sim.robot import (
     RobotGeometry,
     planar_poses,
@@ -100,6 +100,8 @@ class SceneIndex:
     geometry: RobotGeometry
     gyro_rows: np.ndarray | None = None
     """(R,) sensordata rows of each chassis gyro's z (yaw rate), when the scene has gyros (sim.realism)."""
+    lidar_rows: np.ndarray | None = None
+    """(R, L) sensordata rows of each chassis' localisation scanner, when the scene has one (sim.realism)."""
 
     @property
     def n_robots(self) -> int:
@@ -161,10 +163,12 @@ def build_scene(
     with_rays: bool = True,
     timestep: float = DEFAULT_TIMESTEP,
     gyro: bool = False,
+    lidar_rays: int = 0,
 ) -> Scene:
     """Build and compile the scene of ``scenario`` (a Scenario, path or built-in name).
 
-    ``gyro=True`` fits each chassis with a MuJoCo gyro (sim.realism's IMU). The scenario's actors
+    ``gyro=True`` fits each chassis with a MuJoCo gyro (sim.realism's IMU), ``lidar_rays`` > 0 with
+    a localisation scanner of that many rays. The scenario's actors
     become mocap bodies (sim.actors.scene). ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
     ``timestep`` must lie in (0, MAX_TIMESTEP] (InputError otherwise). A robot block outside
     the model's tested envelope raises ScenarioError (see ``sim.robot.check_buildable``).
@@ -182,6 +186,9 @@ def build_scene(
         child.option.timestep = timestep  # the scene's options rule; equal values do not conflict
         if gyro:
             add_gyro(child)
+        if lidar_rays:
+            geo = robot_geometry(scenario.robot)
+            add_lidar(child, lidar_rays, geo.radius, geo.ray_height - geo.wheel_radius)
         frame = spec.worldbody.add_frame(pos=[r.start[0], r.start[1], 0.0], quat=yaw_quat(r.heading))
         spec.attach(child, frame=frame, prefix=f"{r.name}/")
     add_actors(spec, scenario.actors)
@@ -192,6 +199,8 @@ def build_scene(
     index = _index(scenario, model, shelf_names, wall_names, with_rays)
     if gyro:
         index = replace(index, gyro_rows=gyro_rows(model, index.robot_names))
+    if lidar_rays:
+        index = replace(index, lidar_rows=lidar_rows(model, index.robot_names, lidar_rays))
     return Scene(scenario=scenario, spec=spec, model=model, index=index)
 
 

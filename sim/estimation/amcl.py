@@ -1,5 +1,6 @@
 """Adaptive Monte Carlo localisation, as ROS amcl: a particle filter per robot whose motion model is
-the wheel odometry and whose sensor model is the likelihood field of the scenario's static map.
+the wheel odometry and whose sensor model is the likelihood field of the scenario's static map,
+matched against the localisation scanner (sim.realism LidarSettings) or, without one, the avoidance fan.
 
 Particles (R, N, 3) start around the known initial pose; each tick they move by the believed
 odometry increment plus noise growing with it (amcl's alpha1..4); once a robot has moved
@@ -49,8 +50,9 @@ class Amcl:
         self._motion(ds, dth)
         self.since += np.column_stack([np.abs(ds), np.abs(dth)])
         due = (self.since[:, 0] >= UPDATE_MIN_D) | (self.since[:, 1] >= UPDATE_MIN_A)
+        scan = m.rays if m.scan is None else m.scan
         for r in np.flatnonzero(due):
-            self._sense(int(r), m.rays[r])
+            self._sense(int(r), scan[r])
             self.since[r] = 0.0
         return self.estimate()
 
@@ -65,11 +67,12 @@ class Amcl:
 
     def _sense(self, r: int, rays: np.ndarray) -> None:
         ctx = self.ctx
-        use = (rays >= 0) & (rays < ctx.ray_range - 1e-6)
+        angles, far = (ctx.ray_angle, ctx.ray_range) if ctx.scan_angle is None else (ctx.scan_angle, ctx.scan_range)
+        use = (rays >= 0) & (rays < far - 1e-6)
         if not np.count_nonzero(use):
             return
         reach = ctx.robot_radius + rays[use]
-        ang = self.p[r, :, 2:3] + ctx.ray_angle[use][None, :]
+        ang = self.p[r, :, 2:3] + angles[use][None, :]
         ends = self.p[r, :, None, :2] + reach[None, :, None] * np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         dist = np.abs(self.grid.signed_distance(ends.reshape(-1, 2))).reshape(ends.shape[:2])
         like = (1 - Z_RAND) * np.exp(-0.5 * dist * dist / self.hit_var) + Z_RAND

@@ -28,6 +28,8 @@ class Measurements(NamedTuple):
     """(R, K) measured rangefinder readings (NO_HIT = -1)."""
     truth: np.ndarray
     """(R, 3) true pose: only the ``truth`` estimator may read it."""
+    scan: np.ndarray | None = None
+    """(R, L) measured localisation-scanner readings (NO_HIT = -1), or None without a scanner."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,6 +51,9 @@ class EstimatorContext:
     rng: np.random.Generator
     noise: dict[str, float]
     """Sensor σ's the filters weigh readings by (range, encoder, gyro, calibration)."""
+    scan_angle: np.ndarray | None = None
+    """(L,) angles of the localisation scanner's rays (robot frame, from the rim), or None."""
+    scan_range: float = 0.0
 
 
 class Estimator(Protocol):

@@ -2,8 +2,10 @@
 
 State: pose (x, y, θ) and the gyro bias b, with covariances. Each tick the yaw rate is the
 variance-weighted fusion of the gyro (minus the bias estimate) and the encoders' differential
-rate (whose σ grows with speed and turn rate by the calibration uncertainty), the bias is
-corrected by the measurement gyro - encoder rate (a scalar Kalman update), and the pose is
+rate (whose σ grows with speed and turn rate by the calibration uncertainty); while the encoders
+say the robot stands still the gyro reading is its bias (a zero-velocity update, scalar Kalman);
+in motion the bias is not corrected from the encoders, whose yaw rate is itself biased by
+unequal wheel radii (an earlier version did, and converged on the encoders' drift). The pose is
 propagated with the encoders' travel and the fused rate (EKF prediction with the unicycle
 Jacobian). Without a gyro it is dead reckoning with a covariance. A state with v and ω in it
 was tried first: with a near-perfect gyro its tiny measurement variance made the cross terms
@@ -18,8 +20,10 @@ from sim.estimation.base import EstimatorContext, Measurements, body_increments,
 
 SLIP = 0.01
 """Encoder yaw-rate σ per m/s of speed (wheel slip and scrub, rad/s per m/s)."""
-BIAS_WALK = 1e-4
-"""Gyro bias random walk (rad/s per √s)."""
+BIAS_WALK = 1e-6
+"""Gyro bias random walk (rad/s per √s): a calibrated MEMS gyro's bias instability."""
+STILL_M, STILL_RAD = 2e-4, 1e-3
+"""Encoder travel and turn per tick under which the robot stands still (zero-velocity update)."""
 TRAVEL_SIGMA = 0.01
 """Relative σ of the encoders' travel in the pose covariance."""
 
@@ -47,12 +51,13 @@ class Ekf:
         var_w = var_e
         if m.gyro is not None:
             var_g = max(n.get("gyro", 0.0), 1e-4) ** 2
-            gain = self.P_bias / (self.P_bias + var_e + var_g)
-            self.bias = self.bias + gain * (m.gyro - w_enc - self.bias)
+            still = (np.abs(ds) < STILL_M) & (np.abs(dth) < STILL_RAD)
+            gain = np.where(still, self.P_bias / (self.P_bias + var_g), 0.0)
+            self.bias = self.bias + gain * (m.gyro - self.bias)  # zero-velocity update: the gyro reads its bias
             self.P_bias = (1 - gain) * self.P_bias + BIAS_WALK ** 2 * dt
             w_g = m.gyro - self.bias
             var_gb = var_g + self.P_bias
-            w = (w_g / var_gb + w_enc / var_e) / (1 / var_gb + 1 / var_e)
+            w = np.where(still, 0.0, (w_g / var_gb + w_enc / var_e) / (1 / var_gb + 1 / var_e))
             var_w = 1 / (1 / var_gb + 1 / var_e)
         self._propagate(ds, w * dt, var_w * dt * dt)
         return self.pose.copy()

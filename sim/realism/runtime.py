@@ -20,7 +20,9 @@ from sim.backends.base import Observation
 from sim.estimation import ESTIMATORS, EstimatorContext, Measurements
 from sim.realism.actuation import Actuator
 from sim.realism.sensors import Encoders, Gyro, noisy_rays
+from sim.realism.imu import lidar_angles
 from sim.realism.settings import Realism
+from sim.robot import ray_distances
 
 
 @dataclass(frozen=True)
@@ -55,7 +57,9 @@ class Reality:
             robot_radius=geo.radius, ray_angle=ix.ray_angle, ray_range=ix.ray_range, scenario=scene.scenario, rng=rng[3],
             noise={"range": s.rangefinder.range_sigma_m, "encoder": s.odometry.encoder_sigma_rad,
                    "calibration": max(s.odometry.radius_error, s.odometry.track_error),
-                   "gyro": s.imu.gyro_noise, "gyro_bias": s.imu.gyro_bias_sigma})
+                   "gyro": s.imu.gyro_noise, "gyro_bias": s.imu.gyro_bias_sigma},
+            scan_angle=lidar_angles(s.lidar.lidar_rays) if s.lidar.lidar_rays else None,
+            scan_range=s.lidar.lidar_range_m)
         self.estimator = ESTIMATORS.get(cfg.localisation)(ctx)
         self.actors = (Actors(scene.scenario.actors, scene.model, data, geo.radius, field.boxes, field.circles, R)
                        if scene.scenario.actors else None)
@@ -75,7 +79,7 @@ class Reality:
         self.rays = (o.rays, rays)
         delta = self.encoders.increments(self._wheel_angles(backend))
         gyro = None if self.gyro is None else self.gyro.read(self._yaw_rate(o, backend))
-        pose = self.estimator.update(Measurements(self.dt, delta, gyro, rays, o.pose))
+        pose = self.estimator.update(Measurements(self.dt, delta, gyro, rays, o.pose, self._scan(backend)))
         ds = 0.5 * (delta * self.encoders.scale * self.ix.geometry.wheel_radius).sum(axis=1)
         speed = o.speed if self.cfg.localisation == "truth" else ds / self.dt
         self.truth.append(o.pose.copy())
@@ -90,6 +94,14 @@ class Reality:
         """Latency, acceleration and torque-speed limits on the wheel commands (R, 2), in place."""
         if self.s.actuation != type(self.s.actuation)():
             self.actuator(wheels, backend.measured_wheel_rates(commanded))
+
+    def _scan(self, backend: Any) -> np.ndarray | None:
+        """The localisation scanner's measured readings (R, L), or None without one."""
+        rows = self.ix.lidar_rows
+        if rows is None:
+            return None
+        exact = ray_distances(backend.data.sensordata, rows, self.s.lidar.lidar_range_m)
+        return noisy_rays(exact, self.s.rangefinder, self.s.lidar.lidar_range_m, self.ray_rng)
 
     def _wheel_angles(self, backend: Any) -> np.ndarray:
         """True wheel joint angles (R, 2): MuJoCo's joints, or the twin's rates integrated."""

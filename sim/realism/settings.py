@@ -37,6 +37,16 @@ class RangefinderNoise:
 
 
 @dataclass(frozen=True)
+class LidarSettings:
+    """A localisation scanner on the chassis (what amcl matches against the map): a full circle of
+    ``lidar_rays`` MuJoCo rangefinders of ``lidar_range_m``, with the rangefinder noise above.
+    The avoidance keeps its own fan; 0 rays = no scanner (amcl then uses the fan)."""
+
+    lidar_rays: int = param(0, 0, 360)
+    lidar_range_m: float = param(30.0, 1.0, 100.0)
+
+
+@dataclass(frozen=True)
 class OdometrySettings:
     """Wheel encoders read from the MuJoCo wheel joints, and the calibration the robot believes in."""
 
@@ -96,6 +106,7 @@ class Realism:
     """All realism parts together (the ``realism`` parameters of a trial)."""
 
     rangefinder: RangefinderNoise = field(default_factory=RangefinderNoise)
+    lidar: LidarSettings = field(default_factory=LidarSettings)
     odometry: OdometrySettings = field(default_factory=OdometrySettings)
     imu: GyroSettings = field(default_factory=GyroSettings)
     actuation: ActuationSettings = field(default_factory=ActuationSettings)

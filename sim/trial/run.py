@@ -125,8 +125,8 @@ def _setup(  # noqa: PLR0913
     """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
     robot_cfg = scenario.robot
     real_cfg = real_cfg if real_cfg is not None and real_cfg.needed(scenario) else None
-    scene = build_scene(scenario, timestep=settings.timestep_s,
-                        gyro=bool(real_cfg and real_cfg.settings.imu.gyro))
+    scene = build_scene(scenario, timestep=settings.timestep_s, gyro=bool(real_cfg and real_cfg.settings.imu.gyro),
+                        lidar_rays=real_cfg.settings.lidar.lidar_rays if real_cfg else 0)
     drawn = {} if real_cfg is None or not real_cfg.settings.variation.active else apply_variation(
         scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]))
     ix = scene.index
