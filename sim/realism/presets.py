@@ -24,7 +24,7 @@ NOMINAL: dict[str, Any] = {
     "range_sigma_m": 0.02, "range_sigma_per_m": 0.005, "dropout": 0.01, "spurious": 0.002, "quantum_m": 0.001,
     "jitter_deg": 0.1, "lidar_rays": 72, "lidar_range_m": 30.0,
     "encoder_ticks": 4096, "encoder_sigma_rad": 0.001, "radius_error": 0.002, "track_error": 0.01,
-    "gyro": True, "gyro_bias_sigma": 0.0001, "gyro_noise": 0.005,
+    "gyro": True, "gyro_bias_sigma": 0.0001, "gyro_noise": 0.001,
     "latency_ticks": 2, "max_wheel_accel": 40.0, "torque_speed": 0.3,
     "friction_lo": 0.7, "friction_hi": 1.0, "payload_kg": 20.0, "payload_com_m": 0.05,
 }
@@ -38,7 +38,7 @@ PRESETS.register("harsh", {
     "range_sigma_m": 0.05, "range_sigma_per_m": 0.02, "dropout": 0.05, "spurious": 0.01, "quantum_m": 0.01,
     "jitter_deg": 0.5, "lidar_rays": 36, "lidar_range_m": 20.0,
     "encoder_ticks": 1024, "encoder_sigma_rad": 0.003, "radius_error": 0.005, "track_error": 0.03,
-    "gyro": True, "gyro_bias_sigma": 0.001, "gyro_noise": 0.02,
+    "gyro": True, "gyro_bias_sigma": 0.001, "gyro_noise": 0.01,
     "latency_ticks": 4, "max_wheel_accel": 20.0, "torque_speed": 0.5,
     "friction_lo": 0.4, "friction_hi": 1.0, "payload_kg": 60.0, "payload_com_m": 0.1,
 })
