@@ -95,12 +95,30 @@ def test_actor_paths_are_validated() -> None:
         scenario_from_dict(bad)
 
 
+@pytest.fixture(scope="module")
+def nominal_runs() -> dict:
+    """thesis-env1 epso-safe seed 0 at the nominal preset, one full trial per estimator (the long run)."""
+    return {loc: run_trial("thesis-env1", "epso-safe", 0, realism="nominal", localisation=loc)
+            for loc in ("odometry", "ekf", "amcl")}
+
+
+def _rms(result) -> float:
+    return float(np.mean([x.navigation["localisation_rms_m"] for x in result.robots]))
+
+
 @pytest.mark.slow
-def test_drift_ordering_odometry_worse_than_ekf_and_amcl() -> None:
-    """Calibration errors: dead reckoning drifts more than the gyro-fused ekf and than amcl."""
-    params = {"radius_error": 0.005, "track_error": 0.02, "gyro": True, "gyro_noise": 0.005}
-    rms = {}
-    for loc in ("odometry", "ekf", "amcl"):
-        r = run_trial("thesis-env1", "epso-safe", 0, localisation=loc, realism_params=params, time_limit=60)
-        rms[loc] = float(np.mean([x.navigation["localisation_rms_m"] for x in r.robots]))
-    assert rms["odometry"] > rms["ekf"] and rms["odometry"] > rms["amcl"], rms
+def test_nominal_ekf_succeeds_with_small_localisation_error(nominal_runs: dict) -> None:
+    r = nominal_runs["ekf"]
+    assert r.status == "success"
+    for robot in r.robots:
+        nav = robot.navigation
+        assert 0 < nav["localisation_rms_m"] <= nav["localisation_max_m"] < 0.5
+        assert nav["spl"] > 0.8 and nav["actor_contacts"] == 0
+
+
+@pytest.mark.slow
+def test_drift_ordering_odometry_worse_than_ekf_and_amcl(nominal_runs: dict) -> None:
+    """Calibration errors (nominal): dead reckoning drifts more than the gyro-fused ekf, and amcl
+    (scanner against the map) less than dead reckoning, over the whole ~95 s run."""
+    rms = {k: _rms(v) for k, v in nominal_runs.items()}
+    assert rms["odometry"] > rms["ekf"] and rms["amcl"] < rms["odometry"], rms
