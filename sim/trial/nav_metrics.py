@@ -14,6 +14,8 @@ import numpy as np
 
 PERSON_NEAR_M = 0.5
 """Surface gap under which a robot counts as close to a person."""
+TAUT_POINTS = 150
+"""Cells of the optimal path kept for pulling it taut (the line-of-sight checks grow with their square)."""
 TTC_HORIZON_S = 30.0
 """Times to collision beyond this are reported as the horizon (nothing on course)."""
 
@@ -83,19 +85,53 @@ def optimal_length(scenario: Any, start: tuple[float, float], goal: tuple[float,
                    resolution: float = 0.2) -> float:
     """Shortest free length (m) from start to goal for a disc of ``clearance``: Dijkstra over epso's
     8-connected free-space graph with pure edge lengths (epso.geodesic weighs edges near shelves up),
-    plus the two end offsets; inf when unreachable."""
+    then the cell path pulled taut (each point joined to the farthest later one in free line of sight
+    on epso's distance field), so the 8-connected detour (up to ~8 %) is gone; inf when unreachable."""
+    key = (scenario.world, scenario.obstacles, tuple(start), tuple(goal), float(clearance), float(resolution))
+    if key not in _OPTIMA:
+        if len(_OPTIMA) > 256:
+            _OPTIMA.clear()
+        _OPTIMA[key] = _optimal_length(scenario, start, goal, clearance, resolution)
+    return _OPTIMA[key]
+
+
+_OPTIMA: dict[tuple, float] = {}
+"""Optimal lengths already computed in this process (sweeps repeat the same map and tasks)."""
+
+
+def _optimal_length(scenario: Any, start: tuple[float, float], goal: tuple[float, float], clearance: float,
+                    resolution: float) -> float:
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
 
     from epso.planners.mapcache import map_cache
 
-    space = map_cache(scenario, 0.1).space(clearance, resolution)
+    cache = map_cache(scenario, 0.1)
+    space = cache.space(clearance, resolution)
     g = space.graph.tocoo()
     length = np.hypot(*(space.center_of(g.row) - space.center_of(g.col)).T)
     graph = csr_matrix((length, (g.row, g.col)), shape=g.shape)
     a, b = (int(space.nearest_free[space.cell_of(np.asarray(p, dtype=float))[0]]) for p in (start, goal))
-    d = float(dijkstra(graph, directed=False, indices=a)[b])
-    return d + float(np.hypot(*(space.center_of(a) - start))) + float(np.hypot(*(space.center_of(b) - goal)))
+    dist, pred = dijkstra(graph, directed=False, indices=b, return_predecessors=True)
+    if not np.isfinite(dist[a]):
+        return float("inf")
+    cells = [a]
+    while cells[-1] != b:
+        cells.append(int(pred[cells[-1]]))
+    cells = cells[:: max(1, len(cells) // TAUT_POINTS)] + [b]
+    pts = np.vstack([np.asarray(start, float), space.center_of(np.array(cells)), np.asarray(goal, float)])
+    return _taut_length(cache.grid, pts, clearance)
+
+
+def _taut_length(grid: Any, pts: np.ndarray, clearance: float) -> float:
+    """Length of the polyline ``pts`` with every point joined straight to the farthest later point it sees."""
+    total, i = 0.0, 0
+    while i < len(pts) - 1:
+        free = grid.segment_free(np.repeat(pts[i:i + 1], len(pts) - i - 1, axis=0), pts[i + 1:], clearance * 0.95)
+        j = i + 1 + (int(np.flatnonzero(free)[-1]) if free.any() else 0)
+        total += float(np.hypot(*(pts[j] - pts[i])))
+        i = j
+    return total
 
 
 def spl(success: np.ndarray, optimal: np.ndarray, driven: np.ndarray) -> np.ndarray:
