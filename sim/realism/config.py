@@ -39,3 +39,22 @@ def split_realism_params(params: Mapping[str, Any]) -> tuple[dict[str, Any], dic
     planner = {k: v for k, v in params.items() if not k.startswith("realism.")}
     real = {k[len("realism."):]: v for k, v in params.items() if k.startswith("realism.")}
     return planner, real
+
+
+def check_realism_param(name: str, value: Any) -> None:
+    """One sweep ``realism.K`` value: ``preset``, ``localisation`` or a realism parameter (ParameterError)."""
+    if name == "preset":
+        PRESETS.check(value) if isinstance(value, str) else PRESETS.check(repr(value))
+    elif name == "localisation":
+        ESTIMATORS.check(value) if isinstance(value, str) else ESTIMATORS.check(repr(value))
+    else:
+        realism_settings("none", {name: value})
+
+
+def realism_kwargs(params: Mapping[str, Any]) -> dict[str, Any]:
+    """run_trial's realism keywords from a sweep trial's ``realism.K`` parameters (none: {})."""
+    real = {k.partition(".")[2]: v for k, v in params.items() if k.startswith("realism.")}
+    if not real:
+        return {}
+    preset, loc = real.pop("preset", None), real.pop("localisation", None)
+    return {"realism": preset, "localisation": loc, "realism_params": real}

@@ -34,9 +34,9 @@ class Trial:
 
     @property
     def plan_group(self) -> str:
-        """Trials with the same plan group share one plan (they differ only in dynamics or trial.K)."""
+        """Trials with the same plan group share one plan (they differ only in dynamics, trial.K or realism.K)."""
         spec = {k: v for k, v in self.spec.items() if k not in ("dynamics", "record")}
-        spec["params"] = {k: v for k, v in spec["params"].items() if not k.startswith("trial.")}
+        spec["params"] = {k: v for k, v in spec["params"].items() if not k.startswith(("trial.", "realism."))}
         return canonical_json(spec)
 
     def label(self) -> str:

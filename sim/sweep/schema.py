@@ -240,7 +240,8 @@ def _check_params(b: BlockModel, where: str) -> None:
 
 
 def check_param(key: str, value: Any, where: str, planners: list[str]) -> None:
-    """One ``planner.K`` (valid for every planner of the block) or ``trial.K`` value; SweepError otherwise."""
+    """One ``planner.K`` (valid for every planner of the block), ``realism.K`` (sim.realism: ``preset``,
+    ``localisation`` or a realism parameter) or ``trial.K`` value; SweepError otherwise."""
     from epso.params import with_overrides
     from epso.planners import get_planner
 
@@ -251,11 +252,19 @@ def check_param(key: str, value: Any, where: str, planners: list[str]) -> None:
                 with_overrides(get_planner(p).default_config(), {name: value})
             except ParameterError as exc:
                 raise SweepError(f"{where}: planner {p}: {str(exc).partition(': ')[2]}") from None
+    elif kind == "realism" and name:
+        from sim.realism.config import check_realism_param
+
+        try:
+            check_realism_param(name, value)
+        except ParameterError as exc:
+            raise SweepError(f"{where}: {exc}") from None
     elif kind == "trial" and name in TRIAL_PARAMS:
         if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
             raise SweepError(f"{where}: must be a positive number (got {value!r})")
     else:
-        raise SweepError(f"{where}: unknown parameter (use planner.K or trial.K with K in {', '.join(TRIAL_PARAMS)})")
+        raise SweepError(f"{where}: unknown parameter (use planner.K, realism.K or trial.K with K in "
+                         f"{', '.join(TRIAL_PARAMS)})")
 
 
 def registered_planners() -> tuple[str, ...]:

@@ -113,8 +113,11 @@ def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> d
     _, trial_params = split_params(s["params"])
     path = Path(record_dir) / f"{t.key[:16]}.rrd" if (record_dir and t.record != "none") else None
     observer = _recorder(path) if path else None
+    from sim.realism.config import realism_kwargs
+
     result = trial_module.run_trial(scenario, s["planner"], int(s["seed"]), dynamics=s["dynamics"],
-                                    avoidance=s["avoidance"], observer=observer, plan=plan, **trial_params)
+                                    avoidance=s["avoidance"], observer=observer, plan=plan, **trial_params,
+                                    **realism_kwargs(s["params"]))
     if path is not None and t.record == "failures" and result.status == "success":
         path.unlink(missing_ok=True)
     return result.to_dict()
