@@ -122,3 +122,53 @@ def test_drift_ordering_odometry_worse_than_ekf_and_amcl(nominal_runs: dict) -> 
     (scanner against the map) less than dead reckoning, over the whole ~95 s run."""
     rms = {k: _rms(v) for k, v in nominal_runs.items()}
     assert rms["odometry"] > rms["ekf"] and rms["amcl"] < rms["odometry"], rms
+
+
+def test_forklift_driving_into_a_parked_robot_counts_an_actor_contact() -> None:
+    """A blind forklift (waypoints, 2 m/s) running into the back of a robot driving ahead of it at
+    1 m/s: an actor contact, counted apart from shelf and robot contacts."""
+    sc = scenario_from_dict({
+        "name": "forklift", "world": {"width": 20, "height": 10},
+        "robots": [{"name": "r1", "start": [8, 5], "goal": [18, 5]}],
+        "actors": [{"name": "lift", "kind": "forklift", "path": [[3, 5], [18, 5]], "loop": False}],
+    })
+    r = run_trial(sc, "straight", 0, paths=[np.array([[8, 5], [18, 5]], float)], time_limit=8, avoidance="none")
+    robot = r.robots[0]
+    assert robot.navigation["actor_contacts"] >= 1
+    assert robot.shelf_contacts == 0 and robot.robot_contacts == 0
+    assert robot.navigation["min_ttc_actors_s"] == 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["yield", "orca"])
+def test_people_and_forklift_in_the_main_aisle(mode: str) -> None:
+    """thesis-env1 with two people crossing the main aisle and a looping forklift runs under yield
+    and orca; the actors move, their contacts and the time near people are measured."""
+    from epso.paths import MODELS_DIR
+
+    r = run_trial(MODELS_DIR / "realism" / "thesis-env1-people.yaml", "epso-safe", 0, avoidance=mode)
+    assert r.status in ("success", "stuck", "collision", "timeout")
+    assert r.parameters["realism"]["actors"] == ["alice", "bob", "lift"]
+    nav = [x.navigation for x in r.robots]
+    assert all(n["actor_contacts"] >= 0 for n in nav)
+    assert min(n["min_ttc_actors_s"] for n in nav) < 30  # somebody was on a collision course
+
+
+def test_robustness_verdict_from_results() -> None:
+    """Cells, rankings and the verdict from result dicts shaped as the store holds them."""
+    from sim.report.robustness import kendall, robustness_cells, section_lines, verdict
+
+    class T:  # a stored trial's two fields the section reads
+        def __init__(self, planner: str, preset: str, ok: bool, actors: int = 0) -> None:
+            nav = {"localisation_rms_m": 0.1, "actor_contacts": 0}
+            self.result = {"planner": planner, "status": "success" if ok else "stuck", "makespan_s": 90.0 if ok else None,
+                           "robots": [{"shelf_contacts": 0, "robot_contacts": 0, "navigation": nav}],
+                           "parameters": {"realism": {"preset": preset, "actors": ["a"] * actors}}}
+
+    trials = [T(p, lv, ok) for lv in ("none", "nominal") for p, ok in (("a", True), ("b", True), ("b", False),
+                                                                        ("c", False))]
+    cells = robustness_cells(trials)
+    v = verdict(cells)
+    assert v.rankings["none"] == ["a", "b", "c"] and v.verdict == "supported" and v.taus["nominal"] == 1.0
+    assert kendall(["a", "b", "c"], ["c", "b", "a"]) == -1.0
+    assert any("Verdict: **supported**" in line for line in section_lines(cells, None))

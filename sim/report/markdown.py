@@ -11,7 +11,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from epso.paths import ROOT
-from sim.report import tables
+from sim.report import robustness, tables
 from sim.report.data import ReportData
 from sim.report.metrics import LAYERS
 from sim.report.thesis import EXECUTION_TIME
@@ -186,7 +186,7 @@ def _figures(d: ReportData) -> list[str]:
     """The figures not shown elsewhere, each with what it shows."""
     out = ["## Figures", ""]
     for key, path in d.figures.items():
-        if not key.startswith("study-"):
+        if not key.startswith(("study-", "robustness")):
             out += [f"**{key}**: {caption(key)}", "", f"![{key}]({path.as_posix()})", ""]
     if not any(k.startswith("overlay") for k in d.figures):
         out += ["No planned-vs-driven overlay: the store's results hold no plan paths or trajectories "
@@ -198,6 +198,8 @@ def render(d: ReportData) -> str:
     """The whole report.md."""
     parts: list[str] = _header(d)
     parts += ["## Outcome rates", "", table(tables.outcome_table(d.outcomes, d.observations)), ""]
-    parts += _claims(d) + _thesis(d) + _metrics(d) + _studies(d) + _figures(d)
+    parts += _claims(d) + _thesis(d) + _metrics(d) + _studies(d)
+    parts += robustness.section_lines(robustness.robustness_cells(d.store.trials), d.figures.get("robustness"))
+    parts += _figures(d)
     parts += ["## Methods", "", METHODS]
     return "\n".join(parts)

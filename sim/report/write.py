@@ -25,6 +25,7 @@ from sim.report.markdown import render
 from sim.report.metrics import plan_record
 from sim.report.observations import cell_of, collect
 from sim.report.overlay import overlay_figure, pick_trials
+from sim.report.robustness import robustness_cells, robustness_figure
 from sim.report.studies import find_studies
 from sim.report.thesis import ENVS, load_reference, own_tests, side_by_side
 
@@ -101,6 +102,7 @@ def draw_figures(d: ReportData, folder: Path) -> dict[str, Path]:
         panels = [(m, s.summaries[m]) for m in s.summaries]
         title = f"{s.scenario} {s.planner}: {', '.join(s.varied)} (planned; mean and 95% CI)"
         made[f"study-{i}"] = figs.parameter_figure(title, s.labels(), panels, s.thesis, folder / f"study-{i}.png")
+    made["robustness"] = robustness_figure(robustness_cells(d.store.trials), folder / "robustness.png")
     return {k: Path(FIGURES_DIR) / p.name for k, p in made.items() if p is not None}
 
 
