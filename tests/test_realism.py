@@ -172,3 +172,55 @@ def test_robustness_verdict_from_results() -> None:
     assert v.rankings["none"] == ["a", "b", "c"] and v.verdict == "supported" and v.taus["nominal"] == 1.0
     assert kendall(["a", "b", "c"], ["c", "b", "a"]) == -1.0
     assert any("Verdict: **supported**" in line for line in section_lines(cells, None))
+
+
+def _ray_box_distance(origin: np.ndarray, direction: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """Exact 2-D distance along each ray (N, 2) to the nearest box (B, 4: xmin, ymin, xmax, ymax) it hits."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / direction
+        t1 = (boxes[None, :, :2] - origin[:, None, :]) * inv[:, None, :]
+        t2 = (boxes[None, :, 2:] - origin[:, None, :]) * inv[:, None, :]
+    near = np.nanmax(np.minimum(t1, t2), axis=2)
+    far = np.nanmin(np.maximum(t1, t2), axis=2)
+    hit = (far >= near) & (near > 0)
+    return np.where(hit, near, np.inf).min(axis=1)
+
+
+def test_recorded_ray_noise_matches_sigma(tmp_path) -> None:
+    """The rays a recording shows are the measured ones: their lengths against exact ray-box
+    distances through the aisle have the configured σ within 10 % (≥ 1000 rays)."""
+    from rerun.chunk import RrdReader
+
+    from sim.recording import TrialRecorder
+
+    sc = scenario_from_dict({k: v for k, v in AISLE.items() if k != "actors"})
+    path = tmp_path / "noisy.rrd"
+    run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], time_limit=15,
+              realism_params={"range_sigma_m": 0.05}, observer=TrialRecorder(path))
+    origins, vectors = [], []
+    for chunk in RrdReader(path).store().stream():
+        batch = chunk.to_record_batch()
+        if chunk.entity_path != "/world/r1/rays" or "Arrows3D:vectors" not in batch.schema.names:
+            continue
+        for name, out in (("Arrows3D:origins", origins), ("Arrows3D:vectors", vectors)):
+            col = batch.column(name)
+            out.append(np.asarray(col.flatten().flatten().to_numpy(zero_copy_only=False)).reshape(-1, 3))
+    o, v = np.concatenate(origins), np.concatenate(vectors)
+    measured = np.hypot(v[:, 0], v[:, 1])
+    exact = _ray_box_distance(o[:, :2], v[:, :2] / measured[:, None], np.array(
+        [[*b.min, *b.max] for b in sc.all_obstacles], dtype=float))
+    err = (measured - exact)[np.isfinite(exact) & (exact < 4.8)]
+    assert len(err) >= 1000
+    assert abs(err.std() / 0.05 - 1) < 0.1 and abs(err.mean()) < 0.01
+
+
+def test_recording_shows_the_estimate_and_the_actors(tmp_path) -> None:
+    from rerun.chunk import RrdReader
+
+    from sim.recording import TrialRecorder
+
+    path = tmp_path / "actors.rrd"
+    run_trial(scenario_from_dict(AISLE), "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], time_limit=4,
+              realism="nominal", localisation="ekf", observer=TrialRecorder(path))
+    entities = {c.entity_path for c in RrdReader(path).store().stream()}
+    assert {"/world/r1/estimate", "/world/r1/estimate/heading", "/world/actors/alice"} <= entities

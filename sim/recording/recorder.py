@@ -167,6 +167,20 @@ class TrialRecorder:
         if buf.full:
             self._flush_rays()
 
+    def on_realism(self, step: int, sim_time: float, estimate: np.ndarray, actor_pos: np.ndarray,
+                   actor_yaw: np.ndarray) -> None:
+        """A realism trial's tick: the estimated poses as ghosts, the actors (every ``keep_every``-th tick)."""
+        from sim.recording.realism import log_actors, log_estimate
+
+        if (self._ray_calls - 1) % self.keep_every or self._scenario is None:
+            return
+        rec = self._stream()
+        rec.set_time("step", sequence=int(step))
+        rec.set_time("sim_time", duration=float(sim_time))
+        log_estimate(rec, self._robots, self._scenario.robot.radius, estimate)
+        if len(actor_pos):
+            log_actors(rec, self._scenario.actors, actor_pos, actor_yaw)
+
     def on_event(self, step: int, sim_time: float, text: str, level: str = "INFO") -> None:
         """Log an event at once on /events (events are rare; steps are not)."""
         if str(text).startswith("status:"):

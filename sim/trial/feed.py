@@ -34,3 +34,14 @@ class ObserverFeed:
         origins, directions = b.ray_frames()
         obs.on_rays(b.steps, b.sim_time, origins, directions, o.rays)
         return clearance
+
+    def realism(self, estimate: np.ndarray, real: Any) -> None:
+        """A realism trial's extras for observers that want them (``on_realism``): the estimated
+        poses (R, 3) beside the truth, and the actors' positions (A, 2) and headings (A,)."""
+        fn = getattr(self.obs, "on_realism", None)
+        if fn is None:
+            return
+        actors = real.actors
+        pos = np.zeros((0, 2)) if actors is None else actors.positions
+        yaw = np.zeros(0) if actors is None else actors.yaw.copy()
+        fn(self.backend.steps, self.backend.sim_time, estimate, pos, yaw)

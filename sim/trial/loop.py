@@ -96,7 +96,10 @@ def run_loop(  # noqa: PLR0913
             hook(backend.sim_time, wheels)
         monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed,
                        track.excused())  # 5. goals, progress, stuck
-        clearance = None if feed is None else feed.tick(o, cmd, wheels)  # the observer
+        clearance = None if feed is None else feed.tick(o if real is None else o._replace(rays=seen.rays), cmd,
+                                                        wheels)  # the observer (rays as the robot measured them)
+        if feed is not None and real is not None:
+            feed.realism(seen.pose, real)
         if progress is not None and backend.sim_time >= next_report:
             progress(backend.sim_time, limit)
             next_report += 1.0
