@@ -67,9 +67,7 @@ class ActorSpec:
 
 def actor_from_model(m: Any) -> ActorSpec:
     """An ActorSpec from a validated ``ActorModel`` (epso.scenario_schema); custom kinds take their own size."""
-    if m.kind == "custom":
-        if m.speed is None or (m.radius is None and m.size is None):
-            raise ScenarioError(f"actors: {m.name}: a custom actor needs speed and radius or size")
+    if m.kind == "custom":  # the schema made sure it has a speed and a size
         length, width = m.size if m.size is not None else (0.0, 0.0)
         body = ActorKind(speed=m.speed, radius=m.radius or 0.0, length=length, width=width)
     else:

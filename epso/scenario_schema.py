@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 MAX_WORLD_M = 500.0
 """Largest world side accepted: keeps a 0.1 m raster (and its distance field) in memory."""
@@ -85,6 +85,15 @@ class ActorModel(_Strict):
     speed: float | None = Field(default=None, gt=0, le=10.0)
     radius: float | None = Field(default=None, gt=0, le=5.0)
     size: Vec2 | None = None
+
+    @model_validator(mode="after")
+    def _custom_has_a_body(self) -> ActorModel:
+        """A custom actor brings its own speed and size (a person or forklift has defaults)."""
+        if self.kind == "custom" and (self.speed is None or (self.radius is None and self.size is None)):
+            raise ValueError("a custom actor needs speed and radius or size")
+        if self.size is not None and not (self.size[0] > 0 and self.size[1] > 0):
+            raise ValueError("size: length and width must be positive")
+        return self
 
 
 class ScenarioModel(_Strict):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from epso.errors import InputError
+
 from sim.cli.args import EXIT_OK, add_scenario
 
 
@@ -32,6 +34,15 @@ def run(args: argparse.Namespace) -> int:
         from epso.planners import validate_planner_block
 
         validate_planner_block(s)
+    if s.realism:  # the realism block is sim.realism's to check (as the planner block is the planners')
+        from epso.errors import ScenarioError
+        from sim.realism.config import realism_config
+
+        try:
+            realism_config(s, None, None, None)
+        except InputError as exc:
+            text = str(exc)
+            raise ScenarioError(f"{args.scenario}: {text if text.startswith('realism') else 'realism.' + text}") from None
     if not args.allow_unreachable:
         check_reachable(s, str(args.scenario))  # not in the loader: it costs a raster, and traps must load
     print(scenario_summary(s))
