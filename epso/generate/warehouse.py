@@ -51,6 +51,9 @@ class WarehouseConfig:
     heading: str = param("goal", "start heading: face the goal, face away from the station, or random",
                          choices=("goal", "station", "random"))
     margin: float = param(0.3, "clearance beyond the robot radius at starts, goals and passages (m)", 0.0, 1.0)
+    people: int = param(0, "people walking to and fro across the shelf rows in the cross-aisles (epso.actors)",
+                        0, 32, quiet=True)
+    forklifts: int = param(0, "forklifts looping up and down the station lanes (epso.actors)", 0, 2, quiet=True)
 
     @classmethod
     def default_config(cls) -> WarehouseConfig:
@@ -69,12 +72,36 @@ def build_warehouse(config: WarehouseConfig, rng: np.random.Generator, name: str
     shelves = _shelves(config, rng, park_x + radius)
     obstacles += shelves
     obstacles += _pallets(config, rng, shelves, radius)
-    return {
+    out = {
         "name": name,
         "world": {"width": config.width, "height": config.height, "walls": True, "wall_thickness": WALL_M},
         "obstacles": obstacles,
         "robots": _robots(config, rng, stations_y, park_x),
     }
+    if config.people or config.forklifts:  # drawn last: the floor is the same with or without actors
+        out["actors"] = _actors(config, rng, shelves, park_x + radius)
+    return out
+
+
+def _actors(config: WarehouseConfig, rng: np.random.Generator, shelves: list[dict[str, Any]],
+            lane_x: float) -> list[dict[str, Any]]:
+    """People crossing the rows in the cross-aisles (social force, looping), forklifts looping the station lanes."""
+    row1 = sorted((s for s in shelves if s["name"].startswith("shelf-1-")), key=lambda s: s["min"][0])
+    gaps = [0.5 * (a["max"][0] + b["min"][0]) for a, b in zip(row1[:-1], row1[1:], strict=False)]
+    if config.people and not gaps:
+        raise ParameterError("warehouse: people: people cross the rows in cross-aisles; give cross_aisles >= 1")
+    lo, hi = WALL_M + 0.5 * config.aisle_width, config.height - WALL_M - 0.5 * config.aisle_width
+    actors = []
+    for i in range(config.people):
+        x = mm(float(gaps[int(rng.integers(len(gaps)))]) + float(rng.uniform(-0.3, 0.3)) * config.aisle_width * 0.5)
+        ends = [[x, mm(lo)], [x, mm(hi)]] if rng.integers(2) else [[x, mm(hi)], [x, mm(lo)]]
+        actors.append({"name": f"person-{i + 1}", "kind": "person", "behaviour": "social-force",
+                       "path": [*ends, ends[0]], "loop": True, "pause_s": float(rng.integers(0, 4))})
+    for i in range(config.forklifts):
+        x = mm(lane_x + 0.5 * config.aisle_width if i == 0 else config.width - lane_x - 0.5 * config.aisle_width)
+        actors.append({"name": f"forklift-{i + 1}", "kind": "forklift", "path": [[x, mm(lo + 1.3)], [x, mm(hi - 1.3)]],
+                       "loop": True, "pause_s": 2.0})
+    return actors
 
 
 def _station_rows(config: WarehouseConfig, radius: float) -> np.ndarray:
