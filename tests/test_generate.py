@@ -49,6 +49,7 @@ DRAWS = {
         "shelf_length": st.floats(2, 20), "shelf_depth": st.floats(0.5, 3), "cross_aisles": st.integers(0, 4),
         "pallets": st.integers(0, 8), "robots": st.integers(1, 16),
         "heading": st.sampled_from(["goal", "station", "random"]), "margin": st.floats(0, 1),
+        "people": st.integers(0, 4), "forklifts": st.integers(0, 2),
     },
     "clutter": {
         "width": st.floats(5, 40), "height": st.floats(5, 30), "fill": st.floats(0, 0.4),

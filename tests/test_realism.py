@@ -224,3 +224,12 @@ def test_recording_shows_the_estimate_and_the_actors(tmp_path) -> None:
               realism="nominal", localisation="ekf", observer=TrialRecorder(path))
     entities = {c.entity_path for c in RrdReader(path).store().stream()}
     assert {"/world/r1/estimate", "/world/r1/estimate/heading", "/world/actors/alice"} <= entities
+
+
+def test_generated_warehouse_takes_people_and_forklifts_and_keeps_its_floor() -> None:
+    from epso.generate import generate
+
+    plain, busy = generate("warehouse", 5), generate("warehouse", 5, people=3, forklifts=2)
+    assert plain.obstacles == busy.obstacles and plain.robots == busy.robots and not plain.actors
+    assert [a.kind for a in busy.actors] == ["person"] * 3 + ["forklift"] * 2
+    assert "people" not in plain.description and "people=3" in busy.description
