@@ -166,10 +166,13 @@ def test_robustness_verdict_from_results() -> None:
                            "parameters": {"realism": {"preset": preset, "actors": ["a"] * actors}}}
 
     trials = [T(p, lv, ok) for lv in ("none", "nominal") for p, ok in (("a", True), ("b", True), ("b", False),
-                                                                        ("c", False))]
+                                                                        ("c", False)) for _ in range(10)]
     cells = robustness_cells(trials)
     v = verdict(cells)
     assert v.rankings["none"] == ["a", "b", "c"] and v.verdict == "supported" and v.taus["nominal"] == 1.0
+    assert v.kept == (3, 3)  # 10/10, 10/20 and 0/10 successes: every pair apart beyond the Wilson intervals
+    few = verdict(robustness_cells(trials[::10]))
+    assert few.verdict == "inconclusive" and few.kept == (0, 0)  # one trial per planner: nothing is apart
     assert kendall(["a", "b", "c"], ["c", "b", "a"]) == -1.0
     assert any("Verdict: **supported**" in line for line in section_lines(cells, None))
 

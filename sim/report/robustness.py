@@ -39,22 +39,33 @@ class Cell:
     localisation: Summary
 
 
-def _realism(result: dict[str, Any]) -> dict[str, Any] | None:
-    return (result.get("parameters") or {}).get("realism")
+def _level(t: Any) -> tuple[str, int] | None:
+    """(preset, number of actors) of a stored realism trial, None for any other trial. A sweep's
+    ``realism.preset`` marks a trial (at ``none`` with truth and no actors the result itself has
+    no realism block: it is today's trial); otherwise the result's realism block does."""
+    r = t.result
+    if r is None:
+        return None
+    real = (r.get("parameters") or {}).get("realism")
+    preset = ((getattr(t, "spec", None) or {}).get("params") or {}).get("realism.preset")
+    if real is None and preset is None:
+        return None
+    preset = preset if preset is not None else real.get("preset")
+    return str(preset), len((real or {}).get("actors") or [])
 
 
 def robustness_cells(trials: Sequence[Any]) -> list[Cell]:
     """The table's cells from stored trials (empty without realism trials)."""
     groups: dict[tuple[str, str, str], list[dict[str, Any]]] = defaultdict(list)
     for t in trials:
-        r = t.result
-        real = None if r is None else _realism(r)
-        if real is None:
+        level = _level(t)
+        if level is None:
             continue
-        n_actors = len(real.get("actors") or [])
+        preset, n_actors = level
+        r = t.result
         if n_actors == 0:
-            groups[("realism", str(real.get("preset")), r["planner"])].append(r)
-        if real.get("preset") == "nominal":
+            groups[("realism", preset, r["planner"])].append(r)
+        if preset == "nominal":
             groups[("actors", str(n_actors), r["planner"])].append(r)
     return [_cell(axis, level, planner, rs) for (axis, level, planner), rs in sorted(groups.items(), key=_order)]
 
@@ -76,9 +87,28 @@ def _cell(axis: str, level: str, planner: str, results: list[dict[str, Any]]) ->
 
 
 def ranking(cells: Sequence[Cell], level: str) -> list[str]:
-    """Planners at a realism level, best first: success rate, then makespan."""
+    """Planners at a realism level, best first: success rate, then makespan; empty when no planner
+    succeeded at all there (an order of failures by name would carry no information)."""
     at = [c for c in cells if c.axis == "realism" and c.level == level]
+    if not any(c.success.k for c in at):
+        return []
     return [c.planner for c in sorted(at, key=lambda c: (-c.success.p, _finite(c.makespan.mean), c.planner))]
+
+
+def separated(cells: Sequence[Cell], level: str) -> list[tuple[str, str]]:
+    """Planner pairs (better, worse) at a level whose order lies beyond the 95 % intervals: success
+    intervals apart, or equal success and makespan intervals apart."""
+    at = {c.planner: c for c in cells if c.axis == "realism" and c.level == level}
+    out = []
+    for i, a in enumerate(order := ranking(cells, level)):
+        for b in order[i + 1:]:
+            ca, cb = at[a], at[b]
+            if ca.success.lo > cb.success.hi:
+                out.append((a, b))
+            elif ca.success.k * cb.success.n == cb.success.k * ca.success.n and None not in (
+                    ca.makespan.hi, cb.makespan.lo) and ca.makespan.hi < cb.makespan.lo:
+                out.append((a, b))
+    return out
 
 
 def _finite(x: float) -> float:
@@ -103,24 +133,31 @@ class Verdict:
     verdict: str
     taus: dict[str, float | None]
     rankings: dict[str, list[str]]
+    kept: tuple[int, int] = (0, 0)
+    """Of the planner pairs ordered beyond the intervals at none: (kept in that order at nominal, all)."""
 
 
 def verdict(cells: Sequence[Cell]) -> Verdict:
-    """Supported when the nominal ranking keeps the none ranking (τ ≥ TAU_SUPPORTED, same best
-    planner); not supported when τ < 0 or the best planner changes with τ < TAU_SUPPORTED."""
-    rankings = {lv: ranking(cells, lv) for lv in LEVELS if ranking(cells, lv)}
+    """Supported when the nominal ranking keeps the none ranking (τ ≥ TAU_SUPPORTED, same best planner)
+    and keeps at least one pair that none orders beyond the intervals; not supported when τ < 0 or
+    the best planner changes; otherwise (or without successes to rank) inconclusive."""
+    levels = [lv for lv in LEVELS if any(c.axis == "realism" and c.level == lv for c in cells)]
+    rankings = {lv: ranking(cells, lv) for lv in levels}
     base = rankings.get("none", [])
     taus = {lv: kendall(base, r) for lv, r in rankings.items() if lv != "none"}
     tau, nominal = taus.get("nominal"), rankings.get("nominal", [])
+    pairs = separated(cells, "none")
+    pos = {p: i for i, p in enumerate(nominal)}
+    kept = sum(1 for a, b in pairs if a in pos and b in pos and pos[a] < pos[b])
     if tau is None:
         word = "inconclusive"
-    elif tau >= TAU_SUPPORTED and nominal[:1] == base[:1]:
+    elif tau >= TAU_SUPPORTED and nominal[:1] == base[:1] and kept:
         word = "supported"
     elif tau < 0 or nominal[:1] != base[:1]:
         word = "not supported"
     else:
         word = "inconclusive"
-    return Verdict(word, taus, rankings)
+    return Verdict(word, taus, rankings, (kept, len(pairs)))
 
 
 def _ci(s: Summary, digits: int = 2) -> str:
@@ -150,8 +187,11 @@ def section_lines(cells: Sequence[Cell], figure: Path | None) -> list[str]:
     out += ["", f"**Claim: {CLAIM}.** Verdict: **{v.verdict}**. Ranking by success rate, then makespan:"]
     for lv, r in v.rankings.items():
         tau = "" if lv == "none" else f" (Kendall τ vs none: {'–' if v.taus.get(lv) is None else f'{v.taus[lv]:.2f}'})"
-        out.append(f"- {lv}: {' > '.join(r)}{tau}")
-    out += ["", f"Supported when the nominal ranking keeps the none ranking (τ ≥ {TAU_SUPPORTED}, same best planner).",
+        out.append(f"- {lv}: {' > '.join(r) if r else 'no planner succeeded: nothing to rank'}{tau}")
+    kept, total = v.kept
+    out += ["", f"Of the {total} planner pairs that none orders beyond the 95 % intervals, nominal keeps {kept} in "
+            f"that order. Supported when the nominal ranking keeps the none ranking (τ ≥ {TAU_SUPPORTED}, same best "
+            "planner) and at least one such pair; with few seeds per cell most differences lie within the intervals.",
             ""]
     if figure is not None:
         out += [f"![robustness]({figure.as_posix()})", ""]
@@ -169,7 +209,9 @@ def robustness_figure(cells: Sequence[Cell], path: Path) -> Path | None:
               ("actors", "success", axes[2], "success rate")]
     for axis, what, ax, label in panels:
         levels = list(dict.fromkeys(c.level for c in cells if c.axis == axis))
-        for planner in dict.fromkeys(c.planner for c in cells):
+        planners = list(dict.fromkeys(c.planner for c in cells))
+        for k, planner in enumerate(planners):
+            shift = 0.06 * (k - 0.5 * (len(planners) - 1))  # side by side, so equal values stay visible
             xs, ys, lo, hi = [], [], [], []
             for c in cells:
                 if c.axis != axis or c.planner != planner:
@@ -178,7 +220,7 @@ def robustness_figure(cells: Sequence[Cell], path: Path) -> Path | None:
                            (c.localisation.mean, c.localisation.lo, c.localisation.hi))
                 if not math.isfinite(y):
                     continue
-                xs.append(levels.index(c.level))
+                xs.append(levels.index(c.level) + shift)
                 ys.append(y)
                 lo.append(y - (a if a is not None else y))
                 hi.append((b if b is not None else y) - y)
