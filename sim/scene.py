@@ -31,7 +31,7 @@ from epso.errors import InputError
 from epso.palette import FLOOR_RGB, SHELF_RGB, WALL_RGB, rgba01, robot_rgb
 from epso.scenario import Box, Circle, Scenario, load_scenario
 from sim.actors.scene import add_actors
-from sim.realism.imu import add_gyro, add_lidar, gyro_rows, lidar_rows
+from sim.realism.imu import fit_sensors, sensor_rows
 from sim.robot import (
     RobotGeometry,
     planar_poses,
@@ -168,8 +168,8 @@ def build_scene(
     """Build and compile the scene of ``scenario`` (a Scenario, path or built-in name).
 
     ``gyro=True`` fits each chassis with a MuJoCo gyro (sim.realism's IMU), ``lidar_rays`` > 0 with
-    a localisation scanner of that many rays. The scenario's actors
-    become mocap bodies (sim.actors.scene). ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
+    a localisation scanner of that many rays; the scenario's actors become mocap bodies
+    (sim.actors.scene). ``with_rays=False`` leaves the rangefinders out (``index.ray_rows`` is then (R, 0));
     ``timestep`` must lie in (0, MAX_TIMESTEP] (InputError otherwise). A robot block outside
     the model's tested envelope raises ScenarioError (see ``sim.robot.check_buildable``).
     """
@@ -184,11 +184,7 @@ def build_scene(
     for i, r in enumerate(scenario.robots):
         child = robot_spec(scenario.robot, with_rays=with_rays, rgba=rgba01(robot_rgb(i)))
         child.option.timestep = timestep  # the scene's options rule; equal values do not conflict
-        if gyro:
-            add_gyro(child)
-        if lidar_rays:
-            geo = robot_geometry(scenario.robot)
-            add_lidar(child, lidar_rays, geo.radius, geo.ray_height - geo.wheel_radius)
+        fit_sensors(child, robot_geometry(scenario.robot), gyro, lidar_rays)
         frame = spec.worldbody.add_frame(pos=[r.start[0], r.start[1], 0.0], quat=yaw_quat(r.heading))
         spec.attach(child, frame=frame, prefix=f"{r.name}/")
     add_actors(spec, scenario.actors)
@@ -197,10 +193,8 @@ def build_scene(
         scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]
     )  # the full extent, also where the compiler's limit clipped it
     index = _index(scenario, model, shelf_names, wall_names, with_rays)
-    if gyro:
-        index = replace(index, gyro_rows=gyro_rows(model, index.robot_names))
-    if lidar_rays:
-        index = replace(index, lidar_rows=lidar_rows(model, index.robot_names, lidar_rays))
+    if gyro or lidar_rays:
+        index = replace(index, **sensor_rows(model, index.robot_names, gyro, lidar_rays))
     return Scene(scenario=scenario, spec=spec, model=model, index=index)
 
 

@@ -161,7 +161,8 @@ def test_robustness_verdict_from_results() -> None:
     class T:  # a stored trial's two fields the section reads
         def __init__(self, planner: str, preset: str, ok: bool, actors: int = 0) -> None:
             nav = {"localisation_rms_m": 0.1, "actor_contacts": 0}
-            self.result = {"planner": planner, "status": "success" if ok else "stuck", "makespan_s": 90.0 if ok else None,
+            self.result = {"planner": planner, "status": "success" if ok else "stuck",
+                           "makespan_s": 90.0 if ok else None,
                            "robots": [{"shelf_contacts": 0, "robot_contacts": 0, "navigation": nav}],
                            "parameters": {"realism": {"preset": preset, "actors": ["a"] * actors}}}
 

@@ -28,7 +28,8 @@ def add_actors(spec: mujoco.MjSpec, actors: tuple[ActorSpec, ...]) -> list[str]:
         x, y = a.path[0]
         body = spec.worldbody.add_body(name=f"actor_{a.name}", pos=[x, y, 0.5 * b.height], mocap=True)
         size = [0.5 * b.length, 0.5 * b.width, 0.5 * b.height] if b.is_box else [b.radius, 0.5 * b.height, 0.0]
-        body.add_geom(name=f"actor_{a.name}", type=mujoco.mjtGeom.mjGEOM_BOX if b.is_box else mujoco.mjtGeom.mjGEOM_CYLINDER,
+        kind = mujoco.mjtGeom.mjGEOM_BOX if b.is_box else mujoco.mjtGeom.mjGEOM_CYLINDER
+        body.add_geom(name=f"actor_{a.name}", type=kind,
                       size=size, rgba=list(rgba01(actor_rgb(a))), contype=COLLIDE_ACTOR, conaffinity=0,
                       friction=[0.6, 0.005, 0.0001])
         names.append(body.name)

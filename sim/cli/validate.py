@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 
 from epso.errors import InputError
-
 from sim.cli.args import EXIT_OK, add_scenario
 
 
@@ -42,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
             realism_config(s, None, None, None)
         except InputError as exc:
             text = str(exc)
-            raise ScenarioError(f"{args.scenario}: {text if text.startswith('realism') else 'realism.' + text}") from None
+            where = text if text.startswith("realism") else f"realism.{text}"
+            raise ScenarioError(f"{args.scenario}: {where}") from None
     if not args.allow_unreachable:
         check_reachable(s, str(args.scenario))  # not in the loader: it costs a raster, and traps must load
     print(scenario_summary(s))

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -46,3 +47,21 @@ def lidar_rows(model: mujoco.MjModel, robots: tuple[str, ...], n: int) -> np.nda
     S = mujoco.mjtObj.mjOBJ_SENSOR
     return np.array([[model.sensor_adr[mujoco.mj_name2id(model, S, f"{r}/lidar{k:03d}")] for k in range(n)]
                      for r in robots], dtype=int).reshape(len(robots), n)
+
+
+def fit_sensors(robot: mujoco.MjSpec, geo: Any, gyro: bool, lidar_rays: int) -> None:
+    """The sensors the settings ask for, on one robot spec (nothing when neither is asked for)."""
+    if gyro:
+        add_gyro(robot)
+    if lidar_rays:
+        add_lidar(robot, lidar_rays, geo.radius, geo.ray_height - geo.wheel_radius)
+
+
+def sensor_rows(model: mujoco.MjModel, robots: tuple[str, ...], gyro: bool, lidar_rays: int) -> dict[str, Any]:
+    """SceneIndex fields ``gyro_rows`` / ``lidar_rows`` of the sensors ``fit_sensors`` added."""
+    out: dict[str, Any] = {}
+    if gyro:
+        out["gyro_rows"] = gyro_rows(model, robots)
+    if lidar_rays:
+        out["lidar_rows"] = lidar_rows(model, robots, lidar_rays)
+    return out

@@ -32,7 +32,8 @@ PRESETS.register("nominal", NOMINAL)
 PRESETS.register("double", {
     **{k: (2 * v if isinstance(v, float) and k not in ("friction_lo", "friction_hi", "torque_speed") else v)
        for k, v in NOMINAL.items()},
-    "encoder_ticks": 2048, "latency_ticks": 4, "lidar_rays": 72, "lidar_range_m": 30.0, "friction_lo": 0.5, "torque_speed": 0.5,
+    "encoder_ticks": 2048, "latency_ticks": 4, "lidar_rays": 72, "lidar_range_m": 30.0, "friction_lo": 0.5,
+    "torque_speed": 0.5,
 })
 PRESETS.register("harsh", {
     "range_sigma_m": 0.05, "range_sigma_per_m": 0.02, "dropout": 0.05, "spurious": 0.01, "quantum_m": 0.01,

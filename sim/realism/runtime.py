@@ -19,8 +19,8 @@ from sim.actors.runtime import Actors
 from sim.backends.base import Observation
 from sim.estimation import ESTIMATORS, EstimatorContext, Measurements
 from sim.realism.actuation import Actuator
-from sim.realism.sensors import Encoders, Gyro, noisy_rays
 from sim.realism.imu import lidar_angles
+from sim.realism.sensors import Encoders, Gyro, noisy_rays
 from sim.realism.settings import Realism
 from sim.robot import ray_distances
 
@@ -53,8 +53,9 @@ class Reality:
         self.actuator = Actuator(s.actuation, geo, R, dt)
         start = np.array([[r.start[0], r.start[1], r.heading] for r in scene.scenario.robots], dtype=float)
         ctx = EstimatorContext(
-            start=start, wheel_radius=geo.wheel_radius * self.encoders.scale, track=geo.track * self.encoders.track_scale,
-            robot_radius=geo.radius, ray_angle=ix.ray_angle, ray_range=ix.ray_range, scenario=scene.scenario, rng=rng[3],
+            start=start, wheel_radius=geo.wheel_radius * self.encoders.scale,
+            track=geo.track * self.encoders.track_scale, robot_radius=geo.radius, ray_angle=ix.ray_angle,
+            ray_range=ix.ray_range, scenario=scene.scenario, rng=rng[3],
             noise={"range": s.rangefinder.range_sigma_m, "encoder": s.odometry.encoder_sigma_rad,
                    "calibration": max(s.odometry.radius_error, s.odometry.track_error),
                    "gyro": s.imu.gyro_noise, "gyro_bias": s.imu.gyro_bias_sigma},

@@ -202,9 +202,13 @@ def robustness_figure(cells: Sequence[Cell], path: Path) -> Path | None:
     """Success rate and localisation error against realism level, success against actor density."""
     if not cells:
         return None
-    from sim.report.figures import _panels, planner_color, save
+    from matplotlib.figure import Figure
 
-    fig, axes = _panels(3, "Robustness: outcomes against realism level and actor density (95% intervals)")
+    from sim.report.figures import DPI, FIGSIZE_IN, planner_color, save
+
+    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
+    axes = fig.subplots(1, 3, squeeze=False)[0]
+    fig.suptitle("Robustness: outcomes against realism level and actor density (95% intervals)")
     panels = [("realism", "success", axes[0], "success rate"), ("realism", "loc", axes[1], "localisation RMS (m)"),
               ("actors", "success", axes[2], "success rate")]
     for axis, what, ax, label in panels:

@@ -16,6 +16,9 @@ from epso.scenario import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
 from sim.controller import PursuitParams
+from sim.realism.config import realism_config
+from sim.realism.runtime import RealismConfig, Reality
+from sim.realism.variation import apply_variation
 from sim.scene import build_scene
 from sim.timed_tracking import TimedTracker
 from sim.trial.coordination import (
@@ -34,9 +37,6 @@ from sim.trial.outcome import robot_outcomes, trial_outcome
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
 from sim.trial.tracks import Tracks, plan_tracks
-from sim.realism.config import realism_config
-from sim.realism.runtime import RealismConfig, Reality
-from sim.realism.variation import apply_variation
 
 
 def run_trial(
@@ -60,9 +60,7 @@ def run_trial(
     coordination: str = "none",
     priority: str = "scenario",
     drive_anyway: bool = False,
-    realism: str | None = None,
-    localisation: str | None = None,
-    realism_params: dict[str, Any] | None = None,
+    realism: str | None = None, localisation: str | None = None, realism_params: dict[str, Any] | None = None,
     **params: Any,
 ) -> TrialResult:
     """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
@@ -76,9 +74,8 @@ def run_trial(
     space-time first (epso.coordination, planning order ``priority``: scenario or
     longest-first) and tracks it with its timing (sim.trial.coordination). A robot whose plan
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
-    ``realism`` (a preset: none, nominal, double, harsh), ``realism_params`` (flat overrides) and
-    ``localisation`` (truth, odometry, ekf, amcl) make the robot a real one (sim.realism); None
-    takes the scenario's ``realism:`` block, else today's perfect robot.
+    ``realism`` (preset), ``realism_params`` and ``localisation`` make a real robot (sim.realism; None:
+    the scenario's ``realism:`` block, else today's perfect robot).
     """
     scenario = load_scenario(scenario)
     settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, drive_anyway,
