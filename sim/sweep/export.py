@@ -42,7 +42,8 @@ def trial_columns(t: StoredTrial) -> dict[str, Any]:
 
 
 def robot_columns(robot: dict[str, Any], index: int) -> dict[str, Any]:
-    """A robot's scalar fields, its plan's scalars as ``plan.*``, its final position as two columns."""
+    """A robot's scalar fields, its plan's scalars as ``plan.*``, a realism trial's navigation metrics
+    as ``nav.*``, its final position as two columns."""
     row: dict[str, Any] = {"robot": robot.get("name"), "robot_index": index}
     for k, v in robot.items():
         if k == "name":
@@ -51,6 +52,8 @@ def robot_columns(robot: dict[str, Any], index: int) -> dict[str, Any]:
             row["final_x"], row["final_y"] = v
         elif k == "plan" and isinstance(v, dict):
             row.update({f"plan.{pk}": pv for pk, pv in v.items() if _scalar(pv) and pk != "name"})
+        elif k == "navigation" and isinstance(v, dict):  # realism trials (sim.trial.nav_metrics)
+            row.update({f"nav.{nk}": nv for nk, nv in v.items() if _scalar(nv)})
         elif k == "events" and isinstance(v, list):
             row["events"] = len(v)
         elif _scalar(v):
