@@ -32,9 +32,7 @@ def installed_version(name: str) -> str | None:
 @lru_cache(maxsize=1)
 def dependency_versions() -> dict[str, str]:
     """{"python", "epso-sim", mujoco, numpy, numba, scipy, ompl}: this process's set ("absent" if missing)."""
-    from epso import __version__
-
-    out = {"python": platform.python_version(), "epso-sim": __version__}
+    out = {"python": platform.python_version(), "epso-sim": installed_version("epso-sim") or "unknown"}
     for name in RESULT_DEPENDENCIES:
         out[name] = installed_version(name) or "absent"
     return out

@@ -12,7 +12,7 @@ from epso.errors import ParameterError, ScenarioError
 from epso.scenario import scenario_from_dict
 from sim.realism import PRESETS, realism_settings
 from sim.realism.sensors import noisy_rays
-from sim.scene import build_scene
+from sim.scene.build import build_scene
 from sim.trial import run_trial
 
 EASY = {
@@ -113,7 +113,7 @@ def test_nominal_ekf_succeeds_with_small_localisation_error(nominal_runs: dict) 
     for robot in r.robots:
         nav = robot.navigation
         assert 0 < nav["localisation_rms_m"] <= nav["localisation_max_m"] < 0.5
-        assert nav["spl"] > 0.8 and nav["actor_contacts"] == 0
+        assert robot.spl > 0.8 and nav["actor_contacts"] == 0
 
 
 @pytest.mark.slow

@@ -18,7 +18,7 @@ import numpy as np
 from epso.errors import ParameterError
 from epso.generate.placement import mm, robot_entries
 from epso.generate.registry import param, register_family
-from epso.scenario import RobotConfig
+from epso.scenario.model import RobotConfig
 
 WALL_M = 0.5
 STATION_DEPTH_M = 0.8
@@ -51,9 +51,9 @@ class WarehouseConfig:
     heading: str = param("goal", "start heading: face the goal, face away from the station, or random",
                          choices=("goal", "station", "random"))
     margin: float = param(0.3, "clearance beyond the robot radius at starts, goals and passages (m)", 0.0, 1.0)
-    people: int = param(0, "people walking to and fro across the shelf rows in the cross-aisles (epso.actors)",
+    people: int = param(0, "people walking to and fro across the shelf rows in the cross-aisles (sim.actors)",
                         0, 32, quiet=True)
-    forklifts: int = param(0, "forklifts looping up and down the station lanes (epso.actors)", 0, 2, quiet=True)
+    forklifts: int = param(0, "forklifts looping up and down the station lanes (sim.actors)", 0, 2, quiet=True)
 
     @classmethod
     def default_config(cls) -> WarehouseConfig:

@@ -13,8 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from epso.actors import ActorSpec
 from epso.registry import Registry
+from epso.scenario.actors import ActorSpec
 
 BEHAVIOURS: Registry[Any] = Registry("actor behaviour")
 ARRIVE_M = 0.3
@@ -100,7 +100,7 @@ def social_force(a: ActorState, w: World, dt: float) -> None:
         if keep.any():
             gap = d[keep] - reach[keep] - me
             force = force + (SF_A * np.exp(-gap / SF_B) / d[keep]) @ rel[keep]
-    from sim.orca import nearest_points
+    from sim.avoidance.orca_solver import nearest_points
 
     pts = nearest_points(a.pos, w.boxes, w.circles, 2.0)
     if len(pts):
@@ -113,9 +113,9 @@ def social_force(a: ActorState, w: World, dt: float) -> None:
 
 @BEHAVIOURS.register("orca")
 def orca(a: ActorState, w: World, dt: float) -> None:
-    """ORCA (sim.orca) against robots (taking the whole responsibility: robots may not yield) and
+    """ORCA (sim.avoidance.orca_solver) against robots (taking the whole responsibility: robots may not yield) and
     other actors (half each), with the static map as hard constraints."""
-    from sim.orca import OrcaParams, agent_lines, nearest_points, obstacle_lines, solve
+    from sim.avoidance.orca_solver import OrcaParams, agent_lines, nearest_points, obstacle_lines, solve
 
     a.wait = max(0.0, a.wait - dt)
     pref = _preferred(a)

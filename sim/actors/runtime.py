@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from epso.actors import ActorSpec
+from epso.scenario.actors import ActorSpec
 from sim.actors.behaviours import BEHAVIOURS, ActorState, World
 
 CONTACT_GAP_M = 0.01

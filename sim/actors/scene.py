@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import mujoco
 
-from epso.actors import ActorSpec
 from epso.palette import ACTOR_RGB, PERSON_RGB, rgba01
+from epso.scenario.actors import ActorSpec
 
 COLLIDE_ACTOR = 2
 """The shelves' collision bit: robot chassis (conaffinity 7) meet actors, wheels and the floor do not."""

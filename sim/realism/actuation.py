@@ -8,7 +8,7 @@ from collections import deque
 import numpy as np
 
 from sim.realism.settings import ActuationSettings
-from sim.robot import RobotGeometry
+from sim.scene.robot import RobotGeometry
 
 
 class Actuator:

@@ -22,7 +22,7 @@ from sim.realism.actuation import Actuator
 from sim.realism.imu import lidar_angles
 from sim.realism.sensors import Encoders, Gyro, noisy_rays
 from sim.realism.settings import Realism
-from sim.robot import ray_distances
+from sim.scene.robot import ray_distances
 
 
 @dataclass(frozen=True)
@@ -119,41 +119,31 @@ class Reality:
         return np.zeros(len(o.pose)) if last is None else np.angle(np.exp(1j * (o.pose[:, 2] - last))) / self.dt
 
     def robot_extras(self, scenario: Any, success: np.ndarray, driven: np.ndarray) -> list[dict[str, Any]]:
-        """Per robot: localisation error, actor contacts and the navigation metrics."""
-        from sim.trial import nav_metrics as nm  # here: sim.trial imports this module
+        """Per robot: localisation error, actor contacts, time-to-collision with actors and time near
+        people (the standard metrics every trial has, SPL, jerk and TTC against robots, are
+        sim.trial.standard_metrics' and sit beside this block)."""
+        import sim.trial.nav_metrics as nm  # here: sim.trial imports this module
 
         truth = np.array(self.truth).reshape(-1, self.ix.n_robots, 3)
-        est = np.array(self.estimate).reshape(truth.shape)
-        loc = nm.localisation_error(truth, est)
-        dt, radius = self.dt, self.ix.geometry.radius
-        pos = truth[..., :2]
-        vel = nm.velocities(pos, dt)
-        R = self.ix.n_robots
-        ttc_r = nm.min_ttc(pos, vel, pos, vel, np.full(R, 2 * radius), same=True)
-        ttc_a, near = np.full(R, nm.TTC_HORIZON_S), np.zeros(R)
+        loc = nm.localisation_error(truth, np.array(self.estimate).reshape(truth.shape))
+        R, dt, radius = self.ix.n_robots, self.dt, self.ix.geometry.radius
+        ttc_a, near, contacts = np.full(R, nm.TTC_HORIZON_S), np.zeros(R), np.zeros(R, int)
         if self.actors is not None:
-            ap = self.actors.trajectory()[: len(pos)]
-            ttc_a = nm.min_ttc(pos[: len(ap)], vel[: len(ap)], ap, nm.velocities(ap, dt), radius + self.actors.reach,
+            ap = self.actors.trajectory()
+            pos = truth[: len(ap), :, :2]
+            ttc_a = nm.min_ttc(pos, nm.velocities(pos, dt), ap, nm.velocities(ap, dt), radius + self.actors.reach,
                                same=False)
-            gaps = np.array([self.actors.gaps(p) for p in pos[: len(ap)]]).reshape(len(ap), R, -1)
+            gaps = np.array([self.actors.gaps(p) for p in pos]).reshape(len(pos), R, -1)
             near = nm.time_near(gaps[..., self.actors.person], dt)
-        jl, ja = nm.integrated_jerk(np.array(self.speed).reshape(-1, R), truth[..., 2], dt)
-        opt = np.array([nm.optimal_length(scenario, r.start, r.goal, radius) for r in scenario.robots])
-        spl = nm.spl(success, opt, driven)
-        contacts = self.actors.contacts if self.actors is not None else np.zeros(R, int)
+            contacts = self.actors.contacts
         return [{
             "localisation": self.cfg.localisation,
             "localisation_rms_m": round(float(loc["rms_m"][i]), 6),
             "localisation_max_m": round(float(loc["max_m"][i]), 6),
             "localisation_final_m": round(float(loc["final_m"][i]), 6),
             "actor_contacts": int(contacts[i]),
-            "min_ttc_robots_s": round(float(ttc_r[i]), 6),
             "min_ttc_actors_s": round(float(ttc_a[i]), 6),
             "near_person_s": round(float(near[i]), 6),
-            "jerk_linear": round(float(jl[i]), 6),
-            "jerk_angular": round(float(ja[i]), 6),
-            "optimal_length_m": round(float(opt[i]), 6),
-            "spl": round(float(spl[i]), 6),
         } for i in range(R)]
 
     def parameters(self, drawn: dict[str, Any]) -> dict[str, Any]:

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from sim.realism.settings import GyroSettings, OdometrySettings, RangefinderNoise
-from sim.robot import NO_HIT
+from sim.scene.robot import NO_HIT
 
 
 def noisy_rays(true: np.ndarray, s: RangefinderNoise, ray_range: float, rng: np.random.Generator) -> np.ndarray:

@@ -14,8 +14,8 @@ import numpy as np
 import rerun as rr
 
 from epso.palette import rgba01
-from sim.recording import style
 from sim.recording.names import entity_name
+from sim.recording.style import robot_color
 
 GHOST_ALPHA = 0.35
 
@@ -24,7 +24,7 @@ def log_estimate(rec: rr.RecordingStream, robots: list[str], radius: float, esti
     """The estimated poses (R, 3) as ghost discs with a heading line, one entity per robot."""
     for i, name in enumerate(robots[: len(estimate)]):
         x, y, yaw = (float(v) for v in estimate[i])
-        rgba = [*(int(c) for c in style.robot_color(i)), int(GHOST_ALPHA * 255)]
+        rgba = [*(int(c) for c in robot_color(i)), int(GHOST_ALPHA * 255)]
         z = 0.05
         rec.log(f"/world/{name}/estimate", rr.Points3D([[x, y, z]], radii=[radius], colors=[rgba]))
         tip = [x + radius * np.cos(yaw), y + radius * np.sin(yaw), z]

@@ -12,30 +12,31 @@ from typing import Any
 import numpy as np
 
 from epso.metrics import path_length
-from epso.scenario import Scenario, load_scenario
+from epso.scenario.model import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
-from sim.controller import PursuitParams
+from sim.control.pursuit import PursuitParams
+from sim.control.tracker import Tracker, make_tracker
 from sim.realism.config import realism_config
 from sim.realism.runtime import RealismConfig, Reality
 from sim.realism.variation import apply_variation
-from sim.scene import build_scene
-from sim.timed_tracking import TimedTracker
+from sim.scene.build import build_scene
 from sim.trial.coordination import (
     check_coordination,
     coordinate_tracks,
     coordination_failure,
     hold_at_start,
-    make_tracker,
     timed_time_limit,
+    timings,
 )
 from sim.trial.feed import ObserverFeed
-from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, Tracker, run_loop
+from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
+from sim.trial.standard_metrics import standard_metrics
 from sim.trial.tracks import Tracks, plan_tracks
 
 
@@ -68,7 +69,7 @@ def run_trial(
     array per robot, scenario order; ``planner`` is then only a label).
 
     ``timestep_s`` is the MuJoCo step (None: the documented default, TrialSettings.timestep_s).
-    ``observer`` (sim.observer.TrialObserver) hears about the run; ``control_hook`` may edit
+    ``observer`` (sim.trial.observer.TrialObserver) hears about the run; ``control_hook`` may edit
     the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
     is called about once per simulated second. ``coordination="priority"`` times the plan in
     space-time first (epso.coordination, planning order ``priority``: scenario or
@@ -108,7 +109,7 @@ class _Setup:
     parameters: dict[str, Any]
     field: StaticField
     backend: Any
-    track: Tracker | TimedTracker
+    track: Tracker
     avoid: Avoider
     monitor: Monitor
     feed: ObserverFeed | None
@@ -160,7 +161,7 @@ def _setup(  # noqa: PLR0913
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
     mode.attach(field.boxes, field.circles, cruise)
-    track, timing_params = make_tracker(pp, tracks, dt)
+    track, timing_params = make_tracker(pp, tracks.paths, timings(tracks), dt)
     parameters.update(timing_params)
     feed = None if obs is None else ObserverFeed(obs, backend, field)
     monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,
@@ -180,6 +181,9 @@ def _result(  # noqa: PLR0913
     outcomes = robot_outcomes(monitor, end.pose, ends, setup.settings.drive_anyway)
     status, message = trial_outcome(monitor, outcomes)
     metrics = robot_metrics(monitor.buffers, setup.field)
+    standard = standard_metrics(scenario, monitor.buffers, float(backend.dt), float(scenario.robot.radius),
+                                float(scenario.robot.max_speed), np.array([o[0] == "success" for o in outcomes]),
+                                monitor.time_to_goal, metrics.executed_length_m)
     traj = monitor.buffers.trajectory()
     energy = backend.energy()
     cap = float(max(scenario.world.width, scenario.world.height))
@@ -205,6 +209,7 @@ def _result(  # noqa: PLR0913
             shelf_contacts=int(events[i, STATIC]),
             robot_contacts=int(events[i, ROBOT]),
             energy_j=float(energy[i]),
+            **standard.robot(i),
             final_position=(float(end.pose[i, 0]), float(end.pose[i, 1])),
             status=outcomes[i][0],
             reason=outcomes[i][1],
@@ -222,4 +227,17 @@ def _result(  # noqa: PLR0913
     )
 
 
-__all__ = ["run_trial"]
+def trial_stages(  # noqa: PLR0913
+    scenario: Scenario, planner: str, seed: int, *, dynamics: str = "mujoco", avoidance: str = "yield",
+    time_limit: float | None = None, plan: Any = None, paths: Sequence[np.ndarray] | None = None,
+    control_rate_hz: float = 25.0, stuck_time_s: float = 20.0, timestep_s: float | None = None,
+) -> tuple[Tracks, _Setup]:
+    """The tracks and the built, wired stages of one trial without running its loop: what
+    sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator)."""
+    settings = check_settings(dynamics, avoidance, time_limit, control_rate_hz, stuck_time_s, False,
+                              TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
+    return tracks, _setup(scenario, seed, settings, tracks, None, None, None)
+
+
+__all__ = ["run_trial", "trial_stages"]
