@@ -34,6 +34,7 @@ class ActorKind:
 
     @property
     def is_box(self) -> bool:
+        """True for a box body (a vehicle), False for a cylinder (a person)."""
         return self.length > 0
 
     @property
@@ -62,6 +63,7 @@ class ActorSpec:
 
     @property
     def is_person(self) -> bool:
+        """True for people (time near a person is measured against these)."""
         return self.kind == "person"
 
 

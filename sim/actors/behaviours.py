@@ -134,5 +134,6 @@ def orca(a: ActorState, w: World, dt: float) -> None:
 
 
 def _clip(v: np.ndarray, vmax: float) -> np.ndarray:
+    """``v`` scaled down to at most ``vmax`` long."""
     s = float(math.hypot(v[0], v[1]))
     return v if s <= vmax else v * (vmax / s)

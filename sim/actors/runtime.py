@@ -86,6 +86,7 @@ class Actors:
         return out
 
     def _place(self) -> None:
+        """Write every actor's position and heading into its mocap body."""
         for j, s in enumerate(self.states):
             m = self.mocap[j]
             self.data.mocap_pos[m, :2] = s.pos

@@ -46,6 +46,7 @@ class Amcl:
         self.hit_var = max(SIGMA_HIT, ctx.noise.get("range", 0.0)) ** 2
 
     def update(self, m: Measurements) -> np.ndarray:
+        """Move every particle by the odometry; correct and resample the robots that moved enough."""
         ds, dth = body_increments(self.ctx, m.wheel_delta)
         self._motion(ds, dth)
         self.since += np.column_stack([np.abs(ds), np.abs(dth)])
@@ -57,6 +58,7 @@ class Amcl:
         return self.estimate()
 
     def _motion(self, ds: np.ndarray, dth: np.ndarray) -> None:
+        """amcl's odometry motion model: each particle moved by the increment plus noise growing with it."""
         a1, a2, a3, a4 = ALPHA
         shape = self.p.shape[:2]
         sd = (a1 * np.abs(ds) + a2 * np.abs(dth))[:, None]
@@ -66,6 +68,7 @@ class Amcl:
         self.p = move(self.p, n_ds, n_dth)
 
     def _sense(self, r: int, rays: np.ndarray) -> None:
+        """Weigh robot r's particles by the likelihood field at its hit rays' end points; resample when degenerate."""
         ctx = self.ctx
         angles, far = (ctx.ray_angle, ctx.ray_range) if ctx.scan_angle is None else (ctx.scan_angle, ctx.scan_range)
         use = (rays >= 0) & (rays < far - 1e-6)

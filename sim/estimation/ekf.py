@@ -40,6 +40,7 @@ class Ekf:
         self.P_bias = np.full(R, max(ctx.noise.get("gyro_bias", 0.0), 1e-4) ** 2)
 
     def update(self, m: Measurements) -> np.ndarray:
+        """Fuse this tick's encoder and gyro readings into the yaw rate (and bias), then propagate the pose."""
         ctx, n, dt = self.ctx, self.ctx.noise, m.dt
         ds, dth = body_increments(ctx, m.wheel_delta)
         v, w_enc = ds / dt, dth / dt

@@ -19,6 +19,7 @@ class Truth:
         self.ctx = ctx
 
     def update(self, m: Measurements) -> np.ndarray:
+        """The true pose, unchanged."""
         return m.truth
 
 
@@ -29,6 +30,7 @@ class Odometry:
         self.ctx, self.pose = ctx, np.array(ctx.start, dtype=float)
 
     def update(self, m: Measurements) -> np.ndarray:
+        """The start pose moved by every encoder increment so far."""
         ds, dth = body_increments(self.ctx, m.wheel_delta)
         self.pose = move(self.pose, ds, dth)
         return self.pose

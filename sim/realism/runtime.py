@@ -152,4 +152,5 @@ class Reality:
                 "drawn": drawn, "actors": [a.name for a in self.ix_actors()]}
 
     def ix_actors(self) -> tuple:
+        """The scenario's actor specs of this trial (none without actors)."""
         return () if self.actors is None else self.actors.specs

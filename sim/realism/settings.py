@@ -33,6 +33,7 @@ class RangefinderNoise:
 
     @property
     def active(self) -> bool:
+        """True when any error is switched on (else the exact readings pass untouched)."""
         return any(getattr(self, f.name) > 0 for f in fields(self))
 
 
@@ -98,6 +99,7 @@ class VariationSettings:
 
     @property
     def active(self) -> bool:
+        """True when the model is varied at all (else it is left as built)."""
         return self.friction_lo != 1.0 or self.friction_hi != 1.0 or self.payload_kg > 0
 
 

@@ -71,12 +71,14 @@ def robustness_cells(trials: Sequence[Any]) -> list[Cell]:
 
 
 def _order(item: tuple) -> tuple:
+    """Sort key of a group: realism rows first, levels in preset or actor-count order, then planner."""
     (axis, level, planner), _ = item
     rank = LEVELS.index(level) if axis == "realism" and level in LEVELS else (int(level) if level.isdigit() else 99)
     return (axis != "realism", rank, planner)
 
 
 def _cell(axis: str, level: str, planner: str, results: list[dict[str, Any]]) -> Cell:
+    """One cell's rate and summaries from its trials' result dicts."""
     ok = [r for r in results if r["status"] == "success"]
     contacts = [sum(int(x.get("shelf_contacts", 0)) + int(x.get("robot_contacts", 0))
                     + int((x.get("navigation") or {}).get("actor_contacts", 0)) for x in r["robots"]) for r in results]
@@ -112,6 +114,7 @@ def separated(cells: Sequence[Cell], level: str) -> list[tuple[str, str]]:
 
 
 def _finite(x: float) -> float:
+    """``x``, or infinity for NaN (a cell without successful trials ranks last)."""
     return x if math.isfinite(x) else math.inf
 
 
@@ -161,6 +164,7 @@ def verdict(cells: Sequence[Cell]) -> Verdict:
 
 
 def _ci(s: Summary, digits: int = 2) -> str:
+    """A summary as 'mean [lo, hi]' (just the mean for one value, a dash for none)."""
     if s.n == 0:
         return "–"
     if s.lo is None:

@@ -101,6 +101,7 @@ _OPTIMA: dict[tuple, float] = {}
 
 def _optimal_length(scenario: Any, start: tuple[float, float], goal: tuple[float, float], clearance: float,
                     resolution: float) -> float:
+    """The uncached optimal_length: Dijkstra from the goal, the cell path, then pulled taut."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import dijkstra
 
