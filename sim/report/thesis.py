@@ -15,10 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from epso.files import read_yaml
 from epso.paths import THESIS_RESULTS
-from sim.report.observations import Observation
+from sim.report.observations import RobotObservation
 from sim.report.stats import Summary, summarize
 from sim.report.verdicts import Comparison, compare, holm, verdict
 
@@ -73,10 +72,10 @@ class OwnTest:
 
 def load_reference(path: Path = THESIS_RESULTS) -> dict[str, Any]:
     """The project's copy of the thesis' tables."""
-    return yaml.safe_load(path.read_text(encoding="utf-8"))
+    return read_yaml(path, what="thesis tables")
 
 
-def side_by_side(observations: Sequence[Observation], ref: Mapping[str, Any]) -> list[SideRow]:
+def side_by_side(observations: Sequence[RobotObservation], ref: Mapping[str, Any]) -> list[SideRow]:
     """Our default-parameter means on thesis-env1..3 beside the thesis' Tables 4.6, 4.9, 4.12."""
     values: dict[tuple, list[float]] = defaultdict(list)
     for o in observations:
