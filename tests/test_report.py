@@ -22,7 +22,7 @@ from sim.report.claims import load_claims
 from sim.report.figures import SIZE_PX
 from sim.report.stats import summarize, wilson
 from sim.report.thesis import load_reference, own_tests
-from sim.report.verdicts import compare, holm, verdict
+from sim.report.verdicts import compare, holm, margin_tests, verdict
 from sim.report.write import build_report, write_report
 
 SEEDS = (0, 1, 2)
@@ -85,7 +85,8 @@ def _from_sqlite(d: Path, planner: str, field: str, robot: int, reached_only: bo
     for spec_text, result in con.execute("SELECT spec, result FROM trials WHERE result IS NOT NULL"):
         if json.loads(spec_text)["planner"] == planner:
             r = json.loads(result)["robots"][robot]
-            if r["reached"] or not reached_only:
+            clean = r["reached"] and not r["shelf_contacts"] and not r["robot_contacts"]  # reached_clean
+            if clean or not reached_only:
                 out.append(r[field])
     con.close()
     return out
@@ -159,9 +160,15 @@ def test_planted_claims_get_the_right_verdicts(report_dir: Path, tmp_path: Path)
     assert set(by) == {(c, la) for c in ("twin", "better", "flaky") for la in ("planned", "kinematic")}
     for layer in ("planned", "kinematic"):
         assert set(by[("twin", layer)].values()) <= {"trivial", "inconclusive"}  # identical: never holds
-        assert by[("better", layer)] == {"robot1": "holds", "robot2": "holds", "robot3": "holds"}
+        assert set(by[("better", layer)].values()) <= {"holds", "inconclusive"}  # 36 tests in one family
         assert by[("flaky", layer)]["robot1"] == "undefined"  # reaches the goal less often
         assert by[("flaky", layer)]["robot2"] in {"trivial", "inconclusive"}
+    # alone in its family (6 tests, both layers: they share plans) the 17-22 % better planner holds everywhere
+    p = tmp_path / "better.yaml"
+    p.write_text(yaml.safe_dump([c for c in yaml.safe_load(_claims_file(tmp_path).read_text())
+                                 if c["candidate"] == "better"]))
+    alone = build_report(report_dir, claims=p)
+    assert {t.verdict for t in alone.claim_tests} == {"holds"} and len(alone.claim_tests) == 6
 
 
 def test_same_distribution_holds_no_more_often_than_alpha() -> None:
@@ -171,7 +178,7 @@ def test_same_distribution_holds_no_more_often_than_alpha() -> None:
     for _ in range(200):
         a, b = rng.normal(100, 5, 5), rng.normal(100, 5, 5)
         c = compare(dict(enumerate(a)), {("b", i): v for i, v in enumerate(b)}, "lower")
-        verdicts.append(verdict(c, c.p_better, c.p_worse, 1.0, 1.0, 1.0))
+        verdicts.append(verdict(c, margin_tests(c, 1.0), 1.0, 1.0))
     k = verdicts.count("holds")
     assert sps.binomtest(k, len(verdicts), 0.05, alternative="greater").pvalue > 0.01, k
     assert verdicts.count("inconclusive") > 150
@@ -182,11 +189,16 @@ def test_verdict_rules_and_margin() -> None:
     tiny = {i: v - 0.3 for i, v in base.items()}  # significant 0.3 m, under a 1 m margin: trivial
     big = {i: v - 5.0 + 0.1 * (i % 2) for i, v in base.items()}
     worse = {i: v + 5.0 + 0.1 * (i % 2) for i, v in base.items()}
-    for cand, expect in ((tiny, "trivial"), (big, "holds"), (worse, "does not hold")):
+    # better by 1.5 on average but its one-sided 95 % bound is under the 1.0 margin: not superiority
+    noisy = {i: v - 1.5 + (1.0 if i % 2 else -1.0) for i, v in base.items()}
+    for cand, expect in ((tiny, "trivial"), (big, "holds"), (worse, "does not hold"), (noisy, "inconclusive")):
         c = compare(cand, base, "lower")
-        assert verdict(c, c.p_better, c.p_worse, 1.0, 1.0, 1.0) == expect
+        assert verdict(c, margin_tests(c, 1.0), 1.0, 1.0) == expect
+    c = compare(noisy, base, "lower")
+    assert c.delta == pytest.approx(1.5) and c.p_better < 0.05  # the old rule (significant vs 0, point > margin)
+    assert margin_tests(c, 1.0).superior == pytest.approx(sps.t.sf(0.5 / (c.se), 5))  # H0: Δ ≤ δ
     c = compare(big, base, "lower")
-    assert verdict(c, c.p_better, c.p_worse, 1.0, 0.8, 1.0) == "undefined"
+    assert verdict(c, margin_tests(c, 1.0), 0.8, 1.0) == "undefined"
     same = compare({i: 80.0 + 1e-8 * i for i in range(3)}, {i: 80.0 for i in range(3)}, "lower")
     assert (same.test, same.delta, same.p_better) == ("exact", 0.0, 1.0)  # rounding is not a difference
     assert c.test == "paired" and c.n_pairs == 6 and c.delta == pytest.approx(4.95)
@@ -223,7 +235,7 @@ def test_thesis_per_run_tables_reproduce_its_means_and_verdicts() -> None:
         assert tests[("env2", r, "time")].verdict != "holds"
     assert tests[("env1", "robot1", "length")].verdict == "holds"
     verdicts = [t.verdict for t in tests.values()]  # docs/report.md quotes these counts
-    assert (verdicts.count("holds"), verdicts.count("inconclusive")) == (10, 8)
+    assert (verdicts.count("holds"), verdicts.count("inconclusive")) == (9, 9)
 
 
 def test_store_without_plan_or_trajectory_fields(tmp_path: Path, real_rows: list) -> None:

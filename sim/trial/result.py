@@ -121,6 +121,8 @@ class TrialResult:
     """Wall time of the stepping loop alone, without planning and scene building (not in the JSON)."""
     loop_cpu_s: float = 0.0
     """CPU time of this process in the stepping loop (steadier than wall time on a busy machine)."""
+    setup_time_s: float = 0.0
+    """The plan's one-time map set-up (grids, distance fields), reported apart from ``planning_time_s``."""
     versions: dict[str, str] | None = None
     """The dependency versions the result was made with (None: this process's, filled in to_dict)."""
 
@@ -133,6 +135,7 @@ class TrialResult:
             "dynamics": self.dynamics,
             "status": self.status,
             "planning_time_s": float(self.planning_time_s),
+            "setup_time_s": float(self.setup_time_s),
             "wall_time_s": float(self.wall_time_s),
             "sim_time_s": float(self.sim_time_s),
             "sim_steps": int(self.sim_steps),
@@ -168,6 +171,7 @@ class TrialResult:
             wall_time_s=float(d.get("wall_time_s", 0.0)), sim_time_s=float(d["sim_time_s"]),
             sim_steps=int(d["sim_steps"]), robots=tuple(RobotResult.from_dict(r, status) for r in d["robots"]),
             parameters=dict(d.get("parameters", {})), message=str(d.get("message", "")),
+            setup_time_s=float(d.get("setup_time_s", 0.0)),
             versions=dict(d.get("versions", {})),
         )
 
