@@ -33,8 +33,8 @@ AISLE = {  # a 1.5 m aisle between two shelves with a person standing in it
 
 def _json(result) -> str:
     d = result.to_dict()
-    for k in ("wall_time_s", "planning_time_s"):
-        d.pop(k)
+    for k in ("wall_time_s", "planning_time_s", "setup_time_s"):
+        d.pop(k, None)
     return json.dumps(d)
 
 

@@ -3,8 +3,8 @@ motors get (delayed, limited commands), plus the actors; built only when somethi
 
 ``Reality.sense(o, backend)`` turns the exact Observation into the one the tracker and the
 avoidance act on and records truth and estimate; ``Reality.actuate(wheels, backend)`` edits the
-wheel commands in place; ``Reality.robot_extras`` gives each robot's localisation error, actor
-contacts and navigation metrics (sim.trial.nav_metrics) for the result. The monitor and the
+wheel commands in place; sim.trial.realism_metrics turns what it recorded into each robot's
+``navigation`` block of the result. The monitor and the
 metrics keep reading the truth. Every draw comes from generators seeded by the trial seed.
 """
 
@@ -19,10 +19,10 @@ from sim.actors.runtime import Actors
 from sim.backends.base import Observation
 from sim.estimation import ESTIMATORS, EstimatorContext, Measurements
 from sim.realism.actuation import Actuator
-from sim.realism.imu import lidar_angles
 from sim.realism.sensors import Encoders, Gyro, noisy_rays
 from sim.realism.settings import Realism
 from sim.scene.robot import ray_distances
+from sim.scene.sensors import lidar_angles
 
 
 @dataclass(frozen=True)
@@ -117,34 +117,6 @@ class Reality:
             return backend.data.sensordata[self.gyro_rows]
         last, self.last_yaw = self.last_yaw, o.pose[:, 2].copy()
         return np.zeros(len(o.pose)) if last is None else np.angle(np.exp(1j * (o.pose[:, 2] - last))) / self.dt
-
-    def robot_extras(self, scenario: Any, success: np.ndarray, driven: np.ndarray) -> list[dict[str, Any]]:
-        """Per robot: localisation error, actor contacts, time-to-collision with actors and time near
-        people (the standard metrics every trial has, SPL, jerk and TTC against robots, are
-        sim.trial.standard_metrics' and sit beside this block)."""
-        import sim.trial.nav_metrics as nm  # here: sim.trial imports this module
-
-        truth = np.array(self.truth).reshape(-1, self.ix.n_robots, 3)
-        loc = nm.localisation_error(truth, np.array(self.estimate).reshape(truth.shape))
-        R, dt, radius = self.ix.n_robots, self.dt, self.ix.geometry.radius
-        ttc_a, near, contacts = np.full(R, nm.TTC_HORIZON_S), np.zeros(R), np.zeros(R, int)
-        if self.actors is not None:
-            ap = self.actors.trajectory()
-            pos = truth[: len(ap), :, :2]
-            ttc_a = nm.min_ttc(pos, nm.velocities(pos, dt), ap, nm.velocities(ap, dt), radius + self.actors.reach,
-                               same=False)
-            gaps = np.array([self.actors.gaps(p) for p in pos]).reshape(len(pos), R, -1)
-            near = nm.time_near(gaps[..., self.actors.person], dt)
-            contacts = self.actors.contacts
-        return [{
-            "localisation": self.cfg.localisation,
-            "localisation_rms_m": round(float(loc["rms_m"][i]), 6),
-            "localisation_max_m": round(float(loc["max_m"][i]), 6),
-            "localisation_final_m": round(float(loc["final_m"][i]), 6),
-            "actor_contacts": int(contacts[i]),
-            "min_ttc_actors_s": round(float(ttc_a[i]), 6),
-            "near_person_s": round(float(near[i]), 6),
-        } for i in range(R)]
 
     def parameters(self, drawn: dict[str, Any]) -> dict[str, Any]:
         """What the result's parameters record about realism."""

@@ -31,7 +31,6 @@ from epso.errors import InputError
 from epso.palette import FLOOR_RGB, SHELF_RGB, WALL_RGB, rgba01, robot_rgb
 from epso.scenario.model import Box, Circle, Scenario, load_scenario
 from sim.actors.scene import add_actors
-from sim.realism.imu import fit_sensors, sensor_rows
 from sim.scene.cameras import OFFSCREEN_SIZE, add_cameras, top_camera_fovy
 from sim.scene.robot import (
     RobotGeometry,
@@ -45,6 +44,7 @@ from sim.scene.robot import (
     robot_spec,
     yaw_quat,
 )
+from sim.scene.sensors import fit_sensors, sensor_rows
 
 DEFAULT_TIMESTEP = 0.004
 """MuJoCo step of every trial unless set: the largest that keeps a 0.5 ms reference's statuses, contact

@@ -34,6 +34,7 @@ from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
+from sim.trial.realism_metrics import realism_navigation
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
 from sim.trial.standard_metrics import standard_metrics
@@ -188,8 +189,7 @@ def _result(  # noqa: PLR0913
     energy = backend.energy()
     cap = float(max(scenario.world.width, scenario.world.height))
     events = monitor.touches.events
-    extras = None if setup.real is None else setup.real.robot_extras(
-        scenario, np.array([o[0] == "success" for o in outcomes]), metrics.executed_length_m)
+    extras = None if setup.real is None else realism_navigation(setup.real)
     robots = []
     for i, spec in enumerate(scenario.robots):
         ttg = monitor.time_to_goal[i]

@@ -1,4 +1,4 @@
-"""Sensors the realism settings add to each chassis: a MuJoCo gyro (the IMU) and a localisation scanner
+"""Sensors a scene can fit to each chassis for sim.realism: a MuJoCo gyro (the IMU) and a localisation scanner
 (a circle of rangefinders), only when the settings ask for them (the perfect robot's model is unchanged)."""
 
 from __future__ import annotations
