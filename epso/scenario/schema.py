@@ -9,7 +9,7 @@ from __future__ import annotations
 import reprlib
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 MAX_WORLD_M = 500.0
 """Largest world side accepted: keeps a 0.1 m raster (and its distance field) in memory."""
@@ -75,6 +75,29 @@ class RobotConfigModel(_Strict):
     ray_range: float = Field(default=5.0, gt=0.1, le=100.0)
 
 
+class ActorModel(_Strict):
+    """One person, forklift or custom actor (epso.scenario.actors)."""
+
+    name: str = Field(pattern=NAME_PATTERN, max_length=32)
+    kind: Literal["person", "forklift", "custom"] = "person"
+    path: list[Vec2] = Field(min_length=1, max_length=256)
+    behaviour: Literal["waypoints", "social-force", "orca"] = "waypoints"
+    loop: bool = True
+    pause_s: float = Field(default=0.0, ge=0, le=3600.0)
+    speed: float | None = Field(default=None, gt=0, le=10.0)
+    radius: float | None = Field(default=None, gt=0, le=5.0)
+    size: Vec2 | None = None
+
+    @model_validator(mode="after")
+    def _custom_has_a_body(self) -> ActorModel:
+        """A custom actor brings its own speed and size (a person or forklift has defaults)."""
+        if self.kind == "custom" and (self.speed is None or (self.radius is None and self.size is None)):
+            raise ValueError("a custom actor needs speed and radius or size")
+        if self.size is not None and not (self.size[0] > 0 and self.size[1] > 0):
+            raise ValueError("size: length and width must be positive")
+        return self
+
+
 class ScenarioModel(_Strict):
     name: str = Field(pattern=NAME_PATTERN, max_length=64)
     description: str | None = Field(default=None, max_length=10_000)
@@ -87,6 +110,8 @@ class ScenarioModel(_Strict):
     robots: list[RobotEntryModel] = Field(min_length=1, max_length=MAX_ROBOTS)
     robot: RobotConfigModel = Field(default_factory=RobotConfigModel)
     planner: dict[str, float | int | str | bool | list[float]] = Field(default={})
+    realism: dict[str, float | int | str | bool] = Field(default={})
+    actors: list[ActorModel] = Field(default=[], max_length=64)
 
 
 def describe_validation_error(exc: ValidationError) -> str:

@@ -60,6 +60,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--priority", choices=("scenario", "longest-first"), default="scenario",
                    help="planning order for --coordination priority: scenario order (default) or the "
                    "longest path first")
+    p.add_argument("--drive-anyway", action="store_true",
+                   help="drive robots whose plan does not reach the goal (default: they stay put and the "
+                   "trial reports plan_failed for them before any physics)")
+    p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
+    p.add_argument("--mcap", metavar="PATH.mcap",
+                   help="write the trial as MCAP with Foxglove schemas (open in Foxglove, PlotJuggler or "
+                   "`rerun mcap convert`; docs/mcap.md)")
+    p.add_argument("--plot", metavar="TRIAL.png",
+                   help="write a figure of the map: each robot's planned path dashed, its driven trajectory "
+                   "solid, where avoidance switched on, contacts and stops (several planners: one PNG each)")
+    _add_mapf_and_realism(p)
+    p.set_defaults(func=run)
+
+
+def _add_mapf_and_realism(p: argparse.ArgumentParser) -> None:
+    """The options of executing external MAPF plans (docs/mapf.md) and of real robots (docs/realism.md)."""
     p.add_argument("--plan-file", metavar="FILE",
                    help="execute a MAPF plan made elsewhere (checked against the map first; docs/mapf.md)")
     p.add_argument("--plan-format", choices=("smart", "json"), default=None,
@@ -73,24 +89,21 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "grid plans, clock for --coordination priority)")
     p.add_argument("--delays", default=None, metavar="P,S",
                    help="inject stalls: at each action each robot stalls S seconds with probability P (seeded)")
-    p.add_argument("--drive-anyway", action="store_true",
-                   help="drive robots whose plan does not reach the goal (default: they stay put and the "
-                   "trial reports plan_failed for them before any physics)")
-    p.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording (open: rerun PATH.rrd)")
-    p.add_argument("--mcap", metavar="PATH.mcap",
-                   help="write the trial as MCAP with Foxglove schemas (open in Foxglove, PlotJuggler or "
-                   "`rerun mcap convert`; docs/mcap.md)")
-    p.add_argument("--plot", metavar="TRIAL.png",
-                   help="write a figure of the map: each robot's planned path dashed, its driven trajectory "
-                   "solid, where avoidance switched on, contacts and stops (several planners: one PNG each)")
-    add_params(p)
-    p.set_defaults(func=run)
+    p.add_argument("--realism", default=None, metavar="LEVEL",
+                   help="real-robot sensing and actuation: none (default: the perfect robot), nominal, double or "
+                   "harsh (sim.realism presets; the scenario's realism: block otherwise); tune one part with "
+                   "--param realism.KEY=VALUE")
+    p.add_argument("--localisation", default=None, metavar="NAME",
+                   help="what the controller believes the pose is: truth (default), odometry, ekf or amcl")
+    add_params(p, "a planner parameter, or realism.KEY a realism one")
 
 
 def run(args: argparse.Namespace) -> int:
     """Check every output, then run one trial per planner; print the table; exit 1 if any failed."""
     planners = _planners(args)
-    overrides = parse_params(args.param)
+    from sim.realism.config import split_realism_params
+
+    overrides, realism_params = split_realism_params(parse_params(args.param))
     records = record_paths(args.record, planners)
     mcaps = mcap_paths(args.mcap, planners)
     plots = plot_paths(args.plot, planners)
@@ -108,7 +121,11 @@ def run(args: argparse.Namespace) -> int:
     locks = [("--out", p) for p in (outs or {}).values()] + [("--record", p) for p in (records or {}).values()]
     locks += [("--mcap", p) for p in (mcaps or {}).values()]
     with locked_outputs(locks):
-        results = [_one_trial(args, s, name, records, outs, overrides, plots, mcaps) for name in planners]
+        from sim.realism.config import realism_config
+
+        realism_config(s, args.realism, args.localisation, realism_params)  # bad input: before any work
+        results = [_one_trial(args, s, name, records, outs, overrides, plots, mcaps, realism_params)
+                   for name in planners]
     from sim.trial import results_table
 
     print(results_table(results))
@@ -123,7 +140,8 @@ def run(args: argparse.Namespace) -> int:
     return _report_failures(results)
 
 
-def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, mcaps=None):  # noqa: ANN001, ANN202
+def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, mcaps=None,  # noqa: ANN001, ANN202
+               realism_params=None):
     """Run one planner's trial (with its recorders and progress bar); write its figure and result.json."""
     from sim.cli.progress import sim_time_bar
     from sim.trial import run_trial, write_result
@@ -145,7 +163,8 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, m
                            timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
                            progress=progress, coordination=args.coordination, priority=args.priority,
                            drive_anyway=args.drive_anyway, plan=args.plan, execution=args.execution,
-                           delays=args.delays_value, **overrides)
+                           delays=args.delays_value, realism=args.realism, localisation=args.localisation,
+                           realism_params=realism_params, **overrides)
     if jit.seconds > 0.5:
         print(f"note: {jit.seconds:.1f} s of numba kernel compile/load, left out of wall_time_s", file=sys.stderr)
     if plots:

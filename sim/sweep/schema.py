@@ -227,7 +227,8 @@ def _check_params(b: BlockModel, where: str) -> None:
 
 
 def check_param(key: str, value: Any, where: str, planners: list[str]) -> None:
-    """One ``planner.K`` (valid for every planner of the block) or ``trial.K`` value; SweepError otherwise."""
+    """One ``planner.K`` (valid for every planner of the block), ``realism.K`` (sim.realism: ``preset``,
+    ``localisation`` or a realism parameter) or ``trial.K`` value; SweepError otherwise."""
     from epso.params import with_overrides
     from epso.planners import get_planner
 
@@ -238,6 +239,13 @@ def check_param(key: str, value: Any, where: str, planners: list[str]) -> None:
                 with_overrides(get_planner(p).default_config(), {name: value})
             except ParameterError as exc:
                 raise SweepError(f"{where}: planner {p}: {str(exc).partition(': ')[2]}") from None
+    elif kind == "realism" and name:
+        from sim.realism.config import check_realism_param
+
+        try:
+            check_realism_param(name, value)
+        except ParameterError as exc:
+            raise SweepError(f"{where}: {exc}") from None
     else:  # trial.K (or a key of neither kind, which the trial side refuses with the list of K)
         from sim.trial.settings import check_trial_param
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -53,30 +54,38 @@ class LoopEnd:
 
 def run_loop(  # noqa: PLR0913
     backend: Backend, track: Tracker, avoid: Avoider, monitor: Monitor, feed: ObserverFeed | None,
-    hook: ControlHook | None, progress: Progress | None, limit: float,
+    hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None,
 ) -> LoopEnd:
-    """Step until the monitor says the trial is over."""
+    """Step until the monitor says the trial is over. ``real`` (sim.realism.runtime.Reality, or None
+    for today's perfect robot) gives the tracker and the avoidance what a real robot senses and
+    limits the motors; the monitor keeps judging the true state."""
     t0, c0 = time.perf_counter(), time.process_time()
     next_report = 0.0
     while True:
         o = backend.observe()  # 1. observe: poses, speeds, rays
         if monitor.unstable(o, backend):
             break
+        seen = o if real is None else real.sense(o, backend)  # what the robot believes it sees
         if np.count_nonzero(avoid.state.squeeze):
-            track.reacquire(o.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
-        cmd = track(o.pose, o.speed, avoid.state.offset)  # 2. track the path
-        wheels = avoid(o.rays, o.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
+            track.reacquire(seen.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
+        cmd = track(seen.pose, seen.speed, avoid.state.offset)  # 2. track the path
+        wheels = avoid(seen.rays, seen.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
         monitor.hold(wheels)
         if hook is not None:
             hook(backend.sim_time, wheels)
         monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed,
                        track.excused())  # 5. goals, progress, stuck
-        clearance = None if feed is None else feed.tick(o, cmd, wheels)  # the observer
+        clearance = None if feed is None else feed.tick(o if real is None else o._replace(rays=seen.rays), cmd,
+                                                        wheels)  # the observer (rays as the robot measured them)
+        if feed is not None and real is not None:
+            feed.realism(seen.pose, real)
         if progress is not None and backend.sim_time >= next_report:
             progress(backend.sim_time, limit)
             next_report += 1.0
         if monitor.finished(backend.sim_time):
             break
+        if real is not None:
+            real.actuate(wheels, backend, wheels)
         refused = backend.check_commands(wheels)
         if refused:
             monitor.fail(refused)

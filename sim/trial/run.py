@@ -19,6 +19,9 @@ from sim.control.pursuit import PursuitParams
 from sim.control.tracker import Tracker
 from sim.execution import EXECUTIONS, Delays, ExecutionContext, skip_rangefinders
 from sim.execution.timed import execution_summary
+from sim.realism.config import realism_config
+from sim.realism.runtime import RealismConfig, Reality
+from sim.realism.variation import apply_variation
 from sim.scene.build import build_scene
 from sim.trial.coordination import (
     check_coordination,
@@ -35,6 +38,7 @@ from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
+from sim.trial.realism_metrics import realism_navigation
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
 from sim.trial.standard_metrics import standard_metrics
@@ -52,18 +56,12 @@ def run_trial(
     observer: Any = None,
     plan: Any = None,
     paths: Sequence[np.ndarray] | None = None,
-    control_rate_hz: float = 25.0,
-    stuck_time_s: float = 20.0,
-    timestep_s: float | None = None,
-    pursuit: PursuitParams | None = None,
-    avoidance_params: AvoidanceParams | None = None,
-    control_hook: ControlHook | None = None,
-    progress: Progress | None = None,
-    coordination: str = "none",
-    priority: str = "scenario",
-    drive_anyway: bool = False,
-    execution: str = "auto",
-    delays: Delays | None = None,
+    control_rate_hz: float = 25.0, stuck_time_s: float = 20.0, timestep_s: float | None = None,
+    pursuit: PursuitParams | None = None, avoidance_params: AvoidanceParams | None = None,
+    control_hook: ControlHook | None = None, progress: Progress | None = None,
+    coordination: str = "none", priority: str = "scenario", drive_anyway: bool = False,
+    execution: str = "auto", delays: Delays | None = None,
+    realism: str | None = None, localisation: str | None = None, realism_params: dict[str, Any] | None = None,
     **params: Any,
 ) -> TrialResult:
     """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
@@ -78,6 +76,8 @@ def run_trial(
     longest-first) and tracks it with its timing (sim.trial.coordination). A timed plan runs with the
     ``execution`` executor (sim.execution: auto, adg, clock) and injected ``delays``. A robot whose plan
     does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
+    ``realism`` (preset), ``realism_params`` and ``localisation`` make a real robot (sim.realism; None:
+    the scenario's ``realism:`` block, else today's perfect robot).
     """
     scenario = load_scenario(scenario)
     settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
@@ -85,15 +85,16 @@ def run_trial(
                               timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
     check_coordination(coordination, priority)
     ctx = _execution(execution, delays, seed, scenario)
+    real_cfg = realism_config(scenario, realism, localisation, realism_params)
     result: TrialResult | None = None
     try:
         with JitClock() as jit:  # numba compile/load time is the install's, not the trial's: left out
             t_wall = time.perf_counter()
             tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
                                        coordination, priority)
-            setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer, ctx)
+            setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer, ctx, real_cfg)
             end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
-                           progress, float(setup.settings.time_limit_s))
+                           progress, float(setup.settings.time_limit_s), setup.real)
             wall = time.perf_counter() - t_wall - jit.seconds
         result = _result(scenario, planner, seed, setup, tracks, end, wall)
         if setup.feed is not None:
@@ -124,17 +125,23 @@ class _Setup:
     avoid: Avoider
     monitor: Monitor
     feed: ObserverFeed | None
+    real: Reality | None = None
 
 
 def _setup(  # noqa: PLR0913
     scenario: Scenario, seed: int, settings: TrialSettings, tracks: Tracks, pursuit: PursuitParams | None,
     avoidance_params: AvoidanceParams | None, obs: Any, ctx: ExecutionContext,
+    real_cfg: RealismConfig | None = None,
 ) -> _Setup:
     """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
     robot_cfg = scenario.robot
-    scene = build_scene(scenario, timestep=settings.timestep_s)
-    if obs is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg":
+    real_cfg = real_cfg if real_cfg is not None and real_cfg.needed(scenario) else None
+    scene = build_scene(scenario, timestep=settings.timestep_s, gyro=bool(real_cfg and real_cfg.settings.imu.gyro),
+                        lidar_rays=real_cfg.settings.lidar.lidar_rays if real_cfg else 0)
+    if obs is None and real_cfg is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg":
         skip_rangefinders(scene.model)  # nothing reads the rays: at 500 robots they are 98% of a step
+    drawn = {} if real_cfg is None or not real_cfg.settings.variation.active else apply_variation(
+        scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]))
     ix = scene.index
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
@@ -157,11 +164,13 @@ def _setup(  # noqa: PLR0913
         "avoidance": asdict(ap),
         "robot": asdict(robot_cfg),
     }
-    if obs is not None:
-        obs.on_start(scenario, tracks.plan, parameters)
     field = StaticField(scenario)
     backend = make_backend(settings.dynamics, scene, field, substeps)
+    real = None if real_cfg is None else Reality(real_cfg, scene, backend.data, field, seed, dt)
+    if real is not None:
+        parameters["realism"] = real.parameters(drawn)
     if obs is not None:
+        obs.on_start(scenario, tracks.plan, parameters)
         obs.on_attach(backend)
     rays = RayGeometry(ix.ray_angle, ix.ray_sector, ix.geometry.radius)
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
@@ -174,7 +183,7 @@ def _setup(  # noqa: PLR0913
                       ap.mode)
     monitor.plan_failed_msg = failure
     return _Setup(settings, parameters, field, backend, track,
-                  Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed)
+                  Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed, real)
 
 
 def _result(  # noqa: PLR0913
@@ -193,6 +202,7 @@ def _result(  # noqa: PLR0913
     energy = backend.energy()
     cap = float(max(scenario.world.width, scenario.world.height))
     events = monitor.touches.events
+    extras = None if setup.real is None else realism_navigation(setup.real)
     robots = []
     for i, spec in enumerate(scenario.robots):
         ttg = monitor.time_to_goal[i]
@@ -219,6 +229,7 @@ def _result(  # noqa: PLR0913
             trajectory=tuple(decimate(traj[:, i])),
             events=tuple(monitor.events[i]),
             plan=None if tracks.plan_dicts is None else tracks.plan_dicts[i],
+            navigation=None if extras is None else extras[i],
         ))
     return TrialResult(
         scenario=scenario.name, planner=planner, seed=int(seed), dynamics=setup.settings.dynamics,

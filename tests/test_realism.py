@@ -1,0 +1,239 @@
+"""Realism (issue 24): presets and their checks, the ray-noise model, determinism, the perfect path
+unchanged, estimator drift ordering, and actors that robots stop for but never push."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from epso.errors import ParameterError, ScenarioError
+from epso.scenario import scenario_from_dict
+from sim.realism import PRESETS, realism_settings
+from sim.realism.sensors import noisy_rays
+from sim.scene.build import build_scene
+from sim.trial import run_trial
+
+EASY = {
+    "name": "easy",
+    "world": {"width": 20, "height": 20},
+    "obstacles": [{"kind": "box", "name": "shelf", "min": [8, 7], "max": [12, 13]}],
+    "robots": [{"name": "r1", "start": [3, 10], "goal": [17, 10]}],
+}
+AISLE = {  # a 1.5 m aisle between two shelves with a person standing in it
+    "name": "aisle",
+    "world": {"width": 24, "height": 8},
+    "obstacles": [{"kind": "box", "name": "south", "min": [4, 1], "max": [20, 3.25]},
+                  {"kind": "box", "name": "north", "min": [4, 4.75], "max": [20, 7]}],
+    "robots": [{"name": "r1", "start": [2, 4], "goal": [22, 4]}],
+    "actors": [{"name": "alice", "kind": "person", "path": [[12, 4]]}],
+}
+
+
+def _json(result) -> str:
+    d = result.to_dict()
+    for k in ("wall_time_s", "planning_time_s", "setup_time_s"):
+        d.pop(k, None)
+    return json.dumps(d)
+
+
+def test_presets_and_overrides_are_checked() -> None:
+    assert PRESETS.names() == ("none", "nominal", "double", "harsh")
+    assert realism_settings("none").perfect
+    s = realism_settings("nominal", {"range_sigma_m": 0.1})
+    assert s.rangefinder.range_sigma_m == 0.1 and s.imu.gyro
+    with pytest.raises(ParameterError, match="realism.range_sigma_m: must be between"):
+        realism_settings("none", {"range_sigma_m": -1})
+    with pytest.raises(ParameterError, match="realism: must be one of"):
+        realism_settings("fancy")
+
+
+def test_ray_noise_matches_sigma_on_real_rays() -> None:
+    """σ measured on 3000 real MuJoCo readings (the aisle robot's fan) within 10 % of the setting."""
+    scene = build_scene(scenario_from_dict(AISLE))
+    exact = scene.index.ray_distances(scene.make_data())
+    s = realism_settings("none", {"range_sigma_m": 0.05})
+    rng = np.random.default_rng(0)
+    err = []
+    for _ in range(200):
+        meas = noisy_rays(exact, s.rangefinder, scene.index.ray_range, rng)
+        both = (exact >= 0) & (meas >= 0)
+        err.append((meas - exact)[both])
+    err = np.concatenate(err)
+    assert len(err) >= 1000
+    assert abs(err.std() / 0.05 - 1) < 0.1 and abs(err.mean()) < 0.01
+
+
+def test_perfect_realism_is_todays_trial() -> None:
+    sc = scenario_from_dict(EASY)
+    assert _json(run_trial(sc, "epso-safe", 0, realism="none", localisation="truth")) == _json(
+        run_trial(sc, "epso-safe", 0))
+
+
+def test_same_seed_same_result_under_realism() -> None:
+    sc = scenario_from_dict(EASY)
+    a = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
+    b = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
+    assert _json(a) == _json(b)
+    nav = a.robots[0].navigation
+    assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == "harsh"
+
+
+def test_person_in_aisle_stops_the_robot_never_pushed() -> None:
+    sc = scenario_from_dict(AISLE)
+    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], stuck_time_s=5)
+    robot = r.robots[0]
+    assert robot.navigation["actor_contacts"] == 0
+    assert not robot.reached and robot.final_position[0] < 12 - 0.3 - 0.35
+    assert robot.navigation["min_ttc_actors_s"] < 30
+
+
+def test_actor_paths_are_validated() -> None:
+    bad = dict(AISLE, actors=[{"name": "bob", "kind": "forklift", "path": [[2, 4], [12, 2]]}])
+    with pytest.raises(ScenarioError, match=r"actors\[0\]\.path\[1\]"):
+        scenario_from_dict(bad)
+
+
+@pytest.fixture(scope="module")
+def nominal_runs() -> dict:
+    """thesis-env1 epso-safe seed 0 at the nominal preset, one full trial per estimator (the long run)."""
+    return {loc: run_trial("thesis-env1", "epso-safe", 0, realism="nominal", localisation=loc)
+            for loc in ("odometry", "ekf", "amcl")}
+
+
+def _rms(result) -> float:
+    return float(np.mean([x.navigation["localisation_rms_m"] for x in result.robots]))
+
+
+@pytest.mark.slow
+def test_nominal_ekf_succeeds_with_small_localisation_error(nominal_runs: dict) -> None:
+    r = nominal_runs["ekf"]
+    assert r.status == "success"
+    for robot in r.robots:
+        nav = robot.navigation
+        assert 0 < nav["localisation_rms_m"] <= nav["localisation_max_m"] < 0.5
+        assert robot.spl > 0.8 and nav["actor_contacts"] == 0
+
+
+@pytest.mark.slow
+def test_drift_ordering_odometry_worse_than_ekf_and_amcl(nominal_runs: dict) -> None:
+    """Calibration errors (nominal): dead reckoning drifts more than the gyro-fused ekf, and amcl
+    (scanner against the map) less than dead reckoning, over the whole ~95 s run."""
+    rms = {k: _rms(v) for k, v in nominal_runs.items()}
+    assert rms["odometry"] > rms["ekf"] and rms["amcl"] < rms["odometry"], rms
+
+
+def test_forklift_driving_into_a_parked_robot_counts_an_actor_contact() -> None:
+    """A blind forklift (waypoints, 2 m/s) running into the back of a robot driving ahead of it at
+    1 m/s: an actor contact, counted apart from shelf and robot contacts."""
+    sc = scenario_from_dict({
+        "name": "forklift", "world": {"width": 20, "height": 10},
+        "robots": [{"name": "r1", "start": [8, 5], "goal": [18, 5]}],
+        "actors": [{"name": "lift", "kind": "forklift", "path": [[3, 5], [18, 5]], "loop": False}],
+    })
+    r = run_trial(sc, "straight", 0, paths=[np.array([[8, 5], [18, 5]], float)], time_limit=8, avoidance="none")
+    robot = r.robots[0]
+    assert robot.navigation["actor_contacts"] >= 1
+    assert robot.shelf_contacts == 0 and robot.robot_contacts == 0
+    assert robot.navigation["min_ttc_actors_s"] == 0.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["yield", "orca"])
+def test_people_and_forklift_in_the_main_aisle(mode: str) -> None:
+    """thesis-env1 with two people crossing the main aisle and a looping forklift runs under yield
+    and orca; the actors move, their contacts and the time near people are measured."""
+    from epso.paths import MODELS_DIR
+
+    r = run_trial(MODELS_DIR / "realism" / "thesis-env1-people.yaml", "epso-safe", 0, avoidance=mode)
+    assert r.status in ("success", "stuck", "collision", "timeout")
+    assert r.parameters["realism"]["actors"] == ["alice", "bob", "lift"]
+    nav = [x.navigation for x in r.robots]
+    assert all(n["actor_contacts"] >= 0 for n in nav)
+    assert min(n["min_ttc_actors_s"] for n in nav) < 30  # somebody was on a collision course
+
+
+def test_robustness_verdict_from_results() -> None:
+    """Cells, rankings and the verdict from result dicts shaped as the store holds them."""
+    from sim.report.robustness import kendall, robustness_cells, section_lines, verdict
+
+    class T:  # a stored trial's two fields the section reads
+        def __init__(self, planner: str, preset: str, ok: bool, actors: int = 0) -> None:
+            nav = {"localisation_rms_m": 0.1, "actor_contacts": 0}
+            self.result = {"planner": planner, "status": "success" if ok else "stuck",
+                           "makespan_s": 90.0 if ok else None,
+                           "robots": [{"shelf_contacts": 0, "robot_contacts": 0, "navigation": nav}],
+                           "parameters": {"realism": {"preset": preset, "actors": ["a"] * actors}}}
+
+    trials = [T(p, lv, ok) for lv in ("none", "nominal") for p, ok in (("a", True), ("b", True), ("b", False),
+                                                                        ("c", False)) for _ in range(10)]
+    cells = robustness_cells(trials)
+    v = verdict(cells)
+    assert v.rankings["none"] == ["a", "b", "c"] and v.verdict == "supported" and v.taus["nominal"] == 1.0
+    assert v.kept == (3, 3)  # 10/10, 10/20 and 0/10 successes: every pair apart beyond the Wilson intervals
+    few = verdict(robustness_cells(trials[::10]))
+    assert few.verdict == "inconclusive" and few.kept == (0, 0)  # one trial per planner: nothing is apart
+    assert kendall(["a", "b", "c"], ["c", "b", "a"]) == -1.0
+    assert any("Verdict: **supported**" in line for line in section_lines(cells, None))
+
+
+def _ray_box_distance(origin: np.ndarray, direction: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """Exact 2-D distance along each ray (N, 2) to the nearest box (B, 4: xmin, ymin, xmax, ymax) it hits."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / direction
+        t1 = (boxes[None, :, :2] - origin[:, None, :]) * inv[:, None, :]
+        t2 = (boxes[None, :, 2:] - origin[:, None, :]) * inv[:, None, :]
+    near = np.nanmax(np.minimum(t1, t2), axis=2)
+    far = np.nanmin(np.maximum(t1, t2), axis=2)
+    hit = (far >= near) & (near > 0)
+    return np.where(hit, near, np.inf).min(axis=1)
+
+
+def test_recorded_ray_noise_matches_sigma(tmp_path) -> None:
+    """The rays a recording shows are the measured ones: their lengths against exact ray-box
+    distances through the aisle have the configured σ within 10 % (≥ 1000 rays)."""
+    from rerun.chunk import RrdReader
+
+    from sim.recording import TrialRecorder
+
+    sc = scenario_from_dict({k: v for k, v in AISLE.items() if k != "actors"})
+    path = tmp_path / "noisy.rrd"
+    run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], time_limit=15,
+              realism_params={"range_sigma_m": 0.05}, observer=TrialRecorder(path))
+    origins, vectors = [], []
+    for chunk in RrdReader(path).store().stream():
+        batch = chunk.to_record_batch()
+        if chunk.entity_path != "/world/r1/rays" or "Arrows3D:vectors" not in batch.schema.names:
+            continue
+        for name, out in (("Arrows3D:origins", origins), ("Arrows3D:vectors", vectors)):
+            col = batch.column(name)
+            out.append(np.asarray(col.flatten().flatten().to_numpy(zero_copy_only=False)).reshape(-1, 3))
+    o, v = np.concatenate(origins), np.concatenate(vectors)
+    measured = np.hypot(v[:, 0], v[:, 1])
+    exact = _ray_box_distance(o[:, :2], v[:, :2] / measured[:, None], np.array(
+        [[*b.min, *b.max] for b in sc.all_obstacles], dtype=float))
+    err = (measured - exact)[np.isfinite(exact) & (exact < 4.8)]
+    assert len(err) >= 1000
+    assert abs(err.std() / 0.05 - 1) < 0.1 and abs(err.mean()) < 0.01
+
+
+def test_recording_shows_the_estimate_and_the_actors(tmp_path) -> None:
+    from rerun.chunk import RrdReader
+
+    from sim.recording import TrialRecorder
+
+    path = tmp_path / "actors.rrd"
+    run_trial(scenario_from_dict(AISLE), "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], time_limit=4,
+              realism="nominal", localisation="ekf", observer=TrialRecorder(path))
+    entities = {c.entity_path for c in RrdReader(path).store().stream()}
+    assert {"/world/r1/estimate", "/world/r1/estimate/heading", "/world/actors/alice"} <= entities
+
+
+def test_generated_warehouse_takes_people_and_forklifts_and_keeps_its_floor() -> None:
+    from epso.generate import generate
+
+    plain, busy = generate("warehouse", 5), generate("warehouse", 5, people=3, forklifts=2)
+    assert plain.obstacles == busy.obstacles and plain.robots == busy.robots and not plain.actors
+    assert [a.kind for a in busy.actors] == ["person"] * 3 + ["forklift"] * 2
+    assert "people" not in plain.description and "people=3" in busy.description
