@@ -105,5 +105,5 @@ def _pairwise(pos: np.ndarray, vel: np.ndarray, radius: float, dt: float) -> tup
         if R > 1:
             gaps = np.linalg.norm(p[:, :, None, :] - p[:, None, :, :], axis=3) - 2 * radius
             gaps[:, np.arange(R), np.arange(R)] = np.inf
-            near += nm.time_near(gaps, dt, PROXIMITY_GAP_M)
-    return ttc, near
+            near += nm.time_near(gaps, 1.0, PROXIMITY_GAP_M)  # tick counts (exact), times dt once below
+    return ttc, near * dt
