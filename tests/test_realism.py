@@ -170,8 +170,8 @@ def test_robustness_verdict_from_results() -> None:
                                                                         ("c", False)) for _ in range(10)]
     cells = robustness_cells(trials)
     v = verdict(cells)
-    assert v.rankings["none"] == ["a", "b", "c"] and v.verdict == "supported" and v.taus["nominal"] == 1.0
-    assert v.kept == (3, 3)  # 10/10, 10/20 and 0/10 successes: every pair apart beyond the Wilson intervals
+    assert v.rankings["none"] == ["a", "b"] and v.verdict == "supported" and v.taus["nominal"] == 1.0
+    assert v.kept == (1, 1)  # 10/10 against 10/20 successes: apart beyond the Wilson intervals (c never succeeds)
     few = verdict(robustness_cells(trials[::10]))
     assert few.verdict == "inconclusive" and few.kept == (0, 0)  # one trial per planner: nothing is apart
     assert kendall(["a", "b", "c"], ["c", "b", "a"]) == -1.0

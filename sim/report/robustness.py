@@ -89,11 +89,9 @@ def _cell(axis: str, level: str, planner: str, results: list[dict[str, Any]]) ->
 
 
 def ranking(cells: Sequence[Cell], level: str) -> list[str]:
-    """Planners at a realism level, best first: success rate, then makespan; empty when no planner
-    succeeded at all there (an order of failures by name would carry no information)."""
-    at = [c for c in cells if c.axis == "realism" and c.level == level]
-    if not any(c.success.k for c in at):
-        return []
+    """Planners that succeeded at least once at a realism level, best first: success rate, then makespan
+    (planners that never succeeded tie with each other: an order of them by name would carry no information)."""
+    at = [c for c in cells if c.axis == "realism" and c.level == level and c.success.k]
     return [c.planner for c in sorted(at, key=lambda c: (-c.success.p, _finite(c.makespan.mean), c.planner))]
 
 
@@ -192,6 +190,7 @@ def section_lines(cells: Sequence[Cell], figure: Path | None) -> list[str]:
     for lv, r in v.rankings.items():
         tau = "" if lv == "none" else f" (Kendall τ vs none: {'–' if v.taus.get(lv) is None else f'{v.taus[lv]:.2f}'})"
         out.append(f"- {lv}: {' > '.join(r) if r else 'no planner succeeded: nothing to rank'}{tau}")
+    out.append("(planners that never succeeded at a level are left out of its ranking)")
     kept, total = v.kept
     out += ["", f"Of the {total} planner pairs that none orders beyond the 95 % intervals, nominal keeps {kept} in "
             f"that order. Supported when the nominal ranking keeps the none ranking (τ ≥ {TAU_SUPPORTED}, same best "
