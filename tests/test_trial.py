@@ -267,6 +267,16 @@ def test_cli_trial_failure_exits_1_and_says_why(easy_file, tmp_path, capsys):
     assert json.loads((tmp_path / "result.json").read_text())["status"] == "timeout"
 
 
+def test_cli_trial_exit_zero_reports_the_failure_but_exits_0(easy_file, tmp_path, capsys):
+    """--exit-zero (the quick start's): a trial that ran but did not succeed is a result, said on stderr."""
+    code = main(["trial", str(easy_file), "--planner", "epso-safe", "--time-limit", "2", "--out", str(tmp_path),
+                 "--exit-zero"])
+    assert code == 0
+    assert "trial did not succeed: epso-safe ended timeout" in capsys.readouterr().err
+    assert json.loads((tmp_path / "result.json").read_text())["status"] == "timeout"
+    assert main(["trial", str(easy_file), "--planner", "astar", "--exit-zero"]) == 2  # bad input still exits 2
+
+
 @pytest.mark.parametrize(
     "extra",
     [["--planner", "astar"], ["--planner", "epso-safe", "--dynamics", "rigid"],

@@ -60,6 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--priority", choices=("scenario", "longest-first"), default="scenario",
                    help="planning order for --coordination priority: scenario order (default) or the "
                    "longest path first")
+    p.add_argument("--exit-zero", action="store_true",
+                   help="exit 0 when every trial ran, whatever its status (a stuck or colliding robot is a "
+                   "result, not an error: for demos and scripts that read result.json); bad input still exits 2")
     p.add_argument("--drive-anyway", action="store_true",
                    help="drive robots whose plan does not reach the goal (default: they stay put and the "
                    "trial reports plan_failed for them before any physics)")
@@ -137,7 +140,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"mcap ({name}): {path}")
     for name, path in (plots or {}).items():
         print(f"figure ({name}): {path}")
-    return _report_failures(results)
+    code = _report_failures(results)
+    return EXIT_OK if args.exit_zero else code
 
 
 def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, mcaps=None,  # noqa: ANN001, ANN202
