@@ -146,8 +146,8 @@ def map_room(  # noqa: PLR0913
 ) -> tuple[float, float, int]:
     """Side, offset limit and narrow-passage phase of one head-on (or squeezing) yielder by the map.
 
-    With no room to let its partner pass (here or 1 m ahead) it reverses out until there is room up
-    to 2 m ahead (SQ_REVERSE), turns and drives aside off the partner's line (SQ_ASIDE: ``aside`` is
+    With no room to let its partner pass (here or 1 m ahead) it reverses out until there is room here
+    and 1 m ahead (SQ_REVERSE), turns and drives aside off the partner's line (SQ_ASIDE: ``aside`` is
     its distance from that line), and waits there (SQ_WAIT) until it no longer yields.
     """
     need = 2.0 * K.radius + K.pass_gap
@@ -155,14 +155,18 @@ def map_room(  # noqa: PLR0913
     room = lateral_room(pose[0], pose[1], pose[2], sgn, ahead, lat, K.radius, centre, half, circles)
     other = lateral_room(pose[0], pose[1], pose[2], -sgn, ahead, lat, K.radius, centre, half, circles)
     # a choice goes where the map has room to pass, if only the other side has it
-    if (fresh or squeeze0 == SQ_REVERSE) and room.min() < need and other.min() >= need:
+    # (reversing: by the window that ends the reverse, so a bay on the other side is found too)
+    w = 2 if squeeze0 == SQ_REVERSE else len(ahead)
+    if (fresh or squeeze0 == SQ_REVERSE) and room[:w].min() < need and other[:w].min() >= need:
         side, room = -sgn, other
     elif squeeze0 > 0:
         side = sgn
     sq = squeeze0
     if sq == 0 and head_on and abs(offset0) < 0.3 and min(room[0], room[1]) < need:
         sq = SQ_REVERSE
-    if sq == SQ_REVERSE and room.min() >= need:
+    # out of the reverse where the disc's way aside fits (here and 1 m on, where the 60 degree turn
+    # aside ends): asking 2 m as well kept a bay narrower than 2 m + 2r out of reach (issue 23 item 13)
+    if sq == SQ_REVERSE and min(room[0], room[1]) >= need:
         sq = SQ_ASIDE
     if sq == SQ_ASIDE and aside >= need:
         sq = SQ_WAIT
