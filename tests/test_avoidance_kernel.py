@@ -49,7 +49,8 @@ def test_the_yield_fixtures_cover_the_rare_branches() -> None:
     sq = z["out_squeeze"]
     assert all(np.count_nonzero(sq == k) >= 2 for k in (1, 2, 3))  # reverse out, step aside, wait aside
     assert np.count_nonzero(z["out_stopped"]) >= 20 and np.count_nonzero(z["v_out"] < 0) >= 50
-    assert np.count_nonzero(z["out_offset"]) >= 95 and len(set(z["tick_rows"])) == 3  # 2, 3, 16 robots (99: issue 23 #13)
+    # 2, 3 and 16 robots; offsets 99 since the re-record for issue 23 item 13
+    assert np.count_nonzero(z["out_offset"]) >= 95 and len(set(z["tick_rows"])) == 3
 
 
 def test_compiled_map_distance_is_epso_geometry_bit_for_bit() -> None:
