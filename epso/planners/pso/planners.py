@@ -88,13 +88,14 @@ class PsoPlanner(Planner):
             fields_ = [_robot_field(cache, radius, sw, tuple(r.start), tuple(r.goal)) for r in scenario.robots]
             distance = _stacked_distance(fields_)
             seed_fn = _geodesic_seeds(fields_, cache.grid, radius, sw)
+            sw = replace(sw, max_waypoints=max(sw.max_waypoints, waypoint_budget(fields_, starts, sw.search_radius_m)))
         wp = plan_waypoints(rng, cache.grid, starts, goals, radius, sw, c.metrics.goal_tolerance_m, distance, seed_fn)
         robots = tuple(
             measure_robot(scenario, i, wp.waypoints[i], smooth(wp.waypoints[i], cache.grid, radius, c), c.metrics,
                           wp.convergence[:, i])
             for i in range(len(scenario.robots))
         )
-        return PlannerOutput(robots, wp.evaluations)
+        return PlannerOutput(tuple(_short_note(r, sw) for r in robots), wp.evaluations)
 
 
 @register_planner("mpso")
@@ -137,6 +138,26 @@ class EpsoSafe(PsoPlanner):
         swarm = replace(SwarmParams(), **{**TUNED, "geodesic": True, "clearance_margin_m": 0.3, "max_waypoints": 100,
                                           "lambda_revisit": 0.0})
         return PsoConfig(swarm=swarm, smoother=SmootherParams(smoothing="corners"))
+
+
+BUDGET_FACTOR = 1.5
+"""A geodesic planner's waypoint budget covers this many times the longest start-goal geodesic distance."""
+
+
+def waypoint_budget(fields_: list[GeodesicField], starts: np.ndarray, search_radius_m: float) -> int:
+    """Waypoints enough to cover BUDGET_FACTOR x the longest geodesic start-goal distance in steps of at
+    most the search radius: on a 500 m world 100 waypoints of 5 m stopped robots short (issue 23 item 11)."""
+    d = [float(f(starts[r : r + 1])[0]) for r, f in enumerate(fields_)]
+    longest = max((x for x in d if np.isfinite(x)), default=0.0)
+    return int(np.ceil(BUDGET_FACTOR * longest / search_radius_m))
+
+
+def _short_note(plan: Any, sw: SwarmParams) -> Any:
+    """A robot that stopped short says which limit stopped it (never a silent short path)."""
+    if plan.reached_goal or plan.note:
+        return plan
+    return replace(plan, note=f"stopped short of the goal: the waypoint budget ran out (max_waypoints="
+                              f"{sw.max_waypoints}, each at most search_radius_m={sw.search_radius_m:g} m away)")
 
 
 def _robot_field(cache: MapCache, radius: float, p: SwarmParams, start: tuple, goal: tuple) -> GeodesicField:
