@@ -27,7 +27,10 @@ def _go_to_goal(obs: np.ndarray | dict) -> np.ndarray:
     return np.array([1.0 if abs(np.arctan2(gy, gx)) < 0.5 else 0.0, 2.0 * np.arctan2(gy, gx)])
 
 
+@pytest.mark.filterwarnings("ignore:.*recommend using a symmetric and normalized space:UserWarning")
 def test_check_env_thesis_env1_and_generated_floor() -> None:
+    """gymnasium's checker passes; its advice to normalise the action Box is declined on purpose: actions
+    are wheel speeds (or v, ω) in the robot's own limits, as docs/gymnasium.md says."""
     from gymnasium.utils.env_checker import check_env
 
     check_env(gym.make("epso-sim/Warehouse-v0").unwrapped, skip_render_check=True)

@@ -19,7 +19,6 @@ import contextlib
 import errno
 import os
 import signal
-import sqlite3
 import sys
 import threading
 from collections.abc import Iterator, Sequence
@@ -90,13 +89,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:
         _silence_stdout()
         return EXIT_BROKEN_PIPE
-    except (OSError, sqlite3.OperationalError) as exc:
-        if getattr(exc, "errno", None) != errno.ENOSPC and "disk is full" not in str(exc):
+    except Exception as exc:  # only a full disk is handled here: everything else is re-raised
+        if not _disk_full(exc):
             raise
         where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
         print(f"error: no space left on device{where}; finished outputs are kept, partial files removed",
               file=sys.stderr)
         return EXIT_FAILURE
+
+
+def _disk_full(exc: BaseException) -> bool:
+    """An OSError with ENOSPC, or SQLite's "database or disk is full" (sqlite3 is not imported for this:
+    light commands stay light)."""
+    sqlite = sys.modules.get("sqlite3")
+    if sqlite is not None and isinstance(exc, sqlite.OperationalError):
+        return "disk is full" in str(exc)
+    return isinstance(exc, OSError) and exc.errno == errno.ENOSPC
 
 
 @contextlib.contextmanager

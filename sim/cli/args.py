@@ -34,8 +34,9 @@ class InputParser(argparse.ArgumentParser):
 
 
 PLANNERS_HELP = (
-    "a registered planner: mpso, epso (the thesis' own), mpso-tuned, epso-safe (ours), or an OMPL "
-    "baseline: rrt-star, bit-star, prm-star, rrt-connect"
+    "a registered planner: mpso, epso (the thesis' own), mpso-tuned, epso-safe (ours), an OMPL "
+    "baseline: rrt-star, bit-star, prm-star, rrt-connect, or a grid MAPF planner (docs/mapf.md): "
+    "mapf-prioritized, mapf-pibt, mapf-lacam"
 )
 """--planner help, written once (a literal: listing the registry would import the planners for --help)."""
 

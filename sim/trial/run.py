@@ -252,7 +252,7 @@ def trial_stages(  # noqa: PLR0913
                               control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=False,
                               timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
     tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
-    return tracks, _setup(scenario, seed, settings, tracks, None, None, None)
+    return tracks, _setup(scenario, seed, settings, tracks, None, None, None, _execution("auto", None, seed, scenario))
 
 
 __all__ = ["run_trial", "trial_stages"]
