@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from epso.maps.geodesic import GeodesicField
+from epso.maps.geodesic import UNREACHABLE, GeodesicField
 from epso.maps.occupancy import GridQueries
 from epso.metrics import MetricParams
 from epso.params import flat_dict
@@ -148,7 +148,7 @@ def waypoint_budget(fields_: list[GeodesicField], starts: np.ndarray, search_rad
     """Waypoints enough to cover BUDGET_FACTOR x the longest geodesic start-goal distance in steps of at
     most the search radius: on a 500 m world 100 waypoints of 5 m stopped robots short (issue 23 item 11)."""
     d = [float(f(starts[r : r + 1])[0]) for r, f in enumerate(fields_)]
-    longest = max((x for x in d if np.isfinite(x)), default=0.0)
+    longest = max((x for x in d if x < UNREACHABLE), default=0.0)  # an unreachable goal adds nothing
     return int(np.ceil(BUDGET_FACTOR * longest / search_radius_m))
 
 
