@@ -1,4 +1,5 @@
-"""The README stays true: every command in its ```bash blocks runs, and its ```python blocks execute.
+"""The README and docs/commands.md stay true: every command in their ```bash blocks runs, the README's
+```python blocks execute, every command has a README example, and the README stays a short page.
 
 Found by scanning, not listed by hand, so sections other people add are covered too: each
 line (or ``&&`` segment) of a ```bash block that starts with ``epso-sim`` is run through
@@ -22,6 +23,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+COMMANDS_PAGE = ROOT / "docs" / "commands.md"
+RUN_DOCS = (README, COMMANDS_PAGE)
+"""Pages whose ```bash examples are run: the README's one example per command and the command page."""
+README_MAX_LINES = 250
 TRIAL_LIMIT_S = "2"
 SHELL_OPERATORS = ("|", ">", ">>", "2>", "<")
 TOO_LONG: dict[str, str] = {
@@ -45,16 +50,37 @@ def code_blocks(text: str, language: str) -> list[str]:
     return re.findall(rf"^```{language}[ \t]*\n(.*?)^```", text, flags=re.S | re.M)
 
 
-def readme_commands() -> list[str]:
-    """Every ``epso-sim ...`` command in README ```bash blocks (``&&`` chains split, comments dropped)."""
+def bash_commands(doc: Path) -> list[str]:
+    """Every ``epso-sim ...`` command in ``doc``'s ```bash blocks (``&&`` chains split, comments dropped)."""
     out = []
-    for block in code_blocks(README.read_text(encoding="utf-8"), "bash"):
+    for block in code_blocks(doc.read_text(encoding="utf-8"), "bash"):
         for line in block.replace("\\\n", " ").splitlines():
             for part in line.split("&&"):
                 cmd = part.split(" #", 1)[0].strip()
-                if cmd.startswith("epso-sim ") and not any(cmd.startswith(p) for p in TOO_LONG):
+                if cmd.startswith("epso-sim "):
                     out.append(cmd)
     return out
+
+
+def readme_commands() -> list[str]:
+    """The commands of RUN_DOCS to run, in page order, each once, minus those in ``TOO_LONG``."""
+    out: list[str] = []
+    for doc in RUN_DOCS:
+        out += [c for c in bash_commands(doc) if c not in out and not any(c.startswith(p) for p in TOO_LONG)]
+    return out
+
+
+def test_readme_is_short() -> None:
+    lines = README.read_text(encoding="utf-8").count("\n")
+    assert lines <= README_MAX_LINES, f"README.md has {lines} lines (at most {README_MAX_LINES}: details go to docs/)"
+
+
+def test_readme_has_an_example_of_every_command() -> None:
+    from sim.cli import COMMANDS
+
+    shown = {c.split()[1] for c in bash_commands(README)}
+    missing = [name for name in COMMANDS if name not in shown]
+    assert not missing, f"README ```bash blocks show no example of {missing}"
 
 
 def test_readme_shows_commands() -> None:
@@ -66,7 +92,7 @@ def test_readme_shows_commands() -> None:
 def scratch(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A working directory where the project's relative paths (models/, reference/) resolve."""
     d = tmp_path_factory.mktemp("readme")
-    for name in ("models", "reference", "scripts"):
+    for name in ("models", "reference", "scripts", "tests"):
         if (ROOT / name).exists():
             (d / name).symlink_to(ROOT / name)
     return d

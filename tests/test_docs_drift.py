@@ -1,5 +1,5 @@
-"""Docs drift (issue 23 item 19), by class rather than by line: README synopsis headings mark
-optional flags as optional, version numbers in docs/ match what installs, dry-run examples match
+"""Docs drift (issue 23 item 19), by class rather than by line: every command has a section in
+docs/commands.md with a synopsis heading and a ```bash example, synopsis headings mark optional flags as optional, version numbers in docs/ match what installs, dry-run examples match
 a real dry run, and every ``epso-sim trial`` example in docs/ writes its result (``--out``)."""
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+COMMANDS_PAGE = ROOT / "docs" / "commands.md"
 DOCS = sorted((ROOT / "docs").glob("*.md"))
 
 
@@ -36,7 +37,24 @@ def _subparser(command: str) -> argparse.ArgumentParser:
 
 
 def synopses() -> list[str]:
-    return re.findall(r"^### `epso-sim (.+)`$", README.read_text(encoding="utf-8"), flags=re.M)
+    """Every ``### `epso-sim ...``` synopsis heading of the command page and the README."""
+    return [s for doc in (COMMANDS_PAGE, README)
+            for s in re.findall(r"^### `epso-sim (.+)`$", doc.read_text(encoding="utf-8"), flags=re.M)]
+
+
+def test_every_command_has_a_section_with_synopsis_and_example() -> None:
+    from sim.cli import COMMANDS
+
+    text = COMMANDS_PAGE.read_text(encoding="utf-8")
+    sections = re.split(r"^(?=#{2,3} )", text, flags=re.M)
+    bad = []
+    for name in COMMANDS:
+        mine = [s for s in sections if re.match(rf"### `epso-sim {name}(?: .*)?`\n", s)]
+        examples = [b for s in mine for b in re.findall(r"^```bash\n(.*?)^```", s, flags=re.S | re.M)
+                    if re.search(rf"^epso-sim {name}\b", b, flags=re.M)]
+        if len(mine) != 1 or not examples:
+            bad.append(f"{name}: {len(mine)} synopsis sections, {len(examples)} ```bash examples running it")
+    assert not bad, "docs/commands.md needs one section per command with a runnable example:\n" + "\n".join(bad)
 
 
 @pytest.mark.parametrize("synopsis", synopses())
