@@ -3,7 +3,7 @@
     python scripts/cli_docs.py [--check]
 
 Each command's section is exactly its ``--help`` (at a fixed width of 100 columns), so the
-reference cannot drift from the code; tests/test_cli_docs.py fails when docs/cli.md is not
+reference cannot drift from the code; tests/contracts/test_cli_docs.py fails when docs/cli.md is not
 what this script writes. ``--check`` writes nothing and exits 1 when the file is stale.
 """
 

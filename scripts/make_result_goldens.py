@@ -1,4 +1,4 @@
-"""Regenerate the result-JSON goldens in tests/golden/results/ (tests/test_result_goldens.py).
+"""Regenerate the result-JSON goldens in tests/golden/results/ (tests/contracts/test_result_goldens.py).
 
     python scripts/make_result_goldens.py [--only SUBSTRING] [--check]
 
@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
 
 from golden_results import GOLDEN_DIR, all_cases, compare, run_case  # noqa: E402
 

@@ -9,7 +9,7 @@ avoidance state changes (yielding, stopped, squeeze phase, thesis phase: the rar
 evenly spaced interacting ticks, then a few cheap-path ticks (nothing near), up to a cap per trial.
 The file holds flat tables (see ``pack``): per tick (case, first row, dt, ...), per robot row (readings,
 pose, commands, state in and out) and per case (ray fan, map, parameters as JSON); the thesis file
-adds the RNG state per tick. tests/avoidance_ticks.py reads them back tick by tick.
+adds the RNG state per tick. tests/helpers/avoidance_ticks.py reads them back tick by tick.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "helpers"))
 
 STATE_FIELDS = ("yielding", "partner", "hold", "side", "offset", "phase", "turn_dir", "escape_left", "stopped",
                 "squeeze")

@@ -5,9 +5,9 @@
 
 The fixture pins observe() and advance() (poses, speeds, free joints, rays, the touch flags fed
 to the monitor and the touches that began, the first power rows, the energy, the warning) so a
-rewrite of the backend's per-tick Python (tests/test_backend_ticks.py replays the recorded wheel
+rewrite of the backend's per-tick Python (tests/sim/backends/test_backend_ticks.py replays the recorded wheel
 commands on a fresh backend) must reproduce them. Cases: the thesis maps with the mpso / epso /
-epso-safe plans under yield avoidance, and the contact / warning cases of tests/golden_results.py.
+epso-safe plans under yield avoidance, and the contact / warning cases of tests/helpers/golden_results.py.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
 
 import golden_results as gr  # noqa: E402
 

@@ -1,9 +1,9 @@
-"""Record pure-pursuit ticks from real trials into tests/data/pursuit_ticks.npz (tests/test_pursuit_ticks.py).
+"""Record pure-pursuit ticks from real trials into tests/data/pursuit_ticks.npz (tests/sim/control/test_pursuit_ticks.py).
 
     python scripts/record_pursuit_ticks.py [--out tests/data/pursuit_ticks.npz] [--per-case 48]
 
 Runs the thesis maps with the mpso, epso and epso-safe plans (seed 0, MuJoCo, yield
-avoidance), the head-on swap and the x-crossing of tests/golden_results.py and one
+avoidance), the head-on swap and the x-crossing of tests/helpers/golden_results.py and one
 coordinated (timed) trial, wrapping ``sim.control.pursuit.pursuit_step`` where the trackers call it.
 Every call's inputs (pose, speed, lateral offset, dt, state, params) and outputs (command and
 new state) are kept, then per case a sample of ticks: every tick where a discrete flag changes
@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "tests" / "helpers"))
 sys.path.insert(0, str(ROOT))
 
 import golden_results as gr  # noqa: E402

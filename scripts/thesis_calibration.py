@@ -225,7 +225,7 @@ def write(rows: list[Row], totals: dict, seeds: int) -> str:
     robot3 = [r for r in rows if r.planner == "mpso" and r.robot == 3]
     ok = all(abs(r.ratio - 1) <= 0.03 and abs(r.turns.mean() - r.thesis_turns) <= 4 for r in robot3)
     lines += ["", f"Robot 3 with mpso within 3 % of the thesis' length and 4 turn points on every map: "
-              f"{'yes' if ok else 'NO'} (tests/test_faithful.py checks it on 5 seeds)."]
+              f"{'yes' if ok else 'NO'} (tests/epso/planners/test_faithful.py checks it on 5 seeds)."]
     return "\n".join(lines) + "\n"
 
 

@@ -4,7 +4,7 @@
 
 Cases: the three thesis maps with the three swarm planners (seed 0, default avoidance), and
 the contact-heavy cases: a wall drive and a head-on swap without avoidance (the golden
-setups of tests/golden_results.py), the corridor-bay swap, and 16 robots crossing the
+setups of tests/helpers/golden_results.py), the corridor-bay swap, and 16 robots crossing the
 centre of crossing-16 on straight paths. Each case is planned once and driven at every step.
 Per step and case it reports the statuses, contact counts (shelf + robot), and against 0.5 ms
 the largest relative change of time to goal and executed length, the tracking RMS change and
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
 
 TOLERANCE = 0.01
 """Largest relative change of time to goal and executed length against the reference."""

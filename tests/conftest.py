@@ -1,10 +1,17 @@
-"""Shared pytest setup: headless rendering backend and the ``--update-goldens`` switch."""
+"""Shared pytest setup: the tests' helper modules on the path, headless rendering and the golden switches."""
 
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
 
 import pytest
+
+HELPERS = Path(__file__).resolve().parent / "helpers"
+"""Modules the tests share (golden_results, cliutil, sweeputil, report_store, avoidance_ticks): imported by name."""
+if str(HELPERS) not in sys.path:
+    sys.path.insert(0, str(HELPERS))
 
 # MuJoCo picks its GL backend when it is first imported: choose EGL before any test imports it.
 if not os.environ.get("DISPLAY"):

@@ -28,7 +28,7 @@ import pytest
 pytestmark = pytest.mark.slow
 
 CHROMIUM = Path("/usr/bin/chromium")
-ARTIFACTS = Path(__file__).parent / "artifacts"
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts"
 VIEWPORT = (1280, 800)
 CHROMIUM_ARGS = [
     "--use-angle=swiftshader",  # WebGPU finds no adapter here; WebGL2 on SwiftShader works

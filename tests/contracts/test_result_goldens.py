@@ -1,4 +1,4 @@
-"""Result JSON matches its golden: every golden case of tests/golden_results.py, re-run.
+"""Result JSON matches its golden: every golden case of tests/helpers/golden_results.py, re-run.
 
 The default run covers seed 0 of every (map, planner) in one avoidance mode per dynamics (a
 Latin square: every map and planner meets every mode in both dynamics) plus the hidden-style

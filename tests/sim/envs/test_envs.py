@@ -130,6 +130,6 @@ def test_the_docs_example_runs() -> None:
     import re
     from pathlib import Path
 
-    text = (Path(__file__).resolve().parents[1] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
+    text = (Path(__file__).resolve().parents[3] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
     code = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)[0]
     exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own example)

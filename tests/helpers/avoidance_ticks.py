@@ -18,7 +18,7 @@ import numpy as np
 
 from sim.avoidance import AvoidanceMode, AvoidanceParams, AvoidanceState, RayGeometry, make_avoidance
 
-DATA = Path(__file__).resolve().parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 STATE_FIELDS = ("yielding", "partner", "hold", "side", "offset", "phase", "turn_dir", "escape_left", "stopped",
                 "squeeze")
 

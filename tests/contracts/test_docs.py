@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
 COMMANDS_PAGE = ROOT / "docs" / "commands.md"
 RUN_DOCS = (README, COMMANDS_PAGE)
@@ -30,17 +30,17 @@ README_MAX_LINES = 250
 TRIAL_LIMIT_S = "2"
 SHELL_OPERATORS = ("|", ">", ">>", "2>", "<")
 TOO_LONG: dict[str, str] = {
-    "epso-sim bench": "a minute of timing (tests/test_bench.py runs `bench --quick` and checks its JSON)",
-    "epso-sim reproduce": "the whole thesis study (tests/test_sweep.py runs its dry run)",
+    "epso-sim bench": "a minute of timing (tests/sim/bench/test_bench.py runs `bench --quick` and checks its JSON)",
+    "epso-sim reproduce": "the whole thesis study (tests/sim/sweep/test_sweep.py runs its dry run)",
     "epso-sim sweep models/sweeps/thesis.yaml --out runs/thesis --workers": "the thesis sweep, hours of trials "
-    "(tests/test_sweep.py and test_sweep_processes.py run small sweeps through the same command)",
+    "(tests/sim/sweep/test_sweep.py and test_sweep_processes.py run small sweeps through the same command)",
     "epso-sim sweep models/sweeps/thesis.yaml --out runs/thesis --resume": "continues that sweep (resume is "
-    "tested in tests/test_sweep_processes.py)",
+    "tested in tests/sim/sweep/test_sweep_processes.py)",
     "epso-sim sweep models/sweeps/thesis.yaml --out runs/thesis --executor ray": "needs a Ray cluster at HEAD_IP "
-    "(tests/test_sweep_processes.py runs the ray executor on a local Ray)",
+    "(tests/sim/sweep/test_sweep_processes.py runs the ray executor on a local Ray)",
     "epso-sim results runs/thesis": "reads the thesis sweep's store, which only the skipped sweep writes "
-    "(tests/test_sweep.py exports a small store)",
-    "epso-sim report runs/thesis": "reports on that store (tests/test_report.py builds reports from test stores)",
+    "(tests/sim/sweep/test_sweep.py exports a small store)",
+    "epso-sim report runs/thesis": "reports on that store (tests/sim/report/test_report.py builds reports from test stores)",
 }
 """Command prefixes not run here, each with the reason and where it is covered instead."""
 

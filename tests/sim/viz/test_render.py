@@ -14,7 +14,7 @@ from sim.scene import build_scene
 from sim.scene.cameras import top_view_pixels
 from sim.viz.renderer import load_png, render_image, render_snapshot, save_png
 
-GOLDEN_DIR = Path(__file__).parent / "golden"
+GOLDEN_DIR = Path(__file__).resolve().parents[2] / "golden"
 SIZE = (400, 300)
 RMS_TOLERANCE = 8.0
 """Grey levels (0-255). Renders are bit-identical on one GL stack, not across stacks (edges, AA)."""
@@ -68,7 +68,7 @@ def test_snapshot_matches_its_golden(view: str, renders, update_goldens: bool) -
     image = renders[view]
     if update_goldens:
         save_png(image, golden)
-    assert golden.is_file(), f"{golden} missing: run `python -m pytest tests/test_render.py --update-goldens`"
+    assert golden.is_file(), f"{golden} missing: run `python -m pytest tests/sim/viz/test_render.py --update-goldens`"
     reference = load_png(golden)
     assert reference.shape == image.shape
     rms = _rms(image, reference)

@@ -16,7 +16,7 @@ from epso.mapf.movingai import movingai_scenario, parse_scen
 from epso.mapf.plans import GridPlan, read_plan_file
 from epso.scenario import load_scenario
 
-DATA = Path(__file__).parent / "data" / "movingai"
+DATA = Path(__file__).resolve().parents[2] / "data" / "movingai"
 
 
 def write_map(tmp: Path, rows: list[str], tasks: list[tuple[int, int, int, int]], name: str = "t") -> tuple[Path, Path]:

@@ -1,7 +1,7 @@
-"""The result-JSON golden cases shared by tests/test_result_goldens.py and scripts/make_result_goldens.py.
+"""The result-JSON golden cases shared by tests/contracts/test_result_goldens.py and scripts/make_result_goldens.py.
 
 Every thesis map x planner x seed 0-2 x dynamics x avoidance mode, plus the hidden-style
-cases of tests/test_trial.py (head-on swap, x-crossing, wall drive, injected NaN, timeout).
+cases of tests/sim/trial/test_trial.py (head-on swap, x-crossing, wall drive, injected NaN, timeout).
 A case's golden is its result JSON with ``wall_time_s``, ``planning_time_s``, ``setup_time_s`` and the
 ``versions`` block removed, written compactly (no spaces) in the result's own key order.
 
@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-GOLDEN_DIR = Path(__file__).resolve().parent / "golden" / "results"
+GOLDEN_DIR = Path(__file__).resolve().parents[1] / "golden" / "results"
 MAPS = ("thesis-env1", "thesis-env2", "thesis-env3")
 PLANNERS = ("mpso", "epso", "epso-safe")
 SEEDS = (0, 1, 2)

@@ -21,7 +21,7 @@ from epso.scenario import scenario_from_dict
 from sim.backends.mujoco_kernel import StepViews, probe_int, substeps_far, substeps_near
 from sim.scene import GEOM_SHELF, GEOM_WALL, build_scene
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 WALL = {  # one robot driving into the world's wall: contacts with the floor, then the wall
     "name": "wall", "world": {"width": 6, "height": 5},
     "robots": [{"name": "r1", "start": [3.5, 2.5], "goal": [4.6, 2.5], "heading_deg": 0}],
@@ -114,7 +114,7 @@ print(json.dumps(stepped()))
 
 def test_a_fresh_process_runs_the_cached_kernel_alike() -> None:
     """Sweep and Ray workers are fresh processes: they load the cached kernels and step alike."""
-    code = CHILD.format(tests=str(ROOT / "tests"))
+    code = CHILD.format(tests=str(Path(__file__).resolve().parent))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT,
                          env={**os.environ, "PYTHONPATH": str(ROOT)})
     child = json.loads(out.stdout.strip().splitlines()[-1])

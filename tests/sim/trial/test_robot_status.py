@@ -16,7 +16,7 @@ from golden_results import CORRIDOR
 
 from sim.trial import TrialResult, load_result
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 EASY = {
     "name": "easy",
     "world": {"width": 20, "height": 20},

@@ -42,7 +42,7 @@ PEN = {
 }
 FAST = ["--param", "max_waypoints=6", "--param", "swarm_size=20"]
 # The largest world that validates, with long crossings (issue 11 item 1).
-BIG = Path(__file__).parent / "data" / "big500.yaml"
+BIG = Path(__file__).resolve().parents[2] / "data" / "big500.yaml"
 PEAK_RSS = """
 import json, sys
 from sim.cli import main

@@ -29,7 +29,7 @@ from sim.backends.mujoco import MujocoBackend
 from sim.scene import build_scene
 from sim.trial.metrics import TouchCounter
 
-FIXTURE = Path(__file__).resolve().parent / "data" / "backend_ticks.npz"
+FIXTURE = Path(__file__).resolve().parents[2] / "data" / "backend_ticks.npz"
 SCENARIOS = {"case-head-on-swap": gr.SWAP, "case-x-crossing": gr.CROSS, "case-wall-drive": gr.WALL, "case-nan": gr.EASY}
 TOL = 1e-12
 AFTER_PUSH_TOL = 1e-5

@@ -20,7 +20,7 @@ from epso.maps.reachability import unreachable_robots
 from epso.scenario import Box, Scenario, load_scenario, parse_scenario
 from epso.scenario.dump import dump_scenario
 
-GOLDEN_DIR = Path(__file__).parent / "golden"
+GOLDEN_DIR = Path(__file__).resolve().parents[2] / "golden"
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
@@ -245,7 +245,7 @@ def test_scenarios_lists_the_families_and_their_parameters() -> None:
 
 
 def _shelf_coloured(img: np.ndarray) -> np.ndarray:
-    """Amber shelf pixels however lit (the rule tests/test_render.py uses)."""
+    """Amber shelf pixels however lit (the rule tests/sim/viz/test_render.py uses)."""
     r, g, b = (img[..., k].astype(float) for k in range(3))
     return (r > 150) & (r - b > 90) & (g > 0.45 * r) & (g < 0.95 * r)
 

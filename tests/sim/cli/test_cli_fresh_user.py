@@ -19,7 +19,7 @@ import pytest
 
 from epso.planners import planner_names
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 
 SWEEP = """name: qa-one
 blocks:

@@ -28,7 +28,7 @@ from sim.bench.common import CONTROL_SUBSTEPS
 from sim.cli import main
 from sim.scene import DEFAULT_TIMESTEP
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 class _TtyErr(io.StringIO):

@@ -16,7 +16,7 @@ import pytest
 
 from sim.control.pursuit import ControllerState, PursuitParams, pack_paths, pursuit_step
 
-DATA = Path(__file__).resolve().parent / "data" / "pursuit_ticks.npz"
+DATA = Path(__file__).resolve().parents[2] / "data" / "pursuit_ticks.npz"
 ATOL = 1e-12
 CONTINUOUS = ("v", "omega", "cross_track", "target", "alpha", "remaining", "progress", "v_cmd")
 FLAGS = ("rotating", "arrived")
