@@ -237,3 +237,45 @@ def test_generated_warehouse_takes_people_and_forklifts_and_keeps_its_floor() ->
     assert plain.obstacles == busy.obstacles and plain.robots == busy.robots and not plain.actors
     assert [a.kind for a in busy.actors] == ["person"] * 3 + ["forklift"] * 2
     assert "people" not in plain.description and "people=3" in busy.description
+
+
+OPEN = {"name": "open", "world": {"width": 20, "height": 20}, "obstacles": [],
+        "robots": [{"name": "r1", "start": [2, 10], "goal": [10, 18]}]}
+PATCHES = {"patches": 2, "patch_size_lo": 4.0, "patch_size_hi": 6.0}
+
+
+def test_robot_turning_on_a_low_friction_patch_slips() -> None:
+    """Seed 14 draws a patch (μ ≈ 0.14) over the path's corner: wheel odometry departs from the truth there."""
+    sc = scenario_from_dict(OPEN)
+    path = [np.array([[2, 10], [10, 10], [10, 18]], float)]
+    kw = {"paths": path, "realism": "none", "localisation": "odometry", "time_limit": 40}
+    dry = run_trial(sc, "straight", 14, **kw)
+    wet = run_trial(sc, "straight", 14, realism_params=PATCHES, **kw)
+    patches = wet.parameters["realism"]["drawn"]["patches"]
+    assert len(patches) == 2 and all(0.05 <= p[4] <= 0.15 for p in patches)
+    assert any(p[0] < 10 < p[2] and p[1] < 10 < p[3] for p in patches)  # the corner is on a patch
+    assert "patches" not in dry.parameters["realism"].get("drawn", {})
+    e_dry, e_wet = (r.robots[0].navigation["localisation_max_m"] for r in (dry, wet))
+    assert e_dry < 0.25 and e_wet > 2.5 * e_dry  # measured 0.167 m vs 0.604 m
+    assert wet.parameters["realism"]["drawn"]["friction"] == 1.0
+
+
+def test_floor_patches_set_the_friction_under_each_wheel() -> None:
+    """The wheel geoms outrank the floor and take the friction of the patch under them, the floor's elsewhere."""
+    import mujoco
+
+    from sim.realism.variation import FloorPatches, apply_variation, wheel_geoms
+    sc = scenario_from_dict(OPEN)
+    scene = build_scene(sc)
+    v = realism_settings("none", {"patches": 1}).variation
+    drawn = apply_variation(scene.model, scene.index, v, np.random.default_rng(0), sc.world)
+    data = scene.make_data()
+    mujoco.mj_forward(scene.model, data)
+    wheels = wheel_geoms(scene.model, scene.index)
+    assert len(wheels) == 2 and all(scene.model.geom_priority[g] > scene.model.geom_priority[scene.index.floor_geom]
+                                    for g in wheels)
+    fp = FloorPatches(scene.model, scene.index, {"friction": 0.9, "patches": [[0, 0, 20, 10.0, 0.1]]})
+    fp.update(data)  # the robot stands on y = 10, its wheels at y = 10 ± track/2: one on the patch
+    assert fp.on_patch.tolist().count(True) == 1
+    assert sorted(scene.model.geom_friction[wheels, 0].round(6).tolist()) == [0.1, 0.9]
+    assert len(drawn["patches"]) == 1

@@ -21,6 +21,7 @@ from sim.estimation import ESTIMATORS, EstimatorContext, Measurements
 from sim.realism.actuation import Actuator
 from sim.realism.sensors import Encoders, Gyro, noisy_rays
 from sim.realism.settings import Realism
+from sim.realism.variation import FloorPatches
 from sim.scene.robot import ray_distances
 from sim.scene.sensors import lidar_angles
 
@@ -41,7 +42,8 @@ class RealismConfig:
 class Reality:
     """The per-trial realism state (R robots)."""
 
-    def __init__(self, cfg: RealismConfig, scene: Any, data: Any, field: Any, seed: int, dt: float) -> None:
+    def __init__(self, cfg: RealismConfig, scene: Any, data: Any, field: Any, seed: int, dt: float,
+                 drawn: dict[str, Any] | None = None) -> None:
         s, ix, geo = cfg.settings, scene.index, scene.index.geometry
         R = ix.n_robots
         self.cfg, self.s, self.ix, self.dt, self.data = cfg, s, ix, dt, data
@@ -64,6 +66,7 @@ class Reality:
         self.estimator = ESTIMATORS.get(cfg.localisation)(ctx)
         self.actors = (Actors(scene.scenario.actors, scene.model, data, geo.radius, field.boxes, field.circles, R)
                        if scene.scenario.actors else None)
+        self.patches = FloorPatches(scene.model, ix, drawn) if drawn and drawn.get("patches") else None
         self.wheel_angle = np.zeros((R, 2))
         self.last_yaw: np.ndarray | None = None
         self.truth: list[np.ndarray] = []
@@ -75,6 +78,8 @@ class Reality:
     def sense(self, o: Observation, backend: Any) -> Observation:
         """The observation the stages act on: estimated pose and speed, measured rays; steps the actors."""
         rays = o.rays
+        if self.patches is not None and backend.name == "mujoco":
+            self.patches.update(backend.data)
         if self.s.rangefinder.active:
             rays = noisy_rays(o.rays, self.s.rangefinder, self.ix.ray_range, self.ray_rng)
         self.rays = (o.rays, rays)

@@ -96,11 +96,19 @@ class VariationSettings:
     """Largest payload added to the chassis; each robot's is uniform in [0, payload_kg]."""
     payload_com_m: float = param(0.0, 0.0, 0.3)
     """Largest horizontal offset of the payload's centre of mass (m)."""
+    patches: int = param(0, 0, 100)
+    """Number of low-friction floor patches (spills, dust, tape), placed uniformly in the world."""
+    patch_size_lo: float = param(1.0, 0.1, 20.0)
+    """Patch side lengths (m) are drawn uniformly from [patch_size_lo, patch_size_hi], per axis."""
+    patch_size_hi: float = param(2.0, 0.1, 20.0)
+    patch_friction_lo: float = param(0.05, 0.01, 2.0)
+    """Each patch's tyre friction is drawn uniformly from [patch_friction_lo, patch_friction_hi]."""
+    patch_friction_hi: float = param(0.15, 0.01, 2.0)
 
     @property
     def active(self) -> bool:
         """True when the model is varied at all (else it is left as built)."""
-        return self.friction_lo != 1.0 or self.friction_hi != 1.0 or self.payload_kg > 0
+        return self.friction_lo != 1.0 or self.friction_hi != 1.0 or self.payload_kg > 0 or self.patches > 0
 
 
 @dataclass(frozen=True)

@@ -141,7 +141,8 @@ def _setup(  # noqa: PLR0913
     if obs is None and real_cfg is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg":
         skip_rangefinders(scene.model)  # nothing reads the rays: at 500 robots they are 98% of a step
     drawn = {} if real_cfg is None or not real_cfg.settings.variation.active else apply_variation(
-        scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]))
+        scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]),
+        scenario.world)
     ix = scene.index
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
@@ -166,7 +167,7 @@ def _setup(  # noqa: PLR0913
     }
     field = StaticField(scenario)
     backend = make_backend(settings.dynamics, scene, field, substeps)
-    real = None if real_cfg is None else Reality(real_cfg, scene, backend.data, field, seed, dt)
+    real = None if real_cfg is None else Reality(real_cfg, scene, backend.data, field, seed, dt, drawn)
     if real is not None:
         parameters["realism"] = real.parameters(drawn)
     if obs is not None:
