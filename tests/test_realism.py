@@ -279,3 +279,36 @@ def test_floor_patches_set_the_friction_under_each_wheel() -> None:
     assert fp.on_patch.tolist().count(True) == 1
     assert sorted(scene.model.geom_friction[wheels, 0].round(6).tolist()) == [0.1, 0.9]
     assert len(drawn["patches"]) == 1
+
+
+WALK = {"name": "walk", "world": {"width": 20, "height": 12}, "obstacles": [],
+        "robots": [{"name": "r1", "start": [2, 6], "goal": [18, 6]}],
+        "actors": [{"name": "alice", "kind": "person", "path": [[10, 1.5], [10, 3.5]]},
+                   {"name": "fork", "kind": "forklift", "path": [[4, 9.5], [16, 9.5]]}]}
+
+
+def _colour_pixels(png, rgb) -> int:
+    import matplotlib.image as mpimg
+    img = (mpimg.imread(png)[..., :3] * 255).round()
+    return int((np.abs(img - np.array(rgb)).max(axis=2) <= 3).sum())
+
+
+def test_trial_figure_draws_the_estimate_and_the_actors(tmp_path) -> None:
+    """The --plot PNG of a realism trial with actors has pixels in the person's and the forklift's colours,
+    and the result JSON keeps the actors' paths and the estimate through a write/read round trip."""
+    from epso.palette import ACTOR_RGB, PERSON_RGB
+    from sim.trial.result import load_result, write_result
+    from sim.viz.trial_figure import plot_trial, tracks_from_result
+    sc = scenario_from_dict(WALK)
+    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 6], [18, 6]], float)], realism="nominal",
+                  localisation="ekf", time_limit=6)
+    back = load_result(write_result(r, tmp_path / "result.json")).to_dict()
+    assert [a["name"] for a in back["actors"]] == ["alice", "fork"]
+    fork = np.array(back["actors"][1]["trajectory"])
+    assert len(fork) > 5 and fork[-1, 0] - fork[0, 0] > 3  # it drove along y = 9.5
+    track = tracks_from_result(back, sc)[0]
+    assert len(track.estimate) > 5 and np.abs(track.estimate - track.driven[: len(track.estimate)]).max() < 1.0
+    png = plot_trial(back, sc, tmp_path / "trial.png")
+    assert _colour_pixels(png, PERSON_RGB) > 50 and _colour_pixels(png, ACTOR_RGB) > 200
+    plain = back | {"actors": None}
+    assert _colour_pixels(plot_trial(plain, sc, tmp_path / "plain.png"), ACTOR_RGB) == 0

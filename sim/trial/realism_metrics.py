@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 import sim.trial.nav_metrics as nm
+from sim.trial.metrics import decimate
 
 
 def realism_navigation(real: Any) -> list[dict[str, Any]]:
@@ -18,7 +19,8 @@ def realism_navigation(real: Any) -> list[dict[str, Any]]:
     sim.trial.standard_metrics' and sit beside this block)."""
     ix = real.ix
     truth = np.array(real.truth).reshape(-1, ix.n_robots, 3)
-    loc = nm.localisation_error(truth, np.array(real.estimate).reshape(truth.shape))
+    estimate = np.array(real.estimate).reshape(truth.shape)
+    loc = nm.localisation_error(truth, estimate)
     R, dt, radius = ix.n_robots, real.dt, ix.geometry.radius
     ttc_a, near, contacts = np.full(R, nm.TTC_HORIZON_S), np.zeros(R), np.zeros(R, int)
     actors = real.actors
@@ -37,4 +39,15 @@ def realism_navigation(real: Any) -> list[dict[str, Any]]:
         "actor_contacts": int(contacts[i]),
         "min_ttc_actors_s": round(float(ttc_a[i]), 6),
         "near_person_s": round(float(near[i]), 6),
+        "estimate": [[x, y] for x, y in decimate(estimate[:, i, :2])],
     } for i in range(R)]
+
+
+def actor_tracks(real: Any) -> tuple[dict[str, Any], ...] | None:
+    """Each actor's name, kind and decimated path (the result's ``actors``); None without actors."""
+    actors = real.actors
+    if actors is None:
+        return None
+    ap = actors.trajectory()
+    return tuple({"name": a.name, "kind": a.kind, "trajectory": [[x, y] for x, y in decimate(ap[:, k])]}
+                 for k, a in enumerate(actors.specs))

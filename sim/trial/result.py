@@ -127,6 +127,8 @@ class TrialResult:
     """The dependency versions the result was made with (None: this process's, filled in to_dict)."""
     execution: dict[str, Any] | None = None
     """A timed plan's execution numbers (sim.execution.timed.execution_summary); in the JSON only when set."""
+    actors: tuple[dict[str, Any], ...] | None = None
+    """The scenario's actors (name, kind, decimated trajectory) of a realism trial; in the JSON only when set."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -146,7 +148,8 @@ class TrialResult:
             "robots": [r.to_dict() for r in self.robots],
             "parameters": self.parameters,
             "versions": dict(self.versions) if self.versions is not None else dependency_versions(),
-        } | ({} if self.execution is None else {"execution": self.execution})
+        } | ({} if self.execution is None else {"execution": self.execution}) | (
+            {} if self.actors is None else {"actors": [dict(a) for a in self.actors]})
 
     @property
     def makespan_s(self) -> float | None:
@@ -176,6 +179,7 @@ class TrialResult:
             setup_time_s=float(d.get("setup_time_s", 0.0)),
             versions=dict(d.get("versions", {})),
             execution=d.get("execution"),
+            actors=None if d.get("actors") is None else tuple(dict(a) for a in d["actors"]),
         )
 
     def robot(self, name: str) -> RobotResult:

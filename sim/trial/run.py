@@ -38,7 +38,7 @@ from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
-from sim.trial.realism_metrics import realism_navigation
+from sim.trial.realism_metrics import actor_tracks, realism_navigation
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
 from sim.trial.standard_metrics import standard_metrics
@@ -239,6 +239,7 @@ def _result(  # noqa: PLR0913
         parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
         loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s, setup_time_s=tracks.setup_time_s,
         execution=execution_summary(setup.track, tracks, [r.time_to_goal_s for r in robots]),
+        actors=None if setup.real is None else actor_tracks(setup.real),
     )
 
 

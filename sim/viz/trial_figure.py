@@ -4,19 +4,21 @@
 report reuses it for its path overlays; ``plot_trial(result, scenario, out)`` writes the
 ``epso-sim trial --plot`` PNG. Both read the result JSON's per-robot ``trajectory``,
 ``events`` and ``plan`` (docs/design.md, result contract), so a figure needs no re-run.
+A realism trial also shows each robot's estimated pose track (dotted, from ``navigation.estimate``)
+and the actors' paths in their own colours (the result's ``actors``; epso.palette).
 Markers: avoidance switched on (triangle), contact (magenta cross), stop (square), goal (star).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from epso.palette import hex_color, robot_rgb
+from epso.palette import ACTOR_RGB, PERSON_RGB, hex_color, robot_rgb
 from epso.paths import atomic_output
 from epso.scenario.model import Scenario
 
@@ -50,6 +52,13 @@ class RobotTrack:
     planned: np.ndarray
     driven: np.ndarray
     events: tuple[TrialEvent, ...] = ()
+    estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    """The estimated positions of a realism trial (empty otherwise)."""
+
+
+def actor_color(kind: str) -> str:
+    """An actor's figure colour: people magenta, vehicles and custom actors orange (as in the recording)."""
+    return hex_color(PERSON_RGB if kind == "person" else ACTOR_RGB)
 
 
 def tracks_from_result(result: Mapping[str, Any], scenario: Scenario) -> list[RobotTrack]:
@@ -70,6 +79,7 @@ def tracks_from_result(result: Mapping[str, Any], scenario: Scenario) -> list[Ro
                 planned=_points(plan.get("path") or plan.get("waypoints")),
                 driven=_points(robot.get("trajectory")),
                 events=events,
+                estimate=_points((robot.get("navigation") or {}).get("estimate")),
             )
         )
     return tracks
@@ -83,12 +93,29 @@ def _points(value: Any) -> np.ndarray:
 def draw_trial(ax: Any, scenario: Scenario, result: Mapping[str, Any], *, legend: bool = False) -> int:
     """Draw a result-JSON dict's robots on ``ax`` (see ``draw_tracks``); returns how many
     paths and trajectories were drawn (0 when the result stores neither)."""
-    return draw_tracks(ax, scenario, tracks_from_result(result, scenario), legend=legend)
+    return draw_tracks(ax, scenario, tracks_from_result(result, scenario), legend=legend,
+                       actors=result.get("actors") or ())
 
 
-def draw_tracks(ax: Any, scenario: Scenario, tracks: Sequence[RobotTrack], *, legend: bool = True) -> int:
+def draw_actors(ax: Any, actors: Sequence[Mapping[str, Any]]) -> int:
+    """Each actor's path (the result's ``actors``) in its kind's colour, with a dot where it ended."""
+    drawn = 0
+    for a in actors:
+        pts = _points(a.get("trajectory"))
+        if not len(pts):
+            continue
+        color = actor_color(str(a.get("kind", "")))
+        ax.plot(*pts.T, ls="-", lw=2.5, color=color, label=f"{a.get('name')} ({a.get('kind')})")
+        ax.plot(*pts[-1], "o", color=color, ms=8, mec="black")
+        drawn += 1
+    return drawn
+
+
+def draw_tracks(ax: Any, scenario: Scenario, tracks: Sequence[RobotTrack], *, legend: bool = True,
+                actors: Sequence[Mapping[str, Any]] = ()) -> int:
     """Map, then per robot (its palette colour): planned path dashed, driven trajectory solid,
-    start (dot), goal (ring) and event markers; axes in metres. Returns the lines drawn."""
+    estimate dotted, start (dot), goal (ring) and event markers; actors' paths; axes in metres.
+    Returns the lines drawn."""
     from epso.plan_figure import draw_map
 
     draw_map(ax, scenario)
@@ -103,6 +130,9 @@ def draw_tracks(ax: Any, scenario: Scenario, tracks: Sequence[RobotTrack], *, le
         if len(track.driven):
             ax.plot(*track.driven.T, ls="-", lw=2.0, color=color, label=f"{track.name} driven")
             drawn += 1
+        if len(track.estimate):
+            ax.plot(*track.estimate.T, ls=":", lw=1.6, color=color, label=f"{track.name} estimated")
+            drawn += 1
         spec = specs.get(track.name)
         if spec is not None:
             ax.plot(*spec.start, "o", color=color, ms=6)
@@ -115,6 +145,7 @@ def draw_tracks(ax: Any, scenario: Scenario, tracks: Sequence[RobotTrack], *, le
             kw.setdefault("mec", color)
             ax.plot(*event.xy, ls="none", label=None if event.kind in seen else style["label"], **kw)
             seen.add(event.kind)
+    drawn += draw_actors(ax, actors)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     if legend:
@@ -145,7 +176,7 @@ def plot_trial(result: Mapping[str, Any], scenario: Scenario, out: str | Path) -
     fig = Figure(figsize=(6.0 * max(1.0, w / h) + 2.2, 6.0 * max(1.0, h / w) + 0.8), dpi=FIGURE_DPI,
                  layout="constrained")  # fmt: skip
     ax = fig.add_subplot()
-    draw_tracks(ax, scenario, tracks)
+    draw_tracks(ax, scenario, tracks, actors=result.get("actors") or ())
     ax.set_title(status_title(result, tracks), fontsize=9)
     out = Path(out)
     with atomic_output(out) as tmp:
