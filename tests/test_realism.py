@@ -312,3 +312,26 @@ def test_trial_figure_draws_the_estimate_and_the_actors(tmp_path) -> None:
     assert _colour_pixels(png, PERSON_RGB) > 50 and _colour_pixels(png, ACTOR_RGB) > 200
     plain = back | {"actors": None}
     assert _colour_pixels(plot_trial(plain, sc, tmp_path / "plain.png"), ACTOR_RGB) == 0
+
+
+def test_scenario_dump_writes_actors_and_realism_back() -> None:
+    """dump_scenario keeps the realism block and every actor (kinds, behaviours, bodies): equal on reload."""
+    from dataclasses import replace
+
+    from epso.scenario import load_scenario, parse_scenario
+    from epso.scenario.dump import dump_scenario
+    custom = {"name": "cart", "kind": "custom", "path": [[4, 2.5], [16, 2.5]], "speed": 0.8, "size": [1.0, 0.6],
+              "loop": False, "pause_s": 2.0}
+    sc = scenario_from_dict(dict(WALK, realism={"preset": "nominal", "localisation": "ekf", "patches": 3},
+                                 actors=[*WALK["actors"], custom,
+                                         {"name": "bob", "kind": "person", "path": [[6, 8], [14, 8]],
+                                          "behaviour": "social-force", "speed": 0.9, "radius": 0.25}]))
+    text = dump_scenario(sc)
+    back = parse_scenario(text)
+    assert replace(back, source=None) == replace(sc, source=None)
+    assert back.realism == {"preset": "nominal", "localisation": "ekf", "patches": 3}
+    assert [a.body for a in back.actors] == [a.body for a in sc.actors] and back.actors[2].body.length == 1.0
+    assert "actors:\n  - {name: alice, kind: person" in text
+    for name in ("thesis-env1-people", "thesis-env1-crowd"):
+        s = load_scenario(f"models/realism/{name}.yaml")
+        assert replace(parse_scenario(dump_scenario(s)), source=None) == replace(s, source=None)

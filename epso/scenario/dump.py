@@ -2,8 +2,9 @@
 
 Generated floors are saved with this, so the text must be stable: keys in schema order,
 one flow-style line per obstacle and robot, floats written exactly (``repr``), and a
-heading written only when it differs from the default (facing the goal). The YAML loads
-back to an equal Scenario (apart from ``source``, which names the file it came from).
+heading written only when it differs from the default (facing the goal). A scenario's
+``realism`` block and ``actors`` are written back too. The YAML loads back to an equal Scenario
+(apart from ``source``, which names the file it came from).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import Any
 
 import yaml
 
+from epso.scenario.actors import ACTOR_KINDS, ActorSpec
 from epso.scenario.model import Box, Obstacle, RobotConfig, RobotSpec, Scenario
 
 
@@ -44,6 +46,25 @@ def robot_to_dict(r: RobotSpec) -> dict[str, Any]:
     return out
 
 
+def actor_to_dict(a: ActorSpec) -> dict[str, Any]:
+    """One actor entry as its YAML mapping: behaviour, loop, pause and body only where not the default."""
+    out: dict[str, Any] = {"name": a.name, "kind": a.kind, "path": [list(p) for p in a.path]}
+    if a.behaviour != "waypoints":
+        out["behaviour"] = a.behaviour
+    if not a.loop:
+        out["loop"] = False
+    if a.pause_s:
+        out["pause_s"] = a.pause_s
+    base = None if a.kind == "custom" else ACTOR_KINDS.get(a.kind)
+    if base is None or a.body.speed != base.speed:
+        out["speed"] = a.body.speed
+    if a.body.is_box and base is None:
+        out["size"] = [a.body.length, a.body.width]
+    elif not a.body.is_box and (base is None or a.body.radius != base.radius):
+        out["radius"] = a.body.radius
+    return out
+
+
 def scenario_to_dict(s: Scenario) -> dict[str, Any]:
     """The scenario as the plain dict a YAML file holds (robot and planner blocks only when not default)."""
     out: dict[str, Any] = {"name": s.name}
@@ -58,6 +79,10 @@ def scenario_to_dict(s: Scenario) -> dict[str, Any]:
         out["robot"] = robot
     if s.planner:
         out["planner"] = dict(s.planner)
+    if s.realism:
+        out["realism"] = dict(s.realism)
+    if s.actors:
+        out["actors"] = [actor_to_dict(a) for a in s.actors]
     return out
 
 
@@ -71,7 +96,7 @@ def dump_scenario(s: Scenario, header: str | None = None) -> str:
     data = scenario_to_dict(s)
     lines = [f"# {line}".rstrip() for line in (header or "").splitlines()]
     for key, value in data.items():
-        if key in ("obstacles", "robots"):
+        if key in ("obstacles", "robots", "actors"):
             lines.append(f"{key}:" if value else f"{key}: []")
             lines.extend(f"  - {_flow(item)}" for item in value)
         elif isinstance(value, dict):
