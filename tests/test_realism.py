@@ -298,10 +298,10 @@ def test_trial_figure_draws_the_estimate_and_the_actors(tmp_path) -> None:
     and the result JSON keeps the actors' paths and the estimate through a write/read round trip."""
     from epso.palette import ACTOR_RGB, PERSON_RGB
     from sim.trial.result import load_result, write_result
-    from sim.viz.trial_figure import plot_trial, tracks_from_result
+    from sim.viz.trial_figure import PATCH_COLOR, plot_trial, tracks_from_result
     sc = scenario_from_dict(WALK)
     r = run_trial(sc, "straight", 0, paths=[np.array([[2, 6], [18, 6]], float)], realism="nominal",
-                  localisation="ekf", time_limit=6)
+                  localisation="ekf", time_limit=6, realism_params={"patches": 2})
     back = load_result(write_result(r, tmp_path / "result.json")).to_dict()
     assert [a["name"] for a in back["actors"]] == ["alice", "fork"]
     fork = np.array(back["actors"][1]["trajectory"])
@@ -309,9 +309,12 @@ def test_trial_figure_draws_the_estimate_and_the_actors(tmp_path) -> None:
     track = tracks_from_result(back, sc)[0]
     assert len(track.estimate) > 5 and np.abs(track.estimate - track.driven[: len(track.estimate)]).max() < 1.0
     png = plot_trial(back, sc, tmp_path / "trial.png")
+    patch_rgb = tuple(int(PATCH_COLOR[i:i + 2], 16) for i in (1, 3, 5))
     assert _colour_pixels(png, PERSON_RGB) > 50 and _colour_pixels(png, ACTOR_RGB) > 200
-    plain = back | {"actors": None}
-    assert _colour_pixels(plot_trial(plain, sc, tmp_path / "plain.png"), ACTOR_RGB) == 0
+    assert _colour_pixels(png, patch_rgb) > 500  # the two floor patches
+    plain = back | {"actors": None, "parameters": {}}
+    png = plot_trial(plain, sc, tmp_path / "plain.png")
+    assert _colour_pixels(png, ACTOR_RGB) == 0 and _colour_pixels(png, patch_rgb) == 0
 
 
 def test_scenario_dump_writes_actors_and_realism_back() -> None:

@@ -5,7 +5,8 @@ report reuses it for its path overlays; ``plot_trial(result, scenario, out)`` wr
 ``epso-sim trial --plot`` PNG. Both read the result JSON's per-robot ``trajectory``,
 ``events`` and ``plan`` (docs/design.md, result contract), so a figure needs no re-run.
 A realism trial also shows each robot's estimated pose track (dotted, from ``navigation.estimate``)
-and the actors' paths in their own colours (the result's ``actors``; epso.palette).
+and the actors' paths in their own colours (the result's ``actors``; epso.palette), over its
+low-friction floor patches (light blue, ``parameters.realism.drawn.patches``).
 Markers: avoidance switched on (triangle), contact (magenta cross), stop (square), goal (star).
 """
 
@@ -31,6 +32,8 @@ EVENT_MARKERS = {
 """How each event kind is marked (``avoid_off`` ends an avoidance span and is not marked);
 no fill is a robot colour, and a contact is drawn over the stop that follows it."""
 FIGURE_DPI = 110
+PATCH_COLOR = "#bcdcf0"
+"""Low-friction floor patches: pale blue under everything else."""
 
 
 @dataclass(frozen=True)
@@ -93,8 +96,25 @@ def _points(value: Any) -> np.ndarray:
 def draw_trial(ax: Any, scenario: Scenario, result: Mapping[str, Any], *, legend: bool = False) -> int:
     """Draw a result-JSON dict's robots on ``ax`` (see ``draw_tracks``); returns how many
     paths and trajectories were drawn (0 when the result stores neither)."""
-    return draw_tracks(ax, scenario, tracks_from_result(result, scenario), legend=legend,
-                       actors=result.get("actors") or ())
+    draw_n = draw_tracks(ax, scenario, tracks_from_result(result, scenario), legend=legend,
+                         actors=result.get("actors") or ())
+    draw_patches(ax, floor_patches(result))
+    return draw_n
+
+
+def floor_patches(result: Mapping[str, Any]) -> list[list[float]]:
+    """The result's low-friction patches [x0, y0, x1, y1, friction] (none outside realism trials)."""
+    return list((((result.get("parameters") or {}).get("realism") or {}).get("drawn") or {}).get("patches") or [])
+
+
+def draw_patches(ax: Any, patches: Sequence[Sequence[float]]) -> None:
+    """Each floor patch as a pale rectangle labelled with its friction."""
+    from matplotlib.patches import Rectangle
+
+    for k, (x0, y0, x1, y1, mu) in enumerate(patches):
+        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color=PATCH_COLOR, zorder=0.5,
+                               label="low-friction patch" if k == 0 else None))
+        ax.text(0.5 * (x0 + x1), 0.5 * (y0 + y1), f"μ {mu:.2f}", ha="center", va="center", fontsize=6, zorder=0.6)
 
 
 def draw_actors(ax: Any, actors: Sequence[Mapping[str, Any]]) -> int:
@@ -176,7 +196,9 @@ def plot_trial(result: Mapping[str, Any], scenario: Scenario, out: str | Path) -
     fig = Figure(figsize=(6.0 * max(1.0, w / h) + 2.2, 6.0 * max(1.0, h / w) + 0.8), dpi=FIGURE_DPI,
                  layout="constrained")  # fmt: skip
     ax = fig.add_subplot()
-    draw_tracks(ax, scenario, tracks, actors=result.get("actors") or ())
+    draw_tracks(ax, scenario, tracks, actors=result.get("actors") or (), legend=False)
+    draw_patches(ax, floor_patches(result))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     ax.set_title(status_title(result, tracks), fontsize=9)
     out = Path(out)
     with atomic_output(out) as tmp:
