@@ -38,7 +38,7 @@ from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
 from sim.trial.outcome import robot_outcomes, trial_outcome
-from sim.trial.realism_metrics import realism_navigation
+from sim.trial.realism_metrics import actor_tracks, realism_navigation
 from sim.trial.result import RobotResult, TrialResult
 from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
 from sim.trial.standard_metrics import standard_metrics
@@ -141,7 +141,8 @@ def _setup(  # noqa: PLR0913
     if obs is None and real_cfg is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg":
         skip_rangefinders(scene.model)  # nothing reads the rays: at 500 robots they are 98% of a step
     drawn = {} if real_cfg is None or not real_cfg.settings.variation.active else apply_variation(
-        scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]))
+        scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]),
+        scenario.world)
     ix = scene.index
     cruise = robot_cfg.cruise_speed
     limit = settings.time_limit_s
@@ -166,7 +167,7 @@ def _setup(  # noqa: PLR0913
     }
     field = StaticField(scenario)
     backend = make_backend(settings.dynamics, scene, field, substeps)
-    real = None if real_cfg is None else Reality(real_cfg, scene, backend.data, field, seed, dt)
+    real = None if real_cfg is None else Reality(real_cfg, scene, backend.data, field, seed, dt, drawn)
     if real is not None:
         parameters["realism"] = real.parameters(drawn)
     if obs is not None:
@@ -238,6 +239,7 @@ def _result(  # noqa: PLR0913
         parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
         loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s, setup_time_s=tracks.setup_time_s,
         execution=execution_summary(setup.track, tracks, [r.time_to_goal_s for r in robots]),
+        actors=None if setup.real is None else actor_tracks(setup.real),
     )
 
 

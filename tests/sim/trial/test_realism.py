@@ -237,3 +237,104 @@ def test_generated_warehouse_takes_people_and_forklifts_and_keeps_its_floor() ->
     assert plain.obstacles == busy.obstacles and plain.robots == busy.robots and not plain.actors
     assert [a.kind for a in busy.actors] == ["person"] * 3 + ["forklift"] * 2
     assert "people" not in plain.description and "people=3" in busy.description
+
+
+OPEN = {"name": "open", "world": {"width": 20, "height": 20}, "obstacles": [],
+        "robots": [{"name": "r1", "start": [2, 10], "goal": [10, 18]}]}
+PATCHES = {"patches": 2, "patch_size_lo": 4.0, "patch_size_hi": 6.0}
+
+
+def test_robot_turning_on_a_low_friction_patch_slips() -> None:
+    """Seed 14 draws a patch (μ ≈ 0.14) over the path's corner: wheel odometry departs from the truth there."""
+    sc = scenario_from_dict(OPEN)
+    path = [np.array([[2, 10], [10, 10], [10, 18]], float)]
+    kw = {"paths": path, "realism": "none", "localisation": "odometry", "time_limit": 40}
+    dry = run_trial(sc, "straight", 14, **kw)
+    wet = run_trial(sc, "straight", 14, realism_params=PATCHES, **kw)
+    patches = wet.parameters["realism"]["drawn"]["patches"]
+    assert len(patches) == 2 and all(0.05 <= p[4] <= 0.15 for p in patches)
+    assert any(p[0] < 10 < p[2] and p[1] < 10 < p[3] for p in patches)  # the corner is on a patch
+    assert "patches" not in dry.parameters["realism"].get("drawn", {})
+    e_dry, e_wet = (r.robots[0].navigation["localisation_max_m"] for r in (dry, wet))
+    assert e_dry < 0.25 and e_wet > 2.5 * e_dry  # measured 0.167 m vs 0.604 m
+    assert wet.parameters["realism"]["drawn"]["friction"] == 1.0
+
+
+def test_floor_patches_set_the_friction_under_each_wheel() -> None:
+    """The wheel geoms outrank the floor and take the friction of the patch under them, the floor's elsewhere."""
+    import mujoco
+
+    from sim.realism.variation import FloorPatches, apply_variation, wheel_geoms
+    sc = scenario_from_dict(OPEN)
+    scene = build_scene(sc)
+    v = realism_settings("none", {"patches": 1}).variation
+    drawn = apply_variation(scene.model, scene.index, v, np.random.default_rng(0), sc.world)
+    data = scene.make_data()
+    mujoco.mj_forward(scene.model, data)
+    wheels = wheel_geoms(scene.model, scene.index)
+    assert len(wheels) == 2 and all(scene.model.geom_priority[g] > scene.model.geom_priority[scene.index.floor_geom]
+                                    for g in wheels)
+    fp = FloorPatches(scene.model, scene.index, {"friction": 0.9, "patches": [[0, 0, 20, 10.0, 0.1]]})
+    fp.update(data)  # the robot stands on y = 10, its wheels at y = 10 ± track/2: one on the patch
+    assert fp.on_patch.tolist().count(True) == 1
+    assert sorted(scene.model.geom_friction[wheels, 0].round(6).tolist()) == [0.1, 0.9]
+    assert len(drawn["patches"]) == 1
+
+
+WALK = {"name": "walk", "world": {"width": 20, "height": 12}, "obstacles": [],
+        "robots": [{"name": "r1", "start": [2, 6], "goal": [18, 6]}],
+        "actors": [{"name": "alice", "kind": "person", "path": [[10, 1.5], [10, 3.5]]},
+                   {"name": "fork", "kind": "forklift", "path": [[4, 9.5], [16, 9.5]]}]}
+
+
+def _colour_pixels(png, rgb) -> int:
+    import matplotlib.image as mpimg
+    img = (mpimg.imread(png)[..., :3] * 255).round()
+    return int((np.abs(img - np.array(rgb)).max(axis=2) <= 3).sum())
+
+
+def test_trial_figure_draws_the_estimate_and_the_actors(tmp_path) -> None:
+    """The --plot PNG of a realism trial with actors has pixels in the person's and the forklift's colours,
+    and the result JSON keeps the actors' paths and the estimate through a write/read round trip."""
+    from epso.palette import ACTOR_RGB, PERSON_RGB
+    from sim.trial.result import load_result, write_result
+    from sim.viz.trial_figure import PATCH_COLOR, plot_trial, tracks_from_result
+    sc = scenario_from_dict(WALK)
+    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 6], [18, 6]], float)], realism="nominal",
+                  localisation="ekf", time_limit=6, realism_params={"patches": 2})
+    back = load_result(write_result(r, tmp_path / "result.json")).to_dict()
+    assert [a["name"] for a in back["actors"]] == ["alice", "fork"]
+    fork = np.array(back["actors"][1]["trajectory"])
+    assert len(fork) > 5 and fork[-1, 0] - fork[0, 0] > 3  # it drove along y = 9.5
+    track = tracks_from_result(back, sc)[0]
+    assert len(track.estimate) > 5 and np.abs(track.estimate - track.driven[: len(track.estimate)]).max() < 1.0
+    png = plot_trial(back, sc, tmp_path / "trial.png")
+    patch_rgb = tuple(int(PATCH_COLOR[i:i + 2], 16) for i in (1, 3, 5))
+    assert _colour_pixels(png, PERSON_RGB) > 50 and _colour_pixels(png, ACTOR_RGB) > 200
+    assert _colour_pixels(png, patch_rgb) > 500  # the two floor patches
+    plain = back | {"actors": None, "parameters": {}}
+    png = plot_trial(plain, sc, tmp_path / "plain.png")
+    assert _colour_pixels(png, ACTOR_RGB) == 0 and _colour_pixels(png, patch_rgb) == 0
+
+
+def test_scenario_dump_writes_actors_and_realism_back() -> None:
+    """dump_scenario keeps the realism block and every actor (kinds, behaviours, bodies): equal on reload."""
+    from dataclasses import replace
+
+    from epso.scenario import load_scenario, parse_scenario
+    from epso.scenario.dump import dump_scenario
+    custom = {"name": "cart", "kind": "custom", "path": [[4, 2.5], [16, 2.5]], "speed": 0.8, "size": [1.0, 0.6],
+              "loop": False, "pause_s": 2.0}
+    sc = scenario_from_dict(dict(WALK, realism={"preset": "nominal", "localisation": "ekf", "patches": 3},
+                                 actors=[*WALK["actors"], custom,
+                                         {"name": "bob", "kind": "person", "path": [[6, 8], [14, 8]],
+                                          "behaviour": "social-force", "speed": 0.9, "radius": 0.25}]))
+    text = dump_scenario(sc)
+    back = parse_scenario(text)
+    assert replace(back, source=None) == replace(sc, source=None)
+    assert back.realism == {"preset": "nominal", "localisation": "ekf", "patches": 3}
+    assert [a.body for a in back.actors] == [a.body for a in sc.actors] and back.actors[2].body.length == 1.0
+    assert "actors:\n  - {name: alice, kind: person" in text
+    for name in ("thesis-env1-people", "thesis-env1-crowd"):
+        s = load_scenario(f"models/realism/{name}.yaml")
+        assert replace(parse_scenario(dump_scenario(s)), source=None) == replace(s, source=None)
