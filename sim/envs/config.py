@@ -13,6 +13,8 @@ from typing import Any
 
 from epso.errors import ParameterError
 from epso.params import param, with_overrides
+from sim.estimation import ESTIMATORS
+from sim.realism.presets import PRESETS
 
 OBSERVATIONS = ("dict", "flat")
 ACTIONS = ("wheels", "twist")
@@ -58,11 +60,18 @@ class EnvConfig:
     """The floor seed of ``family`` for the env's own floor (``reset(options=...)`` may pick others)."""
     family_params: dict[str, Any] = field(default_factory=dict)
     """Parameters of the generated family, for the env's floor and the floors ``options`` pick (robots=8, ...)."""
+    realism: str = param("", choices=PRESETS)
+    """A realism preset (sim.realism: none, nominal, double, harsh; '' : the scenario's ``realism:`` block, else none)."""
+    localisation: str = param("", choices=ESTIMATORS)
+    """The pose estimator (sim.estimation: truth, odometry, ekf, amcl; '' : the scenario's block, else truth)."""
     reward: RewardParams = field(default_factory=RewardParams)
 
 
 FREE = ("scenario", "family", "planner", "dynamics", "avoidance", "learner")
 """Names checked by their own registries when the env is built (load_scenario, planners, backends, avoidance)."""
+
+DEFAULTED = ("realism", "localisation")
+"""Choices whose default '' (the scenario's own realism block) is not a registry name."""
 
 
 def make_config(**kwargs: Any) -> EnvConfig:
@@ -72,6 +81,9 @@ def make_config(**kwargs: Any) -> EnvConfig:
     family = kwargs.pop("family_params", None) or {}
     if not isinstance(reward, dict) or not isinstance(family, dict):
         raise ParameterError("env.reward, env.family_params: must be mappings of name to value")
+    for k in DEFAULTED:
+        if kwargs.get(k) == "":
+            del kwargs[k]  # '' is the default: the scenario's realism block
     free = {k: kwargs.pop(k) for k in FREE if k in kwargs}
     for k, v in free.items():
         if not isinstance(v, str):

@@ -6,6 +6,9 @@ tick of the loop (sim.trial.loop) and then replaces the learners' wheel commands
 The robots that do not learn follow their planned paths with the chosen avoidance (a robot whose
 plan does not reach its goal stands at its start, as a trial holds it). Learners track nothing:
 their "path" is the straight line to their goal, which only the monitor's bookkeeping sees.
+With realism (EnvConfig ``realism``/``localisation``) a tick is the loop's: the stages act on the sensed
+state (``seen``: measured rays, estimated pose), the motors limit every robot's wheels, the monitor
+and the rewards judge the truth (``obs``).
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ from epso.scenario import Scenario, load_scenario
 from sim.backends import Observation
 from sim.envs.config import EnvConfig
 from sim.scene import ray_layout, robot_geometry, wheel_speeds
+from sim.realism.config import realism_config
+from sim.trial.loop import actuate, decide, sense
 from sim.trial.run import trial_stages
 
 GOAL_BOUND_M = 1000.0
@@ -61,6 +66,9 @@ class Fleet:
         self._base = self._generate(cfg.family, cfg.floor_seed, {}) if cfg.family else load_scenario(cfg.scenario)
         self.scenario: Scenario = self._base
         self.limits = limits_for(self._base)
+        self.estimates = realism_config(self._base, cfg.realism or None, cfg.localisation or None, None).needed(
+            self._base)
+        """Realism gives the observation a ``pose_estimate`` (the same for every floor of the env)."""
 
     def floor(self, seed: int, options: Mapping[str, Any] | None) -> Scenario:
         """The episode's floor: ``options`` family (+ floor_seed, family_params) or scenario, else the config's."""
@@ -91,14 +99,16 @@ class Fleet:
         paths = self._paths(scenario, plan_seed)
         limit = self.cfg.time_limit_s or None
         _, self.stages = trial_stages(scenario, self.cfg.planner, seed, dynamics=self.cfg.dynamics,
-                                      avoidance=self.cfg.avoidance, time_limit=limit, paths=paths)
+                                      avoidance=self.cfg.avoidance, time_limit=limit, paths=paths,
+                                      realism=self.cfg.realism or None, localisation=self.cfg.localisation or None)
         st = self.stages
         self.backend, self.time_limit = st.backend, float(st.settings.time_limit_s)
         self.goals = np.array([r.goal for r in scenario.robots], dtype=float)
         self.tolerance = float(st.settings.goal_tolerance_m)
         self.obs = st.backend.observe()
-        if limits_for(scenario) != self.limits:
-            raise ParameterError(f"options: floor {scenario.name}'s robot model differs from the env's "
+        self.seen = sense(st.real, self.obs, st.backend)
+        if limits_for(scenario) != self.limits or (st.real is not None) != self.estimates:
+            raise ParameterError(f"options: floor {scenario.name}'s robot model or realism differs from the env's "
                                  f"({self.cfg.scenario}); the spaces would change")
         self.yaw_prev = self.obs.pose[:, 2].copy()
         self.omega = np.zeros(R)
@@ -142,15 +152,12 @@ class Fleet:
         learners stand still); records who reached, who touched, and a physics failure."""
         st, o, b = self.stages, self.obs, self.backend
         track, avoid, monitor = st.track, st.avoid, st.monitor
-        if np.count_nonzero(avoid.state.squeeze):
-            track.reacquire(o.pose, avoid.state.squeeze > 0)
-        cmd = track(o.pose, o.speed, avoid.state.offset)
-        wheels = avoid(o.rays, o.pose, cmd, track.state.arrived)
-        monitor.hold(wheels)
+        cmd, wheels = decide(track, avoid, monitor, self.seen)  # the stages act on what the robots sense
         wheels[self.learners] = learner_wheels
         if stopped is not None:
             wheels[self.learners[stopped]] = 0.0
         monitor.update(b.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed, track.excused())
+        actuate(st.real, wheels, b)  # the motors of a real robot, the learners' too
         refused = b.check_commands(wheels)
         if refused:
             self.failure = refused
@@ -166,6 +173,7 @@ class Fleet:
         o = self.obs = self.backend.observe()
         if self.stages.monitor.unstable(o, self.backend):
             self.failure = self.stages.monitor.failure
+        self.seen = o if self.failure is not None else sense(self.stages.real, o, self.backend)
         yaw = o.pose[:, 2]
         self.omega = np.angle(np.exp(1j * (yaw - self.yaw_prev))) / self.backend.dt
         self.yaw_prev = yaw.copy()

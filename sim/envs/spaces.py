@@ -3,8 +3,10 @@
 Observation (``dict``): ``ranges`` (K,) rangefinder readings from the chassis rim in metres, the
 ray range where nothing is within range; ``goal`` (2,) the goal in the robot frame (x ahead, y
 left), metres; ``velocity`` (2,) forward speed m/s and yaw rate rad/s. ``flat`` concatenates the
-same in that order. Actions: ``wheels`` (left, right) rad/s or ``twist`` (v, ω), each within the
-robot model's limits (docs/gymnasium.md).
+same in that order. With realism (EnvConfig ``realism``/``localisation``) ``ranges`` are the
+measured (noisy) readings and ``pose_estimate`` (3,) is the estimator's world-frame x, y (m) and yaw
+(rad, wrapped to ±π), last in the flat Box; ``goal`` and ``velocity`` stay the truth's. Actions:
+``wheels`` (left, right) rad/s or ``twist`` (v, ω), each within the robot model's limits (docs/gymnasium.md).
 """
 
 from __future__ import annotations
@@ -19,8 +21,8 @@ VELOCITY_MARGIN = 2.0
 """Velocity bounds are this many times the robot's limits (MuJoCo's measured speed can overshoot a little)."""
 
 
-def observation_space(lim: Limits, form: str) -> spaces.Space:
-    """The Dict (or flat Box) space of one robot's observation."""
+def observation_space(lim: Limits, form: str, estimate: bool = False) -> spaces.Space:
+    """The Dict (or flat Box) space of one robot's observation (``estimate``: with ``pose_estimate``)."""
     parts = {
         "ranges": spaces.Box(0.0, lim.ray_range, (lim.n_rays,), np.float32),
         "goal": spaces.Box(-lim.goal_bound, lim.goal_bound, (2,), np.float32),
@@ -28,6 +30,9 @@ def observation_space(lim: Limits, form: str) -> spaces.Space:
                                VELOCITY_MARGIN * np.array([lim.max_speed, lim.max_omega], np.float32), (2,),
                                np.float32),
     }
+    if estimate:
+        bound = np.array([lim.goal_bound, lim.goal_bound, np.pi], np.float32)
+        parts["pose_estimate"] = spaces.Box(-bound, bound, (3,), np.float32)
     if form == "dict":
         return spaces.Dict(parts)
     low = np.concatenate([p.low for p in parts.values()])
@@ -44,7 +49,7 @@ def action_space(lim: Limits, form: str) -> spaces.Box:
 def observe(fleet: Fleet, i: int, form: str) -> dict[str, np.ndarray] | np.ndarray:
     """Robot ``i``'s observation now, clipped into its space."""
     lim, o = fleet.limits, fleet.obs
-    rays = o.rays[i]
+    rays = fleet.seen.rays[i]  # as measured (the exact ones without realism)
     ranges = np.where(rays < 0, lim.ray_range, np.minimum(rays, lim.ray_range)).astype(np.float32)
     x, y, yaw = o.pose[i]
     dx, dy = fleet.goals[i, 0] - x, fleet.goals[i, 1] - y
@@ -52,9 +57,14 @@ def observe(fleet: Fleet, i: int, form: str) -> dict[str, np.ndarray] | np.ndarr
     goal = np.clip([c * dx + s * dy, -s * dx + c * dy], -lim.goal_bound, lim.goal_bound).astype(np.float32)
     vmax = VELOCITY_MARGIN * np.array([lim.max_speed, lim.max_omega])
     velocity = np.clip([o.speed[i], fleet.omega[i]], -vmax, vmax).astype(np.float32)
+    parts = {"ranges": ranges, "goal": goal, "velocity": velocity}
+    if fleet.estimates:
+        ex, ey, eyaw = fleet.seen.pose[i]
+        parts["pose_estimate"] = np.clip([ex, ey, np.angle(np.exp(1j * eyaw))], -lim.goal_bound,
+                                         lim.goal_bound).astype(np.float32)
     if form == "dict":
-        return {"ranges": ranges, "goal": goal, "velocity": velocity}
-    return np.concatenate([ranges, goal, velocity])
+        return parts
+    return np.concatenate(list(parts.values()))
 
 
 def reward(r: RewardParams, before: float, after: float, reached: bool, collided: bool) -> float:
@@ -71,4 +81,4 @@ def step_info(fleet: Fleet, i: int) -> dict[str, float | bool | str | None]:
 
 def spaces_for(fleet: Fleet, cfg: EnvConfig) -> tuple[spaces.Space, spaces.Box]:
     """The observation and action spaces of every learning robot (the same for all)."""
-    return observation_space(fleet.limits, cfg.observation), action_space(fleet.limits, cfg.action)
+    return observation_space(fleet.limits, cfg.observation, fleet.estimates), action_space(fleet.limits, cfg.action)

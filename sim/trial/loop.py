@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from sim.avoidance import AvoidanceMode, AvoidanceState
-from sim.backends import Backend
+from sim.backends import Backend, Observation
 from sim.control.pursuit import Command
 from sim.control.tracker import Tracker
 from sim.scene.diffdrive import wheel_speeds
@@ -52,6 +52,30 @@ class LoopEnd:
     cpu_s: float
 
 
+def sense(real: Any, o: Observation, backend: Backend) -> Observation:
+    """What the stages act on this tick: ``o`` itself for the perfect robot (``real`` None), else what
+    the real robot (sim.realism.runtime.Reality) senses: measured rays, the estimated pose and speed."""
+    return o if real is None else real.sense(o, backend)
+
+
+def decide(track: Tracker, avoid: Avoider, monitor: Monitor, seen: Observation) -> tuple[Command, np.ndarray]:
+    """Stages 2 and 3 on the sensed state: track the path (reacquired after avoidance squeezed the robot
+    back along it), avoid; the monitor holds the wheels of robots it stopped. Returns (command, wheels)."""
+    if np.count_nonzero(avoid.state.squeeze):
+        track.reacquire(seen.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
+    cmd = track(seen.pose, seen.speed, avoid.state.offset)
+    wheels = avoid(seen.rays, seen.pose, cmd, track.state.arrived)
+    monitor.hold(wheels)
+    return cmd, wheels
+
+
+def actuate(real: Any, wheels: np.ndarray, backend: Backend) -> None:
+    """The real robot's motors (latency, acceleration and torque-speed limits) on the wheel commands, in
+    place; nothing for the perfect robot."""
+    if real is not None:
+        real.actuate(wheels, backend, wheels)
+
+
 def run_loop(  # noqa: PLR0913
     backend: Backend, track: Tracker, avoid: Avoider, monitor: Monitor, feed: ObserverFeed | None,
     hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None,
@@ -65,12 +89,8 @@ def run_loop(  # noqa: PLR0913
         o = backend.observe()  # 1. observe: poses, speeds, rays
         if monitor.unstable(o, backend):
             break
-        seen = o if real is None else real.sense(o, backend)  # what the robot believes it sees
-        if np.count_nonzero(avoid.state.squeeze):
-            track.reacquire(seen.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
-        cmd = track(seen.pose, seen.speed, avoid.state.offset)  # 2. track the path
-        wheels = avoid(seen.rays, seen.pose, cmd, track.state.arrived)  # 3. avoid, as wheel speeds
-        monitor.hold(wheels)
+        seen = sense(real, o, backend)  # what the robot believes it sees
+        cmd, wheels = decide(track, avoid, monitor, seen)  # 2. track the path, 3. avoid, as wheel speeds
         if hook is not None:
             hook(backend.sim_time, wheels)
         monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed,
@@ -84,8 +104,7 @@ def run_loop(  # noqa: PLR0913
             next_report += 1.0
         if monitor.finished(backend.sim_time):
             break
-        if real is not None:
-            real.actuate(wheels, backend, wheels)
+        actuate(real, wheels, backend)
         refused = backend.check_commands(wheels)
         if refused:
             monitor.fail(refused)

@@ -245,14 +245,18 @@ def trial_stages(  # noqa: PLR0913
     scenario: Scenario, planner: str, seed: int, *, dynamics: str = "mujoco", avoidance: str = "yield",
     time_limit: float | None = None, plan: Any = None, paths: Sequence[np.ndarray] | None = None,
     control_rate_hz: float = 25.0, stuck_time_s: float = 20.0, timestep_s: float | None = None,
+    realism: str | None = None, localisation: str | None = None, realism_params: dict[str, Any] | None = None,
 ) -> tuple[Tracks, _Setup]:
     """The tracks and the built, wired stages of one trial without running its loop: what
-    sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator)."""
+    sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator). The
+    realism keywords are run_trial's (``setup.real`` is None for the perfect robot)."""
     settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
                               control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=False,
                               timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
+    real_cfg = realism_config(scenario, realism, localisation, realism_params)
     tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
-    return tracks, _setup(scenario, seed, settings, tracks, None, None, None, _execution("auto", None, seed, scenario))
+    return tracks, _setup(scenario, seed, settings, tracks, None, None, None, _execution("auto", None, seed, scenario),
+                          real_cfg)
 
 
 __all__ = ["run_trial", "trial_stages"]
