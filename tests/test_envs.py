@@ -136,3 +136,52 @@ def test_the_docs_example_runs() -> None:
     text = (Path(__file__).resolve().parents[1] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
     code = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)[0]
     exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own example)
+
+
+@pytest.mark.filterwarnings("ignore:.*recommend using a symmetric and normalized space:UserWarning")
+def test_check_env_with_realism_and_ekf() -> None:
+    """The checker passes with the pose estimate in the Dict; the flat Box carries it last."""
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("epso-sim/Warehouse-v0", realism="nominal", localisation="ekf").unwrapped
+    assert set(env.observation_space.spaces) == {"ranges", "goal", "velocity", "pose_estimate"}
+    check_env(env, skip_render_check=True)
+    flat = gym.make("epso-sim/Warehouse-v0", realism="nominal", localisation="ekf", observation="flat")
+    assert flat.observation_space.shape == (15 + 2 + 2 + 3,)
+
+
+def test_realism_estimate_is_near_but_not_the_truth_and_repeats(tmp_path) -> None:
+    """Under nominal realism with the EKF: the estimate is off the true pose by more than 0 and less than
+    0.5 m for 200 steps, the ranges are the measured ones, and one seed gives the same observations twice."""
+    floor = tmp_path / "facing-wall.yaml"
+    floor.write_text(OPEN_FLOOR.replace("heading_deg: 0", "heading_deg: 180"))  # the wall 2 m ahead: rays hit
+    env = gym.make("epso-sim/Warehouse-v0", scenario=str(floor), realism="nominal", localisation="ekf",
+                   observation="flat", dynamics="kinematic")
+    runs, errors, noisy = [], [], 0
+    for _ in range(2):
+        obs, _ = env.reset(seed=4)
+        env.action_space.seed(2)
+        fleet, seen = env.unwrapped.fleet, [obs]
+        for _ in range(200):
+            obs, *_ = env.step(env.action_space.sample())
+            seen.append(obs)
+            if len(runs) == 0:
+                errors.append(float(np.hypot(*(obs[-3:-1] - fleet.obs.pose[0, :2]))))
+                hit = fleet.obs.rays[0] >= 0
+                noisy += int(not np.array_equal(fleet.seen.rays[0][hit], fleet.obs.rays[0][hit]))
+        runs.append(np.array(seen))
+    assert np.array_equal(runs[0], runs[1])
+    assert min(errors) > 0.0 and max(errors) < 0.5
+    assert noisy > 100  # the rangefinder readings are the noisy ones, not the exact rays
+
+
+def test_default_env_has_no_estimate_and_exact_ranges() -> None:
+    """Without realism nothing is sensed: the stages and the observation see the exact state."""
+    env = gym.make("epso-sim/Warehouse-v0", dynamics="kinematic", realism="", localisation="")
+    obs, _ = env.reset(seed=0)
+    fleet = env.unwrapped.fleet
+    assert fleet.stages.real is None and fleet.seen is fleet.obs and "pose_estimate" not in obs
+    with pytest.raises(ParameterError, match="env.realism: "):
+        gym.make("epso-sim/Warehouse-v0", realism="perfect")
+    with pytest.raises(ParameterError, match="env.localisation: "):
+        gym.make("epso-sim/Warehouse-v0", localisation="gps")
