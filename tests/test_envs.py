@@ -134,8 +134,10 @@ def test_the_docs_example_runs() -> None:
     from pathlib import Path
 
     text = (Path(__file__).resolve().parents[1] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
-    code = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)[0]
-    exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own example)
+    blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
+    assert len(blocks) == 2  # the rollout and the realism example
+    for code in blocks:
+        exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own examples)
 
 
 @pytest.mark.filterwarnings("ignore:.*recommend using a symmetric and normalized space:UserWarning")
