@@ -61,7 +61,7 @@ class EnvConfig:
     family_params: dict[str, Any] = field(default_factory=dict)
     """Parameters of the generated family, for the env's floor and the floors ``options`` pick (robots=8, ...)."""
     realism: str = param("", choices=PRESETS)
-    """A realism preset (sim.realism: none, nominal, double, harsh; '' : the scenario's ``realism:`` block, else none)."""
+    """A realism preset (sim.realism: none, nominal, double, harsh; '' : the scenario's block, else none)."""
     localisation: str = param("", choices=ESTIMATORS)
     """The pose estimator (sim.estimation: truth, odometry, ekf, amcl; '' : the scenario's block, else truth)."""
     reward: RewardParams = field(default_factory=RewardParams)

@@ -24,8 +24,8 @@ from epso.errors import ParameterError
 from epso.scenario import Scenario, load_scenario
 from sim.backends import Observation
 from sim.envs.config import EnvConfig
-from sim.scene import ray_layout, robot_geometry, wheel_speeds
 from sim.realism.config import realism_config
+from sim.scene import ray_layout, robot_geometry, wheel_speeds
 from sim.trial.loop import actuate, decide, sense
 from sim.trial.run import trial_stages
 
