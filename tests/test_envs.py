@@ -187,3 +187,13 @@ def test_default_env_has_no_estimate_and_exact_ranges() -> None:
         gym.make("epso-sim/Warehouse-v0", realism="perfect")
     with pytest.raises(ParameterError, match="env.localisation: "):
         gym.make("epso-sim/Warehouse-v0", localisation="gps")
+
+
+def test_parallel_api_with_realism() -> None:
+    """PettingZoo's API test with every agent a real robot (odometry estimate in each observation)."""
+    from pettingzoo.test import parallel_api_test
+
+    env = sim.envs.parallel_env(family="warehouse", family_params={"robots": 3}, dynamics="kinematic",
+                                realism="nominal", localisation="odometry")
+    assert "pose_estimate" in env.observation_space(env.possible_agents[0]).spaces
+    parallel_api_test(env, num_cycles=50)
