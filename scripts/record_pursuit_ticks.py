@@ -1,4 +1,6 @@
-"""Record pure-pursuit ticks from real trials into tests/data/pursuit_ticks.npz (tests/sim/control/test_pursuit_ticks.py).
+"""Record pure-pursuit ticks from real trials into tests/data/pursuit_ticks.npz.
+
+Replayed by tests/sim/control/test_pursuit_ticks.py.
 
     python scripts/record_pursuit_ticks.py [--out tests/data/pursuit_ticks.npz] [--per-case 48]
 

@@ -40,7 +40,8 @@ TOO_LONG: dict[str, str] = {
     "(tests/sim/sweep/test_sweep_processes.py runs the ray executor on a local Ray)",
     "epso-sim results runs/thesis": "reads the thesis sweep's store, which only the skipped sweep writes "
     "(tests/sim/sweep/test_sweep.py exports a small store)",
-    "epso-sim report runs/thesis": "reports on that store (tests/sim/report/test_report.py builds reports from test stores)",
+    "epso-sim report runs/thesis":
+        "reports on that store (tests/sim/report/test_report.py builds reports from test stores)",
 }
 """Command prefixes not run here, each with the reason and where it is covered instead."""
 

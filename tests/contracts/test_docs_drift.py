@@ -1,6 +1,7 @@
 """Docs drift (issue 23 item 19), by class rather than by line: every command has a section in
-docs/commands.md with a synopsis heading and a ```bash example, synopsis headings mark optional flags as optional, version numbers in docs/ match what installs, dry-run examples match
-a real dry run, and every ``epso-sim trial`` example in docs/ writes its result (``--out``)."""
+docs/commands.md with a synopsis heading and a ```bash example, synopsis headings mark optional
+flags as optional, version numbers in docs/ match what installs, dry-run examples match a real dry run,
+and every ``epso-sim trial`` example in docs/ writes its result (``--out``)."""
 
 from __future__ import annotations
 
