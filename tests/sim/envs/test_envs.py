@@ -1,0 +1,199 @@
+"""The Gymnasium and PettingZoo environments (sim.envs): the ecosystems' own checkers, determinism,
+rewards and endings with real MuJoCo and the twin, and long random rollouts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+pytest.importorskip("pettingzoo")
+
+import sim.envs  # noqa: E402  (registers epso-sim/Warehouse-v0)
+from epso.errors import ParameterError  # noqa: E402
+
+OPEN_FLOOR = """
+name: open-floor
+world: {width: 12, height: 12, walls: true}
+obstacles: []
+robots:
+  - {name: robot1, start: [2, 6], goal: [9, 6], heading_deg: 0}
+"""
+
+
+def _go_to_goal(obs: np.ndarray | dict) -> np.ndarray:
+    """A twist policy that turns towards the goal and drives at 1 m/s."""
+    gx, gy = obs["goal"]
+    return np.array([1.0 if abs(np.arctan2(gy, gx)) < 0.5 else 0.0, 2.0 * np.arctan2(gy, gx)])
+
+
+@pytest.mark.filterwarnings("ignore:.*recommend using a symmetric and normalized space:UserWarning")
+def test_check_env_thesis_env1_and_generated_floor() -> None:
+    """gymnasium's checker passes; its advice to normalise the action Box is declined on purpose: actions
+    are wheel speeds (or v, ω) in the robot's own limits, as docs/gymnasium.md says."""
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make("epso-sim/Warehouse-v0").unwrapped, skip_render_check=True)
+    check_env(gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 3},
+                       observation="flat", action="twist", dynamics="kinematic").unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("robots", [3, 8])
+def test_parallel_api(robots: int) -> None:
+    from pettingzoo.test import parallel_api_test
+
+    env = sim.envs.parallel_env(family="warehouse", family_params={"robots": robots}, dynamics="kinematic")
+    assert len(env.possible_agents) == robots
+    parallel_api_test(env, num_cycles=200)
+
+
+def test_same_seed_same_200_steps() -> None:
+    env = gym.make("epso-sim/Warehouse-v0", observation="flat")
+    runs = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=7)
+        env.action_space.seed(3)
+        seen = [obs]
+        for _ in range(200):
+            obs, *_ = env.step(env.action_space.sample())
+            seen.append(obs)
+        runs.append(np.array(seen))
+    assert np.array_equal(runs[0], runs[1])
+    assert np.ptp(runs[0][:, -2]) > 0.1  # the robot did move: the comparison sees a changing state
+
+
+def test_driving_to_the_goal_terminates_with_the_goal_reward(tmp_path) -> None:
+    floor = tmp_path / "open-floor.yaml"
+    floor.write_text(OPEN_FLOOR)
+    env = gym.make("epso-sim/Warehouse-v0", scenario=str(floor), action="twist", reward={"goal": 50.0})
+    obs, info = env.reset(seed=0)
+    assert info["distance_m"] == pytest.approx(7.0)
+    total, steps = 0.0, 0
+    while True:
+        obs, r, term, trunc, info = env.step(_go_to_goal(obs))
+        total, steps = total + r, steps + 1
+        if term or trunc:
+            break
+    assert term and info["reached"] and not info["collision"]
+    # progress sums to the distance covered (7 m less what is left), plus the goal and the time terms
+    assert total == pytest.approx(7.0 - info["distance_m"] + 50.0 - 0.01 * steps, abs=1e-6)
+    assert info["distance_m"] <= 0.5
+
+
+@pytest.mark.parametrize("dynamics", ["mujoco", "kinematic"])
+def test_driving_into_the_wall_is_a_collision(tmp_path, dynamics: str) -> None:
+    floor = tmp_path / "open-floor.yaml"
+    floor.write_text(OPEN_FLOOR.replace("heading_deg: 0", "heading_deg: 180"))
+    env = gym.make("epso-sim/Warehouse-v0", scenario=str(floor), action="twist", dynamics=dynamics)
+    env.reset(seed=0)
+    for _ in range(200):
+        obs, r, term, trunc, info = env.step(np.array([1.0, 0.0]))  # straight back into the wall at x=0
+        if term or trunc:
+            break
+    assert term and info["collision"] and not info["reached"]
+    assert r < -9.0  # the collision term (-10) dominates
+
+
+def test_bad_keywords_are_one_message() -> None:
+    with pytest.raises(ParameterError, match="env.observation: must be one of dict, flat"):
+        gym.make("epso-sim/Warehouse-v0", observation="image")
+    with pytest.raises(ParameterError, match="env.reward.goal: must be a number"):
+        gym.make("epso-sim/Warehouse-v0", reward={"goal": "lots"})
+    with pytest.raises(ParameterError, match="env.speed: unknown environment parameter"):
+        gym.make("epso-sim/Warehouse-v0", speed=2)
+
+
+def test_options_pick_a_new_floor_each_episode() -> None:
+    env = gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 2}, planner="mpso")
+    _, a = env.reset(seed=1, options={"floor_seed": 4})
+    _, b = env.reset(seed=1, options={"floor_seed": 5})
+    _, c = env.reset(seed=1, options={"floor_seed": 4})
+    assert a["scenario"] == c["scenario"] == "warehouse-4" and b["scenario"] == "warehouse-5"
+    assert a["distance_m"] == c["distance_m"] != b["distance_m"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("dynamics", ["mujoco", "kinematic"])
+def test_random_rollout_10000_steps(dynamics: str) -> None:
+    env = gym.make("epso-sim/Warehouse-v0", dynamics=dynamics)
+    env.action_space.seed(0)
+    obs, _ = env.reset(seed=0)
+    episodes = 0
+    for _ in range(10_000):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs) and np.isfinite(r)
+        assert info["failure"] is None
+        if term or trunc:
+            episodes += 1
+            obs, _ = env.reset()
+    assert episodes >= 1
+
+
+def test_the_docs_example_runs() -> None:
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[3] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
+    assert len(blocks) == 2  # the rollout and the realism example
+    for code in blocks:
+        exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own examples)
+
+
+@pytest.mark.filterwarnings("ignore:.*recommend using a symmetric and normalized space:UserWarning")
+def test_check_env_with_realism_and_ekf() -> None:
+    """The checker passes with the pose estimate in the Dict; the flat Box carries it last."""
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("epso-sim/Warehouse-v0", realism="nominal", localisation="ekf").unwrapped
+    assert set(env.observation_space.spaces) == {"ranges", "goal", "velocity", "pose_estimate"}
+    check_env(env, skip_render_check=True)
+    flat = gym.make("epso-sim/Warehouse-v0", realism="nominal", localisation="ekf", observation="flat")
+    assert flat.observation_space.shape == (15 + 2 + 2 + 3,)
+
+
+def test_realism_estimate_is_near_but_not_the_truth_and_repeats(tmp_path) -> None:
+    """Under nominal realism with the EKF: the estimate is off the true pose by more than 0 and less than
+    0.5 m for 200 steps, the ranges are the measured ones, and one seed gives the same observations twice."""
+    floor = tmp_path / "facing-wall.yaml"
+    floor.write_text(OPEN_FLOOR.replace("heading_deg: 0", "heading_deg: 180"))  # the wall 2 m ahead: rays hit
+    env = gym.make("epso-sim/Warehouse-v0", scenario=str(floor), realism="nominal", localisation="ekf",
+                   observation="flat", dynamics="kinematic")
+    runs, errors, noisy = [], [], 0
+    for _ in range(2):
+        obs, _ = env.reset(seed=4)
+        env.action_space.seed(2)
+        fleet, seen = env.unwrapped.fleet, [obs]
+        for _ in range(200):
+            obs, *_ = env.step(env.action_space.sample())
+            seen.append(obs)
+            if len(runs) == 0:
+                errors.append(float(np.hypot(*(obs[-3:-1] - fleet.obs.pose[0, :2]))))
+                hit = fleet.obs.rays[0] >= 0
+                noisy += int(not np.array_equal(fleet.seen.rays[0][hit], fleet.obs.rays[0][hit]))
+        runs.append(np.array(seen))
+    assert np.array_equal(runs[0], runs[1])
+    assert min(errors) > 0.0 and max(errors) < 0.5
+    assert noisy > 100  # the rangefinder readings are the noisy ones, not the exact rays
+
+
+def test_default_env_has_no_estimate_and_exact_ranges() -> None:
+    """Without realism nothing is sensed: the stages and the observation see the exact state."""
+    env = gym.make("epso-sim/Warehouse-v0", dynamics="kinematic", realism="", localisation="")
+    obs, _ = env.reset(seed=0)
+    fleet = env.unwrapped.fleet
+    assert fleet.stages.real is None and fleet.seen is fleet.obs and "pose_estimate" not in obs
+    with pytest.raises(ParameterError, match="env.realism: "):
+        gym.make("epso-sim/Warehouse-v0", realism="perfect")
+    with pytest.raises(ParameterError, match="env.localisation: "):
+        gym.make("epso-sim/Warehouse-v0", localisation="gps")
+
+
+def test_parallel_api_with_realism() -> None:
+    """PettingZoo's API test with every agent a real robot (odometry estimate in each observation)."""
+    from pettingzoo.test import parallel_api_test
+
+    env = sim.envs.parallel_env(family="warehouse", family_params={"robots": 3}, dynamics="kinematic",
+                                realism="nominal", localisation="odometry")
+    assert "pose_estimate" in env.observation_space(env.possible_agents[0]).spaces
+    parallel_api_test(env, num_cycles=50)
