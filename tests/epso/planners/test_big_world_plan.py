@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-BIG = Path(__file__).parent / "data" / "big500.yaml"
+BIG = Path(__file__).resolve().parents[2] / "data" / "big500.yaml"
 
 
 def _plan(*args: str) -> subprocess.CompletedProcess:
