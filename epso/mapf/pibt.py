@@ -16,10 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epso.errors import ParameterError
-from epso.mapf.grid import DEFAULT_CELL_M, grid_of
+from epso.mapf.grid import DEFAULT_CELL_M
 from epso.mapf.plans import STEP_S, GridPlan, first_conflict, grid_plan_to_plan
-from epso.mapf.prioritized import INF, distances, neighbours, unplanned, with_cell
+from epso.mapf.prioritized import INF, distances, neighbours, task_cells, unplanned
 from epso.params import param
 from epso.planners.registry import Planner, PlannerOutput
 from epso.scenario import Scenario
@@ -112,17 +111,9 @@ class PibtPlanner(Planner):
 
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         cfg = self.config
-        grid = grid_of(with_cell(scenario, cfg.grid_cell_m))
+        grid, starts, goals = task_cells(scenario, cfg.grid_cell_m)
         W = grid.width
-        cells = [(grid.cell_of(r.start), grid.cell_of(r.goal)) for r in scenario.robots]
-        for r, (s, g) in zip(scenario.robots, cells, strict=True):
-            for key, c in (("start", s), ("goal", g)):
-                if not grid.free(c):
-                    raise ParameterError(f"{scenario.name}: robots.{r.name}.{key}: cell {c} of the "
-                                         f"{cfg.grid_cell_m:g} m grid is blocked for the robot")
         nbr = neighbours(grid)
-        starts = [s[1] * W + s[0] for s, _ in cells]
-        goals = [g[1] * W + g[0] for _, g in cells]
         dist0 = [distances(nbr, g)[s] for s, g in zip(starts, goals, strict=True)]
         if any(d >= INF for d in dist0):
             return PlannerOutput(unplanned(scenario, grid, starts, W))

@@ -160,16 +160,8 @@ class Prioritized(Planner):
 
     def solve(self, scenario: Scenario, seed: int) -> PlannerOutput:
         cfg = self.config
-        grid = grid_of(with_cell(scenario, cfg.grid_cell_m))
+        grid, starts, goals = task_cells(scenario, cfg.grid_cell_m)
         W = grid.width
-        cells = [(grid.cell_of(r.start), grid.cell_of(r.goal)) for r in scenario.robots]
-        for r, (s, g) in zip(scenario.robots, cells, strict=True):
-            for key, c in (("start", s), ("goal", g)):
-                if not grid.free(c):
-                    raise ParameterError(f"{scenario.name}: robots.{r.name}.{key}: cell {c} of the "
-                                         f"{cfg.grid_cell_m:g} m grid is blocked for the robot")
-        starts = [s[1] * W + s[0] for s, _ in cells]
-        goals = [g[1] * W + g[0] for _, g in cells]
         rng = np.random.default_rng(seed)
         order, cache = initial_order(neighbours(grid), starts, goals), {}
         for attempt in range(cfg.restarts + 1):
@@ -186,6 +178,20 @@ class Prioritized(Planner):
         assert first_conflict(gp) is None, first_conflict(gp)
         plan = grid_plan_to_plan(gp, grid, scenario, self.name, cfg.step_s)
         return PlannerOutput(plan.robots, evaluations=len(starts))
+
+
+def task_cells(scenario: Scenario, cell_m: float) -> tuple[Grid, list[int], list[int]]:
+    """The grid of ``cell_m`` cells and every robot's start and goal as flat cell indices (y * W + x);
+    ParameterError naming the robot when its start or goal cell is blocked. Shared by the MAPF planners."""
+    grid = grid_of(with_cell(scenario, cell_m))
+    W = grid.width
+    cells = [(grid.cell_of(r.start), grid.cell_of(r.goal)) for r in scenario.robots]
+    for r, (s, g) in zip(scenario.robots, cells, strict=True):
+        for key, c in (("start", s), ("goal", g)):
+            if not grid.free(c):
+                raise ParameterError(f"{scenario.name}: robots.{r.name}.{key}: cell {c} of the "
+                                     f"{cell_m:g} m grid is blocked for the robot")
+    return grid, [s[1] * W + s[0] for s, _ in cells], [g[1] * W + g[0] for _, g in cells]
 
 
 def with_cell(scenario: Scenario, cell: float) -> Scenario:
