@@ -20,10 +20,17 @@ robots:
 """
 
 
-def write_sweep(tmp: Path, body: str, name: str = "sweep.yaml") -> Path:
-    """Write the tiny scenario next to a sweep file whose text is ``body`` ({scenario} is its path)."""
+# Eight robots down a 100 m floor: a MuJoCo trial that runs for seconds, for tests that must
+# catch a trial in flight.
+LONG_SCENARIO = "name: long\nworld: {width: 100, height: 20}\nobstacles: []\nrobots:\n" + "".join(
+    f"  - {{name: r{i}, start: [3, {2 + 2.2 * i:.1f}], goal: [97, {2 + 2.2 * i:.1f}]}}\n" for i in range(8))
+
+
+def write_sweep(tmp: Path, body: str, name: str = "sweep.yaml", scenario_text: str = TINY_SCENARIO) -> Path:
+    """Write a scenario (the tiny one unless told) next to a sweep file whose text is ``body``
+    ({scenario} is its path)."""
     scenario = tmp / "tiny.yaml"
-    scenario.write_text(TINY_SCENARIO)
+    scenario.write_text(scenario_text)
     path = tmp / name
     path.write_text(body.replace("{scenario}", str(scenario)))
     return path

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from sweeputil import block, start_cli, write_sweep
+from sweeputil import LONG_SCENARIO, block, start_cli, write_sweep
 
 from sim.cli import main
 from sim.sweep.executor import ExecutorOptions
@@ -126,15 +126,21 @@ def test_sigterm_stops_after_the_trials_in_flight_and_prints_the_resume_command(
 
 
 def test_a_second_signal_stops_at_once(tmp_path):
-    path = write_sweep(tmp_path, block(planners="[mpso-tuned]", seeds=10, dynamics="[mujoco]"))
+    path = write_sweep(tmp_path, block(planners="[mpso-tuned]", seeds=10, dynamics="[mujoco]"),
+                       scenario_text=LONG_SCENARIO)
     out = tmp_path / "out"
     proc = start_cli("sweep", str(path), "--out", str(out), "--workers", "1")
     _wait_rows(out / "results.sqlite", 1, proc)
     stored = len(read_trials(out))  # the next trial has just started: it runs for seconds
     proc.send_signal(signal.SIGINT)
-    time.sleep(0.1)
+    seen = ""
+    while "again to stop at once" not in seen:  # the first signal was taken before the second is sent
+        line = proc.stderr.readline()
+        assert line, f"the sweep ended before taking the first signal: {seen}"
+        seen += line
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=60)
+    stderr = seen + stderr
     assert proc.returncode == 130, stderr
     assert len(read_trials(out)) == stored  # at once: the trial in flight was abandoned, not waited for
     assert "stopped by SIGINT" in stderr and "--resume" in stderr
