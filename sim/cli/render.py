@@ -33,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--video", metavar="TRIAL.mp4", help="run the trial (needs --planner) and write an MP4 video")
     p.add_argument("--camera", default="top", metavar="top|perspective|follow:ROBOT",
                    help="top: orthographic, whole world; perspective: from above the south wall; "
-                   "follow:ROBOT: tracks that robot from behind and above (default top)")
+                   "follow:ROBOT: tracks that robot from behind and above, along its heading (default top)")
     p.add_argument("--width", type=image_side, default=None,
                    help=IMAGE_SIDE_HELP + " (default 1280 for a PNG, 960 for a video)")
     p.add_argument("--height", type=image_side, default=None,

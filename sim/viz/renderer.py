@@ -5,8 +5,9 @@ a video renders frame after frame without setting up GL again; ``render_image`` 
 (H, W, 3) uint8 image and ``render_snapshot`` writes it as PNG (Pillow). Cameras: ``top``
 (orthographic, straight down, the whole world in frame, world +y up in the image;
 ``sim.scene.cameras.top_view_pixels`` maps world points to its pixels), ``perspective`` and ``follow:<robot>``
-(tracks one robot from behind and above). Paths, goals and top-view robot discs are scene
-geoms (``sim.viz.marks``); top views also get robot labels and a scale bar drawn on
+(tracks one robot from behind, along its heading). Paths, goals and robot marks are scene
+geoms (``sim.viz.marks``); in 3D views shelves between the camera and a robot turn
+see-through (``sim.viz.occluders``); top views also get robot labels and a scale bar drawn on
 (``sim.viz.annotate``).
 
 Headless: MuJoCo picks its GL backend when first imported; ``sim/__init__`` sets
@@ -31,12 +32,18 @@ from sim.scene.build import Scene, build_scene
 from sim.scene.cameras import top_camera_fovy
 from sim.viz.annotate import annotate_top_view
 from sim.viz.marks import check_paths, draw_marks, extra_geoms
+from sim.viz.occluders import fade_occluders, obstacle_boxes
 
 CAMERAS = ("top", "perspective", "follow:<robot>")
 DEFAULT_WIDTH = 1280
 MAX_SIDE = 4096
-FOLLOW_DISTANCE_M = 7.0
-FOLLOW_ELEVATION_DEG = -35.0
+FOLLOW_DISTANCE_M = 6.0
+FOLLOW_ELEVATION_DEG = -40.0
+"""The follow camera sits this far behind the robot (along its heading), looking down this much."""
+
+
+ROBOT_SIGHT_HEIGHT_M = 0.5
+"""Twice the height (m) of the point of a robot a 3D camera must see (the chassis top is ~0.25 m)."""
 
 
 def fitted_height(scenario: Scenario, camera: str, width: int) -> int:
@@ -99,16 +106,24 @@ class SceneRenderer:
         self._opt = mujoco.MjvOption()
         self._rect = mujoco.MjrRect(0, 0, width, height)
         self._pixels = np.empty((height, width, 3), dtype=np.uint8)
+        self._boxes = obstacle_boxes(scene.scenario) if self.kind != "top" else np.zeros((0, 6))
+        self._box_geoms = np.concatenate([scene.index.wall_geoms, scene.index.shelf_geoms]).astype(int)
         self._closed = False
 
     def render(self, data: mujoco.MjData) -> np.ndarray:
         """One image of ``data``'s current state (forward-computed), as a fresh (H, W, 3) array."""
         scene, scn = self.scene, self._scn
         self._gl.make_current()
-        mujoco.mjv_updateScene(scene.model, data, self._opt, None, self.cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
         poses = scene.index.poses(data)
+        if self.kind == "follow":  # from behind: the camera looks along the robot's heading
+            self.cam.azimuth = float(np.degrees(poses[self.follow, 2]))
+        mujoco.mjv_updateScene(scene.model, data, self._opt, None, self.cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
         px = top_camera_fovy(scene.scenario, self.width / self.height) / self.height if self.kind == "top" else 0.0
-        draw_marks(scn, scene.scenario, poses, self.paths, self.goals, self.kind == "top", px)
+        if self.kind != "top":  # shelves and walls between the camera and a robot turn see-through
+            shown = poses[[self.follow]] if self.kind == "follow" else poses
+            targets = np.column_stack([shown[:, :2], np.full(len(shown), 0.5 * ROBOT_SIGHT_HEIGHT_M)])
+            fade_occluders(scn, self._box_geoms, self._boxes, targets)
+        draw_marks(scn, scene.scenario, poses, self.paths, self.goals, self.kind, px)
         mujoco.mjr_render(self._rect, scn, self._ctx)
         mujoco.mjr_readPixels(self._pixels, None, self._rect, self._ctx)
         image = np.flipud(self._pixels).copy()
