@@ -188,7 +188,7 @@ def build_scene(
         frame = spec.worldbody.add_frame(pos=[r.start[0], r.start[1], 0.0], quat=yaw_quat(r.heading))
         spec.attach(child, frame=frame, prefix=f"{r.name}/")
     add_actors(spec, scenario.actors)
-    model = spec.compile()
+    model = _compile(spec)
     model.cam_fovy[_id(model, mujoco.mjtObj.mjOBJ_CAMERA, "top")] = top_camera_fovy(
         scenario, OFFSCREEN_SIZE[0] / OFFSCREEN_SIZE[1]
     )  # the full extent, also where the compiler's limit clipped it
@@ -196,6 +196,23 @@ def build_scene(
     if gyro or lidar_rays:
         index = replace(index, **sensor_rows(model, index.robot_names, gyro, lidar_rays))
     return Scene(scenario=scenario, spec=spec, model=model, index=index)
+
+
+ARENA_BYTES_PER_BODY_PAIR = 3
+"""MuJoCo's broad phase takes about 2 x nbody^2 bytes of the arena (2000 round shelves: 8 MB of a
+14 MB arena, the rest in use: ``mj_stackAlloc: out of memory``); 3 leaves room."""
+
+
+def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
+    """Compile; where the default arena is too small for the broad phase of a world with
+    thousands of shelf bodies, size it from the body count and compile again (big worlds only,
+    so every other model is compiled exactly as before)."""
+    model = spec.compile()
+    broad = ARENA_BYTES_PER_BODY_PAIR * model.nbody**2
+    if broad > model.narena // 4:  # a quarter of the arena: the thesis maps use 0.01 %
+        spec.memory = int(model.narena + broad)
+        model = spec.compile()
+    return model
 
 
 def _base_spec(scenario: Scenario, timestep: float) -> mujoco.MjSpec:
