@@ -198,9 +198,9 @@ def build_scene(
     return Scene(scenario=scenario, spec=spec, model=model, index=index)
 
 
-ARENA_BYTES_PER_BODY_PAIR = 3
+ARENA_BYTES_PER_BODY_PAIR = 5
 """MuJoCo's broad phase takes about 2 x nbody^2 bytes of the arena (2000 round shelves: 8 MB of a
-14 MB arena, the rest in use: ``mj_stackAlloc: out of memory``); 3 leaves room."""
+14 MB arena; at the 10,000-obstacle cap it takes 2 x 202 MB in two steps); 5 leaves room."""
 
 
 def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:
