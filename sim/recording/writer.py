@@ -21,13 +21,24 @@ from sim.recording.names import APPLICATION_ID, check_recording_path, partial_pa
 FULL_DISK_BYTES = 256 * 1024
 """Free space below which a just-written recording is taken as cut short: rerun writes from a
 background thread and drops write errors, so a full disk is seen here, not as an exception."""
+FLUSH_TIMEOUT_S = 120.0
+FULL_DISK_FLUSH_TIMEOUT_S = 2.0
+"""rerun's flush waits for ever once its file-writer thread has died of a full disk (a sweep with
+``record: all`` hung there); with the disk (nearly) full the flush gets this long, then fails."""
+
+
+def _free_bytes(path: Path) -> int:
+    """Free bytes on the filesystem holding ``path`` (its folder when it does not exist yet)."""
+    st = os.statvfs(path if path.exists() else path.parent)
+    return st.f_bavail * st.f_frsize
 
 
 def _finalise(rec: rr.RecordingStream, partial: Path, final: Path) -> None:
     """Write the footer, check the bytes reached the disk, and move the finished file into place;
     on a full disk the partial file is deleted and OSError(ENOSPC) raised (``final`` untouched)."""
+    timeout = FULL_DISK_FLUSH_TIMEOUT_S if _free_bytes(partial) < FULL_DISK_BYTES else FLUSH_TIMEOUT_S
     try:
-        rec.flush()  # RuntimeError when rerun's file-writer thread died (a full disk, say)
+        rec.flush(timeout_sec=timeout)  # RuntimeError when rerun's file-writer thread died (a full disk, say)
     finally:
         rec.disconnect()
     if not partial.exists():
@@ -48,8 +59,8 @@ def _finalise_checked(rec: rr.RecordingStream, partial: Path, final: Path) -> No
     """``_finalise``; a failed flush leaves no partial file, and on a full disk is OSError(ENOSPC)."""
     try:
         _finalise(rec, partial, final)
-    except RuntimeError:
-        full = partial.exists() and os.statvfs(partial).f_bavail * os.statvfs(partial).f_frsize < FULL_DISK_BYTES
+    except (RuntimeError, TimeoutError):
+        full = _free_bytes(partial) < FULL_DISK_BYTES
         partial.unlink(missing_ok=True)
         if full:
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(final)) from None
