@@ -192,6 +192,7 @@ class TrialRecorder(TrialObserver):
         """Flush, store the final status as a property and event, and finalise the file."""
         if self._closed:
             return
+        self._check_room()
         info = result_dict(result)
         if getattr(result, "message", None) and "message" not in info:
             info["message"] = result.message
@@ -277,11 +278,20 @@ class TrialRecorder(TrialObserver):
         self._flush_steps()
         self._flush_rays()
 
+    def _check_room(self) -> None:
+        """Stop (ENOSPC, partial file dropped, recorder closed) before a block would fill the disk."""
+        try:
+            self._writer.check_room()
+        except OSError:
+            self._closed = True
+            raise
+
     def _flush_steps(self) -> None:
         """Send the buffered steps as columns and start a fresh buffer."""
         buf = self._steps
-        if buf is None or buf.n == 0 or self._writer is None:
+        if buf is None or buf.n == 0 or self._writer is None or self._closed:
             return
+        self._check_room()
         if not self._robots:
             self._robots = [f"robot{i + 1}" for i in range(buf.n_robots)]
         for metric in buf.metrics:
@@ -296,8 +306,9 @@ class TrialRecorder(TrialObserver):
 
     def _flush_rays(self) -> None:
         buf = self._rays
-        if buf is None or buf.n == 0 or self._writer is None:
+        if buf is None or buf.n == 0 or self._writer is None or self._closed:
             return
+        self._check_room()
         send_rays(self._writer.stream, buf, self._robots)
         self.ray_ticks_recorded += buf.n
         self._rays = None

@@ -33,6 +33,11 @@ def _free_bytes(path: Path) -> int:
     return st.f_bavail * st.f_frsize
 
 
+RESERVE_BYTES = 1024 * 1024
+"""Free space a recording's next block must leave: below it the writer stops at once with ENOSPC,
+before rerun's own file-writer thread dies of a full disk (after which rerun's calls can hang)."""
+
+
 def _finalise(rec: rr.RecordingStream, partial: Path, final: Path) -> None:
     """Write the footer, check the bytes reached the disk, and move the finished file into place;
     on a full disk the partial file is deleted and OSError(ENOSPC) raised (``final`` untouched)."""
@@ -91,6 +96,12 @@ class RrdWriter:
         """Flush, write the footer and rename ``PATH.partial`` to ``PATH``; returns ``PATH``."""
         self._finalizer()
         return self.path
+
+    def check_room(self) -> None:
+        """OSError(ENOSPC), with the partial file dropped, when less than RESERVE_BYTES are free."""
+        if not self.closed and _free_bytes(self.partial_path) < RESERVE_BYTES:
+            self.abort()
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(self.path))
 
     def abort(self) -> None:
         """Stop writing and delete the partial file (the recording is not wanted)."""

@@ -125,13 +125,17 @@ def run_sweep(  # noqa: PLR0913
     counts = {"stored": 0, "failures": 0, "errors": 0, "cpu_s": 0.0}
     stopped_by: str | None = None
     bar = _bar(len(trials), len(trials) - len(todo), progress)
+    failed = False
     with _Stop(lambda msg: _say(bar, log, msg)) as stop:
         try:
             if ex is not None:
                 stopped_by = _drive(ex, groups, stop, lambda o, t: _store(conn, t, o, sweep_name, commit, counts, bar))
+        except BaseException:  # a worker's full disk, say: the other workers are not waited for
+            failed = True
+            raise
         finally:
             if ex is not None:
-                ex.close(now=stop.now or stopped_by == "worker")
+                ex.close(now=stop.now or stopped_by == "worker" or failed)
             bar.close()
             conn.close()
     return SweepSummary(len(trials), len(trials) - len(todo), counts["stored"], counts["failures"],

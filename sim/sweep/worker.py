@@ -8,6 +8,7 @@ imports the whole trial stack, so a worker that preloads it starts each trial wa
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import socket
@@ -63,6 +64,10 @@ def run_one(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None = No
     started, cpu = time.time(), time.process_time()
     try:
         result = _drive(t, scenario, plan, record_dir)
+    except OSError as exc:
+        if exc.errno == errno.ENOSPC:  # not the trial's fault: the sweep stops (exit 1), no "error" row
+            raise
+        return _error(t, exc, started)
     except Exception as exc:  # noqa: BLE001
         return _error(t, exc, started)
     return WorkerResult(t.key, str(result["status"]), json.dumps(result), None, started, time.time(),

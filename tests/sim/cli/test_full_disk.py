@@ -80,3 +80,27 @@ def test_render_video(disk: Path) -> None:
                "--time-limit", "20", timeout=600)
     says_disk_full(proc)
     assert left(disk) == []
+
+
+def test_sweep_recording_all_stops_with_one_line_and_keeps_what_finished(disk: Path, tmp_path: Path) -> None:
+    """6 recorded trials (~420 KB each) on the 2 MB disk: rerun's writer used to die of ENOSPC and the
+    worker hang in its flush for good, or the cut-short trials were stored as ``error`` rows."""
+    import sqlite3
+
+    sweep = write_sweep(tmp_path, block(seeds=6).replace("    params:", "    record: all\n    params:"))
+    proc = cli("sweep", sweep, "--out", disk / "out", "--workers", "1", timeout=240)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 1 and len(lines) == 1, proc.stderr[-2000:]
+    assert lines[0].startswith("error: no space left on device"), lines
+    names = left(disk)
+    assert not [n for n in names if n.endswith(".partial")], names  # nothing half-written
+    recordings = sorted((disk / "out" / "recordings").glob("*.rrd"))
+    conn = sqlite3.connect(f"file:{disk / 'out' / 'results.sqlite'}?mode=ro", uri=True)
+    try:
+        assert conn.execute("PRAGMA integrity_check").fetchone() == ("ok",)
+        rows = conn.execute("SELECT key, status FROM trials").fetchall()
+    finally:
+        conn.close()
+    assert 1 <= len(rows) < 6 and {s for _, s in rows} == {"success"}  # no error rows for the cut-short trials
+    assert sorted(r.name for r in recordings) == sorted(f"{k[:16]}.rrd" for k, _ in rows)  # one whole file per row
+    assert all(r.stat().st_size > 100_000 for r in recordings)
