@@ -60,7 +60,7 @@ def in_trial(robots: int) -> int:
     the loop leaves them, unlike the back-to-back calls above); the second of two trials."""
     import dataclasses
 
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     times: dict[str, list[float]] = {"observe": [], "advance": []}
     for name in times:
@@ -79,7 +79,7 @@ def in_trial(robots: int) -> int:
     for _ in range(2):
         for v in times.values():
             v.clear()
-        run_trial(s, "straight", 0, paths=paths, time_limit=20.0)
+        run_trial(s, "straight", 0, settings=run_settings(time_limit_s=20.0), plan=paths)
     print(f"crossing-16 first {robots}, in a trial: observe {statistics.median(times['observe']) * 1e6:.1f} us, "
           f"advance {statistics.median(times['advance']) * 1e6:.1f} us (median CPU per call)")
     return 0

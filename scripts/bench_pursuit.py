@@ -59,13 +59,13 @@ def load_old(rev: str) -> types.ModuleType:
 def record(n_ticks: int) -> tuple[list[np.ndarray], list[dict[str, Any]]]:
     """crossing-16's raw paths and ``n_ticks`` evenly spaced recorded calls."""
     from epso.scenario import load_scenario
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     r = rec.Recorder()
     r.install()
     s = load_scenario("crossing-16")
     paths = [np.array([x.start, x.goal], float) for x in s.robots]
-    run_trial(s, "straight", 0, paths=paths, dynamics="kinematic", time_limit=90.0)
+    run_trial(s, "straight", 0, settings=run_settings(dynamics="kinematic", time_limit_s=90.0), plan=paths)
     keep = np.linspace(0, len(r.calls) - 1, min(n_ticks, len(r.calls))).astype(int)
     return paths, [r.calls[i] for i in keep]
 

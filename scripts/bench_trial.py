@@ -23,6 +23,7 @@ from epso.planners import plan as make_plan
 from epso.scenario import load_scenario
 from sim.bench import trial_medians, trial_repeat
 from sim.scene import build_scene
+from sim.trial import run_settings
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,13 +39,13 @@ def main(argv: list[str] | None = None) -> int:
 
     scenario = load_scenario(args.scenario)
     plan = make_plan(scenario, args.planner, args.seed)
-    extra = {} if args.rate is None else {"control_rate_hz": args.rate}
+    settings = run_settings(dynamics=args.dynamics, control_rate_hz=args.rate)
     print(f"{args.scenario} / {args.planner} / seed {args.seed}, dynamics {args.dynamics}, control rate "
           f"{args.rate or 'default'} Hz")
     scene = build_scene(scenario)
     rows = []
     for i in range(args.repeats):
-        r = trial_repeat(scenario, plan, scene, args.raw_steps, dynamics=args.dynamics, **extra)
+        r = trial_repeat(scenario, plan, scene, args.raw_steps, settings)
         rows.append(r)
         loop = r.loop_steps_per_cpu_s
         print(

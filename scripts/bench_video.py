@@ -18,7 +18,7 @@ from pathlib import Path
 
 def main() -> None:
     """Time the trial plain, then with video; print the figures."""
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
     from sim.viz.video import VideoRecorder
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -34,10 +34,10 @@ def main() -> None:
     a = p.parse_args()
     out = Path(a.out) if a.out else Path(tempfile.mkdtemp()) / "trial.mp4"
     t0 = time.perf_counter()
-    plain = run_trial(a.scenario, a.planner, a.seed, time_limit=a.time_limit)
+    plain = run_trial(a.scenario, a.planner, a.seed, settings=run_settings(time_limit_s=a.time_limit))
     t1 = time.perf_counter()
     video = VideoRecorder(out, camera=a.camera, fps=a.fps, width=a.width)
-    run_trial(a.scenario, a.planner, a.seed, time_limit=a.time_limit, observer=video)
+    run_trial(a.scenario, a.planner, a.seed, settings=run_settings(time_limit_s=a.time_limit), observer=video)
     t2 = time.perf_counter()
     ticks = round(plain.sim_time_s * 25) + 1
     wall_plain, wall_video = t1 - t0, t2 - t1

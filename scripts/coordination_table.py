@@ -45,10 +45,11 @@ class Run:
 
 def run_one(case: str, mode: str, seed: int, planner: str, dynamics: str) -> Run:
     """Plan and drive one case in one mode; figures from the TrialResult."""
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     avoidance, coordination = MODES[mode]
-    r = run_trial(case, planner, seed, dynamics=dynamics, avoidance=avoidance, coordination=coordination)
+    r = run_trial(case, planner, seed,
+                  settings=run_settings(dynamics=dynamics, avoidance=avoidance, coordination=coordination))
     times = [x.time_to_goal_s for x in r.robots]
     done = all(t is not None for t in times)
     return Run(

@@ -26,7 +26,7 @@ import sim.trial.loop as loop
 from epso.scenario import load_scenario
 from sim.backends.mujoco import MujocoBackend
 from sim.control.tracker import PursuitTracker
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 from sim.trial.monitor import Monitor
 
 STAGES = [(MujocoBackend, "observe"), (MujocoBackend, "advance"), (MujocoBackend, "check_commands"),
@@ -54,8 +54,8 @@ def trial(scenario: str, robots: int, planner: str, limit: float) -> Any:
     if scenario == "crossing-16":
         s = dataclasses.replace(s, robots=s.robots[:robots])
         paths = [np.array([r.start, r.goal], float) for r in s.robots]
-        return run_trial(s, "straight", 0, paths=paths, time_limit=limit)
-    return run_trial(s, planner, 0, time_limit=limit)
+        return run_trial(s, "straight", 0, settings=run_settings(time_limit_s=limit), plan=paths)
+    return run_trial(s, planner, 0, settings=run_settings(time_limit_s=limit))
 
 
 def main(argv: list[str] | None = None) -> int:

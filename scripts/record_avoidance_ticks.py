@@ -46,13 +46,13 @@ def _trials(mode: str) -> list[tuple[str, dict[str, Any]]]:
         return out
     for label, d, ps in (("head-on-swap", SWAP, SWAP_PATHS), ("x-crossing", CROSS, CROSS_PATHS)):
         out.append((label, {"scenario": scenario_from_dict(d), "planner": "straight", "seed": 0,
-                            "paths": [np.asarray(q, float) for q in ps]}))
+                            "plan": [np.asarray(q, float) for q in ps]}))
     out.append(("corridor-narrow", {"scenario": scenario_from_dict(CORRIDOR), "planner": "epso-safe", "seed": 0}))
     out.append(("corridor-deadlock", {"scenario": load_scenario("corridor-deadlock"), "planner": "epso-safe",
                                       "seed": 0, "stuck_time_s": 10.0}))
     full = load_scenario("crossing-16")
-    out.append(("crossing-16", {"scenario": full, "planner": "straight", "seed": 0, "time_limit": 40.0,
-                                "paths": [np.array([r.start, r.goal], float) for r in full.robots]}))
+    out.append(("crossing-16", {"scenario": full, "planner": "straight", "seed": 0, "time_limit_s": 40.0,
+                                "plan": [np.array([r.start, r.goal], float) for r in full.robots]}))
     return out
 
 
@@ -60,7 +60,7 @@ def _record(mode: str, kwargs: dict[str, Any]) -> tuple[dict[str, Any], list[dic
     """Run one trial with the mode's step wrapped: its static inputs and every tick's inputs/outputs."""
     from sim.avoidance.thesis import ThesisAvoidance
     from sim.avoidance.yielding import YieldAvoidance
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     cls = YieldAvoidance if mode == "yield" else ThesisAvoidance
     ticks: list[dict[str, Any]] = []
@@ -91,7 +91,9 @@ def _record(mode: str, kwargs: dict[str, Any]) -> tuple[dict[str, Any], list[dic
 
     cls.step, cls.attach = step, attach
     try:
-        run_trial(avoidance=mode, **kwargs)
+        call = dict(kwargs)
+        where = (call.pop("scenario"), call.pop("planner"), call.pop("seed"))
+        run_trial(*where, plan=call.pop("plan", None), settings=run_settings(avoidance=mode, **call))
     finally:
         cls.step, cls.attach = original, original_attach
     return static, ticks

@@ -73,15 +73,15 @@ class Recorder:
 
 
 def cases() -> list[tuple[str, Any, str, dict[str, Any]]]:
-    """(name, scenario, planner, run_trial kwargs) of each recorded trial."""
+    """(name, scenario, planner, run_settings keys plus explicit ``plan`` paths) of each recorded trial."""
     out: list[tuple[str, Any, str, dict[str, Any]]] = []
     for m in gr.MAPS:
         for p in gr.PLANNERS:
             out.append((f"{m}-{p}", m, p, {"avoidance": "yield"}))
     swap = [np.array(p, float) for p in gr.SWAP_PATHS]
     cross = [np.array(p, float) for p in gr.CROSS_PATHS]
-    out.append(("head-on-swap-yield", gr.SWAP, "straight", {"paths": swap, "avoidance": "yield"}))
-    out.append(("x-crossing", gr.CROSS, "straight", {"paths": cross}))
+    out.append(("head-on-swap-yield", gr.SWAP, "straight", {"plan": swap, "avoidance": "yield"}))
+    out.append(("x-crossing", gr.CROSS, "straight", {"plan": cross}))
     timed = {"avoidance": "none", "coordination": "priority"}
     out.append(("corridor-bay-priority", "corridor-bay", "epso-safe", timed))
     return out
@@ -105,7 +105,7 @@ def pick(calls: list[dict[str, Any]], k: int) -> list[int]:
 def run(per_case: int) -> dict[str, np.ndarray]:
     """Run every case under the recorder; the sampled ticks as flat arrays."""
     from epso.scenario import load_scenario, scenario_from_dict
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     rec = Recorder()
     rec.install()
@@ -118,7 +118,8 @@ def run(per_case: int) -> dict[str, np.ndarray]:
     for ci, (name, scen, planner, kw) in enumerate(cases()):
         rec.calls, rec.raw = [], {}
         s = load_scenario(scen) if isinstance(scen, str) else scenario_from_dict(scen)
-        r = run_trial(s, planner, 0, **kw)
+        call = dict(kw)
+        r = run_trial(s, planner, 0, plan=call.pop("plan", None), settings=run_settings(**call))
         chosen = pick(rec.calls, per_case)
         index: dict[int, int] = {}
         for i in chosen:

@@ -19,7 +19,7 @@ from collections import Counter, defaultdict
 
 from epso.planners import plan as make_plan
 from epso.scenario import load_scenario
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -36,8 +36,9 @@ def main(argv: list[str] | None = None) -> int:
         for planner in args.planners.split(","):
             for seed in (int(x) for x in args.seeds.split(",")):
                 p = make_plan(s, planner, seed)
-                phys = run_trial(s, planner, seed, plan=p, avoidance=args.avoidance)
-                twin = run_trial(s, planner, seed, plan=p, avoidance=args.avoidance, dynamics="kinematic")
+                phys = run_trial(s, planner, seed, settings=run_settings(avoidance=args.avoidance), plan=p)
+                twin = run_trial(s, planner, seed,
+                                 settings=run_settings(avoidance=args.avoidance, dynamics="kinematic"), plan=p)
                 gaps_l, gaps_t = [], []
                 for a, b in zip(phys.robots, twin.robots, strict=True):
                     if a.reached and b.reached:

@@ -38,7 +38,7 @@ def case_names() -> list[str]:
 
 
 def _case_call(name: str) -> tuple[Any, str, dict[str, Any]]:
-    """(scenario, planner label, run_trial kwargs without the plan) of a case."""
+    """(scenario, planner label, run_settings keys plus explicit ``plan`` paths) of a case."""
     from golden_results import SWAP, SWAP_PATHS, WALL, WALL_PATHS
 
     from epso.scenario import load_scenario
@@ -47,30 +47,30 @@ def _case_call(name: str) -> tuple[Any, str, dict[str, Any]]:
         m, p = name.split("/")
         return m, p, {}
     if name == "wall-drive-none":
-        return WALL, "into-wall", {"paths": [np.array(p, float) for p in WALL_PATHS], "avoidance": "none",
+        return WALL, "into-wall", {"plan": [np.array(p, float) for p in WALL_PATHS], "avoidance": "none",
                                    "stuck_time_s": 3}
     if name == "head-on-none":
-        return SWAP, "straight", {"paths": [np.array(p, float) for p in SWAP_PATHS], "avoidance": "none",
+        return SWAP, "straight", {"plan": [np.array(p, float) for p in SWAP_PATHS], "avoidance": "none",
                                   "stuck_time_s": 3}
     if name == "corridor-bay":
         return "corridor-bay", "epso-safe", {}
     s = load_scenario("crossing-16")
-    return s, "straight", {"paths": [np.array([r.start, r.goal], float) for r in s.robots], "time_limit": 90.0}
+    return s, "straight", {"plan": [np.array([r.start, r.goal], float) for r in s.robots], "time_limit_s": 90.0}
 
 
 def run_case(name: str, steps: tuple[float, ...]) -> dict[str, Any]:
     """Plan ``name`` once and drive it at every step; the per-step summaries."""
     from epso.planners import plan as make_plan
     from epso.scenario import load_scenario, scenario_from_dict
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     scenario, planner, kwargs = _case_call(name)
     scenario = scenario_from_dict(scenario) if isinstance(scenario, dict) else load_scenario(scenario)
-    if "paths" not in kwargs:
-        kwargs["plan"] = make_plan(scenario, planner, 0)
+    given = kwargs.pop("plan", None)
+    plan = make_plan(scenario, planner, 0) if given is None else given
     out = {}
     for h in steps:
-        r = run_trial(scenario, planner, 0, timestep_s=h / 1000.0, **kwargs)
+        r = run_trial(scenario, planner, 0, settings=run_settings(timestep_s=h / 1000.0, **kwargs), plan=plan)
         out[h] = {
             "status": r.status,
             "robot_status": [x.status for x in r.robots],

@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 
 from epso.planners import plan
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 
 
 def main(envs: list[str]) -> int:
@@ -19,7 +19,8 @@ def main(envs: list[str]) -> int:
     for env in envs or ["thesis-env1", "thesis-env2", "thesis-env3"]:
         for planner in ("mpso", "epso"):
             p = plan(env, planner, 0)
-            twin, physics = (run_trial(env, planner, 0, dynamics=d, plan=p) for d in ("kinematic", "mujoco"))
+            twin, physics = (run_trial(env, planner, 0, settings=run_settings(dynamics=d),
+                                       plan=p) for d in ("kinematic", "mujoco"))
             ratios = [k.energy_j / m.energy_j for k, m in zip(twin.robots, physics.robots, strict=True)]
             print(f"{env} {planner}: twin {[round(r.energy_j) for r in twin.robots]} J, "
                   f"MuJoCo {[round(r.energy_j) for r in physics.robots]} J, ratio "

@@ -28,12 +28,13 @@ FLOOR = ("warehouse", 0)
 def _baseline(n: int, dynamics: str, time_limit: float) -> tuple[list[np.ndarray], float]:
     """The loop's wheel commands per tick and its CPU seconds on the floor's straight paths."""
     from epso.generate import generate
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     s = generate(FLOOR[0], FLOOR[1], robots=n)
     wheels: list[np.ndarray] = []
-    r = run_trial(s, "straight", 0, paths=[np.array([x.start, x.goal], float) for x in s.robots],
-                  dynamics=dynamics, time_limit=time_limit, control_hook=lambda _t, w: wheels.append(w.copy()))
+    r = run_trial(s, "straight", 0, settings=run_settings(dynamics=dynamics, time_limit_s=time_limit),
+                  plan=[np.array([x.start, x.goal], float) for x in s.robots], control_hook=lambda _t,
+                  w: wheels.append(w.copy()))
     return wheels, r.loop_cpu_s
 
 

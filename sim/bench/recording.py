@@ -45,12 +45,11 @@ class _HookTimer(TrialObserver):
 
 def _timed_trial(scenario: Any, plan_: Any, dynamics: str, observer: Any, time_limit: float | None) -> dict:
     """Wall, process CPU (all threads) and main-thread CPU seconds of one trial."""
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     c0, m0, t0 = os.times(), time.thread_time(), time.perf_counter()
-    result = run_trial(
-        scenario, plan_.planner, plan_.seed, plan=plan_, dynamics=dynamics, observer=observer, time_limit=time_limit
-    )
+    result = run_trial(scenario, plan_.planner, plan_.seed,
+                       settings=run_settings(dynamics=dynamics, time_limit_s=time_limit), plan=plan_, observer=observer)
     wall, m1, c1 = time.perf_counter() - t0, time.thread_time(), os.times()
     cpu = (c1.user - c0.user) + (c1.system - c0.system)
     return {"wall": wall, "cpu": cpu, "main_cpu": m1 - m0, "result": result}

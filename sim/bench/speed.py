@@ -35,13 +35,12 @@ STARTUP_CMD = ("-m", "sim.cli", "validate", "thesis-env1")
 
 def straight_trial(s: Any, dynamics: str, time_limit: float, timestep: float | None) -> tuple[Any, list[np.ndarray]]:
     """One trial of ``s`` on straight start-goal paths, and the wheel commands of every tick."""
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     paths = [np.array([r.start, r.goal], float) for r in s.robots]
     wheels: list[np.ndarray] = []
-    step = {} if timestep is None else {"timestep_s": timestep}
-    r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit,
-                  control_hook=lambda _t, w: wheels.append(w.copy()), **step)
+    settings = run_settings(dynamics=dynamics, time_limit_s=time_limit, timestep_s=timestep)
+    r = run_trial(s, "straight", 0, settings=settings, plan=paths, control_hook=lambda _t, w: wheels.append(w.copy()))
     return r, wheels
 
 

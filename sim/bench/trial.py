@@ -10,12 +10,15 @@ from __future__ import annotations
 import statistics
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from epso.planners import plan
 from epso.scenario.model import load_scenario
 from sim.bench.common import SCENARIO, Tick, tick_once
 from sim.bench.physics import replay, step_rate
+
+if TYPE_CHECKING:
+    from sim.trial.settings import RunSettings
 
 
 @dataclass(frozen=True)
@@ -42,16 +45,17 @@ class TrialRepeat:
 
 
 def trial_repeat(
-    scenario: Any, plan_: Any, scene: Any, raw_steps: int, dynamics: str = "mujoco", **trial_args: Any
+    scenario: Any, plan_: Any, scene: Any, raw_steps: int, settings: RunSettings | None = None
 ) -> TrialRepeat:
-    """Run ``plan_`` once with sim.trial.run_trial, timing raw mj_step on ``scene`` (the same model) around it."""
+    """Run ``plan_`` once with sim.trial.run_trial (``settings``: a RunSettings, None: the defaults),
+    timing raw mj_step on ``scene`` (the same model) around it."""
     from sim.trial import run_trial
 
     raw_s = step_rate(scene, raw_steps, 1)
     wheels: list[Any] = []
     t0 = time.perf_counter()
-    result = run_trial(scenario, plan_.planner, plan_.seed, plan=plan_, dynamics=dynamics,
-                       control_hook=lambda _t, w: wheels.append(w.copy()), **trial_args)
+    result = run_trial(scenario, plan_.planner, plan_.seed, settings=settings, plan=plan_,
+                       control_hook=lambda _t, w: wheels.append(w.copy()))
     wall = time.perf_counter() - t0 + plan_.planning_time_s
     hz = float(result.parameters["trial"]["control_rate_hz"])
     substeps = max(1, int(round(1.0 / (hz * scene.model.opt.timestep))))
@@ -89,13 +93,14 @@ def bench_trial(
 ) -> dict[str, Any]:
     """Medians of ``repeats`` trials of one plan against raw mj_step on the same compiled model."""
     from sim.scene.build import build_scene
+    from sim.trial.settings import run_settings
 
     s = load_scenario(scenario)
     p = plan(s, planner, seed)
     scene = build_scene(s)
     rows = []
     for _ in range(repeats):
-        rows.append(trial_repeat(s, p, scene, raw_steps, time_limit=time_limit))
+        rows.append(trial_repeat(s, p, scene, raw_steps, run_settings(time_limit_s=time_limit)))
         tick_once(tick)
     out = trial_medians(rows)
     out.update(scenario=s.name, planner=planner, seed=seed, raw_steps=raw_steps, time_limit_s=time_limit)

@@ -103,14 +103,15 @@ def _video(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
     from pathlib import Path
 
     from sim.cli.progress import sim_time_bar
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
     from sim.viz.video import DEFAULT_VIDEO_WIDTH, VideoRecorder
 
     video = VideoRecorder(args.video, camera=args.camera, fps=args.fps, width=args.width or DEFAULT_VIDEO_WIDTH,
                           height=args.height, speed=args.speed)  # fmt: skip
     with sim_time_bar(f"{args.planner} seed {seed} (video)", lines=True) as progress:
-        result = run_trial(s, args.planner, seed, dynamics=args.dynamics, time_limit=args.time_limit,
-                           observer=video, progress=progress)  # fmt: skip
+        result = run_trial(s, args.planner, seed,
+                           settings=run_settings(dynamics=args.dynamics, time_limit_s=args.time_limit), observer=video,
+                           progress=progress)  # fmt: skip
     if video.frames == 0:
         raise InputError(f"--video: the trial rendered no frame ({result.status}: {result.message})")
     size = Path(args.video).stat().st_size

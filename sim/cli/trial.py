@@ -148,7 +148,7 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, m
                realism_params=None):
     """Run one planner's trial (with its recorders and progress bar); write its figure and result.json."""
     from sim.cli.progress import sim_time_bar
-    from sim.trial import run_trial, write_result
+    from sim.trial import run_settings, run_trial, write_result
 
     observer = None
     if records:
@@ -163,12 +163,12 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, m
     from sim.trial.jit_clock import JitClock
 
     with sim_time_bar(f"{name} seed {args.seed}") as progress, JitClock() as jit:
-        result = run_trial(s, name, args.seed, dynamics=args.dynamics, time_limit=args.time_limit,
-                           timestep_s=args.timestep, avoidance=args.avoidance, observer=observer,
-                           progress=progress, coordination=args.coordination, priority=args.priority,
-                           drive_anyway=args.drive_anyway, plan=args.plan, execution=args.execution,
-                           delays=args.delays_value, realism=args.realism, localisation=args.localisation,
-                           realism_params=realism_params, **overrides)
+        settings = run_settings(
+            dynamics=args.dynamics, time_limit_s=args.time_limit, timestep_s=args.timestep, avoidance=args.avoidance,
+            coordination=args.coordination, priority=args.priority, drive_anyway=args.drive_anyway,
+            execution=args.execution, delays=args.delays_value, realism=args.realism, localisation=args.localisation,
+            realism_params=realism_params, planner=overrides)
+        result = run_trial(s, name, args.seed, settings=settings, observer=observer, progress=progress, plan=args.plan)
     if jit.seconds > 0.5:
         print(f"note: {jit.seconds:.1f} s of numba kernel compile/load, left out of wall_time_s", file=sys.stderr)
     if plots:

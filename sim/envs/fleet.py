@@ -28,6 +28,7 @@ from sim.realism.config import realism_config
 from sim.scene import ray_layout, robot_geometry, wheel_speeds
 from sim.trial.loop import actuate, decide, sense
 from sim.trial.run import trial_stages
+from sim.trial.settings import run_settings
 
 GOAL_BOUND_M = 1000.0
 """Bound of the robot-frame goal in the observation space (one space for every floor size)."""
@@ -98,9 +99,9 @@ class Fleet:
         plan_seed = int((options or {}).get("plan_seed", seed))
         paths = self._paths(scenario, plan_seed)
         limit = self.cfg.time_limit_s or None
-        _, self.stages = trial_stages(scenario, self.cfg.planner, seed, dynamics=self.cfg.dynamics,
-                                      avoidance=self.cfg.avoidance, time_limit=limit, paths=paths,
-                                      realism=self.cfg.realism or None, localisation=self.cfg.localisation or None)
+        settings = run_settings(dynamics=self.cfg.dynamics, avoidance=self.cfg.avoidance, time_limit_s=limit,
+                                realism=self.cfg.realism or None, localisation=self.cfg.localisation or None)
+        _, self.stages = trial_stages(scenario, self.cfg.planner, seed, settings=settings, plan=paths)
         st = self.stages
         self.backend, self.time_limit = st.backend, float(st.settings.time_limit_s)
         self.goals = np.array([r.goal for r in scenario.robots], dtype=float)

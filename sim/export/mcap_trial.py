@@ -67,7 +67,7 @@ def export_trial_mcap(source: str | Path, output: str | Path, scenario: str | No
     from sim.avoidance import AvoidanceParams
     from sim.control import PursuitParams
     from sim.export.mcap_recorder import McapRecorder
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     file, data = read_result_dir(source)
     s = load_scenario(scenario or data["scenario"])
@@ -75,15 +75,15 @@ def export_trial_mcap(source: str | Path, output: str | Path, scenario: str | No
     prm = data["parameters"]
     trial = prm.get("trial", {})
     rec = McapRecorder(output, plans=plans)
-    result = run_trial(
-        s, str(data["planner"]), int(data["seed"]), paths=paths, observer=rec,
+    settings = run_settings(
         dynamics=trial.get("dynamics", data.get("dynamics", "mujoco")), avoidance=trial.get("avoidance", "yield"),
-        time_limit=trial.get("time_limit_s"), control_rate_hz=float(trial.get("control_rate_hz", 25.0)),
+        time_limit_s=trial.get("time_limit_s"), control_rate_hz=float(trial.get("control_rate_hz", 25.0)),
         stuck_time_s=float(trial.get("stuck_time_s", 20.0)), timestep_s=trial.get("timestep_s"),
         drive_anyway=bool(trial.get("drive_anyway", False)),
         pursuit=PursuitParams(**prm["controller"]) if "controller" in prm else None,
         avoidance_params=AvoidanceParams(**prm["avoidance"]) if "avoidance" in prm else None,
     )
+    result = run_trial(s, str(data["planner"]), int(data["seed"]), settings=settings, plan=paths, observer=rec)
     stored = np.array([r["final_position"] for r in data["robots"]], float)
     diff = float(np.abs(stored - np.array([r.final_position for r in result.robots])).max())
     same = "matches" if diff <= AGREE_M and result.status == data.get("status") else "DIFFERS from"

@@ -52,7 +52,7 @@ def check_realism_param(name: str, value: Any) -> None:
 
 
 def realism_kwargs(params: Mapping[str, Any]) -> dict[str, Any]:
-    """run_trial's realism keywords from a sweep trial's ``realism.K`` parameters (none: {})."""
+    """run_settings' realism keys from a sweep trial's ``realism.K`` parameters (none: {})."""
     real = {k.partition(".")[2]: v for k, v in params.items() if k.startswith("realism.")}
     if not real:
         return {}

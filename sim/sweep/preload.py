@@ -25,12 +25,12 @@ def warm_up() -> None:
     """Plan and drive one short trial per dynamics (results thrown away)."""
     from epso.planners import plan
     from epso.scenario.model import parse_scenario
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     scenario = parse_scenario(WARM_FLOOR, source="<warm-up>")
     p = plan(scenario, "mpso", 0, swarm_size=5)
     for dynamics in ("kinematic", "mujoco"):
-        run_trial(scenario, "mpso", 0, dynamics=dynamics, plan=p, time_limit=1.0)
+        run_trial(scenario, "mpso", 0, settings=run_settings(dynamics=dynamics, time_limit_s=1.0), plan=p)
 
 
 def _die_with_driver() -> None:

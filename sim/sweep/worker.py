@@ -25,6 +25,7 @@ from epso.scenario.model import Scenario, load_scenario, parse_scenario
 from epso.versions import dependency_versions
 from sim.sweep.expand import Trial
 from sim.sweep.schema import PLAN_ONLY
+from sim.trial.settings import TRIAL_KEYS, run_settings
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,7 @@ def generated_floor(family: str, floor_seed: int, params_json: str) -> Scenario:
 
 
 def split_params(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``{"planner.K": v, "trial.K": v}`` -> (planner kwargs, run_trial kwargs)."""
+    """``{"planner.K": v, "trial.K": v}`` -> (planner kwargs, trial.K values keyed as in TRIAL_KEYS)."""
     planner = {k.partition(".")[2]: v for k, v in params.items() if k.startswith("planner.")}
     trial = {k.partition(".")[2]: v for k, v in params.items() if k.startswith("trial.")}
     return planner, trial
@@ -115,9 +116,10 @@ def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> d
     observer = _recorder(path) if path else None
     from sim.realism.config import realism_kwargs
 
-    result = trial_module.run_trial(scenario, s["planner"], int(s["seed"]), dynamics=s["dynamics"],
-                                    avoidance=s["avoidance"], observer=observer, plan=plan, **trial_params,
-                                    **realism_kwargs(s["params"]))
+    settings = run_settings(dynamics=s["dynamics"], avoidance=s["avoidance"], **realism_kwargs(s["params"]),
+                            **{TRIAL_KEYS[k]: v for k, v in trial_params.items()})
+    result = trial_module.run_trial(scenario, s["planner"], int(s["seed"]), settings=settings, observer=observer,
+                                    plan=plan)
     if path is not None and t.record == "failures" and result.status == "success":
         path.unlink(missing_ok=True)
     return result.to_dict()

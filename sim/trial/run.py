@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from epso.metrics import path_length
+from epso.planners.result import Plan
 from epso.scenario.model import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
@@ -37,10 +38,11 @@ from sim.trial.jit_clock import JitClock
 from sim.trial.loop import Avoider, ControlHook, LoopEnd, Progress, run_loop
 from sim.trial.metrics import decimate, robot_metrics
 from sim.trial.monitor import Monitor
+from sim.trial.observer import TrialObserver
 from sim.trial.outcome import robot_outcomes, trial_outcome
 from sim.trial.realism_metrics import actor_tracks, realism_navigation
 from sim.trial.result import RobotResult, TrialResult
-from sim.trial.settings import MAX_TIME_LIMIT_S, TrialSettings, check_settings
+from sim.trial.settings import MAX_TIME_LIMIT_S, RunSettings, TrialSettings, check_settings
 from sim.trial.standard_metrics import standard_metrics
 from sim.trial.tracks import Tracks, plan_tracks
 
@@ -50,49 +52,38 @@ def run_trial(
     planner: str,
     seed: int,
     *,
-    dynamics: str = "mujoco",
-    time_limit: float | None = None,
-    avoidance: str = "yield",
-    observer: Any = None,
-    plan: Any = None,
-    paths: Sequence[np.ndarray] | None = None,
-    control_rate_hz: float = 25.0, stuck_time_s: float = 20.0, timestep_s: float | None = None,
-    pursuit: PursuitParams | None = None, avoidance_params: AvoidanceParams | None = None,
-    control_hook: ControlHook | None = None, progress: Progress | None = None,
-    coordination: str = "none", priority: str = "scenario", drive_anyway: bool = False,
-    execution: str = "auto", delays: Delays | None = None,
-    realism: str | None = None, localisation: str | None = None, realism_params: dict[str, Any] | None = None,
-    **params: Any,
+    settings: RunSettings | None = None,
+    observer: TrialObserver | None = None,
+    plan: Plan | Sequence[np.ndarray] | None = None,
+    control_hook: ControlHook | None = None,
+    progress: Progress | None = None,
 ) -> TrialResult:
-    """Plan ``scenario`` with ``planner`` and ``seed`` (``params`` are planner overrides) and
-    run it; or run a given ``plan`` (an epso.planners.Plan) or explicit ``paths`` (one (N, 2)
-    array per robot, scenario order; ``planner`` is then only a label).
+    """Plan ``scenario`` with ``planner`` and ``seed`` and run it with ``settings``
+    (sim.trial.settings.RunSettings, e.g. ``run_settings(dynamics="kinematic", time_limit_s=30)``).
 
-    ``timestep_s`` is the MuJoCo step (None: the documented default, TrialSettings.timestep_s).
-    ``observer`` (sim.trial.observer.TrialObserver) hears about the run; ``control_hook`` may edit
-    the wheel commands each tick (tests inject NaN with it); ``progress(sim_time, limit)``
-    is called about once per simulated second. ``coordination="priority"`` times the plan in
-    space-time first (epso.coordination, planning order ``priority``: scenario or
-    longest-first) and tracks it with its timing (sim.trial.coordination). A timed plan runs with the
-    ``execution`` executor (sim.execution: auto, adg, clock) and injected ``delays``. A robot whose plan
-    does not reach its goal is not driven (status ``plan_failed``) unless ``drive_anyway``.
-    ``realism`` (preset), ``realism_params`` and ``localisation`` make a real robot (sim.realism; None:
-    the scenario's ``realism:`` block, else today's perfect robot).
+    ``plan`` is a given epso.planners.Plan, or explicit paths (one (N, 2) array per robot,
+    scenario order; ``planner`` is then only a label); None plans with ``settings.planner``
+    overrides. ``observer`` (sim.trial.observer.TrialObserver) hears about the run;
+    ``control_hook`` may edit the wheel commands each tick (tests inject NaN with it);
+    ``progress(sim_time, limit)`` is called about once per simulated second. What the settings
+    choose: coordination (``priority`` times the plan in space-time first, sim.trial.coordination),
+    the executor of a timed plan and its delays (sim.execution), the realism of the robot
+    (sim.realism), and whether a robot whose plan does not reach its goal is driven
+    (``trial.drive_anyway``; otherwise status ``plan_failed``).
     """
     scenario = load_scenario(scenario)
-    settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
-                              control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=drive_anyway,
-                              timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
-    check_coordination(coordination, priority)
-    ctx = _execution(execution, delays, seed, scenario)
-    real_cfg = realism_config(scenario, realism, localisation, realism_params)
+    run = settings or RunSettings()
+    trial = check_settings(**asdict(run.trial))
+    check_coordination(run.coordination, run.priority)
+    ctx = _execution(run.execution, run.delays, seed, scenario)
+    real_cfg = realism_config(scenario, run.realism, run.localisation, run.realism_params)
     result: TrialResult | None = None
     try:
         with JitClock() as jit:  # numba compile/load time is the install's, not the trial's: left out
             t_wall = time.perf_counter()
-            tracks = coordinate_tracks(scenario, plan_tracks(scenario, planner, seed, plan, paths, params),
-                                       coordination, priority)
-            setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer, ctx, real_cfg)
+            tracks = coordinate_tracks(scenario, _tracks(scenario, planner, seed, plan, run.planner),
+                                       run.coordination, run.priority)
+            setup = _setup(scenario, seed, trial, tracks, run.pursuit, run.avoidance_params, observer, ctx, real_cfg)
             end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
                            progress, float(setup.settings.time_limit_s), setup.real)
             wall = time.perf_counter() - t_wall - jit.seconds
@@ -104,6 +95,14 @@ def run_trial(
     finally:
         if observer is not None:
             observer.on_finish(result)
+
+
+def _tracks(scenario: Scenario, planner: str, seed: int, plan: Plan | Sequence[np.ndarray] | None,
+            overrides: Mapping[str, Any]) -> Tracks:
+    """The tracks of a given Plan, of explicit paths, or of a plan made now with ``overrides``."""
+    if plan is None or isinstance(plan, Plan):
+        return plan_tracks(scenario, planner, seed, plan, None, overrides)
+    return plan_tracks(scenario, planner, seed, None, plan, overrides)
 
 
 def _execution(execution: str, delays: Delays | None, seed: int, scenario: Scenario) -> ExecutionContext:
@@ -243,22 +242,20 @@ def _result(  # noqa: PLR0913
     )
 
 
-def trial_stages(  # noqa: PLR0913
-    scenario: Scenario, planner: str, seed: int, *, dynamics: str = "mujoco", avoidance: str = "yield",
-    time_limit: float | None = None, plan: Any = None, paths: Sequence[np.ndarray] | None = None,
-    control_rate_hz: float = 25.0, stuck_time_s: float = 20.0, timestep_s: float | None = None,
-    realism: str | None = None, localisation: str | None = None, realism_params: dict[str, Any] | None = None,
+def trial_stages(
+    scenario: Scenario, planner: str, seed: int, *, settings: RunSettings | None = None,
+    plan: Plan | Sequence[np.ndarray] | None = None,
 ) -> tuple[Tracks, _Setup]:
     """The tracks and the built, wired stages of one trial without running its loop: what
     sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator). The
-    realism keywords are run_trial's (``setup.real`` is None for the perfect robot)."""
-    settings = check_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=time_limit,
-                              control_rate_hz=control_rate_hz, stuck_time_s=stuck_time_s, drive_anyway=False,
-                              timestep_s=TrialSettings.timestep_s if timestep_s is None else timestep_s)
-    real_cfg = realism_config(scenario, realism, localisation, realism_params)
-    tracks = plan_tracks(scenario, planner, seed, plan, paths, {})
-    return tracks, _setup(scenario, seed, settings, tracks, None, None, None, _execution("auto", None, seed, scenario),
-                          real_cfg)
+    arguments are run_trial's (``setup.real`` is None for the perfect robot); coordination and the
+    timed executors are not used here."""
+    run = settings or RunSettings()
+    trial = check_settings(**asdict(run.trial))
+    real_cfg = realism_config(scenario, run.realism, run.localisation, run.realism_params)
+    tracks = _tracks(scenario, planner, seed, plan, run.planner)
+    return tracks, _setup(scenario, seed, trial, tracks, run.pursuit, run.avoidance_params, None,
+                          _execution("auto", None, seed, scenario), real_cfg)
 
 
 __all__ = ["run_trial", "trial_stages"]

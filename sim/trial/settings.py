@@ -7,13 +7,16 @@ are validated by ``epso.params.with_overrides`` with one wording.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from epso.errors import ParameterError
 from epso.params import param, with_overrides
-from sim.avoidance import MODES
+from sim.avoidance import MODES, AvoidanceParams
 from sim.backends import BACKENDS
+from sim.control.pursuit import PursuitParams
+from sim.execution.context import Delays
 from sim.scene.build import DEFAULT_TIMESTEP, MAX_TIMESTEP, MIN_TIMESTEP
 
 MAX_TIME_LIMIT_S = 36_000.0
@@ -41,7 +44,7 @@ class TrialSettings:
 
 
 TRIAL_KEYS = {"time_limit": "time_limit_s", "control_rate_hz": "control_rate_hz", "stuck_time_s": "stuck_time_s"}
-"""``trial.K`` keys a sweep may set (run_trial's keyword names) -> the TrialSettings field each sets."""
+"""``trial.K`` keys a sweep may set -> the TrialSettings field each sets."""
 
 
 def check_settings(**values: Any) -> TrialSettings:
@@ -57,3 +60,54 @@ def check_trial_param(key: str, value: Any, where: str) -> None:
         with_overrides(TrialSettings(), {TRIAL_KEYS[key]: value})
     except ParameterError as exc:
         raise ParameterError(f"{where}: {str(exc).partition(': ')[2]}") from None
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Everything ``run_trial`` is run with besides scenario, planner, seed, plan and observer.
+
+    ``trial`` is the loop's TrialSettings (stored as the result's ``parameters.trial``); the rest
+    choose the stages: planner overrides, controller and avoidance parameters, space-time
+    coordination, the executor of a timed plan and its delays, and the realism of the robot.
+    Build one with ``run_settings(**flat)``; dm_control's ``Environment(physics, task, ...)``
+    and playground's ``load(name, config)`` take their configuration the same way.
+    """
+
+    trial: TrialSettings = field(default_factory=TrialSettings)
+    planner: Mapping[str, Any] = field(default_factory=dict)
+    """Planner overrides (``epso.planners.plan(..., **planner)``; the planner validates them)."""
+    pursuit: PursuitParams | None = None
+    """None: the robot's cruise and top speed with PursuitParams' defaults."""
+    avoidance_params: AvoidanceParams | None = None
+    """None: AvoidanceParams' defaults (the mode is ``trial.avoidance``)."""
+    coordination: str = "none"
+    """``priority`` times the plan in space-time first (sim.trial.coordination)."""
+    priority: str = "scenario"
+    """Planning order of the coordination (epso.coordination.PRIORITIES)."""
+    execution: str = "auto"
+    """Executor of a timed plan (sim.execution: auto, adg, clock)."""
+    delays: Delays | None = None
+    """Injected delays of a timed plan (sim.execution.Delays)."""
+    realism: str | None = None
+    """Realism preset (sim.realism; None: the scenario's ``realism:`` block, else the perfect robot)."""
+    localisation: str | None = None
+    """Localisation estimator (None: the scenario's, else ground truth)."""
+    realism_params: Mapping[str, Any] | None = None
+    """Realism overrides (the ``realism.K`` of ``--param``)."""
+
+
+_TRIAL_FIELDS = tuple(f.name for f in fields(TrialSettings))
+_RUN_FIELDS = tuple(f.name for f in fields(RunSettings) if f.name != "trial")
+
+
+def run_settings(**values: Any) -> RunSettings:
+    """RunSettings from flat keys: TrialSettings fields checked by their one validator, the other
+    RunSettings fields as given (None: the default); ParameterError naming an unknown key."""
+    given = {k: v for k, v in values.items() if v is not None}  # None: the default (all of them are)
+    trial = {k: v for k, v in given.items() if k in _TRIAL_FIELDS}
+    rest = {k: v for k, v in given.items() if k not in _TRIAL_FIELDS}
+    for key, value in values.items():
+        if key not in _TRIAL_FIELDS and key not in _RUN_FIELDS:
+            known = ", ".join((*_TRIAL_FIELDS, *_RUN_FIELDS))
+            raise ParameterError(f"{key}: unknown parameter (got {value!r}; known: {known})")
+    return RunSettings(trial=check_settings(**trial), **rest)

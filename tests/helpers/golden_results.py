@@ -88,7 +88,8 @@ WALL_PATHS = ([[5, 5], [9.8, 5]],)
 
 @dataclass(frozen=True)
 class Case:
-    """One golden: a file name and the run_trial call that produces it."""
+    """One golden: a file name and the run_trial call that produces it (``kwargs``: run_settings
+    keys, and ``paths``: explicit paths given as the plan)."""
 
     name: str
     scenario: Any
@@ -141,7 +142,7 @@ def _hidden_cases() -> list[Case]:
     cases = [
         Case("case-easy-epso-safe", EASY, "epso-safe", 0),
         Case("case-easy-mpso-s3", EASY, "mpso", 3),
-        Case("case-easy-timeout", EASY, "epso-safe", 0, (("time_limit", 3.0),)),
+        Case("case-easy-timeout", EASY, "epso-safe", 0, (("time_limit_s", 3.0),)),
         Case("case-head-on-swap-yield", SWAP, "straight", 0, (paths(SWAP_PATHS), ("avoidance", "yield"))),
         Case("case-head-on-swap-none", SWAP, "straight", 0,
              (paths(SWAP_PATHS), ("avoidance", "none"), ("stuck_time_s", 3))),
@@ -177,23 +178,23 @@ def _plan(scenario: str, planner: str, seed: int) -> Any:
 def run_case(case: Case) -> str:
     """The case's golden text: compact result JSON without the timings, with a trailing newline."""
     from epso.scenario import load_scenario, scenario_from_dict
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     kwargs = dict(case.kwargs)
-    if "paths" in kwargs:
-        kwargs["paths"] = [np.asarray(p, dtype=float) for p in kwargs["paths"]]
+    paths = kwargs.pop("paths", None)
+    plan = None if paths is None else [np.asarray(p, dtype=float) for p in paths]
     if isinstance(case.scenario, str):
         scenario = load_scenario(case.scenario)
-        kwargs["plan"] = _plan(case.scenario, case.planner, case.seed)
+        plan = _plan(case.scenario, case.planner, case.seed)
     else:
         scenario = scenario_from_dict(case.scenario)
-    if case.hook is not None:
-        kwargs["control_hook"] = HOOKS[case.hook]
+    hook = None if case.hook is None else HOOKS[case.hook]
     cwd = os.getcwd()
     with tempfile.TemporaryDirectory() as tmp:
         os.chdir(tmp)  # MuJoCo writes MUJOCO_LOG.TXT into the working directory on a warning
         try:
-            result = run_trial(scenario, case.planner, case.seed, **kwargs)
+            result = run_trial(scenario, case.planner, case.seed, settings=run_settings(**kwargs), plan=plan,
+                               control_hook=hook)
         finally:
             os.chdir(cwd)
     d = result.to_dict()

@@ -38,10 +38,10 @@ def run_result(scenario: str, planner: str, seed: int, dynamics: str = "kinemati
                **params: Any) -> dict[str, Any]:
     """A real trial's result JSON dict (optionally with per-robot plan and trajectory)."""
     from epso.planners import plan as make_plan
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     p = make_plan(scenario, planner, seed, **params)
-    res = run_trial(scenario, planner, seed, dynamics=dynamics, plan=p)
+    res = run_trial(scenario, planner, seed, settings=run_settings(dynamics=dynamics), plan=p)
     d = res.to_dict()
     for i, r in enumerate(d["robots"]):  # the trial's own fields when it stores them (result contract)
         if with_plan:

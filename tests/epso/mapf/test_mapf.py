@@ -144,10 +144,10 @@ def _crossing(tmp_path: Path) -> tuple:
 @pytest.mark.parametrize("delays", [None, "0.3,2"])
 def test_adg_execution_collision_free(tmp_path: Path, delays: str | None) -> None:
     from sim.execution import parse_delays
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
-    r = run_trial(_crossing(tmp_path), "mapf-prioritized", 0, avoidance="none", execution="adg",
-                  delays=parse_delays(delays))
+    r = run_trial(_crossing(tmp_path), "mapf-prioritized", 0,
+                  settings=run_settings(avoidance="none", execution="adg", delays=parse_delays(delays)))
     assert r.status == "success", r.message
     assert sum(x.robot_contacts + x.shelf_contacts for x in r.robots) == 0
     assert min(x.min_robot_separation_m for x in r.robots) > 2 * 0.35

@@ -9,7 +9,7 @@ import pytest
 from epso.planners import get_planner, plan, resolve_params
 from epso.planners.mapcache import _cached, map_cache
 from epso.scenario import load_scenario
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 
 
 @pytest.mark.parametrize("planner", ["mpso", "epso", "epso-safe", "rrt-star"])
@@ -32,6 +32,6 @@ def test_setup_time_is_reported_apart_in_plans_and_results() -> None:
     again = plan("thesis-env1", "epso", 0)
     assert first.setup_time_s > 0 and first.to_dict()["setup_time_s"] == first.setup_time_s
     assert again.setup_time_s < first.setup_time_s  # the raster was cached by the first plan
-    r = run_trial("thesis-env1", "mpso", 0, dynamics="kinematic", plan=first, time_limit=1.0)
+    r = run_trial("thesis-env1", "mpso", 0, settings=run_settings(dynamics="kinematic", time_limit_s=1.0), plan=first)
     assert r.to_dict()["setup_time_s"] == first.setup_time_s
     assert r.to_dict()["planning_time_s"] == first.planning_time_s

@@ -10,7 +10,7 @@ import pytest
 from epso.scenario import scenario_from_dict
 from sim.backends.drive_energy import DriveModel
 from sim.scene.diffdrive import quaternion_from_yaw, unicycle_step, wheel_step
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 
 EASY = {
     "name": "easy-twin",
@@ -62,8 +62,8 @@ def test_drive_model_work_is_damping_rolling_and_inertia():
 
 def test_twin_agrees_with_mujoco_within_5_percent_on_an_easy_scene():
     s = scenario_from_dict(EASY)
-    physics = run_trial(s, "epso-safe", 0, dynamics="mujoco")
-    twin = run_trial(s, "epso-safe", 0, dynamics="kinematic")
+    physics = run_trial(s, "epso-safe", 0, settings=run_settings(dynamics="mujoco"))
+    twin = run_trial(s, "epso-safe", 0, settings=run_settings(dynamics="kinematic"))
     assert physics.status == twin.status == "success"
     for p, k in zip(physics.robots, twin.robots, strict=True):
         assert k.executed_length_m == pytest.approx(p.executed_length_m, rel=0.05)
@@ -78,8 +78,8 @@ def test_twin_reports_geometric_overlap_as_contact():
     into_wall = [np.array([[5, 5], [9.8, 5]], float)]
     wall = {"name": "wall", "world": {"width": 10, "height": 10},
             "robots": [{"name": "r1", "start": [5, 5], "goal": [8, 5], "heading_deg": 0}]}
-    r = run_trial(scenario_from_dict(wall), "into-wall", 0, paths=into_wall, dynamics="kinematic",
-                  avoidance="none", stuck_time_s=3)
+    r = run_trial(scenario_from_dict(wall), "into-wall", 0,
+                  settings=run_settings(dynamics="kinematic", avoidance="none", stuck_time_s=3), plan=into_wall)
     # no contact forces: the twin drives into the wall, and the overlap is reported
     assert r.status == "collision" and r.robots[0].shelf_contacts == 1
     assert r.robots[0].final_position[0] == pytest.approx(9.8, abs=0.3)

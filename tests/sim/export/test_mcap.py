@@ -15,7 +15,7 @@ from mcap_protobuf.decoder import DecoderFactory  # noqa: E402
 
 from sim.cli import main  # noqa: E402
 from sim.export.mcap_recorder import McapRecorder  # noqa: E402
-from sim.trial import run_trial, write_result  # noqa: E402
+from sim.trial import run_settings, run_trial, write_result  # noqa: E402
 
 ROBOTS = ("robot1", "robot2", "robot3")
 TICKED = ("/tf", "/robots/poses", "/metrics", *(f"/robots/{r}/scan" for r in ROBOTS))
@@ -43,7 +43,8 @@ def _read(path):
 def live(tmp_path_factory):
     """A thesis-env1 trial under MuJoCo (40 sim-s) with the MCAP recorder, and its result dir."""
     d = tmp_path_factory.mktemp("mcap")
-    r = run_trial("thesis-env1", "epso-safe", 0, time_limit=40.0, observer=McapRecorder(d / "live.mcap"))
+    r = run_trial("thesis-env1", "epso-safe", 0, settings=run_settings(time_limit_s=40.0),
+                  observer=McapRecorder(d / "live.mcap"))
     write_result(r, d / "out" / "result.json")
     return d, r
 
@@ -85,8 +86,8 @@ def test_a_trial_that_raises_still_leaves_a_complete_file(tmp_path) -> None:
             raise RuntimeError("boom")
 
     with pytest.raises(RuntimeError):
-        run_trial("thesis-env1", "mpso", 0, dynamics="kinematic", observer=McapRecorder(tmp_path / "x.mcap"),
-                  control_hook=hook)
+        run_trial("thesis-env1", "mpso", 0, settings=run_settings(dynamics="kinematic"),
+                  observer=McapRecorder(tmp_path / "x.mcap"), control_hook=hook)
     got = _read(tmp_path / "x.mcap")
     assert got["/result"][1][0][1] == {"status": "error", "message": "RuntimeError: boom"}
     assert not (tmp_path / "x.mcap.partial").exists()
@@ -117,6 +118,7 @@ def test_16_robot_mcap_is_at_most_twice_its_rrd(tmp_path) -> None:
     from sim.trial.observer import Observers
 
     obs = Observers(TrialRecorder(tmp_path / "c.rrd"), McapRecorder(tmp_path / "c.mcap"))
-    run_trial("crossing-16", "epso-safe", 0, dynamics="kinematic", time_limit=30.0, observer=obs)
+    run_trial("crossing-16", "epso-safe", 0, settings=run_settings(dynamics="kinematic", time_limit_s=30.0),
+              observer=obs)
     mcap, rrd = (tmp_path / "c.mcap").stat().st_size, (tmp_path / "c.rrd").stat().st_size
     assert mcap <= 2 * rrd, (mcap, rrd)

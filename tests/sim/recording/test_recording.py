@@ -661,12 +661,12 @@ class CountingObserver(TrialObserver):
 @pytest.fixture(scope="module")
 def real_trial(env1, tmp_path_factory):
     """A MuJoCo trial of thesis-env1 (epso, seed 1) recorded, with result.json beside it."""
-    from sim.trial import run_trial, write_result
+    from sim.trial import run_settings, run_trial, write_result
 
     out = tmp_path_factory.mktemp("trial")
     with TrialRecorder(out / "trial.rrd") as recorder:
         counter = CountingObserver(recorder)
-        result = run_trial(env1, "epso", 1, observer=counter, time_limit=40.0)
+        result = run_trial(env1, "epso", 1, settings=run_settings(time_limit_s=40.0), observer=counter)
     write_result(result, out / "result.json")
     return out / "trial.rrd", json.loads((out / "result.json").read_text()), result, counter
 

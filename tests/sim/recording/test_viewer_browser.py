@@ -89,7 +89,7 @@ def trial(tmp_path_factory):
     from epso.planners import plan as make_plan
     from epso.scenario import scenario_from_dict
     from sim.recording import TrialRecorder
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     scenario = scenario_from_dict(EVENTS)
     plan = make_plan(scenario, "epso", 0)
@@ -111,8 +111,9 @@ def trial(tmp_path_factory):
 
     with Events(path) as rec:
         # c's path ends 3 m short of its goal, at the pallet: drive it anyway (the trial would not)
-        run_trial(scenario, "epso", 0, plan=plan, observer=rec, time_limit=30.0, stuck_time_s=4.0,
-                  avoidance="thesis", drive_anyway=True)  # fmt: skip
+        run_trial(scenario, "epso", 0,
+                  settings=run_settings(time_limit_s=30.0, stuck_time_s=4.0, avoidance="thesis", drive_anyway=True),
+                  plan=plan, observer=rec)  # fmt: skip
     return scenario, path, events
 
 

@@ -9,7 +9,7 @@ import json
 import pytest
 
 from sim.cli import main
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 
 
 def _clean_success(r) -> None:  # noqa: ANN001
@@ -19,7 +19,7 @@ def _clean_success(r) -> None:  # noqa: ANN001
 
 
 def test_corridor_swap_with_a_bay_priority_no_avoidance() -> None:
-    r = run_trial("corridor-bay", "epso-safe", 0, avoidance="none", coordination="priority")
+    r = run_trial("corridor-bay", "epso-safe", 0, settings=run_settings(avoidance="none", coordination="priority"))
     _clean_success(r)
     d = r.to_dict()
     coord = d["parameters"]["planner"]["coordination"]
@@ -34,7 +34,7 @@ def test_corridor_swap_with_a_bay_priority_no_avoidance() -> None:
 
 
 def test_corridor_without_passing_place_is_plan_failed_naming_the_deadlock() -> None:
-    r = run_trial("corridor-deadlock", "epso-safe", 0, avoidance="none", coordination="priority")
+    r = run_trial("corridor-deadlock", "epso-safe", 0, settings=run_settings(avoidance="none", coordination="priority"))
     assert r.status == "plan_failed"
     # the trial message names every failing robot with its reason; each reason names the deadlock
     assert "robot-a plan_failed: deadlock:" in r.message and "robot-b" in r.message
@@ -57,7 +57,7 @@ def test_cli_flags(tmp_path, capsys) -> None:  # noqa: ANN001
 @pytest.mark.slow
 @pytest.mark.parametrize("case", ["circle-8", "crossing-16"])
 def test_priority_coordination_needs_no_reactive_rescue(case: str) -> None:
-    r = run_trial(case, "epso-safe", 0, avoidance="none", coordination="priority")
+    r = run_trial(case, "epso-safe", 0, settings=run_settings(avoidance="none", coordination="priority"))
     _clean_success(r)
     assert min(x.min_robot_separation_m for x in r.robots) > 0.8
 
@@ -65,5 +65,5 @@ def test_priority_coordination_needs_no_reactive_rescue(case: str) -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("case", ["circle-8", "crossing-16"])
 def test_orca_gets_the_crowd_through(case: str) -> None:
-    r = run_trial(case, "epso-safe", 0, avoidance="orca")
+    r = run_trial(case, "epso-safe", 0, settings=run_settings(avoidance="orca"))
     _clean_success(r)

@@ -13,7 +13,7 @@ from epso.scenario import scenario_from_dict
 from sim.realism import PRESETS, realism_settings
 from sim.realism.sensors import noisy_rays
 from sim.scene.build import build_scene
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 
 EASY = {
     "name": "easy",
@@ -67,14 +67,14 @@ def test_ray_noise_matches_sigma_on_real_rays() -> None:
 
 def test_perfect_realism_is_todays_trial() -> None:
     sc = scenario_from_dict(EASY)
-    assert _json(run_trial(sc, "epso-safe", 0, realism="none", localisation="truth")) == _json(
+    assert _json(run_trial(sc, "epso-safe", 0, settings=run_settings(realism="none", localisation="truth"))) == _json(
         run_trial(sc, "epso-safe", 0))
 
 
 def test_same_seed_same_result_under_realism() -> None:
     sc = scenario_from_dict(EASY)
-    a = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
-    b = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
+    a = run_trial(sc, "epso-safe", 0, settings=run_settings(realism="harsh", localisation="ekf", time_limit_s=8))
+    b = run_trial(sc, "epso-safe", 0, settings=run_settings(realism="harsh", localisation="ekf", time_limit_s=8))
     assert _json(a) == _json(b)
     nav = a.robots[0].navigation
     assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == "harsh"
@@ -82,7 +82,7 @@ def test_same_seed_same_result_under_realism() -> None:
 
 def test_person_in_aisle_stops_the_robot_never_pushed() -> None:
     sc = scenario_from_dict(AISLE)
-    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], stuck_time_s=5)
+    r = run_trial(sc, "straight", 0, settings=run_settings(stuck_time_s=5), plan=[np.array([[2, 4], [22, 4]], float)])
     robot = r.robots[0]
     assert robot.navigation["actor_contacts"] == 0
     assert not robot.reached and robot.final_position[0] < 12 - 0.3 - 0.35
@@ -98,7 +98,7 @@ def test_actor_paths_are_validated() -> None:
 @pytest.fixture(scope="module")
 def nominal_runs() -> dict:
     """thesis-env1 epso-safe seed 0 at the nominal preset, one full trial per estimator (the long run)."""
-    return {loc: run_trial("thesis-env1", "epso-safe", 0, realism="nominal", localisation=loc)
+    return {loc: run_trial("thesis-env1", "epso-safe", 0, settings=run_settings(realism="nominal", localisation=loc))
             for loc in ("odometry", "ekf", "amcl")}
 
 
@@ -132,7 +132,8 @@ def test_forklift_driving_into_a_parked_robot_counts_an_actor_contact() -> None:
         "robots": [{"name": "r1", "start": [8, 5], "goal": [18, 5]}],
         "actors": [{"name": "lift", "kind": "forklift", "path": [[3, 5], [18, 5]], "loop": False}],
     })
-    r = run_trial(sc, "straight", 0, paths=[np.array([[8, 5], [18, 5]], float)], time_limit=8, avoidance="none")
+    r = run_trial(sc, "straight", 0, settings=run_settings(time_limit_s=8, avoidance="none"),
+                  plan=[np.array([[8, 5], [18, 5]], float)])
     robot = r.robots[0]
     assert robot.navigation["actor_contacts"] >= 1
     assert robot.shelf_contacts == 0 and robot.robot_contacts == 0
@@ -146,7 +147,8 @@ def test_people_and_forklift_in_the_main_aisle(mode: str) -> None:
     and orca; the actors move, their contacts and the time near people are measured."""
     from epso.paths import MODELS_DIR
 
-    r = run_trial(MODELS_DIR / "realism" / "thesis-env1-people.yaml", "epso-safe", 0, avoidance=mode)
+    r = run_trial(MODELS_DIR / "realism" / "thesis-env1-people.yaml", "epso-safe", 0,
+                  settings=run_settings(avoidance=mode))
     assert r.status in ("success", "stuck", "collision", "timeout")
     assert r.parameters["realism"]["actors"] == ["alice", "bob", "lift"]
     nav = [x.navigation for x in r.robots]
@@ -199,8 +201,8 @@ def test_recorded_ray_noise_matches_sigma(tmp_path) -> None:
 
     sc = scenario_from_dict({k: v for k, v in AISLE.items() if k != "actors"})
     path = tmp_path / "noisy.rrd"
-    run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], time_limit=15,
-              realism_params={"range_sigma_m": 0.05}, observer=TrialRecorder(path))
+    run_trial(sc, "straight", 0, settings=run_settings(time_limit_s=15, realism_params={"range_sigma_m": 0.05}),
+              plan=[np.array([[2, 4], [22, 4]], float)], observer=TrialRecorder(path))
     origins, vectors = [], []
     for chunk in RrdReader(path).store().stream():
         batch = chunk.to_record_batch()
@@ -224,8 +226,9 @@ def test_recording_shows_the_estimate_and_the_actors(tmp_path) -> None:
     from sim.recording import TrialRecorder
 
     path = tmp_path / "actors.rrd"
-    run_trial(scenario_from_dict(AISLE), "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], time_limit=4,
-              realism="nominal", localisation="ekf", observer=TrialRecorder(path))
+    run_trial(scenario_from_dict(AISLE), "straight", 0,
+              settings=run_settings(time_limit_s=4, realism="nominal", localisation="ekf"),
+              plan=[np.array([[2, 4], [22, 4]], float)], observer=TrialRecorder(path))
     entities = {c.entity_path for c in RrdReader(path).store().stream()}
     assert {"/world/r1/estimate", "/world/r1/estimate/heading", "/world/actors/alice"} <= entities
 
@@ -248,9 +251,9 @@ def test_robot_turning_on_a_low_friction_patch_slips() -> None:
     """Seed 14 draws a patch (μ ≈ 0.14) over the path's corner: wheel odometry departs from the truth there."""
     sc = scenario_from_dict(OPEN)
     path = [np.array([[2, 10], [10, 10], [10, 18]], float)]
-    kw = {"paths": path, "realism": "none", "localisation": "odometry", "time_limit": 40}
-    dry = run_trial(sc, "straight", 14, **kw)
-    wet = run_trial(sc, "straight", 14, realism_params=PATCHES, **kw)
+    kw = {"realism": "none", "localisation": "odometry", "time_limit_s": 40}
+    dry = run_trial(sc, "straight", 14, settings=run_settings(**kw), plan=path)
+    wet = run_trial(sc, "straight", 14, settings=run_settings(realism_params=PATCHES, **kw), plan=path)
     patches = wet.parameters["realism"]["drawn"]["patches"]
     assert len(patches) == 2 and all(0.05 <= p[4] <= 0.15 for p in patches)
     assert any(p[0] < 10 < p[2] and p[1] < 10 < p[3] for p in patches)  # the corner is on a patch
@@ -300,8 +303,10 @@ def test_trial_figure_draws_the_estimate_and_the_actors(tmp_path) -> None:
     from sim.trial.result import load_result, write_result
     from sim.viz.trial_figure import PATCH_COLOR, plot_trial, tracks_from_result
     sc = scenario_from_dict(WALK)
-    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 6], [18, 6]], float)], realism="nominal",
-                  localisation="ekf", time_limit=6, realism_params={"patches": 2})
+    r = run_trial(sc, "straight", 0,
+                  settings=run_settings(realism="nominal", localisation="ekf", time_limit_s=6,
+                                        realism_params={"patches": 2}),
+                  plan=[np.array([[2, 6], [18, 6]], float)])
     back = load_result(write_result(r, tmp_path / "result.json")).to_dict()
     assert [a["name"] for a in back["actors"]] == ["alice", "fork"]
     fork = np.array(back["actors"][1]["trajectory"])

@@ -11,7 +11,7 @@ import pytest
 
 from epso.maps.shortest import shortest_free_length
 from epso.scenario import load_scenario
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 from sim.trial.metrics import TrialBuffers
 from sim.trial.standard_metrics import standard_metrics
 
@@ -74,7 +74,7 @@ def test_ttc_proximity_spl_and_barn_on_a_worked_example() -> None:
 
 
 def test_every_robot_of_a_result_has_them(tmp_path) -> None:
-    r = run_trial("thesis-env1", "mpso", 0, dynamics="kinematic")
+    r = run_trial("thesis-env1", "mpso", 0, settings=run_settings(dynamics="kinematic"))
     for robot in r.to_dict()["robots"]:
         assert all(isinstance(robot[k], float) for k in STANDARD), robot
         assert 0.0 <= robot["spl"] <= 1.0 and robot["min_ttc_s"] > 0

@@ -8,7 +8,7 @@ import pytest
 from epso.errors import ParameterError
 from epso.scenario import scenario_from_dict
 from sim.cli import main
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 from sim.trial.settings import TrialSettings
 
 LINE = scenario_from_dict({"name": "line", "world": {"width": 12, "height": 6},
@@ -17,8 +17,8 @@ PATH = [np.array([[2.0, 3.0], [9.0, 3.0]])]
 
 
 def test_timestep_setting_reaches_the_model_and_the_result():
-    a = run_trial(LINE, "straight", 0, paths=PATH, timestep_s=0.001)
-    b = run_trial(LINE, "straight", 0, paths=PATH, timestep_s=0.004)
+    a = run_trial(LINE, "straight", 0, settings=run_settings(timestep_s=0.001), plan=PATH)
+    b = run_trial(LINE, "straight", 0, settings=run_settings(timestep_s=0.004), plan=PATH)
     assert a.parameters["trial"]["timestep_s"] == 0.001 and b.parameters["trial"]["timestep_s"] == 0.004
     assert a.status == b.status == "success"
     assert a.sim_steps == pytest.approx(4 * b.sim_steps, abs=40)  # same sim time, four times the steps
@@ -26,14 +26,14 @@ def test_timestep_setting_reaches_the_model_and_the_result():
 
 
 def test_default_is_the_documented_step():
-    r = run_trial(LINE, "straight", 0, paths=PATH, time_limit=1.0)
+    r = run_trial(LINE, "straight", 0, settings=run_settings(time_limit_s=1.0), plan=PATH)
     assert r.parameters["trial"]["timestep_s"] == TrialSettings.timestep_s
 
 
 @pytest.mark.parametrize("bad", [0.0, -0.001, 0.006, float("nan")])
 def test_a_step_outside_the_stable_range_is_refused(bad):
     with pytest.raises(ParameterError, match="timestep_s"):
-        run_trial(LINE, "straight", 0, paths=PATH, timestep_s=bad)
+        run_trial(LINE, "straight", 0, settings=run_settings(timestep_s=bad), plan=PATH)
 
 
 def test_cli_trial_timestep_over_the_limit_is_one_error_line(capsys):

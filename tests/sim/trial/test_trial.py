@@ -16,7 +16,7 @@ from epso.errors import InputError
 from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 from sim.scene import DEFAULT_TIMESTEP
-from sim.trial import STATUSES, TrialResult, run_trial, write_result
+from sim.trial import STATUSES, TrialResult, run_settings, run_trial, write_result
 from sim.trial.observer import TrialObserver
 
 ROBOT_KEYS = [
@@ -67,7 +67,7 @@ def test_collision_free_run_succeeds_and_follows_its_path(easy_trial):
 
 def test_head_on_swap_finishes_without_robot_contact_in_yield_mode():
     paths = [np.array([[3, 5], [17, 5]], float), np.array([[17, 5], [3, 5]], float)]
-    r = run_trial(scenario_from_dict(SWAP), "straight", 0, paths=paths, avoidance="yield")
+    r = run_trial(scenario_from_dict(SWAP), "straight", 0, settings=run_settings(avoidance="yield"), plan=paths)
     assert r.status == "success", r.message
     assert all(x.robot_contacts == 0 for x in r.robots)
     assert min(x.min_robot_separation_m for x in r.robots) > 2 * 0.35
@@ -84,21 +84,23 @@ def test_x_crossing_at_an_obtuse_angle_finishes_without_robot_contact():
                         {"name": "b", "start": [3, 14], "goal": [27, 4]}]}
     paths = [np.array([[27, 14], [3, 4]], float), np.array([[3, 14], [27, 4]], float)]
     for dynamics in ("mujoco", "kinematic"):
-        r = run_trial(scenario_from_dict(cross), "straight", 0, paths=paths, dynamics=dynamics)
+        r = run_trial(scenario_from_dict(cross), "straight", 0, settings=run_settings(dynamics=dynamics), plan=paths)
         assert r.status == "success", (dynamics, r.message)
         assert min(x.min_robot_separation_m for x in r.robots) > 2 * 0.35 + 0.1
 
 
 def test_head_on_swap_without_avoidance_collides():
     paths = [np.array([[3, 5], [17, 5]], float), np.array([[17, 5], [3, 5]], float)]
-    r = run_trial(scenario_from_dict(SWAP), "straight", 0, paths=paths, avoidance="none", stuck_time_s=3)
+    r = run_trial(scenario_from_dict(SWAP), "straight", 0, settings=run_settings(avoidance="none", stuck_time_s=3),
+                  plan=paths)
     assert r.status == "collision"
     assert all(x.robot_contacts > 0 for x in r.robots)
 
 
 def test_robot_commanded_into_a_wall_is_a_collision_with_contacts():
     into_wall = [np.array([[5, 5], [9.8, 5]], float)]  # ends inside the right wall (x in [9, 10])
-    r = run_trial(scenario_from_dict(WALL), "into-wall", 0, paths=into_wall, avoidance="none", stuck_time_s=3)
+    r = run_trial(scenario_from_dict(WALL), "into-wall", 0, settings=run_settings(avoidance="none", stuck_time_s=3),
+                  plan=into_wall)
     assert r.status == "collision", r.message
     assert r.robots[0].shelf_contacts > 0
     assert r.robots[0].min_clearance_m < 0.35 + 0.05  # its body reached the wall
@@ -107,7 +109,7 @@ def test_robot_commanded_into_a_wall_is_a_collision_with_contacts():
 
 def test_yield_safety_stop_halts_before_the_wall_and_reports_stuck():
     into_wall = [np.array([[5, 5], [9.8, 5]], float)]
-    r = run_trial(scenario_from_dict(WALL), "into-wall", 0, paths=into_wall, stuck_time_s=3)
+    r = run_trial(scenario_from_dict(WALL), "into-wall", 0, settings=run_settings(stuck_time_s=3), plan=into_wall)
     assert r.status == "stuck", r.message
     assert r.robots[0].shelf_contacts == 0
     gap = 9.0 - r.robots[0].final_position[0] - 0.35
@@ -132,7 +134,8 @@ def test_injected_nan_in_the_twin_is_unstable():
         if t > 1.0:
             wheels[:] = np.nan
 
-    r = run_trial(scenario_from_dict(EASY), "epso-safe", 0, dynamics="kinematic", control_hook=hook)
+    r = run_trial(scenario_from_dict(EASY), "epso-safe", 0, settings=run_settings(dynamics="kinematic"),
+                  control_hook=hook)
     assert r.status == "unstable"
 
 
@@ -152,7 +155,7 @@ def test_same_seed_gives_identical_result_json(tmp_path):
 
 
 def test_timeout_when_the_time_limit_is_short():
-    r = run_trial(scenario_from_dict(EASY), "epso-safe", 0, time_limit=3.0)
+    r = run_trial(scenario_from_dict(EASY), "epso-safe", 0, settings=run_settings(time_limit_s=3.0))
     assert r.status == "timeout"
     assert r.sim_time_s == pytest.approx(3.0, abs=0.05)
     assert all(x.time_to_goal_s is None for x in r.robots)
@@ -166,13 +169,13 @@ def test_default_time_limit_is_three_times_the_longest_path_at_cruise(easy_trial
 def test_bad_arguments_are_input_errors():
     s = scenario_from_dict(EASY)
     with pytest.raises(InputError, match="dynamics"):
-        run_trial(s, "epso-safe", 0, dynamics="rigid")
+        run_trial(s, "epso-safe", 0, settings=run_settings(dynamics="rigid"))
     with pytest.raises(InputError, match="avoidance"):
-        run_trial(s, "epso-safe", 0, avoidance="polite")
+        run_trial(s, "epso-safe", 0, settings=run_settings(avoidance="polite"))
     with pytest.raises(InputError, match="time_limit"):
-        run_trial(s, "epso-safe", 0, time_limit=-1)
+        run_trial(s, "epso-safe", 0, settings=run_settings(time_limit_s=-1))
     with pytest.raises(InputError, match="time_limit_s: must be between 0.01 and 36000"):
-        run_trial(s, "epso-safe", 0, time_limit=1e12)  # would preallocate petabytes
+        run_trial(s, "epso-safe", 0, settings=run_settings(time_limit_s=1e12))  # would preallocate petabytes
     with pytest.raises(InputError, match="planner"):
         run_trial(s, "astar", 0)
 

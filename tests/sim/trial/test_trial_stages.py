@@ -14,7 +14,7 @@ from sim.avoidance import AvoidanceMode, avoidance_names, register_avoidance
 from sim.backends import backend_names, register_backend
 from sim.backends.kinematic import KinematicBackend
 from sim.cli import main
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 from sim.trial.observer import TrialObserver
 
 OPEN = {
@@ -74,8 +74,8 @@ def test_cli_trial_refuses_an_unregistered_mode_before_work(tmp_path, capsys):
 
 def test_a_backend_registered_in_this_file_runs_the_same_loop():
     s = scenario_from_dict(OPEN)
-    twin = run_trial(s, "line", 0, paths=LINE, dynamics="kinematic", avoidance="none")
-    slow = run_trial(s, "line", 0, paths=LINE, dynamics="test-slow-twin", avoidance="none")
+    twin = run_trial(s, "line", 0, settings=run_settings(dynamics="kinematic", avoidance="none"), plan=LINE)
+    slow = run_trial(s, "line", 0, settings=run_settings(dynamics="test-slow-twin", avoidance="none"), plan=LINE)
     assert twin.status == slow.status == "success" and slow.dynamics == "test-slow-twin"
     ratio = slow.robots[0].time_to_goal_s / twin.robots[0].time_to_goal_s
     assert 1.6 < ratio < 2.2
@@ -114,7 +114,8 @@ class Attached(TrialObserver):
 @pytest.mark.parametrize("dynamics", ["mujoco", "kinematic"])
 def test_observer_on_attach_reaches_the_backends_mujoco_data(dynamics):
     obs = Attached()
-    r = run_trial(scenario_from_dict(OPEN), "line", 0, paths=LINE, dynamics=dynamics, observer=obs, time_limit=4.0)
+    r = run_trial(scenario_from_dict(OPEN), "line", 0, settings=run_settings(dynamics=dynamics, time_limit_s=4.0),
+                  plan=LINE, observer=obs)
     assert obs.backend is not None and obs.backend.name == dynamics
     assert obs.checked == len(r.trajectory) > 50
     assert obs.max_err == 0.0

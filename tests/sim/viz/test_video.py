@@ -64,12 +64,12 @@ def test_writer_refuses_odd_sizes_and_bad_paths(tmp_path):
 @pytest.mark.parametrize("camera", ["top", "follow:b"])
 def test_trial_video_has_a_frame_per_frame_time_and_shows_the_robots(tmp_path, camera):
     from sim.scene.cameras import top_view_pixels
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     scenario = scenario_from_dict(SMALL)
     path = tmp_path / f"{camera.replace(':', '-')}.mp4"
     video = VideoRecorder(path, camera=camera, fps=10, width=160)
-    result = run_trial(scenario, "epso-safe", 0, observer=video, time_limit=2.0)
+    result = run_trial(scenario, "epso-safe", 0, settings=run_settings(time_limit_s=2.0), observer=video)
     frames, size = read_back(path)
     expected = int(np.floor(result.sim_time_s * 10 + 1e-6)) + 1  # frames at 0, 0.1, ..., the last tick
     assert len(frames) == video.frames == expected
