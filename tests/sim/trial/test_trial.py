@@ -16,7 +16,7 @@ from epso.errors import InputError
 from epso.scenario import load_scenario, scenario_from_dict
 from sim.cli import main
 from sim.scene import DEFAULT_TIMESTEP
-from sim.trial import STATUSES, TrialResult, run_settings, run_trial, write_result
+from sim.trial import STATUSES, RunSettings, TrialResult, TrialSettings, run_settings, run_trial, write_result
 from sim.trial.observer import TrialObserver
 
 ROBOT_KEYS = [
@@ -178,6 +178,12 @@ def test_bad_arguments_are_input_errors():
         run_trial(s, "epso-safe", 0, settings=run_settings(time_limit_s=1e12))  # would preallocate petabytes
     with pytest.raises(InputError, match="planner"):
         run_trial(s, "astar", 0)
+    with pytest.raises(InputError, match="time_limit: unknown parameter .*known: dynamics, avoidance"):
+        run_settings(time_limit=3.0)  # the old keyword: refused, naming the known keys
+    with pytest.raises(InputError, match="timestep_s: must be between"):  # a value built by hand is checked too
+        run_trial(s, "epso-safe", 0, settings=RunSettings(trial=TrialSettings(timestep_s=1.0)))
+    with pytest.raises(InputError, match="swarm_size: must be between"):  # planner overrides reach the planner
+        run_trial(s, "epso-safe", 0, settings=run_settings(planner={"swarm_size": 0}))
 
 
 class Recorder(TrialObserver):
