@@ -77,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
                 b, c = z["box_start"], z["circle_start"]
                 olds[case].attach(z["boxes"][b[case]:b[case + 1]], z["circles"][c[case]:c[case + 1]], 1.0)
             om = olds[case]
-            st = old.AvoidanceState(**{f: getattr(t.args[0], f) for f in at.STATE_FIELDS})
+            st = old.AvoidanceState(**{f: getattr(t.args[0], f) for f in at.STATE_FIELDS
+                                       if f in old.AvoidanceState.__dataclass_fields__})
             old_args = (st, *t.args[1:])
             for mm in (new_mode, om):
                 if t.rng is not None:

@@ -87,7 +87,10 @@ class RayGeometry:
 class AvoidanceState:
     """Per robot: whether it is yielding and to whom, the step-aside side and offset, the
     thesis phase with its turn direction and escape distance left, the safety stop, and
-    whether it is backing out of a narrow passage (the monitor does not count that as idle)."""
+    whether it is backing out of a narrow passage; and what the monitor reads, each set by the mode's
+    own step: ``active`` (avoidance is changing what the tracker commanded: the avoid_on/off events)
+    and ``giving_way`` (driving out of another robot's way: moving counts as progress, and the
+    tracker reacquires its path afterwards). The monitor knows no mode's other fields."""
 
     yielding: np.ndarray  # (R,) bool
     partner: np.ndarray  # (R,) int, -1 none
@@ -99,16 +102,13 @@ class AvoidanceState:
     escape_left: np.ndarray  # (R,) metres
     stopped: np.ndarray  # (R,) bool: safety stop active
     squeeze: np.ndarray  # (R,) int: narrow-passage episode, 0 none, SQ_REVERSE, SQ_ASIDE, SQ_WAIT
+    active: np.ndarray  # (R,) bool: avoidance changes the tracker's command (the mode's rule)
+    giving_way: np.ndarray  # (R,) bool: driving out of another robot's way (the mode's rule)
 
     @property
     def backing(self) -> np.ndarray:
         """(R,) bool: in a narrow-passage episode (reversing out, stepping aside, waiting aside)."""
         return self.squeeze > 0
-
-    @property
-    def active(self) -> np.ndarray:
-        """(R,) bool: avoidance is changing what the tracker commanded."""
-        return self.yielding | (self.phase != TRACK) | self.stopped
 
     def why_held(self, i: int, names: Sequence[str], stuck: np.ndarray) -> str:
         """What avoidance was doing to robot ``i`` when the trial gave it up as stuck (names the deadlock
@@ -139,7 +139,7 @@ def initial_avoidance(n_robots: int) -> AvoidanceState:
         return np.zeros(n_robots, bool)
 
     return AvoidanceState(no(), np.full(n_robots, -1), z, z, z, np.zeros(n_robots, int), np.ones(n_robots), z, no(),
-                          np.zeros(n_robots, int))
+                          np.zeros(n_robots, int), no(), no())
 
 
 def hit_points(distances: np.ndarray, rays: RayGeometry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -43,10 +43,11 @@ class OrcaAvoidance(AvoidanceMode):
         self, state: AvoidanceState, distances: np.ndarray, poses: np.ndarray, v: np.ndarray,
         omega: np.ndarray, dt: float, done: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray, AvoidanceState]:
-        """ORCA's (v, ω) for every robot; ``yielding`` marks the robots whose command it changed."""
+        """ORCA's (v, ω) for every robot; ``yielding`` and ``active`` mark the robots whose command it changed."""
         left = np.full(len(v), np.inf) if self.remaining is None else self.remaining
         speed = np.minimum(self.orca.max_speed, np.maximum(left, 0.1))
         v2, w2, self.last = orca_step(self.orca, poses, v, omega, self.last, self.params.robot_radius, dt,
                                       self.boxes, self.circles, done, self.target, speed)
         changed = (np.abs(v2 - v) > 1e-9) | (np.abs(w2 - omega) > 1e-9)
-        return v2, w2, replace(state, yielding=changed & ~done)
+        changed &= ~done
+        return v2, w2, replace(state, yielding=changed, active=changed)

@@ -78,6 +78,6 @@ def _thesis(
     omega_out = np.where(phase == TURN, turn_dir * p.turn_rate, np.where(phase == ESCAPE, 0.0, omega))
     new = AvoidanceState(
         st.yielding, st.partner, st.hold, st.side, st.offset, phase, turn_dir, escape_left,
-        np.zeros(R, bool), st.squeeze,
+        np.zeros(R, bool), st.squeeze, phase != TRACK, st.giving_way,  # active: turning or escaping
     )
     return v_out, omega_out, new

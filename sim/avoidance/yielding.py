@@ -60,12 +60,12 @@ class YieldAvoidance(AvoidanceMode):
         k, st, f = self.k, state, self.field
         if nothing_near(st.yielding, st.offset, st.stopped, distances, poses, k.slow_gap + k.radius, k.reach):
             return v, omega, state
-        v_out, omega_out, yielding, partner, hold, side, offset, stopped, squeeze = yield_tick(
+        v_out, omega_out, yielding, partner, hold, side, offset, stopped, squeeze, active, giving_way = yield_tick(
             k, self.rays.cos, self.rays.sin, AHEAD, self.lat, f.centre, f.half, f.circles, f.present,
             st.yielding, st.partner, st.hold, st.side, st.offset, st.stopped, st.squeeze,
             distances, poses, v, omega, dt, done)
         return v_out, omega_out, AvoidanceState(yielding, partner, hold, side, offset, st.phase, st.turn_dir,
-                                                st.escape_left, stopped, squeeze)
+                                                st.escape_left, stopped, squeeze, active, giving_way)
 
 
 @numba.njit(cache=True)
@@ -111,7 +111,8 @@ def yield_tick(  # noqa: PLR0913
     dt: float, done: np.ndarray,
 ) -> tuple:
     """The full yield step (something is near): safety stop and slow-down, the pairwise yielding,
-    the narrow-passage speeds, the shelf guard. Returns (v, ω) and the new state's changed fields."""
+    the narrow-passage speeds, the shelf guard. Returns (v, ω) and the new state's changed fields, with
+    what the monitor reads: ``active`` (yielding or the safety stop) and ``giving_way`` (a narrow-passage episode)."""
     R = v.shape[0]
     lx, ly, hit = ray_hits(distances, cos_k, sin_k, K.mount)
     g = corridor_gap(lx, ly, K.radius - 0.05, K.radius)
@@ -145,7 +146,11 @@ def yield_tick(  # noqa: PLR0913
                 v_out[i] = 0.0
                 if squeeze[i] == 0:
                     omega_out[i] = omega[i]
-    return v_out, omega_out, yielding, partner, hold, side, offset, stopped, squeeze
+    active, giving_way = np.empty(R, np.bool_), np.empty(R, np.bool_)
+    for i in range(R):
+        active[i] = yielding[i] or stopped[i]
+        giving_way[i] = squeeze[i] > 0
+    return v_out, omega_out, yielding, partner, hold, side, offset, stopped, squeeze, active, giving_way
 
 
 @numba.njit(cache=True)

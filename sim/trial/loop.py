@@ -61,8 +61,8 @@ def sense(real: Any, o: Observation, backend: Backend) -> Observation:
 def decide(track: Tracker, avoid: Avoider, monitor: Monitor, seen: Observation) -> tuple[Command, np.ndarray]:
     """Stages 2 and 3 on the sensed state: track the path (reacquired after avoidance squeezed the robot
     back along it), avoid; the monitor holds the wheels of robots it stopped. Returns (command, wheels)."""
-    if np.count_nonzero(avoid.state.squeeze):
-        track.reacquire(seen.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
+    if np.count_nonzero(avoid.state.giving_way):
+        track.reacquire(seen.pose, avoid.state.giving_way)  # avoidance drove it back along its path
     cmd = track(seen.pose, seen.speed, avoid.state.offset)
     wheels = avoid(seen.rays, seen.pose, cmd, track.state.arrived)
     monitor.hold(wheels)

@@ -19,7 +19,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from sim.avoidance import TRACK, AvoidanceState
+from sim.avoidance import AvoidanceState
 from sim.backends import STATIC, Backend, Observation
 from sim.control.pursuit import ControllerState
 from sim.trial.metrics import TouchCounter, TrialBuffers
@@ -109,11 +109,11 @@ class Monitor:
         b.reserve(b.count + 1)
         row = min(b.count, len(b.positions) - 1)
         b.count = row + 1
-        flags = bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
-                          av.squeeze, speed, self._no_excuse if excused is None else excused, b.positions[row],
-                          b.cross_track[row], b.yaw[row], b.speed[row], self.reached, self.stuck, self.best,
-                          self.last_progress_t, self.active, self._active_now, self._idle,
-                          self.settings.progress_epsilon_m, self.settings.stuck_time_s)
+        flags = bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.active, av.giving_way, speed,
+                          self._no_excuse if excused is None else excused, b.positions[row], b.cross_track[row],
+                          b.yaw[row], b.speed[row], self.reached, self.stuck, self.best, self.last_progress_t,
+                          self.active, self._active_now, self._idle, self.settings.progress_epsilon_m,
+                          self.settings.stuck_time_s)
         if not self._started:
             self._start(pose)
         if flags & AVOIDANCE_CHANGED:
@@ -182,18 +182,18 @@ class Monitor:
 
 @numba.njit(cache=True)
 def bookkeep(  # noqa: PLR0913
-    t, pose, cross, progress, arrived, yielding, phase, stopped, squeeze, speed, excused, pos_row, cross_row,
+    t, pose, cross, progress, arrived, av_active, giving_way, speed, excused, pos_row, cross_row,
     yaw_row, speed_row, reached, stuck, best, last_t, active, active_now, idle, eps, stuck_time,
 ):  # pragma: no cover (compiled)
     """One tick for every robot: store its position, cross-track error, heading and speed in the buffers' row, move
     its best progress and last-progress time on (progress beyond ``eps``, arrived, a narrow-passage
-    yielder driving out of the way, or ``excused``), and flag what Python must handle."""
+    robot giving way (the mode's flag) driving out of the way, or ``excused``), and flag what Python must handle."""
     flags = ALL_DONE
     for i in range(len(progress)):
         pos_row[i, 0], pos_row[i, 1] = pose[i, 0], pose[i, 1]
         cross_row[i] = cross[i]
         yaw_row[i], speed_row[i] = pose[i, 2], speed[i]
-        active_now[i] = yielding[i] or phase[i] != TRACK or stopped[i]
+        active_now[i] = av_active[i]
         if active_now[i] != active[i]:
             flags |= AVOIDANCE_CHANGED
         if arrived[i] and not reached[i]:
@@ -201,7 +201,7 @@ def bookkeep(  # noqa: PLR0913
         moved = progress[i] > best[i] + eps
         if moved:
             best[i] = progress[i]
-        if moved or arrived[i] or (squeeze[i] > 0 and abs(speed[i]) > 0.05) or excused[i]:
+        if moved or arrived[i] or (giving_way[i] and abs(speed[i]) > 0.05) or excused[i]:
             last_t[i] = t
         idle[i] = t - last_t[i] > stuck_time
         if idle[i]:

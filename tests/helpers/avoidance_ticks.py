@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from sim.avoidance import AvoidanceMode, AvoidanceParams, AvoidanceState, RayGeometry, make_avoidance
+from sim.avoidance.common import TRACK
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 STATE_FIELDS = ("yielding", "partner", "hold", "side", "offset", "phase", "turn_dir", "escape_left", "stopped",
@@ -55,6 +56,13 @@ def build(mode: str, case: int) -> AvoidanceMode:
     return m
 
 
+def monitor_flags(fields: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """``active`` and ``giving_way`` by the rule the monitor applied before the modes set them (the
+    fixtures predate the two fields): the oracle the modes' own values are checked against."""
+    active = fields["yielding"] | (fields["phase"] != TRACK) | fields["stopped"]
+    return {"active": active, "giving_way": fields["squeeze"] > 0}
+
+
 def ticks(mode: str) -> Iterator[tuple[AvoidanceMode, Tick]]:
     """Every recorded tick with the mode it is replayed through (one mode per case)."""
     z = load(mode)
@@ -65,9 +73,16 @@ def ticks(mode: str) -> Iterator[tuple[AvoidanceMode, Tick]]:
             modes[case] = build(mode, case)
         a = int(z["tick_start"][t])
         rows = slice(a, a + int(z["tick_rows"][t]))
-        state = AvoidanceState(**{f: z[f"in_{f}"][rows].copy() for f in STATE_FIELDS})
+        given = {f: z[f"in_{f}"][rows].copy() for f in STATE_FIELDS}
+        state = AvoidanceState(**given, **monitor_flags(given))
         args = (state, z["distances"][rows].copy(), z["poses"][rows].copy(), z["v"][rows].copy(),
                 z["omega"][rows].copy(), float(z["dt"][t]), z["done"][rows].copy())
         rng = json.loads(str(z["rng"][t])) if "rng" in z else None
         yield modes[case], Tick(str(z["cases"][case]), t, bool(z["cheap"][t]), rng, args, z["v_out"][rows],
-                                z["omega_out"][rows], {f: z[f"out_{f}"][rows] for f in STATE_FIELDS})
+                                z["omega_out"][rows], _out(z, rows))
+
+
+def _out(z: Any, rows: slice) -> dict[str, np.ndarray]:
+    """A tick's recorded output state, with the monitor's flags by the old rule."""
+    out = {f: z[f"out_{f}"][rows] for f in STATE_FIELDS}
+    return {**out, **monitor_flags(out)}

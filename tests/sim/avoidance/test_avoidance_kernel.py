@@ -12,6 +12,9 @@ import numpy as np
 import pytest
 from avoidance_ticks import STATE_FIELDS, load, ticks
 
+MONITOR_FLAGS = ("active", "giving_way")
+"""Set by each mode's step for the monitor; checked against the rule the monitor used to apply."""
+
 CONTINUOUS = ("hold", "offset", "escape_left", "side", "turn_dir")
 TOL = 1e-12
 
@@ -25,7 +28,7 @@ def replay(mode: str) -> tuple[float, int, int]:
         v, w, new = m.step(*t.args)
         n, inter = n + 1, inter + (not t.cheap)
         for name, got, want in (("v", v, t.v_out), ("omega", w, t.omega_out),
-                                *((f, getattr(new, f), t.out[f]) for f in STATE_FIELDS)):
+                                *((f, getattr(new, f), t.out[f]) for f in (*STATE_FIELDS, *MONITOR_FLAGS))):
             got = np.asarray(got)
             where = f"{t.case} tick {t.index} {name}"
             if name in ("v", "omega") or name in CONTINUOUS:
