@@ -22,9 +22,9 @@ from typing import Any
 import epso.planners as planners
 import sim.trial as trial_module
 from epso.scenario.model import Scenario, load_scenario, parse_scenario
-from epso.versions import dependency_versions
 from sim.sweep.expand import Trial
 from sim.sweep.schema import PLAN_ONLY
+from sim.trial.result import planned_result
 from sim.trial.settings import TRIAL_KEYS, run_settings
 
 
@@ -110,7 +110,7 @@ def _drive(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None) -> d
     """The result dict of one trial: planned only, or driven by sim.trial (recorded if asked)."""
     s = t.spec
     if s["dynamics"] == PLAN_ONLY:
-        return planned_result(plan, s)
+        return planned_result(plan)
     _, trial_params = split_params(s["params"])
     path = Path(record_dir) / f"{t.key[:16]}.rrd" if (record_dir and t.record != "none") else None
     observer = _recorder(path) if path else None
@@ -130,28 +130,6 @@ def _recorder(path: Path) -> Any:
     from sim.recording import TrialRecorder
 
     return TrialRecorder(path, keep_every=5)
-
-
-def planned_result(plan: Any, spec: Mapping[str, Any]) -> dict[str, Any]:
-    """A result JSON for plan-only trials: the plan's per-robot metrics, no driving.
-
-    Status is ``success`` when every robot's plan reaches its goal without a collision and
-    ``plan_failed`` otherwise; each robot carries its plan-JSON dict under ``plan``.
-    """
-    robots = []
-    for r in plan.robots:
-        ok = bool(r.reached_goal and r.collision_free)
-        reason = "" if ok else ("plan does not reach the goal" if not r.reached_goal else "plan collides")
-        robots.append({"name": r.name, "status": "success" if ok else "plan_failed", "reason": reason,
-                       "planned_length_m": float(r.length_m), "turn_points_planned": int(r.turn_points),
-                       "plan": r.to_dict()})
-    status = "success" if all(r["status"] == "success" for r in robots) else "plan_failed"
-    return {"schema": trial_module.SCHEMA, "scenario": plan.scenario, "planner": plan.planner,
-            "seed": int(plan.seed), "dynamics": PLAN_ONLY, "status": status,
-            "planning_time_s": float(plan.planning_time_s), "setup_time_s": float(plan.setup_time_s),
-            "wall_time_s": float(plan.planning_time_s + plan.setup_time_s),
-            "sim_time_s": 0.0, "sim_steps": 0, "robots": robots, "parameters": dict(plan.parameters),
-            "avoidance": spec["avoidance"], "versions": dependency_versions()}
 
 
 def _error(t: Trial, exc: BaseException, started: float) -> WorkerResult:

@@ -1,8 +1,9 @@
 """The result of a trial: per-robot and per-trial values, their JSON form, writing and reading.
 
-``TrialResult.to_dict()`` is the result-JSON contract of docs/trials.md; ``write_result``
-writes it atomically; ``load_result`` reads a result file back (also older ones, which get
-a per-robot status derived from their numbers).
+``TrialResult.to_dict()`` is the result-JSON contract of docs/trials.md and ``planned_result``
+the same contract for a plan-only trial (dynamics ``plan``: no driving, the robots' plan numbers
+only); both share ``result_header``. ``write_result`` writes a result atomically; ``load_result``
+reads a result file back (also older ones, which get a per-robot status derived from their numbers).
 """
 
 from __future__ import annotations
@@ -12,17 +13,22 @@ import os
 import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from epso.versions import dependency_versions
+
+if TYPE_CHECKING:
+    from epso.planners.result import Plan
 
 SCHEMA = 1
 STATUSES = ("success", "collision", "timeout", "stuck", "unstable", "plan_failed")
 ROBOT_STATUSES = ("success", "collision", "stuck", "plan_failed", "timeout", "unstable")
 """A robot's own status; ``unstable`` only when the trial went unstable before the robot was done."""
 EVENT_KINDS = ("avoid_on", "avoid_off", "contact", "stop", "goal")
+PLAN_ONLY = "plan"
+"""The ``dynamics`` of a plan-only trial (a sweep's ``dynamics: plan``): planned, never driven."""
 
 
 @dataclass(frozen=True)
@@ -131,18 +137,9 @@ class TrialResult:
     """The scenario's actors (name, kind, decimated trajectory) of a realism trial; in the JSON only when set."""
 
     def to_dict(self) -> dict[str, Any]:
-        return {
-            "schema": SCHEMA,
-            "scenario": self.scenario,
-            "planner": self.planner,
-            "seed": int(self.seed),
-            "dynamics": self.dynamics,
-            "status": self.status,
-            "planning_time_s": float(self.planning_time_s),
-            "setup_time_s": float(self.setup_time_s),
-            "wall_time_s": float(self.wall_time_s),
-            "sim_time_s": float(self.sim_time_s),
-            "sim_steps": int(self.sim_steps),
+        return result_header(self.scenario, self.planner, self.seed, self.dynamics, self.status,
+                             self.planning_time_s, self.setup_time_s, self.wall_time_s, self.sim_time_s,
+                             self.sim_steps) | {
             "makespan_s": self.makespan_s,
             "sum_of_travel_s": self.sum_of_travel_s,
             "robots": [r.to_dict() for r in self.robots],
@@ -187,6 +184,37 @@ class TrialResult:
             if r.name == name:
                 return r
         raise KeyError(name)
+
+
+def result_header(  # noqa: PLR0913
+    scenario: str, planner: str, seed: int, dynamics: str, status: str, planning_time_s: float,
+    setup_time_s: float, wall_time_s: float, sim_time_s: float, sim_steps: int,
+) -> dict[str, Any]:
+    """The leading keys of every result JSON, in contract order (driven and plan-only alike)."""
+    return {
+        "schema": SCHEMA, "scenario": scenario, "planner": planner, "seed": int(seed), "dynamics": dynamics,
+        "status": status, "planning_time_s": float(planning_time_s), "setup_time_s": float(setup_time_s),
+        "wall_time_s": float(wall_time_s), "sim_time_s": float(sim_time_s), "sim_steps": int(sim_steps),
+    }
+
+
+def planned_result(plan: Plan) -> dict[str, Any]:
+    """The result JSON of a plan-only trial: the plan's per-robot numbers, no driving.
+
+    Status is ``success`` when every robot's plan reaches its goal without a collision and
+    ``plan_failed`` otherwise; each robot carries its plan-JSON dict under ``plan``.
+    """
+    robots = []
+    for r in plan.robots:
+        ok = bool(r.reached_goal and r.collision_free)
+        reason = "" if ok else ("plan does not reach the goal" if not r.reached_goal else "plan collides")
+        robots.append({"name": r.name, "status": "success" if ok else "plan_failed", "reason": reason,
+                       "planned_length_m": float(r.length_m), "turn_points_planned": int(r.turn_points),
+                       "plan": r.to_dict()})
+    status = "success" if all(r["status"] == "success" for r in robots) else "plan_failed"
+    return result_header(plan.scenario, plan.planner, plan.seed, PLAN_ONLY, status, plan.planning_time_s,
+                         plan.setup_time_s, plan.planning_time_s + plan.setup_time_s, 0.0, 0) | {
+        "robots": robots, "parameters": dict(plan.parameters), "versions": dependency_versions()}
 
 
 def write_result(result: TrialResult, path: Path | str) -> Path:

@@ -13,7 +13,7 @@ from report_store import relabel, spec, write_store
 
 from epso.planners import plan
 from sim.report.write import build_report
-from sim.sweep.worker import planned_result
+from sim.trial.result import planned_result
 
 SEEDS = (0, 1, 2)
 SCALES = {0: 0.80, 1: 0.83, 2: 0.78}
@@ -28,7 +28,7 @@ def _plan_rows(params: dict) -> list:
         for seed in SEEDS:
             s = {**spec("thesis-env1", planner, seed, dynamics="plan", params=params)}
             kw = {k.partition(".")[2]: v for k, v in params.items()}
-            r = planned_result(plan("thesis-env1", planner, seed, **kw), s)
+            r = planned_result(plan("thesis-env1", planner, seed, **kw))
             rows.append((s, r["status"], r))
     return rows
 

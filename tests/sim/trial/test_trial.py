@@ -18,6 +18,7 @@ from sim.cli import main
 from sim.scene import DEFAULT_TIMESTEP
 from sim.trial import STATUSES, RunSettings, TrialResult, TrialSettings, run_settings, run_trial, write_result
 from sim.trial.observer import TrialObserver
+from sim.trial.result import planned_result
 
 ROBOT_KEYS = [
     "name", "reached", "time_to_goal_s", "planned_length_m", "smoothed_length_m", "executed_length_m",
@@ -46,6 +47,20 @@ def test_result_json_has_exactly_the_contract_keys(easy_trial):
         assert isinstance(r["final_position"], list) and len(r["final_position"]) == 2
     for key in ("planner", "trial", "controller", "avoidance", "robot"):
         assert key in d["parameters"]
+
+
+def test_plan_only_result_is_the_same_contract_without_driving(easy_trial):
+    """One result writer: a plan-only result (sweeps' dynamics ``plan``) has the driven result's leading
+    keys in the same order and no key the contract lacks; its robots' keys are result keys."""
+    from epso.planners import plan
+
+    d = json.loads(json.dumps(planned_result(plan(scenario_from_dict(EASY), "epso-safe", 0))))
+    driven = json.loads(easy_trial.to_json())
+    assert list(d) == [k for k in TOP_KEYS if k in d] and set(d) == set(TOP_KEYS) - {"makespan_s", "sum_of_travel_s"}
+    assert list(d)[:11] == list(driven)[:11]
+    assert d["dynamics"] == "plan" and d["sim_steps"] == 0 and d["status"] == "success"
+    assert all(set(r) <= set(ROBOT_KEYS) and r["plan"]["reached_goal"] for r in d["robots"])
+    assert d["wall_time_s"] == d["planning_time_s"] + d["setup_time_s"]
 
 
 def test_collision_free_run_succeeds_and_follows_its_path(easy_trial):
