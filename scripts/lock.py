@@ -3,7 +3,7 @@
 Results depend on the versions of mujoco, numpy, numba, scipy and ompl (ulps move with them), so
 installs go through this lock: `pip install -c requirements.lock -e ".[test]"`. Run this after
 changing pyproject's dependencies, then regenerate the result goldens against the new set
-(scripts/make_result_goldens.py) in the same commit. Needs uv (`pip install uv`).
+(scripts/fixtures/make_result_goldens.py) in the same commit. Needs uv (`pip install uv`).
 """
 
 from __future__ import annotations
@@ -22,6 +22,10 @@ COMMAND = [
 
 
 def main() -> int:
+    """Run uv's compile (extra arguments go to it); ``--help`` says what this does."""
+    if {"-h", "--help"} & set(sys.argv[1:]):
+        print(__doc__)
+        return 0
     if shutil.which("uv") is None:
         print("error: uv not found: pip install uv", file=sys.stderr)
         return 2

@@ -61,10 +61,12 @@ class BenchSettings:
     """Sim seconds of each env-vs-loop run of the envs part (1 and 8 robots, MuJoCo and the twin)."""
     env_repeats: int = 3
 
-    def ticks(self) -> int:
-        """Progress ticks run_bench makes with these settings."""
-        plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
-        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4
+    def ticks(self, parts: tuple[str, ...] | None = None) -> int:
+        """Progress ticks run_bench makes with these settings (of ``parts``; None: all)."""
+        each = {"planning": len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats),
+                "physics": self.step_repeats, "trial": self.trial_repeats, "recording": self.record_repeats,
+                "speed": 5, "envs": 4}
+        return sum(n for name, n in each.items() if parts is None or name in parts)
 
 
 QUICK = BenchSettings(
@@ -94,54 +96,80 @@ def _section(figures: list[Figure], seconds: float, **details: Any) -> dict[str,
     return {"figures": [asdict(f) for f in figures], "seconds": seconds, **details}
 
 
-def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dict[str, Any]:
-    """Every part; the JSON object of ``epso-sim bench --json``.
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs")
+"""The bench's parts, in run order (``epso-sim bench --part NAME`` runs some of them)."""
+
+
+def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None,
+              parts: tuple[str, ...] = SECTIONS) -> dict[str, Any]:
+    """The ``parts`` (all by default); the JSON object of ``epso-sim bench --json``.
 
     ``bar`` (a tqdm bar or anything with ``update(n)`` and ``set_description(str)``) is told
     about every finished repeat; its total is ``settings.ticks()``.
     """
     c = settings
     tick = None if bar is None else (lambda: bar.update(1))
+    out: dict[str, Any] = {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c)}
+    for name in SECTIONS:
+        if name in parts:
+            if bar is not None:
+                bar.set_description(name)
+            t = time.perf_counter()
+            figures, details = _PARTS[name](c, tick)
+            out[name] = _section(figures, time.perf_counter() - t, **details)
+    if "planning" in out and "trial" in out:  # planning's share of a trial needs both
+        share = planning_share_figures(out["planning"]["plans"], _trial_numbers(out["trial"]))
+        out["planning"]["figures"] += _section(share, 0.0)["figures"]
+    return out
 
-    def start(name: str) -> float:
-        if bar is not None:
-            bar.set_description(name)
-        return time.perf_counter()
 
-    t = start("planning")
+def _trial_numbers(section: dict[str, Any]) -> dict[str, Any]:
+    """The trial part's numbers (its section without the figures and seconds)."""
+    return {k: v for k, v in section.items() if k not in ("figures", "seconds")}
+
+
+def _planning(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     plans = bench_plans(c.plan_repeats, c.scenario, tick)
     swarm = bench_swarm(c.plan_repeats, c.scenario, c.loop_repeats, tick)
-    planning = _section(planning_figures(plans, swarm), time.perf_counter() - t, plans=plans, swarm=swarm)
-    t = start("physics")
+    return planning_figures(plans, swarm), {"plans": plans, "swarm": swarm}
+
+
+def _physics(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     phys = bench_physics(c.scenario, c.step_steps, c.step_repeats, ray_every=c.ray_every, tick=tick)
-    physics = _section(physics_figures(phys), time.perf_counter() - t, **phys)
-    t = start("trial")
+    return physics_figures(phys), phys
+
+
+def _trial(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     tr = bench_trial(c.scenario, c.trial_planner, c.trial_seed, c.trial_repeats, c.raw_steps, c.trial_time_limit,
                      tick)
-    trial = _section(trial_figures(tr), time.perf_counter() - t, **tr)
-    planning["figures"] += _section(planning_share_figures(plans, tr), 0.0)["figures"]
-    t = start("recording")
+    return trial_figures(tr), tr
+
+
+def _recording(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     rec = bench_recording(c.scenario, c.record_planner, c.record_seed, c.record_repeats,
                           time_limit=c.record_time_limit, tick=tick)
-    recording = _section(recording_figures(rec), time.perf_counter() - t, **rec)
-    t = start("speed")
+    return recording_figures(rec), rec
+
+
+def _speed(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     sp = bench_speed(c.speed_time_limit, c.speed_raw_steps, c.worker_trials, c.startup_runs, tick)
-    speed = _section(speed_figures(sp), time.perf_counter() - t, **sp)
-    t = start("envs")
+    return speed_figures(sp), sp
+
+
+def _envs(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     ev = bench_envs(c.env_time_limit, c.env_repeats, tick)
-    envs = _section(env_figures(ev), time.perf_counter() - t, **(ev or {"skipped": "no gymnasium/pettingzoo"}))
-    return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
-            "physics": physics, "trial": trial, "recording": recording, "speed": speed,
-            "envs": envs}
+    return env_figures(ev), ev or {"skipped": "no gymnasium/pettingzoo"}
+
+
+_PARTS = {"planning": _planning, "physics": _physics, "trial": _trial, "recording": _recording, "speed": _speed,
+          "envs": _envs}
+"""Each part: its numbers and Figures from the settings (the measuring lives in its own module)."""
 
 
 def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
     from dataclasses import asdict
 
     return asdict(settings)
-
-
-SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs")
 
 
 def format_report(report: dict[str, Any]) -> str:
@@ -154,7 +182,7 @@ def format_report(report: dict[str, Any]) -> str:
         f"{'figure':<30} {'value':>12} {'unit':<8} {'baseline':>12}  {'(baseline)':<30} {'ratio':>8} "
         f"{'goal':>7}  met",
     ]
-    for name in SECTIONS:
+    for name in (n for n in SECTIONS if n in report):
         sec = report[name]
         lines.append(f"{name} ({sec['seconds']:.1f} s)")
         for f in sec["figures"]:

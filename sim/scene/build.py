@@ -48,7 +48,7 @@ from sim.scene.sensors import fit_sensors, sensor_rows
 
 DEFAULT_TIMESTEP = 0.004
 """MuJoCo step of every trial unless set: the largest that keeps a 0.5 ms reference's statuses, contact
-counts, times and lengths (within 1 %) in scripts/timestep_study.py (docs/trials.md "Timestep")."""
+counts, times and lengths (within 1 %) in scripts/studies/timestep_study.py (docs/trials.md "Timestep")."""
 MAX_TIMESTEP = 0.005
 """Largest step the robot is tested stable at (implicitfast, elliptic cones)."""
 MIN_TIMESTEP = 0.0001

@@ -32,7 +32,7 @@ class TrialSettings:
     control_rate_hz: float = param(25.0, 1.0, 500.0, help="control ticks per simulated second")
     """Nav2's controller default is 20 Hz; 25 Hz keeps the loop well under the physics cost."""
     timestep_s: float = param(DEFAULT_TIMESTEP, MIN_TIMESTEP, MAX_TIMESTEP, help="MuJoCo step (s) of a stable robot")
-    """MuJoCo step; chosen by scripts/timestep_study.py (docs/trials.md "Timestep")."""
+    """MuJoCo step; chosen by scripts/studies/timestep_study.py (docs/trials.md "Timestep")."""
     time_limit_s: float | None = param(None, 0.01, MAX_TIME_LIMIT_S, help="simulated seconds before a timeout")
     """None: 3 x the longest path at cruise speed (at least 10 s)."""
     stuck_time_s: float = param(20.0, 0.01, MAX_TIME_LIMIT_S, help="seconds without progress that make a robot stuck")

@@ -110,3 +110,17 @@ def test_trial_examples_in_docs_write_their_result() -> None:
                 if cmd.startswith("epso-sim trial ") and "--out" not in cmd and "--help" not in cmd:
                     bad.append(f"{doc.name}: {cmd}")
     assert not bad, "trial examples that write nothing (add --out DIR):\n" + "\n".join(bad)
+
+
+def test_scripts_readme_lists_every_script_and_every_named_script_exists() -> None:
+    """scripts/README.md names every script under scripts/ (and no other); every ``scripts/...py`` path
+    the docs, the README, the tests and the scripts name is a file (moves keep the pointers current)."""
+    scripts = ROOT / "scripts"
+    have = sorted(p.name for p in scripts.rglob("*.py"))
+    listed = sorted(set(re.findall(r"`([a-z_0-9]+\.py)", (scripts / "README.md").read_text())))
+    assert listed == have
+    pages = [README, *DOCS, *sorted((ROOT / "tests").rglob("*.py")), *sorted(scripts.rglob("*.py"))]
+    missing = {(p.relative_to(ROOT).as_posix(), m) for p in pages
+               for m in re.findall(r"scripts/[a-z_0-9/]+\.py", p.read_text(encoding="utf-8"))
+               if not (ROOT / m).is_file()}
+    assert not missing, sorted(missing)

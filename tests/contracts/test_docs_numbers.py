@@ -1,6 +1,6 @@
 """Numbers in the docs come from the code: the scripts that write docs tables fail with ``--check``
-when the page and the code disagree (the slower ones, scripts/readings_study.py and
-scripts/thesis_calibration.py, have the same ``--check`` and are run by hand; docs/planners.md says so)."""
+when the page and the code disagree (the slower ones, scripts/studies/readings_study.py and
+scripts/studies/thesis_calibration.py, have the same ``--check`` and are run by hand; docs/planners.md says so)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from epso.paths import ROOT
 
 
 def _script(name: str):  # noqa: ANN202
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / "studies" / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
     sys.modules[name] = mod
     spec.loader.exec_module(mod)

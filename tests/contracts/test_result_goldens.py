@@ -6,7 +6,7 @@ cases (about 30 s on 2 cores); the rest, every seed and mode, is marked slow.
 The comparison is golden_results.compare: statuses, reasons, event kinds and counts exactly,
 numbers within what physics allows across dependency versions; ``--exact-goldens`` (or
 EPSO_EXACT_GOLDENS=1) demands byte identity, for refactors that promise it.
-A difference means a behaviour change: fix it, or regenerate with scripts/make_result_goldens.py
+A difference means a behaviour change: fix it, or regenerate with scripts/fixtures/make_result_goldens.py
 in a commit that says which documented change it is.
 """
 
@@ -26,7 +26,7 @@ def _param(case):
 
 @pytest.mark.parametrize("case", [_param(c) for c in CASES])
 def test_result_json_matches_its_golden(case, exact_goldens: bool):
-    assert case.path.is_file(), f"missing golden {case.path.name}: run scripts/make_result_goldens.py"
+    assert case.path.is_file(), f"missing golden {case.path.name}: run scripts/fixtures/make_result_goldens.py"
     problems = compare(case, case.path.read_text(), run_case(case), exact=exact_goldens)
     if problems:
         more = f" (and {len(problems) - 5} more)" if len(problems) > 5 else ""

@@ -1,4 +1,4 @@
-"""Read back the avoidance fixtures of scripts/record_avoidance_ticks.py (tests/data/{yield,thesis}_ticks.npz).
+"""Read back the avoidance fixtures of scripts/fixtures/record_avoidance_ticks.py (tests/data/{yield,thesis}_ticks.npz).
 
 Each recorded tick is replayed through the registered mode as the trial calls it: a mode built
 from the case's parameters, ray fan and map, the recorded state and readings in, and the

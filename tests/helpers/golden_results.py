@@ -1,4 +1,5 @@
-"""The result-JSON golden cases shared by tests/contracts/test_result_goldens.py and scripts/make_result_goldens.py.
+"""The result-JSON golden cases shared by tests/contracts/test_result_goldens.py and
+scripts/fixtures/make_result_goldens.py.
 
 Every thesis map x planner x seed 0-2 x dynamics x avoidance mode, plus the hidden-style
 cases of tests/sim/trial/test_trial.py (head-on swap, x-crossing, wall drive, injected NaN, timeout).

@@ -185,7 +185,8 @@ def test_calibration_script_writes_the_table(tmp_path):
 
     from epso.paths import ROOT
 
-    spec = importlib.util.spec_from_file_location("thesis_calibration", ROOT / "scripts" / "thesis_calibration.py")
+    path = ROOT / "scripts" / "studies" / "thesis_calibration.py"
+    spec = importlib.util.spec_from_file_location("thesis_calibration", path)
     mod = importlib.util.module_from_spec(spec)
     sys.modules["thesis_calibration"] = mod  # dataclasses look their module up there
     spec.loader.exec_module(mod)
@@ -194,4 +195,4 @@ def test_calibration_script_writes_the_table(tmp_path):
     text = out.read_text()
     rows = [line for line in text.splitlines() if line.startswith("| thesis-env")]
     assert len(rows) == 3 * 2 * 3 + 3  # map x planner x robot, plus the fitness totals
-    assert "scripts/thesis_calibration.py --seeds 2" in text and "Differences beyond 5 %" in text
+    assert "scripts/studies/thesis_calibration.py --seeds 2" in text and "Differences beyond 5 %" in text

@@ -1,4 +1,5 @@
-"""The avoidance stage reproduces its recorded ticks (tests/data/*_ticks.npz, scripts/record_avoidance_ticks.py).
+"""The avoidance stage reproduces its recorded ticks (tests/data/*_ticks.npz,
+scripts/fixtures/record_avoidance_ticks.py).
 
 Every recorded call of ``YieldAvoidance.step`` and ``ThesisAvoidance.step`` on real trials (the
 thesis maps with three planners, head-on swap, x-crossing, the narrow-corridor reverse-out, the

@@ -1,4 +1,5 @@
-"""The MuJoCo backend reproduces its recorded ticks (tests/data/backend_ticks.npz, scripts/record_backend_ticks.py).
+"""The MuJoCo backend reproduces its recorded ticks (tests/data/backend_ticks.npz,
+scripts/fixtures/record_backend_ticks.py).
 
 Each case replays the recorded wheel commands on a fresh backend of the same scene and checks
 every kept observation (poses and speeds within 1e-12 m, m/s and rad: they pass through atan2 /

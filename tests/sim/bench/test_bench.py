@@ -15,7 +15,6 @@ import io
 import json
 import math
 import statistics
-import subprocess
 import sys
 from pathlib import Path
 
@@ -213,28 +212,22 @@ def test_table_shows_every_figure_with_its_goal(report: dict) -> None:
     assert ">= 50" in text and ">= 0.8" in text and "<= 1.1" in text
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "script, args, key",
-    [
-        ("bench_planning.py", ["--repeats", "1", "--json"], "swarm"),
-        ("bench_step.py", ["--steps", "300", "--repeats", "1", "--json"], "rays_cost_fraction"),
-        ("bench_recording.py", ["--repeats", "1", "--time-limit", "3", "--json"], "file_bytes"),
-    ],
-)
-def test_scripts_still_print_their_json(script: str, args: list[str], key: str) -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *args], capture_output=True, text=True,
-                          timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert key in json.loads(proc.stdout)
-
-
-@pytest.mark.slow
-def test_bench_trial_script_prints_medians() -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_trial.py"), "--repeats", "1",
-                           "--raw-steps", "500"], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert "median: loop" in proc.stdout and "rays at the control rate" in proc.stdout
+def test_part_runs_only_that_part_with_the_keys_the_old_printers_had() -> None:
+    """``--part physics`` (what the old bench_step printer showed): only that section, with its numbers;
+    a part that does not exist is one error line and exit 2."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["bench", "--quick", "--json", "--part", "physics"])
+    assert code == 0, err.getvalue()
+    got = json.loads(out.getvalue())
+    assert [k for k in got if k in SECTIONS] == ["physics"]
+    assert 0 < got["physics"]["rays_cost_fraction"] < 1 and got["physics"]["figures"]
+    assert "physics (" in format_report(got) and "trial (" not in format_report(got)
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        assert main(["bench", "--part", "planing"]) == 2
+    assert err.getvalue().strip().splitlines() == [
+        "error: --part: must be one of planning, physics, trial, recording, speed, envs (got 'planing')"]
 
 
 def test_env_steps_per_second_for_1_and_8_robots_mujoco_and_twin(report: dict) -> None:

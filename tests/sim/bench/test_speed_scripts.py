@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parents[3]
      "error: no-such-map: no such scenario file or built-in scenario"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args: list[str], line: str) -> None:
-    p = subprocess.run([sys.executable, str(ROOT / "scripts" / args[0]), *args[1:]], capture_output=True, text=True,
-                       cwd=ROOT, env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT), "HOME": str(Path.home())})
+    p = subprocess.run([sys.executable, str(ROOT / "scripts" / "tools" / args[0]), *args[1:]], capture_output=True,
+                       text=True, cwd=ROOT,
+                       env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(ROOT), "HOME": str(Path.home())})
     assert p.returncode == 2, p.stderr
     assert p.stderr.strip().startswith(line) and len(p.stderr.strip().splitlines()) == 1, p.stderr

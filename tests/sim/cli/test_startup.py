@@ -2,7 +2,7 @@
 nor other packages their work does not use.
 
 The import set is asserted, not the timing (the machine is shared and noisy); the timing is
-measured by scripts/startup_time.py. A check added to `validate` (e.g. goal reachability)
+measured by scripts/tools/startup_time.py. A check added to `validate` (e.g. goal reachability)
 must stay numpy-only or import scipy lazily on the path that needs it.
 """
 

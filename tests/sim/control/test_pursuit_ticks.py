@@ -1,4 +1,4 @@
-"""pursuit_step replays ticks recorded from real trials (scripts/record_pursuit_ticks.py).
+"""pursuit_step replays ticks recorded from real trials (scripts/fixtures/record_pursuit_ticks.py).
 
 The fixture holds the inputs and outputs of the numpy tracker on the thesis maps (mpso, epso,
 epso-safe plans, yield avoidance), the head-on swap, the x-crossing and a timed corridor trial.

@@ -8,7 +8,7 @@ baselines from the same run (a bare interpreter; one that imports only numpy, py
 With PYTHONDONTWRITEBYTECODE set and no ``__pycache__`` yet, every process compiles the project's own
 sources again (~25 ms of validate's ~40 modules); the script says so when it is set.
 
-    python scripts/startup_time.py [--runs 9]
+    python scripts/tools/startup_time.py [--runs 9]
 """
 
 from __future__ import annotations

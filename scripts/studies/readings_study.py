@@ -1,7 +1,7 @@
 """Apply the default-reading rule of docs/planners.md: every reading of the unstated term on R1-R3.
 
-    python scripts/readings_study.py            # measure and rewrite the table in docs/planners.md
-    python scripts/readings_study.py --check    # measure and fail (exit 1) if the page disagrees
+    python scripts/studies/readings_study.py            # measure and rewrite the table in docs/planners.md
+    python scripts/studies/readings_study.py --check    # measure and fail (exit 1) if the page disagrees
 
 For each reading (epso.planners.readings.READINGS), with mpso: R1 the total fitness at the start
 on thesis-env1..3 against the thesis' 291.11; R2 robot 3's mean planned length over seeds 0-4
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import yaml
@@ -26,6 +27,9 @@ from epso.planners import map_cache, plan, resolve_params
 from epso.planners.pso.fitness import Fitness, euclidean_distance
 from epso.planners.readings import READINGS, TUNED_ON_FLOORS, reading_params
 from epso.scenario import load_scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from docblock import has_markers, write_or_check  # noqa: E402 (scripts/studies/docblock.py)
 
 ENVS = ("thesis-env1", "thesis-env2", "thesis-env3")
 FLOORS = ("warehouse", "thesis-pairs")
@@ -132,34 +136,16 @@ def table(rows: list[ReadingRow], seeds: int, floors: int) -> list[str]:
     return out
 
 
-def splice(text: str, lines: list[str]) -> str:
-    """``text`` with the block between the markers replaced by ``lines``."""
-    head, _, rest = text.partition(BEGIN)
-    _, _, tail = rest.partition(END)
-    return head + BEGIN + "\n" + "\n".join(lines) + "\n" + END + tail
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--floors", type=int, default=20)
     ap.add_argument("--check", action="store_true", help="fail if docs/planners.md's table differs")
     a = ap.parse_args(argv)
-    rows = [measure(n, a.seeds, a.floors) for n in READINGS.names()]
-    lines = table(rows, a.seeds, a.floors)
-    text = DOC.read_text()
-    if BEGIN not in text:
-        print(f"error: {DOC}: no '{BEGIN}' marker", file=sys.stderr)
+    if not has_markers(DOC, BEGIN, END):  # before five minutes of measuring
         return 2
-    new = splice(text, lines)
-    if a.check:
-        if new != text:
-            print(f"{DOC}: the readings table differs from the code's figures:\n" + "\n".join(lines))
-            return 1
-        return 0
-    DOC.write_text(new)
-    print("\n".join(lines))
-    return 0
+    rows = [measure(n, a.seeds, a.floors) for n in READINGS.names()]
+    return write_or_check(DOC, BEGIN, END, table(rows, a.seeds, a.floors), a.check, "the readings table")
 
 
 if __name__ == "__main__":

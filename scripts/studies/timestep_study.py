@@ -1,6 +1,6 @@
 """The timestep study of issue 12: which MuJoCo step keeps the trial results of a 0.5 ms reference.
 
-    python scripts/timestep_study.py [--steps 0.5,1,2,3,4,5] [--workers 2] [--only SUBSTRING]
+    python scripts/studies/timestep_study.py [--steps 0.5,1,2,3,4,5] [--workers 2] [--only SUBSTRING]
 
 Cases: the three thesis maps with the three swarm planners (seed 0, default avoidance), and
 the contact-heavy cases: a wall drive and a head-on swap without avoidance (the golden
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "helpers"))
 
 TOLERANCE = 0.01
 """Largest relative change of time to goal and executed length against the reference."""

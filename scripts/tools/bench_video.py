@@ -3,7 +3,7 @@
 Prints the MP4's size and frame count, wall time per rendered frame, and the ratio of the
 trial's wall time with video to without (the same scenario, planner, seed and time limit).
 
-Usage: python scripts/bench_video.py [--scenario thesis-env1] [--planner epso] [--seed 1]
+Usage: python scripts/tools/bench_video.py [--scenario thesis-env1] [--planner epso] [--seed 1]
        [--time-limit 10] [--fps 30] [--width 960] [--camera top] [--out trial.mp4] [--json]
 """
 

@@ -4,7 +4,7 @@ Runs the chosen trials of a sweep file through the real driver (local executor, 
 SQLite store each time) with each worker count and prints wall time, trials per second and
 the speedup over the first count (sim.bench.scaling, which ``epso-sim bench`` can call). Run:
 
-    python scripts/sweep_scaling.py models/sweeps/thesis.yaml --runs 1 --block comparison --workers 1,2
+    python scripts/tools/sweep_scaling.py models/sweeps/thesis.yaml --runs 1 --block comparison --workers 1,2
 """
 
 from __future__ import annotations

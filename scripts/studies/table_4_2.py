@@ -1,7 +1,7 @@
 """Table 4.2 from the code: epso's turn points (thesis counting) on thesis-env1 per Bezier point count.
 
-    python scripts/table_4_2.py            # rewrite the table in docs/planners.md
-    python scripts/table_4_2.py --check    # fail (exit 1) if the page disagrees with the code
+    python scripts/studies/table_4_2.py            # rewrite the table in docs/planners.md
+    python scripts/studies/table_4_2.py --check    # fail (exit 1) if the page disagrees with the code
 
 Seeds 0-2 (the thesis ran 3), under the in-sample ``inverse-clearance`` reading and the default
 reading, beside the thesis' averages. About 20 s on one core.
@@ -11,9 +11,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from docblock import has_markers, write_or_check  # noqa: E402 (scripts/studies/docblock.py)
 
 from epso.paths import ROOT, THESIS_RESULTS
 from epso.planners import plan
@@ -52,21 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="fail if docs/planners.md's table differs")
     a = ap.parse_args(argv)
-    text = DOC.read_text()
-    if BEGIN not in text:
-        print(f"error: {DOC}: no '{BEGIN}' marker", file=sys.stderr)
+    if not has_markers(DOC, BEGIN, END):
         return 2
-    head, _, rest = text.partition(BEGIN)
-    lines = table()
-    new = head + BEGIN + "\n" + "\n".join(lines) + "\n" + END + rest.partition(END)[2]
-    if a.check:
-        if new != text:
-            print(f"{DOC}: the Table 4.2 block differs from the code:\n" + "\n".join(lines))
-            return 1
-        return 0
-    DOC.write_text(new)
-    print("\n".join(lines))
-    return 0
+    return write_or_check(DOC, BEGIN, END, table(), a.check, "the Table 4.2 block")
 
 
 if __name__ == "__main__":

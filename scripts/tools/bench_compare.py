@@ -1,6 +1,6 @@
 """`epso-sim bench` of an earlier commit and of this tree, back to back on the same machine, side by side.
 
-    python scripts/bench_compare.py BEFORE_REV [--rounds 2] [--quick] [--json FILE]
+    python scripts/tools/bench_compare.py BEFORE_REV [--rounds 2] [--quick] [--json FILE]
 
 Checks BEFORE_REV out into a temporary git worktree and runs `python -m sim.cli bench --json`
 there and here, alternating for ``--rounds`` rounds so that background load hits both alike;
@@ -20,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SECTIONS = ("planning", "physics", "trial", "recording", "speed")
 
 

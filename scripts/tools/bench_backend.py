@@ -1,6 +1,6 @@
 """The MuJoCo backend's own per-tick cost: advance() against raw mj_step of the same steps, and observe().
 
-    python scripts/bench_backend.py [--scenario thesis-env1] [--ticks 25] [--repeats 200]
+    python scripts/tools/bench_backend.py [--scenario thesis-env1] [--ticks 25] [--repeats 200]
 
 Two MjData of the same scene drive every robot straight at cruise speed: one through
 MujocoBackend.advance (far ticks: nothing is near at the start), one through a plain Python

@@ -2,7 +2,7 @@
 the planners' paths) against priority (planned space-time coordination, no reactive rescue),
 on the crowded cases of issue 16 and the thesis maps.
 
-    python scripts/coordination_table.py [--planner epso-safe] [--seeds 0 1 2] [--workers 2]
+    python scripts/studies/coordination_table.py [--planner epso-safe] [--seeds 0 1 2] [--workers 2]
                                          [--cases crossing-16 circle-8 ...] [--dynamics mujoco] [--out table.md]
 
 Prints one markdown table: per case and mode the trials that ended ``success``, robot and

@@ -1,6 +1,6 @@
 """Planning time and memory on the largest world that validates: one dense field against tiles.
 
-    python scripts/big_world_planning.py dense|tiled PLANNER [--seed 0]
+    python scripts/tools/big_world_planning.py dense|tiled PLANNER [--seed 0]
 
 Plans the 500 x 500 m, 3-robot world of tests/data/big500.yaml (also the CLI tests') in this process and
 prints ``plan()``'s CPU and wall seconds and the process's peak RSS (VmHWM). ``dense`` raises
@@ -18,7 +18,7 @@ import epso.maps.tiled as tiled_grid
 from epso.planners import plan
 from epso.scenario import load_scenario
 
-BIG = Path(__file__).resolve().parents[1] / "tests" / "data" / "big500.yaml"
+BIG = Path(__file__).resolve().parents[2] / "tests" / "data" / "big500.yaml"
 """The world, shared with the CLI tests."""
 
 

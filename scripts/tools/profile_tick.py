@@ -1,6 +1,6 @@
 """Where a control tick's time goes: CPU µs per tick of each loop stage inside a real trial.
 
-    python scripts/profile_tick.py [--robots 3] [--time 20] [--scenario crossing-16] [--planner epso-safe]
+    python scripts/tools/profile_tick.py [--robots 3] [--time 20] [--scenario crossing-16] [--planner epso-safe]
 
 Wraps each stage call of sim.trial.loop (the backend's observe/advance, the tracker, the avoider,
 the monitor's calls) with a thread-CPU timer, runs one trial after a warm-up trial (so numba's

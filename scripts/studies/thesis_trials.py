@@ -1,6 +1,6 @@
 """Every thesis map x seed x planner, under MuJoCo and on the kinematic twin: the closing-note table.
 
-    python scripts/thesis_trials.py [--envs thesis-env1,thesis-env2,thesis-env3] [--seeds 0,1,2]
+    python scripts/studies/thesis_trials.py [--envs thesis-env1,thesis-env2,thesis-env3] [--seeds 0,1,2]
         [--planners mpso,epso,epso-safe] [--avoidance yield] [--json out.json]
 
 Prints one line per trial (status, contacts, wall time, twin-vs-physics gap) and a summary:

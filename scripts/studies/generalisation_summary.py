@@ -4,7 +4,7 @@ Prints, per block and planner: trials, success rate with a 95 % Wilson interval,
 spread of planned length across floors against across planner seeds (the issue's test that
 generated floors are real replicates). Planned length per trial is the mean over its robots.
 
-    python scripts/generalisation_summary.py runs/generalisation
+    python scripts/studies/generalisation_summary.py runs/generalisation
 """
 
 from __future__ import annotations

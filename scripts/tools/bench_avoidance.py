@@ -1,6 +1,6 @@
 """Time the avoidance stage on its recorded ticks (tests/data/*_ticks.npz): this tree against a baseline commit.
 
-    python scripts/bench_avoidance.py [--baseline REF] [--mode yield|thesis] [--calls 300]
+    python scripts/tools/bench_avoidance.py [--baseline REF] [--mode yield|thesis] [--calls 300]
 
 The baseline's sim/avoidance package (and epso/geometry.py) are read from git at REF and imported
 as a separate package in the same process, so both implementations step the very same inputs:
@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "helpers"))
 
 

@@ -1,9 +1,9 @@
 """µs per pursuit_step call: the numpy tracker (from git) against the compiled one, on the same inputs.
 
-    python scripts/bench_pursuit.py [--old REV] [--ticks 400] [--repeat 5] [--compile]
+    python scripts/tools/bench_pursuit.py [--old REV] [--ticks 400] [--repeat 5] [--compile]
 
 Records the tracker's inputs on crossing-16 (straight paths, yield avoidance, the kinematic
-twin: the inputs are what matter) with scripts/record_pursuit_ticks.py's recorder, then times
+twin: the inputs are what matter) with scripts/fixtures/record_pursuit_ticks.py's recorder, then times
 both implementations in this process on the first 1, 3 and 16 robots of the same ticks
 (median of every call, the two interleaved). ``--old`` is the commit whose sim/control/pursuit.py is
 the numpy tracker (default: the newest such commit). ``--compile`` also times, in fresh
@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "scripts" / "fixtures"))
 sys.path.insert(0, str(ROOT))
 
 import record_pursuit_ticks as rec  # noqa: E402

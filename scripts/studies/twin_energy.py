@@ -1,6 +1,6 @@
 """Twin vs MuJoCo wheel energy on the thesis maps: the figures of docs/trials.md "Energy".
 
-    python scripts/twin_energy.py [thesis-env1 thesis-env2 thesis-env3]
+    python scripts/studies/twin_energy.py [thesis-env1 thesis-env2 thesis-env3]
 
 For mpso and epso, plan seed 0, yield avoidance: each robot's ``energy_j`` under the kinematic
 twin (drive model) and under MuJoCo, and their ratio. About 30 s of CPU per map.
@@ -8,6 +8,7 @@ twin (drive model) and under MuJoCo, and their ratio. About 30 s of CPU per map.
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from epso.planners import plan
@@ -29,4 +30,6 @@ def main(envs: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("maps", nargs="*", help="scenario names (default: the three thesis maps)")
+    sys.exit(main(ap.parse_args().maps))
