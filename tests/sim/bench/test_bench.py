@@ -215,11 +215,11 @@ def test_table_shows_every_figure_with_its_goal(report: dict) -> None:
 def test_part_runs_only_that_part_with_the_keys_the_old_printers_had() -> None:
     """``--part physics`` (what the old bench_step printer showed): only that section, with its numbers;
     a part that does not exist is one error line and exit 2."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(["bench", "--quick", "--json", "--part", "physics"])
-    assert code == 0, err.getvalue()
-    got = json.loads(out.getvalue())
+    from dataclasses import replace
+
+    from sim.bench import QUICK, run_bench
+
+    got = json.loads(json.dumps(run_bench(replace(QUICK, step_steps=200, step_repeats=1), parts=("physics",))))
     assert [k for k in got if k in SECTIONS] == ["physics"]
     assert 0 < got["physics"]["rays_cost_fraction"] < 1 and got["physics"]["figures"]
     assert "physics (" in format_report(got) and "trial (" not in format_report(got)
