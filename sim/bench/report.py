@@ -129,34 +129,40 @@ def _trial_numbers(section: dict[str, Any]) -> dict[str, Any]:
 
 
 def _planning(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """plan() per PSO planner and the vectorised swarm against its per-particle loop."""
     plans = bench_plans(c.plan_repeats, c.scenario, tick)
     swarm = bench_swarm(c.plan_repeats, c.scenario, c.loop_repeats, tick)
     return planning_figures(plans, swarm), {"plans": plans, "swarm": swarm}
 
 
 def _physics(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """Raw mj_step with and without rangefinders (and rays once per control tick)."""
     phys = bench_physics(c.scenario, c.step_steps, c.step_repeats, ray_every=c.ray_every, tick=tick)
     return physics_figures(phys), phys
 
 
 def _trial(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """The trial loop against raw mj_step of the same model."""
     tr = bench_trial(c.scenario, c.trial_planner, c.trial_seed, c.trial_repeats, c.raw_steps, c.trial_time_limit,
                      tick)
     return trial_figures(tr), tr
 
 
 def _recording(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """A trial with and without a rerun recording: overhead and file size."""
     rec = bench_recording(c.scenario, c.record_planner, c.record_seed, c.record_repeats,
                           time_limit=c.record_time_limit, tick=tick)
     return recording_figures(rec), rec
 
 
 def _speed(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """Loop vs replayed mj_step at 1, 3 and 16 robots, worker speedup, start-up CPU."""
     sp = bench_speed(c.speed_time_limit, c.speed_raw_steps, c.worker_trials, c.startup_runs, tick)
     return speed_figures(sp), sp
 
 
 def _envs(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """The PettingZoo/Gymnasium env against the trial loop (skipped without the rl extra)."""
     ev = bench_envs(c.env_time_limit, c.env_repeats, tick)
     return env_figures(ev), ev or {"skipped": "no gymnasium/pettingzoo"}
 
