@@ -17,11 +17,10 @@ from typing import Any
 
 from sim.report.load import StoredTrial
 from sim.report.metrics import BY_NAME, DYNAMICS_LAYER, drive_values, plan_record, plan_values
+from sim.sweep.schema import PLAN_ONLY  # a sweep's dynamics: plan trials plan without driving
 
 UNCHECKED = "plan validity not stored"
 """Flag of a plan observation from a result without the robot's plan record (counted, unverified)."""
-PLAN_ONLY = "plan"
-"""A sweep's ``dynamics: plan`` trials plan without driving: they belong to the planned layer only."""
 
 
 @dataclass(frozen=True, order=True)
