@@ -64,6 +64,8 @@ class EnvConfig:
     """A realism preset (sim.realism: none, nominal, double, harsh; '' : the scenario's block, else none)."""
     localisation: str = param("", choices=ESTIMATORS)
     """The pose estimator (sim.estimation: truth, odometry, ekf, amcl; '' : the scenario's block, else truth)."""
+    render_width: int = param(640, 16, 4096)
+    """Width in pixels of ``render()``'s top-view image (``render_mode="rgb_array"``; height fitted to the floor)."""
     reward: RewardParams = field(default_factory=RewardParams)
 
 

@@ -96,7 +96,7 @@ class Fleet:
         R = len(scenario.robots)
         self.learners = np.arange(R) if learners is None else np.asarray(learners, dtype=int)
         plan_seed = int((options or {}).get("plan_seed", seed))
-        paths = self._paths(scenario, plan_seed)
+        paths = self.paths = self._paths(scenario, plan_seed)
         limit = self.cfg.time_limit_s or None
         _, self.stages = trial_stages(scenario, self.cfg.planner, seed, dynamics=self.cfg.dynamics,
                                       avoidance=self.cfg.avoidance, time_limit=limit, paths=paths,

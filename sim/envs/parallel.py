@@ -15,6 +15,7 @@ from pettingzoo import ParallelEnv
 
 from sim.envs.config import make_config
 from sim.envs.fleet import Fleet
+from sim.envs.render import RENDER_MODES, EnvRenderer, check_render_mode
 from sim.envs.single import SEED_RANGE
 from sim.envs.spaces import observe, reward, spaces_for, step_info
 
@@ -22,16 +23,18 @@ from sim.envs.spaces import observe, reward, spaces_for, step_info
 class FleetParallelEnv(ParallelEnv):
     """Every robot of the floor is an agent named after its robot."""
 
-    metadata = {"name": "epso_sim_fleet_v0", "render_modes": [], "is_parallelizable": True}
+    metadata = {"name": "epso_sim_fleet_v0", "render_modes": list(RENDER_MODES), "render_fps": 25,
+                "is_parallelizable": True}
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        self.render_mode = check_render_mode(render_mode)
         self.cfg = make_config(**kwargs)
         self.fleet = Fleet(self.cfg)
         self.possible_agents = [r.name for r in self.fleet.scenario.robots]
         self.agents: list[str] = []
         self._obs_space, self._act_space = spaces_for(self.fleet, self.cfg)
         self._rng = np.random.default_rng()
-        self.render_mode = None
+        self._renderer = EnvRenderer(self.cfg.render_width)
 
     def observation_space(self, agent: str) -> spaces.Space:
         """The one observation space object every agent shares (PettingZoo wants the same object each call)."""
@@ -83,11 +86,18 @@ class FleetParallelEnv(ParallelEnv):
         self.agents = [a for i, a in enumerate(names) if not self._done[i]]
         return out
 
+    def render(self) -> np.ndarray | None:
+        """The top view now, every robot in its colour, under ``render_mode="rgb_array"``; else None."""
+        if self.render_mode is None:
+            return None
+        return self._renderer.render(self.fleet)
+
     def close(self) -> None:
-        """Nothing to free (the MuJoCo data is garbage-collected); the episode ends."""
+        """Free the renderer's GL context; the episode ends (the MuJoCo data is garbage-collected)."""
+        self._renderer.close()
         self.agents = []
 
 
-def parallel_env(**kwargs: Any) -> FleetParallelEnv:
+def parallel_env(render_mode: str | None = None, **kwargs: Any) -> FleetParallelEnv:
     """A PettingZoo ParallelEnv, one agent per robot (the keywords of docs/gymnasium.md)."""
-    return FleetParallelEnv(**kwargs)
+    return FleetParallelEnv(render_mode=render_mode, **kwargs)

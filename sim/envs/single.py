@@ -18,6 +18,7 @@ import numpy as np
 from epso.errors import ParameterError
 from sim.envs.config import EnvConfig, make_config
 from sim.envs.fleet import Fleet
+from sim.envs.render import RENDER_MODES, EnvRenderer, check_render_mode
 from sim.envs.spaces import observe, reward, spaces_for, step_info
 
 SEED_RANGE = 2**31
@@ -27,16 +28,14 @@ SEED_RANGE = 2**31
 class WarehouseEnv(gym.Env):
     """One learning robot (``learner``, default the first) among planned, avoiding followers."""
 
-    metadata = {"render_modes": [], "render_fps": 25}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 25}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
-        if render_mode is not None:
-            raise ParameterError(f"env.render_mode: none supported yet (got {render_mode!r}); "
-                                 "record a trial with `epso-sim trial --record` or --mcap")
+        self.render_mode = check_render_mode(render_mode)
         self.cfg: EnvConfig = make_config(**kwargs)
         self.fleet = Fleet(self.cfg)
         self.observation_space, self.action_space = spaces_for(self.fleet, self.cfg)
-        self.render_mode = None
+        self._renderer = EnvRenderer(self.cfg.render_width)
         self.seed_used: int | None = None
         self._index = 0
 
@@ -70,3 +69,14 @@ class WarehouseEnv(gym.Env):
         terminated = reached or collided or f.failure is not None
         truncated = not terminated and f.timed_out
         return observe(f, i, self.cfg.observation), r, terminated, truncated, step_info(f, i)
+
+    def render(self) -> np.ndarray | None:
+        """The top view now, (H, W, 3) uint8, under ``render_mode="rgb_array"``; None without a render mode."""
+        if self.render_mode is None:
+            return None
+        return self._renderer.render(self.fleet)
+
+    def close(self) -> None:
+        """Free the renderer's GL context (the MuJoCo data is garbage-collected)."""
+        self._renderer.close()
+        super().close()

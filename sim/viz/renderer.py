@@ -130,6 +130,16 @@ class SceneRenderer:
         self.close()
 
 
+def pose_data(scene: Scene, data: mujoco.MjData, positions: np.ndarray, quaternions: np.ndarray) -> None:
+    """Put the robots of a render-only scene copy at ``positions`` (R, 3) and ``quaternions`` (R, 4, w x y z)
+    and compute what drawing needs (kinematics; the follow camera's subtree centres): no physics step."""
+    for i, adr in enumerate(scene.index.qpos_adr):
+        data.qpos[adr : adr + 3] = positions[i]
+        data.qpos[adr + 3 : adr + 7] = quaternions[i]
+    mujoco.mj_kinematics(scene.model, data)
+    mujoco.mj_comPos(scene.model, data)
+
+
 def _camera(scene: Scene, kind: str, follow: int, aspect: float) -> mujoco.MjvCamera:
     """The MjvCamera of a camera kind; the top camera's extent is fitted to ``aspect``."""
     cam = mujoco.MjvCamera()

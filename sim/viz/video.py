@@ -17,7 +17,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from epso.errors import InputError
@@ -185,14 +184,11 @@ class VideoRecorder(TrialObserver):
         self.encode_s += time.perf_counter() - t1
 
     def _render(self, positions: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
-        model, data, ix = self._scene.model, self._data, self._scene.index
-        for i, adr in enumerate(ix.qpos_adr):
-            data.qpos[adr : adr + 3] = positions[i]
-            data.qpos[adr + 3 : adr + 7] = quaternions[i]
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)  # the follow camera tracks the body's subtree centre
+        from sim.viz.renderer import pose_data
+
+        pose_data(self._scene, self._data, positions, quaternions)
         self.renders += 1
-        return self._renderer.render(data)
+        return self._renderer.render(self._data)
 
     def on_rays(self, step, sim_time, origins, directions, distances) -> None:  # noqa: ANN001
         """Rays are not drawn in videos."""

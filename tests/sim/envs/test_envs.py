@@ -135,7 +135,7 @@ def test_the_docs_example_runs() -> None:
 
     text = (Path(__file__).resolve().parents[3] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
     blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
-    assert len(blocks) == 2  # the rollout and the realism example
+    assert len(blocks) == 3  # the rollout, rendering and the realism example
     for code in blocks:
         exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own examples)
 
@@ -197,3 +197,61 @@ def test_parallel_api_with_realism() -> None:
                                 realism="nominal", localisation="odometry")
     assert "pose_estimate" in env.observation_space(env.possible_agents[0]).spaces
     parallel_api_test(env, num_cycles=50)
+
+
+def _hue_sat(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Hue (degrees) and saturation of RGB values (..., 3): lighting brightens a disc but keeps its hue."""
+    rgb = np.asarray(rgb, float)
+    mx, mn = rgb.max(-1), rgb.min(-1)
+    c = np.maximum(mx - mn, 1e-9)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    hue = np.where(mx == r, (g - b) / c % 6, np.where(mx == g, (b - r) / c + 2, (r - g) / c + 4)) * 60
+    return hue, (mx - mn) / np.maximum(mx, 1e-9)
+
+
+def _colour_near(img: np.ndarray, scenario, point: np.ndarray, i: int, half: int = 2) -> bool:
+    """Robot i's palette hue (within 15 degrees, saturated) in the pixels around world ``point``."""
+    from epso.palette import robot_rgb
+    from sim.scene.cameras import top_view_pixels
+
+    col, row = top_view_pixels(scenario, np.asarray(point, float)[None], img.shape[1], img.shape[0])[0].astype(int)
+    window = img[max(0, row - half): row + half + 1, max(0, col - half): col + half + 1]
+    hue, sat = _hue_sat(window)
+    want, _ = _hue_sat(np.array(robot_rgb(i), float))
+    return bool(((np.abs((hue - want + 180) % 360 - 180) < 15) & (sat > 0.4)).any())
+
+
+def test_render_rgb_array_shows_each_robot_where_it_is() -> None:
+    """render() is a real top view: its shape, each robot's colour at its pose, the learner's moving with it."""
+    env = gym.make("epso-sim/Warehouse-v0", render_mode="rgb_array", dynamics="kinematic", action="twist",
+                   render_width=480)
+    obs, _ = env.reset(seed=0)
+    fleet = env.unwrapped.fleet
+    img = env.render()
+    assert img.dtype == np.uint8 and img.shape[1] == 480 and img.shape[2] == 3 and img.std() > 20
+    start = fleet.obs.pose[:, :2].copy()
+    for i in range(len(start)):
+        assert _colour_near(img, fleet.scenario, start[i], i), f"robot {i} not drawn at its start"
+    for _ in range(60):  # 2.4 s towards the goal: the learner moves well over a disc's width
+        obs, *_ = env.step(_go_to_goal(obs))
+    moved = env.render()
+    now = fleet.obs.pose[0, :2]
+    assert np.hypot(*(now - start[0])) > 1.5
+    assert _colour_near(moved, fleet.scenario, now, 0)
+    assert not _colour_near(moved, fleet.scenario, start[0], 0, half=1)  # nothing of it left where it stood
+    assert _colour_near(moved, fleet.scenario, fleet.goals[0], 0)  # its goal marker
+    env.close()
+    assert sim.envs.WarehouseEnv(dynamics="kinematic").render() is None  # no render mode: nothing drawn
+    with pytest.raises(ParameterError, match="env.render_mode"):
+        sim.envs.WarehouseEnv(render_mode="human")
+
+
+def test_parallel_env_renders_every_agent() -> None:
+    env = sim.envs.parallel_env(family="warehouse", family_params={"robots": 3}, dynamics="kinematic",
+                                render_mode="rgb_array", render_width=256)
+    env.reset(seed=1)
+    img = env.render()
+    assert img.shape[1:] == (256, 3)
+    for i, p in enumerate(env.fleet.obs.pose[:, :2]):
+        assert _colour_near(img, env.fleet.scenario, p, i), env.possible_agents[i]
+    env.close()
