@@ -6,6 +6,11 @@ are then fed to the env as actions (``action="wheels"``, every robot learning), 
 control tick. The ratio is the env's steps per CPU second over the loop's ticks per CPU second:
 what the Gymnasium/PettingZoo layer costs on top of the stages it drives. Skipped (None) when
 the ``rl`` extra (gymnasium, pettingzoo) is not installed.
+
+``bench_vector`` is the vector envs' scaling: env steps per wall second of gymnasium's
+``AsyncVectorEnv`` (2 envs, one per process) and of sim.envs.vector's batched FleetVectorEnv (8 envs
+on 2 worker processes) against one env stepped in this process, in one run, with each setup's CPU
+per env step (this process + its workers, from /proc) beside the in-process one.
 """
 
 from __future__ import annotations
@@ -74,12 +79,94 @@ def bench_envs(time_limit: float, repeats: int = 3, tick: Tick | None = None) ->
                 "env_steps_per_cpu_s": steps / max(env_cpu, 1e-9), "loop_ticks": len(wheels), "loop_cpu_s": loop_cpu,
                 "loop_ticks_per_cpu_s": len(wheels) / max(loop_cpu, 1e-9)}
             tick_once(tick)
+    out["vector"] = bench_vector(max(40, round(time_limit * VECTOR_STEPS_PER_SIM_S)))
     return out
+
+
+VECTOR_STEPS_PER_SIM_S = 10
+"""Vector steps of each vector run per sim second of ``env_time_limit`` (at least 40: 200 at the default 20 s)."""
+VECTOR_RUNS = (("1 env, this process", "sync", 1, 1), ("async x2", "async", 2, 2), ("batched 8 on 2", "fleet", 8, 2))
+"""(name, kind, envs, processes): the in-process baseline, gymnasium's AsyncVectorEnv, sim.envs.vector_env."""
+
+
+def _proc_cpu(pid: int) -> float | None:
+    """User + system CPU seconds of a process from /proc (None where there is no /proc)."""
+    import os
+
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _vector(kind: str, n: int, workers: int) -> Any:
+    """The vector env of a run on the bench floor with its single learner (no followers to plan)."""
+    from functools import partial
+
+    import gymnasium as gym
+
+    import sim.envs
+
+    kw = {"family": FLOOR[0], "floor_seed": FLOOR[1], "family_params": {"robots": 1}, "dynamics": "mujoco",
+          "observation": "flat"}
+    if kind == "fleet":
+        return sim.envs.vector_env(n, workers, **kw)
+    cls = gym.vector.AsyncVectorEnv if kind == "async" else gym.vector.SyncVectorEnv
+    return cls([partial(sim.envs.WarehouseEnv, **kw) for _ in range(n)])
+
+
+def _vector_run(kind: str, n: int, workers: int, steps: int) -> dict[str, Any]:
+    """Wall and CPU (this process and the workers) of ``steps`` vector steps with seeded random actions."""
+    envs = _vector(kind, n, workers)
+    envs.reset(seed=0)
+    rng = np.random.default_rng(0)
+    acts = rng.uniform(-1.0, 1.0, (steps + 10, n, 2)).astype(np.float32) * envs.single_action_space.high
+    for a in acts[:10]:  # warm-up: the workers' first steps load their code
+        envs.step(a)
+    pids = [p.pid for p in getattr(envs, "processes", None) or getattr(envs, "_procs", [])]
+    k0 = [_proc_cpu(p) for p in pids]
+    w0, c0 = time.perf_counter(), time.process_time()
+    for a in acts[10:]:
+        envs.step(a)
+    wall, main = time.perf_counter() - w0, time.process_time() - c0
+    k1 = [_proc_cpu(p) for p in pids]
+    envs.close()
+    known = None not in k0 + k1
+    workers_cpu = sum(b - a for a, b in zip(k0, k1, strict=True)) if known else None
+    env_steps = n * steps
+    return {"envs": n, "processes": workers, "env_steps": env_steps, "wall_s": wall,
+            "env_steps_per_s": env_steps / max(wall, 1e-9), "main_cpu_us_per_env_step": 1e6 * main / env_steps,
+            "worker_cpu_us_per_env_step": None if workers_cpu is None else 1e6 * workers_cpu / env_steps}
+
+
+def bench_vector(steps: int) -> dict[str, Any]:
+    """Vector envs against one env in this process: env steps per wall second and CPU per env step."""
+    import os
+
+    runs = {name: _vector_run(kind, n, w, steps) for name, kind, n, w in VECTOR_RUNS}
+    for r in runs.values():
+        w = r["worker_cpu_us_per_env_step"]
+        r["cpu_us_per_env_step"] = None if w is None else r["main_cpu_us_per_env_step"] + w
+    return {"steps": steps, "cpus": os.cpu_count(), "load_average": os.getloadavg()[0], "runs": runs}
 
 
 def env_figures(e: dict[str, Any] | None) -> list[Figure]:
     """Env steps per CPU second against the trial loop's ticks per CPU second (no goal: the issue sets none)."""
     if e is None:
         return []
-    return [figure(f"env steps/s, {name}", r["env_steps_per_cpu_s"], "steps/s", r["loop_ticks_per_cpu_s"],
-                   "trial loop ticks/s, same work") for name, r in e["runs"].items()]
+    out = [figure(f"env steps/s, {name}", r["env_steps_per_cpu_s"], "steps/s", r["loop_ticks_per_cpu_s"],
+                  "trial loop ticks/s, same work") for name, r in e["runs"].items()]
+    v = e.get("vector")
+    if v is None:
+        return out
+    base = v["runs"][VECTOR_RUNS[0][0]]
+    for name, *_ in VECTOR_RUNS[1:]:
+        r = v["runs"][name]
+        out.append(figure(f"vector {name}", r["env_steps_per_s"], "steps/s", base["env_steps_per_s"],
+                          "1 env, this process, wall"))
+        if r["cpu_us_per_env_step"] is not None:  # > 1: CPU the processes add per env step
+            out.append(figure(f"CPU/step {name}", r["cpu_us_per_env_step"], "us", base["main_cpu_us_per_env_step"],
+                              "1 env, this process"))
+    return out

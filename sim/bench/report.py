@@ -195,8 +195,11 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
     if name == "envs":
         if "skipped" in sec:
             return ["  skipped: install the rl extra (pip install -e '.[rl]')"]
+        v = sec["vector"]
         return [f"  {sec['floor']} on straight paths, {sec['time_limit_s']:g} sim-s; the loop's wheel commands fed to "
-                f"the PettingZoo env as actions; median of {sec['repeats']}; rates per CPU second"]
+                f"the PettingZoo env as actions; median of {sec['repeats']}; rates per CPU second",
+                f"  vector: {v['steps']} steps of random actions, 1 learner, MuJoCo; rates per wall second on "
+                f"{v['cpus']} CPUs at load average {v['load_average']:.1f}; CPU/step = this process + its workers"]
     if name == "speed":
         w = sec["workers"]
         diff = max(r["replay_final_diff_m"] for r in sec["loop"].values())

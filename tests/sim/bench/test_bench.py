@@ -240,7 +240,14 @@ def test_bench_trial_script_prints_medians() -> None:
 def test_env_steps_per_second_for_1_and_8_robots_mujoco_and_twin(report: dict) -> None:
     envs = report["envs"]
     assert [f["name"] for f in envs["figures"]] == [
-        "env steps/s, mujoco 1", "env steps/s, mujoco 8", "env steps/s, kinematic 1", "env steps/s, kinematic 8"]
+        "env steps/s, mujoco 1", "env steps/s, mujoco 8", "env steps/s, kinematic 1", "env steps/s, kinematic 8",
+        "vector async x2", "CPU/step async x2", "vector batched 8 on 2", "CPU/step batched 8 on 2"]
+    vector = envs["vector"]["runs"]
+    steps = envs["vector"]["steps"]
+    assert [(r["envs"], r["processes"], r["env_steps"]) for r in vector.values()] == [
+        (1, 1, steps), (2, 2, 2 * steps), (8, 2, 8 * steps)]
+    for r in list(vector.values())[1:]:
+        assert r["worker_cpu_us_per_env_step"] > 0  # the workers, not this process, stepped the envs
     for run in envs["runs"].values():
         # the env was fed the loop's own commands: it drives the same ticks (the last the loop never stepped)
         assert run["env_steps"] in (run["loop_ticks"] - 1, run["loop_ticks"])

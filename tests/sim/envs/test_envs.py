@@ -255,3 +255,30 @@ def test_parallel_env_renders_every_agent() -> None:
     for i, p in enumerate(env.fleet.obs.pose[:, :2]):
         assert _colour_near(img, env.fleet.scenario, p, i), env.possible_agents[i]
     env.close()
+
+
+def test_batched_vector_env_is_a_sync_vector_env_in_workers() -> None:
+    """sim.envs.vector_env (3 envs on 2 processes) steps exactly as gymnasium's SyncVectorEnv of the same envs,
+    through 1 s episodes so the next-step autoresets and their infos are compared too."""
+    from functools import partial
+
+    kw = {"dynamics": "kinematic", "observation": "flat", "time_limit_s": 1.0, "family": "warehouse",
+          "family_params": {"robots": 1}}  # no followers: an autoreset does not replan
+    ref = gym.vector.SyncVectorEnv([partial(sim.envs.WarehouseEnv, **kw) for _ in range(3)])
+    vec = gym.make_vec("epso-sim/Warehouse-v0", num_envs=3, vectorization_mode="vector_entry_point", workers=2, **kw)
+    assert isinstance(vec, sim.envs.FleetVectorEnv) and vec.sizes == [2, 1]
+    o_ref, i_ref = ref.reset(seed=5)
+    o_vec, i_vec = vec.reset(seed=5)
+    assert np.array_equal(o_ref, o_vec) and list(i_ref) == list(i_vec)
+    rng, ends = np.random.default_rng(0), 0
+    for _ in range(60):
+        a = rng.uniform(-15, 15, (3, 2)).astype(np.float32)
+        want, got = ref.step(a), vec.step(a)
+        for x, y in zip(want[:4], got[:4], strict=True):
+            assert np.array_equal(x, y)
+        assert list(want[4]) == list(got[4]) and all(np.array_equal(want[4][k], got[4][k]) for k in want[4])
+        ends += int((want[2] | want[3]).sum())
+    assert ends >= 3  # every env ended at least once and was reset by the autoreset
+    vec.close()
+    with pytest.raises(ParameterError, match="env.observation"):
+        sim.envs.vector_env(2, observation="image")
