@@ -135,7 +135,7 @@ def test_the_docs_example_runs() -> None:
 
     text = (Path(__file__).resolve().parents[3] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
     blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
-    assert len(blocks) == 3  # the rollout, rendering and the realism example
+    assert len(blocks) == 4  # the rollout, rendering, the realism example and the vector env
     for code in blocks:
         exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own examples)
 
