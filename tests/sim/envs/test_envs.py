@@ -34,8 +34,9 @@ def test_check_env_thesis_env1_and_generated_floor() -> None:
     from gymnasium.utils.env_checker import check_env
 
     check_env(gym.make("epso-sim/Warehouse-v0").unwrapped, skip_render_check=True)
-    check_env(gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 3},
-                       observation="flat", action="twist", dynamics="kinematic").unwrapped, skip_render_check=True)
+    check_env(gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 3},  # render checked too
+                       observation="flat", action="twist", dynamics="kinematic", render_mode="rgb_array",
+                       render_width=64).unwrapped)
 
 
 @pytest.mark.parametrize("robots", [3, 8])
