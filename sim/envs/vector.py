@@ -74,7 +74,7 @@ class FleetVectorEnv(VectorEnv):
 
     def __init__(self, num_envs: int, workers: int = 2, **kwargs: Any) -> None:
         if not 1 <= int(num_envs) <= 100_000:
-            raise ParameterError(f"env.num_envs: must be at least 1 (got {num_envs})")
+            raise ParameterError(f"env.num_envs: must be 1..100000 (got {num_envs})")
         if not 1 <= int(workers) <= MAX_WORKERS:
             raise ParameterError(f"env.workers: must be 1..{MAX_WORKERS} (got {workers})")
         probe = WarehouseEnv(**kwargs)  # checks the keywords here, before any process starts
