@@ -95,11 +95,18 @@ class FleetVectorEnv(VectorEnv):
             theirs.close()
             self._pipes.append(ours)
             self._procs.append(proc)
-        self._gather()
+        self._ask(None)
 
-    def _gather(self) -> list[Any]:
-        """Every worker's answer to the last message; a worker's error is raised here."""
-        answers = [p.recv() for p in self._pipes]
+    def _ask(self, messages: list[tuple[str, Any]] | None) -> list[Any]:
+        """Send each worker its message (None: only listen) and return their answers; a worker's error or
+        death is raised here as a RuntimeError, after the others are stopped."""
+        try:
+            for pipe, msg in zip(self._pipes, messages or [], strict=False):
+                pipe.send(msg)
+            answers = [p.recv() for p in self._pipes]
+        except (EOFError, BrokenPipeError, ConnectionResetError):  # a worker died without a word (killed, OOM)
+            self.close()
+            raise RuntimeError("an env worker exited unexpectedly") from None
         for status, value in answers:
             if status == "error":
                 self.close()
@@ -113,17 +120,14 @@ class FleetVectorEnv(VectorEnv):
             if isinstance(seed, int) else list(seed)
         if len(seeds) != self.num_envs:
             raise ParameterError(f"seed: {len(seeds)} seeds for {self.num_envs} envs")
-        for w, pipe in enumerate(self._pipes):
-            pipe.send(("reset", (seeds[self._bounds[w]:self._bounds[w + 1]], options)))
-        parts = self._gather()
+        b = self._bounds
+        parts = self._ask([("reset", (seeds[b[w]:b[w + 1]], options)) for w in range(len(self.sizes))])
         return _cat([p[0] for p in parts]), _join_infos([p[1] for p in parts], self.sizes)
 
     def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """One tick of every env (an ended env resets on its next step, as gymnasium's NEXT_STEP autoreset)."""
-        acts = np.asarray(actions)
-        for w, pipe in enumerate(self._pipes):
-            pipe.send(("step", acts[self._bounds[w]:self._bounds[w + 1]]))
-        parts = self._gather()
+        acts, b = np.asarray(actions), self._bounds
+        parts = self._ask([("step", acts[b[w]:b[w + 1]]) for w in range(len(self.sizes))])
         obs = _cat([p[0] for p in parts])
         rew, term, trunc = (np.concatenate([p[k] for p in parts]) for k in (1, 2, 3))
         return obs, rew, term, trunc, _join_infos([p[4] for p in parts], self.sizes)

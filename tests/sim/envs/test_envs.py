@@ -280,6 +280,13 @@ def test_batched_vector_env_is_a_sync_vector_env_in_workers() -> None:
         assert list(want[4]) == list(got[4]) and all(np.array_equal(want[4][k], got[4][k]) for k in want[4])
         ends += int((want[2] | want[3]).sum())
     assert ends >= 3  # every env ended at least once and was reset by the autoreset
-    vec.close()
+    import os
+    import signal
+
+    os.kill(vec._procs[1].pid, signal.SIGKILL)  # a worker dies: the next step says so, and nothing is left running
+    vec._procs[1].join()
+    with pytest.raises(RuntimeError, match="env worker exited"):
+        vec.step(np.zeros((3, 2), np.float32))
+    assert vec._procs == []
     with pytest.raises(ParameterError, match="env.observation"):
         sim.envs.vector_env(2, observation="image")
