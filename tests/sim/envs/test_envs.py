@@ -34,8 +34,9 @@ def test_check_env_thesis_env1_and_generated_floor() -> None:
     from gymnasium.utils.env_checker import check_env
 
     check_env(gym.make("epso-sim/Warehouse-v0").unwrapped, skip_render_check=True)
-    check_env(gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 3},
-                       observation="flat", action="twist", dynamics="kinematic").unwrapped, skip_render_check=True)
+    check_env(gym.make("epso-sim/Warehouse-v0", family="warehouse", family_params={"robots": 3},  # render checked too
+                       observation="flat", action="twist", dynamics="kinematic", render_mode="rgb_array",
+                       render_width=64).unwrapped)
 
 
 @pytest.mark.parametrize("robots", [3, 8])
@@ -135,7 +136,7 @@ def test_the_docs_example_runs() -> None:
 
     text = (Path(__file__).resolve().parents[3] / "docs" / "gymnasium.md").read_text(encoding="utf-8")
     blocks = re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
-    assert len(blocks) == 2  # the rollout and the realism example
+    assert len(blocks) == 4  # the rollout, rendering, the realism example and the vector env
     for code in blocks:
         exec(compile(code, "docs/gymnasium.md", "exec"), {})  # noqa: S102 (the page's own examples)
 
@@ -197,3 +198,95 @@ def test_parallel_api_with_realism() -> None:
                                 realism="nominal", localisation="odometry")
     assert "pose_estimate" in env.observation_space(env.possible_agents[0]).spaces
     parallel_api_test(env, num_cycles=50)
+
+
+def _hue_sat(rgb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Hue (degrees) and saturation of RGB values (..., 3): lighting brightens a disc but keeps its hue."""
+    rgb = np.asarray(rgb, float)
+    mx, mn = rgb.max(-1), rgb.min(-1)
+    c = np.maximum(mx - mn, 1e-9)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    hue = np.where(mx == r, (g - b) / c % 6, np.where(mx == g, (b - r) / c + 2, (r - g) / c + 4)) * 60
+    return hue, (mx - mn) / np.maximum(mx, 1e-9)
+
+
+def _colour_near(img: np.ndarray, scenario, point: np.ndarray, i: int, half: int = 2) -> bool:
+    """Robot i's palette hue (within 15 degrees, saturated) in the pixels around world ``point``."""
+    from epso.palette import robot_rgb
+    from sim.scene.cameras import top_view_pixels
+
+    col, row = top_view_pixels(scenario, np.asarray(point, float)[None], img.shape[1], img.shape[0])[0].astype(int)
+    window = img[max(0, row - half): row + half + 1, max(0, col - half): col + half + 1]
+    hue, sat = _hue_sat(window)
+    want, _ = _hue_sat(np.array(robot_rgb(i), float))
+    return bool(((np.abs((hue - want + 180) % 360 - 180) < 15) & (sat > 0.4)).any())
+
+
+def test_render_rgb_array_shows_each_robot_where_it_is() -> None:
+    """render() is a real top view: its shape, each robot's colour at its pose, the learner's moving with it."""
+    env = gym.make("epso-sim/Warehouse-v0", render_mode="rgb_array", dynamics="kinematic", action="twist",
+                   render_width=480)
+    obs, _ = env.reset(seed=0)
+    fleet = env.unwrapped.fleet
+    img = env.render()
+    assert img.dtype == np.uint8 and img.shape[1] == 480 and img.shape[2] == 3 and img.std() > 20
+    start = fleet.obs.pose[:, :2].copy()
+    for i in range(len(start)):
+        assert _colour_near(img, fleet.scenario, start[i], i), f"robot {i} not drawn at its start"
+    for _ in range(60):  # 2.4 s towards the goal: the learner moves well over a disc's width
+        obs, *_ = env.step(_go_to_goal(obs))
+    moved = env.render()
+    now = fleet.obs.pose[0, :2]
+    assert np.hypot(*(now - start[0])) > 1.5
+    assert _colour_near(moved, fleet.scenario, now, 0)
+    assert not _colour_near(moved, fleet.scenario, start[0], 0, half=1)  # nothing of it left where it stood
+    assert _colour_near(moved, fleet.scenario, fleet.goals[0], 0)  # its goal marker
+    env.close()
+    assert sim.envs.WarehouseEnv(dynamics="kinematic").render() is None  # no render mode: nothing drawn
+    with pytest.raises(ParameterError, match="env.render_mode"):
+        sim.envs.WarehouseEnv(render_mode="human")
+
+
+def test_parallel_env_renders_every_agent() -> None:
+    env = sim.envs.parallel_env(family="warehouse", family_params={"robots": 3}, dynamics="kinematic",
+                                render_mode="rgb_array", render_width=256)
+    env.reset(seed=1)
+    img = env.render()
+    assert img.shape[1:] == (256, 3)
+    for i, p in enumerate(env.fleet.obs.pose[:, :2]):
+        assert _colour_near(img, env.fleet.scenario, p, i), env.possible_agents[i]
+    env.close()
+
+
+def test_batched_vector_env_is_a_sync_vector_env_in_workers() -> None:
+    """sim.envs.vector_env (3 envs on 2 processes) steps exactly as gymnasium's SyncVectorEnv of the same envs,
+    through 1 s episodes so the next-step autoresets and their infos are compared too."""
+    from functools import partial
+
+    kw = {"dynamics": "kinematic", "observation": "flat", "time_limit_s": 1.0, "family": "warehouse",
+          "family_params": {"robots": 1}}  # no followers: an autoreset does not replan
+    ref = gym.vector.SyncVectorEnv([partial(sim.envs.WarehouseEnv, **kw) for _ in range(3)])
+    vec = gym.make_vec("epso-sim/Warehouse-v0", num_envs=3, vectorization_mode="vector_entry_point", workers=2, **kw)
+    assert isinstance(vec, sim.envs.FleetVectorEnv) and vec.sizes == [2, 1]
+    o_ref, i_ref = ref.reset(seed=5)
+    o_vec, i_vec = vec.reset(seed=5)
+    assert np.array_equal(o_ref, o_vec) and list(i_ref) == list(i_vec)
+    rng, ends = np.random.default_rng(0), 0
+    for _ in range(60):
+        a = rng.uniform(-15, 15, (3, 2)).astype(np.float32)
+        want, got = ref.step(a), vec.step(a)
+        for x, y in zip(want[:4], got[:4], strict=True):
+            assert np.array_equal(x, y)
+        assert list(want[4]) == list(got[4]) and all(np.array_equal(want[4][k], got[4][k]) for k in want[4])
+        ends += int((want[2] | want[3]).sum())
+    assert ends >= 3  # every env ended at least once and was reset by the autoreset
+    import os
+    import signal
+
+    os.kill(vec._procs[1].pid, signal.SIGKILL)  # a worker dies: the next step says so, and nothing is left running
+    vec._procs[1].join()
+    with pytest.raises(RuntimeError, match="env worker exited"):
+        vec.step(np.zeros((3, 2), np.float32))
+    assert vec._procs == []
+    with pytest.raises(ParameterError, match="env.observation"):
+        sim.envs.vector_env(2, observation="image")
