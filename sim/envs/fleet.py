@@ -26,7 +26,7 @@ from sim.backends import Observation
 from sim.envs.config import EnvConfig
 from sim.realism.config import realism_config
 from sim.scene import ray_layout, robot_geometry, wheel_speeds
-from sim.trial.loop import actuate, decide, sense
+from sim.trial.loop import actuate, decide, on_truth, sense
 from sim.trial.run import trial_stages
 
 GOAL_BOUND_M = 1000.0
@@ -156,6 +156,7 @@ class Fleet:
         wheels[self.learners] = learner_wheels
         if stopped is not None:
             wheels[self.learners[stopped]] = 0.0
+        cmd = on_truth(st.real, o, cmd, track)  # tracking error on the true pose
         monitor.update(b.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed, track.excused())
         actuate(st.real, wheels, b)  # the motors of a real robot, the learners' too
         refused = b.check_commands(wheels)

@@ -10,13 +10,14 @@ metrics keep reading the truth. Every draw comes from generators seeded by the t
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from sim.actors.runtime import Actors
 from sim.backends.base import Observation
+from sim.control.pursuit import PathSet, PursuitParams, track_progress
 from sim.estimation import ESTIMATORS, EstimatorContext, Measurements
 from sim.realism.actuation import Actuator
 from sim.realism.sensors import Encoders, Gyro, noisy_rays
@@ -24,6 +25,11 @@ from sim.realism.settings import Realism
 from sim.realism.variation import FloorPatches
 from sim.scene.robot import ray_distances
 from sim.scene.sensors import lidar_angles
+
+TRUTH_WINDOW_M = 2.0
+"""The true pose's nearest path point is searched this far (arc length) either side of the tracker's
+progress, plus the tick's largest localisation error (rounded up to a metre): the tracker's window
+follows the estimate, which may lead or trail the truth by that much."""
 
 
 @dataclass(frozen=True)
@@ -72,6 +78,9 @@ class Reality:
         self.truth: list[np.ndarray] = []
         self.estimate: list[np.ndarray] = []
         self.speed: list[np.ndarray] = []
+        self.estimate_cross: list[np.ndarray] = []
+        """Per tick, the tracker's cross-track (R,), taken on the estimate."""
+        self.paths: tuple[PathSet, PursuitParams] | None = None
         self.rays: tuple[np.ndarray, np.ndarray] | None = None
         """(exact, measured) readings of the last tick (for observers and the noise test)."""
 
@@ -95,6 +104,27 @@ class Reality:
             vel = np.column_stack([o.speed * np.cos(o.pose[:, 2]), o.speed * np.sin(o.pose[:, 2])])
             self.actors.step(o.pose[:, :2], vel, self.dt)
         return Observation(np.asarray(pose, dtype=float), speed, o.qpos, rays)
+
+    def follow(self, paths: PathSet, params: PursuitParams) -> None:
+        """The paths the tracker follows (the whole paths, arc length as its progress) and its
+        parameters, so that the tracking error can be taken on the truth."""
+        self.paths = (paths, params)
+        self._windows: dict[int, PursuitParams] = {}
+
+    def tracking_error(self, pose: np.ndarray, progress: np.ndarray, estimated: np.ndarray) -> np.ndarray:
+        """The true pose's cross-track (R,): its distance to the path near the tracker's ``progress``.
+        Records ``estimated``, the tracker's cross-track on the estimate; with the truth as the
+        estimate (or no paths given) that is returned as it is."""
+        self.estimate_cross.append(np.array(estimated, dtype=float))
+        if self.cfg.localisation == "truth" or self.paths is None:
+            return estimated
+        paths, params = self.paths
+        off = np.hypot(*(pose[:, :2] - self.estimate[-1][:, :2]).T)
+        reach = int(np.ceil(TRUTH_WINDOW_M + float(off.max(initial=0.0))))
+        if reach not in self._windows:
+            self._windows[reach] = replace(params, window_back=max(params.window_back, reach),
+                                           window_ahead=max(params.window_ahead, reach))
+        return track_progress(paths, pose[:, :2], progress, self._windows[reach], 0.0)[1]
 
     def actuate(self, wheels: np.ndarray, backend: Any, commanded: np.ndarray) -> None:
         """Latency, acceleration and torque-speed limits on the wheel commands (R, 2), in place."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -69,6 +69,14 @@ def decide(track: Tracker, avoid: Avoider, monitor: Monitor, seen: Observation) 
     return cmd, wheels
 
 
+def on_truth(real: Any, o: Observation, cmd: Command, track: Tracker) -> Command:
+    """The tick's command as the metrics and observers report it: for a real robot its cross-track is
+    the true pose's against the path (the tracker acted on the estimate); unchanged for the perfect robot."""
+    if real is None:
+        return cmd
+    return replace(cmd, cross_track=real.tracking_error(o.pose, track.state.progress, cmd.cross_track))
+
+
 def actuate(real: Any, wheels: np.ndarray, backend: Backend) -> None:
     """The real robot's motors (latency, acceleration and torque-speed limits) on the wheel commands, in
     place; nothing for the perfect robot."""
@@ -91,6 +99,7 @@ def run_loop(  # noqa: PLR0913
             break
         seen = sense(real, o, backend)  # what the robot believes it sees
         cmd, wheels = decide(track, avoid, monitor, seen)  # 2. track the path, 3. avoid, as wheel speeds
+        cmd = on_truth(real, o, cmd, track)  # the tracking error on the true pose
         if hook is not None:
             hook(backend.sim_time, wheels)
         monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed,

@@ -10,17 +10,20 @@ from typing import Any
 import numpy as np
 
 import sim.trial.nav_metrics as nm
-from sim.trial.metrics import decimate
+from sim.trial.metrics import decimate, tracking_errors
 
 
 def realism_navigation(real: Any) -> list[dict[str, Any]]:
-    """Per robot: the estimator, localisation RMS/max/final, actor contacts, min TTC with actors and time
+    """Per robot: the estimator, localisation RMS/max/final, the tracker's cross-track on the estimate
+    (RMS/max; the robot's ``tracking_error_*`` are on the true pose), actor contacts, min TTC with actors and time
     near people (the standard metrics every trial has, SPL, jerk and TTC against robots, are
     sim.trial.standard_metrics' and sit beside this block)."""
     ix = real.ix
     truth = np.array(real.truth).reshape(-1, ix.n_robots, 3)
     estimate = np.array(real.estimate).reshape(truth.shape)
     loc = nm.localisation_error(truth, estimate)
+    cross = np.array(real.estimate_cross).reshape(-1, ix.n_robots)
+    est_rms, est_max = tracking_errors(cross)
     R, dt, radius = ix.n_robots, real.dt, ix.geometry.radius
     ttc_a, near, contacts = np.full(R, nm.TTC_HORIZON_S), np.zeros(R), np.zeros(R, int)
     actors = real.actors
@@ -36,6 +39,8 @@ def realism_navigation(real: Any) -> list[dict[str, Any]]:
         "localisation_rms_m": round(float(loc["rms_m"][i]), 6),
         "localisation_max_m": round(float(loc["max_m"][i]), 6),
         "localisation_final_m": round(float(loc["final_m"][i]), 6),
+        "estimate_tracking_error_rms_m": round(float(est_rms[i]), 6),
+        "estimate_tracking_error_max_m": round(float(est_max[i]), 6),
         "actor_contacts": int(contacts[i]),
         "min_ttc_actors_s": round(float(ttc_a[i]), 6),
         "near_person_s": round(float(near[i]), 6),

@@ -15,7 +15,7 @@ from epso.metrics import path_length
 from epso.scenario.model import Scenario, load_scenario
 from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
-from sim.control.pursuit import PursuitParams
+from sim.control.pursuit import PursuitParams, pack_paths
 from sim.control.tracker import Tracker
 from sim.execution import EXECUTIONS, Delays, ExecutionContext, skip_rangefinders
 from sim.execution.timed import execution_summary
@@ -177,6 +177,8 @@ def _setup(  # noqa: PLR0913
     mode = make_avoidance(ap, rays, np.random.default_rng([int(seed), 5]))
     mode.attach(field.boxes, field.circles, cruise)
     track, timing_params = make_executor(pp, tracks, dt, ctx)
+    if real is not None:
+        real.follow(pack_paths(tracks.paths), pp)  # tracking error on the true pose (sim.trial.loop.on_truth)
     parameters.update(timing_params)
     feed = None if obs is None else ObserverFeed(obs, backend, field)
     monitor = Monitor(ix.robot_names, np.array([r.goal for r in scenario.robots], dtype=float), tracks.plan_failed,

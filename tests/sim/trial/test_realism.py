@@ -14,6 +14,7 @@ from sim.realism import PRESETS, realism_settings
 from sim.realism.sensors import noisy_rays
 from sim.scene.build import build_scene
 from sim.trial import run_trial
+from sim.trial.observer import NullObserver
 
 EASY = {
     "name": "easy",
@@ -338,3 +339,34 @@ def test_scenario_dump_writes_actors_and_realism_back() -> None:
     for name in ("thesis-env1-people", "thesis-env1-crowd"):
         s = load_scenario(f"models/realism/{name}.yaml")
         assert replace(parse_scenario(dump_scenario(s)), source=None) == replace(s, source=None)
+
+
+class _TrackingErrors(NullObserver):
+    """Keeps each step's reported tracking error and true position."""
+
+    def __init__(self) -> None:
+        self.error: list[np.ndarray] = []
+        self.xy: list[np.ndarray] = []
+
+    def on_step(self, step, t, positions, quaternions, metrics) -> None:
+        self.error.append(metrics["tracking_error"].copy())
+        self.xy.append(positions[:, :2].copy())
+
+
+def test_tracking_error_is_taken_on_the_true_pose() -> None:
+    """Dead reckoning with 2 % wheel-radius errors (seed 1) drifts 7.6 m off a straight path while the
+    tracker keeps its estimate within 5 cm of it: the reported tracking error is the truth's distance to
+    the path at every tick, and the estimate's is kept apart in the navigation block."""
+    obs = _TrackingErrors()
+    r = run_trial(scenario_from_dict(dict(OPEN, robots=[{"name": "r1", "start": [2, 10], "goal": [18, 10]}])),
+                  "straight", 1, paths=[np.array([[2, 10], [18, 10]], float)], realism="none",
+                  localisation="odometry", realism_params={"radius_error": 0.02}, observer=obs, time_limit=30)
+    xy = np.array(obs.xy)[:, 0]
+    truth = np.hypot(np.clip(xy[:, 0], 2, 18) - xy[:, 0], xy[:, 1] - 10)  # distance to the segment
+    assert np.abs(np.array(obs.error)[:, 0] - truth).max() < 1e-9
+    robot, nav = r.robots[0], r.robots[0].navigation
+    assert robot.tracking_error_max_m == pytest.approx(truth.max(), abs=1e-9)
+    assert robot.tracking_error_rms_m == pytest.approx(np.sqrt(np.mean(truth ** 2)), abs=1e-9)
+    assert robot.tracking_error_max_m > 5.0 and nav["localisation_max_m"] > 5.0  # measured 7.08 and 7.58 m
+    assert 0 < nav["estimate_tracking_error_max_m"] < 0.1  # measured 0.050 m
+    assert nav["estimate_tracking_error_rms_m"] < nav["estimate_tracking_error_max_m"]
