@@ -11,10 +11,12 @@ set on ratios. One module per part, also run alone by ``scripts/bench_*.py``:
 * ``trial``: the trial loop's physics steps per second against raw ``mj_step`` on the same
   model, wall time per trial and sim-seconds per wall-second;
 * ``recording``: trial wall time with and without the rerun recorder, and the file size;
+* ``estimators``: the compiled particle filter (amcl) against its numpy reference on the same
+  recorded ticks, and the ekf's and dead reckoning's cost beside it;
 * ``figures`` turns each part's numbers into Figures; ``report`` runs them all (``run_bench``)
   and formats the table of ``epso-sim bench``.
 
-The package may import epso, sim.scene.build, sim.trial, sim.trial.observer and sim.recording; nothing
+The package may import epso, sim.scene.build, sim.estimation, sim.trial, sim.trial.observer and sim.recording; nothing
 outside imports its modules' private names.
 """
 

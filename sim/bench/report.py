@@ -12,6 +12,7 @@ import numpy as np
 
 from sim.bench.common import CONTROL_SUBSTEPS, PSO_PLANNERS, SCENARIO, cpu_count
 from sim.bench.envs import bench_envs, env_figures
+from sim.bench.estimators import bench_estimators, estimator_figures
 from sim.bench.figures import (
     Figure,
     physics_figures,
@@ -60,17 +61,21 @@ class BenchSettings:
     env_time_limit: float = 20.0
     """Sim seconds of each env-vs-loop run of the envs part (1 and 8 robots, MuJoCo and the twin)."""
     env_repeats: int = 3
+    estimator_time_limit: float = 10.0
+    """Sim seconds of the nominal-realism trial whose ticks the estimators part replays."""
+    estimator_repeats: int = 5
 
     def ticks(self) -> int:
         """Progress ticks run_bench makes with these settings."""
         plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
-        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4
+        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4 + 1
 
 
 QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
     speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
+    estimator_time_limit=4.0, estimator_repeats=2,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -130,9 +135,12 @@ def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dic
     t = start("envs")
     ev = bench_envs(c.env_time_limit, c.env_repeats, tick)
     envs = _section(env_figures(ev), time.perf_counter() - t, **(ev or {"skipped": "no gymnasium/pettingzoo"}))
+    t = start("estimators")
+    es = bench_estimators(c.estimator_time_limit, c.estimator_repeats, tick)
+    estimators = _section(estimator_figures(es), time.perf_counter() - t, **es)
     return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
             "physics": physics, "trial": trial, "recording": recording, "speed": speed,
-            "envs": envs}
+            "envs": envs, "estimators": estimators}
 
 
 def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
@@ -141,7 +149,7 @@ def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
     return asdict(settings)
 
 
-SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs", "estimators")
 
 
 def format_report(report: dict[str, Any]) -> str:
@@ -197,6 +205,10 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
             return ["  skipped: install the rl extra (pip install -e '.[rl]')"]
         return [f"  {sec['floor']} on straight paths, {sec['time_limit_s']:g} sim-s; the loop's wheel commands fed to "
                 f"the PettingZoo env as actions; median of {sec['repeats']}; rates per CPU second"]
+    if name == "estimators":
+        return [f"  {sec['robots']} robots, {sec['ticks']} ticks of a nominal-realism straight-path trial "
+                f"({sec['scan_rays']}-ray scanner); estimates equal the numpy filter's: max diff "
+                f"{sec['same_estimate_max_diff_m']:.1e} m; median of {sec['repeats']}; CPU seconds"]
     if name == "speed":
         w = sec["workers"]
         diff = max(r["replay_final_diff_m"] for r in sec["loop"].values())
