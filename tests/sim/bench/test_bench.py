@@ -244,3 +244,14 @@ def test_env_steps_per_second_for_1_and_8_robots_mujoco_and_twin(report: dict) -
     for run in envs["runs"].values():
         # the env was fed the loop's own commands: it drives the same ticks (the last the loop never stepped)
         assert run["env_steps"] in (run["loop_ticks"] - 1, run["loop_ticks"])
+
+
+def test_estimators_part_times_compiled_and_numpy_amcl_on_the_same_ticks(report: dict) -> None:
+    e = report["estimators"]
+    assert e["robots"] == 3 and e["scan_rays"] == 72 and e["ticks"] >= 90  # 4 sim-s at 25 Hz
+    assert e["same_estimate_max_diff_m"] < 1e-9  # the compiled filter answered as the numpy one
+    assert len(e["cpu_s_rounds"]["amcl"]) == len(e["cpu_s_rounds"]["plain"]) == e["repeats"] == 2
+    names = [(f["name"], f["baseline_name"]) for f in e["figures"]]
+    assert names == [("amcl per tick", "numpy amcl, same ticks"), ("ekf per tick", "compiled amcl"),
+                     ("odometry per tick", "compiled amcl")]
+    assert all(f["unit"] == "ms" and f["goal"] == "" for f in e["figures"])
