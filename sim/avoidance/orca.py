@@ -3,8 +3,11 @@
 Each robot's offset point (sim.avoidance.orca_solver) is steered by ORCA against the other robots (their
 positions and last ORCA velocities shared, as in a fleet) and the shelves and walls near it
 (hard half-planes of their nearest points). Where the tracker's own command is safe it is
-kept exactly; where not, ORCA aims at the tracker's look-ahead point at cruise speed. The
-math is sim.avoidance.orca_solver; this module only adapts it to the avoidance registry.
+kept exactly; where not, ORCA aims at the tracker's look-ahead point at cruise speed. ORCA knows
+only the fleet and the map, so the rangefinders keep yield's safety stop: something unmapped (a
+person, a forklift, a pallet) in the footprint corridor closer than ``stop_gap`` ahead halts the
+robot (it no longer drives into it). The math is sim.avoidance.orca_solver; this module only adapts
+it to the avoidance registry.
 """
 
 from __future__ import annotations
@@ -13,9 +16,13 @@ from dataclasses import replace
 
 import numpy as np
 
-from sim.avoidance.common import AvoidanceMode, AvoidanceParams, AvoidanceState, RayGeometry
+from epso.geometry import signed_distance
+from sim.avoidance.common import AvoidanceMode, AvoidanceParams, AvoidanceState, RayGeometry, corridor_gap, ray_hits
 from sim.avoidance.orca_solver import OrcaParams, orca_step
 from sim.avoidance.registry import register_avoidance
+
+KNOWN_M = 0.15
+"""A ray hit within this of a shelf or wall, or of another robot's rim, is something ORCA already avoids."""
 
 
 @register_avoidance("orca")
@@ -48,5 +55,30 @@ class OrcaAvoidance(AvoidanceMode):
         speed = np.minimum(self.orca.max_speed, np.maximum(left, 0.1))
         v2, w2, self.last = orca_step(self.orca, poses, v, omega, self.last, self.params.robot_radius, dt,
                                       self.boxes, self.circles, done, self.target, speed)
+        stopped = self.blocked(distances, poses, done)
+        if stopped.any():  # halted: no forward motion, no turn; the others see it standing
+            v2, w2 = np.where(stopped, np.minimum(v2, 0.0), v2), np.where(stopped, 0.0, w2)
+            self.last = np.where(stopped[:, None], 0.0, self.last)
         changed = (np.abs(v2 - v) > 1e-9) | (np.abs(w2 - omega) > 1e-9)
-        return v2, w2, replace(state, yielding=changed & ~done)
+        return v2, w2, replace(state, yielding=changed & ~done & ~stopped, stopped=stopped)
+
+    def blocked(self, distances: np.ndarray, poses: np.ndarray, done: np.ndarray) -> np.ndarray:
+        """(R,) robots whose rays see something ORCA does not know (neither the map nor a robot of the
+        fleet) in their footprint corridor closer than ``stop_gap`` ahead: yield's safety stop
+        (sim.avoidance.yielding), kept to the unmapped so ORCA's own avoidance is unchanged."""
+        r, gap = self.params.robot_radius, self.params.stop_gap
+        lx, ly, _ = ray_hits(distances, self.rays.cos, self.rays.sin, self.rays.mount_radius)
+        stop = (corridor_gap(lx, ly, r - 0.05, r) < gap) & ~done
+        for i in np.flatnonzero(stop):  # rare: something is close ahead; is it known?
+            ahead = (lx[i] > 0) & (np.abs(ly[i]) < r - 0.05) & (lx[i] - r < gap)
+            c, sn = np.cos(poses[i, 2]), np.sin(poses[i, 2])
+            x, y = lx[i, ahead], ly[i, ahead]
+            pts = poses[i, :2] + np.column_stack([c * x - sn * y, sn * x + c * y])
+            stop[i] = self.unknown(pts, np.delete(poses[:, :2], i, axis=0)).any()
+        return stop
+
+    def unknown(self, pts: np.ndarray, others: np.ndarray) -> np.ndarray:
+        """(N,) ray hits (N, 2) further than KNOWN_M from the map and from the rims of robots at ``others``."""
+        r = self.params.robot_radius
+        gaps = np.sqrt(((pts[:, None, :] - others[None, :, :]) ** 2).sum(axis=2)).min(axis=1, initial=np.inf)
+        return (gaps > r + KNOWN_M) & (signed_distance(pts, self.boxes, self.circles) > KNOWN_M)

@@ -81,11 +81,15 @@ def test_same_seed_same_result_under_realism() -> None:
     assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == "harsh"
 
 
-def test_person_in_aisle_stops_the_robot_never_pushed() -> None:
+@pytest.mark.parametrize("mode", ["yield", "orca"])
+def test_person_in_aisle_stops_the_robot_never_pushed(mode: str) -> None:
+    """Under orca too: ORCA knows only the map and the fleet, so the rays' safety stop halts it short of
+    the person (before it did, orca touched her: 1 actor contact)."""
     sc = scenario_from_dict(AISLE)
-    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], stuck_time_s=5)
+    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], stuck_time_s=5, avoidance=mode)
     robot = r.robots[0]
-    assert robot.navigation["actor_contacts"] == 0
+    assert robot.navigation["actor_contacts"] == 0 and robot.status == "stuck"
+    assert "safety stop" in robot.reason
     assert not robot.reached and robot.final_position[0] < 12 - 0.3 - 0.35
     assert robot.navigation["min_ttc_actors_s"] < 30
 
