@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sim.estimation import amcl_kernel as kernel
+import sim.estimation.amcl_kernel as kernel
 from sim.estimation.base import EstimatorContext, Measurements, body_increments, move, wrap
 
 PARTICLES = 200
