@@ -72,13 +72,14 @@ def test_perfect_realism_is_todays_trial() -> None:
         run_trial(sc, "epso-safe", 0))
 
 
-def test_same_seed_same_result_under_realism() -> None:
+@pytest.mark.parametrize(("preset", "localisation"), [("harsh", "ekf"), ("nominal", "amcl")])
+def test_same_seed_same_result_under_realism(preset: str, localisation: str) -> None:
     sc = scenario_from_dict(EASY)
-    a = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
-    b = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
+    a = run_trial(sc, "epso-safe", 0, realism=preset, localisation=localisation, time_limit=8)
+    b = run_trial(sc, "epso-safe", 0, realism=preset, localisation=localisation, time_limit=8)
     assert _json(a) == _json(b)
     nav = a.robots[0].navigation
-    assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == "harsh"
+    assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == preset
 
 
 @pytest.mark.parametrize("mode", ["yield", "orca"])
