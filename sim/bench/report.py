@@ -12,6 +12,7 @@ import numpy as np
 
 from sim.bench.common import CONTROL_SUBSTEPS, PSO_PLANNERS, SCENARIO, cpu_count
 from sim.bench.envs import bench_envs, env_figures
+from sim.bench.estimators import bench_estimators, estimator_figures
 from sim.bench.figures import (
     Figure,
     physics_figures,
@@ -60,12 +61,15 @@ class BenchSettings:
     env_time_limit: float = 20.0
     """Sim seconds of each env-vs-loop run of the envs part (1 and 8 robots, MuJoCo and the twin)."""
     env_repeats: int = 3
+    estimator_time_limit: float = 10.0
+    """Sim seconds of the nominal-realism trial whose ticks the estimators part replays."""
+    estimator_repeats: int = 5
 
     def ticks(self, parts: tuple[str, ...] | None = None) -> int:
         """Progress ticks run_bench makes with these settings (of ``parts``; None: all)."""
         each = {"planning": len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats),
                 "physics": self.step_repeats, "trial": self.trial_repeats, "recording": self.record_repeats,
-                "speed": 5, "envs": 4}
+                "speed": 5, "envs": 4, "estimators": 1}
         return sum(n for name, n in each.items() if parts is None or name in parts)
 
 
@@ -73,6 +77,7 @@ QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
     speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
+    estimator_time_limit=4.0, estimator_repeats=2,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -96,7 +101,7 @@ def _section(figures: list[Figure], seconds: float, **details: Any) -> dict[str,
     return {"figures": [asdict(f) for f in figures], "seconds": seconds, **details}
 
 
-SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs", "estimators")
 """The bench's parts, in run order (``epso-sim bench --part NAME`` runs some of them)."""
 
 
@@ -167,8 +172,14 @@ def _envs(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     return env_figures(ev), ev or {"skipped": "no gymnasium/pettingzoo"}
 
 
+def _estimators(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """The localisation estimators replayed on the ticks of a nominal-realism trial."""
+    es = bench_estimators(c.estimator_time_limit, c.estimator_repeats, tick)
+    return estimator_figures(es), es
+
+
 _PARTS = {"planning": _planning, "physics": _physics, "trial": _trial, "recording": _recording, "speed": _speed,
-          "envs": _envs}
+          "envs": _envs, "estimators": _estimators}
 """Each part: its numbers and Figures from the settings (the measuring lives in its own module)."""
 
 
@@ -234,6 +245,10 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
                 f"the PettingZoo env as actions; median of {sec['repeats']}; rates per CPU second",
                 f"  vector: {v['steps']} steps of random actions, 1 learner, MuJoCo; rates per wall second on "
                 f"{v['cpus']} CPUs at load average {v['load_average']:.1f}; CPU/step = this process + its workers"]
+    if name == "estimators":
+        return [f"  {sec['robots']} robots, {sec['ticks']} ticks of a nominal-realism straight-path trial "
+                f"({sec['scan_rays']}-ray scanner); estimates equal the numpy filter's: max diff "
+                f"{sec['same_estimate_max_diff_m']:.1e} m; median of {sec['repeats']}; CPU seconds"]
     if name == "speed":
         w = sec["workers"]
         diff = max(r["replay_final_diff_m"] for r in sec["loop"].values())
