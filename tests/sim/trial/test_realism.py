@@ -371,8 +371,10 @@ def test_tracking_error_is_taken_on_the_true_pose() -> None:
     the path at every tick, and the estimate's is kept apart in the navigation block."""
     obs = _TrackingErrors()
     r = run_trial(scenario_from_dict(dict(OPEN, robots=[{"name": "r1", "start": [2, 10], "goal": [18, 10]}])),
-                  "straight", 1, paths=[np.array([[2, 10], [18, 10]], float)], realism="none",
-                  localisation="odometry", realism_params={"radius_error": 0.02}, observer=obs, time_limit=30)
+                  "straight", 1,
+                  settings=run_settings(realism="none", localisation="odometry", realism_params={"radius_error": 0.02},
+                                        time_limit_s=30),
+                  plan=[np.array([[2, 10], [18, 10]], float)], observer=obs)
     xy = np.array(obs.xy)[:, 0]
     truth = np.hypot(np.clip(xy[:, 0], 2, 18) - xy[:, 0], xy[:, 1] - 10)  # distance to the segment
     assert np.abs(np.array(obs.error)[:, 0] - truth).max() < 1e-9
