@@ -26,8 +26,9 @@ from sim.backends import Observation
 from sim.envs.config import EnvConfig
 from sim.realism.config import realism_config
 from sim.scene import ray_layout, robot_geometry, wheel_speeds
-from sim.trial.loop import actuate, decide, sense
+from sim.trial.loop import actuate, decide, on_truth, sense
 from sim.trial.run import trial_stages
+from sim.trial.settings import run_settings
 
 GOAL_BOUND_M = 1000.0
 """Bound of the robot-frame goal in the observation space (one space for every floor size)."""
@@ -96,11 +97,11 @@ class Fleet:
         R = len(scenario.robots)
         self.learners = np.arange(R) if learners is None else np.asarray(learners, dtype=int)
         plan_seed = int((options or {}).get("plan_seed", seed))
-        paths = self._paths(scenario, plan_seed)
+        paths = self.paths = self._paths(scenario, plan_seed)
         limit = self.cfg.time_limit_s or None
-        _, self.stages = trial_stages(scenario, self.cfg.planner, seed, dynamics=self.cfg.dynamics,
-                                      avoidance=self.cfg.avoidance, time_limit=limit, paths=paths,
-                                      realism=self.cfg.realism or None, localisation=self.cfg.localisation or None)
+        settings = run_settings(dynamics=self.cfg.dynamics, avoidance=self.cfg.avoidance, time_limit_s=limit,
+                                realism=self.cfg.realism or None, localisation=self.cfg.localisation or None)
+        _, self.stages = trial_stages(scenario, self.cfg.planner, seed, settings=settings, plan=paths)
         st = self.stages
         self.backend, self.time_limit = st.backend, float(st.settings.time_limit_s)
         self.goals = np.array([r.goal for r in scenario.robots], dtype=float)
@@ -156,6 +157,7 @@ class Fleet:
         wheels[self.learners] = learner_wheels
         if stopped is not None:
             wheels[self.learners[stopped]] = 0.0
+        cmd = on_truth(st.real, o, cmd, track)  # tracking error on the true pose
         monitor.update(b.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed, track.excused())
         actuate(st.real, wheels, b)  # the motors of a real robot, the learners' too
         refused = b.check_commands(wheels)

@@ -1,6 +1,6 @@
 """The timestep study of issue 12: which MuJoCo step keeps the trial results of a 0.5 ms reference.
 
-    python scripts/timestep_study.py [--steps 0.5,1,2,3,4,5] [--workers 2] [--only SUBSTRING]
+    python scripts/studies/timestep_study.py [--steps 0.5,1,2,3,4,5] [--workers 2] [--only SUBSTRING]
 
 Cases: the three thesis maps with the three swarm planners (seed 0, default avoidance), and
 the contact-heavy cases: a wall drive and a head-on swap without avoidance (the golden
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "helpers"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "helpers"))
 
 TOLERANCE = 0.01
 """Largest relative change of time to goal and executed length against the reference."""
@@ -38,7 +38,7 @@ def case_names() -> list[str]:
 
 
 def _case_call(name: str) -> tuple[Any, str, dict[str, Any]]:
-    """(scenario, planner label, run_trial kwargs without the plan) of a case."""
+    """(scenario, planner label, run_settings keys plus explicit ``plan`` paths) of a case."""
     from golden_results import SWAP, SWAP_PATHS, WALL, WALL_PATHS
 
     from epso.scenario import load_scenario
@@ -47,30 +47,30 @@ def _case_call(name: str) -> tuple[Any, str, dict[str, Any]]:
         m, p = name.split("/")
         return m, p, {}
     if name == "wall-drive-none":
-        return WALL, "into-wall", {"paths": [np.array(p, float) for p in WALL_PATHS], "avoidance": "none",
+        return WALL, "into-wall", {"plan": [np.array(p, float) for p in WALL_PATHS], "avoidance": "none",
                                    "stuck_time_s": 3}
     if name == "head-on-none":
-        return SWAP, "straight", {"paths": [np.array(p, float) for p in SWAP_PATHS], "avoidance": "none",
+        return SWAP, "straight", {"plan": [np.array(p, float) for p in SWAP_PATHS], "avoidance": "none",
                                   "stuck_time_s": 3}
     if name == "corridor-bay":
         return "corridor-bay", "epso-safe", {}
     s = load_scenario("crossing-16")
-    return s, "straight", {"paths": [np.array([r.start, r.goal], float) for r in s.robots], "time_limit": 90.0}
+    return s, "straight", {"plan": [np.array([r.start, r.goal], float) for r in s.robots], "time_limit_s": 90.0}
 
 
 def run_case(name: str, steps: tuple[float, ...]) -> dict[str, Any]:
     """Plan ``name`` once and drive it at every step; the per-step summaries."""
     from epso.planners import plan as make_plan
     from epso.scenario import load_scenario, scenario_from_dict
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     scenario, planner, kwargs = _case_call(name)
     scenario = scenario_from_dict(scenario) if isinstance(scenario, dict) else load_scenario(scenario)
-    if "paths" not in kwargs:
-        kwargs["plan"] = make_plan(scenario, planner, 0)
+    given = kwargs.pop("plan", None)
+    plan = make_plan(scenario, planner, 0) if given is None else given
     out = {}
     for h in steps:
-        r = run_trial(scenario, planner, 0, timestep_s=h / 1000.0, **kwargs)
+        r = run_trial(scenario, planner, 0, settings=run_settings(timestep_s=h / 1000.0, **kwargs), plan=plan)
         out[h] = {
             "status": r.status,
             "robot_status": [x.status for x in r.robots],

@@ -1,6 +1,6 @@
 """Time the avoidance stage on its recorded ticks (tests/data/*_ticks.npz): this tree against a baseline commit.
 
-    python scripts/bench_avoidance.py [--baseline REF] [--mode yield|thesis] [--calls 300]
+    python scripts/tools/bench_avoidance.py [--baseline REF] [--mode yield|thesis] [--calls 300]
 
 The baseline's sim/avoidance package (and epso/geometry.py) are read from git at REF and imported
 as a separate package in the same process, so both implementations step the very same inputs:
@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests" / "helpers"))
 
 
@@ -77,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
                 b, c = z["box_start"], z["circle_start"]
                 olds[case].attach(z["boxes"][b[case]:b[case + 1]], z["circles"][c[case]:c[case + 1]], 1.0)
             om = olds[case]
-            st = old.AvoidanceState(**{f: getattr(t.args[0], f) for f in at.STATE_FIELDS})
+            st = old.AvoidanceState(**{f: getattr(t.args[0], f) for f in at.STATE_FIELDS
+                                       if f in old.AvoidanceState.__dataclass_fields__})
             old_args = (st, *t.args[1:])
             for mm in (new_mode, om):
                 if t.rng is not None:
