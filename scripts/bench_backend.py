@@ -10,7 +10,7 @@ difference is the backend's Python overhead per tick; observe() and ContactGate.
 timed alone (µs per call, median of batches). ``--near`` forces every tick near (the contact
 list read after every substep), the case of robots close to shelves or each other.
 ``--first-call`` times only the first observe and far and near advance (numba's compile, or
-its cache load: delete sim/**/__pycache__/*.nbi|*.nbc first for a cold run). ``--in-trial R``
+its cache load: set an empty NUMBA_CACHE_DIR for a cold run). ``--in-trial R``
 times observe and advance inside a real trial instead (the caches as the loop leaves them).
 """
 

@@ -11,3 +11,8 @@ import os as _os
 # MuJoCo chooses its GL backend when first imported; without a display, render headless with EGL.
 if not _os.environ.get("DISPLAY"):
     _os.environ.setdefault("MUJOCO_GL", "egl")
+
+# Before any kernel module imports numba: its cache keyed by the kernel sources (sim.kernel_cache).
+from sim import kernel_cache as _kernel_cache  # noqa: E402
+
+_kernel_cache.configure()

@@ -7,9 +7,8 @@ the default; its pair stages in ``yield_pairs``, the map's room and shelf guard 
 ``thesis`` (thesis 3.3.2), ``none``, ``orca`` (ORCA, the math in sim.avoidance.orca_solver).
 May import numpy, numba, epso.errors, epso.params, epso.registry, epso.geometry only (no MuJoCo, nothing of
 sim.trial). The per-tick work of ``yield`` and the ray geometry are plain per-robot loops compiled
-with ``numba.njit(cache=True)``. Numba's cache checks only the file of the function it compiled:
-after editing a compiled helper that another module's kernel calls (common's ray helpers, room's,
-epso.geometry's point formulas), delete ``sim/avoidance/__pycache__/*.nb[ic]`` (CI starts clean).
+with ``numba.njit(cache=True)``; the cache directory is keyed by the kernel sources
+(sim.kernel_cache: a module a kernel compiles in belongs in its KERNEL_SOURCES).
 Adding a mode = one module with a class decorated ``@register_avoidance("name")`` (and an
 import line below, or an import anywhere before the trial runs).
 """

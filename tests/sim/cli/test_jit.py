@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import os
+
 from sim.cli import main
 from sim.cli.first_run import FIRST_RUN_NOTE, kernels_cached
+from sim.kernel_cache import keyed_dir
 
 
-def test_cache_index_beside_the_source_counts_as_compiled(monkeypatch, tmp_path):
-    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))  # no user-wide cache either
+def test_a_trial_leaves_its_kernels_in_the_keyed_cache():
+    assert os.environ["NUMBA_CACHE_DIR"] == str(keyed_dir())  # sim.kernel_cache set it at import
     assert main(["trial", "thesis-env1", "--planner", "mpso", "--time-limit", "1"]) == 1  # a timeout, compiled
     assert kernels_cached()
 
@@ -18,8 +20,9 @@ def test_an_empty_numba_cache_dir_means_a_first_run(monkeypatch, tmp_path, capsy
     assert not kernels_cached()
     main(["trial", "thesis-env1", "--planner", "mpso", "--time-limit", "1"])
     assert FIRST_RUN_NOTE in capsys.readouterr().err.splitlines()
-    (tmp_path / "work" / "sim" / "trial").mkdir(parents=True)
-    (tmp_path / "work" / "sim" / "trial" / "monitor.bookkeep-201.py311.nbi").write_bytes(b"")
+    trial_dir = keyed_dir() / "work" / "sim" / "trial"  # numba's layout under the keyed directory
+    trial_dir.mkdir(parents=True)
+    (trial_dir / "monitor.bookkeep-201.py311.nbi").write_bytes(b"")
     assert kernels_cached()
     main(["trial", "thesis-env1", "--planner", "mpso", "--time-limit", "1"])
     assert FIRST_RUN_NOTE not in capsys.readouterr().err
