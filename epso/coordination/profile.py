@@ -16,7 +16,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from epso.coordination.trajectory import Trajectory, along
 
@@ -47,6 +46,8 @@ def _forbidden(pts: np.ndarray, others: Sequence[Trajectory], dt: float, sep: fl
     """Every cell within ``sep`` (plus one sample of sweep) of a robot planned before."""
     K = len(pts)
     ds = float(np.linalg.norm(pts[1] - pts[0])) if K > 1 else 0.0
+    from scipy.spatial import cKDTree  # local: keeps scipy.spatial out of a fresh trial's start-up
+
     tree = cKDTree(pts)
     cells = np.zeros((steps, K), bool)
     parked_from = np.full(K, NEVER, dtype=np.int64)

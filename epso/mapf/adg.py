@@ -17,7 +17,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from epso.errors import InputError
 
@@ -71,6 +70,8 @@ def build_adg(paths: Sequence[np.ndarray], timings: Sequence[Sequence[float]], r
     pts = np.concatenate([c[0] for c in comp])
     arr = np.concatenate([c[1] for c in comp])
     dep = np.concatenate([c[2] for c in comp])
+    from scipy.spatial import cKDTree  # local: scipy.spatial costs a fresh trial 0.2-0.4 s it rarely needs
+
     pairs = cKDTree(pts).query_pairs(radius, output_type="ndarray") if len(pts) > 1 else np.zeros((0, 2), int)
     pairs = pairs[owner[pairs[:, 0]] != owner[pairs[:, 1]]]
     a, b = pairs[:, 0], pairs[:, 1]

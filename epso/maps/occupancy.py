@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from epso.errors import ParameterError
+from epso.maps.field_cache import cached_field
 from epso.scenario.model import Box, Obstacle, Scenario
 
 MAX_CELLS = 40_000_000
@@ -238,7 +239,7 @@ def build_grid(scenario: Scenario, resolution: float = 0.1) -> OccupancyGrid:
     occ = rasterize(scenario, resolution)
     if occ.all():
         raise ParameterError(f"{scenario.name}: the whole world is occupied at resolution {resolution} m")
-    dist = signed_field(occ, resolution)
+    dist = cached_field(occ, resolution, lambda: signed_field(occ, resolution))
     return OccupancyGrid(resolution, scenario.world.width, scenario.world.height, occ, dist)
 
 
