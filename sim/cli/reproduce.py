@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import threading
 from pathlib import Path
 
 from sim.cli.args import EXIT_OK, check_output_dir
@@ -54,6 +55,19 @@ def warn_if_off_lock(lock: Path | None = None) -> None:
               file=sys.stderr)
 
 
+def warm_report() -> threading.Thread:
+    """Import the report's modules (matplotlib, scipy.stats, the figure code) in a thread while the sweep
+    runs: the driver mostly waits on its workers then, and the report starts warm after the sweep's tail."""
+
+    def load() -> None:
+        import matplotlib.figure  # noqa: F401
+        import sim.report.write  # noqa: F401
+
+    t = threading.Thread(target=load, name="warm-report", daemon=True)
+    t.start()
+    return t
+
+
 def run(args: argparse.Namespace) -> int:
     """Sweep, then report when the sweep is complete."""
     import time
@@ -72,9 +86,11 @@ def run(args: argparse.Namespace) -> int:
     command = ["reproduce", "--runs", str(args.runs), *(["--with-generated"] if args.with_generated else []),
                *(["--readings", "default"] if args.readings == "default" else [])]
     warn_if_off_lock()
+    warm = None if args.no_report else warm_report()
     code, summary = run_study(sweep, trials, args, command)
     if code != EXIT_OK or args.no_report:
         return code
+    warm.join()  # type: ignore[union-attr]
     print(f"report: {write_report(args.out)}")
     print(f"reproduce: {time.perf_counter() - started:.1f} s in all (sweep {summary.wall_s:.1f} s)")
     return EXIT_OK

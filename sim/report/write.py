@@ -25,6 +25,7 @@ from sim.report.markdown import render
 from sim.report.metrics import plan_record
 from sim.report.observations import cell_of, collect
 from sim.report.overlay import overlay_figure, pick_trials
+from sim.report.pool import FigureJob, draw_all
 from sim.report.robustness import robustness_cells, robustness_figure
 from sim.report.studies import find_studies
 from sim.report.thesis import ENVS, load_reference, own_tests, side_by_side
@@ -80,29 +81,36 @@ def _thesis_convergence() -> dict[str, dict[str, float]]:
     return out
 
 
-def draw_figures(d: ReportData, folder: Path) -> dict[str, Path]:
-    """Every figure of the report into ``folder``; returns key -> path relative to the report."""
-    folder.mkdir(parents=True, exist_ok=True)
-    made: dict[str, Path | None] = {
-        "errorbars-planned-length": figs.errorbar_figure(d.observations, "planned_length_m", "planned",
-                                                         folder / "errorbars-planned-length.png"),
-        "errorbars-planned-turns": figs.errorbar_figure(d.observations, "turn_points_planned", "planned",
-                                                        folder / "errorbars-planned-turns.png"),
-    }
+def figure_jobs(d: ReportData, folder: Path) -> list[FigureJob]:
+    """Every figure of the report as a job (key, drawing function, its arguments ending in the PNG path)."""
+    jobs = [FigureJob("errorbars-planned-length", figs.errorbar_figure,
+                      (d.observations, "planned_length_m", "planned", folder / "errorbars-planned-length.png")),
+            FigureJob("errorbars-planned-turns", figs.errorbar_figure,
+                      (d.observations, "turn_points_planned", "planned", folder / "errorbars-planned-turns.png"))]
     for layer in ("kinematic", "physics"):
         for metric, slug in (("executed_length_m", "driven-length"), ("time_to_goal_s", "travel-time")):
             key = f"errorbars-{slug}-{layer}"
-            made[key] = figs.errorbar_figure(d.observations, metric, layer, folder / f"{key}.png")
-    made["success-rates"] = figs.success_figure(d.outcomes, folder / "success-rates.png")
-    made["convergence"] = figs.convergence_figure(convergence_curves(d.store.trials), _thesis_convergence(),
-                                                  folder / "convergence.png")
+            jobs.append(FigureJob(key, figs.errorbar_figure, (d.observations, metric, layer, folder / f"{key}.png")))
+    jobs.append(FigureJob("success-rates", figs.success_figure, (d.outcomes, folder / "success-rates.png")))
+    jobs.append(FigureJob("convergence", figs.convergence_figure, (
+        convergence_curves(d.store.trials), _thesis_convergence(), folder / "convergence.png")))
     for scen, trials in pick_trials(d.store.trials).items():
-        made[f"overlay-{scen}"] = overlay_figure(scen, trials, folder / f"overlay-{_slug(scen)}.png")
+        jobs.append(FigureJob(f"overlay-{scen}", overlay_figure, (scen, trials, folder / f"overlay-{_slug(scen)}.png")))
     for i, s in enumerate(d.studies):
         panels = [(m, s.summaries[m]) for m in s.summaries]
         title = f"{s.scenario} {s.planner}: {', '.join(s.varied)} (planned; mean and 95% CI)"
-        made[f"study-{i}"] = figs.parameter_figure(title, s.labels(), panels, s.thesis, folder / f"study-{i}.png")
-    made["robustness"] = robustness_figure(robustness_cells(d.store.trials), folder / "robustness.png")
+        jobs.append(FigureJob(f"study-{i}", figs.parameter_figure,
+                              (title, s.labels(), panels, s.thesis, folder / f"study-{i}.png")))
+    jobs.append(FigureJob("robustness", robustness_figure,
+                          (robustness_cells(d.store.trials), folder / "robustness.png")))
+    return jobs
+
+
+def draw_figures(d: ReportData, folder: Path, workers: int | None = None) -> dict[str, Path]:
+    """Every figure of the report into ``folder`` (in ``workers`` processes, sim.report.pool);
+    returns key -> path relative to the report."""
+    folder.mkdir(parents=True, exist_ok=True)
+    made = draw_all(figure_jobs(d, folder), workers)
     return {k: Path(FIGURES_DIR) / p.name for k, p in made.items() if p is not None}
 
 
@@ -111,16 +119,16 @@ def _slug(text: str) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in text)
 
 
-def write_report(store_dir: str | Path, *, claims: str | Path | None = None, figures: bool = True,
-                 command: str | None = None, out_dir: str | Path | None = None) -> Path:
+def write_report(store_dir: str | Path, *, claims: str | Path | None = None, figures: bool = True,  # noqa: PLR0913
+                 command: str | None = None, out_dir: str | Path | None = None, workers: int | None = None) -> Path:
     """Write OUT_DIR/report.md and OUT_DIR/figures/*.png (OUT_DIR: STORE_DIR unless given, so a store
-    on read-only media can be reported elsewhere); returns the report's path."""
+    on read-only media can be reported elsewhere; figures in ``workers`` processes); returns the report's path."""
     d = build_report(store_dir, claims=claims, command=command)
     out = Path(out_dir if out_dir is not None else store_dir)
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".report-", dir=out))
     try:
-        made = draw_figures(d, tmp / FIGURES_DIR) if figures else {}
+        made = draw_figures(d, tmp / FIGURES_DIR, workers) if figures else {}
         text = render(replace(d, figures=made))
         (tmp / REPORT_FILE).write_text(text, encoding="utf-8")
         if figures:

@@ -76,3 +76,22 @@ def test_cli_lets_idle_openblas_threads_sleep_unless_the_user_chose(user_value: 
     assert report["code"] == 0
     assert report["openblas_timeout"] == (user_value or "4")
     assert "numpy" in report["modules"]  # validate does load numpy (after the setting, which is the point)
+
+
+@pytest.mark.slow  # one fresh CLI trial (about 3 s of CPU)
+def test_a_fresh_trial_with_its_map_field_on_disk_imports_no_scipy(monkeypatch, tmp_path) -> None:
+    """Issue 27 item 1: a fresh `trial` whose map field an earlier process saved (epso.maps.field_cache)
+    needs neither scipy.ndimage (the field's transforms) nor scipy.spatial (MAPF, coordination)."""
+    from epso.maps.occupancy import build_grid
+    from epso.scenario.model import load_scenario
+
+    monkeypatch.setenv("EPSO_CACHE_DIR", str(tmp_path))
+    monkeypatch.delitem(sys.modules, "scipy.ndimage", raising=False)  # save as a fresh process would
+    build_grid(load_scenario("thesis-env1"), 0.1)
+    assert len(list((tmp_path / "fields").glob("*.npy"))) == 1
+    report = probe(["trial", "thesis-env1", "--planner", "epso", "--time-limit", "1"],
+                   {**os.environ, "EPSO_CACHE_DIR": str(tmp_path)})
+    assert report["code"] == 1  # the 1 s time limit
+    assert "sim.trial" in report["modules"]
+    scipy_parts = [m for m in report["modules"] if m.startswith(("scipy.ndimage", "scipy.spatial"))]
+    assert scipy_parts == [], scipy_parts[:5]
