@@ -25,6 +25,7 @@ from sim.bench.physics import bench_physics
 from sim.bench.planning import bench_plans, bench_swarm
 from sim.bench.recording import bench_recording
 from sim.bench.speed import bench_speed
+from sim.bench.startup import bench_startup, startup_figures
 from sim.bench.trial import bench_trial
 
 SCHEMA = 1
@@ -60,17 +61,20 @@ class BenchSettings:
     env_time_limit: float = 20.0
     """Sim seconds of each env-vs-loop run of the envs part (1 and 8 robots, MuJoCo and the twin)."""
     env_repeats: int = 3
+    fresh_runs: int = 3
+    """Fresh ``epso-sim trial thesis-env1`` processes timed by the startup part (issue 27 item 1)."""
 
     def ticks(self) -> int:
         """Progress ticks run_bench makes with these settings."""
         plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
-        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4
+        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4 + 2
 
 
 QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
     speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
+    fresh_runs=1,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -127,12 +131,15 @@ def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dic
     t = start("speed")
     sp = bench_speed(c.speed_time_limit, c.speed_raw_steps, c.worker_trials, c.startup_runs, tick)
     speed = _section(speed_figures(sp), time.perf_counter() - t, **sp)
+    t = start("startup")
+    st = bench_startup(c.fresh_runs, tick)
+    startup = _section(startup_figures(st), time.perf_counter() - t, **st)
     t = start("envs")
     ev = bench_envs(c.env_time_limit, c.env_repeats, tick)
     envs = _section(env_figures(ev), time.perf_counter() - t, **(ev or {"skipped": "no gymnasium/pettingzoo"}))
     return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
             "physics": physics, "trial": trial, "recording": recording, "speed": speed,
-            "envs": envs}
+            "startup": startup, "envs": envs}
 
 
 def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
@@ -141,7 +148,7 @@ def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
     return asdict(settings)
 
 
-SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "startup", "envs")
 
 
 def format_report(report: dict[str, Any]) -> str:
@@ -192,6 +199,9 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
         return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
                 f"{sec['sim_steps']} steps at {sec['control_rate_hz']:g} Hz control; median of {sec['repeats']}; "
                 f"rates per CPU second"]
+    if name == "startup":
+        return [f"  median of {sec['runs']} fresh `epso-sim trial thesis-env1 --planner epso --seed 0` processes "
+                f"(kernels cached), child CPU (user + system)"]
     if name == "envs":
         if "skipped" in sec:
             return ["  skipped: install the rl extra (pip install -e '.[rl]')"]

@@ -98,12 +98,12 @@ def difference_noise(a: list[float], b: list[float], scale: float, name: str) ->
     return {f"{name}_rounds": rounds, f"{name}_noise": noise, f"{name}_within_noise": within}
 
 
-def child_seconds(args: tuple[str, ...], runs: int) -> float:
-    """Median CPU seconds (user + system) of ``runs`` fresh ``python args`` processes."""
+def child_seconds(args: tuple[str, ...], runs: int, check: bool = True) -> float:
+    """Median CPU seconds (user + system) of ``runs`` fresh ``python args`` processes (``check``: exit 0)."""
     cpus = []
     for _ in range(runs):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run([sys.executable, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        subprocess.run([sys.executable, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=check)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
     return statistics.median(cpus)

@@ -98,7 +98,16 @@ def test_goals_are_the_issue_s(report: dict) -> None:
         ("speed", "loop vs raw, 16 robots"): ">= 0.95",
         ("speed", "2 workers vs 1"): ">= 1.7",
         ("speed", "validate start-up (CPU)"): "<= 0.3",
+        ("startup", "fresh trial (CPU)"): "<= 1.2",
+        ("startup", "planning+set-up of trial wall"): "<= 0.1",
     }
+
+
+def test_startup_figures_are_measured_in_this_run(report: dict) -> None:
+    st = report["startup"]
+    assert st["runs"] == 1 and len(st["trial"]["cpu_rounds"]) == 1
+    assert st["trial"]["cpu_s"] > st["import_mujoco_cpu_s"] > st["python_pass_cpu_s"] > 0  # a trial imports mujoco
+    assert 0 < st["trial"]["planning_share"] < 1
 
 
 def test_speed_figures_are_measured_in_this_run(report: dict) -> None:
