@@ -12,7 +12,7 @@ import os as _os
 if not _os.environ.get("DISPLAY"):
     _os.environ.setdefault("MUJOCO_GL", "egl")
 
-# Before any kernel module imports numba: its cache keyed by the kernel sources (sim.kernel_cache).
-from sim import kernel_cache as _kernel_cache  # noqa: E402
+# Before any kernel module imports numba: its cache keyed by the kernel sources (sim.jit.cache).
+from sim.jit import cache as _kernel_cache  # noqa: E402
 
 _kernel_cache.configure()

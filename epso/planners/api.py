@@ -35,6 +35,8 @@ def resolve_params(scenario: Scenario, planner: str, overrides: Mapping[str, Any
 def validate_planner_block(scenario: Scenario) -> None:
     """Check a scenario's ``planner:`` block: each key must belong to some registered planner, with a
     value valid for every planner that has it. ScenarioError ``<file>: planner.<key>: ...`` otherwise."""
+    if not scenario.planner:  # nothing to check: no planner module need load (a fresh trial's start-up)
+        return
     where = str(scenario.source) if scenario.source is not None else scenario.name
     leaves = {name: flat_fields(cls.default_config()) for name, cls in PLANNERS.items()}
     for key, value in scenario.planner.items():

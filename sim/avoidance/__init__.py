@@ -8,7 +8,7 @@ the default; its pair stages in ``yield_pairs``, the map's room and shelf guard 
 May import numpy, numba, epso.errors, epso.params, epso.registry, epso.geometry only (no MuJoCo, nothing of
 sim.trial). The per-tick work of ``yield`` and the ray geometry are plain per-robot loops compiled
 with ``numba.njit(cache=True)``; the cache directory is keyed by the kernel sources
-(sim.kernel_cache: a module a kernel compiles in belongs in its KERNEL_SOURCES).
+(sim.jit.cache: a module a kernel compiles in belongs in its KERNEL_SOURCES).
 Adding a mode = one module with a class decorated ``@register_avoidance("name")`` (and an
 import line below, or an import anywhere before the trial runs).
 """

@@ -1,7 +1,7 @@
 """Whether this install has compiled its per-tick kernels yet (numba's cache), so the CLI can say so.
 
 The trial loop's kernels are ``@numba.njit(cache=True)``: each compiles on its first call and
-numba keeps the machine code in the directory sim.kernel_cache keys by the kernel sources (under
+numba keeps the machine code in the directory sim.jit.cache keys by the kernel sources (under
 ``NUMBA_CACHE_DIR``, beside the package, or in the user's cache when the package is read-only). A fresh install pays the compile
 once (about 15 s of CPU on a 2-core machine), which would look like a hang without a word.
 """
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sim.kernel_cache import keyed_dir
+from sim.jit.cache import keyed_dir
 
 SENTINEL = "monitor.bookkeep-*.nbi"
 """The cache index of a public kernel every tick calls (sim.trial.monitor.bookkeep): present means compiled."""

@@ -27,10 +27,12 @@ COORDINATION = ("none", "priority")
 
 def check_coordination(coordination: str, priority: str) -> None:
     """InputError naming a bad ``coordination`` or ``priority``."""
-    from epso.coordination import PRIORITIES
-
     if coordination not in COORDINATION:
         raise ParameterError(f"coordination: must be one of {', '.join(COORDINATION)} (got {coordination!r})")
+    if priority == "scenario":  # the default: known without loading epso.coordination (a fresh trial's start-up)
+        return
+    from epso.coordination import PRIORITIES
+
     if priority not in PRIORITIES:
         raise ParameterError(f"priority: must be one of {', '.join(PRIORITIES)} (got {priority!r})")
 

@@ -18,7 +18,6 @@ from sim.backends import ROBOT, STATIC, StaticField, make_backend
 from sim.control.pursuit import PursuitParams
 from sim.control.tracker import Tracker
 from sim.execution import EXECUTIONS, Delays, ExecutionContext, skip_rangefinders
-from sim.execution.timed import execution_summary
 from sim.realism.config import realism_config
 from sim.realism.runtime import RealismConfig, Reality
 from sim.realism.variation import apply_variation
@@ -238,9 +237,18 @@ def _result(  # noqa: PLR0913
         sim_time_s=round(backend.sim_time, 9), sim_steps=backend.steps, robots=tuple(robots),
         parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
         loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s, setup_time_s=tracks.setup_time_s,
-        execution=execution_summary(setup.track, tracks, [r.time_to_goal_s for r in robots]),
+        execution=_execution_numbers(setup.track, tracks, [r.time_to_goal_s for r in robots]),
         actors=None if setup.real is None else actor_tracks(setup.real),
     )
+
+
+def _execution_numbers(track: Any, tracks: Tracks, times_to_goal: list[float | None]) -> dict[str, Any] | None:
+    """sim.execution.timed's MAPF numbers for a timed plan's trial; the others never import it (nor epso.mapf)."""
+    if getattr(track, "waiting_s", None) is None:
+        return None
+    from sim.execution.timed import execution_summary
+
+    return execution_summary(track, tracks, times_to_goal)
 
 
 def trial_stages(  # noqa: PLR0913

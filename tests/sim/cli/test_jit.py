@@ -6,11 +6,11 @@ import os
 
 from sim.cli import main
 from sim.cli.first_run import FIRST_RUN_NOTE, kernels_cached
-from sim.kernel_cache import keyed_dir
+from sim.jit.cache import keyed_dir
 
 
 def test_a_trial_leaves_its_kernels_in_the_keyed_cache():
-    assert os.environ["NUMBA_CACHE_DIR"] == str(keyed_dir())  # sim.kernel_cache set it at import
+    assert os.environ["NUMBA_CACHE_DIR"] == str(keyed_dir())  # sim.jit.cache set it at import
     assert main(["trial", "thesis-env1", "--planner", "mpso", "--time-limit", "1"]) == 1  # a timeout, compiled
     assert kernels_cached()
 

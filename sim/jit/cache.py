@@ -14,7 +14,7 @@ import hashlib
 import os
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 KERNEL_SOURCES = (
     "epso/geometry.py",
     "sim/avoidance/common.py",
@@ -31,7 +31,7 @@ KERNEL_SOURCES = (
     "sim/trial/monitor.py",
 )
 """Every module with a compiled kernel and every module whose functions or constants a kernel compiles
-in (tests/contracts/test_kernel_cache.py checks the list against the imports)."""
+in (tests/sim/jit/test_cache.py checks the list against the imports)."""
 PREFIX = "epso-kernels-"
 """The name of a keyed directory starts so; a NUMBA_CACHE_DIR already ending in one is left alone."""
 

@@ -1,4 +1,4 @@
-"""numba's cache is keyed by the kernel sources (sim.kernel_cache): an edited callee runs, never a stale copy."""
+"""numba's cache is keyed by the kernel sources (sim.jit.cache): an edited callee runs, never a stale copy."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import subprocess
 import sys
 import pytest
 
-from sim.kernel_cache import KERNEL_SOURCES, PREFIX, ROOT, keyed_dir, source_key
+from sim.jit.cache import KERNEL_SOURCES, PREFIX, ROOT, keyed_dir, source_key
 
 PY_SIDE = {"sim/avoidance/registry.py", "sim/avoidance/__init__.py", "sim/backends/__init__.py",
            "sim/control/pursuit.py", "sim/trial/metrics.py", "sim/trial/settings.py", "epso/params.py",
