@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy import stats
@@ -55,12 +56,20 @@ class Summary:
         return self.lo <= x <= self.hi
 
 
+@lru_cache(maxsize=4096)
 def wilson(k: int, n: int) -> Rate:
-    """The Wilson score 95% interval of k successes in n trials (scipy's binomtest)."""
+    """The Wilson score 95% interval of k successes in n trials (scipy's binomtest; remembered per (k, n):
+    a report asks for the same few counts about 1,700 times, 2-4 s of CPU without it)."""
     if n == 0:
         return Rate(0, 0, math.nan, math.nan)
     ci = stats.binomtest(k, n).proportion_ci(confidence_level=LEVEL, method="wilson")
     return Rate(k, n, float(ci.low), float(ci.high))
+
+
+@lru_cache(maxsize=256)
+def _t_quantile(dof: int) -> float:
+    """Student's t quantile of the two-sided LEVEL interval at ``dof`` degrees of freedom (remembered)."""
+    return float(stats.t.ppf(0.5 + LEVEL / 2, dof))
 
 
 def summarize(values: Sequence[float]) -> Summary:
@@ -73,5 +82,5 @@ def summarize(values: Sequence[float]) -> Summary:
     if n == 1:
         return Summary(1, mean, None, None, None)
     std = float(x.std(ddof=1))
-    half = float(stats.t.ppf(0.5 + LEVEL / 2, n - 1)) * std / math.sqrt(n)
+    half = _t_quantile(n - 1) * std / math.sqrt(n)
     return Summary(n, mean, std, mean - half, mean + half)
