@@ -24,6 +24,7 @@ KERNEL_SOURCES = (
     "sim/backends/base.py",
     "sim/backends/mujoco_kernel.py",
     "sim/control/pursuit_kernel.py",
+    "sim/estimation/amcl_kernel.py",
     "sim/execution/adg_kernel.py",
     "sim/scene/diffdrive.py",
     "sim/scene/robot.py",

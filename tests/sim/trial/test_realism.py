@@ -14,6 +14,7 @@ from sim.realism import PRESETS, realism_settings
 from sim.realism.sensors import noisy_rays
 from sim.scene.build import build_scene
 from sim.trial import run_trial
+from sim.trial.observer import NullObserver
 
 EASY = {
     "name": "easy",
@@ -71,20 +72,25 @@ def test_perfect_realism_is_todays_trial() -> None:
         run_trial(sc, "epso-safe", 0))
 
 
-def test_same_seed_same_result_under_realism() -> None:
+@pytest.mark.parametrize(("preset", "localisation"), [("harsh", "ekf"), ("nominal", "amcl")])
+def test_same_seed_same_result_under_realism(preset: str, localisation: str) -> None:
     sc = scenario_from_dict(EASY)
-    a = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
-    b = run_trial(sc, "epso-safe", 0, realism="harsh", localisation="ekf", time_limit=8)
+    a = run_trial(sc, "epso-safe", 0, realism=preset, localisation=localisation, time_limit=8)
+    b = run_trial(sc, "epso-safe", 0, realism=preset, localisation=localisation, time_limit=8)
     assert _json(a) == _json(b)
     nav = a.robots[0].navigation
-    assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == "harsh"
+    assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == preset
 
 
-def test_person_in_aisle_stops_the_robot_never_pushed() -> None:
+@pytest.mark.parametrize("mode", ["yield", "orca"])
+def test_person_in_aisle_stops_the_robot_never_pushed(mode: str) -> None:
+    """Under orca too: ORCA knows only the map and the fleet, so the rays' safety stop halts it short of
+    the person (before it did, orca touched her: 1 actor contact)."""
     sc = scenario_from_dict(AISLE)
-    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], stuck_time_s=5)
+    r = run_trial(sc, "straight", 0, paths=[np.array([[2, 4], [22, 4]], float)], stuck_time_s=5, avoidance=mode)
     robot = r.robots[0]
-    assert robot.navigation["actor_contacts"] == 0
+    assert robot.navigation["actor_contacts"] == 0 and robot.status == "stuck"
+    assert "safety stop" in robot.reason
     assert not robot.reached and robot.final_position[0] < 12 - 0.3 - 0.35
     assert robot.navigation["min_ttc_actors_s"] < 30
 
@@ -338,3 +344,34 @@ def test_scenario_dump_writes_actors_and_realism_back() -> None:
     for name in ("thesis-env1-people", "thesis-env1-crowd"):
         s = load_scenario(f"models/realism/{name}.yaml")
         assert replace(parse_scenario(dump_scenario(s)), source=None) == replace(s, source=None)
+
+
+class _TrackingErrors(NullObserver):
+    """Keeps each step's reported tracking error and true position."""
+
+    def __init__(self) -> None:
+        self.error: list[np.ndarray] = []
+        self.xy: list[np.ndarray] = []
+
+    def on_step(self, step, t, positions, quaternions, metrics) -> None:
+        self.error.append(metrics["tracking_error"].copy())
+        self.xy.append(positions[:, :2].copy())
+
+
+def test_tracking_error_is_taken_on_the_true_pose() -> None:
+    """Dead reckoning with 2 % wheel-radius errors (seed 1) drifts 7.6 m off a straight path while the
+    tracker keeps its estimate within 5 cm of it: the reported tracking error is the truth's distance to
+    the path at every tick, and the estimate's is kept apart in the navigation block."""
+    obs = _TrackingErrors()
+    r = run_trial(scenario_from_dict(dict(OPEN, robots=[{"name": "r1", "start": [2, 10], "goal": [18, 10]}])),
+                  "straight", 1, paths=[np.array([[2, 10], [18, 10]], float)], realism="none",
+                  localisation="odometry", realism_params={"radius_error": 0.02}, observer=obs, time_limit=30)
+    xy = np.array(obs.xy)[:, 0]
+    truth = np.hypot(np.clip(xy[:, 0], 2, 18) - xy[:, 0], xy[:, 1] - 10)  # distance to the segment
+    assert np.abs(np.array(obs.error)[:, 0] - truth).max() < 1e-9
+    robot, nav = r.robots[0], r.robots[0].navigation
+    assert robot.tracking_error_max_m == pytest.approx(truth.max(), abs=1e-9)
+    assert robot.tracking_error_rms_m == pytest.approx(np.sqrt(np.mean(truth ** 2)), abs=1e-9)
+    assert robot.tracking_error_max_m > 5.0 and nav["localisation_max_m"] > 5.0  # measured 7.08 and 7.58 m
+    assert 0 < nav["estimate_tracking_error_max_m"] < 0.1  # measured 0.050 m
+    assert nav["estimate_tracking_error_rms_m"] < nav["estimate_tracking_error_max_m"]
