@@ -67,6 +67,8 @@ class BenchSettings:
     estimator_repeats: int = 5
     fresh_runs: int = 3
     """Fresh ``epso-sim trial thesis-env1`` processes timed by the startup part (issue 27 item 1)."""
+    fresh_warm: bool = True
+    """Run a 1-s fresh trial before timing (off in QUICK: the tests' bench stays short)."""
 
     def ticks(self) -> int:
         """Progress ticks run_bench makes with these settings."""
@@ -79,7 +81,7 @@ QUICK = BenchSettings(
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
     speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
     estimator_time_limit=4.0, estimator_repeats=2,
-    fresh_runs=1,
+    fresh_runs=1, fresh_warm=False,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -137,7 +139,7 @@ def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dic
     sp = bench_speed(c.speed_time_limit, c.speed_raw_steps, c.worker_trials, c.startup_runs, tick)
     speed = _section(speed_figures(sp), time.perf_counter() - t, **sp)
     t = start("startup")
-    st = bench_startup(c.fresh_runs, tick)
+    st = bench_startup(c.fresh_runs, tick, c.fresh_warm)
     startup = _section(startup_figures(st), time.perf_counter() - t, **st)
     t = start("envs")
     ev = bench_envs(c.env_time_limit, c.env_repeats, tick)

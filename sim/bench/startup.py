@@ -37,9 +37,11 @@ def fresh_trial(runs: int) -> dict[str, Any]:
             "planning_share_rounds": shares}
 
 
-def bench_startup(runs: int, tick: Tick | None = None) -> dict[str, Any]:
-    """The fresh trial and its same-run baselines (bare python, python importing mujoco)."""
-    subprocess.run([sys.executable, *FRESH_TRIAL, "--time-limit", "1"], capture_output=True, check=False)  # warm
+def bench_startup(runs: int, tick: Tick | None = None, warm: bool = True) -> dict[str, Any]:
+    """The fresh trial and its same-run baselines (bare python, python importing mujoco); ``warm`` first runs
+    a 1-s trial so the timed ones find what a second run of an install finds (the map field on disk)."""
+    if warm:
+        subprocess.run([sys.executable, *FRESH_TRIAL, "--time-limit", "1"], capture_output=True, check=False)
     tick_once(tick)
     out = {"runs": runs, "trial": fresh_trial(runs)}
     tick_once(tick)
