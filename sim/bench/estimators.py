@@ -5,7 +5,7 @@ what the robots' estimator was given each tick (``record_inputs``); the same tic
 the registered ``amcl`` and to sim.estimation.amcl.PlainAmcl, each from the same seed, in turn
 ``repeats`` times (medians of CPU time). Both must give the same estimates (the max difference is
 reported); the ekf and dead reckoning are timed on the same ticks for scale.
-scripts/record_amcl_ticks.py stores such a recording as the kernels' test fixture.
+scripts/fixtures/record_amcl_ticks.py stores such a recording as the kernels' test fixture.
 """
 
 from __future__ import annotations
@@ -31,11 +31,12 @@ def record_inputs(scenario: str = SCENARIO, time_limit: float = 10.0, seed: int 
     """The estimator context and every tick's measurements of a straight-path ``realism`` trial with amcl."""
     from sim.trial.loop import run_loop
     from sim.trial.run import trial_stages
+    from sim.trial.settings import run_settings
 
     s = load_scenario(scenario)
     paths = [np.array([r.start, r.goal], float) for r in s.robots]
-    _, st = trial_stages(s, "straight", seed, paths=paths, time_limit=time_limit, realism=realism,
-                         localisation="amcl")
+    settings = run_settings(time_limit_s=time_limit, realism=realism, localisation="amcl")
+    _, st = trial_stages(s, "straight", seed, settings=settings, plan=paths)
     real, ticks = st.real, []
     inner = real.estimator
 

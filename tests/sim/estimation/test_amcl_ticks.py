@@ -1,4 +1,4 @@
-"""The compiled particle filter replays ticks recorded from the numpy one (scripts/record_amcl_ticks.py).
+"""The compiled particle filter replays ticks recorded from the numpy one (scripts/fixtures/record_amcl_ticks.py).
 
 The fixture holds 6 s of thesis-env1 at nominal realism (3 robots, a 72-ray scanner, straight
 paths): every tick's measurements, the estimator context, and what sim.estimation.amcl.PlainAmcl
