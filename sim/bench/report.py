@@ -26,6 +26,7 @@ from sim.bench.physics import bench_physics
 from sim.bench.planning import bench_plans, bench_swarm
 from sim.bench.recording import bench_recording
 from sim.bench.speed import bench_speed
+from sim.bench.startup import bench_startup, startup_figures
 from sim.bench.trial import bench_trial
 
 SCHEMA = 1
@@ -64,12 +65,16 @@ class BenchSettings:
     estimator_time_limit: float = 10.0
     """Sim seconds of the nominal-realism trial whose ticks the estimators part replays."""
     estimator_repeats: int = 5
+    fresh_runs: int = 3
+    """Fresh ``epso-sim trial thesis-env1`` processes timed by the startup part (issue 27 item 1)."""
+    fresh_warm: bool = True
+    """Run a 1-s fresh trial before timing (off in QUICK: the tests' bench stays short)."""
 
     def ticks(self, parts: tuple[str, ...] | None = None) -> int:
         """Progress ticks run_bench makes with these settings (of ``parts``; None: all)."""
         each = {"planning": len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats),
                 "physics": self.step_repeats, "trial": self.trial_repeats, "recording": self.record_repeats,
-                "speed": 5, "envs": 4, "estimators": 1}
+                "speed": 5, "startup": 2, "envs": 4, "estimators": 1}
         return sum(n for name, n in each.items() if parts is None or name in parts)
 
 
@@ -77,7 +82,7 @@ QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
     speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
-    estimator_time_limit=4.0, estimator_repeats=2,
+    estimator_time_limit=4.0, estimator_repeats=2, fresh_runs=1, fresh_warm=False,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -101,7 +106,7 @@ def _section(figures: list[Figure], seconds: float, **details: Any) -> dict[str,
     return {"figures": [asdict(f) for f in figures], "seconds": seconds, **details}
 
 
-SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs", "estimators")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "startup", "envs", "estimators")
 """The bench's parts, in run order (``epso-sim bench --part NAME`` runs some of them)."""
 
 
@@ -166,6 +171,12 @@ def _speed(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     return speed_figures(sp), sp
 
 
+def _startup(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """A fresh `epso-sim trial thesis-env1` in CPU seconds against `import mujoco` (sim.bench.startup)."""
+    st = bench_startup(c.fresh_runs, tick, c.fresh_warm)
+    return startup_figures(st), st
+
+
 def _envs(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
     """The PettingZoo/Gymnasium env against the trial loop (skipped without the rl extra)."""
     ev = bench_envs(c.env_time_limit, c.env_repeats, tick)
@@ -179,7 +190,7 @@ def _estimators(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, An
 
 
 _PARTS = {"planning": _planning, "physics": _physics, "trial": _trial, "recording": _recording, "speed": _speed,
-          "envs": _envs, "estimators": _estimators}
+          "startup": _startup, "envs": _envs, "estimators": _estimators}
 """Each part: its numbers and Figures from the settings (the measuring lives in its own module)."""
 
 
@@ -245,6 +256,9 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
                 f"the PettingZoo env as actions; median of {sec['repeats']}; rates per CPU second",
                 f"  vector: {v['steps']} steps of random actions, 1 learner, MuJoCo; rates per wall second on "
                 f"{v['cpus']} CPUs at load average {v['load_average']:.1f}; CPU/step = this process + its workers"]
+    if name == "startup":
+        return [f"  median of {sec['runs']} fresh `epso-sim trial thesis-env1 --planner epso --seed 0` processes "
+                f"(kernels cached), child CPU (user + system)"]
     if name == "estimators":
         return [f"  {sec['robots']} robots, {sec['ticks']} ticks of a nominal-realism straight-path trial "
                 f"({sec['scan_rays']}-ray scanner); estimates equal the numpy filter's: max diff "
