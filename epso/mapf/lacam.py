@@ -6,7 +6,9 @@ from one PIBT step (epso.mapf.pibt) under a *constraint*: some robots' next cell
 are added lazily, breadth-first over the robots in the node's priority order (the robot first, every
 next cell of it, then the second robot, ...), so a configuration PIBT keeps returning to gets other
 successors until the search finds the goal configuration. Follows the paper's Algorithm 1 and the
-authors' reference code (github.com/Kei18/lacam, MIT). Pure Python and numpy; no MuJoCo.
+authors' reference code (github.com/Kei18/lacam, MIT); the PIBT inside has LaCAM3's swap (epso.mapf.pibt),
+which is what makes warehouse-10-20-10-2-1 random-1 at 500 robots plan in seconds (without it the
+search ran > 4 CPU-min and 2.3 GB). Pure Python and numpy; no MuJoCo.
 """
 
 from __future__ import annotations
@@ -93,10 +95,10 @@ class ConstrainedPibt(Pibt):
 
 
 def run_lacam(nbr: list[list[int]], starts: list[int], goals: list[int], max_nodes: int,
-              rng: np.random.Generator) -> list[tuple[int, ...]] | None:
+              rng: np.random.Generator, swap: bool = True) -> list[tuple[int, ...]] | None:
     """Configurations from the starts to the goals, or None when the budget runs out."""
     dist = [distances(nbr, g) for g in goals]
-    pibt = ConstrainedPibt(nbr, dist, rng)
+    pibt = ConstrainedPibt(nbr, dist, rng, goals, swap)
     goal = tuple(goals)
     size = float(len(nbr))
     start = tuple(starts)

@@ -6,12 +6,16 @@ goal; a robot in the way inherits the priority and must move first, and backtrac
 No two robots share a cell or swap in a step; a robot may follow another into the cell it leaves
 (the ADG executor orders those moves). A robot's priority grows each step it is not at its goal and
 drops below one when it is, so robots far from home win. Planning ends when every robot stands at its
-goal (or after ``max_steps``). Follows the authors' reference code (github.com/Kei18/pypibt, MIT).
+goal (or after ``max_steps``). Follows the authors' reference code (github.com/Kei18/pypibt, MIT),
+with LaCAM3's swap (robots meeting head-on in a one-cell aisle back off to a branch and pass there):
+without it PIBT leaves such pairs stuck, and warehouse-10-20-10-2-1 at 500 robots never finishes.
 Pure Python and numpy; no MuJoCo.
 """
 
 from __future__ import annotations
 
+import random
+from array import array
 from dataclasses import dataclass
 
 import numpy as np
@@ -39,33 +43,98 @@ class PibtConfig:
 
 
 class Pibt:
-    """One PIBT instance: the grid's neighbours, each robot's distance field, the occupancy scratch."""
+    """One PIBT instance: the grid's neighbours, each robot's distance field and goal, the occupancy scratch.
 
-    def __init__(self, nbr: list[list[int]], dist: list[np.ndarray], rng: np.random.Generator) -> None:
-        self.nbr, self.dist, self.rng = nbr, dist, rng
-        self.now = np.full(len(nbr), NIL, dtype=np.int64)
-        self.nxt = np.full(len(nbr), NIL, dtype=np.int64)
+    With ``swap`` (LaCAM3's PIBT, Okumura AAMAS 2024, after github.com/Kei18/lacam3, MIT) a robot that
+    meets another head-on in a corridor backs off and pulls it along until they reach a branch where
+    they can pass; plain PIBT leaves such pairs facing each other for ever."""
+
+    def __init__(self, nbr: list[list[int]], dist: list[np.ndarray], rng: np.random.Generator,
+                 goals: list[int] | None = None, swap: bool = False) -> None:
+        self.nbr, self.rng, self.swap = nbr, rng, swap
+        self.dist = [array("l", d.tolist()) for d in dist]  # array indexing is several times faster
+        self.goals = goals or []
+        self.now = [NIL] * len(nbr)
+        self.nxt = [NIL] * len(nbr)
+        self.ties = random.Random(int(rng.integers(1 << 31)))
 
     def move(self, q_from: list[int], q_to: list[int], i: int) -> bool:
         """Robot i's next cell (priority inheritance; False when it must stay)."""
         here = q_from[i]
         cand = [here, *self.nbr[here]]
-        self.rng.shuffle(cand)
-        d = self.dist[i]
-        cand.sort(key=lambda u: d[u])
-        for v in cand:
-            if self.nxt[v] != NIL:
+        self.ties.shuffle(cand)
+        cand.sort(key=self.dist[i].__getitem__)
+        partner = self.swap_partner(i, cand[0], q_from, q_to) if self.swap else NIL
+        if partner != NIL:
+            cand.reverse()
+        nxt, now = self.nxt, self.now
+        for k, v in enumerate(cand):
+            if nxt[v] != NIL:
                 continue
-            j = int(self.now[v])
+            j = now[v]
             if j != NIL and q_to[j] == here:
                 continue  # no swap
             q_to[i] = v
-            self.nxt[v] = i
+            nxt[v] = i
             if j != NIL and j != i and q_to[j] == NIL and not self.move(q_from, q_to, j):
                 continue
+            if k == 0 and partner != NIL and q_to[partner] == NIL and nxt[here] == NIL:
+                nxt[here] = partner  # pull the partner into the cell i leaves
+                q_to[partner] = here
             return True
         q_to[i] = here
-        self.nxt[here] = i
+        nxt[here] = i
+        return False
+
+    def swap_partner(self, i: int, best: int, q_from: list[int], q_to: list[int]) -> int:
+        """The robot i should pull (swap with) this step, or NIL (lacam3's is_swap_required_and_possible)."""
+        here = q_from[i]
+        j = self.now[best]
+        if (j != NIL and j != i and q_to[j] == NIL and self.swap_required(i, j, here, q_from[j])
+                and self.swap_possible(q_from[j], here)):
+            return j
+        if best != here:  # clear operation: one step ahead, as push and swap does
+            for u in self.nbr[here]:
+                k = self.now[u]
+                if (k != NIL and best != q_from[k] and self.swap_required(k, i, here, best)
+                        and self.swap_possible(best, here)):
+                    return k
+        return NIL
+
+    def _ways(self, at: int, back: int) -> tuple[int, int]:
+        """How many cells a robot at ``at`` could be pulled to (not ``back``, not a dead end whose robot is
+        home), and the last such cell."""
+        n, last = 0, NIL
+        for u in self.nbr[at]:
+            k = self.now[u]
+            if u == back or (len(self.nbr[u]) == 1 and k != NIL and self.goals[k] == u):
+                continue
+            n, last = n + 1, u
+        return n, last
+
+    def swap_required(self, pusher: int, puller: int, v_pusher: int, v_puller: int) -> bool:
+        """True when the two robots face each other in a corridor and must pass at its far end."""
+        d = self.dist[pusher]
+        while d[v_puller] < d[v_pusher]:
+            n, last = self._ways(v_puller, v_pusher)
+            if n >= 2:
+                return False  # a branch: they can pass without a swap
+            if n <= 0:
+                break
+            v_pusher, v_puller = v_puller, last
+        e = self.dist[puller]
+        return e[v_pusher] < e[v_puller] and (d[v_pusher] == 0 or d[v_puller] < d[v_pusher])
+
+    def swap_possible(self, v_pusher: int, v_puller: int) -> bool:
+        """True when pulling along the corridor reaches a branch (room to pass) before a dead end."""
+        origin = v_pusher
+        while v_puller != origin:
+            n, last = self._ways(v_puller, v_pusher)
+            if n >= 2:
+                return True
+            if n <= 0:
+                return False
+            v_pusher, v_puller = v_puller, last
         return False
 
     def step(self, q_from: list[int], priority: np.ndarray) -> list[int]:
@@ -83,10 +152,10 @@ class Pibt:
 
 
 def run_pibt(nbr: list[list[int]], starts: list[int], goals: list[int], max_steps: int,
-             rng: np.random.Generator) -> tuple[list[list[int]], bool]:
+             rng: np.random.Generator, swap: bool = True) -> tuple[list[list[int]], bool]:
     """Configurations from the starts until all robots are home (True) or ``max_steps`` (False)."""
     dist = [distances(nbr, g) for g in goals]
-    solver = Pibt(nbr, dist, rng)
+    solver = Pibt(nbr, dist, rng, goals, swap)
     size = float(len(nbr))
     priority = np.array([float(dist[i][s]) / size for i, s in enumerate(starts)])
     goal = np.array(goals)
