@@ -14,10 +14,10 @@ at each action every robot stalls S seconds with probability P, drawn from the t
 from __future__ import annotations
 
 from epso.registry import Registry
-from sim.execution.context import Delays, ExecutionContext, parse_delays, skip_rangefinders
+from sim.execution.context import Delays, ExecutionContext, FinishedSleep, parse_delays, skip_rangefinders
 
 EXECUTIONS: Registry = Registry("execution")
 EXECUTIONS.register("adg", "sim.execution.timed:make_adg")
 EXECUTIONS.register("clock", "sim.execution.timed:make_clock")
 
-__all__ = ["EXECUTIONS", "Delays", "ExecutionContext", "parse_delays", "skip_rangefinders"]
+__all__ = ["EXECUTIONS", "Delays", "ExecutionContext", "FinishedSleep", "parse_delays", "skip_rangefinders"]

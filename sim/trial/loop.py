@@ -26,6 +26,8 @@ from sim.trial.monitor import Monitor
 ControlHook = Callable[[float, np.ndarray], None]
 """Called each tick with (sim_time, wheel commands (R, 2)); may edit the commands in place."""
 Progress = Callable[[float, float], None]
+Rest = Callable[[np.ndarray], None]
+"""Told each tick which robots have finished (R,) bool, so the backend may let them sleep."""
 
 
 class Avoider:
@@ -78,11 +80,12 @@ def actuate(real: Any, wheels: np.ndarray, backend: Backend) -> None:
 
 def run_loop(  # noqa: PLR0913
     backend: Backend, track: Tracker, avoid: Avoider, monitor: Monitor, feed: ObserverFeed | None,
-    hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None,
+    hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None, rest: Rest | None = None,
 ) -> LoopEnd:
     """Step until the monitor says the trial is over. ``real`` (sim.realism.runtime.Reality, or None
     for today's perfect robot) gives the tracker and the avoidance what a real robot senses and
-    limits the motors; the monitor keeps judging the true state."""
+    limits the motors; the monitor keeps judging the true state. ``rest`` (sim.execution.FinishedSleep)
+    hears each tick which robots are done."""
     t0, c0 = time.perf_counter(), time.process_time()
     next_report = 0.0
     while True:
@@ -91,6 +94,8 @@ def run_loop(  # noqa: PLR0913
             break
         seen = sense(real, o, backend)  # what the robot believes it sees
         cmd, wheels = decide(track, avoid, monitor, seen)  # 2. track the path, 3. avoid, as wheel speeds
+        if rest is not None:
+            rest(track.state.arrived)  # finished robots leave the dynamics
         if hook is not None:
             hook(backend.sim_time, wheels)
         monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed,

@@ -17,7 +17,7 @@ from sim.avoidance import AvoidanceParams, RayGeometry, make_avoidance
 from sim.backends import ROBOT, STATIC, StaticField, make_backend
 from sim.control.pursuit import PursuitParams
 from sim.control.tracker import Tracker
-from sim.execution import EXECUTIONS, Delays, ExecutionContext, skip_rangefinders
+from sim.execution import EXECUTIONS, Delays, ExecutionContext, FinishedSleep, skip_rangefinders
 from sim.execution.timed import execution_summary
 from sim.realism.config import realism_config
 from sim.realism.runtime import RealismConfig, Reality
@@ -94,7 +94,7 @@ def run_trial(
                                        coordination, priority)
             setup = _setup(scenario, seed, settings, tracks, pursuit, avoidance_params, observer, ctx, real_cfg)
             end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, setup.feed, control_hook,
-                           progress, float(setup.settings.time_limit_s), setup.real)
+                           progress, float(setup.settings.time_limit_s), setup.real, setup.rest)
             wall = time.perf_counter() - t_wall - jit.seconds
         result = _result(scenario, planner, seed, setup, tracks, end, wall)
         if setup.feed is not None:
@@ -126,6 +126,7 @@ class _Setup:
     monitor: Monitor
     feed: ObserverFeed | None
     real: Reality | None = None
+    rest: FinishedSleep | None = None
 
 
 def _setup(  # noqa: PLR0913
@@ -138,7 +139,8 @@ def _setup(  # noqa: PLR0913
     real_cfg = real_cfg if real_cfg is not None and real_cfg.needed(scenario) else None
     scene = build_scene(scenario, timestep=settings.timestep_s, gyro=bool(real_cfg and real_cfg.settings.imu.gyro),
                         lidar_rays=real_cfg.settings.lidar.lidar_rays if real_cfg else 0)
-    if obs is None and real_cfg is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg":
+    adg_only = real_cfg is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg"
+    if adg_only and obs is None:
         skip_rangefinders(scene.model)  # nothing reads the rays: at 500 robots they are 98% of a step
     drawn = {} if real_cfg is None or not real_cfg.settings.variation.active else apply_variation(
         scene.model, scene.index, real_cfg.settings.variation, np.random.default_rng([int(seed), 24, 9]),
@@ -183,8 +185,9 @@ def _setup(  # noqa: PLR0913
                       settings, int(math.ceil(settings.time_limit_s / dt)) + 2, None if feed is None else feed.event,
                       ap.mode)
     monitor.plan_failed_msg = failure
+    rest = FinishedSleep(scene.model, ix.body) if adg_only and settings.dynamics == "mujoco" else None
     return _Setup(settings, parameters, field, backend, track,
-                  Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed, real)
+                  Avoider(mode, ix.n_robots, ix.geometry, dt), monitor, feed, real, rest)
 
 
 def _result(  # noqa: PLR0913
