@@ -79,14 +79,51 @@ def search(
 
 def _heuristic(space: FreeSpaceGraph, g_cell: int, goal: np.ndarray) -> np.ndarray:
     """Steps to the goal, never more than the true number (so the first arrival found is the
-    earliest): the larger of the Chebyshev distance (8-connected, one step per move) and the
-    geodesic metres divided by the most a metre can cost there and by the diagonal step."""
+    earliest): the raster's own breadth-first step count (8-connected, one clock step per move, the
+    corner rule of _neighbours), which is exact without the other robots. The geodesic bound it
+    replaced was ~2.5x too low on open floors, so the search spent its budget on states that cannot
+    arrive earlier and failed: warehouse floors 0-2 with 8 robots (issue 25) ended in 'deadlock'."""
     ny, nx = space.shape
     rows, cols = np.divmod(np.arange(ny * nx), nx)
     gr, gc = divmod(g_cell, nx)
     cheb = np.maximum(np.abs(rows - gr), np.abs(cols - gc)).astype(float)
     geo = geodesic_field(space, (float(goal[0]), float(goal[1]))).distance
-    return np.maximum(cheb, geo / ((1.0 + CENTRE_WEIGHT) * np.sqrt(2.0) * space.resolution))
+    bound = np.maximum(cheb, geo / ((1.0 + CENTRE_WEIGHT) * np.sqrt(2.0) * space.resolution))
+    return np.maximum(bound, step_field(space.free, g_cell).ravel())
+
+
+def step_field(free: np.ndarray, cell: int) -> np.ndarray:
+    """(ny, nx) clock steps from ``cell`` to every free cell by _neighbours' moves (inf where unreachable):
+    a breadth-first wave, one array shift per move direction and step."""
+    ny, nx = free.shape
+    out = np.full((ny, nx), np.inf)
+    r0, c0 = divmod(cell, nx)
+    if not free[r0, c0]:
+        return out
+    front = np.zeros((ny, nx), bool)
+    front[r0, c0] = True
+    out[r0, c0] = 0.0
+    k = 0
+    while front.any():
+        k += 1
+        nxt = np.zeros_like(front)
+        for dr, dc in MOVES[1:]:
+            src = front
+            if dr and dc:  # no diagonal squeeze past a blocked corner
+                src = src & _shift(free, 0, dc) & _shift(free, dr, 0)
+            nxt |= _shift(src, -dr, -dc)
+        front = nxt & free & np.isinf(out)
+        out[front] = k
+    return out
+
+
+def _shift(a: np.ndarray, dr: int, dc: int) -> np.ndarray:
+    """b[r, c] = a[r + dr, c + dc] (False off the array)."""
+    b = np.zeros_like(a)
+    ny, nx = a.shape
+    b[max(-dr, 0):ny - max(dr, 0), max(-dc, 0):nx - max(dc, 0)] = a[max(dr, 0):ny + min(dr, 0),
+                                                                    max(dc, 0):nx + min(dc, 0)]
+    return b
 
 
 def _step_length(a: int, b: int, nx: int) -> float:

@@ -85,8 +85,12 @@ class ConstrainedPibt(Pibt):
             self.nxt[v] = i
         if ok:
             for i in order:
-                if q_to[i] == NIL:
-                    self.move(q_from, q_to, i)
+                if q_to[i] == NIL and not self.move(q_from, q_to, i):
+                    ok = False  # as the reference code: its cell may be a constrained robot's next cell
+                    break
+        if ok:
+            self.hold_rotations(q_from, q_to)
+            ok = all(q_to[i] == v for i, v in fixed)  # a held rotation may undo a constraint
         for a, b in zip(q_from, q_to, strict=True):
             self.now[a] = NIL
             if b != NIL:

@@ -137,6 +137,39 @@ class Pibt:
             v_pusher, v_puller = v_puller, last
         return False
 
+    def hold_rotations(self, q_from: list[int], q_to: list[int]) -> None:
+        """Robots moving in a cycle (each into the cell the next leaves, PIBT allows it) stay, and so does
+        every robot following one that stays. The ADG (epso.mapf.adg) orders a robot's entry after the
+        previous occupant's exit, which a rotation makes a dependency cycle the executor refuses."""
+        state = [0] * len(q_from)  # 0 new, 1 on the walk, 2 done
+        held: list[int] = []
+        for s in range(len(q_from)):
+            walk, i = [], s
+            while state[i] == 0:  # follow who moves into whose cell
+                state[i] = 1
+                walk.append(i)
+                j = self.now[q_to[i]] if q_to[i] != q_from[i] else NIL
+                if j == NIL:
+                    break
+                i = j
+            else:
+                if state[i] == 1:  # the walk came back to i: a rotation
+                    held.extend(walk[walk.index(i):])
+            for k in walk:
+                state[k] = 2
+        nxt = self.nxt
+        while held:
+            c = held.pop()
+            if q_to[c] == q_from[c]:
+                continue
+            if nxt[q_to[c]] == c:
+                nxt[q_to[c]] = NIL
+            q_to[c] = q_from[c]
+            f = nxt[q_from[c]]
+            nxt[q_from[c]] = c
+            if f != NIL and f != c:
+                held.append(f)  # it was following c into c's cell
+
     def step(self, q_from: list[int], priority: np.ndarray) -> list[int]:
         """The next configuration."""
         q_to = [NIL] * len(q_from)
@@ -145,6 +178,7 @@ class Pibt:
         for i in np.argsort(-priority, kind="stable").tolist():
             if q_to[i] == NIL:
                 self.move(q_from, q_to, i)
+        self.hold_rotations(q_from, q_to)
         for a, b in zip(q_from, q_to, strict=True):
             self.now[a] = NIL
             self.nxt[b] = NIL

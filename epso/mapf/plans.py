@@ -117,6 +117,24 @@ def check_grid_plan(plan: GridPlan, grid: Grid, scenario: Scenario, where: str) 
         raise InputError(f"{where}: {conflict}")
 
 
+def first_rotation(plan: GridPlan) -> str | None:
+    """The earliest step at which agents move in a cycle (each into the cell the next leaves): allowed in
+    MAPF, but no ADG can order it (epso.mapf.adg names the cycle); None when there is none."""
+    T = max(len(c) for c in plan.cells)
+    at = lambda cells, t: cells[min(t, len(cells) - 1)]  # noqa: E731
+    for t in range(1, T):
+        was = {at(c, t - 1): i for i, c in enumerate(plan.cells)}
+        nxt = {i: was.get(at(c, t)) for i, c in enumerate(plan.cells) if at(c, t) != at(c, t - 1)}
+        for s in nxt:
+            seen, i = [], s
+            while i is not None and i not in seen:
+                seen.append(i)
+                i = nxt.get(i)
+            if i == s:
+                return f"rotation: agents {', '.join(map(str, seen))} move in a cycle at step {t}"
+    return None
+
+
 def first_conflict(plan: GridPlan) -> str | None:
     """The earliest vertex or edge conflict, worded with agents, cell and step; None when there is none."""
     T = max(len(c) for c in plan.cells)
