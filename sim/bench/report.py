@@ -12,6 +12,7 @@ import numpy as np
 
 from sim.bench.common import CONTROL_SUBSTEPS, PSO_PLANNERS, SCENARIO, cpu_count
 from sim.bench.envs import bench_envs, env_figures
+from sim.bench.mapf import bench_mapf, mapf_figures
 from sim.bench.figures import (
     Figure,
     physics_figures,
@@ -60,17 +61,22 @@ class BenchSettings:
     env_time_limit: float = 20.0
     """Sim seconds of each env-vs-loop run of the envs part (1 and 8 robots, MuJoCo and the twin)."""
     env_repeats: int = 3
+    mapf_agents: int = 500
+    """Robots of the MAPF scale part (warehouse-10-20-10-2-1 random-1, mapf-lacam, ADG under MuJoCo)."""
+    mapf_time_limit: float = 20.0
+    """Sim seconds the MAPF scale run drives (its first seconds, every robot still moving)."""
 
     def ticks(self) -> int:
         """Progress ticks run_bench makes with these settings."""
         plans = len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats)
-        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4
+        return plans + self.step_repeats + self.trial_repeats + self.record_repeats + 5 + 4 + 3
 
 
 QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
     speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
+    mapf_agents=20, mapf_time_limit=2.0,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -130,9 +136,12 @@ def run_bench(settings: BenchSettings = BenchSettings(), bar: Any = None) -> dic
     t = start("envs")
     ev = bench_envs(c.env_time_limit, c.env_repeats, tick)
     envs = _section(env_figures(ev), time.perf_counter() - t, **(ev or {"skipped": "no gymnasium/pettingzoo"}))
+    t = start("mapf")
+    mp = bench_mapf(c.mapf_agents, c.mapf_time_limit, tick)
+    mapf = _section(mapf_figures(mp), time.perf_counter() - t, **(mp or {"skipped": "no tests/data/movingai"}))
     return {"schema": SCHEMA, "machine": machine_info(), "settings": _settings_dict(c), "planning": planning,
             "physics": physics, "trial": trial, "recording": recording, "speed": speed,
-            "envs": envs}
+            "envs": envs, "mapf": mapf}
 
 
 def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
@@ -141,7 +150,7 @@ def _settings_dict(settings: BenchSettings) -> dict[str, Any]:
     return asdict(settings)
 
 
-SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "envs", "mapf")
 
 
 def format_report(report: dict[str, Any]) -> str:
@@ -192,6 +201,11 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
         return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
                 f"{sec['sim_steps']} steps at {sec['control_rate_hz']:g} Hz control; median of {sec['repeats']}; "
                 f"rates per CPU second"]
+    if name == "mapf":
+        if "skipped" in sec:
+            return ["  skipped: needs the repository's tests/data/movingai"]
+        return [f"  {sec['map']} random-1, {sec['agents']} robots, mapf-lacam ({sec['plan_makespan_steps']} steps), "
+                f"ADG under MuJoCo for {sec['sim_s']:.1f} sim-s ({sec['arrived']} home); RSS is the process' peak"]
     if name == "envs":
         if "skipped" in sec:
             return ["  skipped: install the rl extra (pip install -e '.[rl]')"]

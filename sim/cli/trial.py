@@ -88,8 +88,9 @@ def _add_mapf_and_realism(p: argparse.ArgumentParser) -> None:
                    help="the SMART plan's pairs are (row, column), not (x, y)")
     p.add_argument("--execution", default="auto", metavar="MODE",
                    help="how a timed plan is executed: adg (action dependency graph: robots wait for the "
-                   "robots scheduled before them), clock (absolute timing) or auto (default: adg for MAPF "
-                   "grid plans, clock for --coordination priority)")
+                   "robots scheduled before them), clock (absolute timing) or auto (the default: adg for MAPF "
+                   "grid plans, i.e. --planner mapf-* or --plan-file; clock for --coordination priority, whose "
+                   "results stay as they were; docs/mapf.md)")
     p.add_argument("--delays", default=None, metavar="P,S",
                    help="inject stalls: at each action each robot stalls S seconds with probability P (seeded)")
     p.add_argument("--realism", default=None, metavar="LEVEL",

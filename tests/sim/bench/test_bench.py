@@ -98,6 +98,8 @@ def test_goals_are_the_issue_s(report: dict) -> None:
         ("speed", "loop vs raw, 16 robots"): ">= 0.95",
         ("speed", "2 workers vs 1"): ">= 1.7",
         ("speed", "validate start-up (CPU)"): "<= 0.3",
+        ("mapf", "ADG run"): ">= 0.5",
+        ("mapf", "peak RSS (process)"): "<= 1",
     }
 
 
