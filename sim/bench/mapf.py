@@ -50,7 +50,7 @@ def bench_mapf(agents: int, time_limit: float, tick: Tick | None = None) -> dict
     awake, asleep = _step_ms(setup.backend.model, setup.backend.data, setup.rest)
     tick_once(tick)
     return {"map": MAP, "agents": agents, "time_limit_s": time_limit, "plan_cpu_s": plan_cpu,
-            "plan_makespan_steps": int(plan.parameters.get("makespan_steps", 0) or 0),
+            "plan_makespan_steps": int(plan.parameters.get("plan_makespan_steps", 0) or 0),
             "sim_s": float(setup.backend.sim_time), "loop_cpu_s": end.cpu_s, "loop_wall_s": end.wall_s,
             "arrived": int(end.arrived.sum()), "peak_rss_gb": _peak_rss_gb(),
             "step_awake_ms": awake, "step_asleep_ms": asleep}
@@ -68,11 +68,14 @@ def _step_ms(model: Any, data: Any, rest: Any, steps: int = 50) -> tuple[float, 
         return (time.process_time() - c0) / steps * 1e3
 
     data.ctrl[:] = 0.0
+    data.qvel[:] = 0.0  # robots at rest, as finished robots are
     policy = model.tree_sleep_policy.copy()
     awake = timed()
     if rest is not None:
         rest(np.ones(len(rest.tree), bool))
-        for _ in range(3 * mujoco.mjMINAWAKE):
+        for _ in range(1000):
+            if data.ntree_awake == 0:
+                break
             mujoco.mj_step(model, data)
     asleep = timed()
     model.tree_sleep_policy[:] = policy
