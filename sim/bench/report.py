@@ -22,6 +22,7 @@ from sim.bench.figures import (
     speed_figures,
     trial_figures,
 )
+from sim.bench.mapf import bench_mapf, mapf_figures
 from sim.bench.physics import bench_physics
 from sim.bench.planning import bench_plans, bench_swarm
 from sim.bench.recording import bench_recording
@@ -65,6 +66,10 @@ class BenchSettings:
     estimator_time_limit: float = 10.0
     """Sim seconds of the nominal-realism trial whose ticks the estimators part replays."""
     estimator_repeats: int = 5
+    mapf_agents: int = 500
+    """Robots of the MAPF scale part (warehouse-10-20-10-2-1 random-1, mapf-lacam, ADG under MuJoCo)."""
+    mapf_time_limit: float = 20.0
+    """Sim seconds the MAPF scale run drives (its first seconds, every robot still moving)."""
     fresh_runs: int = 3
     """Fresh ``epso-sim trial thesis-env1`` processes timed by the startup part (issue 27 item 1)."""
     fresh_warm: bool = True
@@ -74,7 +79,7 @@ class BenchSettings:
         """Progress ticks run_bench makes with these settings (of ``parts``; None: all)."""
         each = {"planning": len(PSO_PLANNERS) * self.plan_repeats + 1 + max(1, self.loop_repeats),
                 "physics": self.step_repeats, "trial": self.trial_repeats, "recording": self.record_repeats,
-                "speed": 5, "startup": 2, "envs": 4, "estimators": 1}
+                "speed": 5, "startup": 2, "envs": 4, "estimators": 1, "mapf": 3}
         return sum(n for name, n in each.items() if parts is None or name in parts)
 
 
@@ -82,7 +87,7 @@ QUICK = BenchSettings(
     plan_repeats=3, loop_repeats=1, step_steps=1000, step_repeats=7, trial_repeats=1, raw_steps=8000,
     trial_time_limit=30.0, record_repeats=3, record_time_limit=15.0,
     speed_time_limit=5.0, speed_raw_steps=2000, worker_trials=6, startup_runs=3, env_time_limit=4.0, env_repeats=1,
-    estimator_time_limit=4.0, estimator_repeats=2, fresh_runs=1, fresh_warm=False,
+    estimator_time_limit=4.0, estimator_repeats=2, fresh_runs=1, fresh_warm=False, mapf_agents=20, mapf_time_limit=2.0,
 )
 """About 15 s: fewer repeats and trials cut short by a time limit (the tests run this)."""
 
@@ -106,7 +111,7 @@ def _section(figures: list[Figure], seconds: float, **details: Any) -> dict[str,
     return {"figures": [asdict(f) for f in figures], "seconds": seconds, **details}
 
 
-SECTIONS = ("planning", "physics", "trial", "recording", "speed", "startup", "envs", "estimators")
+SECTIONS = ("planning", "physics", "trial", "recording", "speed", "startup", "envs", "estimators", "mapf")
 """The bench's parts, in run order (``epso-sim bench --part NAME`` runs some of them)."""
 
 
@@ -189,8 +194,14 @@ def _estimators(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, An
     return estimator_figures(es), es
 
 
+def _mapf(c: BenchSettings, tick: Any) -> tuple[list[Figure], dict[str, Any]]:
+    """A MovingAI warehouse at scale: LaCAM's plan run by ADG under MuJoCo (skipped without the maps)."""
+    mp = bench_mapf(c.mapf_agents, c.mapf_time_limit, tick)
+    return mapf_figures(mp), mp or {"skipped": "no tests/data/movingai"}
+
+
 _PARTS = {"planning": _planning, "physics": _physics, "trial": _trial, "recording": _recording, "speed": _speed,
-          "startup": _startup, "envs": _envs, "estimators": _estimators}
+          "startup": _startup, "envs": _envs, "estimators": _estimators, "mapf": _mapf}
 """Each part: its numbers and Figures from the settings (the measuring lives in its own module)."""
 
 
@@ -248,6 +259,11 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
         return [f"  {sec['planner']} seed {sec['seed']}: {sec['status']}, {sec['sim_time_s']:.1f} sim-s, "
                 f"{sec['sim_steps']} steps at {sec['control_rate_hz']:g} Hz control; median of {sec['repeats']}; "
                 f"rates per CPU second"]
+    if name == "mapf":
+        if "skipped" in sec:
+            return ["  skipped: needs the repository's tests/data/movingai"]
+        return [f"  {sec['map']} random-1, {sec['agents']} robots, mapf-lacam ({sec['plan_makespan_steps']} steps), "
+                f"ADG under MuJoCo for {sec['sim_s']:.1f} sim-s ({sec['arrived']} home); RSS is the process' peak"]
     if name == "envs":
         if "skipped" in sec:
             return ["  skipped: install the rl extra (pip install -e '.[rl]')"]

@@ -99,6 +99,8 @@ def test_goals_are_the_issue_s(report: dict) -> None:
         ("speed", "validate start-up (CPU)"): "<= 0.3",
         ("startup", "fresh trial (CPU)"): "<= 1.2",
         ("startup", "planning+set-up of trial wall"): "<= 0.1",
+        ("mapf", "ADG run"): ">= 0.5",
+        ("mapf", "peak RSS (process)"): "<= 1",
     }
 
 
