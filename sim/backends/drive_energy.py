@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 GRAVITY = 9.81
@@ -34,10 +35,25 @@ class DriveModel:
 
     def tick_work(self, w_old: np.ndarray, w_new: np.ndarray, dt: float) -> np.ndarray:
         """Work (R,) of both wheels over one tick that moves wheel rates (R, 2) from ``w_old`` to ``w_new``."""
-        mean = 0.5 * (w_old + w_new)
-        tau = (w_new - w_old) @ self.inertia.T / dt + self.damping * mean + self.rolling * np.sign(mean)
-        tau = np.clip(tau, -self.max_torque, self.max_torque)
-        return (np.abs(tau * mean) * dt).sum(axis=1)
+        return wheel_work(np.asarray(w_old, dtype=float), np.asarray(w_new, dtype=float), self.inertia,
+                          self.damping, self.rolling, self.max_torque, float(dt))
+
+
+@numba.njit(cache=True)
+def wheel_work(w_old: np.ndarray, w_new: np.ndarray, inertia: np.ndarray, damping: float, rolling: float,
+               max_torque: float, dt: float) -> np.ndarray:  # pragma: no cover (compiled)
+    """``DriveModel.tick_work`` robot by robot (the twin's plain and fused ticks share it): the 2 x 2
+    inertia product written out, so no BLAS kernel (which may fuse multiply-adds) decides its rounding."""
+    out = np.empty(w_old.shape[0])
+    for i in range(w_old.shape[0]):
+        work = 0.0
+        for j in range(2):
+            mean = 0.5 * (w_old[i, j] + w_new[i, j])
+            accel = ((w_new[i, 0] - w_old[i, 0]) * inertia[j, 0] + (w_new[i, 1] - w_old[i, 1]) * inertia[j, 1]) / dt
+            tau = np.minimum(np.maximum(accel + damping * mean + rolling * np.sign(mean), -max_torque), max_torque)
+            work = abs(tau * mean) * dt if j == 0 else work + abs(tau * mean) * dt
+        out[i] = work
+    return out
 
 
 def drive_model(model, root_body: int, wheel_dofs: np.ndarray, wheel_radius: float, track: float,  # noqa: ANN001

@@ -68,6 +68,9 @@ def library_path() -> Path:
 llvm.load_library_permanently(str(library_path()))
 _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
 """MuJoCo's ``void mj_step(const mjModel*, mjData*)``; pointers passed as integers (same registers)."""
+_mj_kinematics = types.ExternalFunction("mj_kinematics", types.void(types.intp, types.intp))
+_mj_sensor_pos = types.ExternalFunction("mj_sensorPos", types.void(types.intp, types.intp))
+"""``mj_kinematics`` and ``mj_sensorPos``, called alike: what ``MjView.place`` runs from Python."""
 
 
 def int_view(address: int) -> np.ndarray:
@@ -238,3 +241,14 @@ def observe_state(  # noqa: PLR0913
         pose[r, 0], pose[r, 1], pose[r, 2] = q[r, 0], q[r, 1], yaw
         speed[r] = qvel[qvel_adr[r]] * np.cos(yaw) + qvel[qvel_adr[r] + 1] * np.sin(yaw)
     return pose, speed, q, ray_distances(sensordata, ray_rows, ray_range)
+
+
+@njit(cache=True)
+def place_state(m: int, d: int, qpos: np.ndarray, qpos_adr: np.ndarray, q: np.ndarray) -> None:
+    """``MjView.place`` compiled: the free joints at ``q`` (R, 7), then mj_kinematics and mj_sensorPos
+    (the kinematic twin casts its rays from its own poses this way in the fused tick)."""
+    for r in range(qpos_adr.shape[0]):
+        for j in range(7):
+            qpos[qpos_adr[r] + j] = q[r, j]
+    _mj_kinematics(m, d)
+    _mj_sensor_pos(m, d)

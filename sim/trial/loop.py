@@ -78,11 +78,17 @@ def actuate(real: Any, wheels: np.ndarray, backend: Backend) -> None:
 
 def run_loop(  # noqa: PLR0913
     backend: Backend, track: Tracker, avoid: Avoider, monitor: Monitor, feed: ObserverFeed | None,
-    hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None,
+    hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None, fused: bool = True,
 ) -> LoopEnd:
     """Step until the monitor says the trial is over. ``real`` (sim.realism.runtime.Reality, or None
     for today's perfect robot) gives the tracker and the avoidance what a real robot senses and
-    limits the motors; the monitor keeps judging the true state."""
+    limits the motors; the monitor keeps judging the true state. Where every stage has a compiled
+    step (sim.trial.fused) the same ticks run as one numba call each, unless ``fused`` is False."""
+    from sim.trial.fused import fused_tick  # noqa: PLC0415 (it imports the stages' kernels)
+
+    compiled = fused_tick(backend, track, avoid, feed, real) if fused else None
+    if compiled is not None:
+        return LoopEnd(*compiled.run(monitor, hook, progress, limit))
     t0, c0 = time.perf_counter(), time.process_time()
     next_report = 0.0
     while True:

@@ -106,24 +106,35 @@ class Monitor:
         """Record the tick, then avoidance on/off, goals reached, progress and robots now stuck
         (robots ``excused`` are waiting as planned: that counts as progress)."""
         b = self.buffers
-        b.reserve(b.count + 1)
-        row = min(b.count, len(b.positions) - 1)
-        b.count = row + 1
+        row = self.next_row()
         flags = bookkeep(t, pose, cross_track, ctrl.progress, ctrl.arrived, av.yielding, av.phase, av.stopped,
                           av.squeeze, speed, self._no_excuse if excused is None else excused, b.positions[row],
                           b.cross_track[row], b.yaw[row], b.speed[row], self.reached, self.stuck, self.best,
                           self.last_progress_t, self.active, self._active_now, self._idle,
                           self.settings.progress_epsilon_m, self.settings.stuck_time_s)
+        self.handle(flags, row, t, pose, ctrl.arrived, av)
+
+    def next_row(self) -> int:
+        """The buffers' row this tick's ``bookkeep`` writes (grown to fit; the last row again when full)."""
+        b = self.buffers
+        b.reserve(b.count + 1)
+        return min(b.count, len(b.positions) - 1)
+
+    def handle(self, flags: int, row: int, t: float, pose: np.ndarray, arrived: np.ndarray,
+               av: AvoidanceState | None) -> None:
+        """After ``bookkeep`` filled ``row`` and returned ``flags``: count the row, then the rare events in
+        Python (``av`` is needed only when ``flags`` has IDLE; the fused tick builds it only then)."""
+        self.buffers.count = row + 1
         if not self._started:
             self._start(pose)
         if flags & AVOIDANCE_CHANGED:
             self._avoidance(self._active_now.copy(), t, pose)
         if flags & ARRIVED:
-            self._goals(ctrl.arrived & ~self.reached, pose, t)
+            self._goals(arrived & ~self.reached, pose, t)
         self._all_done = bool(flags & ALL_DONE)
         if flags & IDLE:
-            self._stuck(ctrl.arrived, self._idle, t, pose, av)
-            self._all_done = bool((ctrl.arrived | self.stuck).all())
+            self._stuck(arrived, self._idle, t, pose, av)
+            self._all_done = bool((arrived | self.stuck).all())
 
     def finished(self, t: float) -> bool:
         """Every robot arrived, stuck or not driven (as of this tick's ``update``), or the time limit passed."""
