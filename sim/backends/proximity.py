@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
-from epso.geometry import box_signed_distance, circle_signed_distance
+from epso.geometry import box_point_distance, box_signed_distance, circle_point_distance, circle_signed_distance
 from epso.scenario.model import Scenario
 from sim.backends.base import ROBOT, STATIC
 
@@ -43,6 +44,7 @@ class ContactGate:
     Keeps scalar lower bounds of the smallest gaps, shrunk each tick by the farthest a robot
     can travel; exact distances are computed again only when a bound falls below the margin.
     (Rounding is monotonic, so the minimum of per-robot bounds shrunk alike equals the shrunk minimum.)
+    ``gate_near`` and ``overlap_flags`` are the same tests compiled, for the fused tick (sim.trial.fused).
     """
 
     def __init__(self, field: StaticField, radius: float, max_speed: float, dt: float, n_robots: int) -> None:
@@ -83,3 +85,61 @@ class ContactGate:
         if self.n_robots > 1:
             flags[:, ROBOT] = (self.separations(pose) < 2.0 * self.bound).any(axis=1)
         return flags
+
+
+_box = numba.njit(cache=True)(box_point_distance)
+_circle = numba.njit(cache=True)(circle_point_distance)
+
+
+@numba.njit(cache=True)
+def static_distance(x: float, y: float, centre: np.ndarray, half: np.ndarray, circles: np.ndarray) -> float:
+    """``StaticField.signed_distance`` of one point (the same formula; a minimum is exact in any order)."""
+    d = np.inf
+    for b in range(centre.shape[0]):
+        d = min(d, _box(x, y, centre[b, 0], centre[b, 1], half[b, 0], half[b, 1]))
+    for c in range(circles.shape[0]):
+        d = min(d, _circle(x, y, circles[c, 0], circles[c, 1], circles[c, 2]))
+    return d
+
+
+@numba.njit(cache=True)
+def nearest_other(pose: np.ndarray, i: int) -> float:
+    """Centre distance from robot ``i`` to the nearest other robot (``ContactGate.separations``' row minimum)."""
+    best = 1e9  # the diagonal's entry
+    for j in range(pose.shape[0]):
+        if j != i:
+            dx, dy = pose[i, 0] - pose[j, 0], pose[i, 1] - pose[j, 1]
+            best = min(best, math.sqrt(dx * dx + dy * dy))
+    return best
+
+
+@numba.njit(cache=True)
+def gate_near(gaps: np.ndarray, pose: np.ndarray, travel: float, margin: float, bound: float, centre: np.ndarray,
+              half: np.ndarray, circles: np.ndarray) -> bool:  # pragma: no cover (compiled)
+    """``ContactGate.near`` (no clearance given) on ``gaps`` = (gap_static, gap_robot), updated in place."""
+    R = pose.shape[0]
+    gaps[0] -= travel
+    gaps[1] -= 2.0 * travel
+    if gaps[0] < margin:
+        g = np.inf
+        for i in range(R):
+            g = min(g, static_distance(pose[i, 0], pose[i, 1], centre, half, circles) - bound)
+        gaps[0] = g
+    if gaps[1] < margin and R > 1:
+        g = np.inf
+        for i in range(R):
+            g = min(g, nearest_other(pose, i) - 2.0 * bound)
+        gaps[1] = g
+    return gaps[0] < margin or gaps[1] < margin
+
+
+@numba.njit(cache=True)
+def overlap_flags(pose: np.ndarray, bound: float, centre: np.ndarray, half: np.ndarray, circles: np.ndarray,
+                  out: np.ndarray) -> bool:  # pragma: no cover (compiled)
+    """``ContactGate.overlaps`` into ``out`` (R, 2); returns whether any flag is set."""
+    R, any_set = pose.shape[0], False
+    for i in range(R):
+        out[i, STATIC] = static_distance(pose[i, 0], pose[i, 1], centre, half, circles) < bound
+        out[i, ROBOT] = R > 1 and nearest_other(pose, i) < 2.0 * bound
+        any_set = any_set or out[i, STATIC] or out[i, ROBOT]
+    return any_set

@@ -25,7 +25,7 @@ import numpy as np
 
 from sim.avoidance.common import AvoidanceState
 from sim.avoidance.none import NoAvoidance
-from sim.avoidance.room import probe_offsets
+from sim.avoidance.room import MapField, probe_offsets
 from sim.avoidance.yield_pairs import yield_constants
 from sim.avoidance.yielding import AHEAD, YieldAvoidance
 from sim.backends import Observation
@@ -33,80 +33,82 @@ from sim.backends.kinematic import KinematicBackend
 from sim.backends.mujoco import ENERGY_BATCH_TICKS, MujocoBackend
 from sim.control.pursuit import ControllerState
 from sim.control.tracker import PursuitTracker
-from sim.trial.fused_kernel import MODE_NONE, MODE_YIELD, REFUSED, UNSTABLE, mujoco_tick, twin_tick
+from sim.trial.fused_kernel import MODE_NONE, MODE_YIELD, REFUSED, TOUCHED, UNSTABLE, mujoco_run, twin_run
 from sim.trial.monitor import IDLE, Monitor
 
 MODES = {YieldAvoidance: MODE_YIELD, NoAvoidance: MODE_NONE}
 """Avoidance mode classes (exactly these, not subclasses) whose step the fused tick compiles."""
 
 
-def fused_tick(backend: Any, track: Any, avoid: Any, feed: Any, real: Any) -> FusedTick | None:
+def fused_tick(backend: Any, track: Any, avoid: Any, monitor: Monitor, feed: Any, real: Any) -> FusedTick | None:
     """The fused tick for these stages, or None when one of them has no compiled step."""
     if feed is not None or real is not None or type(track) is not PursuitTracker:
         return None
     mode = MODES.get(type(avoid.mode))
     if mode is None or type(backend) not in (MujocoBackend, KinematicBackend):
         return None
-    return FusedTick(backend, track, avoid, mode)
+    return FusedTick(backend, track, avoid, monitor, mode)
 
 
 class FusedTick:
     """The compiled tick's arguments, kept for the run (see the module docstring)."""
 
-    def __init__(self, backend: Any, track: PursuitTracker, avoid: Any, mode: int) -> None:
-        self.backend, self.track, self.avoid, self.mode = backend, track, avoid, mode
+    def __init__(self, backend: Any, track: PursuitTracker, avoid: Any, monitor: Monitor, mode: int) -> None:
+        self.backend, self.track, self.avoid, self.monitor, self.mode = backend, track, avoid, monitor, mode
         R = backend.n_robots
-        p, c = track.paths, track.state
-        self.P = (p.points, p.tangents, p.arc, p.length, p.last, float(p.ds), track.params.vector, float(track.dt))
+        p, c, m, s = track.paths, track.state, avoid.mode, avoid.state
         self.T = (c.progress.copy(), c.rotating.copy(), c.arrived.copy(), c.v_cmd.copy(), np.empty((6, R)),
                   np.empty((R, 2)), np.empty((2, R), np.bool_))
-        m = avoid.mode
-        k = getattr(m, "k", None) or yield_constants(m.params, m.rays.mount_radius)
-        f = getattr(m, "field", None)
-        none = np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 3)), False
-        centre, half, circles, present = none if f is None else (f.centre, f.half, f.circles, f.present)
-        lat = getattr(m, "lat", probe_offsets(m.params.yield_offset))
-        self.A = (k, m.rays.cos, m.rays.sin, AHEAD, lat, centre, half, circles, bool(present),
-                  tuple(float(x) for x in avoid.wheel))
-        s = avoid.state
         self.S = tuple(a.copy() for a in (s.yielding, s.partner, s.hold, s.side, s.offset, s.phase, s.stopped,
                                           s.squeeze))
         self.rest = (s.turn_dir, s.escape_left)
         """Thesis fields, which neither compiled mode changes."""
         self.wheels = np.zeros((R, 2))
+        self.prev_pose = np.zeros((R, 3))
+        """The poses before the last advance (where the touches it fed began, as the plain loop records them)."""
+        self.twin = type(backend) is KinematicBackend
         view = backend.view
         ix = view.index
-        K = ix.ray_rows.shape[1]
-        self.O = (np.zeros((R, 3)), np.zeros(R), np.zeros((R, K)), np.zeros((R, 7)))
-        self.prev_pose = np.zeros((R, 3))
-        self.twin = type(backend) is KinematicBackend
-        self.near = False
-        """Whether the last advance read contacts (the MuJoCo backend's ContactGate said a touch was possible)."""
-        if self.twin:
-            b, dm = backend, backend.drive
-            self.O = (b.pose.copy(), b.v.copy(), self.O[2], b.q.copy())
-            self.W = (b.wheels.copy(), b.v.copy(), b.w.copy(), b.z0, b.energy_j.copy(), dm.inertia,
-                      np.array([dm.damping, dm.rolling, dm.max_torque]), float(b.geometry.wheel_radius),
-                      float(b.geometry.track), float(b.dt), b.model._address, b.data._address, view.qpos,
-                      ix.qpos_adr, view.sensordata, ix.ray_rows, float(ix.ray_range))
-        else:
-            self.M = self._mujoco_views(backend)
+        q0 = backend.q if self.twin else np.zeros((R, 7))
+        pose0 = backend.pose if self.twin else np.zeros((R, 3))
+        self.O = (pose0.copy(), np.zeros(R), np.zeros((R, ix.ray_rows.shape[1])), q0.copy())
+        k = getattr(m, "k", None) or yield_constants(m.params, m.rays.mount_radius)
+        f = getattr(m, "field", None) or MapField(np.zeros((0, 4)), np.zeros((0, 3)), present=False)
+        st = monitor.settings
+        common = (p.points, p.tangents, p.arc, p.length, p.last, float(p.ds), track.params.vector, float(track.dt),
+                  *self.T, np.array(k, dtype=float), m.rays.cos, m.rays.sin, AHEAD,
+                  getattr(m, "lat", probe_offsets(m.params.yield_offset)), f.centre, f.half, f.circles,
+                  bool(f.present), np.array(avoid.wheel, dtype=float), *self.S, monitor.reached, monitor.stuck,
+                  monitor.best, monitor.last_progress_t, monitor._active_now, monitor._idle, monitor._no_excuse,
+                  float(st.progress_epsilon_m), float(st.stuck_time_s), *self.O, mode, self.wheels)
+        self.fixed = (*self._twin_group(backend), *common) if self.twin else (*self._mujoco_group(backend), *common)
 
-    @staticmethod
-    def _mujoco_views(b: MujocoBackend) -> list[Any]:
-        """mujoco_tick's backend group (its ``row0`` slot, index 8, is set every tick)."""
+    def _twin_group(self, b: KinematicBackend) -> tuple[Any, ...]:
+        """twin_tick's backend arguments; the twin's state arrays are the run's copies (written back at the end)."""
+        dm, view = b.drive, b.view
+        self.W = (b.wheels.copy(), b.v.copy(), b.w.copy(), b.z0, b.energy_j.copy())
+        self.touching = np.zeros((b.n_robots, 2), bool)
+        return (*self.W, dm.inertia, np.array([dm.damping, dm.rolling, dm.max_torque]), float(b.geometry.wheel_radius),
+                float(b.geometry.track), float(b.dt), b.model._address, b.data._address, view.qpos,
+                view.index.qpos_adr, view.sensordata, view.index.ray_rows, float(view.index.ray_range),
+                *self._gate(b), self.touching)
+
+    def _mujoco_group(self, b: MujocoBackend) -> tuple[Any, ...]:
+        """mujoco_run's backend arguments: the backend's own views and buffers (it keeps stepping them)."""
         v, w, ix = b.step_views, b.view, b.view.index
-        return [v.model, v.data, v.disableflags, b.flags, b.flags_nosensor, v.force, v.velocity, b.power, 0,
-                b.substeps, v.ncon, v.contacts, v.geom_col, b.geom_robot, b.geom_static, b.touching, b.touched,
-                w.ctrl, ix.actuator, w.qpos, w.qvel, ix.qpos_adr, ix.qvel_adr, w.sensordata, ix.ray_rows,
-                float(ix.ray_range), b.warn_number, b.warn_ids]
+        return (v.model, v.data, v.disableflags, b.flags, b.flags_nosensor, v.force, v.velocity, b.power, b.substeps,
+                ENERGY_BATCH_TICKS, float(b.timestep), v.ncon, v.contacts, v.geom_col, b.geom_robot, b.geom_static,
+                b.touching, b.touched, w.ctrl, ix.actuator, w.qpos, w.qvel, ix.qpos_adr, ix.qvel_adr, w.sensordata,
+                ix.ray_rows, float(ix.ray_range), b.warn_number, b.warn_ids, *self._gate(b))
 
-    def _bookkeeping(self, monitor: Monitor) -> tuple[Any, ...]:
-        """decide's monitor group (the buffers may have grown, the stuck flag changed)."""
-        b, s = monitor.buffers, monitor.settings
-        return (monitor.reached, monitor.stuck, monitor.best, monitor.last_progress_t, monitor.active,
-                monitor._active_now, monitor._idle, monitor._no_excuse, bool(monitor._any_stuck),
-                float(s.progress_epsilon_m), float(s.stuck_time_s), b.positions, b.cross_track, b.yaw, b.speed)
+    def _gate(self, b: Any) -> tuple[Any, ...]:
+        """The contact gate's arguments: its two gap bounds as an array (written back at the end), its
+        constants and field, and the poses before the last advance."""
+        g, f = b.gate, b.gate.field
+        self.gaps = np.array([g.gap_static, g.gap_robot], dtype=float)
+        return (self.gaps, float(g.travel), float(g.margin), float(g.bound), np.ascontiguousarray(f.center),
+                np.ascontiguousarray(f.half), np.ascontiguousarray(f.circles, dtype=float).reshape(-1, 3),
+                self.prev_pose)
 
     def avoidance_state(self) -> AvoidanceState:
         """The avoidance state now, as the plain stage holds it (copies)."""
@@ -118,44 +120,46 @@ class FusedTick:
         pose, speed, rays, q = self.O
         return Observation(pose, self.W[1] if self.twin else speed, q, rays)
 
-    def _call(self, go: bool, monitor: Monitor, t: float) -> tuple[int, int]:
-        """One compiled tick (advance if ``go``, observe, decide at time ``t``); (flags, buffer row)."""
-        row = monitor.next_row()
-        B = self._bookkeeping(monitor)
+    def _call(self, go: bool, one: bool, stop_t: float) -> tuple[int, int]:
+        """Compiled ticks (the first advancing if ``go``; one only if ``one``) until Python is needed or
+        sim time ``stop_t``; the backend's and buffers' counters brought up to date. (flags, last row)."""
+        mon, b = self.monitor, self.backend
+        mon.next_row()  # grows the buffers when the next row needs it
+        buf = mon.buffers
+        n, grow = len(buf.positions), len(buf.positions) < buf.capacity
+        tick = (stop_t, bool(mon._any_stuck), mon.active, buf.positions, buf.cross_track, buf.yaw, buf.speed)
         if self.twin:
-            return twin_tick(go, self.W, self.P, self.T, self.A, self.S, B, self.O, self.mode, self.wheels, t,
-                             row), row
-        b = self.backend
-        near = self.near = go and b.gate.near(self.O[0])
-        self.M[8] = b.power_tick * b.substeps
-        return mujoco_tick(go, near, tuple(self.M), self.P, self.T, self.A, self.S, B, self.O, self.mode,
-                           self.wheels, t, row), row
-
-    def _advanced(self, monitor: Monitor) -> None:
-        """After an advance: the backend's counters and energy batch, touches fed and their events."""
-        b, pose = self.backend, self.O[0]
-        if self.twin:
-            b.steps += 1
+            flags, b.steps, buf.count, row = twin_run(go, one, b.steps, buf.count, n, grow, *tick, *self.fixed)
             b.sim_time = b.steps * b.dt
-            if b.gate.near(pose):
-                monitor.contacts(monitor.touch(b.gate.overlaps(pose), b.sim_time), b.sim_time, self.prev_pose)
-            return
-        began = b._feed_touches(monitor.touch) if self.near else None
-        b.power_tick += 1
-        if b.power_tick == ENERGY_BATCH_TICKS:
-            b._sum_energy()
-        b.steps += b.substeps
-        b.sim_time = b.steps * b.timestep
-        if began is not None:
-            monitor.contacts(began, b.sim_time, self.prev_pose)
+        else:
+            flags, b.steps, b.power_tick, buf.count, row = mujoco_run(go, one, b.steps, b.power_tick, buf.count, n,
+                                                                      grow, *tick, *self.fixed)
+            b.sim_time = b.steps * b.timestep
+        return flags, row
+
+    def _touches(self, monitor: Monitor) -> None:
+        """The last advance's touch flags fed to the monitor (at the plain backend's times) and the
+        contact events of the touches that began, at the poses before that advance."""
+        b = self.backend
+        if self.twin:
+            began = monitor.touch(self.touching.copy(), b.sim_time)
+        else:
+            t = b.sim_time
+            b.sim_time = (b.steps - b.substeps) * b.timestep  # the time the plain advance feeds from
+            began = b._feed_touches(monitor.touch)
+            b.sim_time = t
+        monitor.contacts(began, b.sim_time, self.prev_pose)
 
     def run(self, monitor: Monitor, hook: Callable | None, progress: Callable | None,
             limit: float) -> tuple[np.ndarray, np.ndarray, float, float]:
         """The loop (sim.trial.loop.run_loop's order); returns final pose, arrived, wall and CPU seconds."""
         t0, c0 = time.perf_counter(), time.process_time()
         b, next_report = self.backend, 0.0
-        flags, row = self._call(False, monitor, b.sim_time)
+        end_t = monitor.settings.time_limit_s - 1e-9  # Monitor.finished's time test
+        flags, row = self._call(False, True, end_t)
         while True:
+            if flags & TOUCHED:
+                self._touches(monitor)
             if flags & UNSTABLE:
                 monitor.unstable(self.observation(), b)
                 break
@@ -168,13 +172,12 @@ class FusedTick:
                 next_report += 1.0
             if monitor.finished(b.sim_time):
                 break
-            self.prev_pose[:] = self.O[0]
-            t_next = (b.steps + (1 if self.twin else b.substeps)) * (b.dt if self.twin else b.timestep)
-            flags, row = self._call(True, monitor, t_next)
+            if not self.twin and b.power_tick == ENERGY_BATCH_TICKS:
+                b._sum_energy()
+            flags, row = self._call(True, hook is not None, min(end_t, next_report if progress else np.inf))
             if flags & REFUSED:
                 monitor.fail(b.check_commands(self.wheels) or "the backend refused the wheel commands")
                 break
-            self._advanced(monitor)
         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         if progress is not None:
             progress(b.sim_time, limit)
@@ -193,6 +196,7 @@ class FusedTick:
             b.wheels, b.energy_j = self.W[0].copy(), self.W[4].copy()
         else:
             b.pose = self.O[0].copy()
+        b.gate.gap_static, b.gate.gap_robot = float(self.gaps[0]), float(self.gaps[1])
 
 
 __all__ = ["FusedTick", "fused_tick"]

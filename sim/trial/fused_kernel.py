@@ -18,19 +18,21 @@ import math
 import numpy as np
 from numba import njit
 
+from sim.avoidance.yield_pairs import YieldConstants
 from sim.avoidance.yielding import nothing_near, yield_tick
 from sim.backends.kinematic_kernel import finite, twin_advance
 from sim.backends.mujoco_kernel import observe_state, substeps_far, substeps_near
+from sim.backends.proximity import gate_near, overlap_flags
 from sim.control.pursuit_kernel import rewind, tick
 from sim.scene.diffdrive import _wheel_rates
 from sim.scene.robot import ray_distances
-from sim.trial.monitor import bookkeep
+from sim.trial.monitor import ALL_DONE, ARRIVED, AVOIDANCE_CHANGED, IDLE, bookkeep
 
 MODE_NONE, MODE_YIELD = 0, 1
 """Avoidance modes with a compiled step (others take the plain path)."""
-UNSTABLE, REFUSED = 1 << 8, 1 << 9
+UNSTABLE, REFUSED, TOUCHED = 1 << 8, 1 << 9, 1 << 10
 """Flags above bookkeep's (sim.trial.monitor): NaN or a physics warning observed (nothing decided),
-the twin refused NaN wheel commands (nothing advanced)."""
+the twin refused NaN wheel commands (nothing advanced), the last advance has touch flags to feed."""
 
 
 @njit(cache=True)
@@ -92,52 +94,120 @@ def observed_badly(pose: np.ndarray, warn_number: np.ndarray, warn_ids: np.ndarr
 
 
 @njit(cache=True)
-def mujoco_tick(go, near, M, P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
-    """If ``go``: the MuJoCo backend's advance by ``wheels`` (contacts read when ``near``); then observe
-    into ``O`` and, unless the observation is unstable (returns UNSTABLE), ``decide``. ``M`` is the
-    backend's views: model, data, flags view, flags on/off, force, velocity, power, first power row,
-    substeps, ncon, contacts, geom column, geom robot/static, touching, touched, ctrl, actuators,
-    qpos, qvel, qpos/qvel addresses, sensordata, ray rows, ray range, warning counts and ids."""
-    (m, d, dflags, on, off, force, velocity, power, row0, n, ncon, contacts, geom_col, geom_robot, geom_static,
-     touching, touched, ctrl, act, qpos, qvel, qpos_adr, qvel_adr, sensordata, ray_rows, ray_range, warn_number,
-     warn_ids) = M
-    pose, speed, rays = O[0], O[1], O[2]
-    q = O[3]
-    if go:
-        for i in range(act.shape[0]):
-            ctrl[act[i, 0]], ctrl[act[i, 1]] = wheels[i, 0], wheels[i, 1]
-        if near:
-            substeps_near(m, d, dflags, on, off, force, velocity, power, row0, n, ncon, contacts, geom_col,
-                          geom_robot, geom_static, touching, touched)
-        else:
-            substeps_far(m, d, dflags, on, off, force, velocity, power, row0, n)
-    p2, s2, q2, r2 = observe_state(qpos, qvel, qpos_adr, qvel_adr, sensordata, ray_rows, ray_range)
-    pose[:] = p2
-    speed[:] = s2
-    q[:] = q2
-    rays[:] = r2
-    if observed_badly(pose, warn_number, warn_ids):
-        return UNSTABLE
-    return decide(P, T, A, S, B, (pose, speed, rays), mode, wheels, t, row)
+def constants(k: np.ndarray) -> YieldConstants:
+    """The yield constants from their vector (``YieldConstants`` field order): arrays unbox fast, tuples do not."""
+    return YieldConstants(k[0], k[1], k[2], k[3], k[4], k[5], k[6], k[7], k[8], k[9], k[10], k[11], k[12], k[13],
+                          k[14], k[15])
 
 
 @njit(cache=True)
-def twin_tick(go, W, P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
-    """If ``go``: the twin's check and advance by ``wheels`` (REFUSED for NaN: nothing moves); then its
-    observation (poses, twist speed, rays from MuJoCo) and ``decide``. ``W`` is the twin's arrays:
-    last wheels, twist v and ω, z of the free joints, energy, drive inertia, (damping, rolling, max
-    torque), wheel radius, track, dt, model, data, qpos, qpos addresses, sensordata, ray rows, range."""
-    (last_wheels, v, w, z0, energy, inertia, drive, radius, track, dt, m, d, qpos, qpos_adr, sensordata, ray_rows,
-     ray_range) = W
-    pose, rays, q = O[0], O[2], O[3]
-    if go:
-        if not finite(wheels):
-            return REFUSED
-        twin_advance(wheels, last_wheels, pose, v, w, q, z0, energy, inertia, drive, radius, track, dt, m, d, qpos,
-                     qpos_adr)
-    rays[:] = ray_distances(sensordata, ray_rows, ray_range)
-    for i in range(pose.shape[0]):
-        for j in range(3):
-            if not math.isfinite(pose[i, j]):
-                return UNSTABLE
-    return decide(P, T, A, S, B, (pose, v, rays), mode, wheels, t, row)
+def must_stop(flags: int, arrived: np.ndarray, stuck: np.ndarray, idle: np.ndarray) -> bool:
+    """After ``decide``: whether Python has events to handle (avoidance on/off, an arrival, a robot
+    about to be given up as stuck) or the trial is over because every robot is done."""
+    if flags & (AVOIDANCE_CHANGED | ARRIVED | ALL_DONE):
+        return True
+    if flags & IDLE:
+        for i in range(idle.shape[0]):
+            if idle[i] and not arrived[i] and not stuck[i]:
+                return True
+    return False
+
+
+@njit(cache=True)
+def mujoco_run(  # noqa: PLR0913
+    go, one, steps, power_tick, count, nrows, grow, stop_t, any_stuck, active, positions, cross_track, yaw,  # noqa: ANN001
+    speeds,  # noqa: ANN001
+    m, d, dflags, on, off, force, velocity, power, n, batch, timestep, ncon, contacts, geom_col, geom_robot,  # noqa: ANN001
+    geom_static, touching, touched, ctrl, act, qpos, qvel, qpos_adr, qvel_adr, sensordata, ray_rows, ray_range,  # noqa: ANN001
+    warn_number, warn_ids, gaps, travel, margin, bound, f_centre, f_half, f_circles, prev_pose,  # noqa: ANN001
+    points, tangents, arc, length, last, ds, prm, dt, progress, rotating, arrived, v_cmd, out, target,  # noqa: ANN001
+    tflags, kvec, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel, yielding, partner,  # noqa: ANN001
+    hold, side, offset, phase, stopped, squeeze, reached, stuck, best, last_t, active_now, idle, excused,  # noqa: ANN001
+    eps, stuck_time, pose, speed, rays, q, mode, wheels,  # noqa: ANN001
+):
+    """Ticks of the MuJoCo backend until Python is needed: each (if ``go``; always after the first)
+    the contact gate, the advance by ``wheels`` (MujocoBackend.advance's kernels), then observe and
+    ``decide`` into the buffers' next row. Stops after one tick if ``one`` (a control hook), else on
+    an event, a touch, the end, sim time ``stop_t`` (progress, time limit), a full energy batch or
+    full buffers. Returns (flags, steps, power_tick, count, row); flags has TOUCHED when the last
+    advance fed touch flags, UNSTABLE when its observation is (nothing decided then)."""
+    A = (constants(kvec), cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel)
+    P, T = (points, tangents, arc, length, last, ds, prm, dt), (progress, rotating, arrived, v_cmd, out, target, tflags)
+    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze)
+    while True:
+        touch = False
+        if go:
+            prev_pose[:] = pose
+            for i in range(act.shape[0]):
+                ctrl[act[i, 0]], ctrl[act[i, 1]] = wheels[i, 0], wheels[i, 1]
+            row0 = power_tick * n
+            if gate_near(gaps, pose, travel, margin, bound, f_centre, f_half, f_circles):
+                substeps_near(m, d, dflags, on, off, force, velocity, power, row0, n, ncon, contacts, geom_col,
+                              geom_robot, geom_static, touching, touched)
+                for k in range(n):
+                    touch = touch or touched[k]
+            else:
+                substeps_far(m, d, dflags, on, off, force, velocity, power, row0, n)
+            power_tick += 1
+            steps += n
+        go = True
+        t = steps * timestep
+        p2, s2, q2, r2 = observe_state(qpos, qvel, qpos_adr, qvel_adr, sensordata, ray_rows, ray_range)
+        pose[:] = p2
+        speed[:] = s2
+        q[:] = q2
+        rays[:] = r2
+        if observed_badly(pose, warn_number, warn_ids):
+            return UNSTABLE | (TOUCHED if touch else 0), steps, power_tick, count, count
+        row = min(count, nrows - 1)
+        B = (reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time,
+             positions, cross_track, yaw, speeds)
+        flags = decide(P, T, A, S, B, (pose, speed, rays), mode, wheels, t, row)
+        count = row + 1
+        if (one or touch or must_stop(flags, arrived, stuck, idle) or t >= stop_t or power_tick == batch
+                or (grow and count == nrows)):
+            return flags | (TOUCHED if touch else 0), steps, power_tick, count, row
+
+
+@njit(cache=True)
+def twin_run(  # noqa: PLR0913
+    go, one, steps, count, nrows, grow, stop_t, any_stuck, active, positions, cross_track, yaw, speeds,  # noqa: ANN001
+    last_wheels, v, w, z0, energy, inertia, drive, radius, track, tick_s, m, d, qpos, qpos_adr, sensordata,  # noqa: ANN001
+    ray_rows, ray_range, gaps, travel, margin, bound, f_centre, f_half, f_circles, prev_pose, touching,  # noqa: ANN001
+    points, tangents, arc, length, last, ds, prm, dt, progress, rotating, arrived, v_cmd, out, target,  # noqa: ANN001
+    tflags, kvec, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel, yielding, partner,  # noqa: ANN001
+    hold, side, offset, phase, stopped, squeeze, reached, stuck, best, last_t, active_now, idle, excused,  # noqa: ANN001
+    eps, stuck_time, pose, speed, rays, q, mode, wheels,  # noqa: ANN001
+):
+    """mujoco_run for the twin: each tick (if ``go``) the check (REFUSED for NaN: nothing moves) and
+    advance by ``wheels`` (drive = damping, rolling, max torque), the contact gate and the overlap
+    flags into ``touching`` (R, 2) (TOUCHED if any), then its observation (poses, the twist's v as
+    the speed, rays from MuJoCo) and ``decide``. Returns (flags, steps, count, row)."""
+    A = (constants(kvec), cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel)
+    P, T = (points, tangents, arc, length, last, ds, prm, dt), (progress, rotating, arrived, v_cmd, out, target, tflags)
+    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze)
+    while True:
+        touch = False
+        if go:
+            if not finite(wheels):
+                return REFUSED, steps, count, count
+            prev_pose[:] = pose
+            twin_advance(wheels, last_wheels, pose, v, w, q, z0, energy, inertia, drive, radius, track, tick_s, m,
+                         d, qpos, qpos_adr)
+            steps += 1
+            if gate_near(gaps, pose, travel, margin, bound, f_centre, f_half, f_circles):
+                touch = overlap_flags(pose, bound, f_centre, f_half, f_circles, touching)
+        go = True
+        t = steps * tick_s
+        rays[:] = ray_distances(sensordata, ray_rows, ray_range)
+        for i in range(pose.shape[0]):
+            for j in range(3):
+                if not math.isfinite(pose[i, j]):
+                    return UNSTABLE | (TOUCHED if touch else 0), steps, count, count
+        row = min(count, nrows - 1)
+        B = (reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time,
+             positions, cross_track, yaw, speeds)
+        flags = decide(P, T, A, S, B, (pose, v, rays), mode, wheels, t, row)
+        count = row + 1
+        if one or touch or must_stop(flags, arrived, stuck, idle) or t >= stop_t or (grow and count == nrows):
+            return flags | (TOUCHED if touch else 0), steps, count, row

@@ -86,7 +86,7 @@ def run_loop(  # noqa: PLR0913
     step (sim.trial.fused) the same ticks run as one numba call each, unless ``fused`` is False."""
     from sim.trial.fused import fused_tick  # noqa: PLC0415 (it imports the stages' kernels)
 
-    compiled = fused_tick(backend, track, avoid, feed, real) if fused else None
+    compiled = fused_tick(backend, track, avoid, monitor, feed, real) if fused else None
     if compiled is not None:
         return LoopEnd(*compiled.run(monitor, hook, progress, limit))
     t0, c0 = time.perf_counter(), time.process_time()
