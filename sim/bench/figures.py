@@ -105,7 +105,7 @@ def recording_figures(r: dict[str, Any]) -> list[Figure]:
 def speed_figures(sp: dict[str, Any]) -> list[Figure]:
     """Issue 12's goals: loop vs raw (>= 0.85 at 3, >= 0.95 at 16 robots), physics per robot and tick,
     sim-s per CPU-s of MuJoCo and the twin, 2 workers vs 1 (>= 1.7), validate start-up (<= 0.3 s)."""
-    from sim.bench.speed import LOOP_GOALS, STARTUP_GOAL_S, WORKER_GOAL
+    from sim.bench.speed import LOOP_GOALS, STARTUP_GOAL_S, TWIN_GOAL, WORKER_GOAL
 
     loop, out = sp["loop"], []
     for n, r in loop.items():
@@ -128,7 +128,10 @@ def speed_figures(sp: dict[str, Any]) -> list[Figure]:
     out.append(figure("sim-s per CPU-s, mujoco 3", three["sim_s_per_cpu_s"], "sim-s/s", three["raw_sim_s_per_cpu_s"],
                       "raw mj_step"))
     out.append(figure("sim-s per CPU-s, twin 3", sp["twin"]["sim_s_per_cpu_s"], "sim-s/s", three["sim_s_per_cpu_s"],
-                      "mujoco loop"))
+                      "mujoco loop", at_least=TWIN_GOAL))
+    for dyn, r in sp.get("fused", {}).items():
+        out.append(figure(f"fused tick vs plain loop, {dyn} 3", r["plain_loop_cpu_s"], "s", r["fused_loop_cpu_s"],
+                          "fused loop CPU"))
     w = sp["workers"]
     if w is not None:
         out.append(figure("2 workers vs 1", w["wall_1_s"], "s", w["wall_2_s"], "2-worker wall", at_least=WORKER_GOAL))

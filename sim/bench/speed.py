@@ -24,8 +24,10 @@ from sim.bench.common import Tick, tick_once
 from sim.bench.physics import replay, step_rate
 
 ROBOT_COUNTS = (1, 3, 16)
-LOOP_GOALS = {3: 0.85, 16: 0.95}
-"""Loop rate / raw mj_step of the same work (rays once per tick), issue 12 item 2."""
+LOOP_GOALS = {3: 0.90, 16: 0.97}
+"""Loop rate / raw mj_step of the same work (rays once per tick): issue 27 item 2 (issue 12's were 0.85, 0.95)."""
+TWIN_GOAL = 3.0
+"""Twin sim-s per CPU-s over MuJoCo's at 3 robots (issue 27 item 2)."""
 PREVIOUS_TIMESTEP = 0.002
 """The default step when issue 12 set the loop goals (now 4 ms): the loop ratios are also shown at it."""
 WORKER_GOAL = 1.7
@@ -33,16 +35,38 @@ STARTUP_GOAL_S = 0.3
 STARTUP_CMD = ("-m", "sim.cli", "validate", "thesis-env1")
 
 
-def straight_trial(s: Any, dynamics: str, time_limit: float, timestep: float | None) -> tuple[Any, list[np.ndarray]]:
-    """One trial of ``s`` on straight start-goal paths, and the wheel commands of every tick."""
+def straight_trial(s: Any, dynamics: str, time_limit: float, timestep: float | None,
+                   record: bool = True) -> tuple[Any, list[np.ndarray]]:
+    """One trial of ``s`` on straight start-goal paths, and the wheel commands of every tick if ``record``
+    (through a control hook, which makes the fused tick one compiled call per tick: timed runs go without)."""
     from sim.trial import run_trial
 
     paths = [np.array([r.start, r.goal], float) for r in s.robots]
     wheels: list[np.ndarray] = []
     step = {} if timestep is None else {"timestep_s": timestep}
-    r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit,
-                  control_hook=lambda _t, w: wheels.append(w.copy()), **step)
+    hook = (lambda _t, w: wheels.append(w.copy())) if record else None
+    r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit, control_hook=hook, **step)
     return r, wheels
+
+
+def plain_vs_fused(robots: int, dynamics: str, time_limit: float, repeats: int = 3) -> dict[str, Any]:
+    """Loop CPU of the plain loop and of the fused tick (sim.trial.fused) on the same straight trial of the
+    first ``robots`` of crossing-16, ``repeats`` pairs in turn (medians); the ticks are identical."""
+    from sim.trial.loop import run_loop
+    from sim.trial.run import trial_stages
+
+    full = load_scenario("crossing-16")
+    s = dataclasses.replace(full, robots=full.robots[:robots])
+    paths = [np.array([r.start, r.goal], float) for r in s.robots]
+    cpu: dict[bool, list[float]] = {False: [], True: []}
+    for _ in range(max(1, repeats)):
+        for fused in (False, True):
+            _, st = trial_stages(s, "straight", 0, dynamics=dynamics, time_limit=time_limit, paths=paths)
+            end = run_loop(st.backend, st.track, st.avoid, st.monitor, st.feed, None, None, time_limit, st.real,
+                           fused=fused)
+            cpu[fused].append(end.cpu_s)
+    return {"robots": robots, "dynamics": dynamics, "plain_loop_cpu_s": statistics.median(cpu[False]),
+            "fused_loop_cpu_s": statistics.median(cpu[True]), "rounds": {"plain": cpu[False], "fused": cpu[True]}}
 
 
 def loop_vs_raw(  # noqa: PLR0913
@@ -59,8 +83,9 @@ def loop_vs_raw(  # noqa: PLR0913
     h = scene.model.opt.timestep
     substeps = max(1, round(1.0 / (25.0 * h)))
     loop_cpu, raw_cpu = [], []
+    _, wheels = straight_trial(s, dynamics, time_limit, timestep)  # the commands, recorded once (deterministic)
     for _ in range(max(1, repeats)):
-        r, wheels = straight_trial(s, dynamics, time_limit, timestep)
+        r, _ = straight_trial(s, dynamics, time_limit, timestep, record=False)
         loop_cpu.append(r.loop_cpu_s)
         if dynamics == "mujoco":
             raw = replay(scene, wheels[: r.sim_steps // substeps], substeps)  # the last tick ended the loop unstepped
@@ -120,6 +145,7 @@ def bench_speed(time_limit: float, raw_steps: int, worker_trials: int, startup_r
     out["loop_previous_step"] = {str(n): loop_vs_raw(n, time_limit, raw_steps, timestep=PREVIOUS_TIMESTEP)
                                  for n in LOOP_GOALS}
     out["twin"] = loop_vs_raw(3, time_limit, raw_steps, "kinematic")
+    out["fused"] = {dyn: plain_vs_fused(3, dyn, time_limit) for dyn in ("mujoco", "kinematic")}
     out["workers"] = None
     if worker_trials > 0:
         from sim.bench.scaling import thesis_trials, worker_scaling

@@ -94,8 +94,9 @@ def test_goals_are_the_issue_s(report: dict) -> None:
         **{("planning", f"planning share {name}"): "<= 0.05" for name in ("mpso", "epso", "mpso-tuned", "epso-safe")},
         ("trial", "trial loop"): ">= 0.8",
         ("recording", "trial wall, recording"): "<= 1.1",
-        ("speed", "loop vs raw, 3 robots"): ">= 0.85",
-        ("speed", "loop vs raw, 16 robots"): ">= 0.95",
+        ("speed", "loop vs raw, 3 robots"): ">= 0.9",
+        ("speed", "loop vs raw, 16 robots"): ">= 0.97",
+        ("speed", "sim-s per CPU-s, twin 3"): ">= 3",
         ("speed", "2 workers vs 1"): ">= 1.7",
         ("speed", "validate start-up (CPU)"): "<= 0.3",
     }
@@ -113,6 +114,9 @@ def test_speed_figures_are_measured_in_this_run(report: dict) -> None:
             assert _positive(r[key]), key  # a rate of one measurement is positive; relations are not tested
         _check_difference_noise(r, "loop_python_us_per_tick")
     assert sp["twin"]["dynamics"] == "kinematic" and sp["twin"]["sim_s_per_cpu_s"] > 0
+    for dyn, r in sp["fused"].items():  # the fused tick against the plain loop on the same trial
+        assert r["dynamics"] == dyn and len(r["rounds"]["plain"]) == len(r["rounds"]["fused"]) == 3
+        assert r["fused_loop_cpu_s"] == statistics.median(r["rounds"]["fused"]) and _positive(r["plain_loop_cpu_s"])
     w = sp["workers"]
     assert w["trials"] == 6 and w["wall_1_s"] > 0 and w["speedup"] == pytest.approx(w["wall_1_s"] / w["wall_2_s"])
     assert _positive(sp["startup"]["python_pass_cpu_s"]) and _positive(sp["startup"]["validate_cpu_s"])
