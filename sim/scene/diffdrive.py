@@ -6,7 +6,7 @@ the curvature. The unicycle step integrates a twist exactly over a tick (the kin
 twin), and yaw <-> quaternion converts MuJoCo's (w, x, y, z) free-joint orientation to the
 planar heading and back. Pure numpy, vectorised over robots; imports nothing from the project.
 The inverse of eq. 3.9 runs every control tick, so its per-robot arithmetic is a numba loop
-(``_wheel_rates``) behind the numpy-shaped ``wheel_speeds``.
+(``wheel_rates``) behind the numpy-shaped ``wheel_speeds``.
 """
 
 from __future__ import annotations
@@ -26,15 +26,15 @@ def wheel_speeds(
     so the commanded curvature ω/v is kept. ``v`` and ``ω`` broadcast (one robot each entry)."""
     v, omega = np.asarray(v, dtype=float), np.asarray(omega, dtype=float)
     if v.ndim == 1 and v.shape == omega.shape:  # the trial loop's case: (R,) twists
-        return _wheel_rates(v, omega, wheel_radius, track, max_wheel_speed)
+        return wheel_rates(v, omega, wheel_radius, track, max_wheel_speed)
     vb, wb = np.broadcast_arrays(v, omega)
-    flat = _wheel_rates(np.ascontiguousarray(vb).reshape(-1), np.ascontiguousarray(wb).reshape(-1),
+    flat = wheel_rates(np.ascontiguousarray(vb).reshape(-1), np.ascontiguousarray(wb).reshape(-1),
                         wheel_radius, track, max_wheel_speed)
     return flat.reshape(*vb.shape, 2)
 
 
 @numba.njit(cache=True)
-def _wheel_rates(v: np.ndarray, omega: np.ndarray, wheel_radius: float, track: float,
+def wheel_rates(v: np.ndarray, omega: np.ndarray, wheel_radius: float, track: float,
                  max_wheel_speed: float) -> np.ndarray:  # pragma: no cover (compiled)
     """wheel_speeds for (R,) twists, robot by robot: a wheel over the limit scales both; NaN stays NaN
     (np.maximum's peak of a NaN is NaN, which no limit exceeds)."""

@@ -1,18 +1,18 @@
-"""The fused tick: the trial loop's stages as one compiled call per tick, where every stage has a kernel.
+"""The fused tick: the trial loop's stages as compiled calls, where every configured stage has a kernel.
 
 sim.trial.loop's plain loop is the reference: observe, sense, decide, hook, monitor, advance,
 each a Python call on its stage. Where the configured stages all have compiled steps (the MuJoCo
 backend or the kinematic twin, pure pursuit, avoidance ``yield`` or ``none``, the perfect robot,
-no observer), ``fused_tick`` returns a ``FusedTick`` whose ``run`` does the same tick as one
-numba call (sim.trial.fused_kernel): the backend's advance by the last tick's wheel commands, then
-this tick's observation, tracking, avoidance, wheel rates and bookkeeping. Only what is Python
-by nature stays here: the control hook, the monitor's rare events, progress, the contact gate,
-the touch feed and the energy batches. Anything else (realism, an observer, the timed tracker,
-thesis and orca avoidance, another backend) returns None: the plain loop runs it.
+no observer), ``fused_tick`` returns a ``FusedTick`` whose ``run`` does the same ticks in numba
+(sim.trial.fused_kernel): each tick the contact gate, the backend's advance by the last tick's
+wheel commands, then this tick's observation, tracking, avoidance, wheel rates and bookkeeping.
+One call runs ticks back to back until Python is needed: the monitor's events, touches, progress,
+the energy batch, the end; with a control hook, every tick. Anything else (realism, an observer,
+the timed tracker, thesis and orca avoidance, another backend) returns None: the plain loop runs it.
 
 The state the stages keep between ticks lives in arrays updated in place for the run and is
-written back into the stages (tracker and avoidance state, the backend's counters) at the end,
-so a trial's result is assembled from the same objects as after the plain loop.
+written back into the stages (tracker and avoidance state, the backend's counters and gate) at
+the end, so a trial's result is assembled from the same objects as after the plain loop.
 """
 
 from __future__ import annotations

@@ -1,14 +1,18 @@
-"""The fused tick's compiled half: one numba call per control tick that advances the backend by the
-last tick's wheel commands, observes, tracks (pure pursuit), avoids (``yield`` or ``none``), turns
-the twist into wheel rates, holds stopped robots and does the monitor's per-tick bookkeeping.
+"""The fused tick's compiled half: ticks of the trial loop in one numba call, each advancing the
+backend by the last tick's wheel commands, observing, tracking (pure pursuit), avoiding (``yield``
+or ``none``), turning the twist into wheel rates, holding stopped robots and doing the monitor's
+per-tick bookkeeping, until Python is needed (``must_stop`` and the stop conditions of the runs).
 
 Each stage is the very kernel its plain stage calls (sim.control.pursuit_kernel.tick and rewind,
-sim.avoidance.yielding.nothing_near / yield_tick, sim.scene.diffdrive._wheel_rates,
+sim.avoidance.yielding.nothing_near / yield_tick, sim.scene.diffdrive.wheel_rates,
 sim.trial.monitor.bookkeep, sim.backends.mujoco_kernel's substeps and observe, the twin's
-sim.backends.kinematic_kernel.twin_advance), called in the plain loop's order on state arrays
-kept in place, so the arithmetic is the plain loop's; sim.trial.fused is the Python around it.
-Argument groups: ``P`` the paths and pursuit vector, ``T`` the tracker state, ``A`` the yield
-constants, fan and map, ``S`` the avoidance state, ``B`` the monitor's arrays, ``O`` the observation.
+sim.backends.kinematic_kernel.twin_advance, sim.backends.proximity's gate), called in the plain
+loop's order on state arrays kept in place, so the arithmetic is the plain loop's;
+sim.trial.fused is the Python around it. The runs take flat argument lists: numba unboxes arrays
+and scalars fast, tuples slowly (≈ 30 µs a call for the grouped version against a few µs).
+Inside, ``decide`` takes groups: ``P`` the paths and pursuit vector, ``T`` the tracker state,
+``A`` the yield constants, fan, map and wheel constants, ``S`` the avoidance state, ``B`` the
+monitor's arrays, ``O`` the observation.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from sim.backends.kinematic_kernel import finite, twin_advance
 from sim.backends.mujoco_kernel import observe_state, substeps_far, substeps_near
 from sim.backends.proximity import gate_near, overlap_flags
 from sim.control.pursuit_kernel import rewind, tick
-from sim.scene.diffdrive import _wheel_rates
+from sim.scene.diffdrive import wheel_rates
 from sim.scene.robot import ray_distances
 from sim.trial.monitor import ALL_DONE, ARRIVED, AVOIDANCE_CHANGED, IDLE, bookkeep
 
@@ -68,7 +72,7 @@ def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
         offset[:] = o2
         stopped[:] = st2
         squeeze[:] = q2
-    wheels[:] = _wheel_rates(v, omega, wheel[0], wheel[1], wheel[2])
+    wheels[:] = wheel_rates(v, omega, wheel[0], wheel[1], wheel[2])
     reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time = B[:11]
     positions, cross_track, yaw, speeds = B[11:]
     if any_stuck:
