@@ -8,7 +8,8 @@ one-time load is outside the figures) and prints µs per tick per stage and the 
 ("glue": the loop body itself plus the timers' own cost, ~0.3 µs per wrapped call). On
 crossing-16 the first ``--robots`` robots drive straight paths through the centre (as the
 bench); on another scenario the planner plans it. Complements py-spy/pyinstrument (which
-inflate small calls) with the loop's own stage boundaries.
+inflate small calls) with the loop's own stage boundaries. It profiles the plain loop (the
+reference the fused tick replays; ``epso-sim bench`` compares the two).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+import sim.trial.fused as fused
 import sim.trial.loop as loop
 from epso.scenario import load_scenario
 from sim.backends.mujoco import MujocoBackend
@@ -76,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: --robots: must be between 1 and {robots}, the robots of {args.scenario} (got {args.robots})",
               file=sys.stderr)
         return 2
+    fused.fused_tick = lambda *_a: None  # the plain loop: the fused tick (sim.trial.fused) has no stage calls
     for cls, name in STAGES:
         timed(cls, name)
     trial("crossing-16", 3, args.planner, 16.0)  # warm-up: numba loads every kernel (they meet at ~15 s)
