@@ -174,7 +174,7 @@ class FusedTick:
                 break
             if not self.twin and b.power_tick == ENERGY_BATCH_TICKS:
                 b._sum_energy()
-            flags, row = self._call(True, hook is not None, min(end_t, next_report if progress else np.inf))
+            flags, row = self._call(True, hook is not None, min(end_t, next_report if progress is not None else np.inf))
             if flags & REFUSED:
                 monitor.fail(b.check_commands(self.wheels) or "the backend refused the wheel commands")
                 break
