@@ -33,6 +33,7 @@ CASES = {
 
 
 def _run(case: str, fused: bool, hooked: bool) -> tuple:
+    """The case's trial through run_loop (plain or fused, with a recording hook or none): (end, stages, wheels)."""
     spec, paths, dynamics, avoidance, limit, hook_name = CASES[case]
     scenario = scenario_from_dict(spec)
     if paths is None:
@@ -44,6 +45,7 @@ def _run(case: str, fused: bool, hooked: bool) -> tuple:
     inject = gr.HOOKS.get(hook_name)
 
     def hook(t: float, w: np.ndarray) -> None:
+        """The case's NaN injection if any, then record the tick's commands."""
         if inject is not None:
             inject(t, w)
         wheels.append(w.copy())
@@ -54,6 +56,7 @@ def _run(case: str, fused: bool, hooked: bool) -> tuple:
 
 
 def _state(end, st) -> dict:  # noqa: ANN001
+    """Everything the run left that a result is built from."""
     m, b = st.monitor, st.backend
     buf = m.buffers
     av, tr = st.avoid.state, st.track.state
@@ -82,6 +85,7 @@ def _same(a: dict, b: dict) -> list[str]:
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_fused_tick_replays_the_plain_ticks(case: str) -> None:
+    """Plain with a hook is the record; fused with a hook (a call per tick) and without (many) replay it."""
     plain_end, plain, plain_wheels = _run(case, fused=False, hooked=True)
     fused_end, fused, fused_wheels = _run(case, fused=True, hooked=True)
     assert plain_wheels.shape == fused_wheels.shape and _equal(plain_wheels, fused_wheels)
@@ -103,6 +107,7 @@ def test_the_cases_reach_what_they_are_for() -> None:
 
 
 def test_stages_without_a_kernel_take_the_plain_loop() -> None:
+    """thesis (the trial's RNG each tick) and orca have no compiled step: fused_tick declines."""
     for avoidance in ("thesis", "orca"):
         _, st = trial_stages(scenario_from_dict(gr.SWAP), "straight", 0, avoidance=avoidance, time_limit=1.0,
                              paths=[np.asarray(p, float) for p in gr.SWAP_PATHS])
