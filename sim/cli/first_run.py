@@ -3,7 +3,8 @@
 The trial loop's kernels are ``@numba.njit(cache=True)``: each compiles on its first call and
 numba keeps the machine code next to the source (``__pycache__``), in ``NUMBA_CACHE_DIR``, or in
 its user-wide cache when the package directory is read-only. A fresh install pays the compile
-once (about 15 s of CPU on a 2-core machine), which would look like a hang without a word.
+once (about 45-55 s of CPU on a 2-core machine with the fused tick), which would look like a hang
+without a word.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 SENTINEL = "monitor.bookkeep-*.nbi"
 """The cache index of a public kernel every tick calls (sim.trial.monitor.bookkeep): present means compiled."""
 FIRST_RUN_NOTE = ("note: first run after install: compiling the per-tick kernels "
-                  "(numba, about 15-30 s, once; later runs reuse them)")
+                  "(numba, about a minute, once; later runs reuse them)")
 
 
 def cache_dirs() -> list[Path]:
