@@ -39,19 +39,20 @@ def straight_trial(s: Any, dynamics: str, time_limit: float, timestep: float | N
                    record: bool = True) -> tuple[Any, list[np.ndarray]]:
     """One trial of ``s`` on straight start-goal paths, and the wheel commands of every tick if ``record``
     (through a control hook, which makes the fused tick one compiled call per tick: timed runs go without)."""
-    from sim.trial import run_trial
+    from sim.trial import run_settings, run_trial
 
     paths = [np.array([r.start, r.goal], float) for r in s.robots]
     wheels: list[np.ndarray] = []
-    step = {} if timestep is None else {"timestep_s": timestep}
+    settings = run_settings(dynamics=dynamics, time_limit_s=time_limit, timestep_s=timestep)
     hook = (lambda _t, w: wheels.append(w.copy())) if record else None
-    r = run_trial(s, "straight", 0, paths=paths, dynamics=dynamics, time_limit=time_limit, control_hook=hook, **step)
+    r = run_trial(s, "straight", 0, settings=settings, plan=paths, control_hook=hook)
     return r, wheels
 
 
 def plain_vs_fused(robots: int, dynamics: str, time_limit: float, repeats: int = 3) -> dict[str, Any]:
     """Loop CPU of the plain loop and of the fused tick (sim.trial.fused) on the same straight trial of the
     first ``robots`` of crossing-16, ``repeats`` pairs in turn (medians); the ticks are identical."""
+    from sim.trial import run_settings
     from sim.trial.loop import run_loop
     from sim.trial.run import trial_stages
 
@@ -61,7 +62,8 @@ def plain_vs_fused(robots: int, dynamics: str, time_limit: float, repeats: int =
     cpu: dict[bool, list[float]] = {False: [], True: []}
     for _ in range(max(1, repeats)):
         for fused in (False, True):
-            _, st = trial_stages(s, "straight", 0, dynamics=dynamics, time_limit=time_limit, paths=paths)
+            _, st = trial_stages(s, "straight", 0, settings=run_settings(dynamics=dynamics, time_limit_s=time_limit),
+                                 plan=paths)
             end = run_loop(st.backend, st.track, st.avoid, st.monitor, st.feed, None, None, time_limit, st.real,
                            fused=fused)
             cpu[fused].append(end.cpu_s)

@@ -60,7 +60,7 @@ class FusedTick:
         self.T = (c.progress.copy(), c.rotating.copy(), c.arrived.copy(), c.v_cmd.copy(), np.empty((6, R)),
                   np.empty((R, 2)), np.empty((2, R), np.bool_))
         self.S = tuple(a.copy() for a in (s.yielding, s.partner, s.hold, s.side, s.offset, s.phase, s.stopped,
-                                          s.squeeze))
+                                          s.squeeze, s.active, s.giving_way))
         self.rest = (s.turn_dir, s.escape_left)
         """Thesis fields, which neither compiled mode changes."""
         self.wheels = np.zeros((R, 2))
@@ -112,8 +112,8 @@ class FusedTick:
 
     def avoidance_state(self) -> AvoidanceState:
         """The avoidance state now, as the plain stage holds it (copies)."""
-        y, p, h, side, off, phase, stopped, sq = (a.copy() for a in self.S)
-        return AvoidanceState(y, p, h, side, off, phase, self.rest[0], self.rest[1], stopped, sq)
+        y, p, h, side, off, phase, stopped, sq, active, giving_way = (a.copy() for a in self.S)
+        return AvoidanceState(y, p, h, side, off, phase, self.rest[0], self.rest[1], stopped, sq, active, giving_way)
 
     def observation(self) -> Observation:
         """This tick's observation (views of the run's arrays)."""

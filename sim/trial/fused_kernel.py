@@ -46,13 +46,12 @@ def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
     into ``wheels``, the buffers' ``row``; returns bookkeep's flags."""
     points, tangents, arc, length, last, ds, prm, dt = P
     progress, rotating, arrived, v_cmd, out, target, tflags = T
-    yielding, partner, hold, side, offset, phase, stopped, squeeze = S
+    yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way = S
     pose, speed, rays = O
     R = pose.shape[0]
     for i in range(R):
-        if squeeze[i] != 0:  # avoidance drove it back along its path: find its progress again
-            mask = squeeze > 0
-            rewind(points, arc, last, pose, mask, progress)
+        if giving_way[i]:  # avoidance drove it back along its path: find its progress again
+            rewind(points, arc, last, pose, giving_way, progress)
             break
     tick(points, tangents, arc, length, last, ds, prm, dt, pose, speed, offset, progress, rotating, arrived, v_cmd,
          out, target, tflags)
@@ -62,7 +61,7 @@ def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
     K, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel = A
     if mode == MODE_YIELD and not nothing_near(yielding, offset, stopped, rays, pose, K.slow_gap + K.radius,
                                                K.reach):
-        v, omega, y2, p2, h2, s2, o2, st2, q2 = yield_tick(
+        v, omega, y2, p2, h2, s2, o2, st2, q2, a2, g2 = yield_tick(
             K, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, yielding, partner, hold, side, offset,
             stopped, squeeze, rays, pose, v, omega, dt, arrived)
         yielding[:] = y2
@@ -72,6 +71,8 @@ def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
         offset[:] = o2
         stopped[:] = st2
         squeeze[:] = q2
+        av_active[:] = a2
+        giving_way[:] = g2
     wheels[:] = wheel_rates(v, omega, wheel[0], wheel[1], wheel[2])
     reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time = B[:11]
     positions, cross_track, yaw, speeds = B[11:]
@@ -79,9 +80,9 @@ def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
         for i in range(R):
             if stuck[i]:
                 wheels[i, 0], wheels[i, 1] = 0.0, 0.0
-    return bookkeep(t, pose, out[2], progress, arrived, yielding, phase, stopped, squeeze, speed, excused,
-                    positions[row], cross_track[row], yaw[row], speeds[row], reached, stuck, best, last_t, active,
-                    active_now, idle, eps, stuck_time)
+    return bookkeep(t, pose, out[2], progress, arrived, av_active, giving_way, speed, excused, positions[row],
+                    cross_track[row], yaw[row], speeds[row], reached, stuck, best, last_t, active, active_now, idle,
+                    eps, stuck_time)
 
 
 @njit(cache=True)
@@ -126,7 +127,8 @@ def mujoco_run(  # noqa: PLR0913
     warn_number, warn_ids, gaps, travel, margin, bound, f_centre, f_half, f_circles, prev_pose,  # noqa: ANN001
     points, tangents, arc, length, last, ds, prm, dt, progress, rotating, arrived, v_cmd, out, target,  # noqa: ANN001
     tflags, kvec, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel, yielding, partner,  # noqa: ANN001
-    hold, side, offset, phase, stopped, squeeze, reached, stuck, best, last_t, active_now, idle, excused,  # noqa: ANN001
+    hold, side, offset, phase, stopped, squeeze, av_active, giving_way, reached, stuck, best, last_t,  # noqa: ANN001
+    active_now, idle, excused,  # noqa: ANN001
     eps, stuck_time, pose, speed, rays, q, mode, wheels,  # noqa: ANN001
 ):
     """Ticks of the MuJoCo backend until Python is needed: each (if ``go``; always after the first)
@@ -137,7 +139,7 @@ def mujoco_run(  # noqa: PLR0913
     advance fed touch flags, UNSTABLE when its observation is (nothing decided then)."""
     A = (constants(kvec), cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel)
     P, T = (points, tangents, arc, length, last, ds, prm, dt), (progress, rotating, arrived, v_cmd, out, target, tflags)
-    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze)
+    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way)
     while True:
         touch = False
         if go:
@@ -180,7 +182,8 @@ def twin_run(  # noqa: PLR0913
     ray_rows, ray_range, gaps, travel, margin, bound, f_centre, f_half, f_circles, prev_pose, touching,  # noqa: ANN001
     points, tangents, arc, length, last, ds, prm, dt, progress, rotating, arrived, v_cmd, out, target,  # noqa: ANN001
     tflags, kvec, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel, yielding, partner,  # noqa: ANN001
-    hold, side, offset, phase, stopped, squeeze, reached, stuck, best, last_t, active_now, idle, excused,  # noqa: ANN001
+    hold, side, offset, phase, stopped, squeeze, av_active, giving_way, reached, stuck, best, last_t,  # noqa: ANN001
+    active_now, idle, excused,  # noqa: ANN001
     eps, stuck_time, pose, speed, rays, q, mode, wheels,  # noqa: ANN001
 ):
     """mujoco_run for the twin: each tick (if ``go``) the check (REFUSED for NaN: nothing moves) and
@@ -189,7 +192,7 @@ def twin_run(  # noqa: PLR0913
     the speed, rays from MuJoCo) and ``decide``. Returns (flags, steps, count, row)."""
     A = (constants(kvec), cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel)
     P, T = (points, tangents, arc, length, last, ds, prm, dt), (progress, rotating, arrived, v_cmd, out, target, tflags)
-    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze)
+    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way)
     while True:
         touch = False
         if go:

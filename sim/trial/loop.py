@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -61,12 +61,20 @@ def sense(real: Any, o: Observation, backend: Backend) -> Observation:
 def decide(track: Tracker, avoid: Avoider, monitor: Monitor, seen: Observation) -> tuple[Command, np.ndarray]:
     """Stages 2 and 3 on the sensed state: track the path (reacquired after avoidance squeezed the robot
     back along it), avoid; the monitor holds the wheels of robots it stopped. Returns (command, wheels)."""
-    if np.count_nonzero(avoid.state.squeeze):
-        track.reacquire(seen.pose, avoid.state.squeeze > 0)  # avoidance drove it back along its path
+    if np.count_nonzero(avoid.state.giving_way):
+        track.reacquire(seen.pose, avoid.state.giving_way)  # avoidance drove it back along its path
     cmd = track(seen.pose, seen.speed, avoid.state.offset)
     wheels = avoid(seen.rays, seen.pose, cmd, track.state.arrived)
     monitor.hold(wheels)
     return cmd, wheels
+
+
+def on_truth(real: Any, o: Observation, cmd: Command, track: Tracker) -> Command:
+    """The tick's command as the metrics and observers report it: for a real robot its cross-track is
+    the true pose's against the path (the tracker acted on the estimate); unchanged for the perfect robot."""
+    if real is None:
+        return cmd
+    return replace(cmd, cross_track=real.tracking_error(o.pose, track.state.progress, cmd.cross_track))
 
 
 def actuate(real: Any, wheels: np.ndarray, backend: Backend) -> None:
@@ -83,7 +91,8 @@ def run_loop(  # noqa: PLR0913
     """Step until the monitor says the trial is over. ``real`` (sim.realism.runtime.Reality, or None
     for today's perfect robot) gives the tracker and the avoidance what a real robot senses and
     limits the motors; the monitor keeps judging the true state. Where every stage has a compiled
-    step (sim.trial.fused) the same ticks run as one numba call each, unless ``fused`` is False."""
+    step (sim.trial.fused) the same ticks run in numba, many per call (one per tick with a ``hook``),
+    unless ``fused`` is False."""
     from sim.trial.fused import fused_tick  # noqa: PLC0415 (it imports the stages' kernels)
 
     compiled = fused_tick(backend, track, avoid, monitor, feed, real) if fused else None
@@ -97,6 +106,7 @@ def run_loop(  # noqa: PLR0913
             break
         seen = sense(real, o, backend)  # what the robot believes it sees
         cmd, wheels = decide(track, avoid, monitor, seen)  # 2. track the path, 3. avoid, as wheel speeds
+        cmd = on_truth(real, o, cmd, track)  # the tracking error on the true pose
         if hook is not None:
             hook(backend.sim_time, wheels)
         monitor.update(backend.sim_time, o.pose, cmd.cross_track, track.state, avoid.state, o.speed,

@@ -15,7 +15,6 @@ import io
 import json
 import math
 import statistics
-import subprocess
 import sys
 from pathlib import Path
 
@@ -217,34 +216,47 @@ def test_table_shows_every_figure_with_its_goal(report: dict) -> None:
     assert ">= 50" in text and ">= 0.8" in text and "<= 1.1" in text
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "script, args, key",
-    [
-        ("bench_planning.py", ["--repeats", "1", "--json"], "swarm"),
-        ("bench_step.py", ["--steps", "300", "--repeats", "1", "--json"], "rays_cost_fraction"),
-        ("bench_recording.py", ["--repeats", "1", "--time-limit", "3", "--json"], "file_bytes"),
-    ],
-)
-def test_scripts_still_print_their_json(script: str, args: list[str], key: str) -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / script), *args], capture_output=True, text=True,
-                          timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert key in json.loads(proc.stdout)
+def test_part_runs_only_that_part_with_the_keys_the_old_printers_had() -> None:
+    """``--part physics`` (what the old bench_step printer showed): only that section, with its numbers;
+    a part that does not exist is one error line and exit 2."""
+    from dataclasses import replace
 
+    from sim.bench import QUICK, run_bench
 
-@pytest.mark.slow
-def test_bench_trial_script_prints_medians() -> None:
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_trial.py"), "--repeats", "1",
-                           "--raw-steps", "500"], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert "median: loop" in proc.stdout and "rays at the control rate" in proc.stdout
+    got = json.loads(json.dumps(run_bench(replace(QUICK, step_steps=200, step_repeats=1), parts=("physics",))))
+    assert [k for k in got if k in SECTIONS] == ["physics"]
+    assert 0 < got["physics"]["rays_cost_fraction"] < 1 and got["physics"]["figures"]
+    assert "physics (" in format_report(got) and "trial (" not in format_report(got)
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        assert main(["bench", "--part", "planing"]) == 2
+    assert err.getvalue().strip().splitlines() == [
+        "error: --part: must be one of planning, physics, trial, recording, speed, envs, estimators "
+        "(got 'planing')"]
 
 
 def test_env_steps_per_second_for_1_and_8_robots_mujoco_and_twin(report: dict) -> None:
     envs = report["envs"]
     assert [f["name"] for f in envs["figures"]] == [
-        "env steps/s, mujoco 1", "env steps/s, mujoco 8", "env steps/s, kinematic 1", "env steps/s, kinematic 8"]
+        "env steps/s, mujoco 1", "env steps/s, mujoco 8", "env steps/s, kinematic 1", "env steps/s, kinematic 8",
+        "vector async x2", "CPU/step async x2", "vector batched 8 on 2", "CPU/step batched 8 on 2"]
+    vector = envs["vector"]["runs"]
+    steps = envs["vector"]["steps"]
+    assert [(r["envs"], r["processes"], r["env_steps"]) for r in vector.values()] == [
+        (1, 1, steps), (2, 2, 2 * steps), (8, 2, 8 * steps)]
+    for r in list(vector.values())[1:]:
+        assert r["worker_cpu_us_per_env_step"] > 0  # the workers, not this process, stepped the envs
     for run in envs["runs"].values():
         # the env was fed the loop's own commands: it drives the same ticks (the last the loop never stepped)
         assert run["env_steps"] in (run["loop_ticks"] - 1, run["loop_ticks"])
+
+
+def test_estimators_part_times_compiled_and_numpy_amcl_on_the_same_ticks(report: dict) -> None:
+    e = report["estimators"]
+    assert e["robots"] == 3 and e["scan_rays"] == 72 and e["ticks"] >= 90  # 4 sim-s at 25 Hz
+    assert e["same_estimate_max_diff_m"] < 1e-9  # the compiled filter answered as the numpy one
+    assert len(e["cpu_s_rounds"]["amcl"]) == len(e["cpu_s_rounds"]["plain"]) == e["repeats"] == 2
+    names = [(f["name"], f["baseline_name"]) for f in e["figures"]]
+    assert names == [("amcl per tick", "numpy amcl, same ticks"), ("ekf per tick", "compiled amcl"),
+                     ("odometry per tick", "compiled amcl")]
+    assert all(f["unit"] == "ms" and f["goal"] == "" for f in e["figures"])

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 from epso.scenario import scenario_from_dict
+from sim.trial import run_settings
 from sim.trial.fused import fused_tick
 from sim.trial.loop import run_loop
 from sim.trial.run import trial_stages
@@ -38,8 +39,8 @@ def _run(case: str, fused: bool, hooked: bool) -> tuple:
     scenario = scenario_from_dict(spec)
     if paths is None:
         paths = [np.array([r.start, r.goal], float) for r in scenario.robots]
-    _, st = trial_stages(scenario, "straight", 0, dynamics=dynamics, avoidance=avoidance, time_limit=limit,
-                         paths=[np.asarray(p, float) for p in paths], stuck_time_s=3.0)
+    settings = run_settings(dynamics=dynamics, avoidance=avoidance, time_limit_s=limit, stuck_time_s=3.0)
+    _, st = trial_stages(scenario, "straight", 0, settings=settings, plan=[np.asarray(p, float) for p in paths])
     assert (fused_tick(st.backend, st.track, st.avoid, st.monitor, st.feed, st.real) is not None) is True
     wheels: list[np.ndarray] = []
     inject = gr.HOOKS.get(hook_name)
@@ -109,6 +110,7 @@ def test_the_cases_reach_what_they_are_for() -> None:
 def test_stages_without_a_kernel_take_the_plain_loop() -> None:
     """thesis (the trial's RNG each tick) and orca have no compiled step: fused_tick declines."""
     for avoidance in ("thesis", "orca"):
-        _, st = trial_stages(scenario_from_dict(gr.SWAP), "straight", 0, avoidance=avoidance, time_limit=1.0,
-                             paths=[np.asarray(p, float) for p in gr.SWAP_PATHS])
+        _, st = trial_stages(scenario_from_dict(gr.SWAP), "straight", 0,
+                             settings=run_settings(avoidance=avoidance, time_limit_s=1.0),
+                             plan=[np.asarray(p, float) for p in gr.SWAP_PATHS])
         assert fused_tick(st.backend, st.track, st.avoid, st.monitor, st.feed, st.real) is None

@@ -1,6 +1,6 @@
 """Where a control tick's time goes: CPU µs per tick of each loop stage inside a real trial.
 
-    python scripts/profile_tick.py [--robots 3] [--time 20] [--scenario crossing-16] [--planner epso-safe]
+    python scripts/tools/profile_tick.py [--robots 3] [--time 20] [--scenario crossing-16] [--planner epso-safe]
 
 Wraps each stage call of sim.trial.loop (the backend's observe/advance, the tracker, the avoider,
 the monitor's calls) with a thread-CPU timer, runs one trial after a warm-up trial (so numba's
@@ -28,7 +28,7 @@ import sim.trial.loop as loop
 from epso.scenario import load_scenario
 from sim.backends.mujoco import MujocoBackend
 from sim.control.tracker import PursuitTracker
-from sim.trial import run_trial
+from sim.trial import run_settings, run_trial
 from sim.trial.monitor import Monitor
 
 STAGES = [(MujocoBackend, "observe"), (MujocoBackend, "advance"), (MujocoBackend, "check_commands"),
@@ -56,8 +56,8 @@ def trial(scenario: str, robots: int, planner: str, limit: float) -> Any:
     if scenario == "crossing-16":
         s = dataclasses.replace(s, robots=s.robots[:robots])
         paths = [np.array([r.start, r.goal], float) for r in s.robots]
-        return run_trial(s, "straight", 0, paths=paths, time_limit=limit)
-    return run_trial(s, planner, 0, time_limit=limit)
+        return run_trial(s, "straight", 0, settings=run_settings(time_limit_s=limit), plan=paths)
+    return run_trial(s, planner, 0, settings=run_settings(time_limit_s=limit))
 
 
 def main(argv: list[str] | None = None) -> int:
