@@ -89,11 +89,19 @@ def actuate(real: Any, wheels: np.ndarray, backend: Backend) -> None:
 def run_loop(  # noqa: PLR0913
     backend: Backend, track: Tracker, avoid: Avoider, monitor: Monitor, feed: ObserverFeed | None,
     hook: ControlHook | None, progress: Progress | None, limit: float, real: Any = None, rest: Rest | None = None,
+    fused: bool = True,
 ) -> LoopEnd:
     """Step until the monitor says the trial is over. ``real`` (sim.realism.runtime.Reality, or None
     for today's perfect robot) gives the tracker and the avoidance what a real robot senses and
     limits the motors; the monitor keeps judging the true state. ``rest`` (sim.execution.FinishedSleep)
-    hears each tick which robots are done."""
+    hears each tick which robots are done. Where every stage has a compiled step (sim.trial.fused)
+    the same ticks run in numba, many per call (one per tick with a ``hook``), unless ``fused`` is
+    False or robots go to sleep (``rest``)."""
+    from sim.trial.fused import fused_tick  # noqa: PLC0415 (it imports the stages' kernels)
+
+    compiled = fused_tick(backend, track, avoid, monitor, feed, real) if fused and rest is None else None
+    if compiled is not None:
+        return LoopEnd(*compiled.run(monitor, hook, progress, limit))
     t0, c0 = time.perf_counter(), time.process_time()
     next_report = 0.0
     while True:
