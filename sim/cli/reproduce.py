@@ -61,6 +61,7 @@ def warm_report() -> threading.Thread:
 
     def load() -> None:
         import matplotlib.figure  # noqa: F401
+
         import sim.report.write  # noqa: F401
 
     t = threading.Thread(target=load, name="warm-report", daemon=True)

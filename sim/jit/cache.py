@@ -22,6 +22,7 @@ KERNEL_SOURCES = (
     "sim/avoidance/yield_pairs.py",
     "sim/avoidance/yielding.py",
     "sim/backends/base.py",
+    "sim/backends/drive_energy.py",
     "sim/backends/kinematic_kernel.py",
     "sim/backends/mujoco_kernel.py",
     "sim/backends/proximity.py",

@@ -127,6 +127,17 @@ class _Setup:
     rest: FinishedSleep | None = None
 
 
+def _completed(settings: TrialSettings, tracks: Tracks, cruise: float) -> TrialSettings:
+    """The settings completed from the plan: a time limit (3x the longest path at cruise, at least 10 s,
+    or what a timed plan needs) unless given, and the planner's goal tolerance."""
+    limit = settings.time_limit_s
+    if limit is None:
+        limit = max(10.0, 3.0 * max(path_length(p) for p in tracks.paths) / cruise)
+        limit = min(MAX_TIME_LIMIT_S, timed_time_limit(tracks, limit))
+    return replace(settings, time_limit_s=float(limit), goal_tolerance_m=float(
+        tracks.planner_parameters.get("goal_tolerance_m", settings.goal_tolerance_m)))
+
+
 def _setup(  # noqa: PLR0913
     scenario: Scenario, seed: int, settings: TrialSettings, tracks: Tracks, pursuit: PursuitParams | None,
     avoidance_params: AvoidanceParams | None, obs: Any, ctx: ExecutionContext,
@@ -145,15 +156,10 @@ def _setup(  # noqa: PLR0913
         scenario.world)
     ix = scene.index
     cruise = robot_cfg.cruise_speed
-    limit = settings.time_limit_s
     failure = coordination_failure(tracks)
     if failure:
         tracks = hold_at_start(scenario, tracks)
-    if limit is None:
-        limit = max(10.0, 3.0 * max(path_length(p) for p in tracks.paths) / cruise)
-        limit = min(MAX_TIME_LIMIT_S, timed_time_limit(tracks, limit))
-    settings = replace(settings, time_limit_s=float(limit), goal_tolerance_m=float(
-        tracks.planner_parameters.get("goal_tolerance_m", settings.goal_tolerance_m)))
+    settings = _completed(settings, tracks, cruise)
     pp = pursuit or PursuitParams(cruise_speed=cruise, max_speed=robot_cfg.max_speed)
     ap = replace(avoidance_params or AvoidanceParams(), mode=settings.avoidance, robot_radius=robot_cfg.radius)
     substeps = max(1, int(round(1.0 / (settings.control_rate_hz * scene.model.opt.timestep))))

@@ -9,7 +9,8 @@ A case's golden is its result JSON with ``wall_time_s``, ``planning_time_s``, ``
 ``compare`` is how a golden is judged (docs/design.md "Goldens"): strings, booleans, integers
 (statuses, reasons, event kinds, contact and turn counts) and the JSON's shape exactly; floats
 within what the physics allows across dependency versions (relative ``KINEMATIC_RTOL`` for the
-twin, ``MUJOCO_RTOL`` under MuJoCo, never looser than that absolute below 1); the chaotic cases
+twin, ``MUJOCO_RTOL`` under MuJoCo, never looser than that absolute below 1; integrated jerk within
+``JERK_RTOL``, a third difference that magnifies ulps); the chaotic cases
 (``is_chaotic``: MuJoCo cases where two robots touched and push each other, where an ulp grows into
 seconds) compare only the statuses and each robot's first contact (time and place). ``exact=True`` is byte identity, for
 refactors that promise it (``pytest --exact-goldens`` or ``EPSO_EXACT_GOLDENS=1``).
@@ -42,6 +43,12 @@ KINEMATIC_RTOL = 1e-8
 thesis-env2 epso-safe: a sum over thousands of ticks of sin/cos that SVML rounds differently)."""
 MUJOCO_RTOL = 1e-6
 """Non-chaotic MuJoCo cases moved by up to 6.8e-7 relative (mujoco 4.2.0 against the previous set)."""
+JERK_RTOL = 1e-3
+"""Integrated jerk (``jerk_linear``, ``jerk_angular``) is a third difference of the trajectory over
+dt³: it magnifies the ulps the other numbers move by. Measured between two machines of the same
+kind with the same locked versions (AVX2 against AVX-512 Xeons): up to 5.7e-5 relative under MuJoCo
+(thesis-env1 epso s1, robot 1) and 6e-7 on the twin, while every other number stayed inside its rtol."""
+JERK_KEYS = ("jerk_linear", "jerk_angular")
 ROUNDED_QUANTUM = 1e-4
 """Trajectory points and event places are rounded to 4 decimals: a tiny move can flip the last digit."""
 def is_chaotic(golden: dict) -> bool:
@@ -230,9 +237,10 @@ def _compare_values(a: Any, b: Any, rtol: float, key: str) -> list[str]:
         return [p for i, (x, y) in pairs for p in _compare_values(x, y, rtol, f"{key}[{i}]")]
     if isinstance(a, float) and isinstance(b, float):
         quantum = ROUNDED_QUANTUM if ("trajectory" in key or ".xy[" in key) else 0.0
-        if abs(a - b) <= rtol * max(abs(a), abs(b), 1.0) + quantum * (1 + 1e-9):
+        tol = max(rtol, JERK_RTOL) if key.endswith(JERK_KEYS) else rtol
+        if abs(a - b) <= tol * max(abs(a), abs(b), 1.0) + quantum * (1 + 1e-9):
             return []
-        return [f"{key}: {a!r} -> {b!r} (beyond {rtol:g})"]
+        return [f"{key}: {a!r} -> {b!r} (beyond {tol:g})"]
     if type(a) is not type(b) or a != b:
         return [f"{key}: {a!r} -> {b!r}"]
     return []

@@ -1,6 +1,7 @@
 """Issue 25 at scale: PIBT's swap passes robots in one-cell aisles, rotations are held (an ADG cannot
-order them), LaCAM plans warehouse-10-20-10-2-1 random-1 (200 robots here; 500 in the bench), finished robots sleep in MuJoCo,
-and the space-time search's step field is the raster's exact breadth-first count."""
+order them), LaCAM plans warehouse-10-20-10-2-1 random-1 (200 robots here; 500 in the bench),
+finished robots sleep in MuJoCo, and the space-time search's step field is the raster's exact
+breadth-first count."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from collections import deque
 from pathlib import Path
 
 import numpy as np
+
 from epso.mapf import parse_map
 from epso.mapf.lacam import run_lacam
 from epso.mapf.movingai import parse_scen
@@ -52,7 +54,8 @@ def test_swap_passes_two_robots_head_on_in_an_aisle() -> None:
 def test_rotation_is_named_and_pibt_holds_it() -> None:
     nbr, W = grid(["..", ".."])  # four robots each wanting the next cell of a 2 x 2 ring
     ring = [0, 1, 3, 2]
-    rotated = GridPlan(tuple(((c % W, c // W), (n % W, n // W)) for c, n in zip(ring, ring[1:] + ring[:1])))
+    nxt = ring[1:] + ring[:1]
+    rotated = GridPlan(tuple(((c % W, c // W), (n % W, n // W)) for c, n in zip(ring, nxt, strict=True)))
     assert first_conflict(rotated) is None
     assert first_rotation(rotated) == "rotation: agents 0, 1, 2, 3 move in a cycle at step 1"
     configs = run_lacam(nbr, ring, ring[1:] + ring[:1], 10_000, np.random.default_rng(0))

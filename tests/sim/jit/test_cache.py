@@ -7,6 +7,7 @@ import os
 import shutil
 import subprocess
 import sys
+
 import pytest
 
 from sim.jit.cache import KERNEL_SOURCES, PREFIX, ROOT, keyed_dir, source_key
