@@ -40,10 +40,28 @@ the twin refused NaN wheel commands (nothing advanced), the last advance has tou
 
 
 @njit(cache=True)
+def copy1(dst: np.ndarray, src: np.ndarray) -> None:
+    """``dst[:] = src`` for 1-d arrays of one shape: numba's slice assignment compiles its shape-mismatch
+    message (str, join: about 4 s of a clean cache's compile) into every kernel that uses it."""
+    for i in range(dst.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(cache=True)
+def copy2(dst: np.ndarray, src: np.ndarray) -> None:
+    """``dst[:] = src`` for 2-d arrays of one shape (see copy1)."""
+    for i in range(dst.shape[0]):
+        for j in range(dst.shape[1]):
+            dst[i, j] = src[i, j]
+
+
+@njit(cache=True)
 def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
     """sim.trial.loop.decide, Avoider and Monitor.update's compiled part on the observation ``O`` =
     (pose, speed, rays): the new tracker state into ``T``, avoidance state into ``S``, the wheel rates
-    into ``wheels``, the buffers' ``row``; returns bookkeep's flags."""
+    into ``wheels``, the buffers' ``row``; returns bookkeep's flags. Not ``inline="always"``: that saves
+    about 5 s of a clean cache's compile but lets LLVM fuse one tick's wheel rates into the next advance
+    (multiply-adds across the tick), and the twin's wheel commands moved by ulps from the plain loop's."""
     points, tangents, arc, length, last, ds, prm, dt = P
     progress, rotating, arrived, v_cmd, out, target, tflags = T
     yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way = S
@@ -64,16 +82,16 @@ def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
         v, omega, y2, p2, h2, s2, o2, st2, q2, a2, g2 = yield_tick(
             K, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, yielding, partner, hold, side, offset,
             stopped, squeeze, rays, pose, v, omega, dt, arrived)
-        yielding[:] = y2
-        partner[:] = p2
-        hold[:] = h2
-        side[:] = s2
-        offset[:] = o2
-        stopped[:] = st2
-        squeeze[:] = q2
-        av_active[:] = a2
-        giving_way[:] = g2
-    wheels[:] = wheel_rates(v, omega, wheel[0], wheel[1], wheel[2])
+        copy1(yielding, y2)
+        copy1(partner, p2)
+        copy1(hold, h2)
+        copy1(side, s2)
+        copy1(offset, o2)
+        copy1(stopped, st2)
+        copy1(squeeze, q2)
+        copy1(av_active, a2)
+        copy1(giving_way, g2)
+    copy2(wheels, wheel_rates(v, omega, wheel[0], wheel[1], wheel[2]))
     reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time = B[:11]
     positions, cross_track, yaw, speeds = B[11:]
     if any_stuck:
@@ -143,7 +161,7 @@ def mujoco_run(  # noqa: PLR0913
     while True:
         touch = False
         if go:
-            prev_pose[:] = pose
+            copy2(prev_pose, pose)
             for i in range(act.shape[0]):
                 ctrl[act[i, 0]], ctrl[act[i, 1]] = wheels[i, 0], wheels[i, 1]
             row0 = power_tick * n
@@ -159,10 +177,10 @@ def mujoco_run(  # noqa: PLR0913
         go = True
         t = steps * timestep
         p2, s2, q2, r2 = observe_state(qpos, qvel, qpos_adr, qvel_adr, sensordata, ray_rows, ray_range)
-        pose[:] = p2
-        speed[:] = s2
-        q[:] = q2
-        rays[:] = r2
+        copy2(pose, p2)
+        copy1(speed, s2)
+        copy2(q, q2)
+        copy2(rays, r2)
         if observed_badly(pose, warn_number, warn_ids):
             return UNSTABLE | (TOUCHED if touch else 0), steps, power_tick, count, count
         row = min(count, nrows - 1)
@@ -198,7 +216,7 @@ def twin_run(  # noqa: PLR0913
         if go:
             if not finite(wheels):
                 return REFUSED, steps, count, count
-            prev_pose[:] = pose
+            copy2(prev_pose, pose)
             twin_advance(wheels, last_wheels, pose, v, w, q, z0, energy, inertia, drive, radius, track, tick_s, m,
                          d, qpos, qpos_adr)
             steps += 1
@@ -206,7 +224,7 @@ def twin_run(  # noqa: PLR0913
                 touch = overlap_flags(pose, bound, f_centre, f_half, f_circles, touching)
         go = True
         t = steps * tick_s
-        rays[:] = ray_distances(sensordata, ray_rows, ray_range)
+        copy2(rays, ray_distances(sensordata, ray_rows, ray_range))
         for i in range(pose.shape[0]):
             for j in range(3):
                 if not math.isfinite(pose[i, j]):
