@@ -271,3 +271,12 @@ def test_estimators_part_times_compiled_and_numpy_amcl_on_the_same_ticks(report:
     assert names == [("amcl per tick", "numpy amcl, same ticks"), ("ekf per tick", "compiled amcl"),
                      ("odometry per tick", "compiled amcl")]
     assert all(f["unit"] == "ms" and f["goal"] == "" for f in e["figures"])
+
+
+def test_help_names_every_part(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--part``'s help lists exactly the parts run_bench knows (startup and mapf were missing)."""
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    listed = text.split("repeatable; ", 1)[1].split("; default", 1)[0].replace(" or ", ", ").split(", ")
+    assert listed == list(SECTIONS)
