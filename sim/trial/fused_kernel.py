@@ -59,9 +59,8 @@ def copy2(dst: np.ndarray, src: np.ndarray) -> None:
 def decide(P, T, A, S, B, O, mode, wheels, t, row):  # noqa: ANN001, PLR0913
     """sim.trial.loop.decide, Avoider and Monitor.update's compiled part on the observation ``O`` =
     (pose, speed, rays): the new tracker state into ``T``, avoidance state into ``S``, the wheel rates
-    into ``wheels``, the buffers' ``row``; returns bookkeep's flags. Not ``inline="always"``: that saves
-    about 5 s of a clean cache's compile but lets LLVM fuse one tick's wheel rates into the next advance
-    (multiply-adds across the tick), and the twin's wheel commands moved by ulps from the plain loop's."""
+    into ``wheels``, the buffers' ``row``; returns bookkeep's flags. (``inline="always"`` would skip its own
+    compile, a few s of a clean cache, but lets LLVM optimise it across the tick: not taken untested.)"""
     points, tangents, arc, length, last, ds, prm, dt = P
     progress, rotating, arrived, v_cmd, out, target, tflags = T
     yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way = S
