@@ -21,13 +21,16 @@ ROBOT_RGB: tuple[tuple[int, int, int], ...] = (
     (190, 20, 140),  # magenta
     (0, 120, 120),  # teal
     (120, 20, 30),  # maroon
-    (120, 170, 240),  # light blue
+    (250, 70, 120),  # rose
     (20, 90, 30),  # dark green
-    (90, 40, 160),  # violet
-    (10, 10, 10),  # black
+    (0, 0, 250),  # pure blue
+    (140, 90, 10),  # ochre
 )
 """Robot colours in scenario order: 16 before the first repeat, every pair at least 70 apart
-(RGB distance) and none within 80 of the shelf, wall or floor colours (tests check this)."""
+(RGB distance) and none within 80 of the shelf, wall or floor colours; perceptually (CIEDE2000,
+``tests/epso/test_palette.py``) every pair at least 15 apart, and on a small mark (lightness
+weighted half) at least 11. Robots 13, 15 and 16 were light blue, violet and black: a lightness
+step from robot 1's blue, robot 4's purple and robot 8's navy, they read as one robot."""
 
 SHELF_RGB = (219, 140, 46)
 """Amber shelves and stations."""

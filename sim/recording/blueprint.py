@@ -3,7 +3,7 @@
 ``trial_blueprint`` is built when the trial ends, so the plots get explicit axes: x over the
 trial's own time span, y over a range set by the metric's physical scale (a speed near
 1 m/s shows 0..1.25 m/s, not 0.997..0.998). ``plan_blueprint`` is the layout of a plan-only
-recording. Convergence is a static bar chart per robot, visible on any timeline.
+recording. Convergence is a static line chart per robot, visible on any timeline.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from collections.abc import Mapping, Sequence
 
 import rerun.blueprint as rrb
 import rerun.blueprint.components as rrbc
+import rerun.blueprint.encodings as rrbe
 
 from epso.scenario.model import RobotConfig, Scenario
 from sim.recording.names import entity_name
@@ -77,14 +78,11 @@ def world_view(scenario: Scenario, trail_seconds: float = DEFAULT_TRAIL_SECONDS)
     )
 
 
-def convergence_views(robots: Sequence[str]) -> list[rrb.BarChartView]:
-    """One bar chart per robot: the best fitness (y) at each waypoint step of the swarm (x)."""
-    return [
-        rrb.BarChartView(
-            origin=f"/plan/{entity_name(r)}", name=f"{r}: gbest fitness per waypoint step", plot_legend=None
-        )
-        for r in robots
-    ]
+def convergence_views(robots: Sequence[str]) -> list[rrb.Spatial2DView]:
+    """One line chart per robot: the best fitness at each waypoint step of the swarm, first and
+    last values labelled (``sim.recording.plan.log_convergence``)."""
+    return [rrb.Spatial2DView(origin=f"/plan/{entity_name(r)}", name=f"{r}: gbest fitness per waypoint step")
+            for r in robots]  # fmt: skip
 
 
 def metric_view(metric: str, time_span: tuple[float, float], y_range: tuple[float, float]) -> rrb.TimeSeriesView:
@@ -100,8 +98,25 @@ def metric_view(metric: str, time_span: tuple[float, float], y_range: tuple[floa
             ),
         ),  # fmt: skip
         axis_y=rrb.ScalarAxis(range=y_range),
-        plot_legend=rrb.PlotLegend(rrbc.Corner2D.RightTop),
+        plot_legend=rrb.PlotLegend(visible=False),  # it covered the last ~10 % (arrivals); the robots view is the key
     )
+
+
+def legend_view() -> rrb.Spatial2DView:
+    """The colour key of every robot (``/legend``, see ``sim.recording.scene.log_legend``): a
+    plot's own legend lists only the robots that fit its height (3 of 16)."""
+    return rrb.Spatial2DView(origin="/legend", name="robots")
+
+
+def events_view() -> rrb.TextLogView:
+    """The event log: sim time, level and text (the entity path is always /events, so its
+    column only took room from the text)."""
+    columns = rrb.TextLogColumns(
+        timeline_columns=[rrbe.TimelineColumn("sim_time"), rrbe.TimelineColumn("step", visible=False)],
+        text_log_columns=[rrbe.TextLogColumn("LogLevel"), rrbe.TextLogColumn("Body"),
+                          rrbe.TextLogColumn("EntityPath", visible=False)],
+    )  # fmt: skip
+    return rrb.TextLogView(origin="/events", name="events", columns=columns)
 
 
 def trial_blueprint(
@@ -111,21 +126,16 @@ def trial_blueprint(
     convergence_robots: Sequence[str] = (),
     trail_seconds: float = DEFAULT_TRAIL_SECONDS,
 ) -> rrb.Blueprint:
-    """The map beside two named tabs (trial metrics, planner convergence) and the event log."""
+    """The map beside two named tabs (trial metrics, planner convergence) over the robots' key;
+    under them the event log across the whole width, so an event row is not cut."""
     metrics = rrb.Vertical(*[metric_view(m, time_span, r) for m, r in metric_ranges.items()], name="trial metrics")
     tabs = [metrics]
     if convergence_robots:
         tabs.append(rrb.Vertical(*convergence_views(convergence_robots), name="planner convergence"))
-    side = rrb.Vertical(
-        rrb.Tabs(*tabs, active_tab=0, name="plots"),
-        rrb.TextLogView(origin="/events", name="events"),
-        row_shares=[3, 1],
-        name="plots and events",
-    )
-    return rrb.Blueprint(
-        rrb.Horizontal(world_view(scenario, trail_seconds), side, column_shares=[3, 2], name="trial"),
-        *_panels(),
-    )
+    side = rrb.Vertical(rrb.Tabs(*tabs, active_tab=0, name="plots"), legend_view(), row_shares=[5, 1],
+                        name="plots and robots")  # fmt: skip
+    top = rrb.Horizontal(world_view(scenario, trail_seconds), side, column_shares=[3, 2], name="map and plots")
+    return rrb.Blueprint(rrb.Vertical(top, events_view(), row_shares=[4, 1], name="trial"), *_panels())
 
 
 def plan_blueprint(scenario: Scenario, convergence_robots: Sequence[str] = ()) -> rrb.Blueprint:

@@ -1,6 +1,6 @@
 """The plan in a recording (planned and tracked paths, convergence) and plan-only recordings.
 
-Convergence (gbest fitness per waypoint step) is a static bar chart per robot, ``/plan/<robot>/
+Convergence (gbest fitness per waypoint step) is a static line chart per robot, ``/plan/<robot>/
 convergence``: it shows on any timeline, so no one has to switch to a planner timeline
 (where the robot bodies, having no pose there, would stand at the world origin).
 """
@@ -17,7 +17,7 @@ import sim.recording.style as style
 from epso.scenario.model import Scenario, load_scenario
 from sim.recording.blueprint import plan_blueprint
 from sim.recording.names import check_recording_path, entity_name, trial_recording_id
-from sim.recording.scene import PATH_Z, log_scene
+from sim.recording.scene import PATH_Z, PLANNED_Z, log_scene
 from sim.recording.values import property_values
 from sim.recording.writer import RrdWriter
 
@@ -38,7 +38,7 @@ def plan_convergence(plan: Any) -> dict[str, np.ndarray]:
 
 
 def log_plan(rec: rr.RecordingStream, plan: Any, scenario: Scenario) -> None:
-    """Per robot: planned waypoint polyline, tracked path, and the convergence bar chart."""
+    """Per robot: planned waypoint polyline, tracked path, and the convergence line chart."""
     if plan is None:
         return
     index = {spec.name: i for i, spec in enumerate(scenario.robots)}
@@ -46,7 +46,7 @@ def log_plan(rec: rr.RecordingStream, plan: Any, scenario: Scenario) -> None:
     for k, robot in enumerate(plan.robots):
         i = index.get(robot.name, k)
         base = f"/world/{entity_name(robot.name)}"
-        waypoints, path = _lift(robot.waypoints), _lift(robot.path)
+        waypoints, path = _lift(robot.waypoints, PLANNED_Z), _lift(robot.path, PATH_Z)
         if len(waypoints):
             rec.log(
                 f"{base}/planned",
@@ -61,14 +61,40 @@ def log_plan(rec: rr.RecordingStream, plan: Any, scenario: Scenario) -> None:
             )
         fitness = convergence.get(robot.name)
         if fitness is not None:
-            rec.log(
-                convergence_entity(robot.name),
-                rr.BarChart(fitness, color=style.robot_color(i), abscissa=np.arange(len(fitness), dtype=float)),
-                static=True,
-            )
+            log_convergence(rec, robot.name, fitness, style.robot_color(i))
 
 
-def _lift(xy: Any, z: float = PATH_Z) -> np.ndarray:
+CHART_W, CHART_H = 4.0, 1.0
+"""The convergence chart's box in its 2D view's units (a 2D view keeps x and y to one scale)."""
+
+
+def convergence_line(fitness: np.ndarray) -> np.ndarray:
+    """(K, 2) chart points of a best-fitness series: step 0..K-1 across CHART_W, fitness from its
+    lowest (y 0) to its highest (y -CHART_H: a 2D view's y points down, so higher is up). The
+    bars started at 0, so a 2 % improvement of a ~50 m fitness was a row of flat bars."""
+    f = np.asarray(fitness, dtype=float)
+    finite = f[np.isfinite(f)]
+    lo, hi = (float(finite.min()), float(finite.max())) if len(finite) else (0.0, 0.0)
+    x = np.arange(len(f)) * (CHART_W / max(len(f) - 1, 1))
+    y = -(f - lo) / (hi - lo) * CHART_H if hi > lo else np.full(len(f), -CHART_H / 2)
+    return np.column_stack([x, y])
+
+
+def log_convergence(rec: rr.RecordingStream, robot: str, fitness: np.ndarray, color: np.ndarray) -> None:
+    """A robot's best fitness per waypoint step as a line (static, so on any timeline), its
+    first and last values labelled, the chart's box drawn faint."""
+    pts = convergence_line(fitness)
+    entity = convergence_entity(robot)
+    rec.log(entity, rr.LineStrips2D([pts], colors=[color], radii=style.ui(1.5)), static=True)
+    ends = pts[[0, -1]]
+    labels = [f"step 0: {fitness[0]:.3f}", f"step {len(fitness) - 1}: {fitness[-1]:.3f}"]
+    rec.log(f"{entity}/ends", rr.Points2D(ends, colors=[color], radii=style.ui(3.0), labels=labels,
+                                          show_labels=True), static=True)  # fmt: skip
+    rec.log(f"{entity}/box", rr.Boxes2D(mins=[[0.0, -CHART_H]], sizes=[[CHART_W, CHART_H]],
+                                        colors=[[160, 160, 160]]), static=True)  # fmt: skip
+
+
+def _lift(xy: Any, z: float) -> np.ndarray:
     """(N, 2) plan points as (N, 3) just above the floor."""
     pts = np.asarray(xy, dtype=float).reshape(-1, 2)
     return np.column_stack([pts, np.full(len(pts), z)])

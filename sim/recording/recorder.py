@@ -8,7 +8,9 @@ viewer layout is sent last, when the trial's time span and metric extents are kn
 
 from __future__ import annotations
 
+import re
 import sys
+import textwrap
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -23,7 +25,7 @@ from sim.recording.blueprint import DEFAULT_TRAIL_SECONDS, metric_range, trial_b
 from sim.recording.buffers import RayBuffer, StepBuffer, send_rays, send_steps
 from sim.recording.names import check_recording_path, entity_name, partial_path, trial_recording_id
 from sim.recording.plan import log_plan, plan_convergence
-from sim.recording.scene import log_robot_bodies, log_scene
+from sim.recording.scene import log_legend, log_robot_bodies, log_scene, log_start_poses
 from sim.recording.values import named, property_values, result_dict
 from sim.recording.writer import RrdWriter
 from sim.trial.observer import TrialObserver
@@ -35,7 +37,32 @@ MAX_BUFFERED_RAYS = 100_000
 """Rays buffered before a send (~5.6 MB), whatever the number of robots and rays per robot."""
 METRICS = ("speed", "tracking_error", "clearance", "wheel_speed_left", "wheel_speed_right")
 """Metric names shown in the default blueprint (others are recorded too)."""
+START_FLUSH_S = 10.0
+"""Bound on the flush that puts the start poses first in the file (rerun's flush waits for ever
+once its writer thread died of a full disk)."""
 _LEVELS = {"TRACE", "DEBUG", "INFO", "WARN", "ERROR", "CRITICAL"}
+EVENT_WIDTH = 100
+"""Longest event row: the viewer cuts a row at its panel's width (a 16-robot status line is
+~2,000 characters), so an event is one row per robot clause, wrapped to this width."""
+
+
+def event_rows(text: str, width: int = EVENT_WIDTH) -> list[str]:
+    """An event's rows: split at each top-level "; " (a trial message's clauses, one per robot),
+    each wrapped to ``width`` with indented continuation rows ("status: S (message)" opens up)."""
+    whole = re.fullmatch(r"(status: \S+) \((.*)\)", text, flags=re.S)
+    if whole:
+        text = f"{whole[1]}: {whole[2]}"
+    clauses, depth, start = [], 0, 0
+    for k, ch in enumerate(text):
+        depth += {"(": 1, ")": -1}.get(ch, 0)
+        if depth == 0 and text.startswith("; ", k):
+            clauses.append(text[start:k])
+            start = k + 2
+    clauses.append(text[start:])
+    rows = []
+    for clause in clauses:
+        rows += textwrap.wrap(clause, width, subsequent_indent="    ", break_on_hyphens=False) or [""]
+    return rows
 
 
 class TrialRecorder(TrialObserver):
@@ -118,8 +145,12 @@ class TrialRecorder(TrialObserver):
         rec.send_property("trial", rr.AnyValues(**property_values(_trial_property(scenario, planner, seed, params,
                                                                                    self.keep_every))))  # fmt: skip
         rec.send_property("result", rr.AnyValues(status="running"))
+        log_start_poses(rec, scenario)
+        self._check_room()
+        rec.flush(timeout_sec=START_FLUSH_S)  # the start poses are in the file before any marker
         log_scene(rec, scenario)
         log_robot_bodies(rec, scenario)
+        log_legend(rec, scenario)
         log_plan(rec, plans, scenario)
         self._convergence = list(plan_convergence(plans))
         for metric in METRICS:
@@ -264,7 +295,8 @@ class TrialRecorder(TrialObserver):
         level = str(level).upper()
         rec.set_time("step", sequence=int(step))
         rec.set_time("sim_time", duration=float(sim_time))
-        rec.log("/events", rr.TextLog(str(text), level=level if level in _LEVELS else "INFO"))
+        for row in event_rows(str(text)):
+            rec.log("/events", rr.TextLog(row, level=level if level in _LEVELS else "INFO"))
 
     def _style_metric(self, metric: str) -> None:
         """Each robot's series of ``metric`` in its colour, named after it."""

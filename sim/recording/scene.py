@@ -13,9 +13,16 @@ from epso.scenario.model import Box, Circle, Scenario
 from sim.recording.names import entity_name
 
 FLOOR_THICKNESS = 0.05
-PATH_Z = 0.05
-"""Height of drawn paths and goals: just above the floor."""
+PLANNED_Z = 0.02
+"""Height of the planner's waypoint polylines: the lowest layer above the floor."""
+PATH_Z = 0.08
+"""Height of the tracked paths: above every planned polyline, so where the two coincide the
+dark waypoint line never paints over the path in pieces (both at one height z-fought)."""
+GOAL_Z = 0.12
+"""Height of the goal dots: above every path."""
 ROBOT_HEIGHT = 0.3
+LABEL_Z = ROBOT_HEIGHT + 0.02
+"""The label's dot sits just above the marker (one height would z-fight)."""
 
 
 def log_scene(rec: rr.RecordingStream, scenario: Scenario) -> None:
@@ -78,7 +85,7 @@ def _log_goals(rec: rr.RecordingStream, scenario: Scenario) -> None:
         rec.log(
             f"/world/{entity_name(spec.name)}/goal",
             rr.Points3D(
-                [[spec.goal[0], spec.goal[1], PATH_Z]],
+                [[spec.goal[0], spec.goal[1], GOAL_Z]],
                 radii=style.ui(style.GOAL_PT),
                 colors=[style.robot_color(i)],
                 labels=[f"{spec.name} goal"],
@@ -113,6 +120,12 @@ def log_robot_bodies(rec: rr.RecordingStream, scenario: Scenario) -> None:
         rec.log(
             f"{base}/pose/marker",
             rr.Points3D([[0.0, 0.0, ROBOT_HEIGHT]], radii=style.ui(style.MARKER_PT), colors=[color],
+                        labels=[spec.name], show_labels=False),
+            static=True,
+        )  # fmt: skip
+        rec.log(  # the shown label: the viewer writes it in its point's colour, so a dark shade
+            f"{base}/pose/label",
+            rr.Points3D([[0.0, 0.0, LABEL_Z]], radii=style.ui(style.LABEL_DOT_PT), colors=[style.label_color(i)],
                         labels=[spec.name], show_labels=True),
             static=True,
         )  # fmt: skip
@@ -126,3 +139,42 @@ def log_robot_bodies(rec: rr.RecordingStream, scenario: Scenario) -> None:
             rr.Arrows3D.from_fields(radii=style.ui(style.RAY_PT), colors=[style.ray_color(i)]),
             static=True,
         )
+
+
+LEGEND_COLUMNS = 4
+"""Robots per row of the colour key."""
+
+
+def legend_positions(n: int) -> np.ndarray:
+    """(n, 2) places of the colour key's dots: LEGEND_COLUMNS per row, rows downwards (2D y is down)."""
+    k = np.arange(n)
+    return np.column_stack([4.0 * (k % LEGEND_COLUMNS), 1.0 * (k // LEGEND_COLUMNS)])
+
+
+def log_legend(rec: rr.RecordingStream, scenario: Scenario) -> None:
+    """The colour key (``/legend``): a dot in each robot's colour, labelled with its name."""
+    n = len(scenario.robots)
+    rec.log(
+        "/legend",
+        rr.Points2D(legend_positions(n), radii=style.ui(style.MARKER_PT), labels=[r.name for r in scenario.robots],
+                    colors=[style.robot_color(i) for i in range(n)], show_labels=False),
+        static=True,
+    )  # fmt: skip
+    rec.log(  # labels in the dark shade (the viewer writes a label in its point's colour)
+        "/legend/names",
+        rr.Points2D(legend_positions(n) + [1.6, 0.0], radii=style.ui(0.5), labels=[r.name for r in scenario.robots],
+                    colors=[style.label_color(i) for i in range(n)], show_labels=True),
+        static=True,
+    )  # fmt: skip
+
+
+def log_start_poses(rec: rr.RecordingStream, scenario: Scenario) -> None:
+    """Each robot's pose at step 0 (its start and heading), sent before anything else: while a
+    viewer still loads the first block, a marker whose robot had no pose yet drew at the origin."""
+    rec.set_time("step", sequence=0)
+    rec.set_time("sim_time", duration=0.0)
+    for spec in scenario.robots:
+        yaw = float(spec.heading)
+        rec.log(f"/world/{entity_name(spec.name)}/pose",
+                rr.Transform3D(translation=[spec.start[0], spec.start[1], 0.0],
+                               quaternion=[0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)]))  # fmt: skip

@@ -38,6 +38,37 @@ def robot_color(index: int) -> np.ndarray:
     return np.array(robot_rgb(index), dtype=np.uint8)
 
 
+LABEL_CONTRAST = 4.5
+"""Least contrast ratio (WCAG 2 text) of a label's text against white: the viewer writes a label
+in its point's colour on a pale box over the light grey floor, where yellow, lime or cyan text
+could not be read (contrast 1.04-1.5)."""
+LABEL_DOT_PT = 1.5
+"""The dot that carries a robot's label: a dark centre in its marker."""
+
+
+def relative_luminance(rgb: np.ndarray) -> float:
+    """WCAG 2 relative luminance of a 0-255 sRGB colour."""
+    c = np.asarray(rgb, dtype=float) / 255.0
+    c = np.where(c > 0.04045, ((c + 0.055) / 1.055) ** 2.4, c / 12.92)
+    return float(c @ np.array([0.2126, 0.7152, 0.0722]))
+
+
+def contrast_ratio(a: np.ndarray, b: np.ndarray) -> float:
+    """WCAG 2 contrast ratio (1..21) of two colours."""
+    la, lb = sorted((relative_luminance(a), relative_luminance(b)))
+    return (lb + 0.05) / (la + 0.05)
+
+
+def label_color(index: int) -> np.ndarray:
+    """The robot's colour darkened (its hue kept) until its text reads on white: its label's colour."""
+    c = robot_color(index).astype(float)
+    for k in range(21):
+        shade = np.round(c * (1.0 - 0.05 * k)).astype(np.uint8)
+        if contrast_ratio(shade, np.array([255, 255, 255])) >= LABEL_CONTRAST:
+            return shade
+    return np.zeros(3, dtype=np.uint8)
+
+
 def trail_color(index: int) -> np.ndarray:
     """The robot's colour mixed with white: where it drove, distinct from its path."""
     c = robot_color(index).astype(float)

@@ -272,7 +272,7 @@ def test_default_blueprint_top_down_world_beside_metrics_and_events(recorded):
         assert views[f"/metrics/{metric}"][1] == "TimeSeries"
     assert views["/events"][1] == "TextLog"
     for robot in ("robot1", "robot2", "robot3"):
-        assert views[f"/plan/{robot}"][1] == "BarChart"
+        assert views[f"/plan/{robot}"][1] == "2D"  # a line chart (issue 23 item 16; bars before)
 
 
 def test_whole_map_is_in_view_for_any_panel_down_to_the_minimum_aspect(recorded):
@@ -497,11 +497,11 @@ def test_plan_paths_goals_and_convergence(recorded, env1):
         np.testing.assert_allclose(goal[0, :2], robot.goal)
         (chunk,) = chunks(path)[f"/plan/{robot.name}/convergence"]
         assert chunk.is_static  # shows on any timeline
-        batch = chunk.to_record_batch()
-        (abscissa,) = batch.column("BarChart:abscissa").to_pylist()[0]
-        (values,) = batch.column("BarChart:values").to_pylist()[0]
-        np.testing.assert_array_equal(abscissa["buffer"], [0, 1, 2, 3])  # waypoint step
-        np.testing.assert_allclose(values["buffer"], plan.robots[i].convergence)
+        _, line = column(path, f"/plan/{robot.name}/convergence", "LineStrips2D:strips", 2)
+        assert len(line) == len(plan.robots[i].convergence)  # one point per waypoint step
+        _, labels = column(path, f"/plan/{robot.name}/convergence/ends", "Points2D:labels")
+        assert [str(v) for v in labels.ravel()] == [f"step 0: {plan.robots[i].convergence[0]:.3f}",
+                                                    f"step 3: {plan.robots[i].convergence[-1]:.3f}"]  # fmt: skip
 
 
 def test_keep_every_decimates_but_keeps_the_last_step(env1, tmp_path):
