@@ -25,7 +25,7 @@ from sim.recording.blueprint import DEFAULT_TRAIL_SECONDS, metric_range, trial_b
 from sim.recording.buffers import RayBuffer, StepBuffer, send_rays, send_steps
 from sim.recording.names import check_recording_path, entity_name, partial_path, trial_recording_id
 from sim.recording.plan import log_plan, plan_convergence
-from sim.recording.scene import log_legend, log_robot_bodies, log_scene, log_start_poses
+from sim.recording.scene import log_legend, log_robot_bodies, log_scene
 from sim.recording.values import named, property_values, result_dict
 from sim.recording.writer import RrdWriter
 from sim.trial.observer import TrialObserver
@@ -37,9 +37,9 @@ MAX_BUFFERED_RAYS = 100_000
 """Rays buffered before a send (~5.6 MB), whatever the number of robots and rays per robot."""
 METRICS = ("speed", "tracking_error", "clearance", "wheel_speed_left", "wheel_speed_right")
 """Metric names shown in the default blueprint (others are recorded too)."""
-START_FLUSH_S = 10.0
-"""Bound on the flush that puts the start poses first in the file (rerun's flush waits for ever
-once its writer thread died of a full disk)."""
+FIRST_FLUSH_S = 10.0
+"""Bound on the flush that puts the first poses in the file ahead of the robots' bodies and
+markers (rerun's flush waits for ever once its writer thread died of a full disk)."""
 _LEVELS = {"TRACE", "DEBUG", "INFO", "WARN", "ERROR", "CRITICAL"}
 EVENT_WIDTH = 100
 """Longest event row: the viewer cuts a row at its panel's width (a 16-robot status line is
@@ -48,7 +48,10 @@ EVENT_WIDTH = 100
 
 def event_rows(text: str, width: int = EVENT_WIDTH) -> list[str]:
     """An event's rows: split at each top-level "; " (a trial message's clauses, one per robot),
-    each wrapped to ``width`` with indented continuation rows ("status: S (message)" opens up)."""
+    each wrapped to ``width`` with indented continuation rows ("status: S (message)" opens up).
+    A text that fits is its own one row, unchanged."""
+    if len(text) <= width:
+        return [text]
     whole = re.fullmatch(r"(status: \S+) \((.*)\)", text, flags=re.S)
     if whole:
         text = f"{whole[1]}: {whole[2]}"
@@ -113,6 +116,7 @@ class TrialRecorder(TrialObserver):
         self._first_time: float | None = None
         self._last_flushed: tuple[int, float] = (0, 0.0)
         self._status_logged = False
+        self._bodies_logged = False
         self._closed = False
 
     # ------------------------------------------------------------------ stream
@@ -145,11 +149,7 @@ class TrialRecorder(TrialObserver):
         rec.send_property("trial", rr.AnyValues(**property_values(_trial_property(scenario, planner, seed, params,
                                                                                    self.keep_every))))  # fmt: skip
         rec.send_property("result", rr.AnyValues(status="running"))
-        log_start_poses(rec, scenario)
-        self._check_room()
-        rec.flush(timeout_sec=START_FLUSH_S)  # the start poses are in the file before any marker
         log_scene(rec, scenario)
-        log_robot_bodies(rec, scenario)
         log_legend(rec, scenario)
         log_plan(rec, plans, scenario)
         self._convergence = list(plan_convergence(plans))
@@ -332,9 +332,19 @@ class TrialRecorder(TrialObserver):
         for metric, (lo, hi) in send_steps(self._writer.stream, buf, self._robots).items():
             old = self._extent.get(metric, (lo, hi))
             self._extent[metric] = (min(old[0], lo), max(old[1], hi))
+        if not self._bodies_logged and self._scenario is not None:
+            self._log_bodies()
         self.steps_recorded += buf.n
         self._last_flushed = buf.last()
         self._steps = None
+
+    def _log_bodies(self) -> None:
+        """The robots' bodies and labelled markers, once the first poses are in the file: a
+        marker the viewer loaded before its robot's pose stood at the world origin."""
+        rec = self._writer.stream
+        rec.flush(timeout_sec=FIRST_FLUSH_S)
+        log_robot_bodies(rec, self._scenario)
+        self._bodies_logged = True
 
     def _flush_rays(self) -> None:
         buf = self._rays

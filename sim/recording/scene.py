@@ -167,14 +167,3 @@ def log_legend(rec: rr.RecordingStream, scenario: Scenario) -> None:
         static=True,
     )  # fmt: skip
 
-
-def log_start_poses(rec: rr.RecordingStream, scenario: Scenario) -> None:
-    """Each robot's pose at step 0 (its start and heading), sent before anything else: while a
-    viewer still loads the first block, a marker whose robot had no pose yet drew at the origin."""
-    rec.set_time("step", sequence=0)
-    rec.set_time("sim_time", duration=0.0)
-    for spec in scenario.robots:
-        yaw = float(spec.heading)
-        rec.log(f"/world/{entity_name(spec.name)}/pose",
-                rr.Transform3D(translation=[spec.start[0], spec.start[1], 0.0],
-                               quaternion=[0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)]))  # fmt: skip

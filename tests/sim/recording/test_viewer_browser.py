@@ -7,7 +7,7 @@ varies with fonts and versions, so the checks are colour fractions with toleranc
 whole-image diffs: the map's floor, shelf and wall colours are in view and whole, every
 robot's colour shows, nothing crashed, the console holds no error except blocked network
 fetches, and after pausing and typing a time each robot's marker sits where its recorded
-pose maps. Screenshots go to tests/artifacts/ (gitignored) for a person to look at.
+pose maps; the convergence tab draws a line per robot. Screenshots go to tests/artifacts/ (gitignored) for a person to look at.
 """
 
 from __future__ import annotations
@@ -383,8 +383,9 @@ def test_at_a_typed_time_each_robot_sits_where_its_recorded_pose_maps(trial, vie
         assert now >= was + 20, f"{scenario.robots[i].name}: {was} -> {now} px of its colour at its pose pixel"
 
 
-def test_convergence_tab_shows_bars_in_robot_colours(trial, viewer, loaded):
-    """What was seen 1: the planner tab is not empty on the trial's own timeline."""
+def test_convergence_tab_shows_lines_in_robot_colours(trial, viewer, loaded):
+    """What was seen 1: the planner tab is not empty on the trial's own timeline; issue 23 item
+    16: each robot's best fitness per step is a line (near-flat bars told a user little)."""
     from epso.palette import robot_rgb
 
     scenario, _, _ = trial
@@ -393,5 +394,5 @@ def test_convergence_tab_shows_bars_in_robot_colours(trial, viewer, loaded):
     img = viewer.settle("viewer-convergence")
     side = img[PANEL_TOP:600, int(0.6 * w) :]
     for i, robot in enumerate(scenario.robots):
-        bars = _near_tint(side, robot_rgb(i), 20).sum()
-        assert bars > 2000, f"{robot.name}: no convergence bars in its colour ({bars} px)"
+        line = _near(side, robot_rgb(i), 40).sum()
+        assert line > 60, f"{robot.name}: no convergence line in its colour ({line} px)"

@@ -141,9 +141,10 @@ def test_robot_labels_read_on_the_floor(crossing, recorded16):
             assert abs(np.angle(np.exp(1j * (hue(rgb) - hue(robot_color(i)))))) < 0.2
 
 
-def test_every_robot_has_its_start_pose_before_its_marker_in_the_file(crossing, recorded16):
+def test_every_robot_has_a_pose_before_its_marker_in_the_file(crossing, recorded16):
     """Before: the markers (static) came in the file's first chunks and a robot's pose only with
-    its first block, so while the viewer loaded, a label (robot16's) stood at the world origin."""
+    its first block, so while the viewer loaded, a label (robot16's) stood at the world origin.
+    Now the bodies and markers follow the first block of poses."""
     scenario, _ = crossing
     order = [(c.entity_path, c.is_static) for c in RrdReader(recorded16).stream()]
     for robot in scenario.robots:
