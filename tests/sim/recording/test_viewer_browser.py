@@ -7,7 +7,8 @@ varies with fonts and versions, so the checks are colour fractions with toleranc
 whole-image diffs: the map's floor, shelf and wall colours are in view and whole, every
 robot's colour shows, nothing crashed, the console holds no error except blocked network
 fetches, and after pausing and typing a time each robot's marker sits where its recorded
-pose maps; the convergence tab draws a line per robot. Screenshots go to tests/artifacts/ (gitignored) for a person to look at.
+pose maps; the convergence tab draws a line per robot. Screenshots go to tests/artifacts/
+(gitignored) for a person to look at.
 """
 
 from __future__ import annotations
