@@ -178,3 +178,35 @@ def test_convergence_is_a_line_spanning_its_chart(tmp_path):
     assert all(b > a for a, b in itertools.pairwise(line[:, 1]))  # falling fitness: the line goes down
     views, _ = blueprint_fields(path)
     assert views["/plan/robot1"][1] == "2D"
+
+
+def test_cli_trial_recording_of_sixteen_robots(tmp_path):
+    """The same through the CLI on a real 16-robot trial (3 s, kinematic: every robot times out,
+    so the status names all 16): a key of 16, no plot legend, every event row whole, paths
+    above planned lines, each robot's first pose ahead of its marker, readable labels."""
+    import subprocess
+    import sys
+
+    rrd = tmp_path / "t.rrd"
+    r = subprocess.run([sys.executable, "-m", "sim.cli", "trial", "crossing-16", "--planner", "epso",
+                        "--dynamics", "kinematic", "--time-limit", "3", "--exit-zero", "--out", str(tmp_path / "o"),
+                        "--record", str(rrd)], capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert r.returncode == 0, r.stdout[-600:] + r.stderr[-600:]
+    names = [f"robot{i}" for i in range(1, 17)]
+    _, key = column(rrd, "/legend/names", "Points2D:labels")
+    assert [str(n) for n in key.ravel()] == names
+    views, fields = blueprint_fields(rrd)
+    assert fields[f"{views['/metrics/speed'][0]}/PlotLegend"]["PlotLegend:visible"] == [False]
+    rows = texts(rrd)
+    assert max(len(row) for row in rows) <= EVENT_WIDTH
+    status = rows[[k for k, row in enumerate(rows) if row.startswith("status: ")][-1]:]
+    assert len(status) >= 16  # a row per robot clause (robot1's follows "epso ended timeout:")
+    for name in names:  # every robot's clause is there whole
+        assert any(f"{name} timeout: still driving at the time limit (3 s)" in row for row in status), name
+    order = [(c.entity_path, c.is_static) for c in RrdReader(rrd).stream()]
+    for i, name in enumerate(names):
+        (path,) = _strips(rrd, f"/world/{name}/smoothed")
+        (planned,) = _strips(rrd, f"/world/{name}/planned")
+        assert path[:, 2].min() > planned[:, 2].max()
+        assert order.index((f"/world/{name}/pose", False)) < order.index((f"/world/{name}/pose/marker", True))
+        assert contrast_ratio(label_color(i), np.array([255, 255, 255])) >= 4.5
