@@ -22,10 +22,10 @@ from epso.coordination.detour import detours
 from epso.coordination.profile import Blocked, time_along_path
 from epso.coordination.spacetime import search
 from epso.coordination.trajectory import Trajectory, min_separation
-from epso.errors import ParameterError
 from epso.maps.geodesic import FreeSpaceGraph, free_space
 from epso.maps.occupancy import OccupancyGrid, build_grid
 from epso.params import param
+from epso.registry import unknown_name
 from epso.scenario.model import Scenario
 
 PRIORITIES = ("scenario", "longest-first")
@@ -72,7 +72,7 @@ class Coordination:
 def priority_order(paths: Sequence[np.ndarray], priority: str) -> list[int]:
     """Robot indices in planning order: scenario order, or the longest path first (ties: scenario order)."""
     if priority not in PRIORITIES:
-        raise ParameterError(f"priority: unknown priority {priority!r} (known: {', '.join(PRIORITIES)})")
+        raise unknown_name("priority", priority, PRIORITIES)
     if priority == "scenario":
         return list(range(len(paths)))
     lengths = [float(np.linalg.norm(np.diff(np.asarray(p).reshape(-1, 2), axis=0), axis=1).sum()) for p in paths]

@@ -48,8 +48,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="video: sim seconds per video second (default 1, real time)")
     p.add_argument("--time-limit", type=positive_float, default=None, metavar="S",
                    help="video: end the trial after S sim seconds (default: the trial's own limit)")
-    p.add_argument("--dynamics", choices=("mujoco", "kinematic"), default="mujoco",
-                   help="video: mujoco (default) or the ideal unicycle twin")
+    p.add_argument("--dynamics", default="mujoco", metavar="NAME",
+                   help="video: mujoco (default) or kinematic (the ideal unicycle twin); any registered with "
+                   "sim.backends.register_backend")
     p.set_defaults(func=run)
 
 
@@ -67,6 +68,9 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.out, "-o/--out", IMAGE_SUFFIXES)
     if args.video:
         check_output_file(args.video, "--video", (".mp4",))
+        from sim.trial import run_settings
+
+        args.settings = run_settings(dynamics=args.dynamics, time_limit_s=args.time_limit)  # fails before planning
     s = load_scenario(args.scenario)
     from sim.viz.renderer import parse_camera
 
@@ -103,14 +107,14 @@ def _video(args: argparse.Namespace, s, seed: int) -> None:  # noqa: ANN001
     from pathlib import Path
 
     from sim.cli.progress import sim_time_bar
-    from sim.trial import run_settings, run_trial
+    from sim.trial import run_trial
     from sim.viz.video import DEFAULT_VIDEO_WIDTH, VideoRecorder
 
     video = VideoRecorder(args.video, camera=args.camera, fps=args.fps, width=args.width or DEFAULT_VIDEO_WIDTH,
                           height=args.height, speed=args.speed)  # fmt: skip
     with sim_time_bar(f"{args.planner} seed {seed} (video)", lines=True) as progress:
         result = run_trial(s, args.planner, seed,
-                           settings=run_settings(dynamics=args.dynamics, time_limit_s=args.time_limit), observer=video,
+                           settings=args.settings, observer=video,
                            progress=progress)  # fmt: skip
     if video.frames == 0:
         raise InputError(f"--video: the trial rendered no frame ({result.status}: {result.message})")

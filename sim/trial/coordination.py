@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from epso.errors import ParameterError
+from epso.registry import unknown_name
 from epso.scenario.model import Scenario
 from sim.control.pursuit import PursuitParams
 from sim.control.tracker import Tracker, make_tracker
@@ -28,13 +29,13 @@ COORDINATION = ("none", "priority")
 def check_coordination(coordination: str, priority: str) -> None:
     """InputError naming a bad ``coordination`` or ``priority``."""
     if coordination not in COORDINATION:
-        raise ParameterError(f"coordination: must be one of {', '.join(COORDINATION)} (got {coordination!r})")
+        raise unknown_name("coordination", coordination, COORDINATION)
     if priority == "scenario":  # the default: known without loading epso.coordination (a fresh trial's start-up)
         return
     from epso.coordination import PRIORITIES
 
     if priority not in PRIORITIES:
-        raise ParameterError(f"priority: must be one of {', '.join(PRIORITIES)} (got {priority!r})")
+        raise unknown_name("priority", priority, PRIORITIES)
 
 
 def coordinate_tracks(scenario: Scenario, tracks: Tracks, coordination: str, priority: str) -> Tracks:

@@ -8,15 +8,26 @@ import pytest
 
 from epso.errors import ParameterError
 from epso.generate import FAMILIES
+from epso.paths import ROOT
 from epso.planners import PLANNERS, get_planner, planner_names
+from epso.planners.readings import READINGS
 from epso.registry import Registry
+from epso.scenario.actors import ACTOR_KINDS
+from sim.actors.behaviours import BEHAVIOURS
 from sim.avoidance import MODES, avoidance_names
 from sim.backends import BACKENDS, backend_names
 from sim.cli import COMMAND_MODULES, COMMANDS
+from sim.estimation import ESTIMATORS
+from sim.execution import EXECUTIONS
+from sim.export import EXPORTERS
+from sim.realism.presets import PRESETS
 from sim.sweep.executor import EXECUTORS, executor_names
 
 KINDS = {"planner": PLANNERS, "avoidance": MODES, "dynamics": BACKENDS, "family": FAMILIES,
-         "--executor": EXECUTORS, "command": COMMAND_MODULES}
+         "--executor": EXECUTORS, "command": COMMAND_MODULES, "reading": READINGS, "actor kind": ACTOR_KINDS,
+         "actor behaviour": BEHAVIOURS, "realism": PRESETS, "localisation": ESTIMATORS, "execution": EXECUTIONS,
+         "exporter": EXPORTERS}
+"""Every Registry of the project (test_every_registry_is_listed_here finds any new one)."""
 
 
 def test_register_get_names_in_registration_order() -> None:
@@ -54,6 +65,14 @@ def test_every_kind_refuses_an_unknown_name_with_the_one_wording(kind: str) -> N
     assert str(info.value) == f"{kind}: must be one of {', '.join(reg.names())} (got 'no-such')"
     with pytest.raises(ParameterError, match=re.escape("blocks[1].x: must be one of ")):
         reg.check("no-such", "blocks[1].x")
+
+
+def test_every_registry_is_listed_here() -> None:
+    """A new ``Registry("kind")`` in sim/ or epso/ joins KINDS, so the wording test covers it."""
+    made = sorted(m for path in sorted((ROOT / "sim").rglob("*.py")) + sorted((ROOT / "epso").rglob("*.py"))
+                  if path.name != "registry.py" or path.parent.name != "epso"
+                  for m in re.findall(r'Registry\("([^"]+)"\)', path.read_text(encoding="utf-8")))
+    assert made == sorted(KINDS), made
 
 
 def test_the_listing_functions_are_the_registries_own() -> None:
