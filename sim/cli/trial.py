@@ -99,15 +99,20 @@ def _add_mapf_and_realism(p: argparse.ArgumentParser) -> None:
                    "--param realism.KEY=VALUE")
     p.add_argument("--localisation", default=None, metavar="NAME",
                    help="what the controller believes the pose is: truth (default), odometry, ekf or amcl")
-    add_params(p, "a planner parameter, or realism.KEY a realism one")
+    add_params(p, "a planner parameter, realism.KEY a realism one, or trial.KEY a trial setting "
+               "(time_limit, control_rate_hz, stuck_time_s: the sweep files' trial.K)")
 
 
 def run(args: argparse.Namespace) -> int:
     """Check every output, then run one trial per planner; print the table; exit 1 if any failed."""
     planners = _planners(args)
     from sim.realism.config import split_realism_params
+    from sim.trial.settings import split_trial_params
 
     overrides, realism_params = split_realism_params(parse_params(args.param))
+    overrides, args.trial_params = split_trial_params(overrides)
+    if "time_limit_s" in args.trial_params and args.time_limit is not None:
+        raise InputError("--param trial.time_limit: also given as --time-limit (give one)")
     records = record_paths(args.record, planners)
     mcaps = mcap_paths(args.mcap, planners)
     plots = plot_paths(args.plot, planners)
@@ -164,11 +169,12 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, m
     from sim.trial.jit_clock import JitClock
 
     with sim_time_bar(f"{name} seed {args.seed}") as progress, JitClock() as jit:
-        settings = run_settings(
-            dynamics=args.dynamics, time_limit_s=args.time_limit, timestep_s=args.timestep, avoidance=args.avoidance,
-            coordination=args.coordination, priority=args.priority, drive_anyway=args.drive_anyway,
-            execution=args.execution, delays=args.delays_value, realism=args.realism, localisation=args.localisation,
-            realism_params=realism_params, planner=overrides)
+        settings = run_settings(**{
+            "dynamics": args.dynamics, "time_limit_s": args.time_limit, "timestep_s": args.timestep,
+            "avoidance": args.avoidance, "coordination": args.coordination, "priority": args.priority,
+            "drive_anyway": args.drive_anyway, "execution": args.execution, "delays": args.delays_value,
+            "realism": args.realism, "localisation": args.localisation, "realism_params": realism_params,
+            "planner": overrides, **args.trial_params})
         result = run_trial(s, name, args.seed, settings=settings, observer=observer, progress=progress, plan=args.plan)
     if jit.seconds > 0.5:
         print(f"note: {jit.seconds:.1f} s of numba kernel compile/load, left out of wall_time_s", file=sys.stderr)

@@ -62,6 +62,18 @@ def check_trial_param(key: str, value: Any, where: str) -> None:
         raise ParameterError(f"{where}: {str(exc).partition(': ')[2]}") from None
 
 
+def split_trial_params(params: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """(the other keys, TrialSettings fields) of flat ``--param`` keys: each ``trial.K`` is checked as a
+    sweep's is (``check_trial_param``) and named by the field it sets (``trial.time_limit``: ``time_limit_s``)."""
+    rest = {k: v for k, v in params.items() if not k.startswith("trial.")}
+    trial = {}
+    for name, value in params.items():
+        if name.startswith("trial."):
+            check_trial_param(name[len("trial."):], value, name)
+            trial[TRIAL_KEYS[name[len("trial."):]]] = value
+    return rest, trial
+
+
 @dataclass(frozen=True)
 class RunSettings:
     """Everything ``run_trial`` is run with besides scenario, planner, seed, plan and observer.

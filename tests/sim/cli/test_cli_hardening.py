@@ -272,3 +272,18 @@ def test_sigterm_finalises_the_recording_and_exits_143(tmp_path: Path) -> None:
     verify = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True, text=True, timeout=60)
     assert verify.returncode == 0, verify.stderr
     assert not any(p.name.endswith(".lock") for p in out.iterdir())
+
+
+def test_trial_param_trial_keys_go_through_the_sweep_files_validator(easy: Path, tmp_path: Path) -> None:
+    """``--param trial.K=V`` is a sweep's ``trial.K``: same keys, same checks, same wording; it reaches the result."""
+    bad = cli("trial", str(easy), "--planner", "mpso", "--param", "trial.stuck_time_s=-1", *FAST)
+    one_error_line(bad, "error: trial.stuck_time_s: must be between 0.01 and 36000 (got -1)")
+    unknown = cli("trial", str(easy), "--planner", "mpso", "--param", "trial.nope=1", *FAST)
+    one_error_line(unknown, "error: trial.nope: unknown parameter (use planner.K or trial.K with K in time_limit")
+    both = cli("trial", str(easy), "--planner", "mpso", "--param", "trial.time_limit=3", "--time-limit", "4", *FAST)
+    one_error_line(both, "error: --param trial.time_limit: also given as --time-limit")
+    proc = cli("trial", str(easy), "--planner", "mpso", "--dynamics", "kinematic", "--param", "trial.time_limit=3",
+               "--param", "trial.stuck_time_s=7", *FAST, "--out", str(tmp_path / "t"), timeout=180)
+    assert proc.returncode in (0, 1), proc.stderr[-2000:]
+    trial = json.loads((tmp_path / "t" / "result.json").read_text())["parameters"]["trial"]
+    assert trial["time_limit_s"] == 3.0 and trial["stuck_time_s"] == 7.0
