@@ -4,11 +4,16 @@ on the crowded cases of issue 16 and the thesis maps.
 
     python scripts/studies/coordination_table.py [--planner epso-safe] [--seeds 0 1 2] [--workers 2]
                                          [--cases crossing-16 circle-8 ...] [--dynamics mujoco] [--out table.md]
+    python scripts/studies/coordination_table.py --write            # rewrite the table in docs/coordination.md
+    python scripts/studies/coordination_table.py --check [--cases thesis-env1]   # fail if the page disagrees
 
 Prints one markdown table: per case and mode the trials that ended ``success``, robot and
 shelf contact events (summed over robots and trials), the makespan (mean over successful
 trials: the last robot's time to goal), the mean sum of travel times, and the smallest
 centre-to-centre distance between two robots over all trials (bodies touch below 2r = 0.7 m).
+``--write`` and ``--check`` work on the block between the ``coordination-table`` markers of
+docs/coordination.md; with ``--cases`` or ``--modes`` only those rows are made (and checked or
+replaced); the planner, dynamics and seeds line must be the page's.
 """
 
 from __future__ import annotations
@@ -17,6 +22,15 @@ import argparse
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from docblock import cells, has_markers, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
+
+DOC = Path(__file__).resolve().parents[2] / "docs" / "coordination.md"
+BEGIN, END = "<!-- coordination-table: begin -->", "<!-- coordination-table: end -->"
+HEADER = ["| case | mode | success | robot contacts | shelf contacts | makespan (s) | sum of travel (s) | "
+          "min separation (m) |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
 
 CASES = ("crossing-16", "circle-8", "corridor-bay", "corridor-deadlock", "thesis-env1", "thesis-env2", "thesis-env3")
 MODES = {  # mode name -> (avoidance, coordination)
@@ -61,10 +75,9 @@ def run_one(case: str, mode: str, seed: int, planner: str, dynamics: str) -> Run
     )
 
 
-def table(runs: list[Run], cases: list[str], modes: list[str]) -> str:
-    """The markdown table, one row per case and mode."""
-    lines = ["| case | mode | success | robot contacts | shelf contacts | makespan (s) | sum of travel (s) | "
-             "min separation (m) |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+def rows(runs: list[Run], cases: list[str], modes: list[str]) -> list[str]:
+    """The markdown table's rows, one per case and mode."""
+    lines = []
     for case in cases:
         for mode in modes:
             rs = [r for r in runs if r.case == case and r.mode == mode]
@@ -80,7 +93,7 @@ def table(runs: list[Run], cases: list[str], modes: list[str]) -> str:
                 f"{sum(r.shelf_contacts for r in rs)} | {_mean(span)} | {_mean(travel)} | "
                 f"{min(r.min_separation_m for r in rs):.2f} |"
             )
-    return "\n".join(lines)
+    return lines
 
 
 def _mean(xs: list[float]) -> str:
@@ -97,7 +110,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dynamics", default="mujoco", choices=["mujoco", "kinematic"])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", help="also write the table to this file")
+    doc = ap.add_mutually_exclusive_group()
+    doc.add_argument("--write", action="store_true", help="rewrite the rows made in docs/coordination.md")
+    doc.add_argument("--check", action="store_true", help="fail if docs/coordination.md's rows differ")
     a = ap.parse_args(argv)
+    if (a.write or a.check) and not has_markers(DOC, BEGIN, END):
+        return 2
     jobs = [(c, m, s) for c in a.cases for m in a.modes for s in a.seeds]
     runs: list[Run] = []
     from tqdm import tqdm
@@ -106,12 +124,16 @@ def main(argv: list[str] | None = None) -> int:
         futures = [pool.submit(run_one, c, m, s, a.planner, a.dynamics) for c, m, s in jobs]
         for f in tqdm(futures, desc="trials", file=sys.stderr, disable=not sys.stderr.isatty()):
             runs.append(f.result())
-    text = (f"planner {a.planner}, dynamics {a.dynamics}, seeds {' '.join(map(str, a.seeds))}\n\n"
-            + table(runs, a.cases, a.modes))
-    print(text)
+    head = [f"planner {a.planner}, dynamics {a.dynamics}, seeds {' '.join(map(str, a.seeds))}", "", *HEADER]
+    made = rows(runs, a.cases, a.modes)
     if a.out:
         with open(a.out, "w") as fh:
-            fh.write(text + "\n")
+            fh.write("\n".join(head + made) + "\n")
+    if a.write or a.check:
+        full = set(a.cases) == set(CASES) and set(a.modes) == set(MODES)
+        return write_or_check_rows(DOC, BEGIN, END, head, made, a.check, "the coordination table",
+                                   key=lambda r: " | ".join(cells(r)[:2]), complete=full)
+    print("\n".join(head + made))
     return 0
 
 

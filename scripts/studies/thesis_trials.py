@@ -1,12 +1,16 @@
 """Every thesis map x seed x planner, under MuJoCo and on the kinematic twin: the closing-note table.
 
     python scripts/studies/thesis_trials.py [--envs thesis-env1,thesis-env2,thesis-env3] [--seeds 0,1,2]
-        [--planners mpso,epso,epso-safe] [--avoidance yield] [--json out.json]
+        [--planners mpso,epso,epso-safe] [--avoidance yield] [--json out.json] [--check rows.json]
 
 Prints one line per trial (status, contacts, wall time, twin-vs-physics gap) and a summary:
 status counts per planner, shelf contacts, mean wall time per trial and sim-s per wall-s,
 and per map the mean relative gap between twin and physics in executed length and time to
 goal (robots that reached their goal in both).
+
+Its table feeds a closing note, not a docs page, so ``--check ROWS.json`` holds a run against the
+rows an earlier run saved with ``--json``: exit 1 when a trial of both differs in a figure that
+is not a time (statuses, contacts, arrivals, twin gaps to 1e-4), 2 when the file is unreadable.
 """
 
 from __future__ import annotations
@@ -16,10 +20,47 @@ import json
 import statistics
 import sys
 from collections import Counter, defaultdict
+from pathlib import Path
 
 from epso.planners import plan as make_plan
 from epso.scenario import load_scenario
 from sim.trial import run_settings, run_trial
+
+COMPARED = ("status", "twin_status", "shelf_contacts", "robot_contacts", "reached")
+"""Row fields ``--check`` demands equal; the gaps are compared to ``GAP_TOLERANCE``, times never."""
+GAPS = ("gap_length", "gap_time", "mean_gap_length", "mean_gap_time")
+GAP_TOLERANCE = 1e-4
+
+
+def _differences(old: dict, new: dict) -> list[str]:
+    """The compared fields in which two rows of one trial differ."""
+    out = [f"{k} {old.get(k)!r} -> {new[k]!r}" for k in COMPARED if old.get(k) != new[k]]
+    for k in GAPS:
+        a, b = old.get(k), new[k]
+        if (a is None) != (b is None) or (a is not None and abs(a - b) > GAP_TOLERANCE):
+            out.append(f"{k} {a!r} -> {b!r}")
+    return out
+
+
+def saved_rows(saved: Path) -> dict[tuple, dict] | None:
+    """The rows of a ``--json`` file by (env, planner, seed); None (one ``error:`` line) when unreadable."""
+    try:
+        return {(r["env"], r["planner"], r["seed"]): r for r in json.loads(saved.read_text(encoding="utf-8"))}
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        print(f"error: {saved}: not a --json file of this script ({e})", file=sys.stderr)
+        return None
+
+
+def check(saved: Path, old: dict[tuple, dict], rows: list[dict]) -> int:
+    """Exit code of ``--check``: 0 when every trial run matches its saved row, 1 listing the differences."""
+    bad = []
+    for r in rows:
+        k = (r["env"], r["planner"], r["seed"])
+        diff = ["not in the file"] if k not in old else _differences(old[k], r)
+        if diff:
+            bad.append(f"{' '.join(map(str, k))}: {'; '.join(diff)}")
+    print(f"{saved}: {len(rows) - len(bad)} of {len(rows)} trials agree" + "".join(f"\n  {b}" for b in bad))
+    return 1 if bad else 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -29,7 +70,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--planners", default="mpso,epso,epso-safe")
     ap.add_argument("--avoidance", default="yield")
     ap.add_argument("--json", help="also write all rows to this file")
+    ap.add_argument("--check", type=Path, metavar="ROWS.json", help="fail if a trial differs from this --json file")
     args = ap.parse_args(argv)
+    old = saved_rows(args.check) if args.check else None
+    if args.check and old is None:
+        return 2
     rows = []
     for env in args.envs.split(","):
         s = load_scenario(env)
@@ -86,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(rows, f, indent=2)
-    return 0
+    return check(args.check, old, rows) if old is not None else 0
 
 
 if __name__ == "__main__":

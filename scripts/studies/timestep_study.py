@@ -1,6 +1,8 @@
 """The timestep study of issue 12: which MuJoCo step keeps the trial results of a 0.5 ms reference.
 
     python scripts/studies/timestep_study.py [--steps 0.5,1,2,3,4,5] [--workers 2] [--only SUBSTRING]
+    python scripts/studies/timestep_study.py --write                 # rewrite the table in docs/trials.md
+    python scripts/studies/timestep_study.py --check --only wall     # fail if the page's rows disagree
 
 Cases: the three thesis maps with the three swarm planners (seed 0, default avoidance), and
 the contact-heavy cases: a wall drive and a head-on swap without avoidance (the golden
@@ -10,6 +12,9 @@ Per step and case it reports the statuses, contact counts (shelf + robot), and a
 the largest relative change of time to goal and executed length, the tracking RMS change and
 the energy change; a step passes when every case keeps the statuses and contact counts and
 time and length stay within 1 %. Prints a markdown table (docs/trials.md "Timestep").
+``--write`` and ``--check`` work on the block between the ``timestep-table`` markers of
+docs/trials.md, rows matched by case and step; ``--check`` skips the loop speed-up cell (a time,
+measured under whatever load); with ``--only`` only those cases' rows are made.
 """
 
 from __future__ import annotations
@@ -25,6 +30,16 @@ from typing import Any
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "helpers"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from docblock import cells, has_markers, same_but, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
+
+DOC = Path(__file__).resolve().parents[2] / "docs" / "trials.md"
+BEGIN, END = "<!-- timestep-table: begin -->", "<!-- timestep-table: end -->"
+HEADER = ["| case | step | status | contacts | Δ time to goal | Δ length | Δ tracking RMS | Δ energy "
+          "| loop speed-up | ok |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+DEFAULT_STEPS = "0.5,1,2,3,4,5"
+SPEED_UP = 8
+"""The loop speed-up cell: a measured time, not compared by ``--check``."""
 
 TOLERANCE = 0.01
 """Largest relative change of time to goal and executed length against the reference."""
@@ -115,11 +130,9 @@ def compare(runs: dict[float, dict], ref: float) -> dict[float, dict[str, Any]]:
     return out
 
 
-def table(results: dict[str, dict[float, dict]]) -> str:
-    """The markdown table: one row per case and step."""
-    rows = ["| case | step | status | contacts | Δ time to goal | Δ length | Δ tracking RMS | Δ energy "
-            "| loop speed-up | ok |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+def rows(results: dict[str, dict[float, dict]]) -> list[str]:
+    """The markdown table's rows: one per case and step."""
+    rows = []
     for name, cmp in results.items():
         for h, c in cmp.items():
             rows.append(
@@ -127,15 +140,20 @@ def table(results: dict[str, dict[float, dict]]) -> str:
                 f"{'' if c['same_contacts'] else ' (≠)'} | {100 * c['d_time']:.2f} % | {100 * c['d_length']:.2f} % | "
                 f"{c['d_rms_mm']:.1f} mm | {100 * c['d_energy']:+.1f} % | {c['speed']:.2f}× | "
                 f"{'yes' if c['ok'] else 'no'} |")
-    return "\n".join(rows)
+    return rows
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", default="0.5,1,2,3,4,5", help="steps in ms; the first is the reference")
+    ap.add_argument("--steps", default=DEFAULT_STEPS, help="steps in ms; the first is the reference")
     ap.add_argument("--workers", type=int, default=2, help="processes (the machine is shared: at most 2)")
     ap.add_argument("--only", default="", help="only cases whose name contains this")
+    doc = ap.add_mutually_exclusive_group()
+    doc.add_argument("--write", action="store_true", help="rewrite the rows made in docs/trials.md")
+    doc.add_argument("--check", action="store_true", help="fail if docs/trials.md's rows differ (speed-up aside)")
     args = ap.parse_args(argv)
+    if (args.write or args.check) and not has_markers(DOC, BEGIN, END):
+        return 2
     steps = tuple(float(x) for x in args.steps.split(","))
     names = [n for n in case_names() if args.only in n]
     t0 = time.perf_counter()
@@ -145,14 +163,21 @@ def main(argv: list[str] | None = None) -> int:
         for n, f in futures.items():
             results[n] = compare(f.result(), steps[0])
             print(f"done {n} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
-    print(table(results))
+    made = rows(results)
+    code = 0
+    if args.write or args.check:
+        code = write_or_check_rows(DOC, BEGIN, END, HEADER, made, args.check, "the timestep table",
+                                   key=lambda r: " | ".join(cells(r)[:2]), same=same_but((SPEED_UP,)),
+                                   complete=len(names) == len(case_names()) and args.steps == DEFAULT_STEPS)
+    else:
+        print("\n".join(HEADER + made))
     print()
     for h in steps[1:]:
         bad = [n for n, c in results.items() if not c[h]["ok"]]
         print(f"{h:g} ms: {'passes every case' if not bad else 'fails ' + ', '.join(bad)}")
     passing = [h for h in steps[1:] if all(c[h]["ok"] for c in results.values())]
     print(f"largest passing step: {max(passing):g} ms" if passing else "no step passes")
-    return 0
+    return code
 
 
 if __name__ == "__main__":
