@@ -46,8 +46,9 @@ MUJOCO_RTOL = 1e-6
 JERK_RTOL = 1e-3
 """Integrated jerk (``jerk_linear``, ``jerk_angular``) is a third difference of the trajectory over
 dt³: it magnifies the ulps the other numbers move by. Measured between two machines of the same
-kind with the same locked versions (AVX2 against AVX-512 Xeons): up to 5.7e-5 relative under MuJoCo
-(thesis-env1 epso s1, robot 1) and 6e-7 on the twin, while every other number stayed inside its rtol."""
+kind with the same locked versions (AVX2 against AVX-512 Xeons), over every non-chaotic golden: up to
+7.3e-5 relative under MuJoCo (thesis-env1 epso s1, robot2) and 6.1e-7 on the twin (thesis-env2
+epso-safe s1), while every other number stayed inside its rtol."""
 JERK_KEYS = ("jerk_linear", "jerk_angular")
 ROUNDED_QUANTUM = 1e-4
 """Trajectory points and event places are rounded to 4 decimals: a tiny move can flip the last digit."""
