@@ -102,8 +102,9 @@ def test_longest_first_order_and_unknown_priority() -> None:
     paths = [np.array([[0, 0], [1, 0]]), np.array([[0, 0], [5, 0]]), np.array([[0, 0], [3, 0]])]
     assert priority_order(paths, "longest-first") == [1, 2, 0]
     assert priority_order(paths, "scenario") == [0, 1, 2]
-    with pytest.raises(ParameterError, match="priority"):
+    with pytest.raises(ParameterError) as info:  # the registries' one wording (epso.registry.unknown_name)
         priority_order(paths, "random")
+    assert str(info.value) == "priority: must be one of scenario, longest-first (got 'random')"
 
 
 def test_crossing_16_is_the_generated_floor() -> None:
