@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from docblock import cells, has_markers, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
+from docblock import add_doc_flags, cells, has_markers, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "coordination.md"
 BEGIN, END = "<!-- coordination-table: begin -->", "<!-- coordination-table: end -->"
@@ -110,9 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dynamics", default="mujoco", choices=["mujoco", "kinematic"])
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", help="also write the table to this file")
-    doc = ap.add_mutually_exclusive_group()
-    doc.add_argument("--write", action="store_true", help="rewrite the rows made in docs/coordination.md")
-    doc.add_argument("--check", action="store_true", help="fail if docs/coordination.md's rows differ")
+    add_doc_flags(ap, "docs/coordination.md")
     a = ap.parse_args(argv)
     if (a.write or a.check) and not has_markers(DOC, BEGIN, END):
         return 2

@@ -10,10 +10,18 @@ rule may skip the measured cells, and a partial run checks (or rewrites) just th
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
+
+
+def add_doc_flags(ap: argparse.ArgumentParser, page: str, note: str = "") -> None:
+    """``--write`` or ``--check`` (not both) for a study that prints its rows unless asked to touch ``page``."""
+    doc = ap.add_mutually_exclusive_group()
+    doc.add_argument("--write", action="store_true", help=f"rewrite the rows made in {page}")
+    doc.add_argument("--check", action="store_true", help=f"fail if {page}'s rows differ{note}")
 
 
 def has_markers(doc: Path, begin: str, end: str) -> bool:

@@ -27,7 +27,7 @@ from scipy.stats import binomtest
 from sim.sweep.store import StoredTrial, read_trials
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from docblock import cells, has_markers, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
+from docblock import add_doc_flags, cells, has_markers, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "generate.md"
 BEGIN, END = "<!-- generalisation-table: begin -->", "<!-- generalisation-table: end -->"
@@ -67,9 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     """Read the store; print the table, or rewrite or check the page's."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("dir", help="sweep output directory (DIR/results.sqlite)")
-    doc = parser.add_mutually_exclusive_group()
-    doc.add_argument("--write", action="store_true", help="rewrite the table in docs/generate.md")
-    doc.add_argument("--check", action="store_true", help="fail if docs/generate.md's table differs")
+    add_doc_flags(parser, "docs/generate.md")
     args = parser.parse_args(argv)
     if (args.write or args.check) and not has_markers(DOC, BEGIN, END):
         return 2
