@@ -31,7 +31,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests" / "helpers"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from docblock import cells, has_markers, same_but, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
+from docblock import add_doc_flags, cells, has_markers, same_but, write_or_check_rows  # noqa: E402 (scripts/studies/docblock.py)
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "trials.md"
 BEGIN, END = "<!-- timestep-table: begin -->", "<!-- timestep-table: end -->"
@@ -148,9 +148,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", default=DEFAULT_STEPS, help="steps in ms; the first is the reference")
     ap.add_argument("--workers", type=int, default=2, help="processes (the machine is shared: at most 2)")
     ap.add_argument("--only", default="", help="only cases whose name contains this")
-    doc = ap.add_mutually_exclusive_group()
-    doc.add_argument("--write", action="store_true", help="rewrite the rows made in docs/trials.md")
-    doc.add_argument("--check", action="store_true", help="fail if docs/trials.md's rows differ (speed-up aside)")
+    add_doc_flags(ap, "docs/trials.md", " (speed-up aside)")
     args = ap.parse_args(argv)
     if (args.write or args.check) and not has_markers(DOC, BEGIN, END):
         return 2
