@@ -5,6 +5,7 @@ scripts/studies/thesis_calibration.py, have the same ``--check`` and are run by 
 from __future__ import annotations
 
 import importlib.util
+import subprocess
 import sys
 
 import pytest
@@ -48,7 +49,9 @@ def test_every_study_that_feeds_a_page_finds_its_block(name: str) -> None:
 def test_every_study_has_a_check_mode() -> None:
     """Each script under scripts/studies/ (docblock is their module) answers --check (issue 21 item 6)."""
     studies = sorted(p for p in (ROOT / "scripts" / "studies").glob("*.py") if p.stem != "docblock")
-    missing = [p.name for p in studies if "--check" not in p.read_text(encoding="utf-8").partition("def main")[2]]
+    helps = {p.name: subprocess.run([sys.executable, str(p), "--help"], capture_output=True, text=True, timeout=120,
+                                    cwd=ROOT) for p in studies}
+    missing = [name for name, proc in helps.items() if proc.returncode != 0 or "--check" not in proc.stdout]
     assert len(studies) >= 8 and not missing, missing
 
 
