@@ -17,6 +17,7 @@ import rerun.blueprint.encodings as rrbe
 
 from epso.scenario.model import RobotConfig, Scenario
 from sim.recording.names import entity_name
+from sim.recording.style import CHART_H, chart_width
 
 FOV_Y_DEG = 55.0
 """Vertical field of view of rerun's 3D view camera (measured in the browser test)."""
@@ -81,8 +82,10 @@ def world_view(scenario: Scenario, trail_seconds: float = DEFAULT_TRAIL_SECONDS)
 def convergence_views(robots: Sequence[str]) -> list[rrb.Spatial2DView]:
     """One line chart per robot: the best fitness at each waypoint step of the swarm, first and
     last values labelled (``sim.recording.plan.log_convergence``)."""
-    return [rrb.Spatial2DView(origin=f"/plan/{entity_name(r)}", name=f"{r}: gbest fitness per waypoint step")
-            for r in robots]  # fmt: skip
+    width, h = chart_width(len(robots)), CHART_H
+    bounds = rrb.VisualBounds2D(x_range=[-0.04 * width, 1.04 * width], y_range=[-1.15 * h, 0.5 * h])  # labels below
+    return [rrb.Spatial2DView(origin=f"/plan/{entity_name(r)}", name=f"{r}: gbest fitness per waypoint step",
+                              visual_bounds=bounds) for r in robots]  # fmt: skip
 
 
 def metric_view(metric: str, time_span: tuple[float, float], y_range: tuple[float, float]) -> rrb.TimeSeriesView:

@@ -61,36 +61,31 @@ def log_plan(rec: rr.RecordingStream, plan: Any, scenario: Scenario) -> None:
             )
         fitness = convergence.get(robot.name)
         if fitness is not None:
-            log_convergence(rec, robot.name, fitness, style.robot_color(i))
+            log_convergence(rec, robot.name, fitness, i, style.chart_width(len(plan.robots)))
 
 
-CHART_W, CHART_H = 4.0, 1.0
-"""The convergence chart's box in its 2D view's units (a 2D view keeps x and y to one scale)."""
-
-
-def convergence_line(fitness: np.ndarray) -> np.ndarray:
-    """(K, 2) chart points of a best-fitness series: step 0..K-1 across CHART_W, fitness from its
-    lowest (y 0) to its highest (y -CHART_H: a 2D view's y points down, so higher is up). The
-    bars started at 0, so a 2 % improvement of a ~50 m fitness was a row of flat bars."""
+def convergence_line(fitness: np.ndarray, width: float) -> np.ndarray:
+    """(K, 2) chart points of a best-fitness series: step 0..K-1 across ``width``, fitness from
+    its lowest (y 0) to its highest (y -CHART_H: a 2D view's y points down, so higher is up).
+    The bars started at 0, so a 2 % improvement of a ~50 m fitness was a row of flat bars."""
     f = np.asarray(fitness, dtype=float)
     finite = f[np.isfinite(f)]
     lo, hi = (float(finite.min()), float(finite.max())) if len(finite) else (0.0, 0.0)
-    x = np.arange(len(f)) * (CHART_W / max(len(f) - 1, 1))
-    y = -(f - lo) / (hi - lo) * CHART_H if hi > lo else np.full(len(f), -CHART_H / 2)
+    x = np.arange(len(f)) * (width / max(len(f) - 1, 1))
+    y = -(f - lo) / (hi - lo) * style.CHART_H if hi > lo else np.full(len(f), -style.CHART_H / 2)
     return np.column_stack([x, y])
 
 
-def log_convergence(rec: rr.RecordingStream, robot: str, fitness: np.ndarray, color: np.ndarray) -> None:
+def log_convergence(rec: rr.RecordingStream, robot: str, fitness: np.ndarray, index: int, width: float) -> None:
     """A robot's best fitness per waypoint step as a line (static, so on any timeline), its
-    first and last values labelled, the chart's box drawn faint."""
-    pts = convergence_line(fitness)
+    first and last values labelled (in the dark shade labels read in), the box drawn faint."""
+    pts = convergence_line(fitness, width)
     entity = convergence_entity(robot)
-    rec.log(entity, rr.LineStrips2D([pts], colors=[color], radii=style.ui(1.5)), static=True)
-    ends = pts[[0, -1]]
+    rec.log(entity, rr.LineStrips2D([pts], colors=[style.robot_color(index)], radii=style.ui(1.5)), static=True)
     labels = [f"step 0: {fitness[0]:.3f}", f"step {len(fitness) - 1}: {fitness[-1]:.3f}"]
-    rec.log(f"{entity}/ends", rr.Points2D(ends, colors=[color], radii=style.ui(3.0), labels=labels,
-                                          show_labels=True), static=True)  # fmt: skip
-    rec.log(f"{entity}/box", rr.Boxes2D(mins=[[0.0, -CHART_H]], sizes=[[CHART_W, CHART_H]],
+    rec.log(f"{entity}/ends", rr.Points2D(pts[[0, -1]], colors=[style.label_color(index)], radii=style.ui(2.5),
+                                          labels=labels, show_labels=True), static=True)  # fmt: skip
+    rec.log(f"{entity}/box", rr.Boxes2D(mins=[[0.0, -style.CHART_H]], sizes=[[width, style.CHART_H]],
                                         colors=[[160, 160, 160]]), static=True)  # fmt: skip
 
 

@@ -83,3 +83,13 @@ def planned_color(index: int) -> np.ndarray:
 def ray_color(index: int) -> np.ndarray:
     """Rays: the robot's colour, a little lighter so they read over its path."""
     return np.minimum(robot_color(index).astype(int) + 60, 255).astype(np.uint8)
+
+
+CHART_H = 1.0
+"""Height of a convergence chart's box, in its 2D view's units (a 2D view keeps x and y to one scale)."""
+
+
+def chart_width(n_robots: int) -> float:
+    """Width of a convergence chart's box: the charts stack one per robot in a column, so with
+    more robots each view is flatter and the box is made as flat (about the view's shape)."""
+    return CHART_H * max(4.0, 0.8 * n_robots)

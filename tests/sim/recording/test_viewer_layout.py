@@ -160,7 +160,7 @@ def test_convergence_is_a_line_spanning_its_chart(tmp_path):
     """Before: bars from 0 of a fitness that moved 2 % (50 -> 49) were a row of flat bars."""
     from types import SimpleNamespace
 
-    from sim.recording.plan import CHART_H, CHART_W
+    from sim.recording.style import CHART_H, chart_width
 
     fitness = [50.0, 49.6, 49.3, 49.1, 49.0]
     robot = SimpleNamespace(name="robot1", waypoints=np.array([[2.0, 2.0], [8.0, 8.0]]),
@@ -173,11 +173,15 @@ def test_convergence_is_a_line_spanning_its_chart(tmp_path):
     (row,) = chunk.to_record_batch().column("LineStrips2D:strips").to_pylist()
     (line,) = [np.asarray(s, dtype=float) for s in row]
     assert len(line) == len(fitness)
-    np.testing.assert_allclose(line[:, 0], np.linspace(0.0, CHART_W, len(fitness)))  # steps across
+    np.testing.assert_allclose(line[:, 0], np.linspace(0.0, chart_width(1), len(fitness)))  # steps across
     np.testing.assert_allclose(line[[0, -1], 1], [-CHART_H, 0.0])  # best fitness fills the height
     assert all(b > a for a, b in itertools.pairwise(line[:, 1]))  # falling fitness: the line goes down
-    views, _ = blueprint_fields(path)
+    views, fields = blueprint_fields(path)
     assert views["/plan/robot1"][1] == "2D"
+    bounds = fields[f"{views['/plan/robot1'][0]}/VisualBounds2D"]
+    (rng,) = bounds["VisualBounds2D:range"]
+    assert rng["x_range"][0] < 0.0 < chart_width(1) < rng["x_range"][1]  # the view shows the box whole
+    assert rng["y_range"][0] < -CHART_H and rng["y_range"][1] > 0.0
 
 
 def test_cli_trial_recording_of_sixteen_robots(tmp_path):
