@@ -83,7 +83,8 @@ def convergence_views(robots: Sequence[str]) -> list[rrb.Spatial2DView]:
     """One line chart per robot: the best fitness at each waypoint step of the swarm, first and
     last values labelled (``sim.recording.plan.log_convergence``)."""
     width, h = chart_width(len(robots)), CHART_H
-    bounds = rrb.VisualBounds2D(x_range=[-0.04 * width, 1.04 * width], y_range=[-1.15 * h, 1.0 * h])  # labels below the ends
+    # y below 0 is room for the end labels, which the viewer draws under their points
+    bounds = rrb.VisualBounds2D(x_range=[-0.04 * width, 1.04 * width], y_range=[-1.15 * h, 1.0 * h])
     return [rrb.Spatial2DView(origin=f"/plan/{entity_name(r)}", name=f"{r}: gbest fitness per waypoint step",
                               visual_bounds=bounds) for r in robots]  # fmt: skip
 
