@@ -342,7 +342,11 @@ class TrialRecorder(TrialObserver):
         """The robots' bodies and labelled markers, once the first poses are in the file: a
         marker the viewer loaded before its robot's pose stood at the world origin."""
         rec = self._writer.stream
-        rec.flush(timeout_sec=FIRST_FLUSH_S)
+        try:
+            rec.flush(timeout_sec=FIRST_FLUSH_S)
+        except (RuntimeError, TimeoutError):  # rerun's writer thread died: a full disk is ENOSPC, as elsewhere
+            self._check_room()
+            raise
         log_robot_bodies(rec, self._scenario)
         self._bodies_logged = True
 
