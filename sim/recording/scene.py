@@ -162,7 +162,7 @@ def log_legend(rec: rr.RecordingStream, scenario: Scenario) -> None:
     )  # fmt: skip
     rec.log(  # labels in the dark shade (the viewer writes a label in its point's colour)
         "/legend/names",
-        rr.Points2D(legend_positions(n) + [1.6, 0.0], radii=style.ui(0.5), labels=[r.name for r in scenario.robots],
+        rr.Points2D(legend_positions(n) + [0.9, 0.0], radii=style.ui(0.5), labels=[r.name for r in scenario.robots],
                     colors=[style.label_color(i) for i in range(n)], show_labels=True),
         static=True,
     )  # fmt: skip

@@ -214,7 +214,13 @@ def _wait_for_port(port: int, timeout: float) -> None:
 
 @pytest.fixture(scope="module")
 def loaded(viewer):
-    """The settled first view (the recording opens at its end)."""
+    """The settled first view (the recording opens at its end), once the map has arrived: on a
+    loaded machine two identical screenshots 2 s apart can both be the empty viewer."""
+    from epso.palette import FLOOR_RGB
+
+    deadline = time.monotonic() + SETTLE_TIMEOUT_S
+    while _near(_map_panel(viewer.shot()), FLOOR_RGB[0], 8).mean() < 0.01 and time.monotonic() < deadline:
+        time.sleep(2.0)
     return viewer.settle("viewer-loaded")
 
 
