@@ -21,8 +21,9 @@ dark waypoint line never paints over the path in pieces (both at one height z-fo
 GOAL_Z = 0.12
 """Height of the goal dots: above every path."""
 ROBOT_HEIGHT = 0.3
-LABEL_Z = ROBOT_HEIGHT + 0.02
-"""The label's dot sits just above the marker (one height would z-fight)."""
+LABEL_Z = ROBOT_HEIGHT - 0.02
+"""The label's dot: marker-sized and just under the marker, so from above it is hidden and its
+label sits where the marker's own did (a small dot put the label over the marker)."""
 
 
 def log_scene(rec: rr.RecordingStream, scenario: Scenario) -> None:
@@ -125,7 +126,7 @@ def log_robot_bodies(rec: rr.RecordingStream, scenario: Scenario) -> None:
         )  # fmt: skip
         rec.log(  # the shown label: the viewer writes it in its point's colour, so a dark shade
             f"{base}/pose/label",
-            rr.Points3D([[0.0, 0.0, LABEL_Z]], radii=style.ui(style.LABEL_DOT_PT), colors=[style.label_color(i)],
+            rr.Points3D([[0.0, 0.0, LABEL_Z]], radii=style.ui(style.MARKER_PT), colors=[style.label_color(i)],
                         labels=[spec.name], show_labels=True),
             static=True,
         )  # fmt: skip

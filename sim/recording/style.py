@@ -42,8 +42,6 @@ LABEL_CONTRAST = 4.5
 """Least contrast ratio (WCAG 2 text) of a label's text against white: the viewer writes a label
 in its point's colour on a pale box over the light grey floor, where yellow, lime or cyan text
 could not be read (contrast 1.04-1.5)."""
-LABEL_DOT_PT = 1.5
-"""The dot that carries a robot's label: a dark centre in its marker."""
 
 
 def relative_luminance(rgb: np.ndarray) -> float:

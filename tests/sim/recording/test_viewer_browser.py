@@ -255,9 +255,12 @@ def _floor_box(panel: np.ndarray) -> tuple[int, int, int, int]:
     from epso.palette import FLOOR_RGB
 
     floor = _near(panel, FLOOR_RGB[0], 6)
+    # eroded by a pixel: a wall's anti-aliased outer edge over the white page blends to the
+    # floor's grey in a one-pixel line, which is not floor
+    floor = floor & np.roll(floor, 1, 0) & np.roll(floor, -1, 0) & np.roll(floor, 1, 1) & np.roll(floor, -1, 1)
     cols = np.nonzero(floor.sum(axis=0) >= 20)[0]  # columns and rows the floor really spans
     rows = np.nonzero(floor.sum(axis=1) >= 20)[0]
-    return int(cols.min()), int(rows.min()), int(cols.max()) + 1, int(rows.max()) + 1
+    return int(cols.min()) - 1, int(rows.min()) - 1, int(cols.max()) + 2, int(rows.max()) + 2
 
 
 def test_viewer_did_not_crash_and_logged_no_errors(viewer, loaded):
