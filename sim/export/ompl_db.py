@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
+from collections import Counter
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -127,13 +128,17 @@ def progress_rows(t: StoredTrial) -> list[tuple[float, int, float]]:
 
 
 def _config(t: StoredTrial, varied: bool) -> tuple[str, str]:
-    """(name, settings) of the trial's planner configuration; settings as OMPL writes them ('k = v;' lines)."""
+    """(name, settings) of the trial's planner configuration; settings as OMPL writes them ('k = v;' lines).
+    The name carries the swept parameters: Planner Arena and OMPL's views group runs by name alone, so two
+    configurations under one name would be drawn and ranked as one planner."""
     s = t.spec
     params = {k.removeprefix("planner."): v for k, v in sorted((s.get("params") or {}).items())
               if k.startswith("planner.")}
     trial = {"dynamics": s.get("dynamics"), "avoidance": s.get("avoidance"), "coordination": s.get("coordination")}
     settings = "".join(f"{k} = {json.dumps(v)}\n;" for k, v in {**params, **trial}.items())
     name = str(s.get("planner"))
+    if params:
+        name += " [" + ", ".join(f"{k}={json.dumps(v)}" for k, v in params.items()) + "]"
     if varied:
         name += f" ({s.get('dynamics')}, {s.get('avoidance')}" + (
             f", {s.get('coordination')})" if s.get("coordination") not in (None, "none") else ")")
@@ -152,17 +157,18 @@ def _create(conn: sqlite3.Connection) -> None:
                      + [("trial_status", i, d) for i, d in enumerate(TRIAL_STATUSES)])
 
 
-def _experiment(conn: sqlite3.Connection, name: str, trials: list[StoredTrial]) -> int:
+def _experiment(conn: sqlite3.Connection, name: str, trials: list[StoredTrial], varied: bool) -> int:
     """One experiments row for a scenario's trials."""
     times = [(t.started_at, t.finished_at) for t in trials if t.started_at and t.finished_at]
     total = sum(b - a for a, b in times) if times else None
     host = next((t.host for t in trials if t.host), None)
     date = min((a for a, _ in times), default=None)
     seeds = sorted({str(t.spec.get("seed")) for t in trials})
+    runcount = max(Counter(_config(t, varied) for t in trials).values())  # OMPL's: runs per planner configuration
     cur = conn.execute(
         "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, "
         "date, seed, setup) VALUES (?,?,?,?,?,?,?,?,datetime(?, 'unixepoch'),?,?)",
-        (name, total, None, None, len(trials), f"epso-sim {__version__}", host, None, date, ",".join(seeds),
+        (name, total, None, None, runcount, f"epso-sim {__version__}", host, None, date, ",".join(seeds),
          json.dumps({"sweep": trials[0].sweep, "scenario": name}, sort_keys=True)))
     return int(cur.lastrowid)
 
@@ -186,7 +192,7 @@ def export_ompl_db(source: str | Path, output: str | Path, **_: Any) -> str:
         insert = f"INSERT INTO runs ({', '.join(columns)}) VALUES ({', '.join('?' * len(columns))})"
         n_progress = 0
         for name, group in by_scenario.items():
-            eid = _experiment(conn, name, group)
+            eid = _experiment(conn, name, group, len(variants) > 1)
             for t in group:
                 cfg = _config(t, len(variants) > 1)
                 if cfg not in configs:

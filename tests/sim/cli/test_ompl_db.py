@@ -54,7 +54,7 @@ def test_one_experiment_per_scenario_one_run_per_planning_trial(store, tmp_path)
     db = tmp_path / "b.db"
     assert main(["results", str(d), "--format", "ompl-db", "-o", str(db)]) == 0
     c = sqlite3.connect(db)
-    assert c.execute("SELECT name, runcount FROM experiments").fetchall() == [("thesis-env1", 4)]
+    assert c.execute("SELECT name, runcount FROM experiments").fetchall() == [("thesis-env1", 2)]  # per config
     assert sorted(r[0] for r in c.execute("SELECT name FROM plannerConfigs")) == ["epso", "mpso"]
     runs = c.execute("SELECT p.name, r.seed, r.time, r.solved, r.solution_length, r.spl, r.trial_status, r.id "
                      "FROM runs r JOIN plannerConfigs p ON p.id = r.plannerid ORDER BY r.id").fetchall()
@@ -70,6 +70,30 @@ def test_one_experiment_per_scenario_one_run_per_planning_trial(store, tmp_path)
         steps = max(len(rb["plan"]["convergence"]) for rb in r["robots"])
         prog = c.execute("SELECT time, iterations FROM progress WHERE runid=? ORDER BY time", (rid,)).fetchall()
         assert len(prog) == steps and prog[-1] == (pytest.approx(r["planning_time_s"]), steps)
+
+
+def test_each_planner_configuration_has_its_own_name(tmp_path) -> None:
+    """Planner Arena draws and OMPL's views rank runs by plannerConfigs.name alone: one planner at two swarm
+    sizes (a parameter study) is two names carrying the parameter, each ranked on its own, each with its runs."""
+    rows = [(spec("thesis-env1", "epso", seed, params={"planner.swarm_size": n}), "x",
+             run_result("thesis-env1", "epso", seed, swarm_size=n)) for n in (10, 20) for seed in (0, 1)]
+    rows = [(s, r["status"], r) for s, _, r in rows]
+    db = tmp_path / "b.db"
+    assert main(["results", str(write_store(tmp_path / "s", rows)), "--format", "ompl-db", "-o", str(db)]) == 0
+    c = sqlite3.connect(db)
+    configs = c.execute("SELECT name, settings FROM plannerConfigs ORDER BY name").fetchall()
+    assert configs == [("epso [swarm_size=10]", 'swarm_size = 10\n;dynamics = "kinematic"\n;avoidance = "yield"\n;'
+                        'coordination = "none"\n;'),
+                       ("epso [swarm_size=20]", 'swarm_size = 20\n;dynamics = "kinematic"\n;avoidance = "yield"\n;'
+                        'coordination = "none"\n;')]
+    best = c.execute("SELECT p.name FROM bestPlannerConfigs b JOIN plannerConfigs p ON p.id = b.plannerid").fetchall()
+    assert sorted(n for (n,) in best) == ["epso [swarm_size=10]", "epso [swarm_size=20]"]
+    per = c.execute("SELECT p.name, COUNT(*), SUM(r.time) FROM runs r JOIN plannerConfigs p ON p.id = r.plannerid "
+                    "GROUP BY p.name ORDER BY p.name").fetchall()
+    for (name, n, time), size in zip(per, (10, 20), strict=True):
+        want = sum(r["planning_time_s"] for s, _, r in rows if s["params"]["planner.swarm_size"] == size)
+        assert name == f"epso [swarm_size={size}]" and n == 2 and time == pytest.approx(want)
+    assert c.execute("SELECT runcount FROM experiments").fetchall() == [(2,)]
 
 
 def test_bad_outputs_are_one_line(store, tmp_path, capsys) -> None:

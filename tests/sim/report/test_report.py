@@ -92,13 +92,14 @@ def _from_sqlite(d: Path, planner: str, field: str, robot: int, reached_only: bo
     return out
 
 
-def _expected(values: list[float]) -> str:
+def _expected(values: list[float], digits: int = 2) -> str:
     """mean ± std [t 95% CI] (n) computed here with numpy and scipy, as the report prints it."""
     if not values:
         return "n=0"
     x = np.array(values)
     half = sps.t.ppf(0.975, len(x) - 1) * x.std(ddof=1) / math.sqrt(len(x))
-    return f"{x.mean():.2f} ± {x.std(ddof=1):.2f} [{x.mean() - half:.2f}, {x.mean() + half:.2f}] (n={len(x)})"
+    m, sd, d = x.mean(), x.std(ddof=1), digits
+    return f"{m:.{d}f} ± {sd:.{d}f} [{m - half:.{d}f}, {m + half:.{d}f}] (n={len(x)})"
 
 
 def test_report_numbers_equal_those_recomputed_from_the_store(report_dir: Path) -> None:
@@ -128,6 +129,30 @@ def test_report_numbers_equal_those_recomputed_from_the_store(report_dir: Path) 
     assert f"robot1 {sum(flags)}/{len(flags)} = {w.p:.2f} [{w.lo:.2f}, {w.hi:.2f}]" in flaky
     epso = [ln for ln in md.splitlines() if ln.startswith("| kinematic | thesis-env1 | epso |")][0]
     assert "| 4 | 1 |" in epso  # 4 replicates, 1 error
+
+
+def test_standard_navigation_metrics_are_report_rows_and_export_columns(report_dir: Path, tmp_path: Path) -> None:
+    """Issue 26: SPL, integrated jerk and min TTC per robot are rows of the report's metric tables (equal to
+    the numbers recomputed from the store) and columns of `results` (one row per robot, the stored values)."""
+    md = (report_dir / "report.md").read_text()
+    sec = _section(md, "### kinematic · thesis-env1 · mpso · yield · defaults · comparison")
+    for label, field, digits, reached_only in (("SPL (success weighted by path length) [1]", "spl", 3, False),
+                                               ("integrated linear jerk [m/s2]", "jerk_linear", 2, True),
+                                               ("integrated angular jerk [rad/s2]", "jerk_angular", 2, True),
+                                               ("min time-to-collision (robots) [s]", "min_ttc_s", 2, False)):
+        for robot in (0, 1, 2):
+            want = _from_sqlite(report_dir, "mpso", field, robot, reached_only)
+            assert len(want) >= 2 and all(isinstance(v, float) and math.isfinite(v) for v in want), (field, want)
+            assert _row(sec, label)[1 + robot] == _expected(want, digits), (label, robot)
+    from sim.cli import main
+
+    out = tmp_path / "rows.jsonl"
+    assert main(["results", str(report_dir), "--format", "jsonl", "-o", str(out)]) == 0
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    mpso = [r for r in rows if r["planner"] == "mpso" and r["robot_index"] == 0]
+    assert [r["spl"] for r in mpso] == _from_sqlite(report_dir, "mpso", "spl", 0, False)
+    assert [r["min_ttc_s"] for r in mpso] == _from_sqlite(report_dir, "mpso", "min_ttc_s", 0, False)
+    assert [r["jerk_linear"] for r in mpso] == _from_sqlite(report_dir, "mpso", "jerk_linear", 0, False)
 
 
 def test_figures_are_nonblank_pngs_of_the_right_size(report_dir: Path) -> None:
