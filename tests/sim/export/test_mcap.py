@@ -71,6 +71,23 @@ def test_channels_schemas_counts_and_timestamps(live) -> None:
     assert scan.frame_id == "robot1" and len(scan.ranges) == 15 and scan.start_angle < 0 < scan.end_angle
 
 
+@pytest.mark.slow
+def test_events_are_the_results_events_at_their_times(tmp_path) -> None:
+    """/events holds one Log per event the result stores (avoidance on/off, stops, contacts, goals) at that
+    event's sim time, plus the final status, in time order: a 16-robot crossing that has all of them."""
+    r = run_trial("crossing-16", "epso-safe", 0, settings=run_settings(dynamics="kinematic", time_limit_s=50.0),
+                  observer=McapRecorder(tmp_path / "c.mcap"))
+    logs = _read(tmp_path / "c.mcap")["/events"][1]
+    times = [t for t, _ in logs]
+    assert times == sorted(times) and logs[-1][1].message.startswith(f"status: {r.status}")
+    kinds = {e["kind"] for rb in r.to_dict()["robots"] for e in rb["events"]}
+    assert {"avoid_on", "avoid_off", "stop", "contact"} <= kinds
+    for rb in r.to_dict()["robots"]:
+        mine = [t for t, m in logs if m.message.startswith(f"{rb['name']}: ")]
+        assert mine == [round(e["t"] * 1e9) for e in rb["events"]], rb["name"]
+    assert len(logs) == 1 + sum(len(rb["events"]) for rb in r.to_dict()["robots"]) > 40
+
+
 def test_export_from_the_result_dir_is_the_same_trial(live, tmp_path) -> None:
     d, r = live
     assert main(["export", "mcap", str(d / "out"), "-o", str(tmp_path / "again.mcap")]) == 0
