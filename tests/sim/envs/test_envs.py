@@ -48,8 +48,9 @@ def test_parallel_api(robots: int) -> None:
     parallel_api_test(env, num_cycles=200)
 
 
-def test_same_seed_same_200_steps() -> None:
-    env = gym.make("epso-sim/Warehouse-v0", observation="flat")
+@pytest.mark.parametrize("dynamics", ["mujoco", "kinematic"])
+def test_same_seed_same_200_steps(dynamics: str) -> None:
+    env = gym.make("epso-sim/Warehouse-v0", observation="flat", dynamics=dynamics)
     runs = []
     for _ in range(2):
         obs, _ = env.reset(seed=7)
@@ -61,6 +62,29 @@ def test_same_seed_same_200_steps() -> None:
         runs.append(np.array(seen))
     assert np.array_equal(runs[0], runs[1])
     assert np.ptp(runs[0][:, -2]) > 0.1  # the robot did move: the comparison sees a changing state
+
+
+def test_parallel_env_same_seed_same_200_steps() -> None:
+    """Every agent's observation repeats for 200 steps after a reset with the same seed (MuJoCo, 3 robots on a
+    generated floor); and PettingZoo's own seed test passes (two envs, seeded action spaces)."""
+    from pettingzoo.test import parallel_seed_test
+
+    kw = {"family": "warehouse", "family_params": {"robots": 3}, "observation": "flat"}
+    env = sim.envs.parallel_env(**kw)
+    runs = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=11)
+        for i, a in enumerate(env.possible_agents):
+            env.action_space(a).seed(i)
+        seen = [np.stack([obs[a] for a in env.possible_agents])]
+        for _ in range(200):
+            acts = {a: env.action_space(a).sample() for a in env.agents}
+            obs, *_ = env.step(acts)
+            seen.append(np.stack([obs.get(a, np.full_like(seen[0][0], np.nan)) for a in env.possible_agents]))
+        runs.append(np.array(seen))
+    assert np.array_equal(runs[0], runs[1], equal_nan=True)
+    assert np.nanmax(np.ptp(runs[0][:, :, -2], axis=0)) > 0.1  # someone moved
+    parallel_seed_test(lambda: sim.envs.parallel_env(dynamics="kinematic", **kw), num_cycles=100)
 
 
 def test_driving_to_the_goal_terminates_with_the_goal_reward(tmp_path) -> None:
