@@ -96,6 +96,34 @@ def test_each_planner_configuration_has_its_own_name(tmp_path) -> None:
     assert c.execute("SELECT runcount FROM experiments").fetchall() == [(2,)]
 
 
+def test_planner_arena_loads_it_and_draws_its_plots(store, tmp_path) -> None:
+    """Planner Arena itself (pip plannerarena, OMPL's Python Shiny app; not in an extra: install it by hand)
+    reads the file as its app does and draws the overall-performance plots: a box plot of a run column, the
+    bar chart of OMPL's status enum."""
+    import warnings
+
+    with warnings.catch_warnings():  # shiny 1.8 imports opentelemetry._logs, deprecated in opentelemetry 1.46
+        warnings.simplefilter("ignore", DeprecationWarning)
+        arena = pytest.importorskip("plannerarena.database")
+        from plannerarena.performance import boxplot, enums_plot
+
+    d, rows = store
+    db = tmp_path / "benchmark.db"
+    assert main(["results", str(d), "--format", "ompl-db", "-o", str(db)]) == 0
+    data = arena.load_database(db)
+    assert data["problem_names"] == ["thesis-env1"] and data["parameters"] == []
+    assert {"time", "solved", "solution length", "spl", "jerk linear", "min ttc"} <= set(data["attributes"])
+    runs = data["runs"]
+    assert runs.height == 4 and sorted(set(runs["planner"].cast(str))) == ["epso", "mpso"]
+    assert sorted(runs["spl"].to_list()) == pytest.approx(sorted(
+        sum(rb["spl"] for rb in r["robots"]) / len(r["robots"]) for _, _, r in rows if r))
+    status = data["enums"].filter(data["enums"]["name"] == "status")
+    for plot in (boxplot(runs, "time", "", "o", False), boxplot(runs, "spl", "", "o", False),
+                 enums_plot(runs, status, "")):
+        plot.draw()  # plotnine builds the figure: every column and join it needs is there
+    assert data["progress"].join(runs, left_on="runid", right_on="id").height == data["progress"].height > 0
+
+
 def test_bad_outputs_are_one_line(store, tmp_path, capsys) -> None:
     d, _ = store
     assert main(["results", str(d), "--format", "ompl-db", "-o", "-"]) == 2
