@@ -47,6 +47,13 @@ def test_the_database_has_ompls_tables_columns_and_views(store, tmp_path) -> Non
     tools.computeViews(str(db), False)  # OMPL's own queries run on it (again)
     best = ours.execute("SELECT plannerid, avg_solved, avg_total_time FROM bestPlannerConfigs").fetchall()
     assert len(best) == 2 and all(0.0 <= s <= 1.0 and t > 0 for _, s, t in best)
+    import shutil
+    import subprocess
+
+    if shutil.which("sqlite3"):  # the sqlite3 shell too (Debian's sqlite3 package)
+        out = subprocess.run(["sqlite3", str(db), "PRAGMA integrity_check; SELECT COUNT(*) FROM runs;"],
+                             capture_output=True, text=True, check=True).stdout.split()
+        assert out == ["ok", "4"]
 
 
 def test_one_experiment_per_scenario_one_run_per_planning_trial(store, tmp_path) -> None:
