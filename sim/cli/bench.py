@@ -20,8 +20,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--quick", action="store_true", help="fewer repeats and shorter trials (about 15 s)")
     p.add_argument("--part", action="append", metavar="PART",
-                   help="run only this part (repeatable; planning, physics, trial, recording, speed, envs or "
-                   "estimators; default: all)")
+                   help="run only this part (repeatable; planning, physics, trial, recording, speed, startup, envs, "
+                   "estimators or mapf; default: all)")
     p.set_defaults(func=run)
 
 
