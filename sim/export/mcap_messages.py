@@ -119,6 +119,31 @@ def poses(positions: np.ndarray, quats: np.ndarray, t_ns: int) -> PosesInFrame:
                         poses=[_pose(p[0], p[1], p[2], q) for p, q in zip(positions, quats, strict=True)])
 
 
+def yaw_poses(xy_yaw: np.ndarray, t_ns: int, z: float = 0.0) -> PosesInFrame:
+    """Poses (x, y, yaw) (N, 3) in ``world``: a realism trial's estimated robot poses."""
+    half = 0.5 * np.asarray(xy_yaw, float)[:, 2]
+    return PosesInFrame(timestamp=stamp(t_ns), frame_id=WORLD, poses=[
+        _pose(p[0], p[1], z, (np.cos(h), 0.0, 0.0, np.sin(h))) for p, h in zip(xy_yaw, half, strict=True)])
+
+
+def actors_update(actors: Any, positions: np.ndarray, yaw: np.ndarray, rgbs: list[Any], t_ns: int) -> SceneUpdate:
+    """Each actor (A, 2) at its heading, one entity per actor replaced every tick: a box for a vehicle, a
+    cylinder for a person, in its colour."""
+    ts, entities = stamp(t_ns), []
+    for a, (x, y), h, rgb in zip(actors, positions, yaw, rgbs, strict=False):
+        b, q = a.body, (np.cos(0.5 * h), 0.0, 0.0, np.sin(0.5 * h))
+        pose = _pose(x, y, 0.5 * b.height, q)
+        if b.is_box:
+            shape = {"cubes": [CubePrimitive(pose=pose, size=Vector3(x=b.length, y=b.width, z=b.height),
+                                             color=_color(rgb))]}
+        else:
+            d = 2 * float(b.radius)
+            shape = {"cylinders": [CylinderPrimitive(pose=pose, size=Vector3(x=d, y=d, z=b.height), bottom_scale=1,
+                                                     top_scale=1, color=_color(rgb))]}
+        entities.append(SceneEntity(timestamp=ts, frame_id=WORLD, id=f"actor/{a.name}", **shape))
+    return SceneUpdate(entities=entities)
+
+
 def scan_geometry(scenario: Any) -> tuple[float, float, float, float]:
     """(start_angle, end_angle, rim radius, ray height) of the rangefinder fan, evenly spaced (sim.scene.ray_layout)."""
     lay, geo = ray_layout(scenario.robot), robot_geometry(scenario.robot)

@@ -4,10 +4,11 @@ Channels (docs/mcap.md): ``/scene`` foxglove.SceneUpdate once (map, robot bodies
 frames, planned and smoothed paths, goals); per control tick ``/tf`` foxglove.FrameTransforms
 (world -> each robot), ``/robots/poses`` foxglove.PosesInFrame, ``/robots/<name>/scan``
 foxglove.LaserScan and ``/metrics`` JSON (per robot speed, tracking error, clearance, wheel
-speeds); ``/events`` foxglove.Log when something happens; ``/result`` JSON once at the end (the
-result JSON without trajectories). Log and publish times are sim time in ns. Written like the .rrd:
-to ``FILE.partial``, zstd chunks, footer, fsync, then renamed to FILE; a killed process leaves only
-the partial file.
+speeds); realism trials add ``/robots/estimates`` foxglove.PosesInFrame (the estimated poses) and
+``/actors`` foxglove.SceneUpdate per tick; ``/events`` foxglove.Log when something happens; ``/result``
+JSON once at the end (the result JSON without trajectories). Log and publish times are sim time in
+ns. Written like the .rrd: to ``FILE.partial``, zstd chunks, footer, fsync, then renamed to FILE; a
+killed process leaves only the partial file.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from mcap_protobuf.schema import register_schema
 
 import sim.export.mcap_messages as msg
 from epso.errors import ParameterError
+from epso.palette import rgba01
 from epso.scenario import load_scenario
 from sim.trial.observer import TrialObserver
 
@@ -116,6 +118,7 @@ class McapRecorder(TrialObserver):
         """The static scene at t = 0 and the trial's parameters as MCAP metadata."""
         scenario = load_scenario(scenario)
         self._names = [r.name for r in scenario.robots]
+        self._actors = tuple(getattr(scenario, "actors", None) or ())
         self._fan = msg.scan_geometry(scenario)
         dicts = self._plans if plans is None else [r.to_dict() for r in plans.robots]
         self.file.proto("/scene", msg.scene_update(scenario, dicts), 0)
@@ -142,6 +145,17 @@ class McapRecorder(TrialObserver):
         """An event line on /events."""
         t = msg.ns(sim_time)
         self.file.proto("/events", msg.log(text, level, t), t)
+
+    def on_realism(self, step: int, sim_time: float, estimate: np.ndarray, actor_pos: np.ndarray,
+                   actor_yaw: np.ndarray) -> None:
+        """A realism trial's tick: the estimated poses on /robots/estimates, the actors on /actors."""
+        t = msg.ns(sim_time)
+        self.file.proto("/robots/estimates", msg.yaw_poses(estimate, t), t)
+        if len(actor_pos):
+            from sim.actors.scene import actor_rgb
+
+            rgbs = [rgba01(actor_rgb(a)) for a in self._actors]
+            self.file.proto("/actors", msg.actors_update(self._actors, actor_pos, actor_yaw, rgbs, t), t)
 
     def on_finish(self, result: Any) -> None:
         """The result (or the error in flight) on /result at the last tick's time; then the file is finalised."""

@@ -109,6 +109,14 @@ class Observers(TrialObserver):
         for o in self.observers:
             o.on_event(step, sim_time, text, level)
 
+    def on_realism(self, step: int, sim_time: float, estimate: np.ndarray, actor_pos: np.ndarray,
+                   actor_yaw: np.ndarray) -> None:
+        """A realism trial's extras (sim.trial.feed), to the observers that take them (the .rrd and the MCAP)."""
+        for o in self.observers:
+            fn = getattr(o, "on_realism", None)
+            if fn is not None:
+                fn(step, sim_time, estimate, actor_pos, actor_yaw)
+
     def on_finish(self, result: Any) -> None:
         error: BaseException | None = None
         for o in self.observers:

@@ -119,6 +119,41 @@ def test_cli_errors_are_one_line(tmp_path, capsys) -> None:
     assert not list(tmp_path.iterdir())
 
 
+WALK = {"name": "walk", "world": {"width": 20, "height": 12}, "obstacles": [],
+        "robots": [{"name": "r1", "start": [2, 6], "goal": [18, 6]}],
+        "actors": [{"name": "alice", "kind": "person", "path": [[10, 1.5], [10, 3.5]]},
+                   {"name": "fork", "kind": "forklift", "path": [[4, 9.5], [16, 9.5]]}]}
+
+
+def test_realism_trial_has_the_actors_and_the_estimate_in_both_files(tmp_path) -> None:
+    """A realism trial with a person and a forklift, recorded as .rrd and MCAP together: /actors (one entity per
+    actor, a cylinder and a box, where the result says it was) and /robots/estimates (the EKF's pose) every tick,
+    and the .rrd still gets its actors (the pair of observers passes the realism extras on to both)."""
+    from epso.scenario import scenario_from_dict
+    from sim.recording import TrialRecorder
+    from sim.trial.observer import Observers
+
+    obs = Observers(TrialRecorder(tmp_path / "w.rrd"), McapRecorder(tmp_path / "w.mcap"))
+    r = run_trial(scenario_from_dict(WALK), "straight", 0, observer=obs, plan=[np.array([[2, 6], [18, 6]], float)],
+                  settings=run_settings(realism="nominal", localisation="ekf", time_limit_s=6))
+    got = _read(tmp_path / "w.mcap")
+    assert got["/actors"][0] == "foxglove.SceneUpdate" and got["/robots/estimates"][0] == "foxglove.PosesInFrame"
+    ticks = len(got["/tf"][1])
+    assert len(got["/actors"][1]) == len(got["/robots/estimates"][1]) == ticks > 100
+    first, last = got["/actors"][1][0][1], got["/actors"][1][-1][1]
+    assert [(e.id, len(e.cylinders), len(e.cubes)) for e in last.entities] == [("actor/alice", 1, 0),
+                                                                             ("actor/fork", 0, 1)]
+    fork = np.array(r.to_dict()["actors"][1]["trajectory"])
+    x0, x1 = first.entities[1].cubes[0].pose.position.x, last.entities[1].cubes[0].pose.position.x
+    assert x1 - x0 > 3 and x1 == pytest.approx(fork[-1, 0], abs=0.05)
+    est = got["/robots/estimates"][1][-1][1].poses[0].position
+    gap = np.hypot(est.x - r.robots[0].final_position[0], est.y - r.robots[0].final_position[1])
+    assert 0 < gap < 1.0  # the estimate, near the truth but not it
+    if shutil.which("rerun"):
+        out = subprocess.run(["rerun", "rrd", "print", str(tmp_path / "w.rrd")], capture_output=True, text=True)
+        assert "/world/actors/fork" in out.stdout + out.stderr
+
+
 @pytest.mark.skipif(shutil.which("rerun") is None, reason="no rerun CLI")
 def test_rerun_converts_it_to_a_valid_rrd(live, tmp_path) -> None:
     d, _ = live
