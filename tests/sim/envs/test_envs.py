@@ -105,6 +105,22 @@ def test_driving_to_the_goal_terminates_with_the_goal_reward(tmp_path) -> None:
     assert info["distance_m"] <= 0.5
 
 
+def test_time_limit_truncates_and_does_not_terminate() -> None:
+    """Standing still for the 1 s limit: truncated (not terminated) at the 25th 25 Hz step, in both envs, and
+    every agent of the parallel env at once."""
+    env = gym.make("epso-sim/Warehouse-v0", dynamics="kinematic", time_limit_s=1.0)
+    env.reset(seed=0)
+    ends = [env.step(np.zeros(2, np.float32))[2:4] for _ in range(25)]
+    assert ends[:-1] == [(False, False)] * 24 and ends[-1] == (False, True)
+    par = sim.envs.parallel_env(family="warehouse", family_params={"robots": 3}, dynamics="kinematic",
+                                time_limit_s=1.0)
+    par.reset(seed=0)
+    for step in range(25):
+        _, _, term, trunc, _ = par.step({a: np.zeros(2, np.float32) for a in par.agents})
+        assert not any(term.values()) and all(trunc.values()) == (step == 24)
+    assert par.agents == []
+
+
 @pytest.mark.parametrize("dynamics", ["mujoco", "kinematic"])
 def test_driving_into_the_wall_is_a_collision(tmp_path, dynamics: str) -> None:
     floor = tmp_path / "open-floor.yaml"
