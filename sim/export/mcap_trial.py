@@ -75,7 +75,11 @@ def export_trial_mcap(source: str | Path, output: str | Path, scenario: str | No
     prm = data["parameters"]
     trial = prm.get("trial", {})
     rec = McapRecorder(output, plans=plans)
+    real = dict(prm.get("realism") or {})  # the resolved realism (sim.realism.runtime.parameters): again as given
+    for derived in ("drawn", "actors"):  # from the seed and the scenario, not settings
+        real.pop(derived, None)
     settings = run_settings(
+        realism=real.pop("preset", None), localisation=real.pop("localisation", None), realism_params=real or None,
         dynamics=trial.get("dynamics", data.get("dynamics", "mujoco")), avoidance=trial.get("avoidance", "yield"),
         time_limit_s=trial.get("time_limit_s"), control_rate_hz=float(trial.get("control_rate_hz", 25.0)),
         stuck_time_s=float(trial.get("stuck_time_s", 20.0)), timestep_s=trial.get("timestep_s"),

@@ -154,6 +154,27 @@ def test_realism_trial_has_the_actors_and_the_estimate_in_both_files(tmp_path) -
         assert "/world/actors/fork" in out.stdout + out.stderr
 
 
+def test_export_of_a_realism_trial_drives_it_with_its_realism(tmp_path, capsys) -> None:
+    """`export mcap` of a trial run with --realism and --localisation re-drives it with the stored realism (the
+    same noise draws from the seed): it matches, and the actors and the estimate are in the file as live."""
+    import yaml
+
+    floor = tmp_path / "walk.yaml"
+    floor.write_text(yaml.safe_dump(WALK))
+    out, live = tmp_path / "out", tmp_path / "live.mcap"
+    assert main(["trial", str(floor), "--planner", "mpso", "--dynamics", "kinematic", "--realism", "nominal",
+                 "--localisation", "ekf", "--time-limit", "6", "--out", str(out), "--mcap", str(live),
+                 "--exit-zero"]) == 0
+    capsys.readouterr()
+    assert main(["export", "mcap", str(out), "-o", str(tmp_path / "again.mcap"), "--scenario", str(floor)]) == 0
+    assert "matches" in capsys.readouterr().out
+    a, b = _read(live), _read(tmp_path / "again.mcap")
+    assert {t: len(m) for t, (_, m) in a.items()} == {t: len(m) for t, (_, m) in b.items()}
+    assert len(b["/actors"][1]) == len(b["/robots/estimates"][1]) == len(b["/tf"][1])
+    ea, eb = a["/robots/estimates"][1][-1][1].poses[0].position, b["/robots/estimates"][1][-1][1].poses[0].position
+    assert (ea.x, ea.y) == pytest.approx((eb.x, eb.y), abs=1e-6)
+
+
 @pytest.mark.skipif(shutil.which("rerun") is None, reason="no rerun CLI")
 def test_rerun_converts_it_to_a_valid_rrd(live, tmp_path) -> None:
     d, _ = live
