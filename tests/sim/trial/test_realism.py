@@ -72,7 +72,8 @@ def test_perfect_realism_is_todays_trial() -> None:
         run_trial(sc, "epso-safe", 0))
 
 
-@pytest.mark.parametrize(("preset", "localisation"), [("harsh", "ekf"), ("nominal", "amcl")])
+@pytest.mark.parametrize(("preset", "localisation"), [("harsh", "ekf"), ("nominal", "amcl"), ("double", "odometry"),
+                                                     ("none", "ekf")])
 def test_same_seed_same_result_under_realism(preset: str, localisation: str) -> None:
     sc = scenario_from_dict(EASY)
     settings = run_settings(realism=preset, localisation=localisation, time_limit_s=8)
@@ -81,6 +82,28 @@ def test_same_seed_same_result_under_realism(preset: str, localisation: str) -> 
     assert _json(a) == _json(b)
     nav = a.robots[0].navigation
     assert nav["localisation_rms_m"] > 0 and a.parameters["realism"]["preset"] == preset
+
+
+CROSSING = {  # a robot down a 20 m hall, a social-force person and an orca person crossing its way
+    "name": "crossing",
+    "world": {"width": 20, "height": 12},
+    "robots": [{"name": "r1", "start": [2, 6], "goal": [18, 6]}],
+    "actors": [{"name": "alice", "kind": "person", "behaviour": "social-force", "path": [[8, 1.5], [8, 10.5]]},
+               {"name": "bob", "kind": "person", "behaviour": "orca", "path": [[12, 10.5], [12, 1.5]]}],
+}
+
+
+def test_same_seed_same_result_with_moving_actors() -> None:
+    """Social-force and orca people crossing a nominal robot's way (ekf): one seed, one result, actors
+    included; another seed draws another floor and payload."""
+    sc = scenario_from_dict(CROSSING)
+    settings = run_settings(realism="nominal", localisation="ekf", time_limit_s=12)
+    path = [np.array([[2, 6], [18, 6]], float)]
+    a, b, c = (run_trial(sc, "straight", s, settings=settings, plan=path) for s in (0, 0, 1))
+    assert _json(a) == _json(b)
+    assert a.parameters["realism"]["drawn"] != c.parameters["realism"]["drawn"] and _json(a) != _json(c)
+    moved = [np.ptp(np.array(x["trajectory"]), axis=0).max() for x in a.to_dict()["actors"]]
+    assert min(moved) > 3, moved  # both people walked
 
 
 @pytest.mark.parametrize("mode", ["yield", "orca"])
@@ -200,16 +223,20 @@ def _ray_box_distance(origin: np.ndarray, direction: np.ndarray, boxes: np.ndarr
     return np.where(hit, near, np.inf).min(axis=1)
 
 
-def test_recorded_ray_noise_matches_sigma(tmp_path) -> None:
+@pytest.mark.parametrize(("sigma_m", "sigma_per_m", "within_m"), [(0.05, 0.0, 4.8), (0.02, 0.02, 4.5)])
+def test_recorded_ray_noise_matches_sigma(tmp_path, sigma_m: float, sigma_per_m: float, within_m: float) -> None:
     """The rays a recording shows are the measured ones: their lengths against exact ray-box
-    distances through the aisle have the configured σ within 10 % (≥ 1000 rays)."""
+    distances through the aisle have the configured σ within 10 % (≥ 1000 rays), also when σ grows
+    with range (σ = a + b·d: the errors divided by σ(d) have unit spread; rays read within
+    ``within_m`` of the 5 m range, where a reading past the range would be dropped)."""
     from rerun.chunk import RrdReader
 
     from sim.recording import TrialRecorder
 
     sc = scenario_from_dict({k: v for k, v in AISLE.items() if k != "actors"})
     path = tmp_path / "noisy.rrd"
-    run_trial(sc, "straight", 0, settings=run_settings(time_limit_s=15, realism_params={"range_sigma_m": 0.05}),
+    noise = {"range_sigma_m": sigma_m, "range_sigma_per_m": sigma_per_m}
+    run_trial(sc, "straight", 0, settings=run_settings(time_limit_s=15, realism_params=noise),
               plan=[np.array([[2, 4], [22, 4]], float)], observer=TrialRecorder(path))
     origins, vectors = [], []
     for chunk in RrdReader(path).store().stream():
@@ -223,9 +250,13 @@ def test_recorded_ray_noise_matches_sigma(tmp_path) -> None:
     measured = np.hypot(v[:, 0], v[:, 1])
     exact = _ray_box_distance(o[:, :2], v[:, :2] / measured[:, None], np.array(
         [[*b.min, *b.max] for b in sc.all_obstacles], dtype=float))
-    err = (measured - exact)[np.isfinite(exact) & (exact < 4.8)]
-    assert len(err) >= 1000
-    assert abs(err.std() / 0.05 - 1) < 0.1 and abs(err.mean()) < 0.01
+    near = np.isfinite(exact) & (exact < within_m)
+    z = ((measured - exact) / (sigma_m + sigma_per_m * exact))[near]
+    assert len(z) >= 1000
+    assert abs(z.std() - 1) < 0.1 and abs(z.mean()) < 0.2, (len(z), z.std(), z.mean())
+    if sigma_per_m:  # the spread grows with range: far rays' errors are wider than near rays'
+        d, e = exact[near], (measured - exact)[near]
+        assert e[d > 3].std() > 1.5 * e[d < 1.5].std()
 
 
 def test_recording_shows_the_estimate_and_the_actors(tmp_path) -> None:
