@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from sim.trial.result import TrialResult
+from sim.trial.result import RobotResult, TrialResult
 
 TABLE_ROBOTS = 16
 """Beyond this many robots the table summarises the fleet instead of listing every robot."""
@@ -28,6 +28,19 @@ def _fleet_rows(results: Sequence[TrialResult]) -> list[tuple[str, list[str]]]:
         ("throughput (goals/min)", [ex(r, "throughput_goals_per_min") for r in results]),
         ("waiting mean/max (s)", [f"{ex(r, 'waiting_s_mean')}/{ex(r, 'waiting_s_max')}" for r in results]),
         ("loop CPU (s)", [f"{r.loop_cpu_s:.1f}" for r in results]),
+    ]
+
+
+def _realism_rows(name: str, robots: Sequence[RobotResult]) -> list[tuple[str, list[str]]]:
+    """A realism trial's rows for one robot (none when no trial has a navigation block, so the perfect robot's
+    table is unchanged): the estimate's error against the truth and the contacts with actors."""
+    if not any(x.navigation for x in robots):
+        return []
+    nav = [x.navigation or {} for x in robots]
+    return [
+        (f"{name} localisation rms/max (m)", [
+            f"{n['localisation_rms_m']:.2f}/{n['localisation_max_m']:.2f}" if n else "-" for n in nav]),
+        (f"{name} actor contacts", [str(n["actor_contacts"]) if n else "-" for n in nav]),
     ]
 
 
@@ -63,6 +76,7 @@ def results_table(results: Sequence[TrialResult]) -> str:
             (f"{name} contacts shelf/robot", [f"{x.shelf_contacts}/{x.robot_contacts}" for x in rs]),
             (f"{name} energy (J)", [f"{x.energy_j:.0f}" for x in rs]),
         ]
+        rows += _realism_rows(name, rs)
     w0 = max(len(k) for k, _ in rows)
     widths = [max(len(v[j]) for _, v in rows) for j in range(len(results))]
     for key, values in rows:

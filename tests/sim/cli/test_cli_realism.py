@@ -55,6 +55,9 @@ def test_the_issues_nominal_ekf_command(tmp_path: Path) -> None:
                "--localisation", "ekf", "--out", tmp_path / "ekf", timeout=900, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     d = json.loads((tmp_path / "ekf" / "result.json").read_text())
+    nav = d["robots"][0]["navigation"]
+    assert f"{nav['localisation_rms_m']:.2f}/{nav['localisation_max_m']:.2f}" in next(
+        line for line in proc.stdout.splitlines() if line.startswith("robot1 localisation rms/max (m)"))
     assert d["status"] == "success" and d["parameters"]["realism"]["preset"] == "nominal"
     assert len(d["robots"]) == 3
     for r in d["robots"]:

@@ -120,6 +120,24 @@ def test_person_in_aisle_stops_the_robot_never_pushed(mode: str) -> None:
     assert robot.navigation["min_ttc_actors_s"] < 30
 
 
+def test_trial_table_shows_the_localisation_error_of_a_realism_trial() -> None:
+    """The trial command's table gains each robot's localisation RMS/max and actor contacts under realism
+    (the numbers of its navigation block); the perfect robot's table has no such rows."""
+    from sim.trial import results_table
+
+    sc, path = scenario_from_dict(AISLE), [np.array([[2, 4], [22, 4]], float)]
+    real = run_trial(sc, "straight", 0, settings=run_settings(realism="nominal", localisation="ekf", time_limit_s=4),
+                     plan=path)
+    nav = real.robots[0].navigation
+    rows = dict(line.rsplit(None, 1) for line in results_table([real]).splitlines()[1:])
+    rows = {k.strip(): v for k, v in rows.items()}
+    assert rows["r1 localisation rms/max (m)"] == f"{nav['localisation_rms_m']:.2f}/{nav['localisation_max_m']:.2f}"
+    assert rows["r1 actor contacts"] == "0" and nav["localisation_max_m"] > 0
+    plain = scenario_from_dict({k: v for k, v in AISLE.items() if k != "actors"})
+    table = results_table([run_trial(plain, "straight", 0, settings=run_settings(time_limit_s=4), plan=path)])
+    assert "localisation" not in table and "actor contacts" not in table
+
+
 def test_actor_paths_are_validated() -> None:
     bad = dict(AISLE, actors=[{"name": "bob", "kind": "forklift", "path": [[2, 4], [12, 2]]}])
     with pytest.raises(ScenarioError, match=r"actors\[0\]\.path\[1\]"):
