@@ -36,6 +36,8 @@ class Actors:
         self.reach = np.array([a.body.reach for a in actors])
         self.person = np.array([a.is_person for a in actors], dtype=bool)
         self.history: list[np.ndarray] = []
+        self.yaw_history: list[np.ndarray] = []
+        """Each tick's headings (A,), beside ``history``'s positions: a box's gap depends on it."""
         self.touching = np.zeros((n_robots, len(actors)), bool)
         self.contacts = np.zeros(n_robots, dtype=int)
         self.events: list[tuple[int, int]] = []
@@ -60,6 +62,7 @@ class Actors:
                 self.yaw[i] = math.atan2(s.vel[1], s.vel[0])
         self._place()
         self.history.append(self.positions)
+        self.yaw_history.append(self.yaw.copy())
         gap = self.gaps(robot_pos)
         now = gap <= CONTACT_GAP_M
         began = now & ~self.touching
@@ -69,14 +72,16 @@ class Actors:
         self.touching = now
         return began.any(axis=1)
 
-    def gaps(self, robot_pos: np.ndarray) -> np.ndarray:
-        """(R, A) surface gaps between every robot disc and every actor body now."""
+    def gaps(self, robot_pos: np.ndarray, tick: int | None = None) -> np.ndarray:
+        """(R, A) surface gaps between every robot disc and every actor body, now or where the actors were at
+        recorded ``tick`` (an index into ``history``: metrics taken after the run must not use where they ended)."""
+        where, yaw = (self.positions, self.yaw) if tick is None else (self.history[tick], self.yaw_history[tick])
         out = np.empty((len(robot_pos), len(self.states)))
         for j, s in enumerate(self.states):
-            rel = robot_pos - s.pos
+            rel = robot_pos - where[j]
             b = s.spec.body
             if b.is_box:
-                c, sn = math.cos(self.yaw[j]), math.sin(self.yaw[j])
+                c, sn = math.cos(yaw[j]), math.sin(yaw[j])
                 local = np.column_stack([rel[:, 0] * c + rel[:, 1] * sn, -rel[:, 0] * sn + rel[:, 1] * c])
                 q = np.abs(local) - np.array([0.5 * b.length, 0.5 * b.width])
                 d = np.hypot(*np.maximum(q, 0.0).T) + np.minimum(q.max(axis=1), 0.0)

@@ -31,7 +31,7 @@ def realism_navigation(real: Any) -> list[dict[str, Any]]:
         ap = actors.trajectory()
         pos = truth[: len(ap), :, :2]
         ttc_a = nm.min_ttc(pos, nm.velocities(pos, dt), ap, nm.velocities(ap, dt), radius + actors.reach, same=False)
-        gaps = np.array([actors.gaps(p) for p in pos]).reshape(len(pos), R, -1)
+        gaps = np.array([actors.gaps(p, t) for t, p in enumerate(pos)]).reshape(len(pos), R, -1)
         near = nm.time_near(gaps[..., actors.person], dt)
         contacts = actors.contacts
     return [{

@@ -205,6 +205,47 @@ def test_people_and_forklift_in_the_main_aisle(mode: str) -> None:
     assert min(n["min_ttc_actors_s"] for n in nav) < 30  # somebody was on a collision course
 
 
+PASSING = {  # a person walks past a robot driving the other way, 0.9 m beside its line, then leaves the hall
+    "name": "passing", "world": {"width": 20, "height": 12},
+    "robots": [{"name": "r1", "start": [2, 6], "goal": [18, 6]}],
+    "actors": [{"name": "alice", "kind": "person", "path": [[18, 6.9], [2, 6.9], [3, 10]]}],
+}
+
+
+class _PersonTrack(NullObserver):
+    """Each tick's true robot position and the person's mocap position, read from MuJoCo's data."""
+
+    def __init__(self) -> None:
+        self.robot: list[np.ndarray] = []
+        self.person: list[np.ndarray] = []
+        self.data = None
+
+    def on_attach(self, backend) -> None:
+        self.data = backend.data
+
+    def on_step(self, step, t, positions, quaternions, metrics) -> None:
+        self.robot.append(positions[0, :2].copy())
+        self.person.append(self.data.mocap_pos[0, :2].copy())
+
+
+def test_time_near_a_person_is_taken_where_the_person_was_at_each_tick() -> None:
+    """near_person_s counts the ticks with a surface gap under 0.5 m between the robot and the person where
+    both were at that tick (measured here from MuJoCo's mocap body); it was taken against where the person
+    ended, which for this person (leaving the hall) read 0 s."""
+    sc = scenario_from_dict(PASSING)
+    obs = _PersonTrack()
+    r = run_trial(sc, "straight", 0, settings=run_settings(time_limit_s=25),
+                  plan=[np.array([[2, 6], [18, 6]], float)], observer=obs)
+    robot, person = np.array(obs.robot), np.array(obs.person)
+    reach = 0.3 + sc.robot.radius
+    dt = 1.0 / r.parameters["trial"]["control_rate_hz"]
+    expected = float((np.hypot(*(robot - person).T) - reach < 0.5).sum() * dt)
+    nav = r.robots[0].navigation
+    assert expected > 0.3 and abs(nav["near_person_s"] - expected) <= dt + 1e-9, (nav["near_person_s"], expected)
+    assert np.hypot(*(robot - person[-1]).T).min() - reach > 0.5  # where she ended: never near the robot
+    assert nav["actor_contacts"] == 0
+
+
 def test_robustness_verdict_from_results() -> None:
     """Cells, rankings and the verdict from result dicts shaped as the store holds them."""
     from sim.report.robustness import kendall, robustness_cells, section_lines, verdict
