@@ -242,8 +242,8 @@ def test_part_runs_only_that_part_with_the_keys_the_old_printers_had() -> None:
     with contextlib.redirect_stderr(err):
         assert main(["bench", "--part", "planing"]) == 2
     assert err.getvalue().strip().splitlines() == [
-        "error: --part: must be one of planning, physics, trial, recording, speed, envs, estimators "
-        "(got 'planing')"]
+        "error: --part: must be one of planning, physics, trial, recording, speed, startup, envs, estimators, "
+        "mapf (got 'planing')"]
 
 
 def test_env_steps_per_second_for_1_and_8_robots_mujoco_and_twin(report: dict) -> None:
