@@ -44,8 +44,9 @@ class CoordinationParams:
     """Space-time search cells must clear shelves by radius + this."""
     max_repairs: int = param(32, 0, 10000)
     spacetime_expansions: int = param(200_000, 1000, 100_000_000)
-    """States the space-time search may expand; a failed search is retried once with 5x as many (a robot
-    that must wait long for another to pass its goal needs ~1M on a 40 x 30 m floor: issue 25, floor 2)."""
+    """States the space-time search may expand; a failed search is retried once with 5x as many and the
+    exact step heuristic (a robot that must wait long for another to pass its goal on a 40 x 30 m floor:
+    issue 25, floor 2)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,9 +151,9 @@ def _plan_in_order(
             r = scenario.robots[i]
             alt = search(space.get(), np.asarray(r.start), np.asarray(path_end(paths[i])), others, speed=speed,
                          separation=sep, max_expansions=p.spacetime_expansions)
-            if isinstance(alt, Blocked):
+            if isinstance(alt, Blocked):  # the exact step heuristic, with 5x the budget (spacetime._heuristic)
                 alt = search(space.get(), np.asarray(r.start), np.asarray(path_end(paths[i])), others, speed=speed,
-                             separation=sep, max_expansions=5 * p.spacetime_expansions)
+                             separation=sep, max_expansions=5 * p.spacetime_expansions, exact=True)
             if isinstance(alt, Blocked):
                 return done, (i, out if out.robots else alt)
             out, method = alt, "spacetime"

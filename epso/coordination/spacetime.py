@@ -29,9 +29,11 @@ waits instead of wandering wins (time alone does not tell them apart)."""
 
 def search(
     space: FreeSpaceGraph, start: np.ndarray, goal: np.ndarray, others: Sequence[Trajectory], *,
-    speed: float, separation: float, max_expansions: int = 200_000,
+    speed: float, separation: float, max_expansions: int = 200_000, exact: bool = False,
 ) -> Trajectory | Blocked:
-    """Earliest-arrival route from start to goal (staying there for good) avoiding ``others``."""
+    """Earliest-arrival route from start to goal (staying there for good) avoiding ``others``.
+    ``exact``: guide the search by the raster's breadth-first step count (far fewer expansions on open
+    floors) instead of the geodesic bound; see _heuristic for why it is not the default."""
     res = space.resolution
     dt = res / speed
     ny, nx = space.shape
@@ -39,7 +41,7 @@ def search(
     s_cell, g_cell = (int(space.nearest_free[space.cell_of(p)[0]]) for p in (start, goal))
     if not space.free.flat[s_cell] or not space.free.flat[g_cell]:
         return Blocked((), (float(start[0]), float(start[1])), "the floor has no free cell for it")
-    h = _heuristic(space, g_cell, goal)
+    h = _heuristic(space, g_cell, goal, exact)
     last = max((tr.arrival for tr in others), default=0.0)
     n_static = int(np.ceil(last / dt)) + 1
     occ = _positions(others, dt, n_static + 1)  # (n_static + 1, J, 2); the last row: all parked
@@ -77,19 +79,23 @@ def search(
                    "no route in space-time gets it past")
 
 
-def _heuristic(space: FreeSpaceGraph, g_cell: int, goal: np.ndarray) -> np.ndarray:
+def _heuristic(space: FreeSpaceGraph, g_cell: int, goal: np.ndarray, exact: bool = False) -> np.ndarray:
     """Steps to the goal, never more than the true number (so the first arrival found is the
-    earliest): the raster's own breadth-first step count (8-connected, one clock step per move, the
-    corner rule of _neighbours), which is exact without the other robots. The geodesic bound it
-    replaced was ~2.5x too low on open floors, so the search spent its budget on states that cannot
-    arrive earlier and failed: warehouse floors 0-2 with 8 robots (issue 25) ended in 'deadlock'."""
+    earliest): the larger of the Chebyshev distance (8-connected, one step per move) and the
+    geodesic metres divided by the most a metre can cost there and by the diagonal step; with
+    ``exact`` also the raster's own breadth-first step count (the corner rule of _neighbours), exact
+    without the other robots. The geodesic bound is ~2.5x low on open floors, so the search can spend
+    its budget on states that cannot arrive earlier (warehouse floors 0-2 with 8 robots, issue 25);
+    the exact count finds as early an arrival, but among equal arrivals it prefers to drive on and
+    back off late (corridor-bay: robot-a drove towards robot-b and reversed 1.2 m ahead of it, which a
+    differential drive cannot do in time), so it is the fallback (epso.coordination.priority)."""
     ny, nx = space.shape
     rows, cols = np.divmod(np.arange(ny * nx), nx)
     gr, gc = divmod(g_cell, nx)
     cheb = np.maximum(np.abs(rows - gr), np.abs(cols - gc)).astype(float)
     geo = geodesic_field(space, (float(goal[0]), float(goal[1]))).distance
     bound = np.maximum(cheb, geo / ((1.0 + CENTRE_WEIGHT) * np.sqrt(2.0) * space.resolution))
-    return np.maximum(bound, step_field(space.free, g_cell).ravel())
+    return np.maximum(bound, step_field(space.free, g_cell).ravel()) if exact else bound
 
 
 def step_field(free: np.ndarray, cell: int) -> np.ndarray:
