@@ -13,11 +13,12 @@ import numpy as np
 
 from sim.backends.base import Observation, TouchFn
 from sim.backends.drive_energy import drive_model
+from sim.backends.kinematic_kernel import place_quaternions, unicycle_into
 from sim.backends.mujoco import MjView
 from sim.backends.proximity import ContactGate, StaticField
 from sim.backends.registry import register_backend
 from sim.scene.build import Scene
-from sim.scene.diffdrive import body_twist, quaternion_from_yaw, unicycle_step, yaw_from_quaternion
+from sim.scene.diffdrive import body_twist, yaw_from_quaternion
 
 
 @register_backend("kinematic")
@@ -50,9 +51,7 @@ class KinematicBackend:
     def _place(self) -> None:
         """Put the twin's poses into the MuJoCo data and cast the rays from there."""
         q = np.zeros((self.n_robots, 7))
-        q[:, :2] = self.pose[:, :2]
-        q[:, 2] = self.z0
-        q[:, 3:] = quaternion_from_yaw(self.pose[:, 2])
+        place_quaternions(q, self.pose, self.z0)  # compiled, as the fused tick's (libm's cos/sin)
         self.q = q
         self.view.place(q)
 
@@ -72,7 +71,9 @@ class KinematicBackend:
         v, w = body_twist(wheels, geo.wheel_radius, geo.track)
         self.energy_j += self.drive.tick_work(self.wheels, wheels, self.dt)
         self.wheels = np.array(wheels, dtype=float)
-        self.pose = unicycle_step(self.pose, v, w, self.dt)
+        pose = self.pose.copy()
+        unicycle_into(pose, v, w, self.dt)  # diffdrive.unicycle_step, compiled: the fused tick's arithmetic
+        self.pose = pose
         self.v, self.w = v, w
         self.steps += 1
         self.sim_time = self.steps * self.dt

@@ -3,9 +3,10 @@
 Operation for operation what ``KinematicBackend.advance`` does with numpy: the body twist of
 thesis eq. 3.9, the drive model's tick work (sim.backends.drive_energy.wheel_work, shared with
 the plain twin), the exact unicycle arc, the free joints with the yaw's quaternion, and the
-rays cast from MuJoCo (sim.backends.mujoco_kernel.place_state). numpy's float64 sin, cos and
-arctan2 are libm's scalar functions here, as numba's are (tests/sim/trial/test_fused_tick.py
-holds the two to the same ticks).
+rays cast from MuJoCo (sim.backends.mujoco_kernel.place_state). The plain twin calls the same
+compiled ``unicycle_into`` and ``place_quaternions``: numba's sin, cos and arctan2 are libm's,
+while numpy's float64 ones take their own SIMD code on AVX-512 machines and differ by ulps
+(tests/sim/trial/test_fused_tick.py holds the two paths to the same ticks).
 """
 
 from __future__ import annotations
@@ -57,8 +58,14 @@ def twin_advance(  # noqa: PLR0913
         energy[i] += work[i]
         last_wheels[i, 0], last_wheels[i, 1] = left, right
     unicycle_into(pose, v, w, dt)
+    place_quaternions(q, pose, z0)
+    place_state(m, d, qpos, qpos_adr, q)
+
+
+@njit(cache=True)
+def place_quaternions(q: np.ndarray, pose: np.ndarray, z0: np.ndarray) -> None:
+    """The free joints ``q`` (R, 7) at the poses in place: x, y, the resting height, the yaw's quaternion."""
     for i in range(pose.shape[0]):
         h = 0.5 * pose[i, 2]
         q[i, 0], q[i, 1], q[i, 2] = pose[i, 0], pose[i, 1], z0[i]
         q[i, 3], q[i, 4], q[i, 5], q[i, 6] = np.cos(h), 0.0, 0.0, np.sin(h)
-    place_state(m, d, qpos, qpos_adr, q)
