@@ -22,10 +22,10 @@ from epso.coordination.detour import detours
 from epso.coordination.profile import Blocked, time_along_path
 from epso.coordination.spacetime import search
 from epso.coordination.trajectory import Trajectory, min_separation
-from epso.errors import ParameterError
 from epso.maps.geodesic import FreeSpaceGraph, free_space
 from epso.maps.occupancy import OccupancyGrid, build_grid
 from epso.params import param
+from epso.registry import unknown_name
 from epso.scenario.model import Scenario
 
 PRIORITIES = ("scenario", "longest-first")
@@ -44,8 +44,9 @@ class CoordinationParams:
     """Space-time search cells must clear shelves by radius + this."""
     max_repairs: int = param(32, 0, 10000)
     spacetime_expansions: int = param(200_000, 1000, 100_000_000)
-    """States the space-time search may expand; a failed search is retried once with 5x as many (a robot
-    that must wait long for another to pass its goal needs ~1M on a 40 x 30 m floor: issue 25, floor 2)."""
+    """States the space-time search may expand; a failed search is retried once with 5x as many and the
+    exact step heuristic (a robot that must wait long for another to pass its goal on a 40 x 30 m floor:
+    issue 25, floor 2)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +73,7 @@ class Coordination:
 def priority_order(paths: Sequence[np.ndarray], priority: str) -> list[int]:
     """Robot indices in planning order: scenario order, or the longest path first (ties: scenario order)."""
     if priority not in PRIORITIES:
-        raise ParameterError(f"priority: unknown priority {priority!r} (known: {', '.join(PRIORITIES)})")
+        raise unknown_name("priority", priority, PRIORITIES)
     if priority == "scenario":
         return list(range(len(paths)))
     lengths = [float(np.linalg.norm(np.diff(np.asarray(p).reshape(-1, 2), axis=0), axis=1).sum()) for p in paths]
@@ -150,9 +151,9 @@ def _plan_in_order(
             r = scenario.robots[i]
             alt = search(space.get(), np.asarray(r.start), np.asarray(path_end(paths[i])), others, speed=speed,
                          separation=sep, max_expansions=p.spacetime_expansions)
-            if isinstance(alt, Blocked):
+            if isinstance(alt, Blocked):  # the exact step heuristic, with 5x the budget (spacetime._heuristic)
                 alt = search(space.get(), np.asarray(r.start), np.asarray(path_end(paths[i])), others, speed=speed,
-                             separation=sep, max_expansions=5 * p.spacetime_expansions)
+                             separation=sep, max_expansions=5 * p.spacetime_expansions, exact=True)
             if isinstance(alt, Blocked):
                 return done, (i, out if out.robots else alt)
             out, method = alt, "spacetime"

@@ -7,7 +7,8 @@ varies with fonts and versions, so the checks are colour fractions with toleranc
 whole-image diffs: the map's floor, shelf and wall colours are in view and whole, every
 robot's colour shows, nothing crashed, the console holds no error except blocked network
 fetches, and after pausing and typing a time each robot's marker sits where its recorded
-pose maps. Screenshots go to tests/artifacts/ (gitignored) for a person to look at.
+pose maps; the convergence tab draws a line per robot. Screenshots go to tests/artifacts/
+(gitignored) for a person to look at.
 """
 
 from __future__ import annotations
@@ -213,7 +214,13 @@ def _wait_for_port(port: int, timeout: float) -> None:
 
 @pytest.fixture(scope="module")
 def loaded(viewer):
-    """The settled first view (the recording opens at its end)."""
+    """The settled first view (the recording opens at its end), once the map has arrived: on a
+    loaded machine two identical screenshots 2 s apart can both be the empty viewer."""
+    from epso.palette import FLOOR_RGB
+
+    deadline = time.monotonic() + SETTLE_TIMEOUT_S
+    while _near(_map_panel(viewer.shot()), FLOOR_RGB[0], 8).mean() < 0.01 and time.monotonic() < deadline:
+        time.sleep(2.0)
     return viewer.settle("viewer-loaded")
 
 
@@ -248,9 +255,12 @@ def _floor_box(panel: np.ndarray) -> tuple[int, int, int, int]:
     from epso.palette import FLOOR_RGB
 
     floor = _near(panel, FLOOR_RGB[0], 6)
+    # eroded by a pixel: a wall's anti-aliased outer edge over the white page blends to the
+    # floor's grey in a one-pixel line, which is not floor
+    floor = floor & np.roll(floor, 1, 0) & np.roll(floor, -1, 0) & np.roll(floor, 1, 1) & np.roll(floor, -1, 1)
     cols = np.nonzero(floor.sum(axis=0) >= 20)[0]  # columns and rows the floor really spans
     rows = np.nonzero(floor.sum(axis=1) >= 20)[0]
-    return int(cols.min()), int(rows.min()), int(cols.max()) + 1, int(rows.max()) + 1
+    return int(cols.min()) - 1, int(rows.min()) - 1, int(cols.max()) + 2, int(rows.max()) + 2
 
 
 def test_viewer_did_not_crash_and_logged_no_errors(viewer, loaded):
@@ -383,8 +393,9 @@ def test_at_a_typed_time_each_robot_sits_where_its_recorded_pose_maps(trial, vie
         assert now >= was + 20, f"{scenario.robots[i].name}: {was} -> {now} px of its colour at its pose pixel"
 
 
-def test_convergence_tab_shows_bars_in_robot_colours(trial, viewer, loaded):
-    """What was seen 1: the planner tab is not empty on the trial's own timeline."""
+def test_convergence_tab_shows_lines_in_robot_colours(trial, viewer, loaded):
+    """What was seen 1: the planner tab is not empty on the trial's own timeline; issue 23 item
+    16: each robot's best fitness per step is a line (near-flat bars told a user little)."""
     from epso.palette import robot_rgb
 
     scenario, _, _ = trial
@@ -393,5 +404,5 @@ def test_convergence_tab_shows_bars_in_robot_colours(trial, viewer, loaded):
     img = viewer.settle("viewer-convergence")
     side = img[PANEL_TOP:600, int(0.6 * w) :]
     for i, robot in enumerate(scenario.robots):
-        bars = _near_tint(side, robot_rgb(i), 20).sum()
-        assert bars > 2000, f"{robot.name}: no convergence bars in its colour ({bars} px)"
+        line = _near(side, robot_rgb(i), 40).sum()
+        assert line > 60, f"{robot.name}: no convergence line in its colour ({line} px)"
