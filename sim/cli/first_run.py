@@ -3,7 +3,7 @@
 The trial loop's kernels are ``@numba.njit(cache=True)``: each compiles on its first call and
 numba keeps the machine code in the directory sim.jit.cache keys by the kernel sources (under
 ``NUMBA_CACHE_DIR``, beside the package, or in the user's cache when the package is read-only).
-A fresh install pays the compile once (about 40-50 s of CPU on a 2-core machine with the fused
+A fresh install pays the compile once (about 35-40 s of CPU on a 2-core machine with the fused
 tick), which would look like a hang without a word.
 """
 
