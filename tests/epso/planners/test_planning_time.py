@@ -29,9 +29,13 @@ def test_solve_builds_no_map_set_up(planner: str) -> None:
 def test_setup_time_is_reported_apart_in_plans_and_results() -> None:
     _cached.cache_clear()
     first = plan("thesis-env1", "mpso", 0)
+    cache = map_cache(load_scenario("thesis-env1"), 0.1)
+    built = (_cached.cache_info().misses, len(cache.spaces), len(cache.fields))
     again = plan("thesis-env1", "epso", 0)
     assert first.setup_time_s > 0 and first.to_dict()["setup_time_s"] == first.setup_time_s
-    assert again.setup_time_s < first.setup_time_s  # the raster was cached by the first plan
+    assert again.setup_time_s >= 0 and again.to_dict()["setup_time_s"] == again.setup_time_s
+    # the second plan found the first's set-up ready (a count, not a comparison of two timings)
+    assert (_cached.cache_info().misses, len(cache.spaces), len(cache.fields)) == built
     r = run_trial("thesis-env1", "mpso", 0, settings=run_settings(dynamics="kinematic", time_limit_s=1.0), plan=first)
     assert r.to_dict()["setup_time_s"] == first.setup_time_s
     assert r.to_dict()["planning_time_s"] == first.planning_time_s

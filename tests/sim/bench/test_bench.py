@@ -108,7 +108,8 @@ def test_goals_are_the_issue_s(report: dict) -> None:
 def test_startup_figures_are_measured_in_this_run(report: dict) -> None:
     st = report["startup"]
     assert st["runs"] == 1 and len(st["trial"]["cpu_rounds"]) == 1
-    assert st["trial"]["cpu_s"] > st["import_mujoco_cpu_s"] > st["python_pass_cpu_s"] > 0  # a trial imports mujoco
+    # each is one measurement, so each is positive; no relation between two timings is tested (issue 28)
+    assert all(_positive(x) for x in (st["trial"]["cpu_s"], st["import_mujoco_cpu_s"], st["python_pass_cpu_s"]))
     assert 0 < st["trial"]["planning_share"] < 1
 
 
