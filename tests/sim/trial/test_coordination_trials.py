@@ -1,6 +1,7 @@
 """Coordination under real MuJoCo: planned priority coordination with no reactive rescue, and
 ORCA, on issue 16's crowded cases; the corridor deadlock ends plan_failed (not a collision);
-the CLI flags. The 16-robot trials take about a minute each: slow-marked."""
+the CLI flags; priority plans executed by the ADG on the 8-robot generated warehouse floors (issue 25).
+The 16-robot trials take about a minute each: slow-marked."""
 
 from __future__ import annotations
 
@@ -67,3 +68,19 @@ def test_priority_coordination_needs_no_reactive_rescue(case: str) -> None:
 def test_orca_gets_the_crowd_through(case: str) -> None:
     r = run_trial(case, "epso-safe", 0, settings=run_settings(avoidance="orca"))
     _clean_success(r)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("floor", range(15))
+def test_priority_under_adg_on_8_robot_warehouse_floors(floor: int) -> None:
+    """Issue 25: our own priority plans executed by the action dependency graph (robots wait for the
+    robots scheduled before them, not for a clock) end with no robot contact on every generated floor."""
+    from epso.generate import generate
+
+    r = run_trial(generate("warehouse", floor, robots=8), "epso-safe", 0,
+                  settings=run_settings(avoidance="none", coordination="priority", execution="adg"))
+    contacts = sum(x.robot_contacts for x in r.robots), sum(x.shelf_contacts for x in r.robots)
+    print(f"warehouse floor {floor}: {r.status}, robot/shelf contacts {contacts[0]}/{contacts[1]}, "
+          f"makespan {r.makespan_s} s, {r.message}")  # the figures for the issue's note (pytest -s)
+    assert r.parameters["execution"]["mode"] == "adg"
+    assert contacts[0] == 0, (r.status, r.message)
