@@ -34,6 +34,7 @@ def bench_mapf(agents: int, time_limit: float, tick: Tick | None = None) -> dict
     from epso.planners import plan as make_plan
     from sim.trial.loop import run_loop
     from sim.trial.run import trial_stages
+    from sim.trial.settings import run_settings
 
     mp, sc = DATA / f"{MAP}.map", DATA / f"{MAP}-random-1.scen"
     if not (mp.is_file() and sc.is_file()):
@@ -43,7 +44,8 @@ def bench_mapf(agents: int, time_limit: float, tick: Tick | None = None) -> dict
     plan = make_plan(scenario, "mapf-lacam", 0)
     plan_cpu = time.process_time() - c0
     tick_once(tick)
-    tracks, setup = trial_stages(scenario, "mapf-lacam", 0, avoidance="none", time_limit=time_limit, plan=plan)
+    settings = run_settings(avoidance="none", execution="adg", time_limit_s=time_limit)
+    tracks, setup = trial_stages(scenario, "mapf-lacam", 0, settings=settings, plan=plan)
     end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, None, None, None, time_limit,
                    setup.real, setup.rest)
     tick_once(tick)

@@ -267,14 +267,14 @@ def trial_stages(
 ) -> tuple[Tracks, _Setup]:
     """The tracks and the built, wired stages of one trial without running its loop: what
     sim.envs drives tick by tick (the same stages run_trial runs, not a second simulator). The
-    arguments are run_trial's (``setup.real`` is None for the perfect robot); coordination and the
-    timed executors are not used here."""
+    arguments are run_trial's (``setup.real`` is None for the perfect robot); a timed plan gets the
+    settings' executor and delays (sim.execution), coordination is not used here."""
     run = settings or RunSettings()
     trial = check_settings(**asdict(run.trial))
     real_cfg = realism_config(scenario, run.realism, run.localisation, run.realism_params)
     tracks = _tracks(scenario, planner, seed, plan, run.planner)
     return tracks, _setup(scenario, seed, trial, tracks, run.pursuit, run.avoidance_params, None,
-                          _execution("auto", None, seed, scenario), real_cfg)
+                          _execution(run.execution, run.delays, seed, scenario), real_cfg)
 
 
 __all__ = ["run_trial", "trial_stages"]
