@@ -52,7 +52,7 @@ def bench_mapf(agents: int, time_limit: float, tick: Tick | None = None) -> dict
     awake, asleep = _step_ms(setup.backend.model, setup.backend.data, setup.rest)
     tick_once(tick)
     return {"map": MAP, "agents": agents, "time_limit_s": time_limit, "plan_cpu_s": plan_cpu,
-            "plan_makespan_steps": int(plan.parameters.get("plan_makespan_steps", 0) or 0),
+            "plan_makespan_steps": max(len(r.timing) for r in plan.robots) - 1,  # a planner's Plan has no such key
             "sim_s": float(setup.backend.sim_time), "loop_cpu_s": end.cpu_s, "loop_wall_s": end.wall_s,
             "arrived": int(end.arrived.sum()), "peak_rss_gb": _peak_rss_gb(),
             "step_awake_ms": awake, "step_asleep_ms": asleep}

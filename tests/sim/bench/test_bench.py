@@ -271,3 +271,9 @@ def test_estimators_part_times_compiled_and_numpy_amcl_on_the_same_ticks(report:
     assert names == [("amcl per tick", "numpy amcl, same ticks"), ("ekf per tick", "compiled amcl"),
                      ("odometry per tick", "compiled amcl")]
     assert all(f["unit"] == "ms" and f["goal"] == "" for f in e["figures"])
+
+
+def test_mapf_part_runs_the_lacam_plan_under_adg(report: dict) -> None:
+    m = report["mapf"]
+    assert m["agents"] == 20 and m["sim_s"] == pytest.approx(m["time_limit_s"], abs=0.01)  # --quick
+    assert m["plan_makespan_steps"] > 10 and m["loop_cpu_s"] > 0 and m["step_asleep_ms"] < m["step_awake_ms"]
