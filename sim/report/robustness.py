@@ -84,8 +84,9 @@ def _cell(axis: str, level: str, planner: str, results: list[dict[str, Any]]) ->
                     + int((x.get("navigation") or {}).get("actor_contacts", 0)) for x in r["robots"]) for r in results]
     loc = [sum(float(x["navigation"]["localisation_rms_m"]) for x in r["robots"]) / len(r["robots"])
            for r in results if all(x.get("navigation") for x in r["robots"])]
-    return Cell(axis, level, planner, wilson(len(ok), len(results)), summarize(contacts),
-                summarize([float(r["makespan_s"]) for r in ok if r.get("makespan_s") is not None]), summarize(loc))
+    times = [float(r["makespan_s"]) for r in ok if r.get("makespan_s") is not None]
+    return Cell(axis, level, planner, wilson(len(ok), len(results)), summarize(contacts, floor=0.0),
+                summarize(times, floor=0.0), summarize(loc, floor=0.0))  # none of the three can be negative
 
 
 def ranking(cells: Sequence[Cell], level: str) -> list[str]:
@@ -176,7 +177,8 @@ def section_lines(cells: Sequence[Cell], figure: Path | None) -> list[str]:
         return []
     out = ["## Robustness", "",
            "Realism level (actor-free trials, by preset) and actor density (nominal trials, by number of actors). "
-           "Success: Wilson 95 %; other columns mean [t 95 %]; makespan over successful trials; localisation: "
+           "Success: Wilson 95 %; other columns mean [t 95 %, clipped at 0: none can be negative]; makespan over "
+           "successful trials; localisation: "
            "mean of the robots' RMS position error of the estimate.", "",
            "| axis | level | planner | success | contacts / trial | makespan (s) | localisation RMS (m) |",
            "|---|---|---|---|---|---|---|"]

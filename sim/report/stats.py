@@ -72,8 +72,9 @@ def _t_quantile(dof: int) -> float:
     return float(stats.t.ppf(0.5 + LEVEL / 2, dof))
 
 
-def summarize(values: Sequence[float]) -> Summary:
-    """Mean, std (ddof=1) and the t-based 95% interval of ``values``."""
+def summarize(values: Sequence[float], floor: float | None = None) -> Summary:
+    """Mean, std (ddof=1) and the t-based 95% interval of ``values``; ``floor``: the least value the
+    quantity can take (0 for counts and distances), where a wide interval of few values is clipped."""
     x = np.asarray(values, dtype=float)
     n = int(x.size)
     if n == 0:
@@ -83,4 +84,5 @@ def summarize(values: Sequence[float]) -> Summary:
         return Summary(1, mean, None, None, None)
     std = float(x.std(ddof=1))
     half = _t_quantile(n - 1) * std / math.sqrt(n)
-    return Summary(n, mean, std, mean - half, mean + half)
+    lo = mean - half if floor is None else max(floor, mean - half)
+    return Summary(n, mean, std, lo, mean + half)

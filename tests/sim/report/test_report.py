@@ -239,6 +239,20 @@ def test_holm_and_wilson_against_known_values() -> None:
     s = summarize([1.0, 2.0, 3.0])
     assert (s.mean, s.std, s.lo, s.hi) == pytest.approx((2.0, 1.0, 2 - 2.4842, 2 + 2.4842), abs=1e-4)
     assert summarize([4.0, 4.0]).zero_spread and summarize([4.0]).std is None
+    c = summarize([0.0, 0.0, 1.0], floor=0.0)  # a count: the t interval would reach -1.10
+    assert (c.lo, c.hi) == pytest.approx((0.0, 1.7676), abs=1e-4) and summarize([0.0, 0.0, 1.0]).lo < -1.0
+
+
+def test_robustness_intervals_of_counts_and_distances_do_not_go_below_zero() -> None:
+    from sim.report.robustness import _cell
+
+    def result(contacts: int, rms: float) -> dict:
+        robot = {"shelf_contacts": contacts, "robot_contacts": 0, "navigation": {"localisation_rms_m": rms}}
+        return {"status": "success", "makespan_s": 90.0 + contacts, "robots": [robot]}
+
+    cell = _cell("realism", "nominal", "mpso", [result(0, 0.01), result(0, 0.02), result(1, 0.4)])
+    assert cell.contacts.lo == 0.0 and cell.localisation.lo == 0.0 and cell.contacts.hi > 1.0
+    assert cell.makespan.lo > 0.0
 
 
 def test_thesis_per_run_tables_reproduce_its_means_and_verdicts() -> None:
