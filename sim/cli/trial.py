@@ -26,6 +26,9 @@ from sim.cli.args import (
     warn_first_run,
 )
 
+LONG_TRIAL_S = 30.0
+"""Off a terminal, a trial that has run this long (wall) prints a progress line every tenth of its limit."""
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``trial`` subcommand."""
@@ -168,7 +171,7 @@ def _one_trial(args, s, name: str, records, outs, overrides: dict, plots=None, m
         observer = Observers(observer, McapRecorder(mcaps[name]))
     from sim.trial.jit_clock import JitClock
 
-    with sim_time_bar(f"{name} seed {args.seed}") as progress, JitClock() as jit:
+    with sim_time_bar(f"{name} seed {args.seed}", lines=True, after_s=LONG_TRIAL_S) as progress, JitClock() as jit:
         settings = run_settings(**{
             "dynamics": args.dynamics, "time_limit_s": args.time_limit, "timestep_s": args.timestep,
             "avoidance": args.avoidance, "coordination": args.coordination, "priority": args.priority,
