@@ -44,6 +44,10 @@ class Registry(Generic[T]):
         self._entries[name] = entry
         return entry
 
+    def remove(self, name: str) -> None:
+        """Take ``name`` out again (a plugin registered for a while: a notebook, a test module)."""
+        self._entries.pop(self.check(name))
+
     def names(self) -> tuple[str, ...]:
         """Registered names, in registration order (lazy entries are not imported)."""
         return tuple(self._entries)

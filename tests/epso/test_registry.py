@@ -100,3 +100,13 @@ def test_the_executors_register_over_their_lazy_entries() -> None:
     from sim.sweep.local import LocalExecutor
 
     assert EXECUTORS.get("local") is LocalExecutor
+
+
+def test_an_entry_can_be_removed_and_an_unknown_name_is_refused_in_the_one_wording() -> None:
+    reg: Registry[int] = Registry("widget")
+    reg.register("a", 1)
+    reg.register("b", 2)
+    reg.remove("a")
+    assert reg.names() == ("b",) and "a" not in reg
+    with pytest.raises(ParameterError, match=r"widget: must be one of b \(got 'a'\)"):
+        reg.remove("a")

@@ -11,8 +11,10 @@ import yaml
 
 from epso.scenario import scenario_from_dict
 from sim.avoidance import AvoidanceMode, avoidance_names, register_avoidance
+from sim.avoidance.registry import MODES
 from sim.backends import backend_names, register_backend
 from sim.backends.kinematic import KinematicBackend
+from sim.backends.registry import BACKENDS
 from sim.cli import main
 from sim.trial import run_settings, run_trial
 from sim.trial.observer import TrialObserver
@@ -25,7 +27,6 @@ OPEN = {
 LINE = [np.array([[3.0, 5.0], [15.0, 5.0]])]
 
 
-@register_avoidance("test-half-speed")
 class HalfSpeed(AvoidanceMode):
     """Toy mode: every robot drives at half the tracker's speed, whatever it sees."""
 
@@ -33,12 +34,22 @@ class HalfSpeed(AvoidanceMode):
         return 0.5 * v, 0.5 * omega, state
 
 
-@register_backend("test-slow-twin")
 class SlowTwin(KinematicBackend):
     """Toy backend: the kinematic twin whose wheels turn at half the commanded rate."""
 
     def advance(self, wheels, touch, clearance=None):  # noqa: ANN001, ANN201
         return super().advance(0.5 * wheels, touch, clearance)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def toy_entries():
+    """The toy mode and backend registered for this module's tests only: the registries are the
+    process's, and other tests check the registered names (one wording lists them all)."""
+    register_avoidance("test-half-speed")(HalfSpeed)
+    register_backend("test-slow-twin")(SlowTwin)
+    yield
+    MODES.remove("test-half-speed")
+    BACKENDS.remove("test-slow-twin")
 
 
 def test_registered_mode_and_backend_are_listed():
