@@ -70,17 +70,37 @@ def test_orca_gets_the_crowd_through(case: str) -> None:
     _clean_success(r)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("floor", range(15))
-def test_priority_under_adg_on_8_robot_warehouse_floors(floor: int) -> None:
-    """Issue 25: our own priority plans executed by the action dependency graph (robots wait for the
-    robots scheduled before them, not for a clock) end with no robot contact on every generated floor."""
+FLOORS = range(15)
+
+
+def _adg_floor(floor: int) -> tuple[str, str, int, int, str, float | None]:
+    """One generated 8-robot warehouse floor, priority-planned and executed by the ADG under MuJoCo:
+    (status, message, robot contacts, shelf contacts, execution mode, makespan)."""
     from epso.generate import generate
 
     r = run_trial(generate("warehouse", floor, robots=8), "epso-safe", 0,
                   settings=run_settings(avoidance="none", coordination="priority", execution="adg"))
-    contacts = sum(x.robot_contacts for x in r.robots), sum(x.shelf_contacts for x in r.robots)
-    print(f"warehouse floor {floor}: {r.status}, robot/shelf contacts {contacts[0]}/{contacts[1]}, "
-          f"makespan {r.makespan_s} s, {r.message}")  # the figures for the issue's note (pytest -s)
-    assert r.parameters["execution"]["mode"] == "adg"
-    assert contacts[0] == 0, (r.status, r.message)
+    return (r.status, r.message, sum(x.robot_contacts for x in r.robots), sum(x.shelf_contacts for x in r.robots),
+            r.parameters["execution"]["mode"], r.makespan_s)
+
+
+@pytest.fixture(scope="module")
+def adg_floors() -> dict[int, tuple]:
+    """The 15 floors' trials on two processes (independent trials; the suite's slowest group otherwise)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("forkserver")) as pool:
+        return dict(zip(FLOORS, pool.map(_adg_floor, FLOORS), strict=True))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("floor", FLOORS)
+def test_priority_under_adg_on_8_robot_warehouse_floors(floor: int, adg_floors: dict[int, tuple]) -> None:
+    """Issue 25: our own priority plans executed by the action dependency graph (robots wait for the
+    robots scheduled before them, not for a clock) end with no robot contact on every generated floor."""
+    status, message, robot_contacts, shelf_contacts, mode, makespan = adg_floors[floor]
+    print(f"warehouse floor {floor}: {status}, robot/shelf contacts {robot_contacts}/{shelf_contacts}, "
+          f"makespan {makespan} s, {message}")  # the figures for the issue's note (pytest -s)
+    assert mode == "adg"
+    assert robot_contacts == 0, (status, message)
