@@ -16,3 +16,8 @@ if not _os.environ.get("DISPLAY"):
 from sim.jit import cache as _kernel_cache  # noqa: E402
 
 _kernel_cache.configure()
+
+# Cached kernels load without numba's whole lowering library (and the scipy it imports): sim.jit.light.
+from sim.jit import light as _light_load  # noqa: E402
+
+_light_load.install()

@@ -1,7 +1,7 @@
 """Maps of a scenario's free space: occupancy rasters, distance fields, geodesics and reachability.
 
 Owns: ``occupancy`` (the raster and signed distance field every planner queries; ``field_cache``
-keeps that field on disk for the next fresh process), ``tiled``
+keeps that field, and ``shortest``'s searched lengths, on disk for the next fresh process), ``tiled``
 (the same field computed in tiles for big worlds), ``geodesic`` (distance-to-goal around
 inflated obstacles), ``reachability`` (connected free space: can each robot reach its goal) and
 ``shortest`` (the any-angle shortest free length start to goal: the optimum of SPL).

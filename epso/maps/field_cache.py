@@ -1,12 +1,14 @@
-"""The signed distance field of a raster, kept on disk so a fresh process skips scipy.ndimage.
+"""Small arrays kept on disk so a fresh process skips a scipy import: the raster's distance field.
 
 A fresh ``epso-sim trial`` spent most of its map set-up importing scipy.ndimage (0.25-0.4 s of
-CPU) for two distance transforms of a few milliseconds. ``cached_field`` reads the field saved
-by an earlier process for the same raster (keyed by the raster's bits, the resolution and the
-scipy version, so a hit is the very array the transforms give) and otherwise computes it; it
-saves only when computing it cost this process the scipy.ndimage import, so sweep workers
-(which preload scipy) never churn the folder. At most MAX_ENTRIES files are kept (oldest go).
-The folder: ``EPSO_CACHE_DIR``/fields, else the user's cache; ``EPSO_CACHE_DIR=off`` disables it.
+CPU) for two distance transforms of a few milliseconds, and its metrics importing
+scipy.sparse.csgraph (0.3 s) for three Dijkstra searches (epso.maps.shortest). ``cached_array``
+reads what an earlier process saved under the same key (the key holds every input and the
+versions that make the array, so a hit is the very array computing gives) and otherwise computes
+it; it saves only when computing it cost this process the scipy import, so sweep workers (which
+preload scipy) never churn the folder. At most MAX_ENTRIES files are kept per kind (oldest go).
+The folder: ``EPSO_CACHE_DIR``/<kind>, else the user's cache; ``EPSO_CACHE_DIR=off`` disables it.
+``cached_field`` is the distance field's use.
 """
 
 from __future__ import annotations
@@ -26,13 +28,13 @@ MAX_ENTRIES = 16
 """Files kept in the folder; the least recently used go first."""
 
 
-def cache_folder() -> Path | None:
-    """Where fields are kept (None when ``EPSO_CACHE_DIR=off``)."""
+def cache_folder(kind: str = "fields") -> Path | None:
+    """Where arrays of ``kind`` are kept (None when ``EPSO_CACHE_DIR=off``)."""
     base = os.environ.get("EPSO_CACHE_DIR")
     if base == "off":
         return None
     root = Path(base) if base else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "epso-sim"
-    return root / "fields"
+    return root / kind
 
 
 def field_key(occ: np.ndarray, resolution: float, cap: float | None) -> str:
@@ -46,22 +48,32 @@ def field_key(occ: np.ndarray, resolution: float, cap: float | None) -> str:
 
 def cached_field(occ: np.ndarray, resolution: float, compute: Callable[[], np.ndarray]) -> np.ndarray:
     """The field of ``occ`` from the folder, or ``compute()`` (saved when it imported scipy.ndimage)."""
-    folder = cache_folder()
-    if folder is None or occ.size > MAX_CELLS:
+    if occ.size > MAX_CELLS:
         return compute()
-    path = folder / f"{field_key(occ, resolution, None)}.npy"
+    return cached_array("fields", field_key(occ, resolution, None), compute, "scipy.ndimage",
+                        lambda a: a.shape == occ.shape and a.dtype == np.float64)
+
+
+def cached_array(kind: str, key: str, compute: Callable[[], np.ndarray], module: str,
+                 valid: Callable[[np.ndarray], bool]) -> np.ndarray:
+    """The ``kind`` array saved under ``key`` (when ``valid``), or ``compute()``, saved when computing it
+    imported ``module`` into this process (a process that had it loaded already gains nothing from a file)."""
+    folder = cache_folder(kind)
+    if folder is None:
+        return compute()
+    path = folder / f"{key}.npy"
     try:
-        field = np.load(path, allow_pickle=False)
-        if field.shape == occ.shape and field.dtype == np.float64:
+        found = np.load(path, allow_pickle=False)
+        if valid(found):
             os.utime(path)  # recently used: kept longest
-            return field
+            return found
     except (OSError, ValueError):
         pass
-    fresh = "scipy.ndimage" not in sys.modules
-    field = compute()
+    fresh = module not in sys.modules
+    out = compute()
     if fresh:
-        _save(folder, path, field)
-    return field
+        _save(folder, path, out)
+    return out
 
 
 def _save(folder: Path, path: Path, field: np.ndarray) -> None:

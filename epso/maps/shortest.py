@@ -18,11 +18,14 @@ stays bounded (it grew to 24 GB: issue 23 item 8).
 
 from __future__ import annotations
 
+import hashlib
 import heapq
 import math
+from pathlib import Path
 
 import numpy as np
 
+from epso.maps.field_cache import cached_array
 from epso.scenario import Box, Circle, Scenario, wall_boxes
 
 CIRCLE_SIDES = 16
@@ -195,16 +198,34 @@ class VisibilityGraph:
         return np.vstack([pts, ends]), boxes, circles
 
     def length(self, start: tuple[float, float], goal: tuple[float, float]) -> float:
-        """Shortest free length (m) start to goal through the graph (the straight segment when it is free)."""
-        from scipy.sparse import csr_matrix
-        from scipy.sparse.csgraph import dijkstra
-
+        """Shortest free length (m) start to goal through the graph (the straight segment when it is free;
+        a searched one is kept on disk by epso.maps.field_cache, so a fresh process skips scipy's import)."""
         ends = np.array([start, goal], float)
-        n = len(self.pts)
         if not _blocked(ends[:1], ends[1:], self.boxes, self.circles)[0]:
             return float(np.hypot(*(ends[1] - ends[0])))
         if self.lazy:
             return self._astar(ends)
+        found = cached_array("lengths", self._key(ends), lambda: np.array([self._dijkstra(ends)]),
+                             "scipy.sparse.csgraph", lambda a: a.shape == (1,) and a.dtype == np.float64)
+        return float(found[0])
+
+    def _key(self, ends: np.ndarray) -> str:
+        """A hash of everything a searched length depends on: the graph's nodes and obstacles, the ends,
+        this module's source and the numpy and scipy versions."""
+        from importlib.metadata import version
+
+        h = hashlib.sha256(Path(__file__).read_bytes())
+        for a in (self.pts, self.boxes, self.circles, ends):
+            h.update(repr(a.shape).encode() + np.ascontiguousarray(a, np.float64).tobytes())
+        h.update(repr((np.__version__, version("scipy"))).encode())
+        return h.hexdigest()[:24]
+
+    def _dijkstra(self, ends: np.ndarray) -> float:
+        """The graph's shortest length between ``ends`` (scipy.sparse.csgraph.dijkstra over every edge)."""
+        from scipy.sparse import csr_matrix
+        from scipy.sparse.csgraph import dijkstra
+
+        n = len(self.pts)
         k = np.repeat([n, n + 1], n)
         other = np.tile(np.arange(n), 2)
         ok = ~self._blocked_chunks(ends[k - n], self.pts[other])

@@ -139,6 +139,24 @@ def choose_side(K: YieldConstants, lx: np.ndarray, ly: np.ndarray, i: int, side0
 
 
 @numba.njit(cache=True)
+def head_min(a: np.ndarray, w: int) -> float:
+    """``a[:w].min()`` as numba computes it (the first NaN wins), in a loop: numba's lives in numba.np.arraymath,
+    whose import (scipy.linalg, to probe BLAS) loading this kernel from the cache would then pay (sim.jit.light)."""
+    n = min(w, a.shape[0])
+    if n <= 0:
+        raise ValueError("zero-size array to reduction operation minimum which has no identity")
+    m = a[0]
+    if math.isnan(m):
+        return m
+    for k in range(1, n):
+        if math.isnan(a[k]):
+            return a[k]
+        if a[k] < m:
+            m = a[k]
+    return m
+
+
+@numba.njit(cache=True)
 def map_room(  # noqa: PLR0913
     K: YieldConstants, pose: np.ndarray, side: float, fresh: bool, head_on: bool, has: bool, aside: float,
     squeeze0: int, offset0: float, ahead: np.ndarray, lat: np.ndarray, centre: np.ndarray, half: np.ndarray,
@@ -157,7 +175,7 @@ def map_room(  # noqa: PLR0913
     # a choice goes where the map has room to pass, if only the other side has it
     # (reversing: by the window that ends the reverse, so a bay on the other side is found too)
     w = 2 if squeeze0 == SQ_REVERSE else len(ahead)
-    if (fresh or squeeze0 == SQ_REVERSE) and room[:w].min() < need and other[:w].min() >= need:
+    if (fresh or squeeze0 == SQ_REVERSE) and head_min(room, w) < need and head_min(other, w) >= need:
         side, room = -sgn, other
     elif squeeze0 > 0:
         side = sgn

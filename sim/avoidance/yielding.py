@@ -103,6 +103,21 @@ def slow_down(
 
 
 @numba.njit(cache=True)
+def quiet(yielding0: np.ndarray, offset0: np.ndarray, d2: np.ndarray, reach2: float) -> bool:
+    """No robot yields or is offset and no two are within ``reach2`` (squared): the stop is all there is.
+    Loops, not ``.any()``: numba's lives in numba.np.arraymath, whose import (scipy.linalg, to probe BLAS)
+    loading this kernel from the cache would then pay (sim.jit.light)."""
+    for i in range(yielding0.shape[0]):
+        if yielding0[i] or offset0[i] != 0:
+            return False
+    for i in range(d2.shape[0]):
+        for j in range(d2.shape[1]):
+            if d2[i, j] < reach2:
+                return False
+    return True
+
+
+@numba.njit(cache=True)
 def yield_tick(  # noqa: PLR0913
     K: YieldConstants, cos_k: np.ndarray, sin_k: np.ndarray, ahead: np.ndarray, lat: np.ndarray,
     centre: np.ndarray, half: np.ndarray, circles: np.ndarray, has_map: bool, yielding0: np.ndarray,
@@ -121,8 +136,7 @@ def yield_tick(  # noqa: PLR0913
         stopped[i] = g[i] < K.stop_gap and not done[i]
         scale[i] = min(max((g[i] - K.stop_gap) * (1.0 / max(K.slow_gap - K.stop_gap, 1e-6)), 0.1), 1.0)
     rx, ry, d2 = relative(poses)
-    idle = not yielding0.any() and not (offset0 != 0).any()
-    if idle and not (d2 < K.reach * K.reach).any():  # nobody within sensing distance: the stop only
+    if quiet(yielding0, offset0, d2, K.reach * K.reach):  # nobody within sensing distance: the stop only
         v_out, omega_out = slow_down(v, omega, v, stopped, scale)
         yielding, partner, hold = yielding0.copy(), partner0.copy(), hold0.copy()
         side, offset, squeeze = side0.copy(), offset0.copy(), squeeze0.copy()

@@ -77,3 +77,24 @@ def test_build_grid_is_the_same_with_or_without_the_cache(monkeypatch, tmp_path,
         got = build_grid(parse_scenario(FLOOR, source="<t>"), 0.1).distance
         assert got.tobytes() == want.tobytes()
     assert len(list((tmp_path / "fields").glob("*.npy"))) == (0 if cache == "off" else 1)
+
+
+def test_a_searched_length_is_kept_and_read_back_bit_for_bit(monkeypatch, tmp_path):
+    from epso.maps.shortest import VisibilityGraph
+
+    scenario = parse_scenario(FLOOR, source="<t>")
+    ends = ((2.0, 2.0), (13.0, 8.0))  # the shelf is in the way: a searched (Dijkstra) length
+    monkeypatch.setenv("EPSO_CACHE_DIR", "off")
+    want = VisibilityGraph(scenario, 0.35).length(*ends)
+    monkeypatch.setenv("EPSO_CACHE_DIR", str(tmp_path))
+    import scipy.sparse.csgraph  # noqa: F401
+
+    assert VisibilityGraph(scenario, 0.35).length(*ends) == want
+    assert not (tmp_path / "lengths").exists()  # scipy was loaded already: nothing gained by a file
+    monkeypatch.delitem(sys.modules, "scipy.sparse.csgraph")  # as if the search imported it
+    assert VisibilityGraph(scenario, 0.35).length(*ends) == want
+    assert len(list((tmp_path / "lengths").glob("*.npy"))) == 1
+    graph = VisibilityGraph(scenario, 0.35)
+    monkeypatch.setattr(graph, "_dijkstra", _fail)
+    assert graph.length(*ends) == want  # read back: not searched again
+    assert VisibilityGraph(scenario, 0.5).length(*ends) != want  # another clearance, another key

@@ -29,7 +29,7 @@ def _module_file(name: str) -> str:
 def test_every_kernel_module_and_what_it_compiles_in_is_hashed():
     numba_users = {str(p.relative_to(ROOT)) for pkg in ("sim", "epso") for p in (ROOT / pkg).rglob("*.py")
                    if "import numba" in p.read_text() or "from numba" in p.read_text()}
-    assert numba_users - {"sim/sweep/preload.py"} <= set(KERNEL_SOURCES)
+    assert numba_users - {"sim/sweep/preload.py", "sim/jit/light.py"} <= set(KERNEL_SOURCES)  # no kernels
     for rel in KERNEL_SOURCES:
         for node in ast.parse((ROOT / rel).read_text()).body:
             if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] in ("sim", "epso"):
