@@ -13,6 +13,7 @@ The folder: ``EPSO_CACHE_DIR``/<kind>, else the user's cache; ``EPSO_CACHE_DIR=o
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import sys
@@ -37,12 +38,18 @@ def cache_folder(kind: str = "fields") -> Path | None:
     return root / kind
 
 
-def field_key(occ: np.ndarray, resolution: float, cap: float | None) -> str:
-    """A hash of what the field depends on: the raster's bits and shape, resolution, cap, scipy's version."""
+@functools.cache
+def scipy_version() -> str:
+    """scipy's installed version, read once (importlib.metadata parses the package's metadata: ~10 ms a call)."""
     from importlib.metadata import version
 
+    return version("scipy")
+
+
+def field_key(occ: np.ndarray, resolution: float, cap: float | None) -> str:
+    """A hash of what the field depends on: the raster's bits and shape, resolution, cap, scipy's version."""
     h = hashlib.sha256(np.packbits(occ).tobytes())
-    h.update(repr((occ.shape, float(resolution), cap, version("scipy"), np.__version__)).encode())
+    h.update(repr((occ.shape, float(resolution), cap, scipy_version(), np.__version__)).encode())
     return h.hexdigest()[:24]
 
 

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from epso.maps.field_cache import cached_array
+from epso.maps.field_cache import cached_array, scipy_version
 from epso.scenario import Box, Circle, Scenario, wall_boxes
 
 CIRCLE_SIDES = 16
@@ -212,12 +212,10 @@ class VisibilityGraph:
     def _key(self, ends: np.ndarray) -> str:
         """A hash of everything a searched length depends on: the graph's nodes and obstacles, the ends,
         this module's source and the numpy and scipy versions."""
-        from importlib.metadata import version
-
         h = hashlib.sha256(Path(__file__).read_bytes())
         for a in (self.pts, self.boxes, self.circles, ends):
             h.update(repr(a.shape).encode() + np.ascontiguousarray(a, np.float64).tobytes())
-        h.update(repr((np.__version__, version("scipy"))).encode())
+        h.update(repr((np.__version__, scipy_version())).encode())
         return h.hexdigest()[:24]
 
     def _dijkstra(self, ends: np.ndarray) -> float:
