@@ -62,6 +62,8 @@ def warm_report() -> threading.Thread:
     def load() -> None:
         import matplotlib.figure  # noqa: F401
 
+        import sim.report.figures  # noqa: F401
+        import sim.report.overlay  # noqa: F401
         import sim.report.write  # noqa: F401
 
     t = threading.Thread(target=load, name="warm-report", daemon=True)

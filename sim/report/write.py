@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 
-import sim.report.figures as figs
 from epso.paths import CLAIMS_DIR
 from sim.report.claims import load_claims
 from sim.report.data import ReportData
@@ -24,9 +23,7 @@ from sim.report.load import StoredTrial, load_store
 from sim.report.markdown import render
 from sim.report.metrics import plan_record
 from sim.report.observations import cell_of, collect
-from sim.report.overlay import overlay_figure, pick_trials
 from sim.report.pool import FigureJob, draw_all
-from sim.report.robustness import robustness_cells, robustness_figure
 from sim.report.studies import find_studies
 from sim.report.thesis import ENVS, load_reference, own_tests, side_by_side
 
@@ -83,6 +80,10 @@ def _thesis_convergence() -> dict[str, dict[str, float]]:
 
 def figure_jobs(d: ReportData, folder: Path) -> list[FigureJob]:
     """Every figure of the report as a job (key, drawing function, its arguments ending in the PNG path)."""
+    import sim.report.figures as figs  # matplotlib: only when figures are drawn (not for --no-figures)
+    from sim.report.overlay import overlay_figure, pick_trials
+    from sim.report.robustness import robustness_cells, robustness_figure
+
     jobs = [FigureJob("errorbars-planned-length", figs.errorbar_figure,
                       (d.observations, "planned_length_m", "planned", folder / "errorbars-planned-length.png")),
             FigureJob("errorbars-planned-turns", figs.errorbar_figure,
