@@ -37,14 +37,8 @@ def planner_color(planner: str) -> str:
 
 
 def save(fig: Figure, path: Path) -> Path:
-    """Write the figure as a PNG of SIZE_PX, drawn once: with a layout engine set, savefig draws the whole
-    figure twice (a pass with drawing disabled, to run the layout, then the real one); running the layout
-    here and saving without the engine leaves only the real draw, the same pixels."""
+    """Write the figure as a PNG of SIZE_PX."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    engine = fig.get_layout_engine()
-    if engine is not None:
-        engine.execute(fig)
-        fig.set_layout_engine("none")
     fig.savefig(path, dpi=DPI, format="png")
     return path
 
