@@ -27,10 +27,24 @@ IMAGE_SUFFIXES = (".png",)  # the one image rule for `plan --plot` and `render`
 
 
 class InputParser(argparse.ArgumentParser):
-    """argparse that raises InputError instead of printing usage and exiting on bad arguments."""
+    """argparse that raises InputError instead of printing usage and exiting on bad arguments; a value
+    outside an option's ``choices`` gets the registries' wording (``--format: must be one of csv, json
+    (got 'x')``), not argparse's ``invalid choice`` sentence."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise InputError(f"{self.prog}: {message}")
+
+    def _check_value(self, action: argparse.Action, value: object) -> None:
+        """argparse's hook for closed sets (options, positionals and the command name alike)."""
+        if action.choices is not None and value not in action.choices:
+            from epso.registry import unknown_name
+
+            raise unknown_name(option_name(action), value, action.choices)
+
+
+def option_name(action: argparse.Action) -> str:
+    """How errors name an argument: its flags (``-o/--out``), or a positional's name (``format``)."""
+    return "/".join(action.option_strings) or str(action.dest)
 
 
 PLANNERS_HELP = (

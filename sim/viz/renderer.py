@@ -27,6 +27,7 @@ import numpy as np
 from PIL import Image
 
 from epso.errors import InputError
+from epso.registry import unknown_name
 from epso.scenario.model import Scenario, load_scenario
 from sim.scene.build import Scene, build_scene
 from sim.scene.cameras import top_camera_fovy
@@ -64,9 +65,9 @@ def parse_camera(camera: str, scenario: Scenario) -> tuple[str, int]:
         names = [r.name for r in scenario.robots]
         name = camera[len("follow:") :]
         if name not in names:
-            raise InputError(f"camera: no robot {name!r} to follow (robots: {', '.join(names)})")
+            raise unknown_name("camera: follow", name, names)
         return "follow", names.index(name)
-    raise InputError(f"camera: unknown camera {camera!r} (known: {', '.join(CAMERAS)})")
+    raise unknown_name("camera", camera, CAMERAS)
 
 
 class SceneRenderer:

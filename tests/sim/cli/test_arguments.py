@@ -95,3 +95,41 @@ def test_a_locked_record_leaves_no_empty_out_folder(tmp_path: Path) -> None:
     finally:
         first.kill()
         first.communicate(timeout=30)
+
+
+def _closed_sets() -> list[tuple[list[str], str, tuple[str, ...]]]:
+    """(argv with 'bogus' for one closed-set argument, its name in errors, its choices), for every
+    argument with ``choices`` of every command, and for the command name itself."""
+    import argparse
+
+    from sim.cli import build_parser
+    from sim.cli.args import option_name
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    out = [(["bogus"], "command", tuple(sub.choices))]
+    for name, sp in sub.choices.items():
+        positionals = [a for a in sp._actions if not a.option_strings]
+        for a in sp._actions:
+            if a.choices is None:
+                continue
+            if a.option_strings:
+                argv = [name, a.option_strings[-1], "bogus"]
+            else:
+                before = positionals[: positionals.index(a)]
+                argv = [name, *(next(iter(p.choices)) if p.choices else "x" for p in before), "bogus"]
+            out.append((argv, option_name(a), tuple(a.choices)))
+    return out
+
+
+def test_every_closed_set_argument_refuses_in_the_registries_wording(capsys: pytest.CaptureFixture) -> None:
+    from sim.cli import main
+
+    cases = _closed_sets()
+    assert {" ".join(c[0][:2]) for c in cases} >= {"trial --coordination", "results --format", "export bogus",
+                                                    "import bogus", "bogus"}  # the walk sees them all
+    for argv, name, choices in cases:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert err == f"error: {name}: must be one of {', '.join(choices)} (got 'bogus')\n", argv
+        assert "invalid choice" not in err

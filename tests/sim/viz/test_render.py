@@ -225,7 +225,9 @@ def test_cli_render_overlays_the_planners_paths(tmp_path, capsys) -> None:
     assert _close_to(b, blue).sum() > _close_to(a, blue).sum() + 50  # the path and goal were drawn
     assert main(["render", str(scenario), "-o", str(plain), "--seed", "1"]) == 2  # a seed needs a planner
     assert main(["render", str(scenario), "-o", str(tmp_path / "x.jpg")]) == 2
+    capsys.readouterr()
     assert main(["render", str(scenario), "-o", str(plain), "--camera", "side"]) == 2
+    assert capsys.readouterr().err == "error: camera: must be one of top, perspective, follow:<robot> (got 'side')\n"
 
 
 def test_render_shows_a_running_simulations_state(env1) -> None:

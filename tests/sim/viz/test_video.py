@@ -95,7 +95,7 @@ def test_cli_render_video_checks_outputs_before_any_work(tmp_path, capsys):
     assert "error: --video:" in capsys.readouterr().err
     assert main([*base, "--video", str(tmp_path / "x.mp4")]) == 2  # needs a planner
     assert main([*base, "--video", str(tmp_path / "x.mp4"), "--planner", "epso-safe", "--camera", "follow:zz"]) == 2
-    assert "no robot 'zz'" in capsys.readouterr().err
+    assert "error: camera: follow: must be one of a, b (got 'zz')" in capsys.readouterr().err  # the registries' wording
     assert main([*base, "--video", str(tmp_path / "x.mp4"), "--planner", "epso-safe", "--dynamics", "nope"]) == 2
     assert "error: dynamics: must be one of mujoco, kinematic (got 'nope')" in capsys.readouterr().err  # the registry's
     assert main(base) == 2  # neither -o nor --video
