@@ -21,6 +21,7 @@ import statistics
 import sys
 from collections import Counter, defaultdict
 from pathlib import Path
+from typing import Any
 
 from epso.planners import plan as make_plan
 from epso.scenario import load_scenario
@@ -63,6 +64,61 @@ def check(saved: Path, old: dict[tuple, dict], rows: list[dict]) -> int:
     return 1 if bad else 0
 
 
+def trial_row(s: Any, env: str, planner: str, seed: int, avoidance: str) -> dict:
+    """One trial under MuJoCo and on the twin from one plan, as a row (its line printed)."""
+    p = make_plan(s, planner, seed)
+    phys = run_trial(s, planner, seed, settings=run_settings(avoidance=avoidance), plan=p)
+    twin = run_trial(s, planner, seed, settings=run_settings(avoidance=avoidance, dynamics="kinematic"), plan=p)
+    gaps_l, gaps_t = [], []
+    for a, b in zip(phys.robots, twin.robots, strict=True):
+        if a.reached and b.reached:
+            gaps_l.append(abs(b.executed_length_m - a.executed_length_m) / a.executed_length_m)
+            gaps_t.append(abs(b.time_to_goal_s - a.time_to_goal_s) / a.time_to_goal_s)
+    row = {
+        "env": env, "planner": planner, "seed": seed, "status": phys.status, "message": phys.message,
+        "twin_status": twin.status,
+        "shelf_contacts": sum(r.shelf_contacts for r in phys.robots),
+        "robot_contacts": sum(r.robot_contacts for r in phys.robots),
+        "reached": sum(r.reached for r in phys.robots),
+        "wall_s": phys.wall_time_s, "sim_s": phys.sim_time_s, "loop_s": phys.loop_wall_s,
+        "plan_s": phys.planning_time_s,
+        "gap_length": max(gaps_l) if gaps_l else None, "gap_time": max(gaps_t) if gaps_t else None,
+        "mean_gap_length": statistics.mean(gaps_l) if gaps_l else None,
+        "mean_gap_time": statistics.mean(gaps_t) if gaps_t else None,
+    }
+    gl = "-" if row["gap_length"] is None else f"{100 * row['gap_length']:.1f}%"
+    gt = "-" if row["gap_time"] is None else f"{100 * row['gap_time']:.1f}%"
+    print(f"{env} {planner:<9} seed {seed}: {phys.status:<9} twin {twin.status:<9} reached "
+          f"{row['reached']}/{len(phys.robots)} shelf {row['shelf_contacts']} robot "
+          f"{row['robot_contacts']} wall {phys.wall_time_s:5.2f} s (plan {phys.planning_time_s:.2f}) "
+          f"sim {phys.sim_time_s:6.1f} s; twin gap max length {gl} time {gt}  {phys.message}",
+          flush=True)
+    return row
+
+
+def print_summary(rows: list[dict], envs: list[str]) -> None:
+    """Status counts, contacts and speed per planner; twin-vs-physics gaps per map."""
+    print("\nsummary")
+    by_planner = defaultdict(list)
+    for r in rows:
+        by_planner[r["planner"]].append(r)
+    for planner, rs in by_planner.items():
+        counts = Counter(r["status"] for r in rs)
+        twin_counts = Counter(r["twin_status"] for r in rs)
+        print(f"  {planner:<9} physics {dict(counts)}; twin {dict(twin_counts)}; shelf contacts "
+              f"{sum(r['shelf_contacts'] for r in rs)}; mean wall {statistics.mean(r['wall_s'] for r in rs):.2f} s "
+              f"per trial, {sum(r['sim_s'] for r in rs) / sum(r['wall_s'] for r in rs):.1f} sim-s/wall-s "
+              f"({sum(r['sim_s'] for r in rs) / sum(r['loop_s'] for r in rs):.1f} in the loop)")
+    for env in envs:
+        rs = [r for r in rows if r["env"] == env and r["mean_gap_length"] is not None]
+        if rs:
+            print(f"  {env}: twin vs physics, mean over reached robots: length "
+                  f"{100 * statistics.mean(r['mean_gap_length'] for r in rs):.2f}% (max "
+                  f"{100 * max(r['gap_length'] for r in rs):.2f}%), time "
+                  f"{100 * statistics.mean(r['mean_gap_time'] for r in rs):.2f}% (max "
+                  f"{100 * max(r['gap_time'] for r in rs):.2f}%)")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--envs", default="thesis-env1,thesis-env2,thesis-env3")
@@ -75,59 +131,13 @@ def main(argv: list[str] | None = None) -> int:
     old = saved_rows(args.check) if args.check else None
     if args.check and old is None:
         return 2
+    envs = args.envs.split(",")
     rows = []
-    for env in args.envs.split(","):
+    for env in envs:
         s = load_scenario(env)
-        for planner in args.planners.split(","):
-            for seed in (int(x) for x in args.seeds.split(",")):
-                p = make_plan(s, planner, seed)
-                phys = run_trial(s, planner, seed, settings=run_settings(avoidance=args.avoidance), plan=p)
-                twin = run_trial(s, planner, seed,
-                                 settings=run_settings(avoidance=args.avoidance, dynamics="kinematic"), plan=p)
-                gaps_l, gaps_t = [], []
-                for a, b in zip(phys.robots, twin.robots, strict=True):
-                    if a.reached and b.reached:
-                        gaps_l.append(abs(b.executed_length_m - a.executed_length_m) / a.executed_length_m)
-                        gaps_t.append(abs(b.time_to_goal_s - a.time_to_goal_s) / a.time_to_goal_s)
-                row = {
-                    "env": env, "planner": planner, "seed": seed, "status": phys.status, "message": phys.message,
-                    "twin_status": twin.status,
-                    "shelf_contacts": sum(r.shelf_contacts for r in phys.robots),
-                    "robot_contacts": sum(r.robot_contacts for r in phys.robots),
-                    "reached": sum(r.reached for r in phys.robots),
-                    "wall_s": phys.wall_time_s, "sim_s": phys.sim_time_s, "loop_s": phys.loop_wall_s,
-                    "plan_s": phys.planning_time_s,
-                    "gap_length": max(gaps_l) if gaps_l else None, "gap_time": max(gaps_t) if gaps_t else None,
-                    "mean_gap_length": statistics.mean(gaps_l) if gaps_l else None,
-                    "mean_gap_time": statistics.mean(gaps_t) if gaps_t else None,
-                }
-                rows.append(row)
-                gl = "-" if row["gap_length"] is None else f"{100 * row['gap_length']:.1f}%"
-                gt = "-" if row["gap_time"] is None else f"{100 * row['gap_time']:.1f}%"
-                print(f"{env} {planner:<9} seed {seed}: {phys.status:<9} twin {twin.status:<9} reached "
-                      f"{row['reached']}/{len(phys.robots)} shelf {row['shelf_contacts']} robot "
-                      f"{row['robot_contacts']} wall {phys.wall_time_s:5.2f} s (plan {phys.planning_time_s:.2f}) "
-                      f"sim {phys.sim_time_s:6.1f} s; twin gap max length {gl} time {gt}  {phys.message}",
-                      flush=True)
-    print("\nsummary")
-    by_planner = defaultdict(list)
-    for r in rows:
-        by_planner[r["planner"]].append(r)
-    for planner, rs in by_planner.items():
-        counts = Counter(r["status"] for r in rs)
-        twin_counts = Counter(r["twin_status"] for r in rs)
-        print(f"  {planner:<9} physics {dict(counts)}; twin {dict(twin_counts)}; shelf contacts "
-              f"{sum(r['shelf_contacts'] for r in rs)}; mean wall {statistics.mean(r['wall_s'] for r in rs):.2f} s "
-              f"per trial, {sum(r['sim_s'] for r in rs) / sum(r['wall_s'] for r in rs):.1f} sim-s/wall-s "
-              f"({sum(r['sim_s'] for r in rs) / sum(r['loop_s'] for r in rs):.1f} in the loop)")
-    for env in args.envs.split(","):
-        rs = [r for r in rows if r["env"] == env and r["mean_gap_length"] is not None]
-        if rs:
-            print(f"  {env}: twin vs physics, mean over reached robots: length "
-                  f"{100 * statistics.mean(r['mean_gap_length'] for r in rs):.2f}% (max "
-                  f"{100 * max(r['gap_length'] for r in rs):.2f}%), time "
-                  f"{100 * statistics.mean(r['mean_gap_time'] for r in rs):.2f}% (max "
-                  f"{100 * max(r['gap_time'] for r in rs):.2f}%)")
+        rows += [trial_row(s, env, planner, int(seed), args.avoidance)
+                 for planner in args.planners.split(",") for seed in args.seeds.split(",")]
+    print_summary(rows, envs)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(rows, f, indent=2)

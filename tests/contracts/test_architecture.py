@@ -207,9 +207,13 @@ def test_the_graph_sees_imports_inside_functions() -> None:
     assert "epso.coordination" in _graph()["sim.trial.coordination"]
 
 
-@pytest.mark.parametrize("module", sorted(MODULES))
+SCRIPTS = {str(p.relative_to(ROOT)): p for p in sorted((ROOT / "scripts").rglob("*.py"))}
+"""The scripts (studies, tools, fixture recorders): held to the same sizes as the packages' modules."""
+
+
+@pytest.mark.parametrize("module", sorted(MODULES) + sorted(SCRIPTS))
 def test_module_and_function_sizes(module: str) -> None:
-    src = MODULES[module].read_text()
+    src = (MODULES.get(module) or SCRIPTS[module]).read_text()
     lines = src.count("\n")
     assert lines <= MAX_MODULE_LINES, f"{module}: {lines} lines (max {MAX_MODULE_LINES})"
     functions = [n for n in ast.walk(ast.parse(src)) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
