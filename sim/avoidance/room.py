@@ -5,6 +5,8 @@ Per-robot kernels (numba, called from the yield kernel) over a static distance f
 whose per-point formulas are compiled here unchanged): probes beside and ahead of a robot say
 how far it may step aside, and the guard stops a robot whose next motion would bring its disc
 within a few millimetres of a shelf or wall (shallow approaches the rays' footprint corridor misses).
+``map_distance`` is the one compiled point distance of the project: sim.backends.proximity's contact
+gate takes it from here (this package imports nothing of sim, so the backends may import it).
 """
 
 from __future__ import annotations

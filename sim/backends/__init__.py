@@ -4,7 +4,8 @@ Owns the backend protocol (``base``), the registry (``registry``: ``register_bac
 ``backend_names``, ``make_backend``), the static-geometry field and contact gate both
 backends share (``proximity``), and the two backends: ``mujoco`` (the MuJoCo scene; the only
 module that knows MjData's layout) and ``kinematic`` (the ideal unicycle twin).
-May import numpy, mujoco, epso.scenario.model, sim.scene.build, sim.scene.robot, sim.scene.diffdrive; never sim.trial.
+May import numpy, mujoco, epso.scenario.model, sim.scene.build, sim.scene.robot, sim.scene.diffdrive,
+sim.avoidance.room (the compiled point distance the contact gate shares with yield's room probes); never sim.trial.
 Adding a backend = one module that registers a class, plus one import line below.
 """
 

@@ -3,7 +3,9 @@
 ``StaticField`` packs the scenario's shelves and walls once and answers signed distances of
 robot centres with epso.geometry's box/circle functions (one implementation, arrays
 precomputed). ``ContactGate`` keeps lower bounds of the smallest robot-to-static and
-robot-to-robot gaps so a backend reads contacts only in ticks where one could happen.
+robot-to-robot gaps so a backend reads contacts only in ticks where one could happen. Its
+compiled tests (``gate_near``, ``overlap_flags``) take a point's distance from
+sim.avoidance.room's ``map_distance``, the one compiled copy of the per-point field.
 """
 
 from __future__ import annotations
@@ -13,8 +15,9 @@ import math
 import numba
 import numpy as np
 
-from epso.geometry import box_point_distance, box_signed_distance, circle_point_distance, circle_signed_distance
+from epso.geometry import box_centres, box_signed_distance, circle_signed_distance
 from epso.scenario.model import Scenario
+from sim.avoidance.room import map_distance
 from sim.backends.base import ROBOT, STATIC
 
 
@@ -23,8 +26,7 @@ class StaticField:
 
     def __init__(self, scenario: Scenario) -> None:
         self.boxes, self.circles = scenario.obstacle_arrays
-        self.center = 0.5 * (self.boxes[:, :2] + self.boxes[:, 2:])
-        self.half = 0.5 * (self.boxes[:, 2:] - self.boxes[:, :2])
+        self.center, self.half = box_centres(self.boxes)
 
     def signed_distance(self, pts: np.ndarray) -> np.ndarray:
         """Signed distance (N,) of points (N, 2) to the nearest shelf or wall (inf if none)."""
@@ -87,21 +89,6 @@ class ContactGate:
         return flags
 
 
-_box = numba.njit(cache=True)(box_point_distance)
-_circle = numba.njit(cache=True)(circle_point_distance)
-
-
-@numba.njit(cache=True)
-def static_distance(x: float, y: float, centre: np.ndarray, half: np.ndarray, circles: np.ndarray) -> float:
-    """``StaticField.signed_distance`` of one point (the same formula; a minimum is exact in any order)."""
-    d = np.inf
-    for b in range(centre.shape[0]):
-        d = min(d, _box(x, y, centre[b, 0], centre[b, 1], half[b, 0], half[b, 1]))
-    for c in range(circles.shape[0]):
-        d = min(d, _circle(x, y, circles[c, 0], circles[c, 1], circles[c, 2]))
-    return d
-
-
 @numba.njit(cache=True)
 def nearest_other(pose: np.ndarray, i: int) -> float:
     """Centre distance from robot ``i`` to the nearest other robot (``ContactGate.separations``' row minimum)."""
@@ -123,7 +110,7 @@ def gate_near(gaps: np.ndarray, pose: np.ndarray, travel: float, margin: float, 
     if gaps[0] < margin:
         g = np.inf
         for i in range(R):
-            g = min(g, static_distance(pose[i, 0], pose[i, 1], centre, half, circles) - bound)
+            g = min(g, map_distance(pose[i, 0], pose[i, 1], centre, half, circles) - bound)
         gaps[0] = g
     if gaps[1] < margin and R > 1:
         g = np.inf
@@ -139,7 +126,7 @@ def overlap_flags(pose: np.ndarray, bound: float, centre: np.ndarray, half: np.n
     """``ContactGate.overlaps`` into ``out`` (R, 2); returns whether any flag is set."""
     R, any_set = pose.shape[0], False
     for i in range(R):
-        out[i, STATIC] = static_distance(pose[i, 0], pose[i, 1], centre, half, circles) < bound
+        out[i, STATIC] = map_distance(pose[i, 0], pose[i, 1], centre, half, circles) < bound
         out[i, ROBOT] = R > 1 and nearest_other(pose, i) < 2.0 * bound
         any_set = any_set or out[i, STATIC] or out[i, ROBOT]
     return any_set
