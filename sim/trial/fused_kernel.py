@@ -123,6 +123,25 @@ def constants(k: np.ndarray) -> YieldConstants:
 
 
 @njit(cache=True)
+def groups(  # noqa: PLR0913
+    points, tangents, arc, length, last, ds, prm, dt, progress, rotating, arrived, v_cmd, out, target, tflags,  # noqa: ANN001
+    kvec, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel, yielding, partner, hold, side, offset,  # noqa: ANN001
+    phase, stopped, squeeze, av_active, giving_way, reached, stuck, best, last_t, active, active_now, idle,  # noqa: ANN001
+    excused, any_stuck, eps, stuck_time, positions, cross_track, yaw, speeds,  # noqa: ANN001
+):
+    """``decide``'s groups P, T, A, S, B from a run's flat arguments, in the order ``decide`` unpacks them:
+    the one place both runs pack them (made once a run: every member is an array or a scalar the run
+    does not rebind)."""
+    P = (points, tangents, arc, length, last, ds, prm, dt)
+    T = (progress, rotating, arrived, v_cmd, out, target, tflags)
+    A = (constants(kvec), cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel)
+    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way)
+    B = (reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time,
+         positions, cross_track, yaw, speeds)
+    return P, T, A, S, B
+
+
+@njit(cache=True)
 def must_stop(flags: int, arrived: np.ndarray, stuck: np.ndarray, idle: np.ndarray) -> bool:
     """After ``decide``: whether Python has events to handle (avoidance on/off, an arrival, a robot
     about to be given up as stuck) or the trial is over because every robot is done."""
@@ -154,9 +173,11 @@ def mujoco_run(  # noqa: PLR0913
     an event, a touch, the end, sim time ``stop_t`` (progress, time limit), a full energy batch or
     full buffers. Returns (flags, steps, power_tick, count, row); flags has TOUCHED when the last
     advance fed touch flags, UNSTABLE when its observation is (nothing decided then)."""
-    A = (constants(kvec), cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel)
-    P, T = (points, tangents, arc, length, last, ds, prm, dt), (progress, rotating, arrived, v_cmd, out, target, tflags)
-    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way)
+    P, T, A, S, B = groups(
+        points, tangents, arc, length, last, ds, prm, dt, progress, rotating, arrived, v_cmd, out, target, tflags,
+        kvec, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel, yielding, partner, hold, side, offset,
+        phase, stopped, squeeze, av_active, giving_way, reached, stuck, best, last_t, active, active_now, idle,
+        excused, any_stuck, eps, stuck_time, positions, cross_track, yaw, speeds)
     while True:
         touch = False
         if go:
@@ -183,8 +204,6 @@ def mujoco_run(  # noqa: PLR0913
         if observed_badly(pose, warn_number, warn_ids):
             return UNSTABLE | (TOUCHED if touch else 0), steps, power_tick, count, count
         row = min(count, nrows - 1)
-        B = (reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time,
-             positions, cross_track, yaw, speeds)
         flags = decide(P, T, A, S, B, (pose, speed, rays), mode, wheels, t, row)
         count = row + 1
         if (one or touch or must_stop(flags, arrived, stuck, idle) or t >= stop_t or power_tick == batch
@@ -207,9 +226,11 @@ def twin_run(  # noqa: PLR0913
     advance by ``wheels`` (drive = damping, rolling, max torque), the contact gate and the overlap
     flags into ``touching`` (R, 2) (TOUCHED if any), then its observation (poses, the twist's v as
     the speed, rays from MuJoCo) and ``decide``. Returns (flags, steps, count, row)."""
-    A = (constants(kvec), cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel)
-    P, T = (points, tangents, arc, length, last, ds, prm, dt), (progress, rotating, arrived, v_cmd, out, target, tflags)
-    S = (yielding, partner, hold, side, offset, phase, stopped, squeeze, av_active, giving_way)
+    P, T, A, S, B = groups(
+        points, tangents, arc, length, last, ds, prm, dt, progress, rotating, arrived, v_cmd, out, target, tflags,
+        kvec, cos_k, sin_k, ahead, lat, centre, half, circles, has_map, wheel, yielding, partner, hold, side, offset,
+        phase, stopped, squeeze, av_active, giving_way, reached, stuck, best, last_t, active, active_now, idle,
+        excused, any_stuck, eps, stuck_time, positions, cross_track, yaw, speeds)
     while True:
         touch = False
         if go:
@@ -229,8 +250,6 @@ def twin_run(  # noqa: PLR0913
                 if not math.isfinite(pose[i, j]):
                     return UNSTABLE | (TOUCHED if touch else 0), steps, count, count
         row = min(count, nrows - 1)
-        B = (reached, stuck, best, last_t, active, active_now, idle, excused, any_stuck, eps, stuck_time,
-             positions, cross_track, yaw, speeds)
         flags = decide(P, T, A, S, B, (pose, v, rays), mode, wheels, t, row)
         count = row + 1
         if one or touch or must_stop(flags, arrived, stuck, idle) or t >= stop_t or (grow and count == nrows):
