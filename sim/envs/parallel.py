@@ -15,12 +15,12 @@ from pettingzoo import ParallelEnv
 
 from sim.envs.config import make_config
 from sim.envs.fleet import Fleet
-from sim.envs.render import RENDER_MODES, EnvRenderer, check_render_mode
+from sim.envs.render import RENDER_MODES, EnvRenderer, FleetRendering, check_render_mode
 from sim.envs.single import SEED_RANGE
 from sim.envs.spaces import observe, reward, spaces_for, step_info
 
 
-class FleetParallelEnv(ParallelEnv):
+class FleetParallelEnv(FleetRendering, ParallelEnv):
     """Every robot of the floor is an agent named after its robot."""
 
     metadata = {"name": "epso_sim_fleet_v0", "render_modes": list(RENDER_MODES), "render_fps": 25,
@@ -85,12 +85,6 @@ class FleetParallelEnv(ParallelEnv):
             self._done[i] = term or timed_out
         self.agents = [a for i, a in enumerate(names) if not self._done[i]]
         return out
-
-    def render(self) -> np.ndarray | None:
-        """The top view now, every robot in its colour, under ``render_mode="rgb_array"``; else None."""
-        if self.render_mode is None:
-            return None
-        return self._renderer.render(self.fleet)
 
     def close(self) -> None:
         """Free the renderer's GL context; the episode ends (the MuJoCo data is garbage-collected)."""

@@ -5,7 +5,8 @@ sim.viz.renderer.SceneRenderer for it, built on the first render and again when 
 is on another floor. Each frame poses the copy's robots like the fleet's current observation
 (``Observation.qpos``, which both backends fill) and draws the followers' planned paths and every
 goal in the robots' colours, so it works for MuJoCo and the kinematic twin alike and never touches the
-physics. ``render_mode="rgb_array"`` is the one mode (headless: EGL).
+physics. ``render_mode="rgb_array"`` is the one mode (headless: EGL). ``FleetRendering`` is the
+``render()`` both the Gymnasium and the PettingZoo env inherit.
 """
 
 from __future__ import annotations
@@ -72,6 +73,22 @@ class EnvRenderer:
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+class FleetRendering:
+    """``render()`` for an env that has ``render_mode``, ``fleet`` and ``_renderer`` (the single-robot and
+    the parallel env: one copy of it; each env's ``close`` frees the renderer)."""
+
+    render_mode: str | None
+    fleet: Any
+    _renderer: EnvRenderer
+
+    def render(self) -> np.ndarray | None:
+        """The top view now, (H, W, 3) uint8, every robot in its colour, under ``render_mode="rgb_array"``;
+        None without a render mode."""
+        if self.render_mode is None:
+            return None
+        return self._renderer.render(self.fleet)
 
 
 def _drawn_paths(fleet: Any) -> dict[str, np.ndarray]:

@@ -18,14 +18,14 @@ import numpy as np
 from epso.errors import ParameterError
 from sim.envs.config import EnvConfig, make_config
 from sim.envs.fleet import Fleet
-from sim.envs.render import RENDER_MODES, EnvRenderer, check_render_mode
+from sim.envs.render import RENDER_MODES, EnvRenderer, FleetRendering, check_render_mode
 from sim.envs.spaces import observe, reward, spaces_for, step_info
 
 SEED_RANGE = 2**31
 """A reset without a seed draws the episode's seed from the env's np_random in [0, SEED_RANGE)."""
 
 
-class WarehouseEnv(gym.Env):
+class WarehouseEnv(FleetRendering, gym.Env):
     """One learning robot (``learner``, default the first) among planned, avoiding followers."""
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 25}
@@ -69,12 +69,6 @@ class WarehouseEnv(gym.Env):
         terminated = reached or collided or f.failure is not None
         truncated = not terminated and f.timed_out
         return observe(f, i, self.cfg.observation), r, terminated, truncated, step_info(f, i)
-
-    def render(self) -> np.ndarray | None:
-        """The top view now, (H, W, 3) uint8, under ``render_mode="rgb_array"``; None without a render mode."""
-        if self.render_mode is None:
-            return None
-        return self._renderer.render(self.fleet)
 
     def close(self) -> None:
         """Free the renderer's GL context (the MuJoCo data is garbage-collected)."""
