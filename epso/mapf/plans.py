@@ -23,6 +23,7 @@ from epso.errors import InputError
 from epso.mapf.grid import Cell, Grid, grid_of
 from epso.metrics import path_length, turn_points
 from epso.planners.result import Plan, RobotPlan
+from epso.registry import unknown_name
 from epso.scenario import Scenario
 
 FORMATS = ("smart", "json")
@@ -179,7 +180,7 @@ def grid_plan_to_plan(plan: GridPlan, grid: Grid, scenario: Scenario, planner: s
 def read_plan_file(path: Path, fmt: str, scenario: Scenario, flip: bool = False) -> Plan:
     """A plan file as a checked, timed Plan: SMART text (checked on the scenario's grid) or our plan JSON."""
     if fmt not in FORMATS:
-        raise InputError(f"--plan-format: must be one of {', '.join(FORMATS)} (got {fmt!r})")
+        raise unknown_name("--plan-format", fmt, FORMATS)
     where = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8", errors="replace")

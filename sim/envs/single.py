@@ -15,7 +15,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from epso.errors import ParameterError
+from epso.registry import unknown_name
 from sim.envs.config import EnvConfig, make_config
 from sim.envs.fleet import Fleet
 from sim.envs.render import RENDER_MODES, EnvRenderer, FleetRendering, check_render_mode
@@ -45,7 +45,7 @@ class WarehouseEnv(FleetRendering, gym.Env):
         if not self.cfg.learner:
             return 0
         if self.cfg.learner not in names:
-            raise ParameterError(f"env.learner: must be one of {', '.join(names)} (got {self.cfg.learner!r})")
+            raise unknown_name("env.learner", self.cfg.learner, names)
         return names.index(self.cfg.learner)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:

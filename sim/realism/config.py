@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from epso.errors import ParameterError
+from epso.registry import unknown_name
 from sim.estimation import ESTIMATORS
 from sim.realism.presets import PRESETS, realism_settings
 from sim.realism.runtime import RealismConfig
@@ -25,10 +25,10 @@ def realism_config(scenario: Any, preset: str | None, localisation: str | None,
     loc = localisation if localisation is not None else block.pop("localisation", "truth")
     block.pop("localisation", None)
     if not isinstance(chosen, str):
-        raise ParameterError(f"realism: must be one of {', '.join(PRESETS.names())} (got {chosen!r})")
+        raise unknown_name("realism", chosen, PRESETS.names())
     PRESETS.check(chosen)
     if not isinstance(loc, str):
-        raise ParameterError(f"localisation: must be one of {', '.join(ESTIMATORS.names())} (got {loc!r})")
+        raise unknown_name("localisation", loc, ESTIMATORS.names())
     ESTIMATORS.check(loc)
     settings = realism_settings(chosen, {**block, **dict(overrides or {})})
     return RealismConfig(settings=settings, localisation=loc, preset=chosen)

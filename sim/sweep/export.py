@@ -14,8 +14,8 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
-from epso.errors import InputError
 from epso.paths import atomic_output
+from epso.registry import unknown_name
 from sim.sweep.store import StoredTrial, read_trials
 
 FORMATS = ("csv", "parquet", "jsonl")
@@ -91,7 +91,7 @@ def column_order(rows: list[dict[str, Any]]) -> list[str]:
 def export(store_dir: str | Path, fmt: str, out: str | Path) -> int:
     """Write the store's flat rows to ``out`` in ``fmt``; returns the number of rows."""
     if fmt not in FORMATS:
-        raise InputError(f"--format: must be one of {', '.join(FORMATS)} (got {fmt!r})")
+        raise unknown_name("--format", fmt, FORMATS)
     rows = list(flat_rows(read_trials(store_dir)))
     columns = column_order(rows)
     with atomic_output(out) as tmp:

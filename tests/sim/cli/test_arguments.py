@@ -133,3 +133,25 @@ def test_every_closed_set_argument_refuses_in_the_registries_wording(capsys: pyt
         err = capsys.readouterr().err
         assert err == f"error: {name}: must be one of {', '.join(choices)} (got 'bogus')\n", argv
         assert "invalid choice" not in err
+
+
+def test_the_library_behind_the_closed_sets_says_it_the_same_way(tmp_path: Path) -> None:
+    from epso.errors import InputError
+    from epso.mapf.plans import read_plan_file
+    from epso.scenario import load_scenario
+    from sim.realism.config import realism_config
+    from sim.sweep.export import export
+
+    env1 = load_scenario("thesis-env1")
+    cases = [
+        (lambda: export(tmp_path, "xml", tmp_path / "x"), "--format: must be one of csv, parquet, jsonl (got 'xml')"),
+        (lambda: read_plan_file(tmp_path / "p", "yaml", env1),
+         "--plan-format: must be one of smart, json (got 'yaml')"),
+        (lambda: realism_config(env1, 3, None, None), "realism: must be one of none, nominal, double, harsh (got 3)"),
+        (lambda: realism_config(env1, None, 3, None),
+         "localisation: must be one of truth, odometry, ekf, amcl (got 3)"),
+    ]
+    for call, message in cases:
+        with pytest.raises(InputError) as info:
+            call()
+        assert str(info.value) == message
