@@ -1,24 +1,29 @@
 """``sim.envs.vector_env(num_envs, workers=2, ...)``: single-robot envs in worker processes, a batch per message.
 
 Gymnasium's ``AsyncVectorEnv`` runs one env per process and pays a pipe round trip, a wake-up and
-the per-env info bookkeeping in the main process on every env step; for this env (about 0.5 ms a
+the per-env info bookkeeping in the main process on every env step; for this env (about 0.4 ms a
 step) that overhead ate the second core (docs/gymnasium.md "Speed"). Here each of ``workers``
 processes holds a ``gymnasium.vector.SyncVectorEnv`` of its share of the envs, so one message
 carries a whole sub-batch and gymnasium's own code does the stepping, the next-step autoreset and
-the info batching; the main process only splits the actions and joins the sub-batches. Seeds,
-observations, rewards and infos are those of one ``SyncVectorEnv`` of all the envs (tested).
+the info batching; the main process only joins the sub-batches. Actions, observations, rewards and
+the end flags go through shared memory (the pipe carries a command and the infos, packed as bytes:
+pickling a dict of small numpy arrays cost more than the step's own Python). Seeds, observations,
+rewards and infos are those of one ``SyncVectorEnv`` of all the envs (tested).
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
+import pickle
 import traceback
+from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
 import numpy as np
+from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
-from gymnasium.vector.utils import batch_space
+from gymnasium.vector.utils import batch_space, create_shared_memory, read_from_shared_memory
 
 from epso.errors import ParameterError
 from sim.envs.single import WarehouseEnv
@@ -26,28 +31,99 @@ from sim.envs.single import WarehouseEnv
 MAX_WORKERS = 64
 
 
-def _worker(pipe: Any, num_envs: int, kwargs: dict[str, Any]) -> None:
-    """A worker process: a SyncVectorEnv of ``num_envs`` envs, driven by (command, argument) messages."""
+@dataclass(frozen=True)
+class Shared:
+    """The buffers main and workers share: actions in, observations and (reward, terminated, truncated) out."""
+
+    obs_space: spaces.Space
+    act_space: spaces.Box
+    num_envs: int
+    obs: Any
+    act: Any
+    rtt: Any
+
+    @staticmethod
+    def create(obs_space: spaces.Space, act_space: spaces.Box, num_envs: int) -> Shared:
+        """Fresh buffers for ``num_envs`` envs (inherited by the workers; picklable for spawn)."""
+        ctx = mp.get_context()
+        return Shared(obs_space, act_space, num_envs, create_shared_memory(obs_space, num_envs, ctx),
+                      ctx.RawArray("d", num_envs * int(np.prod(act_space.shape))), ctx.RawArray("d", 3 * num_envs))
+
+    def views(self) -> tuple[Any, np.ndarray, np.ndarray]:
+        """Numpy views of the observations (a dict of them for a Dict space), the actions (float64: any float
+        action passes exactly, as it would in process) and the (3, num_envs) rewards and end flags."""
+        act = np.frombuffer(self.act, dtype=np.float64).reshape(self.num_envs, *self.act_space.shape)
+        rtt = np.frombuffer(self.rtt, dtype=np.float64).reshape(3, self.num_envs)
+        return read_from_shared_memory(self.obs_space, self.obs, self.num_envs), act, rtt
+
+
+def _worker(pipe: Any, lo: int, num_envs: int, shared: Shared, kwargs: dict[str, Any]) -> None:
+    """A worker process: a SyncVectorEnv of envs ``lo..lo+num_envs``, driven by (command, argument) messages;
+    it writes its observations (and after a step its rewards and end flags) into ``shared`` and sends the infos."""
     envs = None
+    hi = lo + num_envs
     try:
         envs = SyncVectorEnv([partial(WarehouseEnv, **kwargs) for _ in range(num_envs)])
+        obs, act, rtt = shared.views()
         pipe.send(("ok", None))
         while True:
             cmd, arg = pipe.recv()
             if cmd == "step":
-                pipe.send(("ok", envs.step(arg)))
+                o, rtt[0, lo:hi], rtt[1, lo:hi], rtt[2, lo:hi], info = envs.step(act[lo:hi])
             elif cmd == "reset":
-                pipe.send(("ok", envs.reset(seed=arg[0], options=arg[1])))
+                o, info = envs.reset(seed=arg[0], options=arg[1])
             else:
                 break
+            _put(obs, o, lo, hi)
+            pipe.send_bytes(_pack_infos(info))
     except (KeyboardInterrupt, EOFError):
         pass
     except Exception as e:  # noqa: BLE001 (handed to the main process, which raises it)
-        pipe.send(("error", f"{type(e).__name__}: {e}\n{traceback.format_exc()}"))
+        pipe.send_bytes(pickle.dumps(("error", f"{type(e).__name__}: {e}\n{traceback.format_exc()}")))
     finally:
         if envs is not None:
             envs.close()
         pipe.close()
+
+
+def _put(view: Any, part: Any, lo: int, hi: int) -> None:
+    """Copy a sub-batch of observations into rows lo..hi of the shared view (a Dict batch key by key)."""
+    if isinstance(view, dict):
+        for k in view:
+            _put(view[k], part[k], lo, hi)
+    else:
+        view[lo:hi] = part
+
+
+def _copy(view: Any) -> Any:
+    """The shared observations copied out (the next step overwrites them)."""
+    return {k: _copy(v) for k, v in view.items()} if isinstance(view, dict) else view.copy()
+
+
+def _pack(value: Any) -> Any:
+    """A batched info value in a form that pickles fast: a dict recursively, a numeric array as
+    (dtype, shape, bytes), an object array as a list."""
+    if isinstance(value, dict):
+        return {k: _pack(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray) and value.dtype != object:
+        return (value.dtype.str, value.shape, value.tobytes())
+    return list(value)
+
+
+def _unpack(value: Any) -> Any:
+    """The inverse of ``_pack``: writable numpy arrays of the same dtype and shape."""
+    if isinstance(value, dict):
+        return {k: _unpack(v) for k, v in value.items()}
+    if isinstance(value, tuple):
+        return np.frombuffer(value[2], dtype=np.dtype(value[0])).reshape(value[1]).copy()
+    out = np.empty(len(value), dtype=object)
+    out[:] = value
+    return out
+
+
+def _pack_infos(info: dict[str, Any]) -> bytes:
+    """One worker's answer: ("ok", its infos packed)."""
+    return pickle.dumps(("ok", _pack(info)), protocol=pickle.HIGHEST_PROTOCOL)
 
 
 def _join_infos(parts: list[dict[str, Any]], sizes: list[int]) -> dict[str, Any]:
@@ -87,10 +163,12 @@ class FleetVectorEnv(VectorEnv):
         n = min(int(workers), self.num_envs)
         self.sizes = [self.num_envs // n + (1 if w < self.num_envs % n else 0) for w in range(n)]
         self._bounds = np.cumsum([0, *self.sizes])
+        self._shared = Shared.create(self.single_observation_space, self.single_action_space, self.num_envs)
+        self._obs, self._act, self._rtt = self._shared.views()
         self._pipes, self._procs = [], []
-        for size in self.sizes:
+        for lo, size in zip(self._bounds, self.sizes, strict=False):
             ours, theirs = mp.Pipe()
-            proc = mp.Process(target=_worker, args=(theirs, size, dict(kwargs)), daemon=True)
+            proc = mp.Process(target=_worker, args=(theirs, int(lo), size, self._shared, dict(kwargs)), daemon=True)
             proc.start()
             theirs.close()
             self._pipes.append(ours)
@@ -122,15 +200,15 @@ class FleetVectorEnv(VectorEnv):
             raise ParameterError(f"seed: {len(seeds)} seeds for {self.num_envs} envs")
         b = self._bounds
         parts = self._ask([("reset", (seeds[b[w]:b[w + 1]], options)) for w in range(len(self.sizes))])
-        return _cat([p[0] for p in parts]), _join_infos([p[1] for p in parts], self.sizes)
+        return _copy(self._obs), _join_infos([_unpack(p) for p in parts], self.sizes)
 
     def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """One tick of every env (an ended env resets on its next step, as gymnasium's NEXT_STEP autoreset)."""
-        acts, b = np.asarray(actions), self._bounds
-        parts = self._ask([("step", acts[b[w]:b[w + 1]]) for w in range(len(self.sizes))])
-        obs = _cat([p[0] for p in parts])
-        rew, term, trunc = (np.concatenate([p[k] for p in parts]) for k in (1, 2, 3))
-        return obs, rew, term, trunc, _join_infos([p[4] for p in parts], self.sizes)
+        self._act[:] = np.asarray(actions, dtype=np.float64).reshape(self._act.shape)
+        parts = self._ask([("step", None)] * len(self.sizes))
+        rtt = self._rtt
+        infos = _join_infos([_unpack(p) for p in parts], self.sizes)
+        return _copy(self._obs), rtt[0].copy(), rtt[1] != 0, rtt[2] != 0, infos
 
     def close_extras(self, **kwargs: Any) -> None:
         """Stop the workers (they close their envs) and wait for them."""
@@ -144,13 +222,6 @@ class FleetVectorEnv(VectorEnv):
             if proc.is_alive():
                 proc.terminate()
         self._pipes, self._procs = [], []
-
-
-def _cat(parts: list[Any]) -> Any:
-    """The workers' sub-batches of observations joined along the env axis (a Dict batch key by key)."""
-    if isinstance(parts[0], dict):
-        return {k: _cat([p[k] for p in parts]) for k in parts[0]}
-    return np.concatenate(parts)
 
 
 def vector_env(num_envs: int, workers: int = 2, **kwargs: Any) -> FleetVectorEnv:
