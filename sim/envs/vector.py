@@ -112,8 +112,8 @@ def _pack(value: Any) -> Any:
 
 def _unpack(value: Any) -> Any:
     """The inverse of ``_pack``: writable numpy arrays of the same dtype and shape."""
-    if isinstance(value, dict):
-        return {k: _unpack(v) for k, v in value.items()}
+    if value is None or isinstance(value, dict):  # None: a worker's "ready"
+        return value if value is None else {k: _unpack(v) for k, v in value.items()}
     if isinstance(value, tuple):
         return np.frombuffer(value[2], dtype=np.dtype(value[0])).reshape(value[1]).copy()
     out = np.empty(len(value), dtype=object)
@@ -128,6 +128,8 @@ def _pack_infos(info: dict[str, Any]) -> bytes:
 
 def _join_infos(parts: list[dict[str, Any]], sizes: list[int]) -> dict[str, Any]:
     """One vector info dict from the workers' (each ``key`` an array over its envs, ``_key`` its mask)."""
+    if len(parts) == 1:
+        return parts[0]
     out: dict[str, Any] = {}
     keys = list(dict.fromkeys(k for p in parts for k in p if not k.startswith("_")))
     for key in keys:
@@ -146,9 +148,10 @@ def _join_infos(parts: list[dict[str, Any]], sizes: list[int]) -> dict[str, Any]
 
 
 class FleetVectorEnv(VectorEnv):
-    """``num_envs`` copies of epso-sim/Warehouse-v0 (keywords as gym.make's) over ``workers`` processes."""
+    """``num_envs`` copies of epso-sim/Warehouse-v0 (keywords as gym.make's) over ``workers`` processes;
+    ``main_share``: this process steps a share too, while the workers step theirs (it would only wait)."""
 
-    def __init__(self, num_envs: int, workers: int = 2, **kwargs: Any) -> None:
+    def __init__(self, num_envs: int, workers: int = 2, main_share: bool = False, **kwargs: Any) -> None:
         if not 1 <= int(num_envs) <= 100_000:
             raise ParameterError(f"env.num_envs: must be 1..100000 (got {num_envs})")
         if not 1 <= int(workers) <= MAX_WORKERS:
@@ -160,13 +163,16 @@ class FleetVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.metadata = {**probe.metadata, "autoreset_mode": AutoresetMode.NEXT_STEP}
         probe.close()
-        n = min(int(workers), self.num_envs)
+        n = min(int(workers) + bool(main_share), self.num_envs)
         self.sizes = [self.num_envs // n + (1 if w < self.num_envs % n else 0) for w in range(n)]
+        """Envs per stepping process: this process's share first under ``main_share``, then each worker's."""
         self._bounds = np.cumsum([0, *self.sizes])
         self._shared = Shared.create(self.single_observation_space, self.single_action_space, self.num_envs)
         self._obs, self._act, self._rtt = self._shared.views()
+        self._local = SyncVectorEnv([partial(WarehouseEnv, **kwargs) for _ in range(self.sizes[0])]) \
+            if main_share else None
         self._pipes, self._procs = [], []
-        for lo, size in zip(self._bounds, self.sizes, strict=False):
+        for lo, size in list(zip(self._bounds, self.sizes, strict=False))[int(bool(main_share)):]:
             ours, theirs = mp.Pipe()
             proc = mp.Process(target=_worker, args=(theirs, int(lo), size, self._shared, dict(kwargs)), daemon=True)
             proc.start()
@@ -175,12 +181,14 @@ class FleetVectorEnv(VectorEnv):
             self._procs.append(proc)
         self._ask(None)
 
-    def _ask(self, messages: list[tuple[str, Any]] | None) -> list[Any]:
-        """Send each worker its message (None: only listen) and return their answers; a worker's error or
-        death is raised here as a RuntimeError, after the others are stopped."""
+    def _ask(self, messages: list[tuple[str, Any]] | None, local: Any = None) -> list[Any]:
+        """Send each worker its message (None: only listen), run ``local()`` (this process's share) meanwhile,
+        and return its answer and theirs; a worker's error or death is raised here as a RuntimeError, after
+        the others are stopped."""
         try:
             for pipe, msg in zip(self._pipes, messages or [], strict=False):
                 pipe.send(msg)
+            mine = [] if local is None else [local()]
             answers = [p.recv() for p in self._pipes]
         except (EOFError, BrokenPipeError, ConnectionResetError):  # a worker died without a word (killed, OOM)
             self.close()
@@ -189,7 +197,7 @@ class FleetVectorEnv(VectorEnv):
             if status == "error":
                 self.close()
                 raise RuntimeError(f"an env worker failed: {value}")
-        return [value for _, value in answers]
+        return mine + [_unpack(value) for _, value in answers]
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
@@ -198,16 +206,30 @@ class FleetVectorEnv(VectorEnv):
             if isinstance(seed, int) else list(seed)
         if len(seeds) != self.num_envs:
             raise ParameterError(f"seed: {len(seeds)} seeds for {self.num_envs} envs")
-        b = self._bounds
-        parts = self._ask([("reset", (seeds[b[w]:b[w + 1]], options)) for w in range(len(self.sizes))])
-        return _copy(self._obs), _join_infos([_unpack(p) for p in parts], self.sizes)
+        b, first = self._bounds, int(self._local is not None)
+
+        def local() -> dict[str, Any]:
+            o, info = self._local.reset(seed=seeds[:b[1]], options=options)
+            _put(self._obs, o, 0, b[1])
+            return info
+
+        parts = self._ask([("reset", (seeds[b[w]:b[w + 1]], options)) for w in range(first, len(self.sizes))],
+                          local if first else None)
+        return _copy(self._obs), _join_infos(parts, self.sizes)
 
     def step(self, actions: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         """One tick of every env (an ended env resets on its next step, as gymnasium's NEXT_STEP autoreset)."""
-        self._act[:] = np.asarray(actions, dtype=np.float64).reshape(self._act.shape)
-        parts = self._ask([("step", None)] * len(self.sizes))
-        rtt = self._rtt
-        infos = _join_infos([_unpack(p) for p in parts], self.sizes)
+        acts = np.asarray(actions)
+        self._act[:] = acts.astype(np.float64).reshape(self._act.shape)
+        rtt, hi = self._rtt, self.sizes[0]
+
+        def local() -> dict[str, Any]:
+            o, rtt[0, :hi], rtt[1, :hi], rtt[2, :hi], info = self._local.step(acts[:hi])
+            _put(self._obs, o, 0, hi)
+            return info
+
+        parts = self._ask([("step", None)] * len(self._pipes), local if self._local is not None else None)
+        infos = _join_infos(parts, self.sizes)
         return _copy(self._obs), rtt[0].copy(), rtt[1] != 0, rtt[2] != 0, infos
 
     def close_extras(self, **kwargs: Any) -> None:
@@ -222,8 +244,12 @@ class FleetVectorEnv(VectorEnv):
             if proc.is_alive():
                 proc.terminate()
         self._pipes, self._procs = [], []
+        if self._local is not None:
+            self._local.close()
+            self._local = None
 
 
-def vector_env(num_envs: int, workers: int = 2, **kwargs: Any) -> FleetVectorEnv:
-    """``num_envs`` single-robot envs in ``workers`` processes (keywords of docs/gymnasium.md)."""
-    return FleetVectorEnv(num_envs, workers, **kwargs)
+def vector_env(num_envs: int, workers: int = 2, main_share: bool = False, **kwargs: Any) -> FleetVectorEnv:
+    """``num_envs`` single-robot envs in ``workers`` processes (and this one under ``main_share``; keywords
+    of docs/gymnasium.md)."""
+    return FleetVectorEnv(num_envs, workers, main_share, **kwargs)

@@ -330,3 +330,33 @@ def test_batched_vector_env_is_a_sync_vector_env_in_workers() -> None:
     assert vec._procs == []
     with pytest.raises(ParameterError, match="env.observation"):
         sim.envs.vector_env(2, observation="image")
+
+
+@pytest.mark.parametrize(("workers", "main_share"), [(1, False), (1, True)])
+def test_vector_env_dict_observations_through_shared_memory(workers: int, main_share: bool) -> None:
+    """Dict observations, float64 actions and the infos' dtypes come back from the shared buffers exactly as
+    one SyncVectorEnv gives them, with one worker and with this process stepping a share (main_share)."""
+    from functools import partial
+
+    kw = {"dynamics": "kinematic", "time_limit_s": 0.6, "family": "warehouse", "family_params": {"robots": 1}}
+    ref = gym.vector.SyncVectorEnv([partial(sim.envs.WarehouseEnv, **kw) for _ in range(3)])
+    vec = sim.envs.vector_env(3, workers, main_share=main_share, **kw)
+    assert vec.sizes == ([2, 1] if main_share else [3]) and len(vec._procs) == 1
+    o_ref, i_ref = ref.reset(seed=11)
+    o_vec, i_vec = vec.reset(seed=11)
+    assert set(o_vec) == {"ranges", "goal", "velocity"}
+    assert all(np.array_equal(o_ref[k], o_vec[k]) and o_vec[k].dtype == np.float32 for k in o_ref)
+    assert all(np.array_equal(i_ref[k], i_vec[k]) and i_ref[k].dtype == i_vec[k].dtype for k in i_ref)
+    rng, ends = np.random.default_rng(1), 0
+    for _ in range(25):
+        a = rng.uniform(-15, 15, (3, 2))  # float64: passed on exactly, as SyncVectorEnv passes it
+        (ow, *rest_w, iw), (og, *rest_g, ig) = ref.step(a), vec.step(a)
+        assert all(np.array_equal(ow[k], og[k]) for k in ow)
+        for x, y in zip(rest_w, rest_g, strict=True):
+            assert np.array_equal(x, y) and x.dtype == y.dtype
+        assert list(iw) == list(ig) and all(np.array_equal(iw[k], ig[k]) and iw[k].dtype == ig[k].dtype for k in iw)
+        og["ranges"][:] = -1.0  # the caller's copy: the next step does not see it
+        ends += int((rest_w[1] | rest_w[2]).sum())
+    assert ends >= 3
+    vec.close()
+    assert vec._procs == []
