@@ -8,9 +8,10 @@ what the Gymnasium/PettingZoo layer costs on top of the stages it drives. Skippe
 the ``rl`` extra (gymnasium, pettingzoo) is not installed.
 
 ``bench_vector`` is the vector envs' scaling: env steps per wall second of gymnasium's
-``AsyncVectorEnv`` (2 envs, one per process) and of sim.envs.vector's batched FleetVectorEnv (8 envs
-on 2 worker processes) against one env stepped in this process, in one run, with each setup's CPU
-per env step (this process + its workers, from /proc) beside the in-process one.
+``AsyncVectorEnv`` (2 envs, one per process), of the SyncVectorEnv of 8 envs in this process and of
+sim.envs.vector's batched FleetVectorEnv (8 envs on 1 and 2 worker processes, and on this process + 1)
+against one env stepped in this process, in interleaved rounds, with each setup's CPU per env step
+(this process + its workers, from /proc) beside the in-process one.
 """
 
 from __future__ import annotations
@@ -80,14 +81,21 @@ def bench_envs(time_limit: float, repeats: int = 3, tick: Tick | None = None) ->
                 "env_steps_per_cpu_s": steps / max(env_cpu, 1e-9), "loop_ticks": len(wheels), "loop_cpu_s": loop_cpu,
                 "loop_ticks_per_cpu_s": len(wheels) / max(loop_cpu, 1e-9)}
             tick_once(tick)
-    out["vector"] = bench_vector(max(40, round(time_limit * VECTOR_STEPS_PER_SIM_S)))
+    out["vector"] = bench_vector(max(40, round(time_limit * VECTOR_STEPS_PER_SIM_S)), min(max(1, repeats), 2))
     return out
 
 
 VECTOR_STEPS_PER_SIM_S = 10
 """Vector steps of each vector run per sim second of ``env_time_limit`` (at least 40: 200 at the default 20 s)."""
-VECTOR_RUNS = (("1 env, this process", "sync", 1, 1), ("async x2", "async", 2, 2), ("batched 8 on 2", "fleet", 8, 2))
-"""(name, kind, envs, processes): the in-process baseline, gymnasium's AsyncVectorEnv, sim.envs.vector_env."""
+VECTOR_RUNS = (("1 env, this process", "sync", 1, 0, False), ("8 in process", "sync", 8, 0, False),
+               ("async x2", "async", 2, 2, False), ("batched 8 on 1", "fleet", 8, 1, False),
+               ("batched 8 on 2", "fleet", 8, 2, False), ("batched 8 main+1", "fleet", 8, 1, True))
+"""(name, kind, envs, worker processes, main_share): the in-process baseline, gymnasium's SyncVectorEnv of the
+same 8 envs the batched runs step, gymnasium's AsyncVectorEnv, sim.envs.vector_env on 1 and 2 workers and on
+this process + 1 worker."""
+VECTOR_FLOOR = {"family": FLOOR[0], "floor_seed": FLOOR[1], "family_params": {"robots": 1}, "dynamics": "mujoco",
+                "observation": "flat"}
+"""The vector runs' env: the bench floor with its single learner (no followers to plan)."""
 
 
 def _proc_cpu(pid: int) -> float | None:
@@ -102,25 +110,24 @@ def _proc_cpu(pid: int) -> float | None:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _vector(kind: str, n: int, workers: int) -> Any:
-    """The vector env of a run on the bench floor with its single learner (no followers to plan)."""
+def _vector(kind: str, n: int, workers: int, share: bool, kw: dict[str, Any]) -> Any:
+    """The vector env of a run: gymnasium's Sync/AsyncVectorEnv or sim.envs.vector_env (``fleet``)."""
     from functools import partial
 
     import gymnasium as gym
 
     import sim.envs
 
-    kw = {"family": FLOOR[0], "floor_seed": FLOOR[1], "family_params": {"robots": 1}, "dynamics": "mujoco",
-          "observation": "flat"}
     if kind == "fleet":
-        return sim.envs.vector_env(n, workers, **kw)
+        return sim.envs.vector_env(n, workers, main_share=share, **kw)
     cls = gym.vector.AsyncVectorEnv if kind == "async" else gym.vector.SyncVectorEnv
     return cls([partial(sim.envs.WarehouseEnv, **kw) for _ in range(n)])
 
 
-def _vector_run(kind: str, n: int, workers: int, steps: int) -> dict[str, Any]:
+def vector_run(kind: str, n: int, workers: int, share: bool, steps: int,
+               kw: dict[str, Any] | None = None) -> dict[str, Any]:
     """Wall and CPU (this process and the workers) of ``steps`` vector steps with seeded random actions."""
-    envs = _vector(kind, n, workers)
+    envs = _vector(kind, n, workers, share, kw or VECTOR_FLOOR)
     envs.reset(seed=0)
     rng = np.random.default_rng(0)
     acts = rng.uniform(-1.0, 1.0, (steps + 10, n, 2)).astype(np.float32) * envs.single_action_space.high
@@ -137,20 +144,34 @@ def _vector_run(kind: str, n: int, workers: int, steps: int) -> dict[str, Any]:
     known = None not in k0 + k1
     workers_cpu = sum(b - a for a, b in zip(k0, k1, strict=True)) if known else None
     env_steps = n * steps
-    return {"envs": n, "processes": workers, "env_steps": env_steps, "wall_s": wall,
+    return {"envs": n, "processes": workers + int(share) or 1, "env_steps": env_steps, "wall_s": wall,
             "env_steps_per_s": env_steps / max(wall, 1e-9), "main_cpu_us_per_env_step": 1e6 * main / env_steps,
             "worker_cpu_us_per_env_step": None if workers_cpu is None else 1e6 * workers_cpu / env_steps}
 
 
-def bench_vector(steps: int) -> dict[str, Any]:
-    """Vector envs against one env in this process: env steps per wall second and CPU per env step."""
+def bench_vector(steps: int, rounds: int = 2) -> dict[str, Any]:
+    """Vector envs against one env in this process, in interleaved rounds (a busy machine's swings fall on
+    every run alike): medians of env steps per wall second and of CPU per env step, and each run's ratio
+    to the one env of its round (median, min, max)."""
     import os
 
-    runs = {name: _vector_run(kind, n, w, steps) for name, kind, n, w in VECTOR_RUNS}
-    for r in runs.values():
+    loads = [os.getloadavg()[0]]
+    per: dict[str, list[dict[str, Any]]] = {name: [] for name, *_ in VECTOR_RUNS}
+    for _ in range(max(1, rounds)):
+        for name, kind, n, w, share in VECTOR_RUNS:
+            per[name].append(vector_run(kind, n, w, share, steps))
+        loads.append(os.getloadavg()[0])
+    base = per[VECTOR_RUNS[0][0]]
+    runs = {}
+    for name, rs in per.items():
+        r = {k: statistics.median(x[k] for x in rs) if isinstance(rs[0][k], float) else rs[0][k] for k in rs[0]}
         w = r["worker_cpu_us_per_env_step"]
         r["cpu_us_per_env_step"] = None if w is None else r["main_cpu_us_per_env_step"] + w
-    return {"steps": steps, "cpus": os.cpu_count(), "load_average": os.getloadavg()[0], "runs": runs}
+        ratios = [x["env_steps_per_s"] / b["env_steps_per_s"] for x, b in zip(rs, base, strict=True)]
+        r["ratio_to_1_env"] = {"median": statistics.median(ratios), "min": min(ratios), "max": max(ratios)}
+        runs[name] = r
+    return {"steps": steps, "rounds": max(1, rounds), "cpus": os.cpu_count(), "load_average": loads[0],
+            "load_average_range": [min(loads), max(loads)], "runs": runs}
 
 
 def env_figures(e: dict[str, Any] | None) -> list[Figure]:

@@ -255,13 +255,16 @@ def test_env_steps_per_second_for_1_and_8_robots_mujoco_and_twin(report: dict) -
     envs = report["envs"]
     assert [f["name"] for f in envs["figures"]] == [
         "env steps/s, mujoco 1", "env steps/s, mujoco 8", "env steps/s, kinematic 1", "env steps/s, kinematic 8",
-        "vector async x2", "CPU/step async x2", "vector batched 8 on 2", "CPU/step batched 8 on 2"]
+        *(f"{k} {name}" for name in ("8 in process", "async x2", "batched 8 on 1", "batched 8 on 2",
+                                     "batched 8 main+1") for k in ("vector", "CPU/step"))]
     vector = envs["vector"]["runs"]
     steps = envs["vector"]["steps"]
     assert [(r["envs"], r["processes"], r["env_steps"]) for r in vector.values()] == [
-        (1, 1, steps), (2, 2, 2 * steps), (8, 2, 8 * steps)]
-    for r in list(vector.values())[1:]:
-        assert r["worker_cpu_us_per_env_step"] > 0  # the workers, not this process, stepped the envs
+        (1, 1, steps), (8, 1, 8 * steps), (2, 2, 2 * steps), (8, 1, 8 * steps), (8, 2, 8 * steps), (8, 2, 8 * steps)]
+    for name, r in vector.items():  # the workers, not this process, stepped the envs (in process: no workers)
+        assert (r["worker_cpu_us_per_env_step"] > 0) == (name not in ("1 env, this process", "8 in process"))
+        ratio = r["ratio_to_1_env"]
+        assert ratio["min"] <= ratio["median"] <= ratio["max"]
     for run in envs["runs"].values():
         # the env was fed the loop's own commands: it drives the same ticks (the last the loop never stepped)
         assert run["env_steps"] in (run["loop_ticks"] - 1, run["loop_ticks"])
