@@ -99,9 +99,15 @@ VECTOR_FLOOR = {"family": FLOOR[0], "floor_seed": FLOOR[1], "family_params": {"r
 
 
 def _proc_cpu(pid: int) -> float | None:
-    """User + system CPU seconds of a process from /proc (None where there is no /proc)."""
+    """CPU seconds of a single-threaded process: /proc's schedstat (ns) where there is one, else user +
+    system from stat (clock ticks, 10 ms), None where there is no /proc."""
     import os
 
+    try:
+        with open(f"/proc/{pid}/schedstat", encoding="ascii") as f:
+            return int(f.read().split()[0]) * 1e-9
+    except (OSError, ValueError, IndexError):
+        pass
     try:
         with open(f"/proc/{pid}/stat", encoding="ascii") as f:
             fields = f.read().rsplit(")", 1)[1].split()
