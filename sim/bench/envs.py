@@ -99,8 +99,8 @@ VECTOR_FLOOR = {"family": FLOOR[0], "floor_seed": FLOOR[1], "family_params": {"r
 
 
 def _proc_cpu(pid: int) -> float | None:
-    """CPU seconds of a single-threaded process: /proc's schedstat (ns) where there is one, else user +
-    system from stat (clock ticks, 10 ms), None where there is no /proc."""
+    """CPU seconds of a worker: its main (stepping) thread's from /proc's schedstat (ns) where there is one,
+    else the process's user + system from stat (clock ticks, 10 ms); None where there is no /proc."""
     import os
 
     try:
