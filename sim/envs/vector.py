@@ -7,8 +7,11 @@ processes holds a ``gymnasium.vector.SyncVectorEnv`` of its share of the envs, s
 carries a whole sub-batch and gymnasium's own code does the stepping, the next-step autoreset and
 the info batching; the main process only joins the sub-batches. Actions, observations, rewards and
 the end flags go through shared memory (the pipe carries a command and the infos, packed as bytes:
-pickling a dict of small numpy arrays cost more than the step's own Python). Seeds, observations,
-rewards and infos are those of one ``SyncVectorEnv`` of all the envs (tested).
+pickling a dict of small numpy arrays cost more than the step's own Python). ``main_share=True``:
+this process steps the first share itself while the workers step theirs, instead of sleeping (a
+process that sleeps comes back to cold caches: its next env step costs ~300 µs more on a busy
+machine). Seeds, observations, rewards and infos are those of one ``SyncVectorEnv`` of all the envs
+(tested).
 """
 
 from __future__ import annotations
