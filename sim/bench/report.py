@@ -268,10 +268,14 @@ def _notes(name: str, sec: dict[str, Any]) -> list[str]:
         if "skipped" in sec:
             return ["  skipped: install the rl extra (pip install -e '.[rl]')"]
         v = sec["vector"]
+        lo, hi = v["load_average_range"]
         return [f"  {sec['floor']} on straight paths, {sec['time_limit_s']:g} sim-s; the loop's wheel commands fed to "
                 f"the PettingZoo env as actions; median of {sec['repeats']}; rates per CPU second",
                 f"  vector: {v['steps']} steps of random actions, 1 learner, MuJoCo; rates per wall second on "
-                f"{v['cpus']} CPUs at load average {v['load_average']:.1f}; CPU/step = this process + its workers"]
+                f"{v['cpus']} CPUs at load average {lo:.1f}-{hi:.1f}; CPU/step = this process + its workers; "
+                f"medians of {v['rounds']} interleaved rounds, ratio ranges: " + ", ".join(
+                    f"{k} {r['ratio_to_1_env']['min']:.2f}-{r['ratio_to_1_env']['max']:.2f}"
+                    for k, r in list(v["runs"].items())[1:])]
     if name == "startup":
         return [f"  median of {sec['runs']} fresh `epso-sim trial thesis-env1 --planner epso --seed 0` processes "
                 f"(kernels cached), child CPU (user + system)"]
