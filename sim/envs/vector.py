@@ -191,8 +191,10 @@ class FleetVectorEnv(VectorEnv):
         try:
             for pipe, msg in zip(self._pipes, messages or [], strict=False):
                 pipe.send(msg)
-            mine = [] if local is None else [local()]
-            answers = [p.recv() for p in self._pipes]
+            try:
+                mine = [] if local is None else [local()]
+            finally:  # the workers' answers are read even when this process's share raised: no stale answer
+                answers = [p.recv() for p in self._pipes]
         except (EOFError, BrokenPipeError, ConnectionResetError):  # a worker died without a word (killed, OOM)
             self.close()
             raise RuntimeError("an env worker exited unexpectedly") from None
