@@ -12,8 +12,9 @@ every map), the share of thesis-map robots reaching the goal, the share reaching
 and thesis-pairs floors 0-19 at plan seed 0 (Done-when: >= 95 % and >= 90 %), the tuning floors
 100-119, and thesis-pairs 0-19 over plan seeds 0-4 (how much of a pass is the seed). The
 ``bounded-box`` variant (particles drawn in, and clamped to, a square around the waypoint: the
-lb/ub bounds of a MATLAB PSO) is not a planner parameter: this study swaps the swarm's
-``initial_swarm``/``keep_in`` for its run only. About 5 minutes of CPU.
+lb/ub bounds of a MATLAB PSO) and ``monotone best`` (a waypoint only where it beats the robot's
+current fitness) are not planner parameters: this study swaps the swarm module's functions for
+their rows only. About 6 minutes of CPU (15 of wall on the shared machine).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,19 +47,22 @@ TUNING = range(100, 120)
 
 @dataclass(frozen=True)
 class Variant:
-    """One reading of the swarm: its planner parameters, the passage it rests on, and whether it is a box region."""
+    """One reading of the swarm: its planner parameters, the passage it rests on, and its swap of swarm code."""
 
     name: str
     params: dict
     rests_on: str
-    box: bool = False
+    patch: str = ""
+    """``box`` (box_region) or ``monotone`` (monotone_best); empty: the planner as it is."""
 
 
 VARIANTS = (
     Variant("default (today)", {}, "1 update per waypoint over the outer K = 30 (docs/planners.md)"),
     Variant("no goal append", {"snap_goal": False}, "robot 3 lengths below the 80 m line (Tables 4.7-4.13)"),
     Variant("bounded-disc", {"confine_to_disc": True}, "§4.3 'Within this search region, all particles ... search'"),
-    Variant("bounded-box", {"confine_to_disc": True}, "§3.3.2 'a predefined search space' as MATLAB lb/ub", box=True),
+    Variant("bounded-box", {"confine_to_disc": True}, "§3.3.2 'a predefined search space' as MATLAB lb/ub",
+            patch="box"),
+    Variant("monotone best", {}, "§3.2 a new best only 'if it has a better fitness value'", patch="monotone"),
     Variant("few updates", {"inner_iterations": 5, "schedule": "inner"}, "§3.3.2 'each time with a few iterations'"),
     Variant("few updates, outer schedule", {"inner_iterations": 5}, "the same, eq. 3.3-3.5 over the waypoints"),
     Variant("few updates, bounded", {"inner_iterations": 5, "schedule": "inner", "confine_to_disc": True},
@@ -70,12 +74,35 @@ VARIANTS = (
 
 
 @contextlib.contextmanager
-def box_region(on: bool) -> Iterator[None]:
-    """Particles drawn uniformly in, and clamped to, the square of half side search_radius_m (when ``on``)."""
-    if not on:
+def swapped(patch: str) -> Iterator[None]:
+    """The swarm module with ``patch``'s functions in place for the block (nothing for an empty patch)."""
+    saved = swarm_module.initial_swarm, swarm_module.keep_in, swarm_module.swarm_search
+    if patch == "box":
+        swarm_module.initial_swarm, swarm_module.keep_in = box_region()
+    elif patch == "monotone":
+        swarm_module.swarm_search = monotone_best(saved[2])
+    try:
         yield
-        return
-    saved = swarm_module.initial_swarm, swarm_module.keep_in
+    finally:
+        swarm_module.initial_swarm, swarm_module.keep_in, swarm_module.swarm_search = saved
+
+
+def monotone_best(search: Callable) -> Callable:
+    """``search`` whose best is refused (the robot stays put, no waypoint added) unless it beats the fitness at
+    the robot's current waypoint: the global best only ever improves."""
+
+    def run(rng: np.random.Generator, centers: np.ndarray, fitness: Callable, *args: object) -> object:
+        res = search(rng, centers, fitness, *args)
+        here = fitness(np.asarray(centers, dtype=float)[:, None, :])[:, 0]
+        refused = np.where(res.best_fitness >= here, swarm_module.PENALTY_COLLISION, res.best_fitness)
+        return swarm_module.SwarmResult(res.best, refused, res.evaluations)
+
+    return run
+
+
+def box_region() -> tuple[Callable, Callable]:
+    """``initial_swarm`` and ``keep_in`` for particles drawn uniformly in, and clamped to, the square of half
+    side search_radius_m around the waypoint."""
 
     def initial(rng: np.random.Generator, centers: np.ndarray, p: object) -> tuple[np.ndarray, np.ndarray]:
         r = p.search_radius_m
@@ -87,11 +114,7 @@ def box_region(on: bool) -> Iterator[None]:
         x = np.clip(x, centers[:, None, :] - r, centers[:, None, :] + r)
         return np.clip(x, 0.0, np.asarray(bounds))
 
-    swarm_module.initial_swarm, swarm_module.keep_in = initial, keep
-    try:
-        yield
-    finally:
-        swarm_module.initial_swarm, swarm_module.keep_in = saved
+    return initial, keep
 
 
 @dataclass(frozen=True)
@@ -126,7 +149,7 @@ def share(family: str, seeds: range, params: dict, plan_seed: int = 0) -> float:
 def measure(v: Variant) -> Row:
     """Every figure of the table for variant ``v``."""
     ref = yaml.safe_load(THESIS_RESULTS.read_text())["comparison"]
-    with box_region(v.box):
+    with swapped(v.patch):
         ratios, reach, wps, turns = [], [], [], []
         for env in ENVS:
             plans = [plan(env, "mpso", s, **v.params) for s in SEEDS]
