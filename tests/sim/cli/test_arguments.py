@@ -95,3 +95,63 @@ def test_a_locked_record_leaves_no_empty_out_folder(tmp_path: Path) -> None:
     finally:
         first.kill()
         first.communicate(timeout=30)
+
+
+def _closed_sets() -> list[tuple[list[str], str, tuple[str, ...]]]:
+    """(argv with 'bogus' for one closed-set argument, its name in errors, its choices), for every
+    argument with ``choices`` of every command, and for the command name itself."""
+    import argparse
+
+    from sim.cli import build_parser
+    from sim.cli.args import option_name
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    out = [(["bogus"], "command", tuple(sub.choices))]
+    for name, sp in sub.choices.items():
+        positionals = [a for a in sp._actions if not a.option_strings]
+        for a in sp._actions:
+            if a.choices is None:
+                continue
+            if a.option_strings:
+                argv = [name, a.option_strings[-1], "bogus"]
+            else:
+                before = positionals[: positionals.index(a)]
+                argv = [name, *(next(iter(p.choices)) if p.choices else "x" for p in before), "bogus"]
+            out.append((argv, option_name(a), tuple(a.choices)))
+    return out
+
+
+def test_every_closed_set_argument_refuses_in_the_registries_wording(capsys: pytest.CaptureFixture) -> None:
+    from sim.cli import main
+
+    cases = _closed_sets()
+    assert {" ".join(c[0][:2]) for c in cases} >= {"trial --coordination", "results --format", "export bogus",
+                                                    "import bogus", "bogus"}  # the walk sees them all
+    for argv, name, choices in cases:
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert err == f"error: {name}: must be one of {', '.join(choices)} (got 'bogus')\n", argv
+        assert "invalid choice" not in err
+
+
+def test_the_library_behind_the_closed_sets_says_it_the_same_way(tmp_path: Path) -> None:
+    from epso.errors import InputError
+    from epso.mapf.plans import read_plan_file
+    from epso.scenario import load_scenario
+    from sim.realism.config import realism_config
+    from sim.sweep.export import export
+
+    env1 = load_scenario("thesis-env1")
+    cases = [
+        (lambda: export(tmp_path, "xml", tmp_path / "x"), "--format: must be one of csv, parquet, jsonl (got 'xml')"),
+        (lambda: read_plan_file(tmp_path / "p", "yaml", env1),
+         "--plan-format: must be one of smart, json (got 'yaml')"),
+        (lambda: realism_config(env1, 3, None, None), "realism: must be one of none, nominal, double, harsh (got 3)"),
+        (lambda: realism_config(env1, None, 3, None),
+         "localisation: must be one of truth, odometry, ekf, amcl (got 3)"),
+    ]
+    for call, message in cases:
+        with pytest.raises(InputError) as info:
+            call()
+        assert str(info.value) == message
