@@ -22,8 +22,9 @@ from epso.params import param
 
 TRACK, TURN, ESCAPE = 0, 1, 2
 """Phases of the thesis behaviour."""
-SQ_REVERSE, SQ_ASIDE, SQ_WAIT = 1, 2, 3
-"""Phases of a yielder's narrow-passage episode: reverse out, step aside, wait aside."""
+SQ_REVERSE, SQ_ASIDE, SQ_WAIT, SQ_AHEAD = 1, 2, 3, 4
+"""Phases of a yielder's narrow-passage episode: reverse out, step aside, wait aside, and drive on to a
+passing place ahead (the partner waits) where there is none straight behind."""
 
 
 @dataclass(frozen=True)
@@ -101,13 +102,14 @@ class AvoidanceState:
     turn_dir: np.ndarray  # (R,) +1/-1
     escape_left: np.ndarray  # (R,) metres
     stopped: np.ndarray  # (R,) bool: safety stop active
-    squeeze: np.ndarray  # (R,) int: narrow-passage episode, 0 none, SQ_REVERSE, SQ_ASIDE, SQ_WAIT
+    squeeze: np.ndarray  # (R,) int: narrow-passage episode, 0 none, SQ_REVERSE, SQ_ASIDE, SQ_WAIT, SQ_AHEAD
     active: np.ndarray  # (R,) bool: avoidance changes the tracker's command (the mode's rule)
     giving_way: np.ndarray  # (R,) bool: driving out of another robot's way (the mode's rule)
 
     @property
     def backing(self) -> np.ndarray:
-        """(R,) bool: in a narrow-passage episode (reversing out, stepping aside, waiting aside)."""
+        """(R,) bool: in a narrow-passage episode (reversing out, stepping aside, waiting aside, driving on to
+        a passing place ahead)."""
         return self.squeeze > 0
 
     def why_held(self, i: int, names: Sequence[str], stuck: np.ndarray) -> str:

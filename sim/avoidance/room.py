@@ -91,3 +91,88 @@ def shelf_guard(  # noqa: PLR0913
     step = np.sign(v) * reach
     then = map_distance(x + math.cos(heading) * step, y + math.sin(heading) * step, centre, half, circles)
     return then < radius + GUARD_MARGIN_M and then < map_distance(x, y, centre, half, circles)
+
+
+REVERSE_LOOK_M = 6.0
+"""How far back the reverse-out looks for the way out (a longer free run counts as this)."""
+REVERSE_STEP_RAD = math.pi / 36.0
+"""Angular spacing (5 degrees) of the directions the reverse-out weighs when the way straight back is shut."""
+CREEP_ANGLE = math.pi / 3.0
+"""The step aside's creep: 60 degrees off the line towards the partner (sim.avoidance.yielding.squeeze_speeds)."""
+
+
+@numba.njit(cache=True)
+def free_run(  # noqa: PLR0913
+    x: float, y: float, heading: float, radius: float, limit: float, centre: np.ndarray, half: np.ndarray,
+    circles: np.ndarray,
+) -> float:
+    """How far (m, PROBE_STEP_M steps and ``limit`` itself) the disc at (x, y) can move along ``heading``
+    keeping ROOM_MARGIN_M from every shelf and wall (or, where it is closer already, getting no closer)."""
+    c, s = math.cos(heading), math.sin(heading)
+    need = min(radius + ROOM_MARGIN_M, map_distance(x, y, centre, half, circles))
+    n = int(math.ceil(limit / PROBE_STEP_M - 1e-9))
+    run = 0.0
+    for k in range(1, n + 1):
+        d = min(k * PROBE_STEP_M, limit)
+        if map_distance(x + d * c, y + d * s, centre, half, circles) < need:
+            break
+        run = d
+    return run
+
+
+@numba.njit(cache=True)
+def reverse_turn(  # noqa: PLR0913
+    x: float, y: float, heading: float, radius: float, centre: np.ndarray, half: np.ndarray, circles: np.ndarray,
+) -> float:
+    """The turn (rad, + counter-clockwise) that points a reversing robot's rear down the longest way back
+    within 90 degrees, where the way straight back is shut within REVERSE_LOOK_M and another is at least
+    1 m and REVERSE_LOOK_M / 2 longer (a corner of an L: the rear follows the corridor round it); 0 where
+    straight back is open or nothing is better (a dead end: the robot stands, as before)."""
+    back = heading + math.pi
+    run0 = free_run(x, y, back, radius, REVERSE_LOOK_M, centre, half, circles)
+    if run0 >= REVERSE_LOOK_M:
+        return 0.0
+    best, turn = run0, 0.0
+    for k in range(1, 19):
+        for sgn in (1.0, -1.0):
+            r = free_run(x, y, back + sgn * k * REVERSE_STEP_RAD, radius, REVERSE_LOOK_M, centre, half, circles)
+            if r > best + 1e-9:
+                best, turn = r, sgn * k * REVERSE_STEP_RAD
+    return turn if best >= max(run0 + 1.0, 0.5 * REVERSE_LOOK_M) else 0.0
+
+
+@numba.njit(cache=True)
+def creep_fits(  # noqa: PLR0913
+    x: float, y: float, heading: float, side: float, need: float, radius: float, centre: np.ndarray,
+    half: np.ndarray, circles: np.ndarray,
+) -> bool:
+    """The step aside's creep from (x, y) (CREEP_ANGLE off ``heading`` to ``side``, until ``need`` off the
+    line) keeps the disc clear of the map all the way."""
+    length = need / math.sin(CREEP_ANGLE)
+    return free_run(x, y, heading + side * CREEP_ANGLE, radius, length, centre, half, circles) >= length - 1e-9
+
+
+@numba.njit(cache=True)
+def passing_place_ahead(  # noqa: PLR0913
+    x: float, y: float, heading: float, need: float, radius: float, limit: float, lat: np.ndarray,
+    centre: np.ndarray, half: np.ndarray, circles: np.ndarray,
+) -> tuple[float, float]:
+    """Where a robot at (x, y, heading) with no room beside it can get out of the way ahead of it: the
+    distance (m, PROBE_STEP_M steps up to ``limit``, along the free way ahead) to the first place where the
+    creep aside fits (``creep_fits``), and its side; (-1, 0) if there is none, or if a passing place lies
+    straight behind it (the reverse-out's, preferred as before: ``lateral_room`` of ``need`` beside it)."""
+    back = heading + math.pi
+    run = free_run(x, y, back, radius, 4.0 * limit, centre, half, circles)
+    here = np.zeros(1)
+    for k in range(int(run / PROBE_STEP_M) + 1):
+        bx, by = x + k * PROBE_STEP_M * math.cos(back), y + k * PROBE_STEP_M * math.sin(back)
+        for sgn in (1.0, -1.0):
+            if lateral_room(bx, by, heading, sgn, here, lat, radius, centre, half, circles)[0] >= need:
+                return -1.0, 0.0
+    run = free_run(x, y, heading, radius, limit, centre, half, circles)
+    for k in range(int(run / PROBE_STEP_M + 1e-9) + 1):
+        ax, ay = x + k * PROBE_STEP_M * math.cos(heading), y + k * PROBE_STEP_M * math.sin(heading)
+        for sgn in (1.0, -1.0):
+            if creep_fits(ax, ay, heading, sgn, need, radius, centre, half, circles):
+                return k * PROBE_STEP_M, sgn
+    return -1.0, 0.0

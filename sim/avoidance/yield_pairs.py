@@ -13,8 +13,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from sim.avoidance.common import SQ_ASIDE, SQ_REVERSE, SQ_WAIT, AvoidanceParams, classify_hits
-from sim.avoidance.room import lateral_room
+from sim.avoidance.common import SQ_AHEAD, SQ_ASIDE, SQ_REVERSE, SQ_WAIT, AvoidanceParams, classify_hits
+from sim.avoidance.room import creep_fits, lateral_room, passing_place_ahead
 
 
 class YieldConstants(NamedTuple):
@@ -141,14 +141,16 @@ def choose_side(K: YieldConstants, lx: np.ndarray, ly: np.ndarray, i: int, side0
 @numba.njit(cache=True)
 def map_room(  # noqa: PLR0913
     K: YieldConstants, pose: np.ndarray, side: float, fresh: bool, head_on: bool, has: bool, aside: float,
-    squeeze0: int, offset0: float, ahead: np.ndarray, lat: np.ndarray, centre: np.ndarray, half: np.ndarray,
-    circles: np.ndarray,
+    squeeze0: int, offset0: float, apart: float, ahead: np.ndarray, lat: np.ndarray, centre: np.ndarray,
+    half: np.ndarray, circles: np.ndarray,
 ) -> tuple[float, float, int]:
     """Side, offset limit and narrow-passage phase of one head-on (or squeezing) yielder by the map.
 
     With no room to let its partner pass (here or 1 m ahead) it reverses out until there is room here
     and 1 m ahead (SQ_REVERSE), turns and drives aside off the partner's line (SQ_ASIDE: ``aside`` is
-    its distance from that line), and waits there (SQ_WAIT) until it no longer yields.
+    its distance from that line), and waits there (SQ_WAIT) until it no longer yields. Where nothing
+    straight behind it is a passing place but one lies ahead, short of the partner (``apart``, centre
+    distance) by 2r + 1 m, it drives on to it while the partner waits (SQ_AHEAD), then steps aside.
     """
     need = 2.0 * K.radius + K.pass_gap
     sgn = -1.0 if side == 0 else side
@@ -164,6 +166,14 @@ def map_room(  # noqa: PLR0913
     sq = squeeze0
     if sq == 0 and head_on and abs(offset0) < 0.3 and min(room[0], room[1]) < need:
         sq = SQ_REVERSE
+        limit = apart - 2.0 * K.radius - 1.0
+        if limit > 0:
+            there, way = passing_place_ahead(pose[0], pose[1], pose[2], need, K.radius, limit, lat, centre, half,
+                                             circles)
+            if there >= 0:
+                sq, side = SQ_AHEAD, way
+    if sq == SQ_AHEAD and creep_fits(pose[0], pose[1], pose[2], side, need, K.radius, centre, half, circles):
+        sq = SQ_ASIDE
     # out of the reverse where the disc's way aside fits (here and 1 m on, where the 60 degree turn
     # aside ends): asking 2 m as well kept a bay narrower than 2 m + 2r out of reach (issue 23 item 13)
     if sq == SQ_REVERSE and min(room[0], room[1]) >= need:
@@ -228,8 +238,9 @@ def sidestep(  # noqa: PLR0913
         limit = K.yield_offset
         if has_map and (head_on[i] or squeeze0[i] != 0):
             aside = abs(c[pj] * -ry[i, pj] - s[pj] * -rx[i, pj])
+            apart = math.sqrt(rx[i, pj] * rx[i, pj] + ry[i, pj] * ry[i, pj])
             side[i], limit, squeeze[i] = map_room(K, poses[i], side[i], fresh, head_on[i], has[i], aside, squeeze0[i],
-                                                  offset0[i], ahead, lat, centre, half, circles)
+                                                  offset0[i], apart, ahead, lat, centre, half, circles)
         target = side[i] * limit if head_on[i] and squeeze[i] == 0 else 0.0
         offset[i] = offset0[i] + min(max(target - offset0[i], -step), step)
     return head_on, side, offset, squeeze

@@ -20,6 +20,7 @@ import numba
 import numpy as np
 
 from sim.avoidance.common import (
+    SQ_AHEAD,
     SQ_ASIDE,
     SQ_REVERSE,
     SQ_WAIT,
@@ -31,7 +32,7 @@ from sim.avoidance.common import (
     ray_hits,
 )
 from sim.avoidance.registry import register_avoidance
-from sim.avoidance.room import MapField, probe_offsets, shelf_guard
+from sim.avoidance.room import MapField, probe_offsets, reverse_turn, shelf_guard
 from sim.avoidance.yield_pairs import YieldConstants, pairs, relative, sidestep, who_yields, yield_constants
 
 AHEAD = np.array([0.0, 1.0, 2.0])
@@ -139,7 +140,8 @@ def yield_tick(  # noqa: PLR0913
                                                   offset0, squeeze0, dt, has_map, ahead, lat, centre, half, circles)
         v_out, omega_out = speeds(K, v, omega, stopped, scale, head_on, side, yielding, partner, has, gap, conflict,
                                   stopped0, rx, ry, c, s, vx, vy)
-        squeeze_speeds(K, poses, partner, has, squeeze, side, dist, xj, yj, v_out, omega_out)
+        squeeze_speeds(K, poses, partner, has, squeeze, side, dist, xj, yj, v_out, omega_out, dt, has_map, centre,
+                       half, circles)
     if has_map:  # stand, but keep turning as the tracker wants (a disc turns freely)
         for i in range(R):
             if shelf_guard(poses[i, 0], poses[i, 1], poses[i, 2], v_out[i], dt, K.radius, centre, half, circles):
@@ -196,16 +198,19 @@ def speeds(  # noqa: PLR0913
 def squeeze_speeds(  # noqa: PLR0913
     K: YieldConstants, poses: np.ndarray, partner: np.ndarray, has: np.ndarray, squeeze: np.ndarray,
     side: np.ndarray, dist: np.ndarray, xj: np.ndarray, yj: np.ndarray, v_out: np.ndarray, omega_out: np.ndarray,
+    dt: float, has_map: bool, centre: np.ndarray, half: np.ndarray, circles: np.ndarray,
 ) -> None:
-    """Speeds in a narrow-passage episode, in place: the partner waits close by; the yielder reverses
-    straight out (unless a robot is right behind), then turns 60° off the partner's line and creeps
-    aside, then stands. Nothing changes while no robot is in an episode."""
+    """Speeds in a narrow-passage episode, in place: the partner waits close by (anywhere while the
+    yielder drives on to a passing place ahead: the speeds of that are the head-on creep); the yielder
+    reverses straight out (unless a robot is right behind; where the map shuts the way straight back, it
+    first turns in place down the way that is open, ``reverse_turn``), then turns 60° off the partner's
+    line and creeps aside, then stands. Nothing changes while no robot is in an episode."""
     R = poses.shape[0]
     wide = 2.0 * K.radius + 0.4
     for i in range(R):
         for j in range(R):  # i waits for j backing out or stepping aside for it
-            if (partner[j] == i and (squeeze[j] == SQ_REVERSE or squeeze[j] == SQ_ASIDE)
-                    and dist[i, j] - 2.0 * K.radius < K.wait_gap):
+            if partner[j] == i and (((squeeze[j] == SQ_REVERSE or squeeze[j] == SQ_ASIDE)
+                                     and dist[i, j] - 2.0 * K.radius < K.wait_gap) or squeeze[j] == SQ_AHEAD):
                 v_out[i], omega_out[i] = 0.0, 0.0
     for i in range(R):
         pj = max(partner[i], 0)
@@ -215,6 +220,10 @@ def squeeze_speeds(  # noqa: PLR0913
                 if xj[i, j] < 0 and xj[i, j] > -(2.0 * K.radius + 0.4) and abs(yj[i, j]) < wide:
                     behind = behind or not (j == pj and has[i])
             v_out[i], omega_out[i] = 0.0 if behind else -K.backout_speed, 0.0
+            turn = reverse_turn(poses[i, 0], poses[i, 1], poses[i, 2], K.radius, centre, half, circles) if has_map \
+                else 0.0
+            if turn != 0.0:
+                v_out[i], omega_out[i] = 0.0, np.sign(turn) * min(K.turn_rate, abs(turn) / dt)
         elif squeeze[i] == SQ_ASIDE:  # heading = facing the partner, turned 60 degrees to our side
             want = poses[pj, 2] + np.pi + side[i] * (np.pi / 3.0)
             err = math.atan2(math.sin(want - poses[i, 2]), math.cos(want - poses[i, 2]))
