@@ -144,11 +144,13 @@ def reverse_turn(  # noqa: PLR0913
 @numba.njit(cache=True)
 def creep_fits(  # noqa: PLR0913
     x: float, y: float, heading: float, side: float, need: float, radius: float, centre: np.ndarray,
-    half: np.ndarray, circles: np.ndarray,
+    half: np.ndarray, circles: np.ndarray, off: float = 0.0,
 ) -> bool:
-    """The step aside's creep from (x, y) (CREEP_ANGLE off ``heading`` to ``side``, until ``need`` off the
-    line) keeps the disc clear of the map all the way."""
-    length = need / math.sin(CREEP_ANGLE)
+    """The step aside's creep from (x, y) (CREEP_ANGLE off ``heading``, the line, to ``side``, until ``need`` off
+    the line; ``off`` is how far to that side of it the robot is already) keeps the disc clear of the map all
+    the way (from the line's other side the creep is the longer: round a corner the robot's sides and the
+    line's differ)."""
+    length = max(need - off, 0.0) / math.sin(CREEP_ANGLE)
     return free_run(x, y, heading + side * CREEP_ANGLE, radius, length, centre, half, circles) >= length - 1e-9
 
 

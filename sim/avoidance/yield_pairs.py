@@ -139,20 +139,40 @@ def choose_side(K: YieldConstants, lx: np.ndarray, ly: np.ndarray, i: int, side0
 
 
 @numba.njit(cache=True)
+def ahead_phase(  # noqa: PLR0913
+    K: YieldConstants, pose: np.ndarray, side: float, sq: int, squeeze0: int, need: float, apart: float,
+    toward: float, lat: np.ndarray, centre: np.ndarray, half: np.ndarray, circles: np.ndarray,
+) -> tuple[int, float]:
+    """A fresh reverse-out becomes a drive on to a passing place ahead (SQ_AHEAD, and its side) where nothing
+    straight behind is one but one lies ahead short of the partner (``apart``, centre distance) by 2r + 1 m,
+    facing the partner down its line (within 20 degrees); while driving on it is looked for again, and
+    gone (passed, or the partner too close), the yielder reverses out instead (SQ_REVERSE)."""
+    limit = apart - 2.0 * K.radius - 1.0
+    if not ((sq == SQ_REVERSE and squeeze0 == 0) or sq == SQ_AHEAD):
+        return sq, side
+    if limit > 0 and math.cos(pose[2] - toward) > 0.94:
+        there, way = passing_place_ahead(pose[0], pose[1], pose[2], need, K.radius, limit, lat, centre, half, circles)
+        if there >= 0:
+            return SQ_AHEAD, way
+    return SQ_REVERSE, side
+
+
+@numba.njit(cache=True)
 def map_room(  # noqa: PLR0913
-    K: YieldConstants, pose: np.ndarray, side: float, fresh: bool, head_on: bool, has: bool, aside: float,
-    squeeze0: int, offset0: float, apart: float, ahead: np.ndarray, lat: np.ndarray, centre: np.ndarray,
-    half: np.ndarray, circles: np.ndarray,
+    K: YieldConstants, pose: np.ndarray, side: float, fresh: bool, head_on: bool, has: bool, lateral: float,
+    squeeze0: int, offset0: float, apart: float, toward: float, ahead: np.ndarray, lat: np.ndarray,
+    centre: np.ndarray, half: np.ndarray, circles: np.ndarray,
 ) -> tuple[float, float, int]:
     """Side, offset limit and narrow-passage phase of one head-on (or squeezing) yielder by the map.
 
     With no room to let its partner pass (here or 1 m ahead) it reverses out until there is room here
     and 1 m ahead (SQ_REVERSE), turns and drives aside off the partner's line (SQ_ASIDE: ``aside`` is
-    its distance from that line), and waits there (SQ_WAIT) until it no longer yields. Where nothing
-    straight behind it is a passing place but one lies ahead, short of the partner (``apart``, centre
-    distance) by 2r + 1 m, it drives on to it while the partner waits (SQ_AHEAD), then steps aside.
+    its distance from that line, ``lateral`` signed, + left of the partner), and waits there (SQ_WAIT)
+    until it no longer yields; or it drives on to a passing place ahead (SQ_AHEAD, ``ahead_phase``).
+    ``toward`` is the heading that faces the partner along its line (the creep aside turns off it).
     """
     need = 2.0 * K.radius + K.pass_gap
+    aside = abs(lateral)
     sgn = -1.0 if side == 0 else side
     room = lateral_room(pose[0], pose[1], pose[2], sgn, ahead, lat, K.radius, centre, half, circles)
     other = lateral_room(pose[0], pose[1], pose[2], -sgn, ahead, lat, K.radius, centre, half, circles)
@@ -166,17 +186,15 @@ def map_room(  # noqa: PLR0913
     sq = squeeze0
     if sq == 0 and head_on and abs(offset0) < 0.3 and min(room[0], room[1]) < need:
         sq = SQ_REVERSE
-        limit = apart - 2.0 * K.radius - 1.0
-        if limit > 0:
-            there, way = passing_place_ahead(pose[0], pose[1], pose[2], need, K.radius, limit, lat, centre, half,
-                                             circles)
-            if there >= 0:
-                sq, side = SQ_AHEAD, way
-    if sq == SQ_AHEAD and creep_fits(pose[0], pose[1], pose[2], side, need, K.radius, centre, half, circles):
+    sq, side = ahead_phase(K, pose, side, sq, squeeze0, need, apart, toward, lat, centre, half, circles)
+    off = -side * lateral  # how far to the creep's side of the partner's line (left of it is right of ``toward``)
+    if sq == SQ_AHEAD and creep_fits(pose[0], pose[1], toward, side, need, K.radius, centre, half, circles, off):
         sq = SQ_ASIDE
     # out of the reverse where the disc's way aside fits (here and 1 m on, where the 60 degree turn
     # aside ends): asking 2 m as well kept a bay narrower than 2 m + 2r out of reach (issue 23 item 13)
-    if sq == SQ_REVERSE and min(room[0], room[1]) >= need:
+    # ... and where the creep aside itself (60 degrees off the partner's line) fits: round a corner the two differ
+    if sq == SQ_REVERSE and min(room[0], room[1]) >= need and creep_fits(pose[0], pose[1], toward, side, need,
+                                                                          K.radius, centre, half, circles, off):
         sq = SQ_ASIDE
     if sq == SQ_ASIDE and aside >= need:
         sq = SQ_WAIT
@@ -237,10 +255,11 @@ def sidestep(  # noqa: PLR0913
             side[i] = 0.0
         limit = K.yield_offset
         if has_map and (head_on[i] or squeeze0[i] != 0):
-            aside = abs(c[pj] * -ry[i, pj] - s[pj] * -rx[i, pj])
+            lateral = c[pj] * -ry[i, pj] - s[pj] * -rx[i, pj]
             apart = math.sqrt(rx[i, pj] * rx[i, pj] + ry[i, pj] * ry[i, pj])
-            side[i], limit, squeeze[i] = map_room(K, poses[i], side[i], fresh, head_on[i], has[i], aside, squeeze0[i],
-                                                  offset0[i], apart, ahead, lat, centre, half, circles)
+            side[i], limit, squeeze[i] = map_room(K, poses[i], side[i], fresh, head_on[i], has[i], lateral, squeeze0[i],
+                                                  offset0[i], apart, poses[pj, 2] + np.pi, ahead, lat, centre,
+                                                  half, circles)
         target = side[i] * limit if head_on[i] and squeeze[i] == 0 else 0.0
         offset[i] = offset0[i] + min(max(target - offset0[i], -step), step)
     return head_on, side, offset, squeeze
