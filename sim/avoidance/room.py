@@ -178,3 +178,24 @@ def passing_place_ahead(  # noqa: PLR0913
             if creep_fits(ax, ay, heading, sgn, need, radius, centre, half, circles):
                 return k * PROBE_STEP_M, sgn
     return -1.0, 0.0
+
+
+WEDGE_TURN_RAD = math.pi / 6.0
+"""A robot the shelf guard stops weighs the ways this far either side of its heading."""
+
+
+@numba.njit(cache=True)
+def wedge_turn(  # noqa: PLR0913
+    x: float, y: float, heading: float, radius: float, centre: np.ndarray, half: np.ndarray, circles: np.ndarray,
+) -> float:
+    """Which way (+1 counter-clockwise, -1, or 0: as the tracker wants) a robot the shelf guard stops turns in
+    place: towards the side whose way ahead (WEDGE_TURN_RAD off the heading) runs 2r further than straight on,
+    and further than the other side's. A robot wedged on a shelf's corner by a tracker that cuts it (leaving
+    a bay) turns off the corner instead of standing against it for good."""
+    look = 4.0 * radius
+    on = free_run(x, y, heading, radius, look, centre, half, circles)
+    left = free_run(x, y, heading + WEDGE_TURN_RAD, radius, look, centre, half, circles)
+    right = free_run(x, y, heading - WEDGE_TURN_RAD, radius, look, centre, half, circles)
+    if max(left, right) < on + 2.0 * radius:
+        return 0.0
+    return 1.0 if left > right else -1.0

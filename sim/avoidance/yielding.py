@@ -32,7 +32,7 @@ from sim.avoidance.common import (
     ray_hits,
 )
 from sim.avoidance.registry import register_avoidance
-from sim.avoidance.room import MapField, probe_offsets, reverse_turn, shelf_guard
+from sim.avoidance.room import MapField, probe_offsets, reverse_turn, shelf_guard, wedge_turn
 from sim.avoidance.yield_pairs import YieldConstants, pairs, relative, sidestep, who_yields, yield_constants
 
 AHEAD = np.array([0.0, 1.0, 2.0])
@@ -147,7 +147,8 @@ def yield_tick(  # noqa: PLR0913
             if shelf_guard(poses[i, 0], poses[i, 1], poses[i, 2], v_out[i], dt, K.radius, centre, half, circles):
                 v_out[i] = 0.0
                 if squeeze[i] == 0:
-                    omega_out[i] = omega[i]
+                    turn = wedge_turn(poses[i, 0], poses[i, 1], poses[i, 2], K.radius, centre, half, circles)
+                    omega_out[i] = omega[i] if turn == 0.0 else turn * K.turn_rate
     active, giving_way = np.empty(R, np.bool_), np.empty(R, np.bool_)
     for i in range(R):
         active[i] = yielding[i] or stopped[i]

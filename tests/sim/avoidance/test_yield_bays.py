@@ -12,6 +12,8 @@ heading into the leg's wall; in the T the stem lies between the two robots, and 
 looked behind it. Now a reversing yielder whose way straight back is shut turns down the open way
 (sim.avoidance.room.reverse_turn) and reverses up the leg into the bay, and a yielder with no passing
 place straight behind drives on to one ahead while its partner waits (SQ_AHEAD), then steps into it.
+Leaving the bay under MuJoCo, the tracker cut the bay's corner and the shelf guard held robot-b against
+it for good; a robot the guard stops now turns off a corner it is wedged on (room.wedge_turn).
 """
 
 from __future__ import annotations
@@ -56,13 +58,14 @@ def _visits(traj: list[list[float]], box: tuple[float, float, float, float]) -> 
 
 # scenario, dynamics, the passing place robot-b's centre must enter (xmin, ymin, xmax, ymax: the stem or bay,
 # reaching 0.2 m into the corridor it opens off, as the result's trajectory keeps one point per 0.28 m), and a
-# makespan bound (s). Measured here: T stem 39.1 s (kinematic and MuJoCo); L outer 76.6 s; L inner 77.0 s
-# (kinematic), 78.6 s (MuJoCo).
+# makespan bound (s). Measured here: T stem 39.1 s (kinematic and MuJoCo); L outer 76.6 s (kinematic), 82.4 s
+# (MuJoCo); L inner 77.0 s (kinematic), 78.6 s (MuJoCo).
 STEM, OUTER, INNER = (14.25, 5.05, 15.75, 12.0), (20.05, 13.0, 22.75, 15.5), (16.25, 13.0, 18.95, 15.5)
 PASSING = [
     ("corridor-t-stem.yaml", "kinematic", STEM, 45.0),
     ("corridor-t-stem.yaml", "mujoco", STEM, 45.0),
     ("corridor-l-bay-outer.yaml", "kinematic", OUTER, 85.0),
+    ("corridor-l-bay-outer.yaml", "mujoco", OUTER, 90.0),
     ("corridor-l-bay-inner.yaml", "kinematic", INNER, 85.0),
     ("corridor-l-bay-inner.yaml", "mujoco", INNER, 85.0),
 ]
