@@ -6,7 +6,9 @@ going. A safety stop halts any robot when something lies in its footprint corrid
 than ``stop_gap`` ahead, so a path that runs into a shelf ends stuck, honestly, instead of
 being repaired here. With the map (sim.avoidance.room), the sidestep goes only as far as the
 shelves allow; where they leave no room to let the other pass, the yielder reverses out to a
-place that does (a passing place), and no motion may bring a disc onto a shelf or wall.
+place that does (a passing place: round a corner its rear turns down the way that is open), or
+drives on to one ahead while the other waits, and no motion may bring a disc onto a shelf or wall
+(a robot wedged on a shelf's corner turns off it).
 
 A tick is one compiled call (numba, plain per-robot loops): ``nothing_near`` (the common case,
 kept cheap), else ``yield_tick``; the pair stages are in sim.avoidance.yield_pairs.

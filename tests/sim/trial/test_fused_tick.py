@@ -14,7 +14,9 @@ from __future__ import annotations
 import golden_results as gr
 import numpy as np
 import pytest
+import yaml
 
+from epso.paths import ROOT
 from epso.scenario import scenario_from_dict
 from sim.trial import run_settings
 from sim.trial.fused import fused_tick
@@ -114,3 +116,42 @@ def test_stages_without_a_kernel_take_the_plain_loop() -> None:
                              settings=run_settings(avoidance=avoidance, time_limit_s=1.0),
                              plan=[np.asarray(p, float) for p in gr.SWAP_PATHS])
         assert fused_tick(st.backend, st.track, st.avoid, st.monitor, st.feed, st.real) is None
+
+
+CORRIDORS = {  # issue 23 item 13: the L's reverse round the corner, the T's drive on to the stem (SQ_AHEAD)
+    "corridor-l-bay-outer.yaml": [[(2.5, 4.5), (19.5, 4.5), (19.5, 17.5)], [(19.5, 17.5), (19.5, 4.5), (2.5, 4.5)]],
+    "corridor-t-stem.yaml": [[(2.5, 4.5), (27.5, 4.5)], [(27.5, 4.5), (2.5, 4.5)]],
+}
+
+
+def _corridor(name: str, fused: bool) -> tuple:
+    """The corridor's yield trial (kinematic, the give-up at its default 20 s) plain or fused: (end, stages, the
+    narrow-passage phases robot-b went through, in the plain run: the fused one's state is not seen per tick)."""
+    scenario = scenario_from_dict(yaml.safe_load((ROOT / "tests" / "data" / name).read_text()))
+    settings = run_settings(dynamics="kinematic", avoidance="yield", time_limit_s=90.0)
+    _, st = trial_stages(scenario, "straight", 0, settings=settings,
+                         plan=[np.asarray(p, float) for p in CORRIDORS[name]])
+    phases: set[int] = set()
+    if not fused:
+        step = st.avoid.mode.step
+
+        def seen(*args):  # noqa: ANN002, ANN202
+            out = step(*args)
+            phases.add(int(out[2].squeeze[1]))
+            return out
+
+        st.avoid.mode.step = seen
+    end = run_loop(st.backend, st.track, st.avoid, st.monitor, st.feed, None, None, 90.0, st.real, fused=fused)
+    return end, st, phases
+
+
+@pytest.mark.parametrize("name", sorted(CORRIDORS))
+def test_fused_tick_replays_the_narrow_passage_phases(name: str) -> None:
+    """The reverse round a corner and the drive on to a passing place ahead: the fused run is the plain one,
+    and both robots arrive, robot-b having reversed (1) or driven on (4), stepped aside (2) and waited (3)."""
+    plain_end, plain, phases = _corridor(name, fused=False)
+    fused_end, fused, _ = _corridor(name, fused=True)
+    expected = _state(plain_end, plain)
+    assert not _same(expected, _state(fused_end, fused))
+    assert expected["reached"].all() and not expected["stuck"].any()
+    assert phases == ({0, 1, 2, 3} if "-l-" in name else {0, 2, 3, 4})
