@@ -36,7 +36,7 @@ def _docblock():  # noqa: ANN202
 
 
 STUDIES_WITH_A_BLOCK = ("table_4_2", "readings_study", "twin_energy", "coordination_table", "timestep_study",
-                        "generalisation_summary", "swarm_readings")
+                        "generalisation_summary", "swarm_readings", "adg_floors")
 
 
 @pytest.mark.parametrize("name", STUDIES_WITH_A_BLOCK)

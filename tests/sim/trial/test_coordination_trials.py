@@ -70,37 +70,53 @@ def test_orca_gets_the_crowd_through(case: str) -> None:
     _clean_success(r)
 
 
-FLOORS = range(15)
+MUJOCO_FLOORS = (0, 7, 14)  # all 15 under MuJoCo: scripts/studies/adg_floors.py --check (docs/mapf.md)
+FLOOR_JOBS = [(f, "kinematic") for f in range(15)] + [(f, "mujoco") for f in MUJOCO_FLOORS]
 
 
-def _adg_floor(floor: int) -> tuple[str, str, int, int, str, float | None]:
-    """One generated 8-robot warehouse floor, priority-planned and executed by the ADG under MuJoCo:
-    (status, message, robot contacts, shelf contacts, execution mode, makespan)."""
-    from epso.generate import generate
+def _study():  # noqa: ANN202
+    """scripts/studies/adg_floors.py, the one home of the floor trial and its table row."""
+    import importlib.util
+    import sys
 
-    r = run_trial(generate("warehouse", floor, robots=8), "epso-safe", 0,
-                  settings=run_settings(avoidance="none", coordination="priority", execution="adg"))
-    return (r.status, r.message, sum(x.robot_contacts for x in r.robots), sum(x.shelf_contacts for x in r.robots),
-            r.parameters["execution"]["mode"], r.makespan_s)
+    from epso.paths import ROOT
+
+    if "adg_floors" not in sys.modules:
+        spec = importlib.util.spec_from_file_location("adg_floors", ROOT / "scripts" / "studies" / "adg_floors.py")
+        sys.modules["adg_floors"] = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(sys.modules["adg_floors"])
+    return sys.modules["adg_floors"]
+
+
+def _adg_floor(job: tuple[int, str]):  # noqa: ANN202
+    return _study().run_floor(*job)
 
 
 @pytest.fixture(scope="module")
-def adg_floors() -> dict[int, tuple]:
-    """The 15 floors' trials on two processes (independent trials; the suite's slowest group otherwise)."""
+def adg_floors() -> dict[tuple[int, str], object]:
+    """The floors' trials on two processes (independent trials; the suite's slowest group otherwise)."""
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
+    _study()
     with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("forkserver")) as pool:
-        return dict(zip(FLOORS, pool.map(_adg_floor, FLOORS), strict=True))
+        return dict(zip(FLOOR_JOBS, pool.map(_adg_floor, FLOOR_JOBS), strict=True))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("floor", FLOORS)
-def test_priority_under_adg_on_8_robot_warehouse_floors(floor: int, adg_floors: dict[int, tuple]) -> None:
+@pytest.mark.parametrize("job", FLOOR_JOBS, ids=lambda j: f"{j[1]}-floor{j[0]}")
+def test_priority_under_adg_on_8_robot_warehouse_floors(job: tuple[int, str], adg_floors: dict) -> None:
     """Issue 25: our own priority plans executed by the action dependency graph (robots wait for the
     robots scheduled before them, not for a clock) end with no robot contact on every generated floor."""
-    status, message, robot_contacts, shelf_contacts, mode, makespan = adg_floors[floor]
-    print(f"warehouse floor {floor}: {status}, robot/shelf contacts {robot_contacts}/{shelf_contacts}, "
-          f"makespan {makespan} s, {message}")  # the figures for the issue's note (pytest -s)
-    assert mode == "adg"
-    assert robot_contacts == 0, (status, message)
+    f = adg_floors[job]
+    print(_study().row(f))  # the figures for the issue's note (pytest -s)
+    assert f.mode == "adg"
+    assert f.robot_contacts == 0, f
+
+
+@pytest.mark.slow
+def test_mujoco_floors_are_the_rows_docs_mapf_gives(adg_floors: dict) -> None:
+    """The MuJoCo floors run here give docs/mapf.md's rows (status and contacts exactly), so the
+    page's full 15-floor table, made by the study, is tied to what the suite runs."""
+    study = _study()
+    assert study.write_or_check_page([adg_floors[(f, "mujoco")] for f in MUJOCO_FLOORS]) == 0
