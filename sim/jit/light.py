@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import importlib.abc
 import importlib.util
+import os
 import sys
 from typing import Any
 
@@ -91,8 +92,15 @@ class _PatchOnImport(importlib.abc.MetaPathFinder):
         return spec
 
 
+OFF = "EPSO_NUMBA_LIGHT_LOAD"
+"""Set to 0 to keep numba's own cache load (a process that imports sim but wants numba untouched)."""
+
+
 def install() -> None:
-    """Light cache loads from now on (patched now if numba is loaded, else when it is imported)."""
+    """Light cache loads from now on (patched now if numba is loaded, else when it is imported);
+    nothing when ``EPSO_NUMBA_LIGHT_LOAD=0``."""
+    if os.environ.get(OFF, "1") == "0":
+        return
     caching = sys.modules.get(CACHING)
     if caching is not None:
         patch(caching)

@@ -38,8 +38,8 @@ print(json.dumps(out))
 """
 
 
-def _probe(cache: str) -> dict:
-    env = {**os.environ, "NUMBA_CACHE_DIR": cache, "PYTHONPATH": str(ROOT)}
+def _probe(cache: str, **extra: str) -> dict:
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache, "PYTHONPATH": str(ROOT), **extra}
     out = subprocess.run([sys.executable, "-c", PROBE], env=env, cwd=ROOT, capture_output=True, text=True, check=True)
     return json.loads(out.stdout.splitlines()[-1])
 
@@ -55,6 +55,8 @@ def test_a_cached_kernel_loads_light_and_numba_still_compiles_after(tmp_path):
         assert got["quiet"] == [True, False, False]
     assert {k: v for k, v in loaded.items() if k != "lowering_loaded"} == \
         {k: v for k, v in compiled.items() if k != "lowering_loaded"}
+    untouched = _probe(str(tmp_path / "cache"), EPSO_NUMBA_LIGHT_LOAD="0")  # the opt-out: numba's own load
+    assert not untouched["light"] and untouched["head_min"] == loaded["head_min"]
 
 
 def test_head_min_is_numba_min_with_its_nan_rule():
