@@ -58,6 +58,7 @@ class ContactGate:
         self.gap_robot = math.inf if n_robots < 2 else -1.0
         """Lower bound of the smallest robot-robot gap."""
         self.eye_big = np.eye(n_robots) * 1e9
+        self.circles = np.ascontiguousarray(field.circles, dtype=float).reshape(-1, 3)
 
     def near(self, pose: np.ndarray, clearance: np.ndarray | None = None) -> bool:
         """True when a touch is possible within a tick; ``clearance`` is the field's distance of the
@@ -67,10 +68,11 @@ class ContactGate:
         self.gap_robot -= 2.0 * travel
         margin = self.margin
         if self.gap_static < margin:
-            sd = self.field.signed_distance(pose[:, :2]) if clearance is None else clearance
-            self.gap_static = float((sd - self.bound).min())
+            f = self.field
+            self.gap_static = static_gap(pose, self.bound, f.center, f.half, self.circles) if clearance is None \
+                else float((clearance - self.bound).min())
         if self.gap_robot < margin and self.n_robots > 1:
-            self.gap_robot = float((self.separations(pose).min(axis=1) - 2.0 * self.bound).min())
+            self.gap_robot = robot_gap(pose, self.bound)
         return self.gap_static < margin or self.gap_robot < margin
 
     def separations(self, pose: np.ndarray) -> np.ndarray:
@@ -111,6 +113,30 @@ def nearest_other(pose: np.ndarray, i: int) -> float:
             dx, dy = pose[i, 0] - pose[j, 0], pose[i, 1] - pose[j, 1]
             best = min(best, math.sqrt(dx * dx + dy * dy))
     return best
+
+
+@numba.njit(cache=True)
+def static_gap(pose: np.ndarray, bound: float, centre: np.ndarray, half: np.ndarray,
+               circles: np.ndarray) -> float:  # pragma: no cover (compiled)
+    """Smallest gap (m) of any robot disc to a shelf or wall: ``ContactGate.near``'s static bound, compiled
+    (numpy's (robots x boxes) array cost 2 ms a tick at 500 robots)."""
+    g = np.inf
+    for i in range(pose.shape[0]):
+        g = min(g, static_distance(pose[i, 0], pose[i, 1], centre, half, circles) - bound)
+    return g
+
+
+@numba.njit(cache=True)
+def robot_gap(pose: np.ndarray, bound: float) -> float:  # pragma: no cover (compiled)
+    """Smallest gap (m) between two robot discs: ``ContactGate.near``'s robot bound, compiled (each pair
+    once; numpy's (R, R) distance matrix cost 9 ms a tick at 500 robots)."""
+    best = np.inf
+    for i in range(pose.shape[0]):
+        xi, yi = pose[i, 0], pose[i, 1]
+        for j in range(i + 1, pose.shape[0]):
+            dx, dy = xi - pose[j, 0], yi - pose[j, 1]
+            best = min(best, dx * dx + dy * dy)
+    return math.sqrt(best) - 2.0 * bound
 
 
 @numba.njit(cache=True)

@@ -73,7 +73,7 @@ class AdgTracker:
         self._held = np.zeros(R, dtype=bool)
         self.n_pieces = np.array([max(len(c) - 1, 1) for c in self.cuts], dtype=np.int64)
         self.first, self.last = self._bounds()
-        self.paths = pack_paths([self._piece_points(i, 0) for i in range(R)])
+        self.paths = _padded(pack_paths([self._piece_points(i, 0) for i in range(R)]), 0)  # own, writable arrays
         z = np.zeros(R)
         self.inner = ControllerState(z, np.zeros(R, bool), np.zeros(R, bool), z.copy())
 
@@ -92,10 +92,11 @@ class AdgTracker:
         return ab[:, 0], ab[:, 1]
 
     def _set_rows(self, rows: np.ndarray) -> None:
-        """Robots ``rows`` start their next piece: its points into the packed paths, their state reset."""
+        """Robots ``rows`` start their next piece: its points into the packed paths (in place; the padding
+        grown, a fresh copy, only for a piece longer than any so far), their state reset."""
         new = pack_paths([self._piece_points(int(i), int(self.piece[i])) for i in rows], self.paths.ds)
         n = max(new.points.shape[1], self.paths.points.shape[1])
-        ps = _padded(self.paths, n)
+        ps = self.paths if self.paths.points.shape[1] == n else _padded(self.paths, n)
         nw = _padded(new, n)
         for f in ("points", "tangents", "arc"):
             getattr(ps, f)[rows] = getattr(nw, f)
@@ -130,7 +131,9 @@ class AdgTracker:
         if len(switch):
             self.piece[switch] += 1
             self._set_rows(switch)
-            self.first, self.last = self._bounds()
+            self.first, self.last = self.first.copy(), self.last.copy()  # ``last`` above stays this tick's
+            for i in switch.tolist():
+                self.first[i], self.last[i] = self._piece_bounds(i, int(self.piece[i]))
         self.arrived = st.arrived & ~more & (self.reached == self.n_points - 1)
         self.progress = s
         self._held = ~self.arrived & ((limited & (gap < 0.02)) | (st.arrived & more & (self.frontier <= last)))
@@ -149,9 +152,10 @@ class AdgTracker:
 
 
 def _padded(p: PathSet, n: int) -> PathSet:
-    """The path set with its padding extended to ``n`` points per robot (fresh, writable arrays)."""
+    """The path set with its padding extended to ``n`` points per robot (fresh, writable arrays; as it is
+    if it has ``n`` or more)."""
     k = p.points.shape[1]
-    if k == n:
+    if k >= n:
         return PathSet(p.points.copy(), p.tangents.copy(), p.arc.copy(), p.length.copy(), p.last.copy(), p.ds)
     pad = n - k
     pts = np.concatenate([p.points, np.repeat(p.points[:, -1:], pad, axis=1)], axis=1)
