@@ -1,7 +1,7 @@
 """What a trial measured, from buffers the trial loop fills: pure numpy, no MuJoCo.
 
 The loop records, per control tick, every robot's position and cross-track error into
-preallocated arrays (``TrialBuffers``) and counts touch events as rising edges of per-step
+arrays that grow with the run (``TrialBuffers``) and counts touch events as rising edges of per-step
 contact flags (``TouchCounter``); at the end ``robot_metrics`` turns them into the
 per-robot numbers of the result contract.
 
@@ -23,14 +23,16 @@ EXECUTED_TURN_STEP_M = 1.0
 """Executed paths are resampled at this arc length before counting turn points."""
 
 
-GROW_ABOVE = 4_000_000
-"""Buffers of more ticks x robots than this start at this size and grow (a 500-robot run's time limit
-would otherwise reserve ~1 GB up front)."""
+FIRST_ROWS = 256
+"""Ticks the buffers hold at first (about 10 s at 25 Hz); they grow as the run goes on, so memory follows the
+ticks run, never the time limit (a 500-robot grid plan's limit of 1610 s is 0.8 GB of rows)."""
+GROWTH = 1.25
+"""Each growth adds this factor of rows (in place, so it copies nothing: a cheap step, a small slack)."""
 
 
 @dataclass
 class TrialBuffers:
-    """Preallocated per-tick records for R robots and at most ``capacity`` ticks."""
+    """Per-tick records for R robots, at most ``capacity`` ticks, grown as they fill."""
 
     positions: np.ndarray  # (T, R, 2)
     cross_track: np.ndarray  # (T, R)
@@ -42,23 +44,27 @@ class TrialBuffers:
 
     @classmethod
     def allocate(cls, capacity: int, n_robots: int) -> TrialBuffers:
-        """Buffers for up to ``capacity`` ticks; big fleets start smaller and grow as the run goes on,
-        so memory follows the ticks run, not the time limit."""
-        first = capacity if capacity * n_robots <= GROW_ABOVE else max(1, GROW_ABOVE // max(n_robots, 1))
+        """Buffers for up to ``capacity`` ticks, FIRST_ROWS of them at first (``reserve`` grows them)."""
+        first = min(capacity, FIRST_ROWS)
         return cls(np.zeros((first, n_robots, 2)), np.zeros((first, n_robots)), np.zeros((first, n_robots)),
                    np.zeros((first, n_robots)), 0, capacity)
 
     def reserve(self, rows: int) -> None:
-        """Grow (by half, up to ``capacity``) so ``rows`` rows fit."""
+        """Grow (by GROWTH, up to ``capacity``) so ``rows`` rows fit. In place (ndarray.resize: realloc, which
+        moves a big block's pages without copying them), so growing never holds the old and the new rows at
+        once (copying did: twice the buffers at the last growth); a copy only if someone holds a view."""
         n = len(self.positions)
         if rows <= n or n >= self.capacity:
             return
-        m = min(self.capacity, max(rows, n + n // 2))
+        m = min(self.capacity, max(rows, int(n * GROWTH) + 1))
         for name in ("positions", "cross_track", "yaw", "speed"):
-            old = getattr(self, name)
-            new = np.zeros((m, *old.shape[1:]))
-            new[:n] = old
-            setattr(self, name, new)
+            shape = (m, *getattr(self, name).shape[1:])
+            try:
+                getattr(self, name).resize(shape, refcheck=True)  # no other reference may be held; new rows 0
+            except ValueError:  # a view of it is alive: copy
+                new = np.zeros(shape)
+                new[:n] = getattr(self, name)
+                setattr(self, name, new)
 
     def record(self, positions: np.ndarray, cross_track: np.ndarray, yaw: np.ndarray | float = 0.0,
                speed: np.ndarray | float = 0.0) -> None:

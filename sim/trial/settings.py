@@ -20,7 +20,7 @@ from sim.execution.context import Delays
 from sim.scene.build import DEFAULT_TIMESTEP, MAX_TIMESTEP, MIN_TIMESTEP
 
 MAX_TIME_LIMIT_S = 36_000.0
-"""Longest trial accepted (10 sim-hours): buffers are preallocated for the whole limit."""
+"""Longest trial accepted (10 sim-hours); the per-tick buffers grow with the ticks run, up to it."""
 
 
 @dataclass(frozen=True)
