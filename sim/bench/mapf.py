@@ -2,11 +2,13 @@
 under MuJoCo with the ADG, at 500 robots by default.
 
 Measured in this process: sim-s per loop CPU-s of a time-limited run (goal >= 0.5: the first seconds,
-every robot still moving, are the dearest), the process' peak RSS against the 2 GB budget, the plan's
-CPU against the loop's, and one mj_step of the same scene with every robot asleep (what finished
-robots cost, sim.execution.FinishedSleep) against every robot awake. The trial's stages run without
-its result stage (metrics of 500 robots are minutes, not what this measures). The map and tasks are
-the repository's test data (MovingAI, ODC-By); without them the part is skipped.
+every robot still moving, are the dearest), the share of the loop's CPU the backend's advance took
+(MuJoCo's substeps, their contact flags, the contact gate; the rest is our stages), the process' peak
+RSS against the 2 GB budget, the plan's CPU against the loop's, and one mj_step of the same scene with
+every robot asleep (what finished robots cost, sim.execution.FinishedSleep) against every robot awake.
+The trial's stages run without its result stage (metrics of 500 robots are minutes, not what this
+measures). The map and tasks are the repository's test data (MovingAI, ODC-By); without them the part
+is skipped.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ def bench_mapf(agents: int, time_limit: float, tick: Tick | None = None) -> dict
     tick_once(tick)
     settings = run_settings(avoidance="none", execution="adg", time_limit_s=time_limit)
     tracks, setup = trial_stages(scenario, "mapf-lacam", 0, settings=settings, plan=plan)
+    advance_cpu = _time_advance(setup.backend)
     end = run_loop(setup.backend, setup.track, setup.avoid, setup.monitor, None, None, None, time_limit,
                    setup.real, setup.rest)
     tick_once(tick)
@@ -54,8 +57,24 @@ def bench_mapf(agents: int, time_limit: float, tick: Tick | None = None) -> dict
     return {"map": MAP, "agents": agents, "time_limit_s": time_limit, "plan_cpu_s": plan_cpu,
             "plan_makespan_steps": max(len(r.timing) for r in plan.robots) - 1,  # a planner's Plan has no such key
             "sim_s": float(setup.backend.sim_time), "loop_cpu_s": end.cpu_s, "loop_wall_s": end.wall_s,
-            "arrived": int(end.arrived.sum()), "peak_rss_gb": _peak_rss_gb(),
+            "arrived": int(end.arrived.sum()), "peak_rss_gb": _peak_rss_gb(), "advance_cpu_s": advance_cpu[0],
             "step_awake_ms": awake, "step_asleep_ms": asleep}
+
+
+def _time_advance(backend: Any) -> list[float]:
+    """Sum the CPU of the backend's ``advance`` (the substeps' mj_step, their contact flags, the contact
+    gate) into the returned one-element list as the loop runs: the rest of the loop's CPU is our stages."""
+    total, advance = [0.0], backend.advance
+
+    def timed(*args: Any) -> Any:
+        c0 = time.process_time()
+        try:
+            return advance(*args)
+        finally:
+            total[0] += time.process_time() - c0
+
+    backend.advance = timed
+    return total
 
 
 def _step_ms(model: Any, data: Any, rest: Any, steps: int = 50) -> tuple[float, float]:
@@ -90,11 +109,13 @@ def _peak_rss_gb() -> float:
 
 
 def mapf_figures(m: dict[str, Any] | None) -> list[Figure]:
-    """Real-time factor (goal >= 0.5), peak RSS vs 2 GB (goal <= 1), plan vs loop CPU, asleep vs awake step."""
+    """Real-time factor (goal >= 0.5), the physics' share of the loop, peak RSS vs 2 GB (goal <= 1), plan vs loop
+    CPU, asleep vs awake step."""
     if m is None:
         return []
     return [
         figure("ADG run", m["sim_s"], "sim-s", m["loop_cpu_s"], "loop CPU-s", at_least=RTF_GOAL),
+        figure("advance (mj_step)", m["advance_cpu_s"], "CPU-s", m["loop_cpu_s"], "loop CPU-s"),
         figure("peak RSS (process)", m["peak_rss_gb"], "GB", RSS_BUDGET_GB, "2 GB budget", at_most=1.0),
         figure("mapf-lacam plan", m["plan_cpu_s"], "CPU-s", m["loop_cpu_s"], "loop CPU-s"),
         figure("step, all robots asleep", m["step_asleep_ms"], "ms", m["step_awake_ms"], "all awake"),

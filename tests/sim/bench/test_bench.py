@@ -282,3 +282,4 @@ def test_mapf_part_runs_the_lacam_plan_under_adg(report: dict) -> None:
     m = report["mapf"]
     assert m["agents"] == 20 and m["sim_s"] == pytest.approx(m["time_limit_s"], abs=0.01)  # --quick
     assert m["plan_makespan_steps"] > 10 and m["loop_cpu_s"] > 0 and m["step_asleep_ms"] < m["step_awake_ms"]
+    assert 0 < m["advance_cpu_s"] <= m["loop_cpu_s"]  # the physics' share of the loop, a part of it
