@@ -109,7 +109,7 @@ def static_gap(pose: np.ndarray, bound: float, centre: np.ndarray, half: np.ndar
     (numpy's (robots x boxes) array cost 2 ms a tick at 500 robots)."""
     g = np.inf
     for i in range(pose.shape[0]):
-        g = min(g, static_distance(pose[i, 0], pose[i, 1], centre, half, circles) - bound)
+        g = min(g, map_distance(pose[i, 0], pose[i, 1], centre, half, circles) - bound)
     return g
 
 
