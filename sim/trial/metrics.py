@@ -149,32 +149,11 @@ CHUNK_ELEMENTS = 1_000_000
 
 
 def min_separations(traj: np.ndarray) -> np.ndarray:
-    """Smallest centre-to-centre distance (R,) from each robot to any other over the run (inf alone).
-    Chunked over ticks; beyond 64 robots each tick's nearest neighbours come from a k-d tree."""
-    T, R, _ = traj.shape
-    if R < 2 or T == 0:
-        return np.full(R, np.inf)
-    if R > 64:
-        return _min_separations_tree(traj)
-    out = np.full(R, np.inf)
-    step = max(1, CHUNK_ELEMENTS // (R * R))
-    for a in range(0, T, step):
-        c = traj[a:a + step]
-        d = np.linalg.norm(c[:, :, None, :] - c[:, None, :, :], axis=3)
-        d[:, np.arange(R), np.arange(R)] = np.inf
-        out = np.minimum(out, d.min(axis=(0, 2)))
-    return out
+    """Smallest centre-to-centre distance (R,) from each robot to any other over the run (inf alone):
+    one compiled sweep over ticks and pairs (sim.trial.pair_kernel), memory linear in the robots."""
+    from sim.trial.pair_kernel import min_separation_sweep
 
-
-def _min_separations_tree(traj: np.ndarray) -> np.ndarray:
-    """min_separations for large fleets: each tick's nearest other robot by a k-d tree."""
-    from scipy.spatial import cKDTree
-
-    out = np.full(traj.shape[1], np.inf)
-    for pts in traj:
-        d, _ = cKDTree(pts).query(pts, k=2)
-        out = np.minimum(out, d[:, 1])
-    return out
+    return min_separation_sweep(np.ascontiguousarray(traj, dtype=float))
 
 
 def min_clearances(traj: np.ndarray, field: object) -> np.ndarray:

@@ -83,27 +83,15 @@ def standard_metrics(  # noqa: PLR0913
     with np.errstate(invalid="ignore", divide="ignore"):
         barn = np.where(success & np.isfinite(at), ot / np.clip(at, BARN_LOW * ot, BARN_HIGH * ot), 0.0)
     jl, ja = nm.integrated_jerk(speed, yaw, dt)
-    vel = nm.velocities(pos, dt) if n else pos
-    ttc, near = _pairwise(pos, vel, radius, dt)
+    ttc, near = _pairwise(pos, radius, dt)
     return StandardMetrics(opt, spl, barn, jl, ja, ttc, near)
 
 
-PAIR_CHUNK = 1_000_000
-"""Robot pairs x ticks per chunk of the pairwise metrics: memory stays linear in ticks x robots."""
+def _pairwise(pos: np.ndarray, radius: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Least time-to-collision and time near another robot (R,): one compiled sweep over ticks and
+    pairs (sim.trial.pair_kernel) making each tick's velocities as nav_metrics.velocities does."""
+    from sim.trial.pair_kernel import ttc_near_sweep
 
-
-def _pairwise(pos: np.ndarray, vel: np.ndarray, radius: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Least time-to-collision and time near another robot (R,), over chunks of ticks (a min and a sum
-    over time, so the chunks give the whole run's values)."""
-    n, R = pos.shape[0], pos.shape[1]
-    ttc = nm.min_ttc(pos[:0], vel[:0], pos[:0], vel[:0], np.full(R, 2 * radius), same=True)
-    near = np.zeros(R)
-    step = max(1, PAIR_CHUNK // max(R * R, 1))
-    for a in range(0, n, step):
-        p, v = pos[a:a + step], vel[a:a + step]
-        ttc = np.minimum(ttc, nm.min_ttc(p, v, p, v, np.full(R, 2 * radius), same=True))
-        if R > 1:
-            gaps = np.linalg.norm(p[:, :, None, :] - p[:, None, :, :], axis=3) - 2 * radius
-            gaps[:, np.arange(R), np.arange(R)] = np.inf
-            near += nm.time_near(gaps, 1.0, PROXIMITY_GAP_M)  # tick counts (exact), times dt once below
-    return ttc, near * dt
+    ttc, near = ttc_near_sweep(np.ascontiguousarray(pos, dtype=float), float(dt), float(radius), PROXIMITY_GAP_M,
+                               nm.TTC_HORIZON_S)
+    return ttc, near * dt  # tick counts (exact), times dt once

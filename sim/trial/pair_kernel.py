@@ -1,0 +1,103 @@
+"""Robot-robot metrics of a trial in one compiled sweep over ticks: least centre distance, least
+time-to-collision and ticks within a proximity gap, per robot, in memory linear in the robots.
+
+The numpy forms these replace built (ticks x robots x robots) arrays (chunked) or one k-d tree per
+tick, which at 500 robots x 35 k ticks took minutes and, with the full-run velocity array, lifted the
+result stage above 2 GB. Here each tick's pairs are visited once (i < j, both robots updated) and the
+velocity of a tick is made from two rows of positions as it is needed. The arithmetic follows
+sim.trial.nav_metrics operation by operation (``disc_ttc``, ``velocities``, the norm of the
+difference), so every value is the same float; the least distance is ``sqrt`` of the least squared
+distance, which is the least ``sqrt`` because a correctly rounded ``sqrt`` is monotone. NaN positions
+(a failed trial) give NaN where numpy's minima did.
+Imports numpy and numba only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def disc_ttc_scalar(px: float, py: float, vx: float, vy: float, rs2: float, horizon: float) -> float:
+    """nav_metrics.disc_ttc for one pair: relative position/velocity, squared radius sum, horizon."""
+    a = vx * vx + vy * vy
+    b = 2.0 * (px * vx + py * vy)
+    c = (px * px + py * py) - rs2
+    if c <= 0:
+        return 0.0
+    disc = b * b - 4.0 * a * c
+    if disc < 0 or a < 1e-12:
+        return horizon
+    t = (-b - math.sqrt(max(disc, 0.0))) / (2.0 * a)
+    if t < 0:
+        return horizon
+    return horizon if t > horizon else t  # NaN stays NaN, as np.minimum
+
+
+@numba.njit(cache=True)
+def _tick_velocities(pos: np.ndarray, t: int, dt: float, vel: np.ndarray) -> None:
+    """Row ``t`` of nav_metrics.velocities(pos, dt) into ``vel`` (R, 2): backward difference, row 0 = row 1."""
+    n = pos.shape[0]
+    s = t if t > 0 else (1 if n > 1 else 0)
+    for i in range(pos.shape[1]):
+        for k in range(2):
+            vel[i, k] = (pos[s, i, k] - pos[s - 1 if s > 0 else 0, i, k]) / dt
+
+
+@numba.njit(cache=True)
+def min_separation_sweep(pos: np.ndarray) -> np.ndarray:
+    """(R,) least centre-to-centre distance of each robot to any other over positions (T, R, 2); inf alone."""
+    R = pos.shape[1]
+    best = np.full(R, np.inf)
+    for t in range(pos.shape[0]):
+        for i in range(R):
+            xi, yi = pos[t, i, 0], pos[t, i, 1]
+            for j in range(i + 1, R):
+                dx = xi - pos[t, j, 0]
+                dy = yi - pos[t, j, 1]
+                d2 = dx * dx + dy * dy
+                if d2 < best[i] or d2 != d2:  # a NaN sticks, as np.minimum
+                    best[i] = d2
+                if d2 < best[j] or d2 != d2:
+                    best[j] = d2
+    return np.sqrt(best)
+
+
+@numba.njit(cache=True)
+def ttc_near_sweep(pos: np.ndarray, dt: float, radius: float, near_gap: float,  # noqa: PLR0913
+                   horizon: float) -> tuple[np.ndarray, np.ndarray]:
+    """(R,) least time-to-collision (discs of ``radius``, constant velocity, capped at ``horizon``) and
+    (R,) count of ticks with another robot's surface closer than ``near_gap``, over positions (T, R, 2)."""
+    T, R = pos.shape[0], pos.shape[1]
+    rs = 2.0 * radius
+    rs2 = rs * rs
+    ttc = np.full(R, horizon)
+    near = np.zeros(R, np.int64)
+    vel = np.zeros((R, 2))
+    flag = np.zeros(R, np.bool_)
+    bad = np.zeros(R, np.bool_)
+    for t in range(T):
+        _tick_velocities(pos, t, dt, vel)
+        flag[:] = False
+        bad[:] = False
+        for i in range(R):
+            xi, yi, ui, wi = pos[t, i, 0], pos[t, i, 1], vel[i, 0], vel[i, 1]
+            for j in range(i + 1, R):
+                dx = pos[t, j, 0] - xi
+                dy = pos[t, j, 1] - yi
+                gap = math.sqrt(dx * dx + dy * dy) - rs
+                if gap < near_gap:
+                    flag[i] = flag[j] = True
+                elif gap != gap:  # a NaN gap makes the tick's least gap NaN (not near), as ndarray.min
+                    bad[i] = bad[j] = True
+                tt = disc_ttc_scalar(dx, dy, vel[j, 0] - ui, vel[j, 1] - wi, rs2, horizon)
+                if tt < ttc[i] or tt != tt:
+                    ttc[i] = tt
+                if tt < ttc[j] or tt != tt:
+                    ttc[j] = tt
+        for i in range(R):
+            near[i] += flag[i] and not bad[i]
+    return ttc, near
