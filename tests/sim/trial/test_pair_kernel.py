@@ -1,0 +1,67 @@
+"""The compiled robot-robot metrics (sim.trial.pair_kernel) give exactly the floats of the numpy /
+k-d tree code they replaced (tests/helpers/pair_metrics_reference.py): on real kinematic trials of
+8 and 16 robots driven straight at each other, on random walks up to 500 robots x 40 ticks (x 200
+ticks slow-marked: the reference takes ~10-20 s), and
+with NaN positions (a failed trial). Exact equality, not a tolerance: the result JSON must not move."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pair_metrics_reference import min_separations_reference, pairwise_reference
+
+from epso.scenario import load_scenario
+from sim.trial import run_settings
+from sim.trial.loop import run_loop
+from sim.trial.metrics import min_separations
+from sim.trial.nav_metrics import TTC_HORIZON_S
+from sim.trial.run import trial_stages
+from sim.trial.standard_metrics import _pairwise
+
+DT, RADIUS = 0.04, 0.35
+
+
+def _same(pos: np.ndarray, radius: float, dt: float) -> None:
+    """Every robot-robot metric of ``pos`` (T, R, 2) equals the reference's, NaN for NaN."""
+    ttc, near = _pairwise(pos, radius, dt)
+    ref_ttc, ref_near = pairwise_reference(pos, radius, dt)
+    assert np.array_equal(min_separations(pos), min_separations_reference(pos), equal_nan=True)
+    assert np.array_equal(ttc, ref_ttc, equal_nan=True)
+    assert np.array_equal(near, ref_near, equal_nan=True)
+
+
+def _walk(ticks: int, robots: int, seed: int, side: float) -> np.ndarray:
+    """Robots on a random walk (some standing still each tick) on a square of ``side`` metres."""
+    rng = np.random.default_rng(seed)
+    steps = rng.normal(0.0, 0.03, (ticks, robots, 2))
+    steps[rng.random((ticks, robots)) < 0.3] = 0.0
+    return rng.uniform(0.0, side, (1, robots, 2)) + np.cumsum(steps, axis=0)
+
+
+@pytest.mark.parametrize("case", ["circle-8", "crossing-16"])
+def test_real_trials_give_the_reference_metrics(case: str) -> None:
+    scenario = load_scenario(case)
+    settings = run_settings(dynamics="kinematic", avoidance="none", time_limit_s=20.0)
+    plan = [np.array([r.start, r.goal], dtype=float) for r in scenario.robots]  # straight through the crowd
+    _, st = trial_stages(scenario, "straight", 0, settings=settings, plan=plan)
+    run_loop(st.backend, st.track, st.avoid, st.monitor, st.feed, None, None, 20.0, st.real)
+    pos = st.monitor.buffers.trajectory()
+    assert pos.shape[0] > 100 and pos.shape[1] == len(scenario.robots)
+    ttc, _ = _pairwise(pos, float(scenario.robot.radius), float(st.backend.dt))
+    assert ttc.min() < TTC_HORIZON_S  # robots on collision course: the comparison means something
+    _same(pos, float(scenario.robot.radius), float(st.backend.dt))
+
+
+@pytest.mark.parametrize(("ticks", "robots", "side"), [(1, 1, 5.0), (2, 3, 2.0), (300, 5, 4.0), (100, 70, 20.0),
+                                                       (40, 500, 67.0),
+                                                       pytest.param(200, 500, 67.0, marks=pytest.mark.slow)])
+def test_random_walks_give_the_reference_metrics(ticks: int, robots: int, side: float) -> None:
+    _same(_walk(ticks, robots, ticks + robots, side), RADIUS, DT)
+
+
+def test_nan_positions_give_nan_where_the_reference_did() -> None:
+    pos = _walk(60, 16, 3, 3.0)
+    pos[20:, 1] = np.nan
+    pos[30, 5, 0] = np.nan
+    _same(pos, RADIUS, DT)
+    assert np.isnan(min_separations(pos)).all()
