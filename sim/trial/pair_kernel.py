@@ -48,21 +48,65 @@ def _tick_velocities(pos: np.ndarray, t: int, dt: float, vel: np.ndarray) -> Non
 
 
 @numba.njit(cache=True)
+def _finite_tick(pos: np.ndarray, t: int, vel: np.ndarray) -> bool:
+    """Whether tick ``t``'s positions and the velocities ``vel`` hold no NaN (else the all-pairs path)."""
+    for i in range(pos.shape[1]):
+        for k in range(2):
+            if pos[t, i, k] != pos[t, i, k] or vel[i, k] != vel[i, k]:
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _sep_all_pairs(pos: np.ndarray, t: int, best: np.ndarray) -> None:
+    """Tick ``t``'s squared distances into ``best`` over every pair (a NaN sticks, as np.minimum)."""
+    R = pos.shape[1]
+    for i in range(R):
+        xi, yi = pos[t, i, 0], pos[t, i, 1]
+        for j in range(i + 1, R):
+            dx = xi - pos[t, j, 0]
+            dy = yi - pos[t, j, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < best[i] or d2 != d2:
+                best[i] = d2
+            if d2 < best[j] or d2 != d2:
+                best[j] = d2
+
+
+@numba.njit(cache=True)
+def _sep_scan(pos: np.ndarray, t: int, order: np.ndarray, k: int, step: int, best: np.ndarray) -> None:
+    """Robot order[k]'s least squared distance at tick ``t``, scanning the x-sorted robots one way (``step``
+    +1 or -1) until the x gap alone exceeds its best so far (fl(dx*dx) <= fl(dx*dx + dy*dy): exact)."""
+    i = order[k]
+    xi, yi = pos[t, i, 0], pos[t, i, 1]
+    m = k + step
+    while 0 <= m < order.shape[0]:
+        j = order[m]
+        dx = xi - pos[t, j, 0]
+        if dx * dx > best[i]:
+            return
+        dy = yi - pos[t, j, 1]
+        d2 = dx * dx + dy * dy
+        if d2 < best[i]:
+            best[i] = d2
+        m += step
+
+
+@numba.njit(cache=True)
 def min_separation_sweep(pos: np.ndarray) -> np.ndarray:
-    """(R,) least centre-to-centre distance of each robot to any other over positions (T, R, 2); inf alone."""
+    """(R,) least centre-to-centre distance of each robot to any other over positions (T, R, 2); inf alone.
+    Per tick a sort by x and a sweep bounded by each robot's best so far (all pairs on a tick with NaN)."""
     R = pos.shape[1]
     best = np.full(R, np.inf)
+    none = np.zeros((R, 2))
     for t in range(pos.shape[0]):
-        for i in range(R):
-            xi, yi = pos[t, i, 0], pos[t, i, 1]
-            for j in range(i + 1, R):
-                dx = xi - pos[t, j, 0]
-                dy = yi - pos[t, j, 1]
-                d2 = dx * dx + dy * dy
-                if d2 < best[i] or d2 != d2:  # a NaN sticks, as np.minimum
-                    best[i] = d2
-                if d2 < best[j] or d2 != d2:
-                    best[j] = d2
+        if not _finite_tick(pos, t, none):
+            _sep_all_pairs(pos, t, best)
+            continue
+        order = np.argsort(pos[t, :, 0])
+        for k in range(R):
+            _sep_scan(pos, t, order, k, 1, best)
+            _sep_scan(pos, t, order, k, -1, best)
     return np.sqrt(best)
 
 
