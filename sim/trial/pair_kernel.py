@@ -110,38 +110,88 @@ def min_separation_sweep(pos: np.ndarray) -> np.ndarray:
     return np.sqrt(best)
 
 
+MARGIN = 1e-6
+"""Slack (relative in time, absolute in s and m) of the TTC window: far above the rounding of disc_ttc."""
+
+
+@numba.njit(cache=True)
+def _ttc_all_pairs(pos: np.ndarray, t: int, vel: np.ndarray, geo: np.ndarray, ttc: np.ndarray,
+                   near: np.ndarray) -> None:
+    """Tick ``t`` over every pair, NaN as numpy has it: a NaN TTC sticks, a NaN gap makes the tick's least
+    gap NaN (not near). ``geo`` = (radius sum, its square, proximity gap, horizon)."""
+    R = pos.shape[1]
+    flag = np.zeros(R, np.bool_)
+    bad = np.zeros(R, np.bool_)
+    for i in range(R):
+        xi, yi, ui, wi = pos[t, i, 0], pos[t, i, 1], vel[i, 0], vel[i, 1]
+        for j in range(i + 1, R):
+            dx = pos[t, j, 0] - xi
+            dy = pos[t, j, 1] - yi
+            gap = math.sqrt(dx * dx + dy * dy) - geo[0]
+            if gap < geo[2]:
+                flag[i] = flag[j] = True
+            elif gap != gap:
+                bad[i] = bad[j] = True
+            tt = disc_ttc_scalar(dx, dy, vel[j, 0] - ui, vel[j, 1] - wi, geo[1], geo[3])
+            if tt < ttc[i] or tt != tt:
+                ttc[i] = tt
+            if tt < ttc[j] or tt != tt:
+                ttc[j] = tt
+    for i in range(R):
+        near[i] += flag[i] and not bad[i]
+
+
+@numba.njit(cache=True)
+def _ttc_scan(pos: np.ndarray, t: int, vel: np.ndarray, order: np.ndarray, k: int, step: int,  # noqa: PLR0913
+              reach: float, geo: np.ndarray, ttc: np.ndarray) -> bool:
+    """Robot order[k]'s least TTC at tick ``t`` over the x-sorted robots one way (``step`` +/-1), up to the x
+    gap no pair can close within its best so far at relative speed <= ``reach``; whether one is near."""
+    i = order[k]
+    xi, yi, ui, wi = pos[t, i, 0], pos[t, i, 1], vel[i, 0], vel[i, 1]
+    found = False
+    m = k + step
+    while 0 <= m < order.shape[0]:
+        j = order[m]
+        dx = pos[t, j, 0] - xi
+        window = geo[0] + reach * (ttc[i] * (1.0 + MARGIN) + MARGIN) + MARGIN
+        if not found:
+            window = max(window, geo[0] + geo[2] + MARGIN)
+        if abs(dx) > window:
+            return found
+        dy = pos[t, j, 1] - yi
+        if math.sqrt(dx * dx + dy * dy) - geo[0] < geo[2]:
+            found = True
+        tt = disc_ttc_scalar(dx, dy, vel[j, 0] - ui, vel[j, 1] - wi, geo[1], geo[3])
+        if tt < ttc[i]:
+            ttc[i] = tt
+        m += step
+    return found
+
+
 @numba.njit(cache=True)
 def ttc_near_sweep(pos: np.ndarray, dt: float, radius: float, near_gap: float,  # noqa: PLR0913
                    horizon: float) -> tuple[np.ndarray, np.ndarray]:
     """(R,) least time-to-collision (discs of ``radius``, constant velocity, capped at ``horizon``) and
-    (R,) count of ticks with another robot's surface closer than ``near_gap``, over positions (T, R, 2)."""
+    (R,) count of ticks with another robot's surface closer than ``near_gap``, over positions (T, R, 2).
+    Per tick a sort by x and a sweep bounded by the distance each robot's best TTC can still be beaten
+    from (radius sum + (own speed + fastest speed) x best); all pairs on a tick with NaN."""
     T, R = pos.shape[0], pos.shape[1]
     rs = 2.0 * radius
-    rs2 = rs * rs
+    geo = np.array([rs, rs * rs, near_gap, horizon])
     ttc = np.full(R, horizon)
     near = np.zeros(R, np.int64)
     vel = np.zeros((R, 2))
-    flag = np.zeros(R, np.bool_)
-    bad = np.zeros(R, np.bool_)
     for t in range(T):
         _tick_velocities(pos, t, dt, vel)
-        flag[:] = False
-        bad[:] = False
-        for i in range(R):
-            xi, yi, ui, wi = pos[t, i, 0], pos[t, i, 1], vel[i, 0], vel[i, 1]
-            for j in range(i + 1, R):
-                dx = pos[t, j, 0] - xi
-                dy = pos[t, j, 1] - yi
-                gap = math.sqrt(dx * dx + dy * dy) - rs
-                if gap < near_gap:
-                    flag[i] = flag[j] = True
-                elif gap != gap:  # a NaN gap makes the tick's least gap NaN (not near), as ndarray.min
-                    bad[i] = bad[j] = True
-                tt = disc_ttc_scalar(dx, dy, vel[j, 0] - ui, vel[j, 1] - wi, rs2, horizon)
-                if tt < ttc[i] or tt != tt:
-                    ttc[i] = tt
-                if tt < ttc[j] or tt != tt:
-                    ttc[j] = tt
-        for i in range(R):
-            near[i] += flag[i] and not bad[i]
+        if not _finite_tick(pos, t, vel):
+            _ttc_all_pairs(pos, t, vel, geo, ttc, near)
+            continue
+        speed = np.sqrt(vel[:, 0] * vel[:, 0] + vel[:, 1] * vel[:, 1])
+        fastest = speed.max() if R else 0.0
+        order = np.argsort(pos[t, :, 0])
+        for k in range(R):
+            reach = (speed[order[k]] + fastest) * (1.0 + MARGIN)
+            ahead = _ttc_scan(pos, t, vel, order, k, 1, reach, geo, ttc)
+            behind = _ttc_scan(pos, t, vel, order, k, -1, reach, geo, ttc)
+            near[order[k]] += ahead or behind
     return ttc, near
