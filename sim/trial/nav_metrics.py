@@ -55,13 +55,25 @@ def min_ttc(pos: np.ndarray, vel: np.ndarray, other_pos: np.ndarray, other_vel: 
     return ttc.min(axis=(0, 2))
 
 
+JERK_COLUMNS = 64
+"""Robots per block of integrated_jerk: its (T, R) temporaries were +0.78 GB at 500 robots x 40 k ticks."""
+
+
 def integrated_jerk(speed: np.ndarray, yaw: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """(R,) ∫|d²v/dt²| dt (m/s³·s) and ∫|d²ω/dt²| dt (rad/s³·s) from forward speed and yaw (T, R)."""
+    """(R,) ∫|d²v/dt²| dt (m/s³·s) and ∫|d²ω/dt²| dt (rad/s³·s) from forward speed and yaw (T, R), over
+    near-equal blocks of at most JERK_COLUMNS robots (each >= 32 wide beyond one block, so every column is
+    summed down the ticks in the same order as on the whole array: the same floats, small temporaries)."""
+    R = speed.shape[1]
+    lin, ang = np.zeros(R), np.zeros(R)
     if len(speed) < 4:
-        return np.zeros(speed.shape[1]), np.zeros(speed.shape[1])
-    omega = np.diff(np.unwrap(yaw, axis=0), axis=0) / dt
-    lin = np.abs(np.diff(speed, n=2, axis=0)).sum(axis=0) / dt
-    ang = np.abs(np.diff(omega, n=2, axis=0)).sum(axis=0) / dt
+        return lin, ang
+    for cols in np.array_split(np.arange(R), max(1, -(-R // JERK_COLUMNS))):
+        if len(cols) == 0:
+            continue
+        s = slice(int(cols[0]), int(cols[-1]) + 1)
+        omega = np.diff(np.unwrap(yaw[:, s], axis=0), axis=0) / dt
+        lin[s] = np.abs(np.diff(speed[:, s], n=2, axis=0)).sum(axis=0) / dt
+        ang[s] = np.abs(np.diff(omega, n=2, axis=0)).sum(axis=0) / dt
     return lin, ang
 
 

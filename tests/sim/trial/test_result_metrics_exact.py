@@ -1,20 +1,21 @@
-"""The compiled robot-robot metrics (sim.trial.pair_kernel) give exactly the floats of the numpy /
-k-d tree code they replaced (tests/helpers/pair_metrics_reference.py): on real kinematic trials of
-8 and 16 robots driven straight at each other, on random walks up to 500 robots x 40 ticks (x 200
-ticks slow-marked: the reference takes ~10-20 s), and
-with NaN positions (a failed trial). Exact equality, not a tolerance: the result JSON must not move."""
+"""Issue 25's scalable result metrics give exactly the floats of the code they replaced
+(tests/helpers/result_metrics_reference.py). The compiled robot-robot metrics (sim.trial.pair_kernel):
+on real kinematic trials of 8 and 16 robots driven straight at each other, on random walks up to 500
+robots x 40 ticks (x 200 ticks slow-marked: the reference takes ~10-20 s), and with NaN positions (a
+failed trial). Integrated jerk over blocks of robots: at 1, 64, 65 and 500 robots.
+Exact equality, not a tolerance: the result JSON must not move."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from pair_metrics_reference import min_separations_reference, pairwise_reference
+from result_metrics_reference import integrated_jerk_reference, min_separations_reference, pairwise_reference
 
 from epso.scenario import load_scenario
 from sim.trial import run_settings
 from sim.trial.loop import run_loop
 from sim.trial.metrics import min_separations
-from sim.trial.nav_metrics import TTC_HORIZON_S
+from sim.trial.nav_metrics import TTC_HORIZON_S, integrated_jerk
 from sim.trial.run import trial_stages
 from sim.trial.standard_metrics import _pairwise
 
@@ -65,3 +66,12 @@ def test_nan_positions_give_nan_where_the_reference_did() -> None:
     pos[30, 5, 0] = np.nan
     _same(pos, RADIUS, DT)
     assert np.isnan(min_separations(pos)).all()
+
+
+@pytest.mark.parametrize(("ticks", "robots"), [(3, 4), (200, 1), (200, 64), (200, 65), (300, 500)])
+def test_blocked_jerk_gives_the_whole_array_floats(ticks: int, robots: int) -> None:
+    rng = np.random.default_rng(robots)
+    speed = rng.random((ticks, robots))
+    yaw = np.cumsum(rng.normal(0.0, 0.4, (ticks, robots)), axis=0)  # wraps past pi: unwrap matters
+    got, ref = integrated_jerk(speed, yaw, DT), integrated_jerk_reference(speed, yaw, DT)
+    assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])

@@ -1,5 +1,6 @@
-"""The numpy robot-robot metrics that sim.trial.pair_kernel replaced, kept only as the reference its
-tests compare against (exact equality): chunked all-pairs arrays, a k-d tree per tick beyond 64 robots."""
+"""The result metrics' numpy forms that issue 25 replaced, kept only as the references their tests compare
+against (exact equality): the robot-robot metrics before sim.trial.pair_kernel (chunked all-pairs arrays,
+a k-d tree per tick beyond 64 robots) and integrated jerk on the whole (T, R) array."""
 
 from __future__ import annotations
 
@@ -51,3 +52,13 @@ def pairwise_reference(pos: np.ndarray, radius: float, dt: float) -> tuple[np.nd
             gaps[:, np.arange(R), np.arange(R)] = np.inf
             near += nm.time_near(gaps, 1.0, PROXIMITY_GAP_M)
     return ttc, near * dt
+
+
+def integrated_jerk_reference(speed: np.ndarray, yaw: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The replaced whole-array sim.trial.nav_metrics.integrated_jerk."""
+    if len(speed) < 4:
+        return np.zeros(speed.shape[1]), np.zeros(speed.shape[1])
+    omega = np.diff(np.unwrap(yaw, axis=0), axis=0) / dt
+    lin = np.abs(np.diff(speed, n=2, axis=0)).sum(axis=0) / dt
+    ang = np.abs(np.diff(omega, n=2, axis=0)).sum(axis=0) / dt
+    return lin, ang
