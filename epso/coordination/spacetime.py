@@ -29,11 +29,12 @@ waits instead of wandering wins (time alone does not tell them apart)."""
 
 def search(
     space: FreeSpaceGraph, start: np.ndarray, goal: np.ndarray, others: Sequence[Trajectory], *,
-    speed: float, separation: float, max_expansions: int = 200_000, exact: bool = False,
+    speed: float, separation: float, max_expansions: int = 200_000, exact: bool = False, compiled: bool = True,
 ) -> Trajectory | Blocked:
     """Earliest-arrival route from start to goal (staying there for good) avoiding ``others``.
     ``exact``: guide the search by the raster's breadth-first step count (far fewer expansions on open
-    floors) instead of the geodesic bound; see _heuristic for why it is not the default."""
+    floors) instead of the geodesic bound; see _heuristic for why it is not the default. ``compiled``:
+    the numba loop (spacetime_kernel.astar), else the plain loop it is held to (_astar_plain); same result."""
     res = space.resolution
     dt = res / speed
     ny, nx = space.shape
@@ -52,6 +53,22 @@ def search(
         return Blocked(_near(occ, centres[g_cell], sep2), tuple(map(float, goal)), "another robot parks at its goal")
     if not _free(occ, centres[[s_cell]], 0, n_static, sep2)[0]:
         return Blocked(_near(occ, centres[s_cell], sep2), tuple(map(float, start)), "its start is taken at time 0")
+    args = (space.free, h, occ, centres, s_cell, g_cell, goal_free_from, n_static, sep2, max_expansions)
+    cells, n, best = _astar_compiled(*args) if compiled else _astar_plain(*args)
+    if cells is not None:
+        return _trajectory(cells, n, centres, start, goal, dt)
+    stuck_at = centres[best]
+    return Blocked(_near(occ, stuck_at, (separation + 2.0) ** 2), (float(stuck_at[0]), float(stuck_at[1])),
+                   "no route in space-time gets it past")
+
+
+def _astar_plain(
+    free: np.ndarray, h: np.ndarray, occ: np.ndarray, centres: np.ndarray, s_cell: int, g_cell: int,
+    goal_free_from: int, n_static: int, sep2: float, max_expansions: int,
+) -> tuple[list[int] | None, int, int]:
+    """The A* loop in plain Python, the specification of spacetime_kernel.astar: (route cells from the
+    start, arrival step, -1) when it arrives, else (None, -1, the expanded cell of least (h, cell))."""
+    nx = free.shape[1]
     came: dict[tuple[int, int], tuple[int, int] | None] = {(s_cell, 0): None}
     heap = [(float(h[s_cell]), 0.0, 0, s_cell)]
     expansions, best = 0, (float(h[s_cell]), s_cell)
@@ -59,9 +76,9 @@ def search(
         _, g, n, cell = heapq.heappop(heap)
         expansions += 1
         if cell == g_cell and n >= goal_free_from:
-            return _trajectory(came, (cell, min(n, n_static)), n, centres, start, goal, dt)
+            return _route(came, (cell, min(n, n_static))), n, -1
         best = min(best, (float(h[cell]), cell))
-        nbrs = _neighbours(space.free, cell)
+        nbrs = _neighbours(free, cell)
         m = n + 1
         keys = [(c, min(m, n_static)) for c in nbrs]
         fresh = [i for i, k in enumerate(keys) if k not in came]
@@ -74,9 +91,25 @@ def search(
                 came[keys[i]] = (cell, min(n, n_static))
                 cost = g + 1.0 + MOVE_COST * _step_length(cell, int(c), nx)
                 heapq.heappush(heap, (cost + float(h[c]), cost, m, int(c)))
-    stuck_at = centres[best[1]]
-    return Blocked(_near(occ, stuck_at, (separation + 2.0) ** 2), (float(stuck_at[0]), float(stuck_at[1])),
-                   "no route in space-time gets it past")
+    return None, -1, best[1]
+
+
+def _astar_compiled(
+    free: np.ndarray, h: np.ndarray, occ: np.ndarray, centres: np.ndarray, s_cell: int, g_cell: int,
+    goal_free_from: int, n_static: int, sep2: float, max_expansions: int,
+) -> tuple[list[int] | None, int, int]:
+    """_astar_plain's result by the numba loop (imported here, so numba compiles it after sim.jit.cache
+    has chosen the cache directory, and epso alone never loads numba unless it searches)."""
+    from epso.coordination.spacetime_kernel import astar
+
+    moves = np.array(MOVES, dtype=np.int64)
+    nx = free.shape[1]
+    lengths = np.array([_step_length(nx + 1, (1 + dr) * nx + 1 + dc, nx) for dr, dc in MOVES])
+    cells, n, best = astar(np.ascontiguousarray(free), np.ascontiguousarray(h, dtype=float),
+                           np.ascontiguousarray(occ, dtype=float), np.ascontiguousarray(centres, dtype=float),
+                           moves, lengths, s_cell, g_cell, goal_free_from, n_static, float(sep2),
+                           max_expansions, MOVE_COST)
+    return ([int(c) for c in cells], int(n), -1) if len(cells) else (None, -1, int(best))
 
 
 def _heuristic(space: FreeSpaceGraph, g_cell: int, goal: np.ndarray, exact: bool = False) -> np.ndarray:
@@ -185,22 +218,23 @@ def _near(occ: np.ndarray, p: np.ndarray, r2: float) -> tuple[int, ...]:
     return tuple(int(j) for j in np.flatnonzero(close)) if occ[0, 0, 0] < 1e8 else ()
 
 
-def _trajectory(
-    came: dict, end: tuple[int, int], n: int, centres: np.ndarray, start: np.ndarray, goal: np.ndarray, dt: float,
-) -> Trajectory:
-    """Read the route back from state ``end`` reached at step ``n``: cell centres at their
-    steps, the exact start and goal at its ends."""
-    states = []
+def _route(came: dict, end: tuple[int, int]) -> list[int]:
+    """The cells from the start to state ``end`` by ``came``'s parents."""
+    cells = []
     key: tuple[int, int] | None = end
-    steps_back = n
     while key is not None:
-        states.append((key[0], steps_back))
+        cells.append(key[0])
         key = came[key]
-        steps_back -= 1
-    states.reverse()
-    cells = np.array([c for c, _ in states])
-    times = np.array([s for _, s in states], dtype=float) * dt
-    pts = centres[cells].copy()
+    return cells[::-1]
+
+
+def _trajectory(
+    cells: list[int], n: int, centres: np.ndarray, start: np.ndarray, goal: np.ndarray, dt: float,
+) -> Trajectory:
+    """The route of ``cells`` (one a step, the last at step ``n``): cell centres at their steps, the
+    exact start and goal at its ends."""
+    times = (np.arange(len(cells)) + (n - len(cells) + 1)).astype(float) * dt
+    pts = centres[np.array(cells)].copy()
     pts[0] = start
     pts = np.vstack([pts, goal])
     times = np.append(times, times[-1] + dt)

@@ -16,6 +16,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 KERNEL_SOURCES = (
+    "epso/coordination/spacetime_kernel.py",
     "epso/geometry.py",
     "sim/avoidance/common.py",
     "sim/avoidance/room.py",
