@@ -7,10 +7,9 @@
 Each floor is ``generate("warehouse", floor, robots=8)`` planned by ``epso-safe`` with
 ``--coordination priority`` and no reactive avoidance, executed with ``--execution adg``: robots
 wait for the robots scheduled before them, not for a clock. One row per floor: status, robot and
-shelf contact events, makespan (measured: ``--check`` compares every cell but it). The suite runs
-every floor on the twin and three under MuJoCo (tests/sim/trial/test_coordination_trials.py);
-this study is the whole MuJoCo set (about 25 s of CPU a floor), too long for the suite's ten
-minutes.
+shelf contact events, makespan (measured: ``--check`` compares every cell but it). The suite
+runs the same 15 floors (tests/sim/trial/test_coordination_trials.py) and checks them against the
+page; about 6 s of CPU a floor under MuJoCo.
 """
 
 from __future__ import annotations

@@ -70,8 +70,7 @@ def test_orca_gets_the_crowd_through(case: str) -> None:
     _clean_success(r)
 
 
-MUJOCO_FLOORS = (0, 7, 14)  # all 15 under MuJoCo: scripts/studies/adg_floors.py --check (docs/mapf.md)
-FLOOR_JOBS = [(f, "kinematic") for f in range(15)] + [(f, "mujoco") for f in MUJOCO_FLOORS]
+FLOOR_JOBS = [(f, "mujoco") for f in range(15)]  # about 6 s of CPU a floor since the compiled space-time search
 
 
 def _study():  # noqa: ANN202
@@ -115,8 +114,8 @@ def test_priority_under_adg_on_8_robot_warehouse_floors(job: tuple[int, str], ad
 
 
 @pytest.mark.slow
-def test_mujoco_floors_are_the_rows_docs_mapf_gives(adg_floors: dict) -> None:
-    """The MuJoCo floors run here give docs/mapf.md's rows (status and contacts exactly), so the
-    page's full 15-floor table, made by the study, is tied to what the suite runs."""
+def test_the_floors_are_the_table_docs_mapf_gives(adg_floors: dict) -> None:
+    """The 15 floors run here are docs/mapf.md's table (status and contacts exactly; the study
+    scripts/studies/adg_floors.py writes it), so the page says what the suite runs."""
     study = _study()
-    assert study.write_or_check_page([adg_floors[(f, "mujoco")] for f in MUJOCO_FLOORS]) == 0
+    assert study.write_or_check_page([adg_floors[job] for job in FLOOR_JOBS]) == 0
