@@ -35,6 +35,7 @@ KERNEL_SOURCES = (
     "sim/trial/fused_kernel.py",
     "sim/trial/jit_clock.py",
     "sim/trial/monitor.py",
+    "sim/trial/pair_kernel.py",
 )
 """Every module with a compiled kernel and every module whose functions or constants a kernel compiles
 in (tests/sim/jit/test_cache.py checks the list against the imports)."""

@@ -8,6 +8,7 @@ handled like SIGINT (4), a closed stdout pipe (5), `plan` exiting 1 on an unreac
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -245,11 +246,19 @@ def _wait_for(path: Path, proc: subprocess.Popen, timeout: float = 60) -> None:
 def test_second_run_into_the_same_out_is_refused_and_the_first_keeps_its_result(tmp_path: Path) -> None:
     out = tmp_path / "run"
     first = _start_trial("thesis-env1", out, "--time-limit", "3")
-    _wait_for(out / "result.json.lock", first)
-    second = cli("trial", "thesis-env1", "--planner", "mpso", "--out", str(out), "--record", str(out / "trial.rrd"))
+    lock = out / "result.json.lock"
+    _wait_for(lock, first)
+    while lock.exists() and lock.read_text().strip() != str(first.pid):  # its pid is written once it holds the lock
+        assert first.poll() is None, first.communicate()
+        time.sleep(0.01)
+    os.kill(first.pid, signal.SIGSTOP)  # held while the second tries: a fast first run must not finish meanwhile
+    try:
+        second = cli("trial", "thesis-env1", "--planner", "mpso", "--out", str(out), "--record", str(out / "trial.rrd"))
+    finally:
+        os.kill(first.pid, signal.SIGCONT)
+        stdout, stderr = first.communicate(timeout=300)  # never left running (or its pipes open) for the next test
     line = one_error_line(second, "error: --out: ")
     assert "another epso-sim run" in line and str(first.pid) in line
-    stdout, stderr = first.communicate(timeout=300)
     assert first.returncode in (0, 1), stderr
     result = json.loads((out / "result.json").read_text())
     assert result["planner"] == "mpso" and result["sim_time_s"] > 0
