@@ -134,15 +134,9 @@ def gate_near(gaps: np.ndarray, pose: np.ndarray, travel: float, margin: float, 
     gaps[0] -= travel
     gaps[1] -= 2.0 * travel
     if gaps[0] < margin:
-        g = np.inf
-        for i in range(R):
-            g = min(g, map_distance(pose[i, 0], pose[i, 1], centre, half, circles) - bound)
-        gaps[0] = g
+        gaps[0] = static_gap(pose, bound, centre, half, circles)
     if gaps[1] < margin and R > 1:
-        g = np.inf
-        for i in range(R):
-            g = min(g, nearest_other(pose, i) - 2.0 * bound)
-        gaps[1] = g
+        gaps[1] = robot_gap(pose, bound)
     return gaps[0] < margin or gaps[1] < margin
 
 
