@@ -187,7 +187,9 @@ def ttc_near_sweep(pos: np.ndarray, dt: float, radius: float, near_gap: float,  
             _ttc_all_pairs(pos, t, vel, geo, ttc, near)
             continue
         speed = np.sqrt(vel[:, 0] * vel[:, 0] + vel[:, 1] * vel[:, 1])
-        fastest = speed.max() if R else 0.0
+        fastest = 0.0  # a loop, not speed.max(): that lowering imports scipy.linalg on a cache load
+        for k in range(R):
+            fastest = max(fastest, speed[k])  # speeds are finite and >= 0 on a finite tick
         order = np.argsort(pos[t, :, 0])
         for k in range(R):
             reach = (speed[order[k]] + fastest) * (1.0 + MARGIN)
