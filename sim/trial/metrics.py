@@ -18,6 +18,7 @@ import numpy as np
 
 from epso.geometry import resample_arc
 from epso.metrics import turn_points
+from sim.trial.nav_metrics import column_blocks
 
 EXECUTED_TURN_STEP_M = 1.0
 """Executed paths are resampled at this arc length before counting turn points."""
@@ -77,6 +78,17 @@ class TrialBuffers:
         self.speed[i] = speed
         self.count = i + 1
 
+    def trim(self) -> None:
+        """Keep only the ``count`` rows recorded, in place where no view is held (else a copy of them): at the
+        trial's end, so its result holds the rows themselves, not a copy plus the growth slack."""
+        for name in ("positions", "cross_track", "yaw", "speed"):
+            shape = (self.count, *getattr(self, name).shape[1:])
+            try:
+                getattr(self, name).resize(shape, refcheck=True)  # no local reference: refcheck counts them
+            except ValueError:  # a view of it is alive
+                setattr(self, name, getattr(self, name)[: self.count].copy())
+        self.capacity = self.count
+
     def trajectory(self) -> np.ndarray:
         """(T, R, 2) positions recorded so far (a view)."""
         return self.positions[: self.count]
@@ -123,9 +135,12 @@ def decimate(points: np.ndarray, step: float = TRAJECTORY_STEP_M) -> list[tuple[
 
 def executed_lengths(traj: np.ndarray) -> np.ndarray:
     """Length (R,) driven along the recorded trajectory (T, R, 2)."""
+    out = np.zeros(traj.shape[1])
     if len(traj) < 2:
-        return np.zeros(traj.shape[1])
-    return np.linalg.norm(np.diff(traj, axis=0), axis=2).sum(axis=0)
+        return out
+    for s in column_blocks(traj.shape[1]):  # (T, R, 2) temporaries were +0.7 GB at 500 robots x 36 k ticks
+        out[s] = np.linalg.norm(np.diff(traj[:, s], axis=0), axis=2).sum(axis=0)
+    return out
 
 
 def executed_turn_points(traj: np.ndarray, threshold_deg: float = 5.0) -> np.ndarray:
@@ -141,7 +156,11 @@ def tracking_errors(cross_track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if len(cross_track) == 0:
         z = np.zeros(cross_track.shape[1])
         return z, z
-    return np.sqrt(np.mean(cross_track**2, axis=0)), cross_track.max(axis=0)
+    rms, mx = np.empty(cross_track.shape[1]), np.empty(cross_track.shape[1])
+    for s in column_blocks(cross_track.shape[1]):
+        rms[s] = np.sqrt(np.mean(cross_track[:, s] ** 2, axis=0))
+        mx[s] = cross_track[:, s].max(axis=0)
+    return rms, mx
 
 
 CHUNK_ELEMENTS = 1_000_000

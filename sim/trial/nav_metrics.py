@@ -55,22 +55,27 @@ def min_ttc(pos: np.ndarray, vel: np.ndarray, other_pos: np.ndarray, other_vel: 
     return ttc.min(axis=(0, 2))
 
 
-JERK_COLUMNS = 64
-"""Robots per block of integrated_jerk: its (T, R) temporaries were +0.78 GB at 500 robots x 40 k ticks."""
+BLOCK_COLUMNS = 64
+"""Robots per block of the per-tick metrics' (T, R) temporaries (integrated jerk's were +0.78 GB at 500 robots
+x 40 k ticks; the executed lengths' +0.7 GB)."""
+
+
+def column_blocks(n_columns: int) -> list[slice]:
+    """Near-equal column blocks of at most BLOCK_COLUMNS, each >= 32 wide beyond one block, so a (T, R) sum
+    down the ticks adds each column in the same order as on the whole array: the same floats, small
+    temporaries (one block, the whole array, up to 64 robots)."""
+    parts = np.array_split(np.arange(n_columns), max(1, -(-n_columns // BLOCK_COLUMNS)))
+    return [slice(int(c[0]), int(c[-1]) + 1) for c in parts if len(c)]
 
 
 def integrated_jerk(speed: np.ndarray, yaw: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """(R,) ∫|d²v/dt²| dt (m/s³·s) and ∫|d²ω/dt²| dt (rad/s³·s) from forward speed and yaw (T, R), over
-    near-equal blocks of at most JERK_COLUMNS robots (each >= 32 wide beyond one block, so every column is
-    summed down the ticks in the same order as on the whole array: the same floats, small temporaries)."""
+    column_blocks (the same floats as on the whole array, small temporaries)."""
     R = speed.shape[1]
     lin, ang = np.zeros(R), np.zeros(R)
     if len(speed) < 4:
         return lin, ang
-    for cols in np.array_split(np.arange(R), max(1, -(-R // JERK_COLUMNS))):
-        if len(cols) == 0:
-            continue
-        s = slice(int(cols[0]), int(cols[-1]) + 1)
+    for s in column_blocks(R):
         omega = np.diff(np.unwrap(yaw[:, s], axis=0), axis=0) / dt
         lin[s] = np.abs(np.diff(speed[:, s], n=2, axis=0)).sum(axis=0) / dt
         ang[s] = np.abs(np.diff(omega, n=2, axis=0)).sum(axis=0) / dt

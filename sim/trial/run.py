@@ -201,6 +201,7 @@ def _result(  # noqa: PLR0913
 ) -> TrialResult:
     """The TrialResult from what the monitor and backend measured."""
     monitor, backend = setup.monitor, setup.backend
+    monitor.buffers.trim()  # before any view of them: the result keeps the rows (0.29 GB at 500 robots), no copy
     ends = np.array([p[-1] for p in tracks.paths], dtype=float).reshape(-1, 2)
     outcomes = robot_outcomes(monitor, end.pose, ends, setup.settings.drive_anyway)
     status, message = trial_outcome(monitor, outcomes)
@@ -245,11 +246,18 @@ def _result(  # noqa: PLR0913
         scenario=scenario.name, planner=planner, seed=int(seed), dynamics=setup.settings.dynamics,
         status=status, planning_time_s=tracks.planning_time_s, wall_time_s=wall_s,
         sim_time_s=round(backend.sim_time, 9), sim_steps=backend.steps, robots=tuple(robots),
-        parameters=setup.parameters, message=message, trajectory=monitor.buffers.trajectory().copy(),
+        parameters=setup.parameters, message=message, trajectory=_frozen(monitor.buffers.trajectory()),
         loop_wall_s=end.wall_s, loop_cpu_s=end.cpu_s, setup_time_s=tracks.setup_time_s,
         execution=_execution_numbers(setup.track, tracks, [r.time_to_goal_s for r in robots]),
         actors=None if setup.real is None else actor_tracks(setup.real),
     )
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only view: the result's arrays are values (the monitor records nothing after the trial)."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
 
 
 def _execution_numbers(track: Any, tracks: Tracks, times_to_goal: list[float | None]) -> dict[str, Any] | None:

@@ -1,6 +1,7 @@
 """The result metrics' numpy forms that issue 25 replaced, kept only as the references their tests compare
 against (exact equality): the robot-robot metrics before sim.trial.pair_kernel (chunked all-pairs arrays,
-a k-d tree per tick beyond 64 robots) and integrated jerk on the whole (T, R) array."""
+a k-d tree per tick beyond 64 robots), and integrated jerk, executed lengths and tracking errors on the whole
+(T, R) array."""
 
 from __future__ import annotations
 
@@ -62,3 +63,17 @@ def integrated_jerk_reference(speed: np.ndarray, yaw: np.ndarray, dt: float) -> 
     lin = np.abs(np.diff(speed, n=2, axis=0)).sum(axis=0) / dt
     ang = np.abs(np.diff(omega, n=2, axis=0)).sum(axis=0) / dt
     return lin, ang
+
+
+def executed_lengths_reference(traj: np.ndarray) -> np.ndarray:
+    """The replaced whole-array sim.trial.metrics.executed_lengths."""
+    if len(traj) < 2:
+        return np.zeros(traj.shape[1])
+    return np.linalg.norm(np.diff(traj, axis=0), axis=2).sum(axis=0)
+
+
+def tracking_errors_reference(cross_track: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The replaced whole-array sim.trial.metrics.tracking_errors."""
+    if len(cross_track) == 0:
+        return np.zeros(cross_track.shape[1]), np.zeros(cross_track.shape[1])
+    return np.sqrt(np.mean(cross_track**2, axis=0)), cross_track.max(axis=0)

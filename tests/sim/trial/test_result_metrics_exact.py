@@ -9,12 +9,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from result_metrics_reference import integrated_jerk_reference, min_separations_reference, pairwise_reference
+from result_metrics_reference import (
+    executed_lengths_reference,
+    integrated_jerk_reference,
+    min_separations_reference,
+    pairwise_reference,
+    tracking_errors_reference,
+)
 
 from epso.scenario import load_scenario
 from sim.trial import run_settings
 from sim.trial.loop import run_loop
-from sim.trial.metrics import min_separations
+from sim.trial.metrics import executed_lengths, min_separations, tracking_errors
 from sim.trial.nav_metrics import TTC_HORIZON_S, integrated_jerk
 from sim.trial.run import trial_stages
 from sim.trial.standard_metrics import _pairwise
@@ -74,4 +80,14 @@ def test_blocked_jerk_gives_the_whole_array_floats(ticks: int, robots: int) -> N
     speed = rng.random((ticks, robots))
     yaw = np.cumsum(rng.normal(0.0, 0.4, (ticks, robots)), axis=0)  # wraps past pi: unwrap matters
     got, ref = integrated_jerk(speed, yaw, DT), integrated_jerk_reference(speed, yaw, DT)
+    assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])
+
+
+@pytest.mark.parametrize(("ticks", "robots"), [(1, 3), (2, 1), (200, 64), (200, 65), (200, 97), (300, 500)])
+def test_blocked_lengths_and_tracking_errors_give_the_whole_array_floats(ticks: int, robots: int) -> None:
+    rng = np.random.default_rng(robots + 1)
+    traj = _walk(ticks, robots, robots, 30.0)
+    cross = np.abs(rng.normal(0.0, 0.05, (ticks, robots)))
+    assert np.array_equal(executed_lengths(traj), executed_lengths_reference(traj))
+    got, ref = tracking_errors(cross), tracking_errors_reference(cross)
     assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])

@@ -68,3 +68,30 @@ def test_a_trials_buffers_follow_its_ticks_not_its_time_limit() -> None:
     assert short == long  # same ticks, same rows: the 60x longer limit reserved nothing
     rows, ticks, _ = long
     assert ticks < 60.0 * 25 and rows <= max(FIRST_ROWS, ticks * GROWTH + 1)
+
+
+def test_trim_keeps_the_rows_in_place_or_copies_them_past_a_view() -> None:
+    b = TrialBuffers.allocate(10**6, 3)
+    _fill(b, 700, 3)
+    assert len(b.positions) > 700
+    b.trim()  # no view alive: in place (owns its data, no base), only the recorded rows
+    assert b.positions.shape == (700, 3, 2) and b.speed.shape == (700, 3) and b.capacity == 700
+    assert b.positions.flags.owndata and b.positions.base is None
+    assert np.array_equal(b.trajectory()[:, 1, 0], np.arange(700.0)) and np.array_equal(b.yaw[:, 2], -np.arange(700.0))
+    c = TrialBuffers.allocate(10**6, 2)
+    _fill(c, 300, 2)
+    view = c.cross_track[:10]
+    c.trim()  # a view alive: the rows are copied, the view keeps its data
+    assert c.cross_track.shape == (300, 2) and np.array_equal(view[:, 0], np.arange(10) + 0.5)
+
+
+def test_a_trials_result_holds_its_trimmed_rows_read_only() -> None:
+    from epso.scenario import load_scenario
+    from sim.trial import run_trial
+
+    s = load_scenario("thesis-env1")
+    r = run_trial(s, "straight", 0, settings=run_settings(dynamics="kinematic", time_limit_s=5.0),
+                  plan=[np.array([rb.start, rb.goal], float) for rb in s.robots])
+    assert r.trajectory.shape[1:] == (3, 2) and 120 <= r.trajectory.shape[0] <= 130  # 5 s of 25 Hz ticks
+    assert not r.trajectory.flags.writeable and r.trajectory.base is not None
+    assert r.trajectory.base.shape == r.trajectory.shape  # no growth slack kept alive behind it
