@@ -22,8 +22,7 @@ import sys
 from collections import Counter, defaultdict
 from pathlib import Path
 
-from scipy.stats import binomtest
-
+from sim.report.stats import wilson
 from sim.sweep.store import StoredTrial, read_trials
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -47,7 +46,7 @@ def trial_length(result: dict) -> float | None:
 def row(block: str, planner: str, ts: list[StoredTrial]) -> str:
     """One table row: success and its interval, length spread across floors and seeds, other statuses."""
     ok = sum(t.status == "success" for t in ts)
-    ci = binomtest(ok, len(ts)).proportion_ci(method="wilson")
+    ci = wilson(ok, len(ts))  # the report's Wilson interval (scipy's binomtest, to the bit)
     by_floor: dict[int, dict[int, float]] = defaultdict(dict)
     for t in ts:
         length = trial_length(t.result)
@@ -59,7 +58,7 @@ def row(block: str, planner: str, ts: list[StoredTrial]) -> str:
     across_seeds = statistics.fmean(pairs) if pairs else float("nan")
     others = Counter(t.status for t in ts if t.status != "success")
     other = ", ".join(f"{k} {v}" for k, v in sorted(others.items(), key=lambda kv: (-kv[1], kv[0]))) or "-"
-    return (f"| {block} | {planner} | {ok / len(ts):.2f} | [{ci.low:.2f}, {ci.high:.2f}] | "
+    return (f"| {block} | {planner} | {ok / len(ts):.2f} | [{ci.lo:.2f}, {ci.hi:.2f}] | "
             f"{across_floors:.2f} m | {across_seeds:.2f} m | {other} |")
 
 

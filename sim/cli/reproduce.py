@@ -56,7 +56,7 @@ def warn_if_off_lock(lock: Path | None = None) -> None:
 
 
 def warm_report() -> threading.Thread:
-    """Import the report's modules (matplotlib, scipy.stats, the figure code) in a thread while the sweep
+    """Import the report's modules (matplotlib, scipy.special, the figure code) in a thread while the sweep
     runs: the driver mostly waits on its workers then, and the report starts warm after the sweep's tail."""
 
     def load() -> None:

@@ -20,11 +20,10 @@ from collections import defaultdict
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import stats
 
 from sim.report.claims import Claim
 from sim.report.observations import Cell, RobotObservation
-from sim.report.stats import Rate, wilson
+from sim.report.stats import Rate, ols_slope, t_ppf, t_sf, wilson
 from sim.report.verdicts import Comparison, compare
 
 FLAT_VERDICTS = {"trivial": "holds", "holds": "does not hold", "does not hold": "does not hold"}
@@ -64,16 +63,16 @@ def trend_comparison(x: np.ndarray, y: np.ndarray, expect: str) -> Comparison:
     n = len(x)
     if n < 3 or np.ptp(x) == 0:
         return Comparison(n, n, 0, nan, nan, nan, (nan, nan), "none", nan, nan, nan, nan)
-    fit = stats.linregress(x, y)
+    slope, stderr = ols_slope(x, y)
     span = float(np.ptp(x))
-    effect, se = float(fit.slope) * span, float(fit.stderr) * span
+    effect, se = slope * span, stderr * span
     sign = {"increasing": 1.0, "decreasing": -1.0, "flat": 1.0}[expect]
     delta, df = sign * effect, float(n - 2)
     if se == 0:
         return Comparison(n, n, 0, float(y.mean()), float(y.mean()), delta, (delta, delta), "exact", nan, nan,
                           0.0 if delta > 0 else 1.0, 0.0 if delta < 0 else 1.0, 0.0, math.inf)
-    half = float(stats.t.ppf(0.975, df)) * se
-    p_better = float(stats.t.sf(delta / se, df))
+    half = t_ppf(0.975, df) * se
+    p_better = t_sf(delta / se, df)
     return Comparison(n, n, 0, float(y.mean()), float(y.mean()), delta, (delta - half, delta + half), "ols trend",
                       nan, nan, p_better, 1.0 - p_better, se, df)
 

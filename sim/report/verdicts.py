@@ -1,4 +1,4 @@
-"""Hypothesis tests and verdicts: Welch and paired t-tests, tests against a margin, Holm, verdicts.
+"""Hypothesis tests and verdicts: Welch and paired t-tests (sim.report.stats), margins, Holm, verdicts.
 
 ``compare`` estimates "candidate better than baseline" on two samples keyed by replicate (paired
 on the keys they share when there are at least two, Welch otherwise; both are reported).
@@ -13,14 +13,12 @@ decides the outcome.
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
-from sim.report.stats import FLAT_TOL
+from sim.report.stats import FLAT_TOL, TTest, paired, t_cdf, t_sf, welch
 
 ALPHA = 0.05
 BY_CONSTRUCTION = "by construction"
@@ -50,13 +48,12 @@ class Comparison:
     """Degrees of freedom of the t statistic behind ``delta``."""
 
 
-def _one_sided(res, sign: float) -> tuple[float, float]:  # noqa: ANN001
-    """One-sided p-values (better, worse) from a two-sided t-test result on candidate - baseline."""
-    t, df = float(res.statistic), float(res.df)
-    if not math.isfinite(t):
+def _one_sided(res: TTest, sign: float) -> tuple[float, float]:
+    """One-sided p-values (better, worse) from a t-test on candidate - baseline."""
+    if not math.isfinite(res.statistic):
         return math.nan, math.nan
-    t_imp = sign * t  # t of the improvement
-    return float(stats.t.sf(t_imp, df)), float(stats.t.cdf(t_imp, df))
+    t_imp = sign * res.statistic  # t of the improvement
+    return t_sf(t_imp, res.df), t_cdf(t_imp, res.df)
 
 
 def _exact(delta: float, scale: float) -> tuple[float, float, float]:
@@ -86,13 +83,10 @@ def compare(
             delta, pb, pw = _exact(delta, max(abs(mc), abs(mb)))
             test, ci, se, df = "exact", (delta, delta), 0.0, math.inf
         else:
-            with warnings.catch_warnings():  # a constant group warns of cancellation; its variance is 0
-                warnings.simplefilter("ignore", RuntimeWarning)
-                res = stats.ttest_ind(c, b, equal_var=False)
+            res = welch(c, b)
             pb, pw = _one_sided(res, sign)
-            lo, hi = res.confidence_interval(0.95)
-            test, ci, p_welch = "welch", _signed(lo, hi, sign), pb
-            se, df = float(np.sqrt(c.var(ddof=1) / c.size + b.var(ddof=1) / b.size)), float(res.df)
+            test, ci, p_welch = "welch", _signed(*res.interval(), sign), pb
+            se, df = float(np.sqrt(c.var(ddof=1) / c.size + b.var(ddof=1) / b.size)), res.df
     if len(shared) >= 2:
         d = np.array([candidate[k] - baseline[k] for k in shared])
         dm = sign * float(d.mean())
@@ -100,10 +94,9 @@ def compare(
             delta, pb, pw = _exact(dm, max(abs(mc), abs(mb)))
             test, ci, se, df = "exact", (delta, delta), 0.0, math.inf
         else:
-            res = stats.ttest_rel([candidate[k] for k in shared], [baseline[k] for k in shared])
+            res = paired(d)
             pb, pw = _one_sided(res, sign)
-            lo, hi = res.confidence_interval(0.95)
-            test, ci, p_paired, delta = "paired", _signed(lo, hi, sign), pb, dm
+            test, ci, p_paired, delta = "paired", _signed(*res.interval(), sign), pb, dm
             se, df = float(d.std(ddof=1) / np.sqrt(len(d))), float(len(d) - 1)
     return Comparison(c.size, b.size, len(shared), mc, mb, delta, ci, test, p_welch, p_paired, pb, pw, se, df)
 
@@ -154,8 +147,8 @@ def margin_tests(comp: Comparison, margin: float) -> MarginTests:
         flag = lambda ok: 0.0 if ok else 1.0  # noqa: E731
         return MarginTests(flag(d > margin), flag(abs(d) < margin), flag(d < -margin))
     t_hi, t_lo = (d - margin) / comp.se, (d + margin) / comp.se
-    upper = float(stats.t.sf(t_hi, comp.df))  # H0: Δ ≤ δ
-    lower = float(stats.t.sf(t_lo, comp.df))  # H0: Δ ≤ -δ
+    upper = t_sf(t_hi, comp.df)  # H0: Δ ≤ δ
+    lower = t_sf(t_lo, comp.df)  # H0: Δ ≤ -δ
     return MarginTests(upper, max(lower, 1.0 - upper), 1.0 - lower)
 
 
