@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,9 @@ FIGSIZE_IN = (12.0, 6.0)
 DPI = 100
 SIZE_PX = (int(FIGSIZE_IN[0] * DPI), int(FIGSIZE_IN[1] * DPI))
 """Every figure is this many pixels (width, height)."""
+TITLE_Y = 1.0
+"""Panel titles just above the axes, given, not found: matplotlib's automatic title placement measures
+every tick label to dodge top ticks, which the report's axes do not have (a tenth of the drawing time)."""
 
 
 KNOWN_PLANNERS = ("mpso", "epso", "epso-safe", "rrt-star", "bit-star", "prm-star", "rrt-connect", "mpso-tuned")
@@ -43,12 +47,32 @@ def save(fig: Figure, path: Path) -> Path:
     return path
 
 
-def _panels(n: int, title: str) -> tuple[Figure, list]:
-    """A figure of SIZE_PX with n side-by-side axes and a title."""
-    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
-    axes = fig.subplots(1, max(n, 1), squeeze=False)[0]
-    fig.suptitle(title)
-    return fig, list(axes)
+@dataclass(frozen=True)
+class Margins:
+    """A figure's fixed subplot margins (figure fractions) and gaps (fractions of a panel)."""
+
+    left: float = 0.06
+    right: float = 0.99
+    bottom: float = 0.08
+    top: float = 0.89
+    wspace: float = 0.22
+    hspace: float = 0.3
+
+
+def panel_figure(n: int, title: str, *, rows: int = 1, margins: Margins = Margins()) -> tuple[Figure, list]:
+    """A figure of SIZE_PX with n axes (one row, or ``rows`` rows filled left to right) and a title.
+
+    Fixed margins, not a layout engine: constrained layout measured every tick label, title and legend
+    text in a drawing pass of its own before the real one (half the report's drawing time), and the
+    report's figures have the same frame every time, so their margins are set once here."""
+    cols = max(1, -(-max(n, 1) // rows))
+    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI)
+    m = margins
+    grid = fig.add_gridspec(rows, cols, left=m.left, right=m.right, bottom=m.bottom, top=m.top,
+                            wspace=m.wspace, hspace=m.hspace)
+    axes = [fig.add_subplot(grid[i // cols, i % cols]) for i in range(max(n, 1))]
+    fig.suptitle(title, y=0.985, va="top")
+    return fig, axes
 
 
 def errorbar_figure(observations: Sequence[RobotObservation], metric: str, layer: str, path: Path) -> Path | None:
@@ -62,7 +86,7 @@ def errorbar_figure(observations: Sequence[RobotObservation], metric: str, layer
     scenarios = sorted({k[0] for k in vals})
     planners = sorted({k[2] for k in vals})
     m = BY_NAME[metric]
-    fig, axes = _panels(len(scenarios), f"{m.label} ({layer}): mean ± 1 std over seeds")
+    fig, axes = panel_figure(len(scenarios), f"{m.label} ({layer}): mean ± 1 std over seeds")
     width = 0.8 / len(planners)
     for ax, scen in zip(axes, scenarios, strict=False):
         robots = sorted({k[1] for k in vals if k[0] == scen})
@@ -76,7 +100,7 @@ def errorbar_figure(observations: Sequence[RobotObservation], metric: str, layer
                     es.append(s.std or 0.0)
             ax.errorbar(xs, ys, yerr=es, fmt="o", capsize=4, color=planner_color(pl), label=pl)
         ax.set_xticks(range(len(robots)), robots)
-        ax.set_title(scen)
+        ax.set_title(scen, y=TITLE_Y)
         ax.set_ylabel(f"{m.label} [{m.unit}]" if m.unit else m.label)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize="small")
@@ -94,7 +118,7 @@ def success_figure(outcomes: Sequence[ReplicateOutcome], path: Path) -> Path | N
     scenarios = sorted({k[0] for k in groups})
     series = sorted({(k[1], k[2]) for k in groups})
     hatch = {"planned": "", "kinematic": "//", "physics": ".."}
-    fig, axes = _panels(1, "success rate per scenario (default parameters), Wilson 95% interval")
+    fig, axes = panel_figure(1, "success rate per scenario (default parameters), Wilson 95% interval")
     ax = axes[0]
     width = 0.8 / len(series)
     for j, (pl, layer) in enumerate(series):
@@ -130,7 +154,8 @@ def convergence_figure(curves: Mapping[tuple[str, str], Sequence[Sequence[float]
         return None
     scenarios = sorted({k[0] for k in curves})
     planners = sorted({k[1] for k in curves})
-    fig, axes = _panels(len(scenarios), "convergence, mean over seeds: PSO fitness (left), sampling cost (right)")
+    fig, axes = panel_figure(len(scenarios), "convergence, mean over seeds: PSO fitness (left), sampling cost (right)",
+                             margins=Margins(right=0.95, wspace=0.62))
     for ax, scen in zip(axes, scenarios, strict=False):
         cost_ax = None
         for pl in planners:
@@ -153,7 +178,7 @@ def convergence_figure(curves: Mapping[tuple[str, str], Sequence[Sequence[float]
                 if f"{key}_end" in ref:
                     ax.plot([ref[f"{key}_iteration"]], [ref[f"{key}_end"]], mark, markersize=10,
                             label=f"thesis {key} end")
-        ax.set_title(scen)
+        ax.set_title(scen, y=TITLE_Y)
         ax.set_xlabel("PSO step (waypoint) / sampling checkpoint")
         ax.set_ylabel("PSO: total best fitness")
         ax.grid(alpha=0.3)
@@ -169,7 +194,7 @@ def parameter_figure(title: str, xlabels: Sequence[str], panels: Sequence[tuple[
                      thesis: Mapping[str, Mapping[str, Sequence[float]]], path: Path) -> Path:
     """Parameter-study lines: one panel per metric, one line per robot (mean with its 95% CI)
     over the settings ``xlabels``; the thesis' values for the same settings dashed."""
-    fig, axes = _panels(len(panels), title)
+    fig, axes = panel_figure(len(panels), title, margins=Margins(left=0.07, right=0.95, bottom=0.12, wspace=0.3))
     x = np.arange(len(xlabels))
     for ax, (metric, per_robot) in zip(axes, panels, strict=False):
         m = BY_NAME[metric]

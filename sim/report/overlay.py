@@ -12,10 +12,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from matplotlib.figure import Figure
-
 from epso.scenario.model import Scenario, load_scenario
-from sim.report.figures import DPI, FIGSIZE_IN, save
+from sim.report.figures import TITLE_Y, Margins, panel_figure, save
 from sim.report.load import StoredTrial
 from sim.report.observations import cell_of, layer_of, unit_of
 from sim.viz.trial_figure import draw_trial
@@ -51,12 +49,19 @@ def pick_trials(trials: Sequence[StoredTrial]) -> dict[str, dict[str, StoredTria
     return {s: {p: v[1] for p, v in sorted(d.items())} for s, d in sorted(best.items())}
 
 
+ROW_MAX = 3
+"""Up to this many planners the panels sit in one row; more get two rows (bigger maps)."""
+MARGINS = Margins(left=0.05, right=0.82, bottom=0.07, top=0.9, wspace=0.3, hspace=0.3)
+"""The maps' grid, with the figure's one legend to its right."""
+
+
 def overlay_figure(scenario_label: str, trials: Mapping[str, StoredTrial], path: Path) -> Path | None:
-    """One panel per planner of planned (dashed) vs driven (solid) paths; None if nothing to draw."""
-    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
-    axes = fig.subplots(1, len(trials), squeeze=False)[0]
-    fig.suptitle(f"{scenario_label}: planned (dashed) vs driven (solid)")
+    """One panel per planner of planned (dashed) vs driven (solid) paths and one legend for the figure
+    (each entry once: the panels share robots' colours and markers); None if nothing to draw."""
+    fig, axes = panel_figure(len(trials), f"{scenario_label}: planned (dashed) vs driven (solid)",
+                             rows=1 if len(trials) <= ROW_MAX else 2, margins=MARGINS)
     drawn = 0
+    legend: dict[str, object] = {}
     for ax, (planner, t) in zip(axes, trials.items(), strict=True):
         scen = _scenario(t.spec)
         if scen is None:
@@ -64,7 +69,10 @@ def overlay_figure(scenario_label: str, trials: Mapping[str, StoredTrial], path:
             continue
         drawn += draw_trial(ax, scen, t.result or {})
         u = unit_of(t.spec)
-        ax.set_title(f"{planner}, seed {u[1]}, {t.spec.get('dynamics')}: {t.status}", fontsize=9)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize="x-small", loc="upper right")
+        ax.set_title(f"{planner}, seed {u[1]}, {t.spec.get('dynamics')}: {t.status}", fontsize=9, y=TITLE_Y)
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(label, handle)
+    if legend:
+        fig.legend(list(legend.values()), list(legend), loc="upper left", fontsize="small", frameon=False,
+                   bbox_to_anchor=(MARGINS.right + 0.01, MARGINS.top))
     return save(fig, path) if drawn else None

@@ -207,13 +207,10 @@ def robustness_figure(cells: Sequence[Cell], path: Path) -> Path | None:
     """Success rate and localisation error against realism level, success against actor density."""
     if not cells:
         return None
-    from matplotlib.figure import Figure
+    from sim.report.figures import Margins, panel_figure, planner_color, save
 
-    from sim.report.figures import DPI, FIGSIZE_IN, planner_color, save
-
-    fig = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
-    axes = fig.subplots(1, 3, squeeze=False)[0]
-    fig.suptitle("Robustness: outcomes against realism level and actor density (95% intervals)")
+    fig, axes = panel_figure(3, "Robustness: outcomes against realism level and actor density (95% intervals)",
+                             margins=Margins(left=0.07, bottom=0.1, wspace=0.38))
     panels = [("realism", "success", axes[0], "success rate"), ("realism", "loc", axes[1], "localisation RMS (m)"),
               ("actors", "success", axes[2], "success rate")]
     for axis, what, ax, label in panels:
