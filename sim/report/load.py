@@ -6,9 +6,11 @@ checks a report needs first (DIR exists, holds a store, the store has trials) as
 
 from __future__ import annotations
 
+import gc
 import json
 import sqlite3
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,10 +41,24 @@ def store_path(store_dir: str | Path) -> Path:
     return p
 
 
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """The cyclic garbage collector off for a block that only builds acyclic objects (parsed JSON):
+    its passes over the growing heap were 0.3 s of the 0.8 s a reproduce store's 17 MB take to parse."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def read_store(path: Path) -> tuple[list[StoredTrial], dict[str, str]]:
     """Every trial and the meta table of the store file ``path`` (the sweep store's own readers)."""
     try:
-        trials = read_trials(path)
+        with _collector_paused():
+            trials = read_trials(path)
         conn = open_store(path)
         try:
             meta = read_meta(conn)

@@ -1,13 +1,14 @@
 """The report's figures drawn in a few forked processes: each figure is independent and CPU-bound.
 
-Drawing was 2-4 s of one core for a reproduce store's 14 figures. ``draw_all`` forks up to
-``workers`` processes (default: min(2, cores)) that inherit the jobs (no pickling of the
-observations) and return only the PNG paths; one worker, one job, or a platform without
-fork draws in this process. A failing figure raises here as it would in process.
+A reproduce store's 14 figures take about 4 s of one core. ``draw_all`` forks up to ``workers``
+processes (default: min(2, cores)) that inherit the jobs (no pickling of the observations) and
+return only the PNG paths, heaviest jobs first; one worker, one job, or a platform without fork
+draws in this process. A failing figure raises here as it would in process.
 """
 
 from __future__ import annotations
 
+import gc
 import multiprocessing as mp
 import os
 from collections.abc import Callable, Sequence
@@ -27,6 +28,9 @@ class FigureJob:
     key: str
     draw: Callable[..., Path | None]
     args: tuple[Any, ...]
+    weight: float = 1.0
+    """Its drawing time relative to a plain panel figure: the heaviest are started first, so the
+    workers finish together instead of one drawing a map overlay while the other waits."""
 
 
 _JOBS: Sequence[FigureJob] = ()
@@ -46,9 +50,13 @@ def draw_all(jobs: Sequence[FigureJob], workers: int | None = None) -> dict[str,
     if n <= 1 or "fork" not in mp.get_all_start_methods():
         return {j.key: j.draw(*j.args) for j in jobs}
     _JOBS = jobs
+    gc.freeze()  # the parsed store is never garbage: keep the workers' collections off it (and its pages shared)
     try:
         with ProcessPoolExecutor(n, mp_context=mp.get_context("fork")) as pool:
-            paths = list(pool.map(_draw, range(len(jobs))))
+            order = sorted(range(len(jobs)), key=lambda i: -jobs[i].weight)
+            futures = {i: pool.submit(_draw, i) for i in order}
+            paths = [futures[i].result() for i in range(len(jobs))]
     finally:
         _JOBS = ()
+        gc.unfreeze()
     return {j.key: p for j, p in zip(jobs, paths, strict=True)}

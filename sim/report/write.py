@@ -94,14 +94,15 @@ def figure_jobs(d: ReportData, folder: Path) -> list[FigureJob]:
             jobs.append(FigureJob(key, figs.errorbar_figure, (d.observations, metric, layer, folder / f"{key}.png")))
     jobs.append(FigureJob("success-rates", figs.success_figure, (d.outcomes, folder / "success-rates.png")))
     jobs.append(FigureJob("convergence", figs.convergence_figure, (
-        convergence_curves(d.store.trials), _thesis_convergence(), folder / "convergence.png")))
+        convergence_curves(d.store.trials), _thesis_convergence(), folder / "convergence.png"), weight=1.6))
     for scen, trials in pick_trials(d.store.trials).items():
-        jobs.append(FigureJob(f"overlay-{scen}", overlay_figure, (scen, trials, folder / f"overlay-{_slug(scen)}.png")))
+        jobs.append(FigureJob(f"overlay-{scen}", overlay_figure, (scen, trials, folder / f"overlay-{_slug(scen)}.png"),
+                              weight=2.0))
     for i, s in enumerate(d.studies):
         panels = [(m, s.summaries[m]) for m in s.summaries]
         title = f"{s.scenario} {s.planner}: {', '.join(s.varied)} (planned; mean and 95% CI)"
         jobs.append(FigureJob(f"study-{i}", figs.parameter_figure,
-                              (title, s.labels(), panels, s.thesis, folder / f"study-{i}.png")))
+                              (title, s.labels(), panels, s.thesis, folder / f"study-{i}.png"), weight=1.4))
     jobs.append(FigureJob("robustness", robustness_figure,
                           (robustness_cells(d.store.trials), folder / "robustness.png")))
     return jobs
