@@ -8,6 +8,7 @@ dashed and its driven trajectory solid on the map, drawn by ``sim.viz.trial_figu
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -62,8 +63,12 @@ def overlay_figure(scenario_label: str, trials: Mapping[str, StoredTrial], path:
                              rows=1 if len(trials) <= ROW_MAX else 2, margins=MARGINS)
     drawn = 0
     legend: dict[str, object] = {}
+    maps: dict[str, Scenario | None] = {}  # the panels share one map: parse its YAML once, not per planner
     for ax, (planner, t) in zip(axes, trials.items(), strict=True):
-        scen = _scenario(t.spec)
+        where = json.dumps([t.spec.get(k) for k in ("scenario", "family", "floor_seed", "family_params")])
+        if where not in maps:
+            maps[where] = _scenario(t.spec)
+        scen = maps[where]
         if scen is None:
             ax.set_axis_off()
             continue
