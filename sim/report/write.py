@@ -1,8 +1,9 @@
 """``write_report(store_dir)``: compute everything from the store, draw, write report.md.
 
-Everything is computed (and the claim file validated) before anything is written; figures
-and report.md go to a temporary folder inside DIR first and are moved into place at the end,
-so a failure leaves the previous report intact and no half-written one.
+The claim file is validated and the store read before anything is written; the claims are
+tested (and report.md's text made) while the figure workers draw, since the figures need only
+the observations. Figures and report.md go to a temporary folder inside DIR first and are moved
+into place at the end, so a failure leaves the previous report intact and no half-written one.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import tempfile
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 from epso.paths import CLAIMS_DIR
@@ -34,6 +36,12 @@ DEFAULT_CLAIMS = CLAIMS_DIR / "thesis.yaml"
 
 def build_report(store_dir: str | Path, *, claims: str | Path | None = None, command: str | None = None) -> ReportData:
     """All of the report's numbers (no figures, nothing written)."""
+    return _tested(_measured(store_dir, claims=claims, command=command))
+
+
+def _measured(store_dir: str | Path, *, claims: str | Path | None, command: str | None) -> ReportData:
+    """The report's numbers but the claims' tests (what the figures draw from): the claim file validated,
+    the store read, observations, outcomes, the thesis side by side and the parameter studies."""
     claims_path = Path(claims) if claims is not None else DEFAULT_CLAIMS
     claim_list = load_claims(claims_path)
     store = load_store(store_dir)
@@ -41,10 +49,20 @@ def build_report(store_dir: str | Path, *, claims: str | Path | None = None, com
     ref = load_reference()
     return ReportData(
         store=store, outcomes=tuple(outcomes), observations=tuple(observations), claims_path=claims_path,
-        claims=claim_list, claim_tests=tuple(evaluate(claim_list, observations)),
-        side=tuple(side_by_side(observations, ref)), own=tuple(own_tests(ref)),
+        claims=claim_list, claim_tests=(), side=tuple(side_by_side(observations, ref)), own=tuple(own_tests(ref)),
         studies=tuple(find_studies(observations, ref)), command=command or f"epso-sim report {store_dir}",
     )
+
+
+def _tested(d: ReportData) -> ReportData:
+    """``d`` with its claims tested against its observations."""
+    return replace(d, claim_tests=tuple(evaluate(d.claims, list(d.observations))))
+
+
+def _tested_text(d: ReportData, figures: dict[str, Path]) -> tuple[ReportData, str]:
+    """The claims tested and report.md's text with ``figures`` (key -> path relative to the report)."""
+    done = _tested(d)
+    return done, render(replace(done, figures=figures))
 
 
 def convergence_curves(trials: Sequence[StoredTrial]) -> dict[tuple[str, str], list[list[float]]]:
@@ -112,8 +130,23 @@ def draw_figures(d: ReportData, folder: Path, workers: int | None = None) -> dic
     """Every figure of the report into ``folder`` (in ``workers`` processes, sim.report.pool);
     returns key -> path relative to the report."""
     folder.mkdir(parents=True, exist_ok=True)
-    made = draw_all(figure_jobs(d, folder), workers)
+    return _relative(draw_all(figure_jobs(d, folder), workers)[0])
+
+
+def _relative(made: dict[str, Path | None]) -> dict[str, Path]:
+    """The figures drawn, as paths relative to the report."""
     return {k: Path(FIGURES_DIR) / p.name for k, p in made.items() if p is not None}
+
+
+def _drawn_and_text(d: ReportData, folder: Path, workers: int | None) -> str:
+    """The figures drawn into ``folder`` while this process tests the claims and writes the text (assuming
+    every figure is drawn; written again in the rare case one had nothing to draw)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    jobs = figure_jobs(d, folder)
+    expected = _relative({j.key: j.args[-1] for j in jobs})
+    made, (done, text) = draw_all(jobs, workers, meanwhile=partial(_tested_text, d, expected))
+    figures = _relative(made)
+    return text if figures == expected else render(replace(done, figures=figures))
 
 
 def _slug(text: str) -> str:
@@ -125,13 +158,15 @@ def write_report(store_dir: str | Path, *, claims: str | Path | None = None, fig
                  command: str | None = None, out_dir: str | Path | None = None, workers: int | None = None) -> Path:
     """Write OUT_DIR/report.md and OUT_DIR/figures/*.png (OUT_DIR: STORE_DIR unless given, so a store
     on read-only media can be reported elsewhere; figures in ``workers`` processes); returns the report's path."""
-    d = build_report(store_dir, claims=claims, command=command)
+    d = _measured(store_dir, claims=claims, command=command)
     out = Path(out_dir if out_dir is not None else store_dir)
     out.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".report-", dir=out))
     try:
-        made = draw_figures(d, tmp / FIGURES_DIR, workers) if figures else {}
-        text = render(replace(d, figures=made))
+        if figures:
+            text = _drawn_and_text(d, tmp / FIGURES_DIR, workers)
+        else:
+            _, text = _tested_text(d, {})
         (tmp / REPORT_FILE).write_text(text, encoding="utf-8")
         if figures:
             shutil.rmtree(out / FIGURES_DIR, ignore_errors=True)

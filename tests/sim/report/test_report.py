@@ -296,6 +296,11 @@ def test_store_without_plan_or_trajectory_fields(tmp_path: Path, real_rows: list
     from sim.report.markdown import render
 
     assert "No planned-vs-driven overlay" in render(d)
+    # written while the workers draw, the text first assumes every figure: it must drop the overlay not drawn
+    text = write_report(tmp_path / "old", workers=2).read_text(encoding="utf-8")
+    assert "No planned-vs-driven overlay" in text and "figures/overlay-" not in text
+    assert "figures/errorbars-planned-length.png" in text
+    assert not list((tmp_path / "old" / "figures").glob("overlay-*"))
 
 
 def test_bad_input_fails_before_anything_is_written(tmp_path: Path, real_rows: list) -> None:
