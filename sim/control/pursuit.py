@@ -9,9 +9,10 @@ place when the path lies behind, and a latched stop inside the goal tolerance. T
 speeds for a twist (the inverted thesis eq. 3.9) come from sim.scene.diffdrive.
 
 Paths are resampled at a uniform arc-length step and packed into one padded (R, N, 2)
-array, so progress along a path is an index and the nearest-point search looks only at a
-short window ahead of the last progress: a path that loops back near itself cannot make
-the tracker jump to its later part.
+array with the arc length at each point (the cumulative chord length: at most i·ds, short of it
+after every curve, so the segment at a progress is looked up in it, never computed as s / ds);
+the nearest-point search looks only at a short window of points around the last progress: a
+path that loops back near itself cannot make the tracker jump to its later part.
 """
 
 from __future__ import annotations
@@ -72,7 +73,7 @@ class PathSet:
 
     points: np.ndarray  # (R, N, 2)
     tangents: np.ndarray  # (R, N, 2) unit direction of travel at each point
-    arc: np.ndarray  # (R, N) arc length at each point (constant over the padding)
+    arc: np.ndarray  # (R, N) cumulative chord length at each point (<= i * ds; constant over the padding)
     length: np.ndarray  # (R,) total length
     last: np.ndarray  # (R,) index of the last real point
     ds: float
@@ -183,8 +184,8 @@ def reacquire(paths: PathSet, state: ControllerState, pose: np.ndarray, mask: np
 def point_at(paths: PathSet, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Point (R, 2) and unit tangent (R, 2) at arc length s (R,) along each path."""
     pts, tan = np.empty((paths.n_robots, 2)), np.empty((paths.n_robots, 2))
-    kernel.points_at(paths.points, paths.tangents, paths.arc, paths.length, paths.last, paths.ds,
-                     np.asarray(s, dtype=float), pts, tan)
+    kernel.points_at(paths.points, paths.tangents, paths.arc, paths.length, paths.last, np.asarray(s, dtype=float),
+                     pts, tan)
     return pts, tan
 
 

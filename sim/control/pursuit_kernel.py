@@ -6,6 +6,12 @@ tangents (R, N, 2), arc length (R, N), total length (R,), last real point (R,), 
 step ``ds``, and the tuning as one float vector in the order of PARAM_NAMES (index constants
 below). The segment to the next point is computed where it is needed, not stored.
 
+The points lie every ``ds`` of the *original* polyline's arc length, but the packed arc is the
+cumulative sum of the chords between them, which falls behind ``i * ds`` at every curve (a
+quarter of a metre over a 45 m thesis path). So the segment holding an arc length is looked up in
+``arc`` (``segment_at``), never computed as ``s / ds``: that picked a segment too early on curved
+paths and extrapolated past its end, off the path.
+
 The arithmetic follows the numpy tracker this replaced, operation by operation (the clamps are
 ``np.minimum(np.maximum(...))``, so NaN propagates as it did); only cos, sin, atan2 and hypot
 come from libm instead of numpy's SVML kernels, an ulp at most. Imports numpy and numba only.
@@ -42,6 +48,21 @@ def segment(points: np.ndarray, r: int, j: int) -> tuple[float, float, float]:
 
 
 @numba.njit(cache=True)
+def segment_at(arc: np.ndarray, r: int, last: int, s: float) -> int:
+    """Index of robot r's segment holding arc length s: the last point i in [0, last] with
+    arc[r, i] <= s (binary search; 0 before the start or for NaN), so the fraction along it is in
+    [0, 1] for s on the path. A zero-length segment is skipped (its successor starts at the same s)."""
+    lo, hi = 0, last
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if arc[r, mid] <= s:
+            lo = mid
+        else:
+            hi = mid - 1
+    return lo
+
+
+@numba.njit(cache=True)
 def window(prm: np.ndarray, ds: float) -> tuple[int, int]:
     """The nearest-point search window in points: (how many behind the progress, width)."""
     back = math.ceil(prm[WIN_BACK] / ds)
@@ -50,10 +71,10 @@ def window(prm: np.ndarray, ds: float) -> tuple[int, int]:
 
 @numba.njit(cache=True)
 def nearest(points: np.ndarray, arc: np.ndarray, last: int, r: int, px: float, py: float,
-            progress: float, ds: float, back: int, width: int) -> tuple[float, float]:
+            progress: float, back: int, width: int) -> tuple[float, float]:
     """Nearest point to (px, py) on robot r's segments starting in the window around ``progress``:
     (its arc length, its distance). The first of equal distances wins (and a NaN, as argmin)."""
-    i0 = int(progress * (1.0 / ds))
+    i0 = segment_at(arc, r, last, progress)
     best_err, best_t, best_j = np.inf, 0.0, 0
     for w in range(width):
         j = min(max(i0 + w - back, 0), last)
@@ -71,21 +92,21 @@ def nearest(points: np.ndarray, arc: np.ndarray, last: int, r: int, px: float, p
 
 @numba.njit(cache=True)
 def advance(points: np.ndarray, arc: np.ndarray, length: np.ndarray, last: np.ndarray, r: int, px: float,
-            py: float, progress: float, max_advance: float, ds: float, back: int, width: int) -> tuple[float, float]:
+            py: float, progress: float, max_advance: float, back: int, width: int) -> tuple[float, float]:
     """Robot r's new progress and cross-track distance: the nearest window point's arc length,
     never behind ``progress``, at most ``max_advance`` ahead of it and not past the path end."""
-    s_near, cross = nearest(points, arc, last[r], r, px, py, progress, ds, back, width)
+    s_near, cross = nearest(points, arc, last[r], r, px, py, progress, back, width)
     new = np.minimum(np.maximum(s_near, progress), progress + max_advance)
     return np.minimum(new, length[r]), cross
 
 
 @numba.njit(cache=True)
 def point_on_path(points: np.ndarray, tangents: np.ndarray, arc: np.ndarray, length: np.ndarray,
-                  last: np.ndarray, r: int, s: float, ds: float) -> tuple[float, float, float, float]:
+                  last: np.ndarray, r: int, s: float) -> tuple[float, float, float, float]:
     """Point (x, y) and unit tangent (tx, ty) at arc length s along robot r's path (clamped to it);
     on a degenerate segment the point itself."""
     s = np.minimum(np.maximum(s, 0.0), length[r])
-    i = min(int(s * (1.0 / ds)), last[r])
+    i = segment_at(arc, r, last[r], s)
     dx, dy, seg2 = segment(points, r, i)
     div = math.sqrt(seg2) if seg2 > DEGENERATE else np.inf
     frac = (s - arc[r, i]) / div
@@ -142,9 +163,9 @@ def tick(points: np.ndarray, tangents: np.ndarray, arc: np.ndarray, length: np.n
     max_adv = 2.0 * prm[MAX_SPEED] * dt + ds
     for r in range(pose.shape[0]):
         px, py = pose[r, 0], pose[r, 1]
-        s, cross = advance(points, arc, length, last, r, px, py, progress[r], max_adv, ds, back, width)
+        s, cross = advance(points, arc, length, last, r, px, py, progress[r], max_adv, back, width)
         lookahead = np.minimum(np.maximum(prm[LA_TIME] * abs(speed[r]), prm[LA_MIN]), prm[LA_MAX])
-        tx, ty, ux, uy = point_on_path(points, tangents, arc, length, last, r, s + lookahead, ds)
+        tx, ty, ux, uy = point_on_path(points, tangents, arc, length, last, r, s + lookahead)
         tx, ty = tx - offset[r] * uy, ty + offset[r] * ux
         alpha, kappa = steer(prm, px, py, pose[r, 2], tx, ty)
         d_end = math.hypot(points[r, last[r], 0] - px, points[r, last[r], 1] - py)
@@ -168,16 +189,16 @@ def track_all(points: np.ndarray, arc: np.ndarray, length: np.ndarray, last: np.
     back, width = window(prm, ds)
     for r in range(pos.shape[0]):
         out[0, r], out[1, r] = advance(points, arc, length, last, r, pos[r, 0], pos[r, 1], progress[r],
-                                       max_advance, ds, back, width)
+                                       max_advance, back, width)
 
 
 @numba.njit(cache=True)
 def points_at(points: np.ndarray, tangents: np.ndarray, arc: np.ndarray, length: np.ndarray, last: np.ndarray,
-              ds: float, s: np.ndarray, out: np.ndarray, tangent: np.ndarray) -> None:
+              s: np.ndarray, out: np.ndarray, tangent: np.ndarray) -> None:
     """``point_on_path`` for every robot: out (R, 2) points, tangent (R, 2) unit tangents."""
     for r in range(s.shape[0]):
         out[r, 0], out[r, 1], tangent[r, 0], tangent[r, 1] = point_on_path(points, tangents, arc, length, last,
-                                                                           r, s[r], ds)
+                                                                           r, s[r])
 
 
 @numba.njit(cache=True)
