@@ -1,10 +1,13 @@
 """pursuit_step replays ticks recorded from real trials (scripts/fixtures/record_pursuit_ticks.py).
 
-The fixture holds the inputs and outputs of the numpy tracker on the thesis maps (mpso, epso,
-epso-safe plans, yield avoidance), the head-on swap, the x-crossing and a timed corridor trial.
-Continuous outputs must match within 1e-12 m (or rad, m/s) absolute: the compiled kernel may
-differ from numpy's SVML sin/cos/arctan2/hypot by an ulp, nothing more (measured against the
-recording of the numpy tracker: 7.1e-15 at most, in a target point ~50 m out). Flags are identical.
+The fixture holds the inputs and outputs of the tracker on the thesis maps (mpso, epso,
+epso-safe plans, yield avoidance), the head-on swap, the x-crossing, two robots turning in place
+(backwards starts, hairpins) and a timed corridor trial. It was first recorded from the numpy
+tracker, which the compiled kernel matched to 7.1e-15 (an ulp of SVML sin/cos/arctan2/hypot, in
+a target point ~50 m out), and re-recorded when the segment lookup by arc length replaced s / ds
+(replaying the old recording: curved plans' targets moved by up to 23 cm near a path end, where
+thesis-env3 mpso no longer turns in place; the straight cases' by 1e-15 at most).
+Continuous outputs must match within 1e-12 m (or rad, m/s) absolute; flags are identical.
 """
 
 from __future__ import annotations
