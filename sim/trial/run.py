@@ -22,7 +22,7 @@ from sim.execution import EXECUTIONS, Delays, ExecutionContext, FinishedSleep, s
 from sim.realism.config import realism_config
 from sim.realism.runtime import RealismConfig, Reality
 from sim.realism.variation import apply_variation
-from sim.scene.build import build_scene
+from sim.scene.cache import trial_scene
 from sim.trial.coordination import (
     check_coordination,
     coordinate_tracks,
@@ -146,7 +146,7 @@ def _setup(  # noqa: PLR0913
     """Scene, settings completed from the plan, parameters for the result, the stages; tells the observer."""
     robot_cfg = scenario.robot
     real_cfg = real_cfg if real_cfg is not None and real_cfg.needed(scenario) else None
-    scene = build_scene(scenario, timestep=settings.timestep_s, gyro=bool(real_cfg and real_cfg.settings.imu.gyro),
+    scene = trial_scene(scenario, timestep=settings.timestep_s, gyro=bool(real_cfg and real_cfg.settings.imu.gyro),
                         lidar_rays=real_cfg.settings.lidar.lidar_rays if real_cfg else 0)
     adg_only = real_cfg is None and settings.avoidance == "none" and execution_mode(tracks, ctx) == "adg"
     if adg_only and obs is None:
