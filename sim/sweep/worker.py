@@ -22,7 +22,9 @@ from typing import Any
 
 import epso.planners as planners
 import sim.trial as trial_module
-from epso.scenario.model import Scenario, load_scenario, parse_scenario
+from epso.errors import ScenarioError
+from epso.files import read_text
+from epso.scenario.model import Scenario, parse_scenario, resolve_scenario_path
 from sim.sweep.expand import Trial
 from sim.sweep.schema import PLAN_ONLY
 from sim.trial.result import planned_result
@@ -76,13 +78,22 @@ def run_one(t: Trial, scenario: Scenario, plan: Any, record_dir: str | None = No
 
 
 def build_scenario(t: Trial) -> Scenario:
-    """The trial's scenario: a built-in name, the shipped YAML of a path, or a generated floor."""
+    """The trial's scenario: a built-in name, the shipped YAML of a path, or a generated floor. The
+    text is parsed once per worker (``parsed_scenario``), so every group of one floor gets the same
+    Scenario object and the per-scenario caches of a trial (sim.scene.cache, the optimal lengths) hit."""
     s = t.spec
     if s["family"] is not None:
         return generated_floor(s["family"], int(s["floor_seed"]), json.dumps(s["family_params"], sort_keys=True))
     if t.scenario_text is not None:
-        return parse_scenario(t.scenario_text, source=s["scenario"])
-    return load_scenario(s["scenario"])
+        return parsed_scenario(t.scenario_text, str(s["scenario"]))
+    path = resolve_scenario_path(s["scenario"])
+    return parsed_scenario(read_text(path, ScenarioError, "scenario file"), str(path))
+
+
+@lru_cache(maxsize=32)
+def parsed_scenario(text: str, source: str) -> Scenario:
+    """``parse_scenario(text, source)``, kept per worker: keyed by the text, so an edited file parses anew."""
+    return parse_scenario(text, source=source)
 
 
 @lru_cache(maxsize=32)
