@@ -49,8 +49,25 @@ _GRAPHS: dict[tuple[str, float], Any] = {}
 CACHE_SIZE = 64
 
 
+_LENGTHS: dict[tuple[int, float], tuple[Any, np.ndarray]] = {}
+"""The last scenarios' optimal lengths by scenario object (kept alive with them, so an id is not reused):
+a sweep worker drives one Scenario object many times (sim.sweep.worker.parsed_scenario)."""
+
+
 def optimal_lengths(scenario: Any, radius: float) -> np.ndarray:
-    """(R,) shortest free length of each robot, start to goal, for its disc (epso.maps.shortest), graphs cached."""
+    """(R,) shortest free length of each robot, start to goal, for its disc (epso.maps.shortest), graphs
+    cached by floor and the lengths by scenario object (a copy each call: the caller may edit it)."""
+    memo = (id(scenario), float(radius))
+    hit = _LENGTHS.get(memo)
+    if hit is None or hit[0] is not scenario:
+        if len(_LENGTHS) >= CACHE_SIZE:
+            _LENGTHS.clear()
+        hit = _LENGTHS[memo] = (scenario, _optimal_lengths(scenario, radius))
+    return hit[1].copy()
+
+
+def _optimal_lengths(scenario: Any, radius: float) -> np.ndarray:
+    """``optimal_lengths`` computed: the visibility graph of the floor (cached) searched per robot."""
     from epso.maps.shortest import VisibilityGraph, shortest_free_length
 
     key = (_floor_key(scenario), float(radius))
