@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -29,6 +29,16 @@ ROBOT_STATUSES = ("success", "collision", "stuck", "plan_failed", "timeout", "un
 EVENT_KINDS = ("avoid_on", "avoid_off", "contact", "stop", "goal")
 PLAN_ONLY = "plan"
 """The ``dynamics`` of a plan-only trial (a sweep's ``dynamics: plan``): planned, never driven."""
+
+
+def plain_copy(value: Any) -> Any:
+    """A copy of nested dicts, lists and tuples (what ``asdict`` makes of a field's value); leaves as they are
+    (numbers, strings: immutable)."""
+    if isinstance(value, dict):
+        return {k: plain_copy(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return type(value)(plain_copy(v) for v in value)
+    return value
 
 
 @dataclass(frozen=True)
@@ -80,7 +90,10 @@ class RobotResult:
     """Realism trials only (sim.realism): localisation error, actor contacts, TTC, jerk, SPL; absent otherwise."""
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
+        """The robot's JSON dict: ``dataclasses.asdict`` without its generic recursion (a sweep's
+        results spent 5 ms a trial there), the nested plan and navigation copied as plain containers."""
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        d["plan"], d["navigation"] = plain_copy(self.plan), plain_copy(self.navigation)
         if self.navigation is None:
             del d["navigation"]
         d["final_position"] = [float(self.final_position[0]), float(self.final_position[1])]
