@@ -34,9 +34,11 @@ class Executor(Protocol):
     """Runs trial groups; the runner keeps at most ``slots`` in flight."""
 
     slots: int
+    """Groups that run at once; the runner keeps ``depth`` (an optional attribute, at least ``slots``;
+    ``slots`` when absent) submitted and unfinished."""
 
     def submit(self, group: Sequence[Trial]) -> None:
-        """Start one group (the runner never submits more than ``slots`` unfinished groups)."""
+        """Start (or queue) one group (the runner never has more than ``depth`` unfinished)."""
 
     def wait(self, timeout: float) -> list[list[WorkerResult]]:
         """Outcomes of groups finished within ``timeout`` s (maybe none); WorkerLost if a worker died."""

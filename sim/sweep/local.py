@@ -92,6 +92,9 @@ class LocalExecutor:
     def __init__(self, options: ExecutorOptions) -> None:
         """Start the forkserver and the pool (workers fork at the first submit)."""
         self.slots = max(1, int(options.workers or os.cpu_count() or 1))
+        self.depth = 2 * self.slots
+        """Groups the driver keeps submitted: one queued behind each running one, taken by the worker
+        the moment it finishes (the first signal's stop waits for these too)."""
         self.record_dir = options.record_dir
         start_forkserver()
         self.pool = ProcessPoolExecutor(self.slots, mp_context=pool_context(), initializer=_worker_init,

@@ -167,24 +167,33 @@ def _stored_keys(out_dir: str | Path, without_errors: bool) -> set[str]:
 
 
 def _drive(ex: Any, groups: list[list[Trial]], stop: _Stop, store: Callable[[WorkerResult, Trial], None]) -> str | None:
-    """Submit groups while slots are free and no stop was asked; store outcomes as they come."""
+    """Keep ``depth`` groups submitted while no stop was asked (``ex.depth``, else one per slot); store
+    outcomes as they come. Freed places are refilled before the outcomes are committed, and a local pool
+    keeps one group queued behind each running one, so no worker waits for the driver's commits."""
     queue = list(reversed(groups))
     in_flight: dict[str, Trial] = {}
+    depth = max(int(getattr(ex, "depth", ex.slots)), ex.slots)
     running = 0
-    while queue or in_flight:
-        while queue and stop.signal is None and running < ex.slots:
+
+    def fill() -> None:
+        nonlocal running
+        while queue and stop.signal is None and running < depth:
             group = queue.pop()
             in_flight.update((t.key, t) for t in group)
             ex.submit(group)
             running += 1
+
+    while queue or in_flight:
+        fill()
         if stop.now or (stop.signal is not None and not in_flight):
             break
         try:
             finished = ex.wait(POLL_S)
         except WorkerLost:
             return "worker"
+        running -= len(finished)
+        fill()
         for outcomes in finished:
-            running -= 1
             for o in outcomes:
                 store(o, in_flight.pop(o.key))
     return stop.signal if (queue or in_flight) else None
