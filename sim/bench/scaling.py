@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from sim.sweep.executor import ExecutorOptions
 from sim.sweep.expand import Trial
-from sim.sweep.local import start_forkserver
+from sim.sweep.forkserver import start_forkserver
 from sim.sweep.runner import run_sweep
 
 

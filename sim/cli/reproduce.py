@@ -80,6 +80,10 @@ def run(args: argparse.Namespace) -> int:
     from sim.sweep.reproduce import thesis_sweep
 
     started = time.perf_counter()
+    if args.executor == "local" and not args.dry_run:
+        from sim.sweep.forkserver import start_forkserver_soon
+
+        start_forkserver_soon()  # the workers' warm-up beside the driver's imports and expansion (main thread)
     sweep = thesis_sweep(args.runs, args.with_generated, readings=args.readings == "all")
     trials = expand(sweep)
     check_output_dir(args.out, "--out")  # a dry run says now that the real run's --out is unusable

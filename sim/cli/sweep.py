@@ -70,6 +70,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load, expand, then dry-run or run."""
+    if args.executor == "local" and not args.dry_run:
+        from sim.sweep.forkserver import start_forkserver_soon
+
+        start_forkserver_soon()  # the workers' warm-up beside the driver's imports and expansion (main thread)
     from sim.sweep.expand import expand
     from sim.sweep.schema import load_sweep
 

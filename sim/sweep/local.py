@@ -21,30 +21,8 @@ from concurrent.futures.process import BrokenProcessPool
 
 from sim.sweep.executor import ExecutorOptions, WorkerLost, register_executor
 from sim.sweep.expand import Trial
+from sim.sweep.forkserver import die_with_parent, forkserver_pid, pool_context, start_forkserver
 from sim.sweep.worker import WorkerResult, run_group
-
-PRELOAD = ["sim.sweep.preload"]
-"""Modules the forkserver imports once, before it forks any worker (sim.sweep.preload warms the trial stack)."""
-DRIVER_ENV = "EPSO_SIM_SWEEP_DRIVER"
-"""Environment variable holding the driver's pid: the forkserver (the driver's child) dies with it."""
-_PR_SET_PDEATHSIG = 1
-
-
-def die_with_parent(expected_parent: int | None = None) -> None:
-    """Ask Linux to SIGKILL this process when its parent exits (PR_SET_PDEATHSIG); exit now if the
-    parent is already gone. Elsewhere (no prctl) this does nothing."""
-    import ctypes
-    import sys
-
-    if not sys.platform.startswith("linux"):
-        return
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    except (OSError, AttributeError):
-        return
-    if expected_parent is not None and os.getppid() != expected_parent:
-        os._exit(1)  # the parent died before the request took effect
 
 
 def _worker_init(forkserver: int) -> None:
@@ -52,37 +30,6 @@ def _worker_init(forkserver: int) -> None:
     with the forkserver (which dies with the driver)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent(forkserver if forkserver > 0 else None)
-
-
-def pool_context() -> multiprocessing.context.BaseContext:
-    """forkserver with the trial stack preloaded (fork where forkserver does not exist)."""
-    if "forkserver" in multiprocessing.get_all_start_methods():
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(PRELOAD)
-        return ctx
-    return multiprocessing.get_context("spawn")
-
-
-def _ready() -> None:
-    """A child that does nothing: forking it proves the forkserver has finished its preload."""
-
-
-def _forkserver_pid() -> int:
-    """The running forkserver's pid (a worker's parent), or 0 when there is none (spawn)."""
-    from multiprocessing import forkserver
-
-    return int(getattr(forkserver._forkserver, "_forkserver_pid", None) or 0)
-
-
-def start_forkserver() -> None:
-    """Start the forkserver (importing PRELOAD) now rather than at the first trial, and wait until
-    its preload is done (it runs asynchronously; otherwise the first workers wait for it)."""
-    ctx = pool_context()
-    os.environ[DRIVER_ENV] = str(os.getpid())  # read by sim.sweep.preload in the forkserver
-    if ctx.get_start_method() == "forkserver":
-        child = ctx.Process(target=_ready)
-        child.start()
-        child.join()
 
 
 @register_executor("local")
@@ -98,7 +45,7 @@ class LocalExecutor:
         self.record_dir = options.record_dir
         start_forkserver()
         self.pool = ProcessPoolExecutor(self.slots, mp_context=pool_context(), initializer=_worker_init,
-                                        initargs=(_forkserver_pid(),))
+                                        initargs=(forkserver_pid(),))
         self.pending: set[Future] = set()
 
     def submit(self, group: Sequence[Trial]) -> None:

@@ -37,7 +37,7 @@ def _die_with_driver() -> None:
     """In the forkserver (the sweep driver's direct child): SIGKILL when the driver exits, even by kill -9."""
     import os
 
-    from sim.sweep.local import DRIVER_ENV, die_with_parent
+    from sim.sweep.forkserver import DRIVER_ENV, die_with_parent
 
     driver = os.environ.get(DRIVER_ENV, "")
     if driver.isdigit() and int(driver) == os.getppid():
