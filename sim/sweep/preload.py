@@ -22,7 +22,8 @@ robots:
 
 
 def warm_up() -> None:
-    """Plan and drive one short trial per dynamics (results thrown away)."""
+    """Plan and drive one short trial per dynamics and make its JSON dict (thrown away): the dict's
+    dependency versions are read from the installed metadata once (0.1 s), here instead of in each worker."""
     from epso.planners import plan
     from epso.scenario.model import parse_scenario
     from sim.trial import run_settings, run_trial
@@ -30,7 +31,7 @@ def warm_up() -> None:
     scenario = parse_scenario(WARM_FLOOR, source="<warm-up>")
     p = plan(scenario, "mpso", 0, swarm_size=5)
     for dynamics in ("kinematic", "mujoco"):
-        run_trial(scenario, "mpso", 0, settings=run_settings(dynamics=dynamics, time_limit_s=1.0), plan=p)
+        run_trial(scenario, "mpso", 0, settings=run_settings(dynamics=dynamics, time_limit_s=1.0), plan=p).to_dict()
 
 
 def _die_with_driver() -> None:
