@@ -222,10 +222,43 @@ def _store(conn: Any, t: Trial, o: WorkerResult, sweep: str, commit: str | None,
     bar.update(1)
 
 
+class _Lines:
+    """Off a terminal: one stderr line per tenth of the trials, once LINES_AFTER_S have passed (so a long
+    sweep's log shows it moving and a short one's stays as it was); the bar's calls, nothing drawn."""
+
+    disable = True
+
+    def __init__(self, total: int, initial: int) -> None:
+        self.total, self.n, self.t0, self.shown, self.postfix = total, initial, time.perf_counter(), 0, ""
+
+    def set_postfix(self, refresh: bool = False, **kw: Any) -> None:
+        """Remember the failures and errors for the next line."""
+        self.postfix = ", ".join(f"{k} {v}" for k, v in kw.items())
+
+    def update(self, k: int = 1) -> None:
+        """Count ``k`` more trials; print a line when another tenth is done."""
+        self.n += k
+        tenth = int(10 * self.n / self.total) if self.total else 10
+        wall = time.perf_counter() - self.t0
+        if tenth > self.shown and wall >= LINES_AFTER_S:
+            self.shown = tenth
+            print(f"sweep: {self.n}/{self.total} trials ({100 * self.n // max(self.total, 1)} %), {wall:.0f} s "
+                  f"elapsed, {self.postfix}", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """Nothing to clear."""
+
+
+LINES_AFTER_S = 30.0
+"""Off a terminal, the sweep's progress lines start after this much wall time."""
+
+
 def _bar(total: int, initial: int, progress: bool | None) -> Any:
-    """The tqdm bar (on stderr; disabled off a terminal unless ``progress`` says otherwise)."""
+    """The tqdm bar (on stderr; off a terminal progress lines instead unless ``progress`` says otherwise)."""
     from tqdm import tqdm
 
+    if progress is None and not sys.stderr.isatty():
+        return _Lines(total, initial)
     disable = None if progress is None else not progress
     return tqdm(total=total, initial=initial, unit="trial", desc="sweep", file=sys.stderr, disable=disable,
                 dynamic_ncols=True)

@@ -207,3 +207,21 @@ def test_an_executor_that_does_not_start_writes_no_store(tmp_path):
         run_sweep(trials, tmp_path / "out", sweep_name="tiny-sweep", executor="nope",
                   options=ExecutorOptions(workers=1), progress=False)
     assert not (tmp_path / "out").exists()
+
+
+def test_off_a_terminal_a_long_sweep_prints_a_line_per_tenth(tmp_path, capsys, monkeypatch):
+    """No tqdm bar off a terminal, but a sweep that has run LINES_AFTER_S says how far it is (a 14-min
+    sweep's log was empty until its summary line); a short one prints nothing."""
+    import sim.sweep.runner as runner
+
+    path = write_sweep(tmp_path, block(planners="[mpso, epso]", seeds=2, dynamics="[plan]"))
+    trials = expand(load_sweep(path))
+    run_sweep(trials, tmp_path / "quiet", sweep_name="s", options=ExecutorOptions(workers=1))
+    assert "sweep:" not in capsys.readouterr().err  # under 30 s: as before
+    monkeypatch.setattr(runner, "LINES_AFTER_S", 0.0)
+    run_sweep(trials, tmp_path / "out", sweep_name="s", options=ExecutorOptions(workers=1))
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("sweep:")]
+    assert len(lines) == len(trials) == 4  # each trial is a tenth or more of four
+    assert lines[0].startswith("sweep: 1/4 trials (25 %)") and lines[-1].startswith("sweep: 4/4 trials (100 %)")
+    fails = sum(t.status != "success" for t in read_trials(tmp_path / "out"))
+    assert lines[-1].endswith(f"s elapsed, failures {fails}, errors 0")  # the bar's counts, in words
