@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from epso.geometry import resample_arc
+from epso.geometry import resample_arc, signed_distance
 from epso.metrics import turn_points
 from sim.trial.nav_metrics import column_blocks
 
@@ -177,11 +177,19 @@ def min_separations(traj: np.ndarray) -> np.ndarray:
 
 def min_clearances(traj: np.ndarray, field: object) -> np.ndarray:
     """Smallest clearance (R,) of each robot centre to shelves and walls; ``field`` answers
-    ``signed_distance(points)`` (a Scenario), negative values clipped to 0. Chunked over ticks so the
+    ``signed_distance(points)`` (a Scenario), negative values clipped to 0. A Scenario's boxes and discs
+    are pruned per robot and block of ticks (``_pruned_min``); other fields go in tick chunks, so the
     (points x obstacles) work array stays bounded."""
     T, R, _ = traj.shape
     if T == 0:
         return np.full(R, np.inf)
+    arrays = getattr(field, "obstacle_arrays", None)
+    if arrays is not None:
+        out = np.full(R, np.inf)
+        for r in range(R):
+            for a in range(0, T, PRUNE_TICKS):
+                out[r] = np.minimum(out[r], _pruned_min(traj[a:a + PRUNE_TICKS, r], *arrays))
+        return out
     boxes, circles = getattr(field, "boxes", ()), getattr(field, "circles", ())
     n_obs = max(1, len(boxes) + len(circles) if hasattr(field, "boxes") else len(getattr(field, "all_obstacles", ())))
     step = max(1, CHUNK_ELEMENTS // (R * n_obs))
@@ -191,6 +199,29 @@ def min_clearances(traj: np.ndarray, field: object) -> np.ndarray:
         sd = field.signed_distance(c.reshape(-1, 2)).reshape(len(c), R)  # type: ignore[attr-defined]
         out = np.minimum(out, np.maximum(sd, 0.0).min(axis=0))
     return out
+
+
+PRUNE_TICKS = 256
+"""Ticks per block of one robot's clearance: a block's bounding box is a few metres, so few boxes stay."""
+
+
+def _pruned_min(points: np.ndarray, boxes: np.ndarray, circles: np.ndarray) -> float:
+    """max(least signed distance of ``points`` (n, 2), 0) to the boxes and discs, the same float as over all
+    of them: an obstacle whose least possible distance from the points' bounding box (its gap; a disc's
+    gap less its radius) exceeds the first point's distance (plus 1e-9 for rounding) cannot hold the least
+    value, so it is left out (500 robots x 36 k ticks x 204
+    boxes took ~100 s unpruned). A block with a non-finite point takes every obstacle (NaN as before)."""
+    if not np.isfinite(points).all():
+        return float(np.maximum(signed_distance(points, boxes, circles), 0.0).min())
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    bound = signed_distance(points[:1], boxes, circles)[0] + 1e-9
+    gx = np.maximum(np.maximum(boxes[:, 0] - hi[0], lo[0] - boxes[:, 2]), 0.0)
+    gy = np.maximum(np.maximum(boxes[:, 1] - hi[1], lo[1] - boxes[:, 3]), 0.0)
+    cx = np.maximum(np.maximum(circles[:, 0] - hi[0], lo[0] - circles[:, 0]), 0.0)
+    cy = np.maximum(np.maximum(circles[:, 1] - hi[1], lo[1] - circles[:, 1]), 0.0)
+    keep_b = np.sqrt(gx * gx + gy * gy) <= max(bound, 0.0)  # a box the bounding box touches may hold a point
+    keep_c = np.sqrt(cx * cx + cy * cy) - circles[:, 2] <= bound
+    return float(np.maximum(signed_distance(points, boxes[keep_b], circles[keep_c]), 0.0).min())
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ import pytest
 from result_metrics_reference import (
     executed_lengths_reference,
     integrated_jerk_reference,
+    min_clearances_reference,
     min_separations_reference,
     pairwise_reference,
     tracking_errors_reference,
@@ -20,7 +21,7 @@ from result_metrics_reference import (
 from epso.scenario import load_scenario
 from sim.trial import run_settings
 from sim.trial.loop import run_loop
-from sim.trial.metrics import executed_lengths, min_separations, tracking_errors
+from sim.trial.metrics import executed_lengths, min_clearances, min_separations, tracking_errors
 from sim.trial.nav_metrics import TTC_HORIZON_S, integrated_jerk
 from sim.trial.run import trial_stages
 from sim.trial.standard_metrics import _pairwise
@@ -91,3 +92,48 @@ def test_blocked_lengths_and_tracking_errors_give_the_whole_array_floats(ticks: 
     assert np.array_equal(executed_lengths(traj), executed_lengths_reference(traj))
     got, ref = tracking_errors(cross), tracking_errors_reference(cross)
     assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1])
+
+
+class _Field:
+    """Boxes and discs with a Scenario's two members that min_clearances reads."""
+
+    def __init__(self, boxes: np.ndarray, circles: np.ndarray) -> None:
+        self.obstacle_arrays = (boxes, circles)
+
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        from epso.geometry import signed_distance
+
+        return signed_distance(points, *self.obstacle_arrays)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_pruned_clearances_give_the_unpruned_floats(seed: int) -> None:
+    """Random boxes and discs, random walks through and into them (negative distances clip to 0), a NaN
+    now and then: the per-block pruning leaves out only obstacles that cannot hold the least value."""
+    rng = np.random.default_rng(seed)
+    nb, nc = int(rng.integers(0, 60)), int(rng.integers(0, 5))
+    lo = rng.uniform(0, 50, (nb, 2))
+    field = _Field(np.hstack([lo, lo + rng.uniform(0.5, 6, (nb, 2))]),
+                   np.hstack([rng.uniform(0, 50, (nc, 2)), rng.uniform(0.2, 2, (nc, 1))]))
+    T, R = int(rng.integers(1, 900)), int(rng.integers(1, 9))
+    traj = np.cumsum(rng.normal(0, 0.05, (T, R, 2)), axis=0) + rng.uniform(0, 50, (1, R, 2))
+    if seed % 7 == 0:
+        traj[int(rng.integers(0, T)), 0, 0] = np.nan
+    got, ref = min_clearances(traj, field), min_clearances_reference(traj, field)
+    assert np.array_equal(got, ref, equal_nan=True)
+
+
+def test_pruned_clearances_on_the_500_robot_warehouse() -> None:
+    """warehouse-10-20-10-2-1's 204 boxes (and walls), 500 robots walking from its random-1 starts: the
+    same floats as every box for every point."""
+    from pathlib import Path
+
+    from epso.mapf import movingai_scenario
+
+    data = Path(__file__).resolve().parents[2] / "data" / "movingai"
+    sc = movingai_scenario(data / "warehouse-10-20-10-2-1.map", data / "warehouse-10-20-10-2-1-random-1.scen",
+                           500, 1.0)
+    starts = np.array([r.start for r in sc.robots], float)
+    traj = starts[None] + np.cumsum(np.random.default_rng(5).normal(0, 0.04, (300, 500, 2)), axis=0)
+    got, ref = min_clearances(traj, sc), min_clearances_reference(traj, sc)
+    assert np.array_equal(got, ref) and (got == 0).any() and (got > 0.3).any()  # some walk into shelves
