@@ -78,17 +78,3 @@ def tracking_errors_reference(cross_track: np.ndarray) -> tuple[np.ndarray, np.n
         return np.zeros(cross_track.shape[1]), np.zeros(cross_track.shape[1])
     return np.sqrt(np.mean(cross_track**2, axis=0)), cross_track.max(axis=0)
 
-
-def min_clearances_reference(traj: np.ndarray, field: object) -> np.ndarray:
-    """The replaced sim.trial.metrics.min_clearances: every obstacle for every point, in tick chunks."""
-    T, R, _ = traj.shape
-    if T == 0:
-        return np.full(R, np.inf)
-    boxes, circles = field.obstacle_arrays  # type: ignore[attr-defined]
-    step = max(1, CHUNK_ELEMENTS // (R * max(1, len(boxes) + len(circles))))
-    out = np.full(R, np.inf)
-    for a in range(0, T, step):
-        c = traj[a:a + step]
-        sd = field.signed_distance(c.reshape(-1, 2)).reshape(len(c), R)  # type: ignore[attr-defined]
-        out = np.minimum(out, np.maximum(sd, 0.0).min(axis=0))
-    return out

@@ -12,7 +12,6 @@ import pytest
 from result_metrics_reference import (
     executed_lengths_reference,
     integrated_jerk_reference,
-    min_clearances_reference,
     min_separations_reference,
     pairwise_reference,
     tracking_errors_reference,
@@ -106,6 +105,14 @@ class _Field:
         return signed_distance(points, *self.obstacle_arrays)
 
 
+class _Unpruned:
+    """The same field showing only ``signed_distance``: min_clearances then takes every obstacle for every
+    point in tick chunks (its path for other fields, the code before the pruning): the reference."""
+
+    def __init__(self, field: object) -> None:
+        self.signed_distance = field.signed_distance  # type: ignore[attr-defined]
+
+
 @pytest.mark.parametrize("seed", range(40))
 def test_pruned_clearances_give_the_unpruned_floats(seed: int) -> None:
     """Random boxes and discs, random walks through and into them (negative distances clip to 0), a NaN
@@ -119,7 +126,7 @@ def test_pruned_clearances_give_the_unpruned_floats(seed: int) -> None:
     traj = np.cumsum(rng.normal(0, 0.05, (T, R, 2)), axis=0) + rng.uniform(0, 50, (1, R, 2))
     if seed % 7 == 0:
         traj[int(rng.integers(0, T)), 0, 0] = np.nan
-    got, ref = min_clearances(traj, field), min_clearances_reference(traj, field)
+    got, ref = min_clearances(traj, field), min_clearances(traj, _Unpruned(field))
     assert np.array_equal(got, ref, equal_nan=True)
 
 
@@ -135,5 +142,5 @@ def test_pruned_clearances_on_the_500_robot_warehouse() -> None:
                            500, 1.0)
     starts = np.array([r.start for r in sc.robots], float)
     traj = starts[None] + np.cumsum(np.random.default_rng(5).normal(0, 0.04, (300, 500, 2)), axis=0)
-    got, ref = min_clearances(traj, sc), min_clearances_reference(traj, sc)
+    got, ref = min_clearances(traj, sc), min_clearances(traj, _Unpruned(sc))
     assert np.array_equal(got, ref) and (got == 0).any() and (got > 0.3).any()  # some walk into shelves
